@@ -1,0 +1,2 @@
+//! The `cyclic` command.
+fn main() {}
