@@ -1,3 +1,8 @@
-//! Cyclic demonstrations: trajectories, CSV validation, smoothing, extrema, instantaneous period, amplitude and baselines.
+//! Cyclic demonstrations as signals: trajectories, CSV validation, smoothing,
+//! extrema, instantaneous period and amplitude, and baselines.
 //!
 //! (Being built; see `docs/ARCHITECTURE.md`.)
+
+mod error;
+
+pub use crate::error::{Error, Result};
