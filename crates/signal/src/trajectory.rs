@@ -228,7 +228,10 @@ pub(crate) fn check_time(source: &str, t: &[f64], row_offset: usize) -> Result<(
         }
         if i > 0 {
             let previous = t[i - 1];
-            if ti == previous {
+            // Exact equality is the defect being reported, not a tolerance test.
+            #[allow(clippy::float_cmp)]
+            let repeated = ti == previous;
+            if repeated {
                 return Err(Error::DuplicateTime {
                     source_name: source.to_owned(),
                     row: i + row_offset,
