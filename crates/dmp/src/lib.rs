@@ -7,3 +7,5 @@ pub use cyclic_dynamics as dynamics;
 pub use cyclic_phase as phase;
 pub use cyclic_regression as regression;
 pub use cyclic_signal as signal;
+
+pub mod metrics;
