@@ -1,3 +1,84 @@
-//! Basis functions for cyclic DMPs: von Mises kernels on the phase circle and Gaussian kernels on a phase interval.
+//! Basis functions for cyclic DMPs: von Mises kernels on the phase circle and
+//! Gaussian kernels on a phase interval.
 //!
-//! (Being built; see `docs/ARCHITECTURE.md`.)
+//! $$\bar\psi_i(\phi) = \frac{\psi_i(\phi)}{\sum_j \psi_j(\phi)}, \quad
+//!   \psi_i(\phi) = e^{h(\cos(\phi - c_i) - 1)}$$
+//!
+//! (the paper's eq. 5, whose $h$ is twice ours; defaults $N = 50$, $h = N$,
+//! centers uniform on $[0, 2\pi)$). The start-up and transition systems use
+//! [`GaussianBasis`], $\psi_i(s) = e^{-(s - c_i)^2 / (2\sigma^2)}$ with centers
+//! uniform on a phase interval (eq. 9). Both implement [`Basis`] and write into
+//! caller buffers, allocation-free; a wrong buffer length is an [`Error`].
+//!
+//! ```
+//! use cyclic_basis::{BasisConfig, VonMisesBasis};
+//! let basis = VonMisesBasis::new(BasisConfig { n_kernels: 12, ..Default::default() })?;
+//! let mut psi = vec![0.0; basis.n_kernels()];
+//! basis.normalized_into(0.3, &mut psi)?; // Err on a wrong-length buffer
+//! assert!((psi.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+//! assert!(basis.normalized_into(0.3, &mut psi[..5]).is_err());
+//! # Ok::<(), cyclic_basis::Error>(())
+//! ```
+//!
+//! ```
+//! use cyclic_basis::{Basis, GaussianBasis, GaussianConfig};
+//! let basis = GaussianBasis::new(GaussianConfig::default(), 0.0, 6.0)?;
+//! let mut psi = vec![0.0; basis.n_kernels()];
+//! basis.normalized_into(42.0, &mut psi)?; // far outside: still a partition of unity
+//! assert!((psi.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+//! assert!(psi.iter().all(|p| p.is_finite()));
+//! # Ok::<(), cyclic_basis::Error>(())
+//! ```
+mod config;
+mod error;
+mod gaussian;
+mod traits;
+mod von_mises;
+
+// The whole public surface, in one place.
+pub use crate::{
+    config::{BasisConfig, GaussianConfig},
+    error::{Error, Result},
+    gaussian::GaussianBasis,
+    traits::Basis,
+    von_mises::VonMisesBasis,
+};
+
+/// Implements [`Basis`] and the inherent `n_kernels` for a type with `centers`
+/// and inherent `evaluate_into` / `normalized_into`.
+macro_rules! impl_basis {
+    ($ty:ty) => {
+        impl $ty {
+            /// Number of kernels $N$.
+            #[must_use]
+            pub fn n_kernels(&self) -> usize {
+                self.centers.len()
+            }
+        }
+
+        impl $crate::Basis for $ty {
+            fn n_kernels(&self) -> usize {
+                self.n_kernels()
+            }
+            fn evaluate_into(&self, x: f64, out: &mut [f64]) -> $crate::Result<()> {
+                self.evaluate_into(x, out)
+            }
+            fn normalized_into(&self, x: f64, out: &mut [f64]) -> $crate::Result<()> {
+                self.normalized_into(x, out)
+            }
+        }
+    };
+}
+pub(crate) use impl_basis;
+
+/// Err unless `out` has `expected` entries.
+fn check_len(out: &[f64], expected: usize) -> Result<()> {
+    if out.len() == expected {
+        Ok(())
+    } else {
+        Err(Error::BufferLength {
+            found: out.len(),
+            expected,
+        })
+    }
+}

@@ -1,0 +1,214 @@
+//! Gaussian kernels on a phase interval (paper eq. 9).
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, GaussianConfig, Result, check_len};
+
+/// $N$ Gaussian kernels $\psi_i(s) = e^{-(s - c_i)^2 / (2\sigma^2)}$ with centers
+/// uniform on $[s_0, s_1]$ (both ends included; paper eq. 9) and
+/// $\sigma = \text{width\\_factor} \cdot \Delta c$, $\Delta c$ the center spacing.
+///
+/// Used by the start-up and transition systems, indexed by the clock phase.
+///
+/// **Outside the interval** the raw values keep decaying like Gaussians (and
+/// underflow to 0 far away); the normalised values stay well-defined for every
+/// finite `s`: they are evaluated relative to the nearest center $c_k$,
+/// $\bar\psi_i = e^{-(c_k - c_i)(2s - c_i - c_k) / (2\sigma^2)} / \sum_j (\dots)$,
+/// so the nearest kernel contributes exactly 1 to the sum and the result is
+/// never NaN; far outside, $\bar\psi$ tends to the unit vector of the end kernel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GaussianSpec", into = "GaussianSpec")]
+pub struct GaussianBasis {
+    config: GaussianConfig,
+    s0: f64,
+    s1: f64,
+    spacing: f64,
+    sigma: f64,
+    /// $1 / (2\sigma^2)$.
+    inv_two_sigma2: f64,
+    centers: Vec<f64>,
+}
+
+/// Serialised form of a [`GaussianBasis`]: its configuration and interval.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaussianSpec {
+    config: GaussianConfig,
+    s0: f64,
+    s1: f64,
+}
+
+impl GaussianBasis {
+    /// Builds the basis on $[s_0, s_1]$.
+    ///
+    /// # Errors
+    /// [`Error::TooFewKernels`] if `n_kernels == 0`, [`Error::InvalidInterval`]
+    /// unless $s_0 < s_1$ are finite (with a finite length), [`Error::InvalidWidth`]
+    /// unless `width_factor` is finite and positive and $\sigma$ is representable.
+    pub fn new(config: GaussianConfig, s0: f64, s1: f64) -> Result<Self> {
+        let n = config.n_kernels;
+        if n == 0 {
+            return Err(Error::TooFewKernels {
+                found: 0,
+                required: 1,
+            });
+        }
+        let length = s1 - s0;
+        if !(s0.is_finite() && s1.is_finite() && length.is_finite() && s0 < s1) {
+            return Err(Error::InvalidInterval { s0, s1 });
+        }
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let spacing = if n == 1 {
+            length
+        } else {
+            length / (n - 1) as f64
+        };
+        let sigma = config.width_factor * spacing;
+        let inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
+        if !(config.width_factor.is_finite()
+            && config.width_factor > 0.0
+            && sigma.is_finite()
+            && inv_two_sigma2.is_finite()
+            && inv_two_sigma2 > 0.0)
+        {
+            return Err(Error::InvalidWidth {
+                width: config.width_factor,
+            });
+        }
+        let centers = if n == 1 {
+            vec![0.5 * s0 + 0.5 * s1]
+        } else {
+            #[allow(clippy::cast_precision_loss)]
+            (0..n)
+                .map(|i| {
+                    if i == n - 1 {
+                        s1
+                    } else {
+                        s0 + spacing * i as f64
+                    }
+                })
+                .collect()
+        };
+        Ok(Self {
+            config,
+            s0,
+            s1,
+            spacing,
+            sigma,
+            inv_two_sigma2,
+            centers,
+        })
+    }
+
+    /// Kernel centers $c_i$, uniform on $[s_0, s_1]$.
+    #[must_use]
+    pub fn centers(&self) -> &[f64] {
+        &self.centers
+    }
+
+    /// Kernel standard deviation $\sigma$ (same unit as the phase).
+    #[must_use]
+    pub fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
+    /// Center spacing $\Delta c$.
+    #[must_use]
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// The interval $(s_0, s_1)$.
+    #[must_use]
+    pub fn interval(&self) -> (f64, f64) {
+        (self.s0, self.s1)
+    }
+
+    /// The configuration the basis was built from.
+    #[must_use]
+    pub fn config(&self) -> &GaussianConfig {
+        &self.config
+    }
+
+    fn check(&self, s: f64, out: &[f64]) -> Result<()> {
+        check_len(out, self.n_kernels())?;
+        if s.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::NonFinitePhase { phase: s })
+        }
+    }
+
+    /// Raw kernel values $\psi_i(s) \in [0, 1]$.
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] if `out.len() != n_kernels()`,
+    /// [`Error::NonFinitePhase`] if `s` is not finite.
+    pub fn evaluate_into(&self, s: f64, out: &mut [f64]) -> Result<()> {
+        self.check(s, out)?;
+        for (o, &c) in out.iter_mut().zip(&self.centers) {
+            let d = s - c;
+            *o = (-(d * d) * self.inv_two_sigma2).exp();
+        }
+        Ok(())
+    }
+
+    /// Normalised values $\bar\psi_i(s)$, relative to the nearest center (see the
+    /// type's docs), finite and summing to 1 for every finite `s`.
+    ///
+    /// # Errors
+    /// As [`GaussianBasis::evaluate_into`].
+    pub fn normalized_into(&self, s: f64, out: &mut [f64]) -> Result<()> {
+        self.check(s, out)?;
+        let k = self.nearest(s);
+        let ck = self.centers[k];
+        let mut sum = 0.0;
+        for (i, (o, &c)) in out.iter_mut().zip(&self.centers).enumerate() {
+            // e_i - e_k = -((s - c_i)^2 - (s - c_k)^2) / (2 sigma^2), factored so that
+            // it cannot overflow into inf - inf.
+            *o = if i == k {
+                1.0
+            } else {
+                (-((ck - c) * (2.0 * s - c - ck)) * self.inv_two_sigma2).exp()
+            };
+            sum += *o;
+        }
+        for o in out.iter_mut() {
+            *o /= sum;
+        }
+        Ok(())
+    }
+
+    /// Index of the center nearest to `s` (uniform spacing).
+    fn nearest(&self, s: f64) -> usize {
+        let n = self.n_kernels();
+        if n == 1 {
+            return 0;
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let last = (n - 1) as f64;
+        let x = ((s - self.s0) / self.spacing).round().clamp(0.0, last);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // in [0, n - 1]
+        let k = x as usize;
+        k.min(n - 1)
+    }
+}
+
+impl TryFrom<GaussianSpec> for GaussianBasis {
+    type Error = Error;
+    fn try_from(spec: GaussianSpec) -> Result<Self> {
+        Self::new(spec.config, spec.s0, spec.s1)
+    }
+}
+
+impl From<GaussianBasis> for GaussianSpec {
+    fn from(basis: GaussianBasis) -> Self {
+        Self {
+            config: basis.config,
+            s0: basis.s0,
+            s1: basis.s1,
+        }
+    }
+}
+
+crate::impl_basis!(GaussianBasis);
