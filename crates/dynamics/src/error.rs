@@ -1,0 +1,83 @@
+//! The crate's error type.
+
+/// Everything a caller can get wrong when building or stepping the systems.
+///
+/// Every variant carries the offending number so that the message says what
+/// was passed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A gain of the damped system (`alpha` or `beta`) is not positive and finite.
+    #[error("gain `{name}` must be positive and finite, got {value}")]
+    InvalidGain {
+        /// Which gain: `"alpha"` or `"beta"`.
+        name: &'static str,
+        /// The value passed.
+        value: f64,
+    },
+    /// A period is not positive and finite (seconds).
+    #[error("period must be positive and finite, got {value} s")]
+    InvalidPeriod {
+        /// The value passed, in seconds.
+        value: f64,
+    },
+    /// A time step is not positive and finite (seconds).
+    #[error("time step must be positive and finite, got {value} s")]
+    InvalidTimeStep {
+        /// The value passed, in seconds.
+        value: f64,
+    },
+    /// A filter time constant is not positive and finite (seconds or periods).
+    #[error("filter time constant must be positive and finite, got {value}")]
+    InvalidTimeConstant {
+        /// The value passed.
+        value: f64,
+    },
+    /// A value that must be finite (a phase, a filter value or target) is NaN or infinite.
+    #[error("`{name}` must be finite, got {value}")]
+    NonFinite {
+        /// Which quantity.
+        name: &'static str,
+        /// The value passed.
+        value: f64,
+    },
+    /// The weight vector and the feature vector of a forcing term differ in length.
+    #[error("forcing term has {weights} weights but {features} features")]
+    LengthMismatch {
+        /// Number of weights.
+        weights: usize,
+        /// Number of normalised features.
+        features: usize,
+    },
+}
+
+/// `Result` with this crate's [`Error`] as the default error type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `Ok(value)` if `value` is positive and finite, otherwise `Err(make(value))`.
+pub(crate) fn positive(value: f64, make: impl FnOnce(f64) -> Error) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(make(value))
+    }
+}
+
+/// `Ok(value)` if `value` is finite, otherwise [`Error::NonFinite`].
+pub(crate) fn finite(value: f64, name: &'static str) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::NonFinite { name, value })
+    }
+}
+
+/// Validates a time step.
+pub(crate) fn time_step(dt: f64) -> Result<f64> {
+    positive(dt, |value| Error::InvalidTimeStep { value })
+}
+
+/// Validates a period.
+pub(crate) fn period(period: f64) -> Result<f64> {
+    positive(period, |value| Error::InvalidPeriod { value })
+}
