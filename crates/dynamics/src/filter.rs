@@ -57,8 +57,12 @@ pub struct ParameterFilter {
     gain: f64,
 }
 
-/// A [`ParameterFilter`] on the goal `g`; its [`ParameterFilter::rate`] is the
-/// goal velocity the filter adds.
+/// A [`ParameterFilter`] on the goal `g`.
+///
+/// Pass its value as the goal and keep the commanded goal velocity as
+/// `goal_vel`: the acceleration then stays continuous. Adding the filter's
+/// [`ParameterFilter::rate`] to `goal_vel` shortens the lag but makes the
+/// acceleration jump by `alpha Delta g / (tau T_f)` when a new goal is set.
 pub type GoalFilter = ParameterFilter;
 
 impl ParameterFilter {

@@ -35,7 +35,7 @@ fn unforced_error(integrator: Integrator, n: usize, duration: f64) -> f64 {
             .step(&mut state, dt, |_, y, v| {
                 system.acceleration(DofState { y, v }, goal, 0.0, tau, 0.0)
             })
-            .unwrap();
+            .expect("valid test input");
         let (e, _) = critical(system.alpha(), tau, y0 - goal, 0.0, k as f64 * dt);
         worst = worst.max((state.y - goal - e).abs());
     }
@@ -64,7 +64,7 @@ fn unforced_is_critically_damped_without_overshoot() {
                 .step(&mut state, 0.01, |_, y, v| {
                     system.acceleration(DofState { y, v }, goal, 0.0, tau, 0.0)
                 })
-                .unwrap();
+                .expect("valid test input");
             let e = state.y - goal;
             // Monotone approach from above, never below the goal.
             assert!(e >= -1e-12, "{integrator:?} overshoots: e = {e}");
@@ -125,7 +125,7 @@ fn cosine_error(integrator: Integrator, n_per_period: usize, periods: usize, goa
                 let goal = g0 + goal_vel * time;
                 system.acceleration(DofState { y, v }, goal, goal_vel, tau, f)
             })
-            .unwrap();
+            .expect("valid test input");
         let t1 = (k + 1) as f64 * dt;
         let exact = g0 + goal_vel * t1 + amplitude * (t1 / tau).cos();
         worst = worst.max((state.y - exact).abs());
@@ -204,7 +204,7 @@ fn moving_goal_is_tracked_in_error_coordinates() {
             .step(&mut state, dt, |o, y, v| {
                 system.acceleration(DofState { y, v }, gd * (t + o), 0.0, tau, 0.0)
             })
-            .unwrap();
+            .expect("valid test input");
     }
     let lag = gd * steps as f64 * dt - state.y;
     let expected = tau * gd / system.beta();
@@ -216,7 +216,7 @@ fn moving_goal_is_tracked_in_error_coordinates() {
 
 #[test]
 fn with_still_goal_it_is_eq_2() {
-    let system = DampedSystem::new(12.0, 3.0).unwrap();
+    let system = DampedSystem::new(12.0, 3.0).expect("valid test input");
     let (alpha, beta) = (system.alpha(), system.beta());
     for k in 0..50 {
         let x = k as f64;
@@ -269,16 +269,16 @@ fn constructors_validate() {
 
 #[test]
 fn serde_goes_through_validation() {
-    let system: DampedSystem = serde_json::from_str(r#"{"alpha": 8.0}"#).unwrap();
+    let system: DampedSystem = serde_json::from_str(r#"{"alpha": 8.0}"#).expect("valid test input");
     assert_eq!((system.alpha(), system.beta()), (8.0, 2.5));
     assert!(serde_json::from_str::<DampedSystem>(r#"{"alpha": -8.0}"#).is_err());
     assert!(serde_json::from_str::<DampedConfig>(r#"{"alpha": 8.0, "gamma": 1}"#).is_err());
-    let json = serde_json::to_string(&DampedSystem::default()).unwrap();
+    let json = serde_json::to_string(&DampedSystem::default()).expect("valid test input");
     assert_eq!(json, r#"{"alpha":10.0,"beta":2.5}"#);
-    let integrator: Integrator = serde_json::from_str(r#""rk4""#).unwrap();
+    let integrator: Integrator = serde_json::from_str(r#""rk4""#).expect("valid test input");
     assert_eq!(integrator, Integrator::Rk4);
     assert_eq!(
-        serde_json::to_string(&Integrator::default()).unwrap(),
+        serde_json::to_string(&Integrator::default()).expect("valid test input"),
         r#""semi_implicit_euler""#
     );
 }

@@ -25,7 +25,7 @@ fn run(integrator: Integrator, goal: f64, start: DofState) -> Vec<f64> {
             .step(&mut state, DT, |_, y, v| {
                 system.acceleration(DofState { y, v }, goal, 0.0, tau, 0.0)
             })
-            .unwrap();
+            .expect("valid test input");
         energies.push(energy(state, goal, 1.0 / tau));
     }
     energies
@@ -77,7 +77,7 @@ fn semi_implicit_euler_conserves_energy() {
             .step(&mut state, DT, |_, y, v| {
                 system.acceleration(DofState { y, v }, goal, 0.0, tau, 0.0)
             })
-            .unwrap();
+            .expect("valid test input");
         q_worst = q_worst.max((q(state) / q0 - 1.0).abs());
     }
     eprintln!("semi-implicit Euler: modified energy max relative change {q_worst:.3e}");
