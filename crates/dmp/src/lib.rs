@@ -1,6 +1,12 @@
-//! Learning cyclic skills from demonstrations with rhythmic dynamical systems.
+//! Learning cyclic skills from demonstrations with rhythmic dynamical
+//! systems, after "Transferring Skills to Robots for Tasks with Cyclic
+//! Motions via Dynamical Systems Approach".
 //!
-//! The facade composes the pipeline crates; each is re-exported as a module.
+//! [`Learner`] turns demonstrations of different lengths into a [`Model`]
+//! using the instantaneous phase of each sample; [`Model::reproduce`] gives
+//! a batch [`Reproduction`] at any period, amplitude and baseline, and
+//! [`Model::runner`] a real-time [`Runner`] whose `step` never allocates.
+//! The pipeline crates are re-exported as modules.
 
 pub use cyclic_basis as basis;
 pub use cyclic_dynamics as dynamics;
@@ -8,4 +14,21 @@ pub use cyclic_phase as phase;
 pub use cyclic_regression as regression;
 pub use cyclic_signal as signal;
 
+mod config;
+mod error;
+mod learner;
 pub mod metrics;
+mod model;
+mod prepare;
+mod reproduce;
+mod runner;
+
+pub use crate::{
+    config::LearnerConfig,
+    error::{Error, Result},
+    learner::Learner,
+    model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats},
+    prepare::{DemoAnalysis, SetAnalysis, analyze_set},
+    reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec},
+    runner::{Runner, Sample},
+};

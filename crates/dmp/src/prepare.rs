@@ -1,0 +1,169 @@
+//! From raw demonstrations to what learning needs: every coordinate analysed
+//! with the reference coordinate's window, and one phase per demonstration.
+
+use rayon::prelude::*;
+
+use cyclic_phase::{DemoPhase, DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMap, PhaseMethod};
+use cyclic_signal::{Analysis, AnalysisConfig, Analyzer, Trajectory, check_same_coordinates};
+
+use crate::error::{Error, Result};
+
+/// One demonstration, analysed.
+#[derive(Debug, Clone)]
+pub struct DemoAnalysis {
+    /// Source label (file name).
+    pub source: String,
+    /// Time stamps (s).
+    pub t: Vec<f64>,
+    /// Per coordinate, all smoothed with the reference coordinate's rough period.
+    pub coordinates: Vec<Analysis>,
+    /// The demonstration's phase, shared by all coordinates.
+    pub phase: DemoPhase,
+}
+
+/// A set of demonstrations, analysed together.
+#[derive(Debug, Clone)]
+pub struct SetAnalysis {
+    /// Coordinate names.
+    pub names: Vec<String>,
+    /// Index of the phase reference coordinate.
+    pub reference: usize,
+    /// Per demonstration, in input order.
+    pub demos: Vec<DemoAnalysis>,
+    /// Mean of the aligned start phases (rad).
+    pub mean_initial_phase: f64,
+    /// Protophase-to-phase map.
+    pub map: PhaseMap,
+    /// Phase of the reference coordinate's valleys (rad).
+    pub valley_phase: f64,
+    /// Phase estimator used.
+    pub method: PhaseMethod,
+}
+
+impl SetAnalysis {
+    /// The reference coordinate's analysis of demonstration `m`.
+    pub fn reference_of(&self, m: usize) -> &Analysis {
+        &self.demos[m].coordinates[self.reference]
+    }
+}
+
+/// Analyses a set of demonstrations sharing the same coordinates.
+///
+/// Every coordinate is first analysed on its own; the reference is the one
+/// named, or the one with the largest detrended cyclic amplitude summed over
+/// the demonstrations. The other coordinates are then re-smoothed with the
+/// reference's rough period, so all coordinates of a demonstration share one
+/// smoothing window, and the phase is estimated on the reference.
+pub fn analyze_set(
+    demos: &[Trajectory],
+    analysis: &AnalysisConfig,
+    phase: &PhaseConfig,
+    reference: Option<&str>,
+) -> Result<SetAnalysis> {
+    check_same_coordinates(demos)?;
+    let analyzer = Analyzer::new(analysis.clone())?;
+    let estimator = PhaseEstimator::new(phase.clone())?;
+    let names = demos[0].names().to_vec();
+
+    let first_pass: Vec<Vec<Analysis>> = demos
+        .par_iter()
+        .map(|d| analyze_columns(&analyzer, d, None))
+        .collect::<Result<_>>()?;
+    let reference = match reference {
+        Some(name) => names.iter().position(|n| n == name).ok_or_else(|| Error::UnknownReference {
+            name: name.to_owned(),
+            available: names.join(","),
+        })?,
+        None => largest_amplitude(&first_pass),
+    };
+    let coordinates: Vec<Vec<Analysis>> = demos
+        .par_iter()
+        .zip(first_pass)
+        .map(|(d, mut first)| {
+            let rough = first[reference].rough_period;
+            for (i, a) in first.iter_mut().enumerate() {
+                if i != reference && a.rough_period.to_bits() != rough.to_bits() {
+                    *a = analyzer.analyze_with_period(d.t(), column(d, i), rough)?;
+                }
+            }
+            Ok(first)
+        })
+        .collect::<Result<_>>()?;
+
+    let peak_times: Vec<Vec<f64>> =
+        coordinates.iter().map(|c| c[reference].peaks.iter().map(|e| e.t).collect()).collect();
+    let valley_times: Vec<Vec<f64>> =
+        coordinates.iter().map(|c| c[reference].valleys.iter().map(|e| e.t).collect()).collect();
+    let inputs: Vec<DemoPhaseInput<'_>> = coordinates
+        .iter()
+        .enumerate()
+        .map(|(m, c)| {
+            let a = &c[reference];
+            DemoPhaseInput {
+                signal: PhaseInput {
+                    t: &a.t,
+                    x: &a.position,
+                    v: &a.velocity,
+                    midline: &a.midline,
+                    period: &a.period,
+                    amplitude: &a.amplitude,
+                },
+                peak_times: &peak_times[m],
+                valley_times: &valley_times[m],
+            }
+        })
+        .collect();
+    let set = estimator.estimate_set(&inputs)?;
+    let demos_out = demos
+        .iter()
+        .zip(coordinates)
+        .zip(set.demos)
+        .map(|((d, coordinates), phase)| DemoAnalysis {
+            source: d.source().to_owned(),
+            t: d.t().to_vec(),
+            coordinates,
+            phase,
+        })
+        .collect();
+    Ok(SetAnalysis {
+        names,
+        reference,
+        demos: demos_out,
+        mean_initial_phase: set.mean_initial_phase,
+        map: set.map,
+        valley_phase: set.valley_phase,
+        method: set.method,
+    })
+}
+
+fn column(d: &Trajectory, i: usize) -> &[f64] {
+    // `i` ranges over the trajectory's own coordinates.
+    d.column(i).unwrap_or(&[])
+}
+
+fn analyze_columns(analyzer: &Analyzer, d: &Trajectory, period: Option<f64>) -> Result<Vec<Analysis>> {
+    (0..d.n_coordinates())
+        .map(|i| {
+            let x = column(d, i);
+            Ok(match period {
+                Some(p) => analyzer.analyze_with_period(d.t(), x, p)?,
+                None => analyzer.analyze(d.t(), x)?,
+            })
+        })
+        .collect()
+}
+
+/// The coordinate with the largest detrended cyclic amplitude, summed over demos.
+fn largest_amplitude(analyses: &[Vec<Analysis>]) -> usize {
+    let n = analyses.first().map_or(0, Vec::len);
+    let score = |i: usize| -> f64 {
+        analyses
+            .iter()
+            .map(|c| {
+                let a = c[i].mean_amplitude();
+                if a.is_finite() { a } else { 0.0 }
+            })
+            .sum()
+    };
+    (0..n).fold(0, |best, i| if score(i) > score(best) { i } else { best })
+}

@@ -1,0 +1,203 @@
+//! Batch reproduction: the runner stepped over a whole duration.
+
+use std::io::Write;
+
+use serde::{Deserialize, Serialize};
+
+use cyclic_dynamics::Integrator;
+
+use crate::error::{Error, Result, positive_spec};
+use crate::model::Model;
+use crate::runner::Runner;
+
+/// Most samples one batch reproduction may hold (about 80 MB for 3 DOFs).
+pub const MAX_SAMPLES: usize = 1 << 22;
+
+/// What to reproduce. Every `None` takes the demonstrations' value.
+///
+/// | field | default |
+/// |---|---|
+/// | `period` | mean period of the demonstrations (s) |
+/// | `duration` | duration of the longest demonstration (s) |
+/// | `dt` | median sampling step of the demonstrations (s) |
+/// | `amplitude_scale` | `1` (as demonstrated) |
+/// | `baseline_shift` | `0` for every DOF (demo units) |
+/// | `start` | mean initial state of the demonstrations |
+/// | `integrator` | semi-implicit Euler |
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReproductionSpec {
+    /// Period `T` (s).
+    pub period: Option<f64>,
+    /// Duration (s).
+    pub duration: Option<f64>,
+    /// Time step (s).
+    pub dt: Option<f64>,
+    /// Amplitude scale `K`: the oscillation about the goal is `K` times the
+    /// demonstrated one.
+    pub amplitude_scale: f64,
+    /// Shift of every DOF's goal (one value for all DOFs, demo units).
+    pub baseline_shift: f64,
+    /// Start position per DOF (at rest); `None`: the demonstrations' mean
+    /// initial position and velocity.
+    pub start: Option<Vec<f64>>,
+    /// Integrator.
+    pub integrator: Integrator,
+}
+
+impl Default for ReproductionSpec {
+    fn default() -> Self {
+        Self {
+            period: None,
+            duration: None,
+            dt: None,
+            amplitude_scale: 1.0,
+            baseline_shift: 0.0,
+            start: None,
+            integrator: Integrator::default(),
+        }
+    }
+}
+
+/// A [`ReproductionSpec`] with every default filled in and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ResolvedSpec {
+    pub(crate) period: f64,
+    pub(crate) duration: f64,
+    pub(crate) dt: f64,
+    pub(crate) amplitude_scale: f64,
+    pub(crate) baseline_shift: Vec<f64>,
+    pub(crate) start: Vec<f64>,
+    pub(crate) start_velocity: Vec<f64>,
+    pub(crate) integrator: Integrator,
+}
+
+impl ReproductionSpec {
+    pub(crate) fn resolve(&self, model: &Model) -> Result<ResolvedSpec> {
+        let n = model.dofs().len();
+        let period = positive_spec("period", self.period.unwrap_or(model.period().mean))?;
+        let duration = positive_spec("duration", self.duration.unwrap_or(model.longest_duration()))?;
+        let dt = positive_spec("dt", self.dt.unwrap_or(model.dt()))?;
+        if dt > duration {
+            return Err(Error::InvalidSpec { name: "dt", value: dt, reason: "must not exceed the duration" });
+        }
+        if !(self.amplitude_scale.is_finite() && self.amplitude_scale >= 0.0) {
+            return Err(Error::InvalidSpec {
+                name: "amplitude scale",
+                value: self.amplitude_scale,
+                reason: "must be finite and non-negative",
+            });
+        }
+        if !self.baseline_shift.is_finite() {
+            return Err(Error::InvalidSpec { name: "baseline shift", value: self.baseline_shift, reason: "must be finite" });
+        }
+        let (start, start_velocity) = match &self.start {
+            Some(s) if s.len() != n => return Err(Error::DofCount { what: "start", found: s.len(), expected: n }),
+            Some(s) => {
+                if let Some(&bad) = s.iter().find(|v| !v.is_finite()) {
+                    return Err(Error::InvalidSpec { name: "start", value: bad, reason: "must be finite" });
+                }
+                (s.clone(), vec![0.0; n])
+            }
+            None => (
+                model.dofs().iter().map(|d| d.initial_position + self.baseline_shift).collect(),
+                model.dofs().iter().map(|d| d.initial_velocity).collect(),
+            ),
+        };
+        Ok(ResolvedSpec {
+            period,
+            duration,
+            dt,
+            amplitude_scale: self.amplitude_scale,
+            baseline_shift: vec![self.baseline_shift; n],
+            start,
+            start_velocity,
+            integrator: self.integrator,
+        })
+    }
+}
+
+/// A whole reproduction: time, phase, and per DOF position, velocity and
+/// acceleration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reproduction {
+    /// Coordinate names.
+    pub names: Vec<String>,
+    /// Time stamps (s), from 0.
+    pub t: Vec<f64>,
+    /// Canonical phase (rad, wrapped).
+    pub phase: Vec<f64>,
+    /// Position per DOF: `position[d][j]`.
+    pub position: Vec<Vec<f64>>,
+    /// Velocity per DOF.
+    pub velocity: Vec<Vec<f64>>,
+    /// Acceleration per DOF.
+    pub acceleration: Vec<Vec<f64>>,
+    /// The period used (s).
+    pub period: f64,
+}
+
+impl Reproduction {
+    /// Writes CSV: `t,phase`, then `NAME,NAME_vel,NAME_acc` per coordinate.
+    pub fn write_csv<W: Write>(&self, mut out: W) -> std::io::Result<()> {
+        write!(out, "t,phase")?;
+        for n in &self.names {
+            write!(out, ",{n},{n}_vel,{n}_acc")?;
+        }
+        writeln!(out)?;
+        for j in 0..self.t.len() {
+            write!(out, "{},{}", self.t[j], self.phase[j])?;
+            for d in 0..self.names.len() {
+                write!(out, ",{},{},{}", self.position[d][j], self.velocity[d][j], self.acceleration[d][j])?;
+            }
+            writeln!(out)?;
+        }
+        Ok(())
+    }
+}
+
+impl Model {
+    /// A real-time runner for `spec` (its `duration` and `dt` are not used
+    /// except for validation; the caller passes `dt` to every step).
+    pub fn runner(&self, spec: &ReproductionSpec) -> Result<Runner> {
+        Runner::new(self, &spec.resolve(self)?)
+    }
+
+    /// Reproduces the skill over `spec`'s duration.
+    pub fn reproduce(&self, spec: &ReproductionSpec) -> Result<Reproduction> {
+        let resolved = spec.resolve(self)?;
+        let steps = (resolved.duration / resolved.dt).round() as usize;
+        if steps + 1 > MAX_SAMPLES {
+            return Err(Error::InvalidSpec {
+                name: "duration / dt",
+                value: steps as f64,
+                reason: "too many samples for one batch reproduction (use the runner)",
+            });
+        }
+        let mut runner = Runner::new(self, &resolved)?;
+        let n = self.dofs().len();
+        let mut out = Reproduction {
+            names: self.names().map(str::to_owned).collect(),
+            t: Vec::with_capacity(steps + 1),
+            phase: Vec::with_capacity(steps + 1),
+            position: vec![Vec::with_capacity(steps + 1); n],
+            velocity: vec![Vec::with_capacity(steps + 1); n],
+            acceleration: vec![Vec::with_capacity(steps + 1); n],
+            period: resolved.period,
+        };
+        let mut record = |s: crate::runner::Sample<'_>, j: usize| {
+            out.t.push(j as f64 * resolved.dt);
+            out.phase.push(s.phase);
+            for d in 0..n {
+                out.position[d].push(s.position[d]);
+                out.velocity[d].push(s.velocity[d]);
+                out.acceleration[d].push(s.acceleration[d]);
+            }
+        };
+        record(runner.current(), 0);
+        for j in 1..=steps {
+            record(runner.step(resolved.dt)?, j);
+        }
+        Ok(out)
+    }
+}

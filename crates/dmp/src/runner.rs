@@ -1,0 +1,235 @@
+//! The real-time runner: one `step(dt)` per control tick, allocation-free.
+//!
+//! Per step, with the phase oscillator $\tau \dot\varphi = 1$ (eq. 3), the
+//! shared normalised features $\bar\psi_i(\varphi)$ (evaluated once for all
+//! DOFs) and for each DOF the forcing term
+//! $f = K A \sum_i w_i \bar\psi_i(\varphi)$ (eq. 4, $K$ the amplitude
+//! scale), the damped system (eq. 2)
+//! $\tau^2 \ddot y = \alpha (\beta (g - y) - \tau \dot y) + f$
+//! is advanced by the configured integrator. Period, amplitude scale and
+//! goals requested while running are followed through first-order filters,
+//! so position and velocity never jump.
+
+use cyclic_basis::VonMisesBasis;
+use cyclic_dynamics::{DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator, TransformationSystem};
+
+use crate::error::{Error, Result, positive_spec};
+use crate::model::Model;
+use crate::reproduce::ResolvedSpec;
+
+/// One sample of the runner's output, borrowed from the runner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<'a> {
+    /// Time since the start (s).
+    pub t: f64,
+    /// Canonical phase, wrapped to `[0, 2 pi)` (rad).
+    pub phase: f64,
+    /// Position per DOF.
+    pub position: &'a [f64],
+    /// Velocity per DOF (units/s).
+    pub velocity: &'a [f64],
+    /// Acceleration per DOF at this state (units/s^2).
+    pub acceleration: &'a [f64],
+}
+
+/// Steps a [`Model`] in real time. Built by [`Model::runner`].
+#[derive(Debug, Clone)]
+pub struct Runner {
+    basis: VonMisesBasis,
+    n_kernels: usize,
+    /// Weights, DOF-major: `weights[d * n_kernels + i]`.
+    weights: Vec<f64>,
+    amplitude: Vec<f64>,
+    system: DampedSystem,
+    integrator: Integrator,
+    oscillator: PhaseOscillator,
+    period: ParameterFilter,
+    scale: ParameterFilter,
+    goal: Vec<ParameterFilter>,
+    filter: FilterConfig,
+    y: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    /// Forcing term per DOF at the current phase.
+    forcing: Vec<f64>,
+    /// RK4 forcing at the half and full step.
+    forcing_half: Vec<f64>,
+    forcing_end: Vec<f64>,
+    psi: Vec<f64>,
+    t: f64,
+}
+
+impl Runner {
+    pub(crate) fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
+        let n_dofs = model.dofs().len();
+        let basis = VonMisesBasis::new(model.config().basis.clone())?;
+        let n_kernels = basis.n_kernels();
+        let filter = FilterConfig::default();
+        let tc = filter.time_constant(spec.period)?;
+        let goal = model
+            .dofs()
+            .iter()
+            .zip(&spec.baseline_shift)
+            .map(|(d, shift)| ParameterFilter::new(d.goal + shift, tc))
+            .collect::<std::result::Result<_, _>>()?;
+        let mut runner = Self {
+            n_kernels,
+            weights: model.dofs().iter().flat_map(|d| d.weights.iter().copied()).collect(),
+            amplitude: model.dofs().iter().map(|d| d.amplitude).collect(),
+            system: DampedSystem::new(model.config().alpha, model.config().beta)?,
+            integrator: spec.integrator,
+            oscillator: PhaseOscillator::new(model.initial_phase(), spec.period)?,
+            period: ParameterFilter::new(spec.period, tc)?,
+            scale: ParameterFilter::new(spec.amplitude_scale, tc)?,
+            goal,
+            filter,
+            y: spec.start.clone(),
+            v: spec.start_velocity.clone(),
+            a: vec![0.0; n_dofs],
+            forcing: vec![0.0; n_dofs],
+            forcing_half: vec![0.0; n_dofs],
+            forcing_end: vec![0.0; n_dofs],
+            psi: vec![0.0; n_kernels],
+            basis,
+            t: 0.0,
+        };
+        runner.refresh()?;
+        Ok(runner)
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.y.len()
+    }
+
+    /// The current sample (the state before the next step).
+    pub fn current(&self) -> Sample<'_> {
+        Sample {
+            t: self.t,
+            phase: self.oscillator.phase(),
+            position: &self.y,
+            velocity: &self.v,
+            acceleration: &self.a,
+        }
+    }
+
+    /// Advances by `dt` seconds and returns the new sample. Never allocates.
+    pub fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
+        let dt = positive_spec("dt", dt)?;
+        let tau = self.oscillator.tau();
+        if self.integrator == Integrator::Rk4 {
+            let phi = self.oscillator.phase();
+            Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), phi + 0.5 * dt / tau, &mut self.forcing_half)?;
+            Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), phi + dt / tau, &mut self.forcing_end)?;
+        }
+        for d in 0..self.y.len() {
+            let g = self.goal[d].value();
+            let (f0, fh, f1) = (self.forcing[d], self.forcing_half[d], self.forcing_end[d]);
+            let system = self.system;
+            let half = 0.5 * dt;
+            let mut state = DofState::new(self.y[d], self.v[d]);
+            self.integrator.step(&mut state, dt, |offset, y, v| {
+                let f = if offset <= 0.0 {
+                    f0
+                } else if offset <= half {
+                    fh
+                } else {
+                    f1
+                };
+                system.acceleration(DofState::new(y, v), g, 0.0, tau, f)
+            })?;
+            self.y[d] = state.y;
+            self.v[d] = state.v;
+        }
+        self.oscillator.step(dt)?;
+        let period = self.period.step(dt)?;
+        if period.to_bits() != self.oscillator.period().to_bits() {
+            self.oscillator.set_period(period)?;
+        }
+        self.scale.step(dt)?;
+        for g in &mut self.goal {
+            g.step(dt)?;
+        }
+        self.t += dt;
+        self.refresh()?;
+        Ok(self.current())
+    }
+
+    /// Requests a new period (s); followed smoothly within about a period.
+    pub fn set_period(&mut self, period: f64) -> Result<()> {
+        let period = positive_spec("period", period)?;
+        self.period.set_target(period)?;
+        let tc = self.filter.time_constant(period)?;
+        self.period.set_time_constant(tc)?;
+        self.scale.set_time_constant(tc)?;
+        for g in &mut self.goal {
+            g.set_time_constant(tc)?;
+        }
+        Ok(())
+    }
+
+    /// Requests a new amplitude scale `K` (1 = as demonstrated).
+    pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
+        if !scale.is_finite() || scale < 0.0 {
+            return Err(Error::InvalidSpec { name: "amplitude scale", value: scale, reason: "must be finite and non-negative" });
+        }
+        Ok(self.scale.set_target(scale)?)
+    }
+
+    /// Requests a new goal (baseline) for DOF `dof`.
+    pub fn set_goal(&mut self, dof: usize, goal: f64) -> Result<()> {
+        let n = self.goal.len();
+        let filter = self.goal.get_mut(dof).ok_or_else(|| Error::UnknownDof(format!("{dof} (the model has {n})")))?;
+        if !goal.is_finite() {
+            return Err(Error::InvalidSpec { name: "goal", value: goal, reason: "must be finite" });
+        }
+        Ok(filter.set_target(goal)?)
+    }
+
+    /// The goal DOF `dof` is heading to.
+    pub fn goal(&self, dof: usize) -> Option<f64> {
+        self.goal.get(dof).map(ParameterFilter::target)
+    }
+
+    /// Displaces DOF `dof`'s state by `dy` and `dv` (a perturbation).
+    pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
+        if dof >= self.y.len() {
+            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.y.len())));
+        }
+        if !dy.is_finite() || !dv.is_finite() {
+            return Err(Error::InvalidSpec { name: "perturbation", value: if dy.is_finite() { dv } else { dy }, reason: "must be finite" });
+        }
+        self.y[dof] += dy;
+        self.v[dof] += dv;
+        self.refresh()
+    }
+
+    /// Recomputes the forcing term and accelerations at the current state.
+    fn refresh(&mut self) -> Result<()> {
+        Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), self.oscillator.phase(), &mut self.forcing)?;
+        let tau = self.oscillator.tau();
+        for d in 0..self.y.len() {
+            self.a[d] = self.system.acceleration(DofState::new(self.y[d], self.v[d]), self.goal[d].value(), 0.0, tau, self.forcing[d]);
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn forcing_at(
+        basis: &VonMisesBasis,
+        psi: &mut [f64],
+        weights: &[f64],
+        n_kernels: usize,
+        amplitude: &[f64],
+        scale: f64,
+        phi: f64,
+        out: &mut [f64],
+    ) -> Result<()> {
+        basis.normalized_into(phi, psi)?;
+        for (d, o) in out.iter_mut().enumerate() {
+            let w = &weights[d * n_kernels..(d + 1) * n_kernels];
+            *o = cyclic_dynamics::forcing_unchecked(w, psi, scale * amplitude[d]);
+        }
+        Ok(())
+    }
+}
