@@ -1,0 +1,432 @@
+//! The analysis pipeline: rough period, smoothing, detrending, cyclic
+//! stretches, extrema, instantaneous period, amplitude and midline.
+//!
+//! All thresholds are relative to the signal's own rough period and
+//! amplitude, so scaling time or values (or adding an offset) gives the same
+//! extrema. Time stamps may be irregular.
+
+use serde::{Deserialize, Serialize};
+
+use crate::baseline::{self, PeakLine, Segments};
+use crate::detrend::{local_amplitude, trend};
+use crate::error::{Error, Result};
+use crate::extrema::{ExtremaParams, Extremum, Signals, find_extrema};
+use crate::instantaneous::{envelope, intervals, period};
+use crate::rough_period::rough_period;
+use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
+use crate::stretches::{Stretch, find_stretches, periodicity};
+use crate::util::{median_step, validate};
+
+/// Fewest samples [`Analyzer::analyze`] accepts.
+pub const MIN_SAMPLES: usize = 16;
+
+/// Relative parameters of the analysis. Every threshold is a fraction of the
+/// rough period or of the signal's own amplitude.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisConfig {
+    /// Rough period: the first autocorrelation maximum at least this fraction
+    /// of the highest is taken. Default `0.7`.
+    pub acf_threshold: f64,
+    /// Rough period: number of window sizes `N, N/2, N/4, ...`. Default `4`.
+    pub acf_levels: usize,
+    /// Smoothing window length as a fraction of the rough period. Default
+    /// `0.2` (a 3-sample window when a cycle has ~11 samples).
+    pub smoothing_fraction: f64,
+    /// Savitzky-Golay polynomial order, `2 ..= 5`. Default `3`.
+    pub smoothing_order: usize,
+    /// Local periodicity above which a cyclic stretch starts. Default `0.6`.
+    pub periodicity_enter: f64,
+    /// Local periodicity down to which a cyclic stretch continues. Default `0.25`.
+    pub periodicity_stay: f64,
+    /// Minimum swing between a peak and a valley, as a fraction of the local
+    /// peak-to-valley span `2 a`. Default `0.3`.
+    pub min_prominence: f64,
+    /// Floor of the local amplitude as a fraction of its median over the
+    /// cyclic stretches. Default `0.25`.
+    pub amplitude_floor: f64,
+    /// Two peaks (or valleys) without a valley (peak) between are merged only
+    /// when closer than this many periods. Default `0.75`.
+    pub merge_fraction: f64,
+    /// Consecutive extrema closer than this many periods are removed in
+    /// pairs (glitches). Default `0.15`.
+    pub min_spacing: f64,
+    /// Extrema are relocated on the smoothed signal within this many periods.
+    /// Default `0.25`.
+    pub relocate_fraction: f64,
+    /// An extremum at a stretch edge that does not turn back is kept if its
+    /// speed is below this fraction of `omega a`. Default `0.25`.
+    pub edge_velocity: f64,
+    /// Baseline/amplitude change: a jump of more than this fraction of the
+    /// amplitude between consecutive extrema of one kind. Default `0.25`.
+    pub change_threshold: f64,
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            acf_threshold: 0.7,
+            acf_levels: 4,
+            smoothing_fraction: 0.2,
+            smoothing_order: 3,
+            periodicity_enter: 0.6,
+            periodicity_stay: 0.25,
+            min_prominence: 0.3,
+            amplitude_floor: 0.25,
+            merge_fraction: 0.75,
+            min_spacing: 0.15,
+            relocate_fraction: 0.25,
+            edge_velocity: 0.25,
+            change_threshold: 0.25,
+        }
+    }
+}
+
+/// Runs the analysis with a validated [`AnalysisConfig`].
+#[derive(Debug, Clone)]
+pub struct Analyzer {
+    cfg: AnalysisConfig,
+}
+
+fn check_fraction(
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<()> {
+    if value.is_finite() && value > lo && value <= hi {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+impl Analyzer {
+    /// Validates `cfg`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a field out of range.
+    pub fn new(cfg: AnalysisConfig) -> Result<Self> {
+        check_fraction(
+            "acf_threshold",
+            cfg.acf_threshold,
+            0.0,
+            1.0,
+            "a fraction in (0, 1]",
+        )?;
+        if cfg.acf_levels == 0 || cfg.acf_levels > 16 {
+            return Err(Error::InvalidParameter {
+                name: "acf_levels",
+                value: cfg.acf_levels as f64,
+                expected: "1 ..= 16 window sizes",
+            });
+        }
+        check_fraction(
+            "smoothing_fraction",
+            cfg.smoothing_fraction,
+            0.0,
+            1.0,
+            "a fraction in (0, 1]",
+        )?;
+        if !(2..=MAX_ORDER).contains(&cfg.smoothing_order) {
+            return Err(Error::InvalidParameter {
+                name: "smoothing_order",
+                value: cfg.smoothing_order as f64,
+                expected: "an order from 2 to 5",
+            });
+        }
+        check_fraction(
+            "periodicity_enter",
+            cfg.periodicity_enter,
+            0.0,
+            1.0,
+            "a correlation in (0, 1]",
+        )?;
+        check_fraction(
+            "periodicity_stay",
+            cfg.periodicity_stay,
+            -1.0,
+            cfg.periodicity_enter,
+            "a correlation in (-1, periodicity_enter]",
+        )?;
+        check_fraction(
+            "min_prominence",
+            cfg.min_prominence,
+            0.0,
+            1.0,
+            "a fraction in (0, 1]",
+        )?;
+        check_fraction(
+            "amplitude_floor",
+            cfg.amplitude_floor,
+            -f64::MIN_POSITIVE,
+            1.0,
+            "a fraction in [0, 1]",
+        )?;
+        check_fraction(
+            "merge_fraction",
+            cfg.merge_fraction,
+            0.0,
+            2.0,
+            "a fraction in (0, 2]",
+        )?;
+        check_fraction(
+            "min_spacing",
+            cfg.min_spacing,
+            -f64::MIN_POSITIVE,
+            0.5,
+            "a fraction in [0, 0.5]",
+        )?;
+        check_fraction(
+            "relocate_fraction",
+            cfg.relocate_fraction,
+            -f64::MIN_POSITIVE,
+            0.5,
+            "a fraction in [0, 0.5]",
+        )?;
+        check_fraction(
+            "edge_velocity",
+            cfg.edge_velocity,
+            -f64::MIN_POSITIVE,
+            1.0,
+            "a fraction in [0, 1]",
+        )?;
+        check_fraction(
+            "change_threshold",
+            cfg.change_threshold,
+            0.0,
+            10.0,
+            "a fraction in (0, 10]",
+        )?;
+        Ok(Self { cfg })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AnalysisConfig {
+        &self.cfg
+    }
+
+    /// Rough period of `x` sampled at `t`, in the unit of `t`.
+    ///
+    /// # Errors
+    /// Input validation errors, or [`Error::NoPeriod`].
+    pub fn rough_period(&self, t: &[f64], x: &[f64]) -> Result<f64> {
+        validate(t, x, MIN_SAMPLES)?;
+        rough_period(t, x, self.cfg.acf_threshold, self.cfg.acf_levels)
+    }
+
+    /// Full analysis of `x` sampled at `t` (strictly increasing, may be
+    /// irregular).
+    ///
+    /// # Errors
+    /// Input validation errors ([`Error::LengthMismatch`],
+    /// [`Error::TooFewSamples`], [`Error::NonFinite`],
+    /// [`Error::NonIncreasingTime`]), [`Error::NoPeriod`], or
+    /// [`Error::TooFewExtrema`] when no full cycle is found.
+    pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
+        let p = self.rough_period(t, x)?;
+        self.run(t, x, p)
+    }
+
+    /// Analysis with a given rough period (e.g. the reference coordinate's,
+    /// so all coordinates of one demonstration share it).
+    ///
+    /// # Errors
+    /// As [`Analyzer::analyze`], and [`Error::InvalidParameter`] for a period
+    /// that is not finite or not longer than two time steps.
+    pub fn analyze_with_period(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
+        validate(t, x, MIN_SAMPLES)?;
+        let dt = median_step(t);
+        if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
+            return Err(Error::InvalidParameter {
+                name: "rough_period",
+                value: rough_period,
+                expected: "a finite period longer than two time steps",
+            });
+        }
+        self.run(t, x, rough_period)
+    }
+
+    fn run(&self, t: &[f64], x: &[f64], rough: f64) -> Result<Analysis> {
+        let c = &self.cfg;
+        let sm = smooth_validated(t, x, c.smoothing_fraction * rough, c.smoothing_order);
+        let mut trend_v = Vec::new();
+        trend(t, &sm.position, rough, &mut trend_v);
+        let detrended: Vec<f64> = sm
+            .position
+            .iter()
+            .zip(&trend_v)
+            .map(|(a, b)| a - b)
+            .collect();
+        let mut amp_local = Vec::new();
+        local_amplitude(t, &detrended, rough, &mut amp_local);
+        let dt = median_step(t);
+        let mut rho = Vec::new();
+        periodicity(&detrended, rough / dt, &mut rho);
+        let min_len = (rough / dt).ceil() as usize;
+        let stretches = find_stretches(t, &rho, c.periodicity_enter, c.periodicity_stay, min_len);
+        let params = ExtremaParams {
+            min_prominence: c.min_prominence,
+            amplitude_floor: c.amplitude_floor,
+            merge_fraction: c.merge_fraction,
+            min_spacing: c.min_spacing,
+            relocate_fraction: c.relocate_fraction,
+            edge_velocity: c.edge_velocity,
+        };
+        let sig = Signals {
+            t,
+            position: &sm.position,
+            velocity: &sm.velocity,
+            detrended: &detrended,
+            local_amplitude: &amp_local,
+        };
+        let (peaks, valleys) = find_extrema(&sig, rough, &stretches, &params);
+        let found = peaks.len() + valleys.len();
+        let too_few = Error::TooFewExtrema { found, required: 3 };
+        if peaks.is_empty() || valleys.is_empty() {
+            return Err(too_few);
+        }
+        let mut period_v = Vec::new();
+        if !period(t, &peaks, &valleys, &stretches, &mut period_v) {
+            return Err(too_few);
+        }
+        let mut upper = Vec::new();
+        let mut lower = Vec::new();
+        envelope(t, &peaks, &mut upper);
+        envelope(t, &valleys, &mut lower);
+        let amplitude: Vec<f64> = upper
+            .iter()
+            .zip(&lower)
+            .map(|(p, v)| 0.5 * (p - v))
+            .collect();
+        let midline: Vec<f64> = upper
+            .iter()
+            .zip(&lower)
+            .map(|(p, v)| 0.5 * (p + v))
+            .collect();
+        Ok(Analysis {
+            t: t.to_vec(),
+            rough_period: rough,
+            smoothing: sm.report,
+            position: sm.position,
+            velocity: sm.velocity,
+            acceleration: sm.acceleration,
+            trend: trend_v,
+            periodicity: rho,
+            peaks,
+            valleys,
+            period: period_v,
+            amplitude,
+            midline,
+            stretches,
+            change_threshold: c.change_threshold,
+        })
+    }
+}
+
+/// Result of [`Analyzer::analyze`]: per-sample signals (one value per input
+/// sample) and the extrema and stretches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// The input time stamps.
+    pub t: Vec<f64>,
+    /// Rough period, in the unit of `t`.
+    pub rough_period: f64,
+    /// The smoothing window used.
+    pub smoothing: SmoothingReport,
+    /// Smoothed position.
+    pub position: Vec<f64>,
+    /// Smoothed velocity.
+    pub velocity: Vec<f64>,
+    /// Smoothed acceleration.
+    pub acceleration: Vec<f64>,
+    /// Detrending baseline: running mean over one rough period, applied twice.
+    pub trend: Vec<f64>,
+    /// Local periodicity (correlation at about one period lag), in `[-1, 1]`.
+    pub periodicity: Vec<f64>,
+    /// Peaks, in time order (alternating with `valleys` within a stretch).
+    pub peaks: Vec<Extremum>,
+    /// Valleys, in time order.
+    pub valleys: Vec<Extremum>,
+    /// Instantaneous period.
+    pub period: Vec<f64>,
+    /// Instantaneous amplitude (half peak-to-valley).
+    pub amplitude: Vec<f64>,
+    /// Instantaneous centre between the peak and valley envelopes.
+    pub midline: Vec<f64>,
+    /// Cyclic stretches; no extrema lie outside them.
+    pub stretches: Vec<Stretch>,
+    change_threshold: f64,
+}
+
+impl Analysis {
+    /// Intervals between consecutive peaks of one stretch, in time order.
+    pub fn peak_periods(&self) -> Vec<f64> {
+        intervals(&self.peaks, &self.stretches)
+            .into_iter()
+            .map(|p| p.1)
+            .collect()
+    }
+
+    /// Intervals between consecutive valleys of one stretch, in time order.
+    pub fn valley_periods(&self) -> Vec<f64> {
+        intervals(&self.valleys, &self.stretches)
+            .into_iter()
+            .map(|p| p.1)
+            .collect()
+    }
+
+    /// Mean of the instantaneous amplitude over the samples of the cyclic
+    /// stretches.
+    pub fn mean_amplitude(&self) -> f64 {
+        let (mut s, mut n) = (0.0, 0usize);
+        for st in &self.stretches {
+            for a in &self.amplitude[st.start..=st.end] {
+                s += a;
+                n += 1;
+            }
+        }
+        if n == 0 { f64::NAN } else { s / n as f64 }
+    }
+
+    /// Smoothed position minus the trend.
+    pub fn detrended(&self) -> Vec<f64> {
+        self.position
+            .iter()
+            .zip(&self.trend)
+            .map(|(a, b)| a - b)
+            .collect()
+    }
+
+    /// Median of the smoothed position.
+    pub fn constant_baseline(&self) -> f64 {
+        baseline::constant_baseline(&self.position)
+    }
+
+    /// Per-sample median of the smoothed position over each peak-to-peak cycle.
+    pub fn per_cycle_median(&self) -> Vec<f64> {
+        baseline::per_cycle_median(&self.position, &self.peaks)
+    }
+
+    /// Lines through the peaks.
+    ///
+    /// # Errors
+    /// [`Error::TooFewExtrema`] with fewer than two peaks.
+    pub fn peak_line(&self) -> Result<PeakLine> {
+        PeakLine::fit(&self.peaks)
+    }
+
+    /// Piecewise-constant baseline and amplitude segments, split at jumps of
+    /// more than `change_threshold` amplitudes.
+    ///
+    /// # Errors
+    /// As [`baseline::segments`].
+    pub fn segments(&self) -> Result<Segments> {
+        baseline::segments(&self.t, &self.peaks, &self.valleys, self.change_threshold)
+    }
+}

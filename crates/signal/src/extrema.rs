@@ -1,0 +1,320 @@
+//! Peaks and valleys: alternating, prominence-gated, relocated, sub-sample.
+//!
+//! Detection runs per cyclic stretch on the detrended signal $d$ as a
+//! hysteresis (zig-zag) search: a running maximum becomes a peak once $d$ has
+//! fallen more than the local threshold
+//! $$\delta_i = p \cdot 2 \max(a_i,\\; f\\,\tilde a)$$
+//! below it, then the running minimum becomes a valley once $d$ has risen
+//! $\delta_i$ above it, and so on ($a_i$ the local amplitude, $\tilde a$ its median
+//! over the cyclic stretches, $p$ = `min_prominence`, $f$ = `amplitude_floor`).
+//! So peaks and valleys alternate by construction and every swing is
+//! prominent. Two peak candidates without a qualifying valley between are
+//! merged (the higher kept) only when closer than `merge_fraction` periods;
+//! farther apart, the minimum between them (if it dips at least $\delta/2$) is
+//! inserted as a valley (a knee angle has two valleys per stride). Valleys
+//! likewise.
+//!
+//! Then: pairs of consecutive extrema closer than `min_spacing` periods are
+//! removed, smallest swing first (step-like glitches); an extremum at the edge
+//! of a stretch is judged by its inner side (kept if the signal turns back by
+//! at least $\delta/4$ there or its velocity is below `edge_velocity`
+//! $\cdot \omega a$); each extremum is relocated to the extreme of the smoothed,
+//! non-detrended signal within `relocate_fraction` periods (between its
+//! neighbours), and placed between samples by the parabola through its
+//! three samples.
+
+use crate::stretches::Stretch;
+use crate::util::{median_in_place, parabola_vertex};
+
+/// A peak or valley at sub-sample precision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremum {
+    /// Sample index nearest the extremum (on the smoothed signal).
+    pub index: usize,
+    /// Sub-sample time from the parabola through the three samples.
+    pub t: f64,
+    /// Sub-sample value of the smoothed, non-detrended signal.
+    pub value: f64,
+}
+
+/// Relative parameters of the extrema search (see the module doc).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ExtremaParams {
+    pub(crate) min_prominence: f64,
+    pub(crate) amplitude_floor: f64,
+    pub(crate) merge_fraction: f64,
+    pub(crate) min_spacing: f64,
+    pub(crate) relocate_fraction: f64,
+    pub(crate) edge_velocity: f64,
+}
+
+/// The signals the search looks at, all of one length.
+pub(crate) struct Signals<'a> {
+    pub(crate) t: &'a [f64],
+    pub(crate) position: &'a [f64],
+    pub(crate) velocity: &'a [f64],
+    pub(crate) detrended: &'a [f64],
+    pub(crate) local_amplitude: &'a [f64],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Peak,
+    Valley,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Raw {
+    index: usize,
+    kind: Kind,
+}
+
+/// Peaks and valleys of the cyclic stretches, in time order.
+pub(crate) fn find_extrema(
+    sig: &Signals<'_>,
+    period: f64,
+    stretches: &[Stretch],
+    p: &ExtremaParams,
+) -> (Vec<Extremum>, Vec<Extremum>) {
+    let mut inside: Vec<f64> = stretches
+        .iter()
+        .flat_map(|s| sig.local_amplitude[s.start..=s.end].iter().copied())
+        .collect();
+    let a_med = median_in_place(&mut inside);
+    let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
+    let thr = |i: usize| p.min_prominence * 2.0 * sig.local_amplitude[i].max(floor);
+    let omega = 2.0 * std::f64::consts::PI / period;
+    let mut all: Vec<Raw> = Vec::new();
+    for s in stretches {
+        let mut raw = zigzag(sig, period, s.start, s.end, p, &thr);
+        remove_close_pairs(sig, &mut raw, period * p.min_spacing);
+        let edge_ok = |r: &Raw, towards_end: bool| -> bool {
+            let i = r.index;
+            let range = if towards_end { i..=s.end } else { s.start..=i };
+            let d = &sig.detrended[range];
+            let turn = match r.kind {
+                Kind::Peak => sig.detrended[i] - d.iter().copied().fold(f64::INFINITY, f64::min),
+                Kind::Valley => {
+                    d.iter().copied().fold(f64::NEG_INFINITY, f64::max) - sig.detrended[i]
+                }
+            };
+            let slow = sig.velocity[i].abs()
+                <= p.edge_velocity * omega * sig.local_amplitude[i].max(floor);
+            turn >= 0.25 * thr(i) || slow
+        };
+        if raw.first().is_some_and(|r| !edge_ok(r, false)) {
+            raw.remove(0);
+        }
+        if raw.last().is_some_and(|r| !edge_ok(r, true)) {
+            raw.pop();
+        }
+        all.extend(raw);
+    }
+    relocate(sig, &all, period * p.relocate_fraction)
+}
+
+/// Hysteresis search on `d[start..=end]`; the pending candidate at the end is
+/// emitted too (the edge rule judges it).
+fn zigzag(
+    sig: &Signals<'_>,
+    period: f64,
+    start: usize,
+    end: usize,
+    p: &ExtremaParams,
+    thr: &dyn Fn(usize) -> f64,
+) -> Vec<Raw> {
+    let d = sig.detrended;
+    let t = sig.t;
+    let merge = p.merge_fraction * period;
+    let mut out = Vec::new();
+    let (mut mx, mut mn) = (start, start);
+    // Deepest point since the current candidate (for the insertion rule).
+    let mut dip = start;
+    let mut mode: Option<Kind> = None; // the kind being looked for next
+    for i in start..=end {
+        match mode {
+            None => {
+                if d[i] > d[mx] {
+                    mx = i;
+                }
+                if d[i] < d[mn] {
+                    mn = i;
+                }
+                if d[i] < d[mx] - thr(mx) {
+                    out.push(Raw {
+                        index: mx,
+                        kind: Kind::Peak,
+                    });
+                    mode = Some(Kind::Valley);
+                    mn = i;
+                    dip = i;
+                } else if d[i] > d[mn] + thr(mn) {
+                    out.push(Raw {
+                        index: mn,
+                        kind: Kind::Valley,
+                    });
+                    mode = Some(Kind::Peak);
+                    mx = i;
+                    dip = i;
+                }
+            }
+            Some(Kind::Peak) => {
+                if d[i] > d[mx] {
+                    if t[i] - t[mx] > merge && d[mx] - d[dip] >= 0.5 * thr(mx) {
+                        out.push(Raw {
+                            index: mx,
+                            kind: Kind::Peak,
+                        });
+                        out.push(Raw {
+                            index: dip,
+                            kind: Kind::Valley,
+                        });
+                    }
+                    mx = i;
+                    dip = i;
+                } else if d[i] < d[dip] {
+                    dip = i;
+                }
+                if d[i] < d[mx] - thr(mx) {
+                    out.push(Raw {
+                        index: mx,
+                        kind: Kind::Peak,
+                    });
+                    mode = Some(Kind::Valley);
+                    mn = i;
+                    dip = i;
+                }
+            }
+            Some(Kind::Valley) => {
+                if d[i] < d[mn] {
+                    if t[i] - t[mn] > merge && d[dip] - d[mn] >= 0.5 * thr(mn) {
+                        out.push(Raw {
+                            index: mn,
+                            kind: Kind::Valley,
+                        });
+                        out.push(Raw {
+                            index: dip,
+                            kind: Kind::Peak,
+                        });
+                    }
+                    mn = i;
+                    dip = i;
+                } else if d[i] > d[dip] {
+                    dip = i;
+                }
+                if d[i] > d[mn] + thr(mn) {
+                    out.push(Raw {
+                        index: mn,
+                        kind: Kind::Valley,
+                    });
+                    mode = Some(Kind::Peak);
+                    mx = i;
+                    dip = i;
+                }
+            }
+        }
+    }
+    match mode {
+        Some(Kind::Peak) => out.push(Raw {
+            index: mx,
+            kind: Kind::Peak,
+        }),
+        Some(Kind::Valley) => out.push(Raw {
+            index: mn,
+            kind: Kind::Valley,
+        }),
+        None => {}
+    }
+    out
+}
+
+/// Removes pairs of consecutive extrema closer than `min_gap` in time,
+/// smallest swing first, so alternation is kept.
+fn remove_close_pairs(sig: &Signals<'_>, raw: &mut Vec<Raw>, min_gap: f64) {
+    loop {
+        let mut worst: Option<(usize, f64)> = None;
+        for k in 0..raw.len().saturating_sub(1) {
+            let (a, b) = (raw[k].index, raw[k + 1].index);
+            if sig.t[b] - sig.t[a] < min_gap {
+                let swing = (sig.detrended[a] - sig.detrended[b]).abs();
+                if worst.is_none_or(|(_, w)| swing < w) {
+                    worst = Some((k, swing));
+                }
+            }
+        }
+        match worst {
+            Some((k, _)) => {
+                raw.drain(k..k + 2);
+            }
+            None => return,
+        }
+    }
+}
+
+/// Moves each extremum to the extreme of the smoothed signal within `reach`
+/// (strictly between its neighbours) and refines it by a parabola.
+fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<Extremum>) {
+    let (t, s) = (sig.t, sig.position);
+    let n = t.len();
+    let mut peaks = Vec::new();
+    let mut valleys = Vec::new();
+    let mut prev: Option<usize> = None;
+    for (k, r) in raw.iter().enumerate() {
+        let lo_bound = prev.map_or(0, |p| p + 1);
+        let hi_bound = raw.get(k + 1).map_or(n - 1, |q| q.index.saturating_sub(1));
+        let mut lo = r.index;
+        while lo > lo_bound && t[r.index] - t[lo - 1] <= reach {
+            lo -= 1;
+        }
+        let mut hi = r.index;
+        while hi < hi_bound && t[hi + 1] - t[r.index] <= reach {
+            hi += 1;
+        }
+        let better = |a: f64, b: f64| match r.kind {
+            Kind::Peak => a > b,
+            Kind::Valley => a < b,
+        };
+        let mut best = r.index.clamp(lo, hi);
+        for j in lo..=hi {
+            if better(s[j], s[best]) {
+                best = j;
+            }
+        }
+        // An extreme at the edge of the search range is a slope, not a turn
+        // (a translating coordinate): take the most extreme local turn inside
+        // the range, or keep the detrended location if there is none.
+        if (best == lo && lo > 0) || (best == hi && hi + 1 < n) {
+            let turn =
+                |j: usize| j > 0 && j + 1 < n && !better(s[j - 1], s[j]) && !better(s[j + 1], s[j]);
+            let mut found: Option<usize> = None;
+            for j in lo + 1..hi {
+                if turn(j) && found.is_none_or(|f| better(s[j], s[f])) {
+                    found = Some(j);
+                }
+            }
+            best = found.unwrap_or(r.index);
+        }
+        if prev.is_some_and(|p| best <= p) {
+            continue;
+        }
+        prev = Some(best);
+        let (te, ve) = if best > 0 && best + 1 < n {
+            parabola_vertex(
+                [t[best - 1], t[best], t[best + 1]],
+                [s[best - 1], s[best], s[best + 1]],
+            )
+        } else {
+            (t[best], s[best])
+        };
+        let e = Extremum {
+            index: best,
+            t: te,
+            value: ve,
+        };
+        match r.kind {
+            Kind::Peak => peaks.push(e),
+            Kind::Valley => valleys.push(e),
+        }
+    }
+    (peaks, valleys)
+}

@@ -1,0 +1,76 @@
+//! Instantaneous period, amplitude and midline from the extrema.
+//!
+//! Period: every interval between consecutive peaks, and between consecutive
+//! valleys, of one cyclic stretch gives a sample
+//! $T = t_{k+1} - t_k$ placed at the interval's midpoint
+//! $\tfrac12(t_k + t_{k+1})$; the samples of both kinds are merged in time
+//! order and linearly interpolated to every time stamp, held constant before
+//! the first and after the last.
+//!
+//! Amplitude and midline: the peak envelope $P(t)$ and the valley envelope
+//! $V(t)$ interpolate the extremum values linearly (held at the ends);
+//! $$A(t) = \tfrac12\left(P(t) - V(t)\right), \qquad m(t) = \tfrac12\left(P(t) + V(t)\right).$$
+//! $A$ is half the peak-to-valley distance; $m$ is the instantaneous centre
+//! that a phase estimator subtracts ($x - m$). Envelopes through the extrema
+//! keep a translating coordinate's amplitude free of the translation.
+
+use crate::extrema::Extremum;
+use crate::stretches::Stretch;
+use crate::util::interpolate_points;
+
+fn stretch_of(stretches: &[Stretch], index: usize) -> Option<usize> {
+    stretches
+        .iter()
+        .position(|s| (s.start..=s.end).contains(&index))
+}
+
+/// Consecutive intervals `(midpoint, length)` of one kind within one stretch.
+pub(crate) fn intervals(ext: &[Extremum], stretches: &[Stretch]) -> Vec<(f64, f64)> {
+    ext.windows(2)
+        .filter(|w| {
+            let a = stretch_of(stretches, w[0].index);
+            a.is_some() && a == stretch_of(stretches, w[1].index)
+        })
+        .map(|w| (0.5 * (w[0].t + w[1].t), w[1].t - w[0].t))
+        .collect()
+}
+
+/// Per-sample period; `false` if there is no interval at all.
+pub(crate) fn period(
+    t: &[f64],
+    peaks: &[Extremum],
+    valleys: &[Extremum],
+    stretches: &[Stretch],
+    out: &mut Vec<f64>,
+) -> bool {
+    let mut pts = intervals(peaks, stretches);
+    pts.extend(intervals(valleys, stretches));
+    if pts.is_empty() {
+        return false;
+    }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    // Merge equal midpoints so the interpolation nodes increase strictly.
+    let mut pt: Vec<f64> = Vec::with_capacity(pts.len());
+    let mut pv: Vec<f64> = Vec::with_capacity(pts.len());
+    let mut count = 0.0;
+    for (m, v) in pts {
+        if pt.last().is_some_and(|&l| l >= m) {
+            let k = pv.len() - 1;
+            count += 1.0;
+            pv[k] += (v - pv[k]) / count;
+        } else {
+            pt.push(m);
+            pv.push(v);
+            count = 1.0;
+        }
+    }
+    interpolate_points(&pt, &pv, t, out);
+    true
+}
+
+/// Per-sample envelope of one kind of extrema (needs at least one).
+pub(crate) fn envelope(t: &[f64], ext: &[Extremum], out: &mut Vec<f64>) {
+    let pt: Vec<f64> = ext.iter().map(|e| e.t).collect();
+    let pv: Vec<f64> = ext.iter().map(|e| e.value).collect();
+    interpolate_points(&pt, &pv, t, out);
+}

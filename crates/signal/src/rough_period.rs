@@ -1,0 +1,188 @@
+//! Rough period from averaged, normalised, clipped autocorrelations.
+//!
+//! The signal is resampled onto a uniform grid of its median step `dt` (and
+//! block-averaged down to at most [`MAX_ACF_SAMPLES`] samples). For each window
+//! size $W = N, N/2, N/4, \dots$ (at least [`MIN_WINDOW`] samples) the recording
+//! is cut into half-overlapping windows; in each window the least-squares line
+//! is removed, values are clipped to $\pm 3 \cdot 1.4826\,\mathrm{MAD}$ (so a sensor
+//! spike cannot dominate) and the unbiased normalised autocorrelation
+//!
+//! $$r_w(k) = \frac{\frac{1}{W-k}\sum_{i<W-k} y_i\\,y_{i+k}}{\frac{1}{W}\sum_i y_i^2}, \quad k \le W/3$$
+//!
+//! is formed. The windows' $r_w$ are averaged with equal weight, so the loudest
+//! stretch cannot capture the estimate. On the average, the local maxima after
+//! the first local minimum are candidates; the *first* one reaching
+//! `threshold` (0.7) times the highest is the period of that window size
+//! (refined by a parabola through three lags). The rough period is the median
+//! over the window sizes that found one.
+
+use crate::error::{Error, Result};
+use crate::util::{is_uniform, median_in_place, median_step, resample_uniform};
+
+/// Largest number of (block-averaged) samples the autocorrelation works on.
+pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
+/// Smallest window, in (block-averaged) samples.
+pub(crate) const MIN_WINDOW: usize = 32;
+
+/// Rough period of `(t, x)` in the unit of `t`; inputs must be validated.
+pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) -> Result<f64> {
+    let dt = median_step(t);
+    let uniform = if is_uniform(t, dt) {
+        x.to_vec()
+    } else {
+        resample_uniform(t, x, dt)
+    };
+    let factor = uniform.len().div_ceil(MAX_ACF_SAMPLES).max(1);
+    let y: Vec<f64> = if factor == 1 {
+        uniform
+    } else {
+        uniform
+            .chunks_exact(factor)
+            .map(|c| c.iter().sum::<f64>() / factor as f64)
+            .collect()
+    };
+    let dt_eff = dt * factor as f64;
+    let n = y.len();
+    let no_period = Error::NoPeriod {
+        threshold,
+        max_lag_seconds: (n / 3) as f64 * dt_eff,
+    };
+    if n < MIN_WINDOW {
+        return Err(no_period);
+    }
+    let mut estimates = Vec::new();
+    let mut acc = Vec::new();
+    let mut buf = Vec::new();
+    let mut scratch = Vec::new();
+    for level in 0..levels {
+        let w = n >> level;
+        if w < MIN_WINDOW {
+            break;
+        }
+        let max_lag = w / 3;
+        acc.clear();
+        acc.resize(max_lag + 1, 0.0);
+        let mut count = 0usize;
+        let step = (w / 2).max(1);
+        let mut starts: Vec<usize> = (0..)
+            .map(|k| k * step)
+            .take_while(|&s| s + w <= n)
+            .collect();
+        if starts.last().is_some_and(|&s| s + w < n) {
+            starts.push(n - w);
+        }
+        for &s in &starts {
+            prepare_window(&y[s..s + w], &mut buf, &mut scratch);
+            let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
+            if energy <= 0.0 {
+                continue;
+            }
+            for (k, a) in acc.iter_mut().enumerate() {
+                let m = w - k;
+                let mut sum = 0.0;
+                for i in 0..m {
+                    sum += buf[i] * buf[i + k];
+                }
+                *a += sum / m as f64 / energy;
+            }
+            count += 1;
+        }
+        if count == 0 {
+            continue;
+        }
+        for a in acc.iter_mut() {
+            *a /= count as f64;
+        }
+        if let Some(lag) = pick_lag(&acc, threshold) {
+            estimates.push(lag * dt_eff);
+        }
+    }
+    if estimates.is_empty() {
+        return Err(no_period);
+    }
+    Ok(median_in_place(&mut estimates))
+}
+
+/// Copies `y` into `buf` with its least-squares line removed and clipped to
+/// three robust standard deviations.
+fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
+    let w = y.len() as f64;
+    let mean_i = (w - 1.0) / 2.0;
+    let mean_y = y.iter().sum::<f64>() / w;
+    let mut sxy = 0.0;
+    let mut sxx = 0.0;
+    for (i, &v) in y.iter().enumerate() {
+        let di = i as f64 - mean_i;
+        sxy += di * (v - mean_y);
+        sxx += di * di;
+    }
+    let slope = sxy / sxx;
+    buf.clear();
+    buf.extend(
+        y.iter()
+            .enumerate()
+            .map(|(i, &v)| v - mean_y - slope * (i as f64 - mean_i)),
+    );
+    scratch.clear();
+    scratch.extend(buf.iter().map(|v| v.abs()));
+    let mad = median_in_place(scratch);
+    let limit = 3.0 * 1.4826 * mad;
+    if limit > 0.0 {
+        for v in buf.iter_mut() {
+            *v = v.clamp(-limit, limit);
+        }
+    }
+}
+
+/// The first local maximum after the first local minimum of `r` that reaches
+/// `threshold` times the highest such maximum, as a sub-sample lag.
+fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
+    let n = r.len();
+    if n < 4 {
+        return None;
+    }
+    let first_min = (1..n - 1).find(|&k| r[k] <= r[k - 1] && r[k] <= r[k + 1])?;
+    let maxima: Vec<usize> = (first_min + 1..n - 1)
+        .filter(|&k| r[k] > r[k - 1] && r[k] >= r[k + 1] && r[k] > 0.0)
+        .collect();
+    let highest = maxima
+        .iter()
+        .map(|&k| r[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let k = *maxima.iter().find(|&&k| r[k] >= threshold * highest)?;
+    let (a, b, c) = (r[k - 1], r[k], r[k + 1]);
+    let denom = a - 2.0 * b + c;
+    let offset = if denom < 0.0 {
+        (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    Some(k as f64 + offset)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_period_is_found() {
+        let period = 1.7;
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.01).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos())
+            .collect();
+        let p = rough_period(&t, &x, 0.7, 4).unwrap();
+        assert!((p - period).abs() < 0.01 * period, "{p}");
+    }
+
+    #[test]
+    fn flat_signal_has_no_period() {
+        let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
+        let x = vec![1.0; 200];
+        assert!(matches!(
+            rough_period(&t, &x, 0.7, 4),
+            Err(Error::NoPeriod { .. })
+        ));
+    }
+}

@@ -1,0 +1,366 @@
+//! Zero-phase smoothing with derivatives: a Savitzky-Golay filter, i.e. a local
+//! least-squares polynomial fit on the actual time stamps.
+//!
+//! Around sample $i$ the polynomial
+//! $$p_i(s) = \sum_{k=0}^{q} c_k \left(\frac{s - t_i}{h_t}\right)^k$$
+//! of order $q$ is fitted to the samples with $|t_j - t_i| \le h_t$,
+//! $h_t = (h + \tfrac12)\\,\Delta t$ ($h$ the half width in samples, $\Delta t$ the
+//! median step). Then position $= c_0$, velocity $= c_1 / h_t$, acceleration
+//! $= 2 c_2 / h_t^2$. Irregular sampling is handled because the fit uses the real
+//! $t_j$; near the ends the window keeps its width and slides inwards (the fit
+//! is evaluated off-centre). The order is lowered to $2h$ when the window is
+//! that small (a 3-sample window interpolates a parabola). For a uniform grid
+//! the interior uses precomputed convolution coefficients.
+//!
+//! Values enter the fit relative to $x_i$, so an offset of the signal does not
+//! cost precision.
+
+use crate::error::{Error, Result};
+use crate::util::{is_uniform, median_step, validate};
+
+/// Highest polynomial order accepted.
+pub const MAX_ORDER: usize = 5;
+
+/// The smoothing window that was used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothingReport {
+    /// Window length in samples, `2 h + 1`.
+    pub window_samples: usize,
+    /// Window length in the unit of `t`, `window_samples * median step`.
+    pub window_seconds: f64,
+    /// Polynomial order actually used (at most `window_samples - 1`).
+    pub order: usize,
+}
+
+/// A smoothed signal with its first two time derivatives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Smoothed {
+    /// Smoothed position, one per sample.
+    pub position: Vec<f64>,
+    /// First derivative, per unit of `t`.
+    pub velocity: Vec<f64>,
+    /// Second derivative, per unit of `t` squared.
+    pub acceleration: Vec<f64>,
+    /// The window that was used.
+    pub report: SmoothingReport,
+}
+
+/// Smooths `x` sampled at `t` with a window of about `window_seconds` (rounded
+/// to an odd number of median steps, at least 3) and polynomial order `order`
+/// (`2 ..= 5`), returning position, velocity and acceleration.
+///
+/// Use this to smooth further coordinates of a demonstration with the window
+/// chosen for its reference coordinate (see `Analysis::smoothing`).
+///
+/// # Errors
+/// Input validation errors (length mismatch, fewer than 3 samples, non-finite
+/// values, non-increasing `t`), or [`Error::InvalidParameter`] for a
+/// non-positive window or an order outside `2 ..= 5`.
+pub fn smooth_with_derivatives(
+    t: &[f64],
+    x: &[f64],
+    window_seconds: f64,
+    order: usize,
+) -> Result<Smoothed> {
+    validate(t, x, 3)?;
+    if !(window_seconds.is_finite() && window_seconds > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "window_seconds",
+            value: window_seconds,
+            expected: "a positive finite window length",
+        });
+    }
+    if !(2..=MAX_ORDER).contains(&order) {
+        return Err(Error::InvalidParameter {
+            name: "order",
+            value: order as f64,
+            expected: "an order from 2 to 5",
+        });
+    }
+    Ok(smooth_validated(t, x, window_seconds, order))
+}
+
+/// [`smooth_with_derivatives`] without the checks.
+pub(crate) fn smooth_validated(
+    t: &[f64],
+    x: &[f64],
+    window_seconds: f64,
+    order: usize,
+) -> Smoothed {
+    let n = t.len();
+    let dt = median_step(t);
+    let max_half = (n - 1) / 2;
+    let half =
+        (((window_seconds / dt - 1.0) / 2.0).round().max(1.0) as usize).clamp(1, max_half.max(1));
+    let order = order.min(2 * half);
+    let report = SmoothingReport {
+        window_samples: 2 * half + 1,
+        window_seconds: (2 * half + 1) as f64 * dt,
+        order,
+    };
+    let mut out = Smoothed {
+        position: vec![0.0; n],
+        velocity: vec![0.0; n],
+        acceleration: vec![0.0; n],
+        report,
+    };
+    let ht = (half as f64 + 0.5) * dt;
+    if n >= 2 * half + 1 && is_uniform(t, dt) {
+        smooth_uniform(t, x, half, order, ht, &mut out);
+    } else {
+        for i in 0..n {
+            let (lo, hi) = window_at(t, i, ht, order);
+            let c = fit(t, x, lo, hi, i, ht, order);
+            store(&mut out, i, x[i], c, ht);
+        }
+    }
+    out
+}
+
+fn store(out: &mut Smoothed, i: usize, xi: f64, c: [f64; 3], ht: f64) {
+    out.position[i] = xi + c[0];
+    out.velocity[i] = c[1] / ht;
+    out.acceleration[i] = 2.0 * c[2] / (ht * ht);
+}
+
+/// Interior by convolution, the `half` samples at each end by direct fits.
+fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out: &mut Smoothed) {
+    let n = t.len();
+    let w = 2 * half + 1;
+    // Coefficients from the normal equations on the ideal offsets u_j = j dt / ht.
+    let dt = ht / (half as f64 + 0.5);
+    let offsets: Vec<f64> = (0..w).map(|j| (j as f64 - half as f64) * dt / ht).collect();
+    let inv = normal_inverse(&offsets, order);
+    let mut coef = vec![[0.0; 3]; w];
+    for (j, &u) in offsets.iter().enumerate() {
+        for (k, ck) in coef[j].iter_mut().enumerate().take(order.min(2) + 1) {
+            let mut s = 0.0;
+            let mut p = 1.0;
+            for inv_km in inv[k].iter().take(order + 1) {
+                s += inv_km * p;
+                p *= u;
+            }
+            *ck = s;
+        }
+    }
+    for i in half..n - half {
+        let xi = x[i];
+        let mut c = [0.0; 3];
+        for (cj, &xj) in coef.iter().zip(&x[i - half..=i + half]) {
+            let d = xj - xi;
+            c[0] += cj[0] * d;
+            c[1] += cj[1] * d;
+            c[2] += cj[2] * d;
+        }
+        store(out, i, xi, c, ht);
+    }
+    for i in (0..half).chain(n - half..n) {
+        let (lo, hi) = window_at(t, i, ht, order);
+        let c = fit(t, x, lo, hi, i, ht, order);
+        store(out, i, x[i], c, ht);
+    }
+}
+
+/// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
+/// inwards at the ends and widened to at least `order + 1` samples.
+fn window_at(t: &[f64], i: usize, ht: f64, order: usize) -> (usize, usize) {
+    let n = t.len();
+    let dt_edge = ht / 1e6; // guards the half-step margins against rounding
+    let first = t[0] - 0.5 * (t[1] - t[0]);
+    let last = t[n - 1] + 0.5 * (t[n - 1] - t[n - 2]);
+    let mut a = t[i] - ht;
+    let mut b = t[i] + ht;
+    if a < first {
+        a = first;
+        b = first + 2.0 * ht;
+    } else if b > last {
+        b = last;
+        a = last - 2.0 * ht;
+    }
+    let mut lo = i;
+    while lo > 0 && t[lo - 1] >= a - dt_edge {
+        lo -= 1;
+    }
+    let mut hi = i;
+    while hi + 1 < n && t[hi + 1] <= b + dt_edge {
+        hi += 1;
+    }
+    while hi - lo < order {
+        let left = if lo > 0 {
+            t[i] - t[lo - 1]
+        } else {
+            f64::INFINITY
+        };
+        let right = if hi + 1 < n {
+            t[hi + 1] - t[i]
+        } else {
+            f64::INFINITY
+        };
+        if left <= right {
+            lo -= 1;
+        } else {
+            hi += 1;
+        }
+    }
+    (lo, hi)
+}
+
+/// Least-squares fit of order `order` to `x[lo..=hi] - x[i]` against
+/// `u = (t - t[i]) / ht`; returns `c_0, c_1, c_2`.
+fn fit(t: &[f64], x: &[f64], lo: usize, hi: usize, i: usize, ht: f64, order: usize) -> [f64; 3] {
+    let m = order + 1;
+    let mut moments = [0.0; 2 * MAX_ORDER + 1];
+    let mut rhs = [0.0; MAX_ORDER + 1];
+    for j in lo..=hi {
+        let u = (t[j] - t[i]) / ht;
+        let d = x[j] - x[i];
+        let mut p = 1.0;
+        for (k, mk) in moments.iter_mut().enumerate().take(2 * order + 1) {
+            *mk += p;
+            if k < m {
+                rhs[k] += p * d;
+            }
+            p *= u;
+        }
+    }
+    let mut a = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    for (r, row) in a.iter_mut().enumerate().take(m) {
+        for (c, v) in row.iter_mut().enumerate().take(m) {
+            *v = moments[r + c];
+        }
+    }
+    let sol = solve(a, rhs, m);
+    [
+        sol[0],
+        sol.get(1).copied().unwrap_or(0.0),
+        if order >= 2 { sol[2] } else { 0.0 },
+    ]
+}
+
+/// Rows of `(V^T V)^{-1}` for the Vandermonde matrix of `offsets`.
+fn normal_inverse(offsets: &[f64], order: usize) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1] {
+    let m = order + 1;
+    let mut a = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    for &u in offsets {
+        let mut pu = [1.0; MAX_ORDER + 1];
+        for k in 1..m {
+            pu[k] = pu[k - 1] * u;
+        }
+        for r in 0..m {
+            for c in 0..m {
+                a[r][c] += pu[r] * pu[c];
+            }
+        }
+    }
+    let mut inv = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    for col in 0..m {
+        let mut e = [0.0; MAX_ORDER + 1];
+        e[col] = 1.0;
+        let s = solve(a, e, m);
+        for (r, row) in inv.iter_mut().enumerate().take(m) {
+            row[col] = s[r];
+        }
+    }
+    inv
+}
+
+/// Gaussian elimination with partial pivoting on the leading `m x m` block.
+fn solve(
+    mut a: [[f64; MAX_ORDER + 1]; MAX_ORDER + 1],
+    mut b: [f64; MAX_ORDER + 1],
+    m: usize,
+) -> [f64; MAX_ORDER + 1] {
+    for col in 0..m {
+        let mut piv = col;
+        for r in col + 1..m {
+            if a[r][col].abs() > a[piv][col].abs() {
+                piv = r;
+            }
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        let p = a[col][col];
+        if p == 0.0 {
+            continue;
+        }
+        for r in col + 1..m {
+            let f = a[r][col] / p;
+            if f != 0.0 {
+                for c in col..m {
+                    a[r][c] -= f * a[col][c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
+    }
+    let mut xs = [0.0; MAX_ORDER + 1];
+    for r in (0..m).rev() {
+        let mut s = b[r];
+        for c in r + 1..m {
+            s -= a[r][c] * xs[c];
+        }
+        xs[r] = if a[r][r] == 0.0 { 0.0 } else { s / a[r][r] };
+    }
+    xs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cubic_is_reproduced_with_derivatives_on_jittered_time() {
+        // Order 3 reproduces a cubic exactly, ends included.
+        let t: Vec<f64> = (0..200)
+            .map(|i| i as f64 * 0.01 + 0.003 * ((i * 7919) % 13) as f64 / 13.0)
+            .collect();
+        let f = |s: f64| 1.0 + 2.0 * s - 3.0 * s * s + 0.5 * s * s * s;
+        let x: Vec<f64> = t.iter().map(|&s| f(s)).collect();
+        let sm = smooth_with_derivatives(&t, &x, 0.21, 3).unwrap();
+        for (i, &s) in t.iter().enumerate() {
+            assert!((sm.position[i] - f(s)).abs() < 1e-9);
+            assert!((sm.velocity[i] - (2.0 - 6.0 * s + 1.5 * s * s)).abs() < 1e-7);
+            assert!((sm.acceleration[i] - (-6.0 + 3.0 * s)).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn uniform_fast_path_equals_general_fit() {
+        let t: Vec<f64> = (0..300).map(|i| i as f64 * 0.01).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&s| (3.0 * s).sin() + 0.1 * (17.0 * s).cos())
+            .collect();
+        let fast = smooth_validated(&t, &x, 0.31, 3);
+        let ht = (15.0 + 0.5) * 0.01;
+        for i in 0..t.len() {
+            let (lo, hi) = window_at(&t, i, ht, 3);
+            assert_eq!(hi - lo, 30);
+            let c = fit(&t, &x, lo, hi, i, ht, 3);
+            assert!((fast.position[i] - (x[i] + c[0])).abs() < 1e-12);
+            assert!((fast.velocity[i] - c[1] / ht).abs() < 1e-10);
+        }
+        assert_eq!(fast.report.window_samples, 31);
+    }
+
+    #[test]
+    fn tiny_window_interpolates() {
+        let t: Vec<f64> = (0..11).map(|i| i as f64).collect();
+        let x: Vec<f64> = t.iter().map(|&s| (s * 0.57).sin()).collect();
+        let sm = smooth_with_derivatives(&t, &x, 1.0, 3).unwrap();
+        assert_eq!(sm.report.window_samples, 3);
+        assert_eq!(sm.report.order, 2);
+        for i in 0..11 {
+            assert!((sm.position[i] - x[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_arguments_are_errors() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let x = [0.0; 4];
+        assert!(smooth_with_derivatives(&t, &x, 0.0, 3).is_err());
+        assert!(smooth_with_derivatives(&t, &x, 1.0, 6).is_err());
+        assert!(smooth_with_derivatives(&t, &x[..3], 1.0, 3).is_err());
+    }
+}

@@ -1,0 +1,157 @@
+//! Cyclic stretches: local periodicity with hysteresis.
+//!
+//! On the detrended signal $d$ and with $L$ the rough period in (median)
+//! samples, the local periodicity at the centre of a window pair is
+//! $$\rho = \max_{k \in [0.8L,\\,1.25L]}
+//!   \frac{\sum_{j=s}^{s+W-1} d_j d_{j+k}}
+//!        {\sqrt{\sum_{j=s}^{s+W-1} d_j^2 \sum_{j=s}^{s+W-1} d_{j+k}^2}},
+//!   \quad W = \lceil 1.5 L \rceil,$$
+//! assigned to sample $s + (W + k)/2$ (held towards the ends). A stretch is
+//! entered where $\rho$ exceeds `enter` and left where it falls below `stay`
+//! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
+//! period are dropped.
+
+/// A cyclic stretch of the recording, sample indices `start ..= end`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stretch {
+    /// First sample of the stretch.
+    pub start: usize,
+    /// Last sample of the stretch (inclusive).
+    pub end: usize,
+    /// Time of the first sample.
+    pub t_start: f64,
+    /// Time of the last sample.
+    pub t_end: f64,
+}
+
+/// Per-sample local periodicity `rho` in `[-1, 1]`.
+pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+    let n = d.len();
+    out.clear();
+    out.resize(n, 0.0);
+    let l = lag.max(2.0);
+    let k_lo = ((0.8 * l).floor() as usize).max(1);
+    let k_hi = (1.25 * l).ceil() as usize;
+    let w = ((1.5 * l).ceil() as usize).max(3);
+    let step = (k_lo / 20).max(1);
+    let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
+    e.push(0.0);
+    let mut s = 0.0;
+    for &v in d {
+        s += v * v;
+        e.push(s);
+    }
+    let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
+    let mut p = Vec::with_capacity(n + 1);
+    let mut k = k_lo;
+    while k <= k_hi {
+        if k + w > n {
+            break;
+        }
+        p.clear();
+        p.push(0.0);
+        let mut acc = 0.0;
+        for j in 0..n - k {
+            acc += d[j] * d[j + k];
+            p.push(acc);
+        }
+        for st in 0..=n - k - w {
+            let num = p[st + w] - p[st];
+            let e1 = e[st + w] - e[st];
+            let e2 = e[st + k + w] - e[st + k];
+            let den = (e1 * e2).sqrt();
+            let r = if den > 0.0 { num / den } else { 0.0 };
+            let c = st + (w + k) / 2;
+            if r > best[c] {
+                best[c] = r;
+            }
+        }
+        k += step;
+    }
+    // Hold the first and last assigned values towards the ends.
+    let first = best.iter().position(|v| v.is_finite());
+    let Some(first) = first else {
+        return;
+    };
+    let last = best.iter().rposition(|v| v.is_finite()).unwrap_or(first);
+    let mut held = best[first];
+    for (i, o) in out.iter_mut().enumerate() {
+        if best[i].is_finite() {
+            held = best[i];
+        }
+        *o = if i < first {
+            best[first]
+        } else if i > last {
+            best[last]
+        } else {
+            held
+        };
+    }
+}
+
+/// Stretches where `rho` enters above `enter` and stays above `stay`, at
+/// least `min_len` samples long.
+pub(crate) fn find_stretches(
+    t: &[f64],
+    rho: &[f64],
+    enter: f64,
+    stay: f64,
+    min_len: usize,
+) -> Vec<Stretch> {
+    let mut out = Vec::new();
+    let n = rho.len();
+    let mut i = 0;
+    while i < n {
+        if rho[i] > enter {
+            // Extend backwards and forwards while above `stay`.
+            let mut start = i;
+            while start > 0 && rho[start - 1] > stay {
+                start -= 1;
+            }
+            let mut end = i;
+            while end + 1 < n && rho[end + 1] > stay {
+                end += 1;
+            }
+            if end + 1 - start >= min_len {
+                out.push(Stretch {
+                    start,
+                    end,
+                    t_start: t[start],
+                    t_end: t[end],
+                });
+            }
+            i = end + 1;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_with_silent_middle() {
+        let n = 3000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let d: Vec<f64> = (0..n)
+            .map(|i| {
+                if (1000..2000).contains(&i) {
+                    0.0
+                } else {
+                    (i as f64 * 2.0 * std::f64::consts::PI / 100.0).cos()
+                }
+            })
+            .collect();
+        let mut rho = Vec::new();
+        periodicity(&d, 100.0, &mut rho);
+        assert!(rho[500] > 0.99);
+        assert!(rho[1500] < 0.25);
+        let s = find_stretches(&t, &rho, 0.6, 0.25, 100);
+        assert_eq!(s.len(), 2);
+        assert!(s[0].end > 950 && s[0].end < 1250, "{s:?}");
+        assert!(s[1].start > 1750 && s[1].start < 2050, "{s:?}");
+    }
+}
