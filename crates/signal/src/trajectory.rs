@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 
 /// Fewest samples a trajectory may hold (the analysis asks for more).
-pub const MIN_SAMPLES: usize = 4;
+pub const MIN_TRAJECTORY_SAMPLES: usize = 4;
 
 /// One demonstration: strictly increasing time stamps `t` (s) and `D` named
 /// coordinates sampled at those instants (the demo's units, metres for a
@@ -62,11 +62,11 @@ impl Trajectory {
                 });
             }
         }
-        if t.len() < MIN_SAMPLES {
+        if t.len() < MIN_TRAJECTORY_SAMPLES {
             return Err(Error::TooFewRows {
                 source_name: source,
                 found: t.len(),
-                required: MIN_SAMPLES,
+                required: MIN_TRAJECTORY_SAMPLES,
             });
         }
         check_time(&source, &t, 0)?;
@@ -118,7 +118,7 @@ impl Trajectory {
         self.t.len()
     }
 
-    /// Always false: a trajectory holds at least [`MIN_SAMPLES`] samples.
+    /// Always false: a trajectory holds at least [`MIN_TRAJECTORY_SAMPLES`] samples.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
