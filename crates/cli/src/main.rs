@@ -1,2 +1,62 @@
-//! The `cyclic` command.
-fn main() {}
+//! The `cyclic` command: learn cyclic skills from demonstrations and
+//! reproduce them.
+//!
+//! Every failure prints one line, `error: ...`, on stderr and exits with
+//! code 2; success exits with 0.
+
+mod analyze;
+mod common;
+mod learn;
+mod reproduce;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Learn robot skills with cyclic motions (painting, polishing, wiping)
+/// from a few demonstrations, and reproduce them at any period, amplitude
+/// and baseline.
+#[derive(Debug, Parser)]
+#[command(name = "cyclic", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Peaks, valleys, periods, amplitude, trend and phase of demonstrations.
+    Analyze(analyze::Args),
+    /// Learn a model from demonstrations (CSV: header `t,<name>,...`).
+    Learn(learn::Args),
+    /// Reproduce a learned model as CSV.
+    Reproduce(reproduce::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Analyze(args) => analyze::run(&args),
+        Command::Learn(args) => learn::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// The error and its causes on one line.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if !parts.iter().any(|p| p.contains(&text)) {
+            parts.push(text);
+        }
+    }
+    parts.join(": ")
+}

@@ -27,7 +27,7 @@ pub use crate::{
     config::LearnerConfig,
     error::{Error, Result},
     learner::Learner,
-    model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats},
+    model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats, write_atomically},
     prepare::{DemoAnalysis, SetAnalysis, analyze_set},
     reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec},
     runner::{Runner, Sample},
