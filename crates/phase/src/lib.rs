@@ -1,3 +1,43 @@
-//! Phase estimation for cyclic demonstrations: instantaneous, constant-frequency and peak-interpolated phase.
+//! Phase estimation for cyclic demonstrations: instantaneous,
+//! constant-frequency and peak-interpolated phase.
 //!
-//! (Being built; see `docs/ARCHITECTURE.md`.)
+//! The instantaneous protophase of one demonstration (paper eq. 6, sign fixed
+//! so that the phase increases with time) is
+//!
+//! $$\theta_j = \operatorname{unwrap}\\,\operatorname{atan2}\big(-v_j,\\; w_j (x_j - b_j)\big),
+//!   \quad w_j = \frac{2\pi}{T_j},$$
+//!
+//! so that `x = b + A cos(w t)` gives `theta = w t`: peaks at `0 mod 2 pi`,
+//! valleys at `pi`. It is made monotone, held before the motion onset
+//! ([`protophase`]), re-mapped to a phase that advances uniformly in time on
+//! average ([`PhaseMap`]) and aligned across demonstrations
+//! ([`align_starts`]); [`PhaseEstimator::estimate_set`] runs the whole chain
+//! on a set. The constant-frequency phase of the paper's eq. 3
+//! ([`constant_frequency_phase`]) and a phase linear between peaks
+//! ([`peak_interpolated_phase`]) are the alternatives.
+//!
+//! Inputs are plain slices; every caller mistake (lengths, NaN, non-positive
+//! periods, time order) is an [`Error`]. Results are deterministic: all sums
+//! run sequentially in sample order.
+mod align;
+mod config;
+mod constant;
+mod error;
+mod estimator;
+mod input;
+mod map;
+mod peaks;
+mod protophase;
+
+// The whole public surface, in one place.
+pub use crate::{
+    align::{StartAlignment, align_starts},
+    config::{PhaseConfig, PhaseMethod},
+    constant::{ConstantPhase, constant_frequency_phase},
+    error::{Error, Result},
+    estimator::{DemoPhase, PhaseDiagnostics, PhaseEstimator, PhaseSet},
+    input::{DemoPhaseInput, PhaseInput},
+    map::PhaseMap,
+    peaks::{peak_interpolated_phase, select_reference},
+    protophase::{Protophase, circularity, protophase},
+};

@@ -1,0 +1,204 @@
+//! The phase of a set of demonstrations.
+
+use std::f64::consts::{PI, TAU};
+
+use crate::{
+    DemoPhaseInput, Error, PhaseConfig, PhaseMap, PhaseMethod, Result, align_starts,
+    constant_frequency_phase,
+    input::{check_times, interp},
+    peak_interpolated_phase, protophase,
+};
+
+/// Per-demonstration diagnostics of the protophase (computed for every method).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseDiagnostics {
+    /// Backward steps repaired in the protophase.
+    pub repairs: usize,
+    /// Index of the first moving sample.
+    pub onset: usize,
+    /// Circularity of the frequency-scaled phase plot, in `[0, 1]`.
+    pub circularity: f64,
+    /// Fourier angular frequency (rad/s) for [`PhaseMethod::Constant`].
+    pub omega: Option<f64>,
+}
+
+/// One demonstration's phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoPhase {
+    /// Phase `phi_j` (rad) per sample, after the map and start alignment.
+    pub phase: Vec<f64>,
+    /// Whole turns added by the start alignment.
+    pub turns: i64,
+    /// Diagnostics.
+    pub diagnostics: PhaseDiagnostics,
+}
+
+/// The phase of a set of demonstrations, shared by all their DOFs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseSet {
+    /// Method used.
+    pub method: PhaseMethod,
+    /// Per demonstration, in input order.
+    pub demos: Vec<DemoPhase>,
+    /// Mean of the aligned start phases (rad): the reproduction's initial phase.
+    pub mean_initial_phase: f64,
+    /// Protophase-to-phase map (identity unless the instantaneous method runs
+    /// with the map on).
+    pub map: PhaseMap,
+    /// Phase of the valleys (rad, in `[0, 2 pi)`): `2 pi F(pi)` for the
+    /// instantaneous method, the circular mean of the phase at the valley
+    /// times for the others (`pi` without valleys).
+    pub valley_phase: f64,
+}
+
+/// Estimates the phase of demonstration sets with a validated [`PhaseConfig`].
+///
+/// ```
+/// use cyclic_phase::{DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput};
+/// let w = std::f64::consts::TAU / 2.0;
+/// let t: Vec<f64> = (0..1000).map(|j| 0.01 * j as f64).collect();
+/// let x: Vec<f64> = t.iter().map(|t| (w * t + 0.5).cos()).collect();
+/// let v: Vec<f64> = t.iter().map(|t| -w * (w * t + 0.5).sin()).collect();
+/// let (b, period, amp) = (vec![0.0; 1000], vec![2.0; 1000], vec![1.0; 1000]);
+/// let signal = PhaseInput { t: &t, x: &x, v: &v, midline: &b, period: &period, amplitude: &amp };
+/// let demo = DemoPhaseInput { signal, peak_times: &[], valley_times: &[] };
+/// let set = PhaseEstimator::new(PhaseConfig::default())?.estimate_set(&[demo])?;
+/// assert!((set.mean_initial_phase - 0.5).abs() < 1e-3);
+/// assert!((set.valley_phase - std::f64::consts::PI).abs() < 1e-3);
+/// # Ok::<(), cyclic_phase::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct PhaseEstimator {
+    cfg: PhaseConfig,
+}
+
+impl PhaseEstimator {
+    /// Validates the configuration.
+    pub fn new(cfg: PhaseConfig) -> Result<Self> {
+        cfg.validate()?;
+        Ok(Self { cfg })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &PhaseConfig {
+        &self.cfg
+    }
+
+    /// Phase of every demonstration:
+    ///
+    /// 1. per demonstration the protophase ([`protophase`], giving the
+    ///    diagnostics) and the phase of the chosen method
+    ///    ([`PhaseMethod::Instantaneous`]: the protophase;
+    ///    [`PhaseMethod::Constant`]: [`constant_frequency_phase`];
+    ///    [`PhaseMethod::Peaks`]: [`peak_interpolated_phase`]);
+    /// 2. for the instantaneous method with the map on, [`PhaseMap::fit`] over
+    ///    all demonstrations and `phi = map(theta)`;
+    /// 3. start alignment ([`align_starts`]) of the resulting phases.
+    ///
+    /// Errors: [`Error::NoDemos`], any per-demonstration error wrapped in
+    /// [`Error::Demo`], [`Error::NoSteadyCycle`] when the map has no cycle.
+    pub fn estimate_set(&self, demos: &[DemoPhaseInput<'_>]) -> Result<PhaseSet> {
+        if demos.is_empty() {
+            return Err(Error::NoDemos);
+        }
+        let cfg = &self.cfg;
+        let mut phases = Vec::with_capacity(demos.len());
+        let mut diagnostics = Vec::with_capacity(demos.len());
+        for (m, d) in demos.iter().enumerate() {
+            let (phase, diag) = self.demo_phase(d).map_err(|e| e.in_demo(m))?;
+            phases.push(phase);
+            diagnostics.push(diag);
+        }
+        let map = if cfg.method == PhaseMethod::Instantaneous && cfg.protophase_map {
+            let pairs: Vec<(&[f64], &[f64])> = demos
+                .iter()
+                .zip(&phases)
+                .map(|(d, th)| (d.signal.t, th.as_slice()))
+                .collect();
+            let map = PhaseMap::fit(&pairs, cfg.map_knots)?;
+            for th in &mut phases {
+                th.iter_mut().for_each(|p| *p = map.map(*p));
+            }
+            map
+        } else {
+            PhaseMap::identity()
+        };
+        let starts: Vec<f64> = phases.iter().map(|p| p[0]).collect();
+        let (turns, mean_initial_phase) = if cfg.align_starts {
+            let a = align_starts(&starts)?;
+            for (p, &k) in phases.iter_mut().zip(&a.turns) {
+                let shift = TAU * k as f64;
+                p.iter_mut().for_each(|v| *v += shift);
+            }
+            (a.turns, a.mean_initial_phase)
+        } else {
+            let mean = starts.iter().sum::<f64>() / starts.len() as f64;
+            (vec![0; starts.len()], mean)
+        };
+        let valley_phase = if cfg.method == PhaseMethod::Instantaneous {
+            map.valley_phase()
+        } else {
+            valley_phase_at_times(demos, &phases)
+        };
+        let demos = phases
+            .into_iter()
+            .zip(turns)
+            .zip(diagnostics)
+            .map(|((phase, turns), diagnostics)| DemoPhase {
+                phase,
+                turns,
+                diagnostics,
+            })
+            .collect();
+        Ok(PhaseSet {
+            method: cfg.method,
+            demos,
+            mean_initial_phase,
+            map,
+            valley_phase,
+        })
+    }
+
+    /// The unmapped, unaligned phase of one demonstration and its diagnostics.
+    fn demo_phase(&self, d: &DemoPhaseInput<'_>) -> Result<(Vec<f64>, PhaseDiagnostics)> {
+        let proto = protophase(&d.signal, &self.cfg)?;
+        check_times("valley_times", d.valley_times)?;
+        let mut diag = PhaseDiagnostics {
+            repairs: proto.repairs,
+            onset: proto.onset,
+            circularity: proto.circularity,
+            omega: None,
+        };
+        let phase = match self.cfg.method {
+            PhaseMethod::Instantaneous => proto.theta,
+            PhaseMethod::Constant => {
+                let s = &d.signal;
+                let c =
+                    constant_frequency_phase(s.t, s.x, s.midline, self.cfg.spectral_oversampling)?;
+                diag.omega = Some(c.omega);
+                c.phase
+            }
+            PhaseMethod::Peaks => peak_interpolated_phase(d.signal.t, d.peak_times)?,
+        };
+        Ok((phase, diag))
+    }
+}
+
+/// Circular mean, in `[0, 2 pi)`, of the phase at every valley time inside
+/// its recording; `pi` if there is none.
+fn valley_phase_at_times(demos: &[DemoPhaseInput<'_>], phases: &[Vec<f64>]) -> f64 {
+    let (mut sin, mut cos) = (0.0, 0.0);
+    for (d, p) in demos.iter().zip(phases) {
+        for &tv in d.valley_times {
+            if let Some(phi) = interp(d.signal.t, p, tv) {
+                sin += phi.sin();
+                cos += phi.cos();
+            }
+        }
+    }
+    if sin == 0.0 && cos == 0.0 {
+        PI
+    } else {
+        sin.atan2(cos).rem_euclid(TAU)
+    }
+}

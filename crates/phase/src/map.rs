@@ -1,0 +1,334 @@
+//! The protophase-to-phase transform.
+
+use std::f64::consts::{PI, TAU};
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    Error, Result,
+    input::{check_finite, check_len, check_times},
+};
+
+/// Monotone map from protophase `theta` to phase `phi`:
+///
+/// $$\phi = 2\pi\\,\big(k + F(\theta - 2\pi k)\big), \quad k = \lfloor \theta / 2\pi \rfloor$$
+///
+/// `F` is tabulated on `K` uniform knots `theta_i = 2 pi i / (K - 1)` with
+/// `F_0 = 0`, `F_{K-1} = 1`, non-decreasing, and interpolated linearly (which
+/// keeps it monotone and exactly invertible). Peaks (`theta = 0 mod 2 pi`) stay
+/// at `phi = 0 mod 2 pi`; valleys move to [`PhaseMap::valley_phase`].
+/// [`PhaseMap::fit`] sets `F` to the mean fraction of a cycle's time elapsed
+/// at each protophase, so that `phi` advances uniformly in time on average.
+///
+/// Deserialization validates the table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PhaseMapTable", into = "PhaseMapTable")]
+pub struct PhaseMap {
+    f: Vec<f64>,
+    cycles: usize,
+}
+
+/// Serialized form of [`PhaseMap`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PhaseMapTable {
+    /// `F` at the knots.
+    knots: Vec<f64>,
+    /// Cycles the table was fitted on (0 for the identity).
+    cycles: usize,
+}
+
+impl TryFrom<PhaseMapTable> for PhaseMap {
+    type Error = Error;
+    fn try_from(t: PhaseMapTable) -> Result<Self> {
+        PhaseMap::from_knots(t.knots, t.cycles)
+    }
+}
+
+impl From<PhaseMap> for PhaseMapTable {
+    fn from(m: PhaseMap) -> Self {
+        PhaseMapTable {
+            knots: m.f,
+            cycles: m.cycles,
+        }
+    }
+}
+
+impl PhaseMap {
+    /// The identity map `phi = theta` (the raw-protophase option).
+    pub fn identity() -> Self {
+        PhaseMap {
+            f: vec![0.0, 1.0],
+            cycles: 0,
+        }
+    }
+
+    /// A map from a table of `F` at uniform knots on `[0, 2 pi]`.
+    ///
+    /// Errors: [`Error::InvalidMap`] unless there are at least 2 finite,
+    /// non-decreasing values with `F_0 = 0` and `F_{K-1} = 1`.
+    #[allow(clippy::float_cmp)] // the end values are exact by definition
+    pub fn from_knots(f: Vec<f64>, cycles: usize) -> Result<Self> {
+        let bad = |index, reason| Err(Error::InvalidMap { index, reason });
+        if f.len() < 2 {
+            return bad(f.len(), "need at least 2 knots");
+        }
+        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            return bad(i, "not finite");
+        }
+        if f[0] != 0.0 {
+            return bad(0, "F(0) must be 0");
+        }
+        if f[f.len() - 1] != 1.0 {
+            return bad(f.len() - 1, "F(2 pi) must be 1");
+        }
+        if let Some(i) = f.windows(2).position(|w| w[1] < w[0]) {
+            return bad(i + 1, "F must not decrease");
+        }
+        Ok(PhaseMap { f, cycles })
+    }
+
+    /// Fits the map over the steady cycles of several demonstrations, each
+    /// given as `(t, theta)`: sample times and a protophase that never
+    /// decreases and steps by at most `pi` (as [`crate::protophase`] returns).
+    ///
+    /// A demonstration contributes every complete cycle `k`, the span
+    /// `[2 pi k, 2 pi (k + 1))` with `theta_0 < 2 pi k` and
+    /// `theta_{n-1} >= 2 pi (k + 1)` (so a start held at a multiple of
+    /// `2 pi` does not count its rest). With `t_k(theta)` the time at which
+    /// the protophase first reaches `theta` (linear between samples),
+    ///
+    /// $$F(\vartheta_i) = \frac{1}{C} \sum_{\text{cycles}}
+    ///   \frac{t_k(2\pi k + \vartheta_i) - t_k(2\pi k)}{t_k(2\pi (k + 1)) - t_k(2\pi k)}$$
+    ///
+    /// averaged over all `C` cycles of all demonstrations with equal weight.
+    ///
+    /// Errors: [`Error::InvalidConfig`] for `knots < 2`, input errors
+    /// (lengths, finiteness, time order, [`Error::BadProtophaseStep`]), each
+    /// tagged with its demonstration, and [`Error::NoSteadyCycle`] when no
+    /// demonstration holds a complete cycle.
+    pub fn fit(demos: &[(&[f64], &[f64])], knots: usize) -> Result<Self> {
+        if !(2..=1 << 16).contains(&knots) {
+            return Err(Error::InvalidConfig {
+                field: "map_knots",
+                value: knots as f64,
+                reason: "must lie in [2, 65536]",
+            });
+        }
+        if demos.is_empty() {
+            return Err(Error::NoDemos);
+        }
+        let mut sum = vec![0.0; knots];
+        let mut cycles = 0usize;
+        for (m, &(t, theta)) in demos.iter().enumerate() {
+            check_fit_input(t, theta).map_err(|e| e.in_demo(m))?;
+            cycles += accumulate_cycles(t, theta, &mut sum);
+        }
+        if cycles == 0 {
+            return Err(Error::NoSteadyCycle { demos: demos.len() });
+        }
+        let c = cycles as f64;
+        let mut level = 0.0;
+        let mut f: Vec<f64> = sum
+            .iter()
+            .map(|s| {
+                level = (s / c).clamp(level, 1.0);
+                level
+            })
+            .collect();
+        f[0] = 0.0;
+        f[knots - 1] = 1.0;
+        Ok(PhaseMap { f, cycles })
+    }
+
+    /// `F` at the knots `2 pi i / (K - 1)`.
+    pub fn knots(&self) -> &[f64] {
+        &self.f
+    }
+
+    /// Number of cycles the map was fitted on (0 for the identity).
+    pub fn cycles(&self) -> usize {
+        self.cycles
+    }
+
+    /// `true` if `F` is the identity.
+    pub fn is_identity(&self) -> bool {
+        let k = (self.f.len() - 1) as f64;
+        self.f
+            .iter()
+            .enumerate()
+            .all(|(i, v)| (v - i as f64 / k).abs() <= 4.0 * f64::EPSILON)
+    }
+
+    /// `F(r)` for `r` in `[0, 2 pi]`.
+    fn f_of(&self, r: f64) -> f64 {
+        let segments = self.f.len() - 1;
+        let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
+        let i = (u.floor() as usize).min(segments - 1);
+        let s = u - i as f64;
+        self.f[i] + s * (self.f[i + 1] - self.f[i])
+    }
+
+    /// Phase of a protophase, `phi = 2 pi (k + F(theta mod 2 pi))`. NaN maps to NaN.
+    pub fn map(&self, theta: f64) -> f64 {
+        let k = (theta / TAU).floor();
+        let r = theta - TAU * k;
+        TAU * (k + self.f_of(r))
+    }
+
+    /// Protophase of a phase: the inverse of [`PhaseMap::map`]. Where `F` is
+    /// flat (a protophase span that no cycle spent time in) the smallest
+    /// protophase is returned.
+    pub fn unmap(&self, phi: f64) -> f64 {
+        let k = (phi / TAU).floor();
+        let target = (phi / TAU - k).clamp(0.0, 1.0);
+        let segments = self.f.len() - 1;
+        // First knot with F > target; the segment ends there.
+        let hi = self.f.partition_point(|&v| v <= target).clamp(1, segments);
+        let lo = hi - 1;
+        let df = self.f[hi] - self.f[lo];
+        let s = if df > 0.0 {
+            ((target - self.f[lo]) / df).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        TAU * (k + (lo as f64 + s) / segments as f64)
+    }
+
+    /// Phase of the valleys, `phi_v = 2 pi F(pi)` (`pi` for the identity).
+    pub fn valley_phase(&self) -> f64 {
+        TAU * self.f_of(PI)
+    }
+}
+
+/// Checks one `(t, theta)` pair for [`PhaseMap::fit`].
+fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
+    if t.is_empty() {
+        return Err(Error::Empty { name: "t" });
+    }
+    check_times("t", t)?;
+    check_len("theta", t.len(), theta)?;
+    check_finite("theta", theta)?;
+    match theta
+        .windows(2)
+        .position(|w| !(w[1] - w[0] >= 0.0 && w[1] - w[0] <= PI))
+    {
+        Some(i) => Err(Error::BadProtophaseStep {
+            index: i + 1,
+            step: theta[i + 1] - theta[i],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Adds the time fractions of every complete cycle of one demonstration to
+/// `sum` (one entry per knot); returns the number of cycles.
+fn accumulate_cycles(t: &[f64], theta: &[f64], sum: &mut [f64]) -> usize {
+    let n = theta.len();
+    let first = (theta[0] / TAU).floor() as i64 + 1;
+    let last = (theta[n - 1] / TAU).floor() as i64 - 1;
+    if n < 2 || last < first {
+        return 0;
+    }
+    let segments = (sum.len() - 1) as f64;
+    // Time at which theta first reaches `level`, scanning forward from `j`
+    // (levels are visited in increasing order).
+    let reach = |level: f64, j: &mut usize| {
+        while *j < n - 1 && theta[*j] < level {
+            *j += 1;
+        }
+        let (a, b) = (theta[*j - 1], theta[*j]);
+        let s = if b > a { (level - a) / (b - a) } else { 1.0 };
+        t[*j - 1] + s.clamp(0.0, 1.0) * (t[*j] - t[*j - 1])
+    };
+    let mut times = vec![0.0; sum.len()];
+    let mut j = 1;
+    for k in first..=last {
+        let base = TAU * k as f64;
+        for (i, ti) in times.iter_mut().enumerate() {
+            *ti = reach(base + TAU * (i as f64 / segments), &mut j);
+        }
+        let t0 = times[0];
+        let span = times[times.len() - 1] - t0;
+        for (acc, ti) in sum.iter_mut().zip(&times) {
+            *acc += (ti - t0) / span;
+        }
+    }
+    (last - first + 1) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identity_maps_and_unmaps_exactly() {
+        let m = PhaseMap::identity();
+        assert!(m.is_identity());
+        for th in [-7.3, -PI, 0.0, 0.4, PI, 6.0, 40.1] {
+            assert!((m.map(th) - th).abs() < 1e-12, "{th}");
+            assert!((m.unmap(th) - th).abs() < 1e-12, "{th}");
+        }
+        assert!((m.valley_phase() - PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn table_invariants_are_checked() {
+        assert!(PhaseMap::from_knots(vec![0.0], 0).is_err());
+        assert!(PhaseMap::from_knots(vec![0.1, 1.0], 0).is_err());
+        assert!(PhaseMap::from_knots(vec![0.0, 0.9], 0).is_err());
+        assert!(PhaseMap::from_knots(vec![0.0, 0.6, 0.5, 1.0], 0).is_err());
+        assert!(PhaseMap::from_knots(vec![0.0, f64::NAN, 1.0], 0).is_err());
+        let m = PhaseMap::from_knots(vec![0.0, 0.7, 1.0], 1).unwrap();
+        assert!((m.valley_phase() - 0.7 * TAU).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unmap_inverts_a_skewed_map() {
+        let m = PhaseMap::from_knots(vec![0.0, 0.1, 0.15, 0.5, 0.5, 0.8, 1.0], 3).unwrap();
+        for i in 0..200 {
+            let th = -10.0 + 0.13 * i as f64;
+            let back = m.unmap(m.map(th));
+            // Exact except inside the flat knot span [3, 4] of F.
+            let r = th.rem_euclid(TAU) / TAU * 6.0;
+            if !(3.0..=4.0).contains(&r) {
+                assert!((back - th).abs() < 1e-12, "{th} -> {back}");
+            }
+            assert!(m.map(back) - m.map(th) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn fit_recovers_a_known_warp() {
+        // theta(t) within each cycle: theta = 2 pi g(s), s the time fraction,
+        // g(s) = s + 0.1 sin(2 pi s) / (2 pi) ... with F = g^{-1}.
+        let g = |s: f64| s + 0.12 * (TAU * s).sin() / TAU;
+        let n = 4000;
+        let t: Vec<f64> = (0..n).map(|j| j as f64 * 0.005).collect();
+        let period = 1.3;
+        let theta: Vec<f64> = t
+            .iter()
+            .map(|&ti| {
+                let c = (ti / period + 0.3).floor();
+                let s = ti / period + 0.3 - c;
+                TAU * (c + g(s))
+            })
+            .collect();
+        let m = PhaseMap::fit(&[(&t, &theta)], 129).unwrap();
+        assert_eq!(m.cycles(), 14);
+        for (i, &f) in m.knots().iter().enumerate() {
+            let th = i as f64 / 128.0;
+            // g(F) = theta / 2 pi.
+            assert!((g(f) - th).abs() < 2e-4, "knot {i}: {f}");
+        }
+        assert!(matches!(
+            PhaseMap::fit(&[(&t[..100], &theta[..100])], 129),
+            Err(Error::NoSteadyCycle { demos: 1 })
+        ));
+        let back: Vec<f64> = theta.iter().rev().copied().collect();
+        assert!(matches!(
+            PhaseMap::fit(&[(&t, &back)], 129),
+            Err(Error::Demo { index: 0, .. })
+        ));
+    }
+}

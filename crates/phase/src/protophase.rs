@@ -1,0 +1,162 @@
+//! The instantaneous protophase of paper eq. 6.
+
+use std::f64::consts::{PI, TAU};
+
+use crate::{Error, PhaseConfig, PhaseInput, Result};
+
+/// The protophase of one demonstration and its diagnostics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Protophase {
+    /// Unwrapped, non-decreasing protophase `theta_j` (rad), one per sample.
+    pub theta: Vec<f64>,
+    /// Samples raised to the running maximum because noise stepped the angle
+    /// backwards.
+    pub repairs: usize,
+    /// Index of the first moving sample (`|v_j| >= onset_fraction * w_j * A_j`);
+    /// `theta` is held at `theta[onset]` before it.
+    pub onset: usize,
+    /// Circularity of the frequency-scaled phase plot, see [`circularity`].
+    pub circularity: f64,
+}
+
+/// Wraps an angle difference into `(-pi, pi]`.
+pub(crate) fn wrap(d: f64) -> f64 {
+    let r = d - TAU * (d / TAU).round();
+    if r <= -PI { r + TAU } else { r }
+}
+
+/// Index of the first moving sample, `|v_j| >= fraction * w_j * A_j`,
+/// `w_j = 2 pi / T_j`.
+fn onset_index(input: &PhaseInput<'_>, fraction: f64) -> Result<usize> {
+    let n = input.t.len();
+    (0..n)
+        .find(|&j| input.v[j].abs() >= fraction * (TAU / input.period[j]) * input.amplitude[j])
+        .ok_or(Error::NoMotion {
+            fraction,
+            samples: n,
+        })
+}
+
+/// Circularity of the frequency-scaled phase plot `(w_j (x_j - b_j), v_j)`
+/// over the samples from `from` on:
+///
+/// $$c = \max\left(0,\\; 1 - \frac{\sigma_r}{\bar r}\right), \quad
+///   r_j = \sqrt{(w_j (x_j - b_j))^2 + v_j^2}$$
+///
+/// with $\bar r$ the mean and $\sigma_r$ the (population) standard deviation
+/// of the radius. A pure cosine with exact period gives a circle of radius
+/// `w A`, so `c = 1`; 0 means the spread equals the mean radius (or all
+/// radii are zero). Inputs are assumed validated.
+pub fn circularity(input: &PhaseInput<'_>, from: usize) -> f64 {
+    let n = input.t.len();
+    if from >= n {
+        return 0.0;
+    }
+    let radius = |j: usize| {
+        let wx = (TAU / input.period[j]) * (input.x[j] - input.midline[j]);
+        (wx * wx + input.v[j] * input.v[j]).sqrt()
+    };
+    let count = (n - from) as f64;
+    let mean = (from..n).map(radius).sum::<f64>() / count;
+    if mean <= 0.0 {
+        return 0.0;
+    }
+    let var = (from..n)
+        .map(|j| {
+            let d = radius(j) - mean;
+            d * d
+        })
+        .sum::<f64>()
+        / count;
+    (1.0 - var.sqrt() / mean).max(0.0)
+}
+
+/// Protophase of one demonstration (paper eq. 6, with the sign fixed so that
+/// the phase increases with time):
+///
+/// $$\theta_j = \operatorname{unwrap}\\,\operatorname{atan2}\big(-v_j,\\; w_j (x_j - b_j)\big),
+///   \quad w_j = \frac{2\pi}{T_j}$$
+///
+/// For `x = b + A cos(w t + p)` this is `theta = w t + p`: peaks at
+/// `0 mod 2 pi`, valleys at `pi`.
+///
+/// - Unwrapping starts at the motion onset (the first sample with
+///   `|v_j| >= onset_fraction * w_j * A_j`), so `theta[onset]` lies in
+///   `(-pi, pi]`; before the onset the angle is noise and `theta` is held at
+///   `theta[onset]`.
+/// - Each later sample is unwrapped against the previous angle (steps in
+///   `(-pi, pi]`); a backward step (noise near an extremum) is repaired by
+///   holding the running maximum, and every raised sample is counted in
+///   [`Protophase::repairs`]. The result never decreases and never steps by
+///   more than `pi`.
+///
+/// Uses `cfg.onset_fraction` (validated here). Errors: any invalid input
+/// ([`PhaseInput::validate`]), and [`Error::NoMotion`] if no sample moves.
+pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophase> {
+    cfg.validate()?;
+    let n = input.validate()?;
+    let onset = onset_index(input, cfg.onset_fraction)?;
+    let angle = |j: usize| {
+        let w = TAU / input.period[j];
+        (-input.v[j]).atan2(w * (input.x[j] - input.midline[j]))
+    };
+    let mut theta = Vec::with_capacity(n);
+    let start = angle(onset);
+    theta.resize(onset + 1, start);
+    let mut repairs = 0;
+    let mut prev_angle = start;
+    let mut unwrapped = start;
+    let mut level = start;
+    for j in onset + 1..n {
+        let a = angle(j);
+        unwrapped += wrap(a - prev_angle);
+        prev_angle = a;
+        if unwrapped < level {
+            repairs += 1;
+        } else {
+            level = unwrapped;
+        }
+        theta.push(level);
+    }
+    Ok(Protophase {
+        theta,
+        repairs,
+        onset,
+        circularity: circularity(input, onset),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_lands_in_half_open_interval() {
+        for d in [-7.0, -PI, -3.0, 0.0, 3.0, PI, 7.0, 100.0] {
+            let r = wrap(d);
+            assert!(r > -PI && r <= PI, "{d} -> {r}");
+            let k = (d - r) / TAU;
+            assert!((k - k.round()).abs() < 1e-9);
+        }
+        assert!((wrap(-PI) - PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn no_motion_is_an_error() {
+        let z = [0.0; 4];
+        let one = [1.0; 4];
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let input = PhaseInput {
+            t: &t,
+            x: &one,
+            v: &z,
+            midline: &z,
+            period: &one,
+            amplitude: &one,
+        };
+        assert!(matches!(
+            protophase(&input, &PhaseConfig::default()),
+            Err(Error::NoMotion { samples: 4, .. })
+        ));
+    }
+}
