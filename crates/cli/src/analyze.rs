@@ -9,7 +9,7 @@ use cyclic_dmp::phase::PhaseConfig;
 use cyclic_dmp::signal::{AnalysisConfig, Trajectory};
 use cyclic_dmp::{SetAnalysis, analyze_set};
 
-use crate::common::{read_demos, split_list};
+use crate::common::{emit, read_demos, split_list};
 
 /// Arguments of `cyclic analyze`.
 #[derive(Debug, clap::Args)]
@@ -35,9 +35,9 @@ pub(crate) fn run(args: &Args) -> Result<()> {
         let set = analyze_set(&demos, &AnalysisConfig::default(), &PhaseConfig::default(), args.reference.as_deref())?;
         let report = report(&demos[0], &set);
         if args.json {
-            println!("{}", serde_json::to_string(&report)?);
+            emit(&format!("{}", serde_json::to_string(&report)?))?;
         } else {
-            print_summary(&report);
+            print_summary(&report)?;
         }
     }
     Ok(())
@@ -90,32 +90,32 @@ fn finite_or_null(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
 }
 
-fn print_summary(r: &Value) {
-    println!(
+fn print_summary(r: &Value) -> Result<()> {
+    emit(&format!(
         "{}: {} samples, {:.3} s, reference `{}`",
         r["file"].as_str().unwrap_or("?"),
         r["samples"],
         r["duration"].as_f64().unwrap_or(f64::NAN),
         r["reference"].as_str().unwrap_or("?")
-    );
+    ))?;
     if let Some(coords) = r["coordinates"].as_object() {
         for (name, c) in coords {
             let periods: Vec<f64> = c["periods"].as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
             let (lo, hi) = periods.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &p| (lo.min(p), hi.max(p)));
             let range = if periods.is_empty() { "no complete cycle".to_owned() } else { format!("period {lo:.3} .. {hi:.3} s") };
-            println!(
+            emit(&format!(
                 "  {name:>10}: {} peaks, {} valleys, {range}, amplitude {:.4}, trend slope {:+.4}/s, smoothing {} samples",
                 c["peaks"].as_array().map_or(0, Vec::len),
                 c["valleys"].as_array().map_or(0, Vec::len),
                 c["amplitude"].as_f64().unwrap_or(f64::NAN),
                 c["trend"]["slope"].as_f64().unwrap_or(f64::NAN),
                 c["smoothing_window"]["samples"],
-            );
+            ))?;
         }
     }
-    println!(
+    emit(&format!(
         "  phase: {} repairs, circularity {:.3}",
         r["phase"]["repairs"],
         r["phase"]["circularity"].as_f64().unwrap_or(f64::NAN)
-    );
+    ))
 }

@@ -35,3 +35,12 @@ pub(crate) fn split_list(items: &[String]) -> Vec<String> {
         .map(str::to_owned)
         .collect()
 }
+
+/// Prints one line on stdout, returning write errors (a closed pipe) instead
+/// of panicking as `println!` does.
+pub(crate) fn emit(line: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")?;
+    Ok(())
+}

@@ -9,7 +9,7 @@ use cyclic_dmp::phase::PhaseMethod;
 use cyclic_dmp::regression::Mode;
 use cyclic_dmp::{Learner, LearnerConfig, Model};
 
-use crate::common::{read_demos, split_list};
+use crate::common::{emit, read_demos, split_list};
 
 /// Phase estimator choices.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -90,31 +90,30 @@ pub(crate) fn run(args: &Args) -> Result<()> {
     };
     let model = Learner::new(cfg)?.fit(&demos)?;
     model.save(&args.output)?;
-    print_summary(&model, &args.output);
-    Ok(())
+    print_summary(&model, &args.output)
 }
 
-fn print_summary(model: &Model, path: &std::path::Path) {
+fn print_summary(model: &Model, path: &std::path::Path) -> Result<()> {
     let p = model.period();
     let cycles: usize = model.demos().iter().map(|d| d.cycles).sum();
-    println!(
+    emit(&format!(
         "learned from {} demos ({cycles} cycles), reference `{}`, period mean {:.3} s (range {:.3} .. {:.3} s)",
         model.demos().len(),
         model.reference(),
         p.mean,
         p.min,
         p.max
-    );
+    ))?;
     for d in model.dofs() {
-        println!(
+        emit(&format!(
             "  {:>10}: goal {:.4}, amplitude {:.4}, fit R^2 {:.5}, residual RMS {:.3e}, condition {:.2e}, {} samples",
             d.name, d.goal, d.amplitude, d.fit.r_squared, d.fit.residual_rms, d.fit.condition_estimate, d.fit.samples
-        );
+        ))?;
     }
     for d in model.demos() {
         if d.repairs > d.samples / 100 {
-            println!("  warning: {}: {} phase repairs (noisy phase)", d.source, d.repairs);
+            emit(&format!("  warning: {}: {} phase repairs (noisy phase)", d.source, d.repairs))?;
         }
     }
-    println!("wrote {}", path.display());
+    emit(&format!("wrote {}", path.display()))
 }

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 
 use cyclic_dmp::{Model, ReproductionSpec};
 
-use crate::common::write_file;
+use crate::common::{emit, write_file};
 
 /// Arguments of `cyclic reproduce`.
 #[derive(Debug, clap::Args)]
@@ -51,12 +51,12 @@ pub(crate) fn run(args: &Args) -> Result<()> {
     let mut csv = Vec::new();
     out.write_csv(&mut csv).context("formatting the CSV")?;
     write_file(&args.output, &csv)?;
-    println!(
+    emit(&format!(
         "wrote {} samples ({:.3} s at period {:.3} s) to {}",
         out.t.len(),
         out.t.last().copied().unwrap_or(0.0),
         out.period,
         args.output.display()
-    );
+    ))?;
     Ok(())
 }
