@@ -1,0 +1,116 @@
+//! Fit results and their diagnostics.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result};
+
+/// Weights of one right-hand side (one DOF) and how well they fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fit {
+    /// Weights $w_i$, one per kernel.
+    pub weights: Vec<f64>,
+    /// Quality of the fit.
+    pub diagnostics: FitDiagnostics,
+}
+
+/// Soft information about a fit (never NaN).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitDiagnostics {
+    /// $\sqrt{\frac{1}{n}\sum_j (f_j - w^\top \bar\psi_j)^2}$, in target units.
+    pub residual_rms: f64,
+    /// $1 - \text{SSE} / \text{SST}$; 1 when the targets are constant (a normalised
+    /// basis fits a constant exactly).
+    pub r_squared: f64,
+    /// Batch: 2-norm condition $\kappa_2(G + \lambda I)$ of the factored matrix.
+    /// RLS: $\kappa_2(P)$ of the final covariance. LWR: largest over smallest kernel
+    /// activation mass $\sum_j \psi_{ij}$ (infinite if a kernel never fired).
+    pub condition_estimate: f64,
+    /// Number of samples $n$ used.
+    pub samples: usize,
+    /// Absolute ridge $\lambda$ added to the diagonal of $G$ (batch; includes any
+    /// raise for conditioning). RLS: $1 / p_0$, the ridge it is equivalent to with
+    /// no forgetting. LWR: 0.
+    pub ridge_used: f64,
+}
+
+/// Running statistics of one target sequence: $\sum f^2$ and Welford's mean and
+/// centred sum of squares.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct TargetStats {
+    pub(crate) count: usize,
+    pub(crate) sum_sq: f64,
+    mean: f64,
+    m2: f64,
+}
+
+impl TargetStats {
+    pub(crate) fn add(&mut self, f: f64) {
+        self.count += 1;
+        self.sum_sq += f * f;
+        let delta = f - self.mean;
+        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
+        let n = self.count as f64;
+        self.mean += delta / n;
+        self.m2 += delta * (f - self.mean);
+    }
+
+    /// `(residual_rms, r_squared)` from the sum of squared errors.
+    pub(crate) fn quality(&self, sse: f64) -> (f64, f64) {
+        let sse = sse.max(0.0);
+        #[allow(clippy::cast_precision_loss)]
+        let n = self.count.max(1) as f64;
+        let r_squared = if self.m2 > 0.0 {
+            1.0 - sse / self.m2
+        } else {
+            1.0
+        };
+        ((sse / n).sqrt(), r_squared)
+    }
+}
+
+/// Err unless the feature vector and targets of sample `sample` have the right
+/// lengths and are finite.
+pub(crate) fn check_sample(
+    psi: &[f64],
+    n: usize,
+    f: &[f64],
+    m: usize,
+    sample: usize,
+) -> Result<()> {
+    if psi.len() != n {
+        return Err(Error::FeatureLength {
+            found: psi.len(),
+            expected: n,
+        });
+    }
+    if f.len() != m {
+        return Err(Error::TargetLength {
+            found: f.len(),
+            expected: m,
+        });
+    }
+    if let Some((index, &value)) = psi.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::NonFiniteFeature {
+            sample,
+            index,
+            value,
+        });
+    }
+    if let Some((rhs, &value)) = f.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::NonFiniteTarget { sample, rhs, value });
+    }
+    Ok(())
+}
+
+/// Err if `n` (kernels) or `m` (right-hand sides) is zero.
+pub(crate) fn check_dims(n: usize, m: usize) -> Result<()> {
+    if n == 0 {
+        return Err(Error::EmptyDimension { what: "kernel" });
+    }
+    if m == 0 {
+        return Err(Error::EmptyDimension {
+            what: "right-hand side",
+        });
+    }
+    Ok(())
+}

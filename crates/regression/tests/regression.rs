@@ -1,0 +1,460 @@
+//! Known-answer tests of the three regression modes.
+
+use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
+use cyclic_regression::{Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi};
+
+/// Drifting phase over about `cycles` turns: irregular spacing, like a demo.
+fn phases(samples: usize, cycles: f64) -> Vec<f64> {
+    #[allow(clippy::cast_precision_loss)]
+    let step = cycles * std::f64::consts::TAU / samples as f64;
+    (0..samples)
+        .map(|j| {
+            #[allow(clippy::cast_precision_loss)]
+            let t = j as f64;
+            step * t + 0.4 * (0.003 * t).sin()
+        })
+        .collect()
+}
+
+fn w_true(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            #[allow(clippy::cast_precision_loss)]
+            let x = i as f64;
+            (1.3 * x).sin() + 0.5 * (0.37 * x).cos()
+        })
+        .collect()
+}
+
+fn predict<B: Basis>(basis: &B, w: &[f64], x: f64) -> f64 {
+    let mut psi = vec![0.0; basis.n_kernels()];
+    basis.normalized_into(x, &mut psi).expect("valid phase");
+    w.iter().zip(&psi).map(|(a, b)| a * b).sum()
+}
+
+fn targets_from<B: Basis>(basis: &B, w: &[f64], xs: &[f64]) -> Vec<f64> {
+    xs.iter().map(|&x| predict(basis, w, x)).collect()
+}
+
+fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+fn bits(fit: &Fit) -> Vec<u64> {
+    fit.weights.iter().map(|w| w.to_bits()).collect()
+}
+
+fn with_mode(mode: Mode) -> RegressionConfig {
+    RegressionConfig {
+        mode,
+        ..Default::default()
+    }
+}
+
+fn no_ridge(mode: Mode) -> RegressionConfig {
+    RegressionConfig {
+        mode,
+        ridge: 0.0,
+        ..Default::default()
+    }
+}
+
+fn von_mises(n_kernels: usize) -> VonMisesBasis {
+    VonMisesBasis::new(BasisConfig {
+        n_kernels,
+        ..Default::default()
+    })
+    .expect("valid basis")
+}
+
+fn default_basis() -> VonMisesBasis {
+    von_mises(50)
+}
+
+#[test]
+fn batch_recovers_known_weights() {
+    let basis = default_basis();
+    let xs = phases(16_500, 30.0);
+    let w = w_true(50);
+    let f = targets_from(&basis, &w, &xs);
+    let fit = fit(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+    let err = max_rel_diff(&fit.weights, &w);
+    let d = &fit.diagnostics;
+    eprintln!(
+        "batch recovery: max rel weight error {err:e}, cond {:e}, rms {:e}",
+        d.condition_estimate, d.residual_rms
+    );
+    assert!(err < 1e-9, "{err}");
+    assert!(d.residual_rms < 1e-12);
+    assert!((d.r_squared - 1.0).abs() < 1e-12);
+    assert_eq!(d.samples, 16_500);
+    assert!(d.ridge_used.abs() < 1e-300);
+    assert!(d.condition_estimate > 1.0 && d.condition_estimate < 1e10);
+
+    // The default relative ridge (1e-12) changes nothing visible.
+    let fit_default =
+        cyclic_regression::fit(&basis, &xs, &f, &RegressionConfig::default()).unwrap();
+    assert!(max_rel_diff(&fit_default.weights, &w) < 1e-7);
+    assert!(fit_default.diagnostics.ridge_used > 0.0);
+}
+
+#[test]
+fn batch_recovers_gaussian_startup_weights() {
+    let basis = GaussianBasis::new(GaussianConfig::default(), 1.0, 7.5).unwrap();
+    #[allow(clippy::cast_precision_loss)]
+    let xs: Vec<f64> = (0..800)
+        .map(|j| 1.0 + 6.5 * (j as f64 / 799.0).powf(1.3))
+        .collect();
+    let w = w_true(50);
+    let f = targets_from(&basis, &w, &xs);
+    let fit = fit(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+    let err = max_rel_diff(&fit.weights, &w);
+    eprintln!(
+        "gaussian recovery: max rel weight error {err:e}, cond {:e}",
+        fit.diagnostics.condition_estimate
+    );
+    assert!(err < 1e-6, "{err}");
+    assert!(fit.diagnostics.residual_rms < 1e-12);
+}
+
+#[test]
+fn multi_rhs_equals_separate_solves() {
+    let basis = default_basis();
+    let xs = phases(5_000, 12.0);
+    let f: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            xs.iter()
+                .map(|x| {
+                    #[allow(clippy::cast_precision_loss)]
+                    let kf = k as f64 + 1.0;
+                    (kf * x).cos() + 0.1 * kf
+                })
+                .collect()
+        })
+        .collect();
+    let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
+    for mode in [Mode::Batch, Mode::Lwr, Mode::Rls] {
+        let cfg = with_mode(mode);
+        let joint = fit_multi(&basis, &xs, &views, &cfg).unwrap();
+        for (k, target) in f.iter().enumerate() {
+            let single = fit(&basis, &xs, target, &cfg).unwrap();
+            // Bit for bit.
+            assert_eq!(bits(&joint[k]), bits(&single), "{mode:?}, rhs {k}");
+            assert_eq!(joint[k].diagnostics, single.diagnostics);
+        }
+    }
+}
+
+#[test]
+fn rls_without_forgetting_equals_batch() {
+    let basis = default_basis();
+    let xs = phases(16_500, 30.0);
+    let f: Vec<f64> = xs.iter().map(|x| x.cos() + 0.3 * (3.0 * x).sin()).collect();
+    let batch = fit(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+    let rls = fit(&basis, &xs, &f, &no_ridge(Mode::Rls)).unwrap();
+    let err = max_rel_diff(&rls.weights, &batch.weights);
+    eprintln!(
+        "rls(1.0, p0 1e8) vs batch: max rel diff {err:e}; cond(P) {:e}",
+        rls.diagnostics.condition_estimate
+    );
+    assert!(err < 1e-8, "{err}");
+    assert!((rls.diagnostics.ridge_used - 1e-8).abs() < 1e-20);
+}
+
+#[test]
+fn rls_matches_batch_with_equivalent_ridge() {
+    // P0 = p0 I is exactly an absolute ridge 1 / p0: compare with a small p0.
+    let basis = von_mises(20);
+    let xs = phases(3_000, 8.0);
+    let f: Vec<f64> = xs.iter().map(|x| (2.0 * x).sin()).collect();
+    let p0 = 10.0;
+    let mut rls = Rls::new(
+        20,
+        &RegressionConfig {
+            p0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut ne = NormalEquations::new(20, 1).unwrap();
+    let mut psi = vec![0.0; 20];
+    for (&x, &t) in xs.iter().zip(&f) {
+        basis.normalized_into(x, &mut psi).unwrap();
+        rls.update(&psi, t).unwrap();
+        ne.add_sample(&psi, &[t]).unwrap();
+    }
+    // Relative ridge r gives lambda = r * tr(G) / N; choose r so that lambda = 1 / p0.
+    let trace_mean: f64 = xs.len() as f64 * {
+        // tr(G) = sum_j |psi_j|^2; recompute directly.
+        let mut s = 0.0;
+        for &x in &xs {
+            basis.normalized_into(x, &mut psi).unwrap();
+            s += psi.iter().map(|p| p * p).sum::<f64>();
+        }
+        s / xs.len() as f64
+    } / 20.0;
+    let cfg = RegressionConfig {
+        ridge: 1.0 / p0 / trace_mean,
+        ..Default::default()
+    };
+    let batch = ne.solve(&cfg).unwrap().pop().unwrap();
+    assert!((batch.diagnostics.ridge_used - 0.1).abs() < 1e-12);
+    let err = max_rel_diff(rls.weights(), &batch.weights);
+    eprintln!("rls(p0 = 10) vs batch(ridge 0.1): max rel diff {err:e}");
+    assert!(err < 1e-10, "{err}");
+}
+
+#[test]
+fn the_three_modes_agree_on_a_smooth_problem() {
+    let basis = default_basis();
+    let xs = phases(16_500, 30.0);
+    let smooth = |x: f64| x.cos() + 0.5 * (2.0 * x).sin() - 0.2;
+    let f: Vec<f64> = xs.iter().map(|&x| smooth(x)).collect();
+    let fits: Vec<Fit> = [Mode::Batch, Mode::Lwr, Mode::Rls]
+        .into_iter()
+        .map(|mode| fit(&basis, &xs, &f, &with_mode(mode)).unwrap())
+        .collect();
+    let grid: Vec<f64> = (0..1000).map(|k| 0.00628 * f64::from(k)).collect();
+    let curve = |fit: &Fit| -> Vec<f64> {
+        grid.iter()
+            .map(|&x| predict(&basis, &fit.weights, x))
+            .collect()
+    };
+    let truth: Vec<f64> = grid.iter().map(|&x| smooth(x)).collect();
+    let batch_err = max_rel_diff(&curve(&fits[0]), &truth);
+    let lwr_err = max_rel_diff(&curve(&fits[1]), &truth);
+    let rls_vs_batch = max_rel_diff(&fits[2].weights, &fits[0].weights);
+    eprintln!(
+        "smooth: batch curve err {batch_err:e}, lwr curve err {lwr_err:e} (r2 {}), rls vs batch weights {rls_vs_batch:e}",
+        fits[1].diagnostics.r_squared
+    );
+    assert!(batch_err < 1e-4, "{batch_err}");
+    assert!(lwr_err < 5e-2, "{lwr_err}");
+    assert!(
+        lwr_err > batch_err,
+        "LWR is an approximation of the least-squares fit"
+    );
+    assert!(rls_vs_batch < 1e-6, "{rls_vs_batch}");
+    assert!(fits[1].diagnostics.r_squared > 0.998);
+}
+
+#[test]
+fn forgetting_tracks_a_changed_target() {
+    let basis = von_mises(20);
+    let xs = phases(8_000, 20.0);
+    let before = |x: f64| x.cos();
+    let after = |x: f64| 0.5 * (2.0 * x).sin() + 1.0;
+    let f: Vec<f64> = xs
+        .iter()
+        .enumerate()
+        .map(|(j, &x)| if j < 4_000 { before(x) } else { after(x) })
+        .collect();
+    let err_after = |forgetting: f64| {
+        let cfg = RegressionConfig {
+            mode: Mode::Rls,
+            forgetting,
+            ..Default::default()
+        };
+        let fit = fit(&basis, &xs, &f, &cfg).unwrap();
+        (0..200)
+            .map(|k| {
+                let x = 0.0314 * f64::from(k);
+                (predict(&basis, &fit.weights, x) - after(x)).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let tracked = err_after(0.995);
+    let remembered = err_after(1.0);
+    eprintln!("forgetting: max error vs new target {tracked:e} (0.995), {remembered:e} (1.0)");
+    assert!(tracked < 1e-3, "{tracked}");
+    assert!(remembered > 0.1, "{remembered}");
+}
+
+#[test]
+fn degenerate_problems_are_typed_errors() {
+    let basis = default_basis();
+    let cfg = RegressionConfig::default();
+    assert_eq!(fit(&basis, &[], &[], &cfg).unwrap_err(), Error::NoSamples);
+    let xs = phases(30, 1.0);
+    let f = vec![1.0; 30];
+    assert_eq!(
+        fit(&basis, &xs, &f, &cfg).unwrap_err(),
+        Error::TooFewSamples {
+            found: 30,
+            required: 50
+        }
+    );
+    // LWR and RLS are well-defined with few samples.
+    for mode in [Mode::Lwr, Mode::Rls] {
+        let few = fit(&basis, &xs, &f, &with_mode(mode)).unwrap();
+        assert!(few.weights.iter().all(|w| w.is_finite()));
+    }
+    let xs = phases(100, 2.0);
+    let mut f = vec![0.5; 100];
+    f[37] = f64::NAN;
+    for mode in [Mode::Batch, Mode::Lwr, Mode::Rls] {
+        assert!(matches!(
+            fit(&basis, &xs, &f, &with_mode(mode)),
+            Err(Error::NonFiniteTarget {
+                sample: 37,
+                rhs: 0,
+                ..
+            })
+        ));
+    }
+    assert_eq!(
+        fit(&basis, &xs, &f[..99], &cfg).unwrap_err(),
+        Error::TargetLength {
+            found: 99,
+            expected: 100
+        }
+    );
+    let mut bad_phase = xs.clone();
+    bad_phase[3] = f64::INFINITY;
+    assert!(matches!(
+        fit(&basis, &bad_phase, &[0.0; 100], &cfg),
+        Err(Error::Basis(_))
+    ));
+    assert!(matches!(
+        fit_multi(&basis, &xs, &[], &cfg),
+        Err(Error::EmptyDimension { .. })
+    ));
+
+    let mut ne = NormalEquations::new(3, 2).unwrap();
+    assert_eq!(
+        ne.add_sample(&[1.0, 0.0], &[0.0, 0.0]),
+        Err(Error::FeatureLength {
+            found: 2,
+            expected: 3
+        })
+    );
+    assert_eq!(
+        ne.add_sample(&[1.0, 0.0, 0.0], &[0.0]),
+        Err(Error::TargetLength {
+            found: 1,
+            expected: 2
+        })
+    );
+    assert!(matches!(
+        ne.add_sample(&[1.0, f64::NAN, 0.0], &[0.0, 0.0]),
+        Err(Error::NonFiniteFeature {
+            sample: 0,
+            index: 1,
+            ..
+        })
+    ));
+    assert_eq!(ne.samples(), 0);
+    for _ in 0..5 {
+        ne.add_sample(&[0.0; 3], &[1.0, 2.0]).unwrap();
+    }
+    assert!(matches!(ne.solve(&cfg), Err(Error::Singular { .. })));
+
+    let mut rls = Rls::new(3, &cfg).unwrap();
+    assert!(rls.update(&[0.0; 2], 0.0).is_err());
+    assert!(matches!(
+        rls.update(&[0.2; 3], f64::NAN),
+        Err(Error::NonFiniteTarget { sample: 0, .. })
+    ));
+
+    for bad in [
+        RegressionConfig {
+            ridge: -1.0,
+            ..cfg.clone()
+        },
+        RegressionConfig {
+            forgetting: 0.0,
+            ..cfg.clone()
+        },
+        RegressionConfig {
+            forgetting: 1.5,
+            ..cfg.clone()
+        },
+        RegressionConfig {
+            p0: f64::NAN,
+            ..cfg.clone()
+        },
+        RegressionConfig {
+            max_condition: 1.0,
+            ..cfg.clone()
+        },
+    ] {
+        assert!(matches!(bad.validate(), Err(Error::InvalidConfig { .. })));
+        assert!(fit(&basis, &xs, &[0.0; 100], &bad).is_err());
+    }
+}
+
+#[test]
+fn unvisited_kernels_trigger_the_documented_ridge_fallback() {
+    let basis = default_basis();
+    // Phases only in [0, 1] rad: most kernels are never reached.
+    #[allow(clippy::cast_precision_loss)]
+    let xs: Vec<f64> = (0..2_000).map(|j| j as f64 / 2_000.0).collect();
+    let f: Vec<f64> = xs.iter().map(|x| x.sin()).collect();
+    let cfg = RegressionConfig::default();
+    let fit = fit(&basis, &xs, &f, &cfg).unwrap();
+    let d = &fit.diagnostics;
+    eprintln!(
+        "partial coverage: ridge_used {:e}, cond {:e}, rms {:e}",
+        d.ridge_used, d.condition_estimate, d.residual_rms
+    );
+    assert!(fit.weights.iter().all(|w| w.is_finite()));
+    assert!((d.condition_estimate / cfg.max_condition - 1.0).abs() < 1e-6);
+    assert!(d.ridge_used > 0.0);
+    assert!(d.residual_rms < 1e-4, "{}", d.residual_rms);
+    // Kernels on the far side of the circle get weights near 0.
+    assert!(fit.weights[25].abs() < 1e-3, "{}", fit.weights[25]);
+}
+
+#[test]
+fn normal_equation_diagnostics_agree_with_the_exact_pass() {
+    let basis = default_basis();
+    let xs = phases(4_000, 10.0);
+    // Not representable exactly by 50 kernels: a residual remains.
+    let f: Vec<f64> = xs.iter().map(|x| (40.0 * x).sin() + x.cos()).collect();
+    let exact = fit(&basis, &xs, &f, &RegressionConfig::default()).unwrap();
+    let mut ne = NormalEquations::new(50, 1).unwrap();
+    let mut psi = vec![0.0; 50];
+    for (&x, &t) in xs.iter().zip(&f) {
+        basis.normalized_into(x, &mut psi).unwrap();
+        ne.add_sample(&psi, &[t]).unwrap();
+    }
+    let summed = ne
+        .solve(&RegressionConfig::default())
+        .unwrap()
+        .pop()
+        .unwrap();
+    assert_eq!(summed.weights, exact.weights);
+    let (a, b) = (&summed.diagnostics, &exact.diagnostics);
+    eprintln!(
+        "diagnostics: rms {:e} vs {:e}, r2 {} vs {}",
+        a.residual_rms, b.residual_rms, a.r_squared, b.r_squared
+    );
+    assert!(b.residual_rms > 0.1);
+    assert!((a.residual_rms - b.residual_rms).abs() < 1e-6 * b.residual_rms.max(1.0));
+    assert!((a.r_squared - b.r_squared).abs() < 1e-6);
+}
+
+#[test]
+fn fits_are_deterministic_and_configs_round_trip() {
+    let basis = default_basis();
+    let xs = phases(3_000, 7.0);
+    let f: Vec<f64> = xs.iter().map(|x| x.cos()).collect();
+    for mode in [Mode::Batch, Mode::Lwr, Mode::Rls] {
+        let cfg = with_mode(mode);
+        let a = fit(&basis, &xs, &f, &cfg).unwrap();
+        let b = fit(&basis, &xs, &f, &cfg).unwrap();
+        assert_eq!(bits(&a), bits(&b));
+        let json = serde_json::to_string(&cfg).unwrap();
+        assert_eq!(
+            serde_json::from_str::<RegressionConfig>(&json).unwrap(),
+            cfg
+        );
+    }
+    let cfg: RegressionConfig = serde_json::from_str(r#"{"mode":"lwr"}"#).unwrap();
+    assert_eq!(cfg.mode, Mode::Lwr);
+    assert!(serde_json::from_str::<RegressionConfig>(r#"{"ridg":1}"#).is_err());
+}
