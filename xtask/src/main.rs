@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result, bail};
 
 mod fixtures;
+mod goldens;
 
 const HELP: &str = "\
 Project tasks.
@@ -18,6 +19,10 @@ Tasks:
   fixtures [--check]   write the synthetic fixtures under fixtures/synthetic/;
                        with --check, regenerate in memory and fail if any
                        committed file differs, is missing or is not generated
+  regenerate-goldens [--check]
+                       rewrite the golden snapshots of cyclic-dmp's `golden`
+                       test and delete unreferenced ones; with --check, fail
+                       on any difference or unreferenced snapshot
   help, --help, -h     print this help
 
 Run `cargo xtask <task> --help` for a task's options.
@@ -31,6 +36,7 @@ fn main() -> Result<()> {
     };
     match task.as_str() {
         "fixtures" => fixtures::run(&workspace_root()?, rest),
+        "regenerate-goldens" => goldens::run(&workspace_root()?, rest),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())
