@@ -325,6 +325,13 @@ mod tests {
         dir
     }
 
+    /// A fresh temp root and its (not yet created) snapshots folder.
+    fn temp_snapshots(name: &str) -> (PathBuf, PathBuf) {
+        let root = temp_root(name);
+        let dir = root.join(SNAPSHOT_DIR);
+        (root, dir)
+    }
+
     fn touch(path: &Path, text: &str) {
         fs::create_dir_all(path.parent().unwrap()).unwrap();
         fs::write(path, text).unwrap();
@@ -332,8 +339,7 @@ mod tests {
 
     #[test]
     fn unreferenced_files_are_found_and_only_they_are_removed() {
-        let root = temp_root("unreferenced");
-        let dir = root.join(SNAPSHOT_DIR);
+        let (root, dir) = temp_snapshots("unreferenced");
         for name in ["golden__a.snap", "golden__b.snap", "nested/golden__c.snap"] {
             touch(&dir.join(name), "---\nsource: x\n---\n1\n");
         }
@@ -374,8 +380,7 @@ mod tests {
 
     #[test]
     fn a_path_through_dot_dot_matches_its_file() {
-        let root = temp_root("dotdot");
-        let dir = root.join(SNAPSHOT_DIR);
+        let (root, dir) = temp_snapshots("dotdot");
         touch(&dir.join("golden__a.snap"), "a");
         let refs = root.join("refs.txt");
         touch(
@@ -390,8 +395,7 @@ mod tests {
 
     #[test]
     fn without_references_every_snapshot_is_unreferenced() {
-        let root = temp_root("norefs");
-        let dir = root.join(SNAPSHOT_DIR);
+        let (root, dir) = temp_snapshots("norefs");
         touch(&dir.join("golden__a.snap"), "a");
         touch(&dir.join("golden__b.snap"), "b");
         let references = read_references(&root.join("absent.txt"), &root).unwrap();
