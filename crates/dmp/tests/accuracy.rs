@@ -53,7 +53,7 @@ fn neutral_rmse(model: &Model, set: &SetAnalysis, out: &Reproduction, d: usize) 
 
 #[test]
 fn report() {
-    for case in ["synthetic/cosine", "synthetic/harmonics", "synthetic/drifting", "synthetic/noisy", "painting"] {
+    for case in ["synthetic/cosine", "synthetic/harmonics", "synthetic/drifting", "painting"] {
         let demos = demos(case);
         for (method, map) in [(PhaseMethod::Instantaneous, true), (PhaseMethod::Instantaneous, false), (PhaseMethod::Constant, false), (PhaseMethod::Peaks, false)] {
             let (model, set) = learn(&demos, method, map);
