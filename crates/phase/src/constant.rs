@@ -22,23 +22,41 @@ pub struct ConstantPhase {
 const MIN_SAMPLES: usize = 8;
 
 /// `P(f_k)` on the grid `f_k = f_min + k df`, `k < count`, by per-sample
-/// phasor recurrences (no trigonometry in the inner loop); sums run over the
-/// samples in order.
+/// phasor recurrences (no trigonometry in the inner loop). Four samples are
+/// rotated side by side for instruction-level parallelism; each sum still
+/// adds the samples one at a time in order.
 fn power_grid(t: &[f64], y: &[f64], f_min: f64, df: f64, count: usize) -> Vec<f64> {
+    const LANES: usize = 4;
     let mut re = vec![0.0; count];
     let mut im = vec![0.0; count];
-    for (ti, yi) in t.iter().zip(y) {
-        let tau = ti - t[0];
+    // Start phasor and per-step rotation of sample j.
+    let phasors = |j: usize| {
+        let tau = t[j] - t[0];
         let (s0, c0) = (-TAU * f_min * tau).sin_cos();
         let (sr, cr) = (-TAU * df * tau).sin_cos();
-        let (mut zr, mut zi) = (c0, s0);
-        for (r, i) in re.iter_mut().zip(im.iter_mut()) {
-            *r += yi * zr;
-            *i += yi * zi;
-            let nr = zr * cr - zi * sr;
-            zi = zr * sr + zi * cr;
-            zr = nr;
+        ([c0, s0], [cr, sr])
+    };
+    let n = t.len();
+    let mut j = 0;
+    while j < n {
+        let lanes = LANES.min(n - j);
+        let mut z = [[0.0; 2]; LANES];
+        let mut rot = [[1.0, 0.0]; LANES];
+        let mut w = [0.0; LANES];
+        for l in 0..lanes {
+            (z[l], rot[l]) = phasors(j + l);
+            w[l] = y[j + l];
         }
+        for (r, i) in re.iter_mut().zip(im.iter_mut()) {
+            for l in 0..lanes {
+                *r += w[l] * z[l][0];
+                *i += w[l] * z[l][1];
+            }
+            for (zl, rl) in z.iter_mut().zip(&rot) {
+                *zl = [zl[0] * rl[0] - zl[1] * rl[1], zl[0] * rl[1] + zl[1] * rl[0]];
+            }
+        }
+        j += lanes;
     }
     re.iter().zip(&im).map(|(r, i)| r * r + i * i).collect()
 }

@@ -66,8 +66,8 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
-    /// A protophase given to the map fit decreases or steps by more than pi.
-    #[error("protophase step {step} at index {index} is outside [0, pi]")]
+    /// A protophase given to the map fit decreases or steps by `2 pi` or more.
+    #[error("protophase step {step} at index {index} is outside [0, 2 pi)")]
     BadProtophaseStep {
         /// Index of the sample after the step.
         index: usize,

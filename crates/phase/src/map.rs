@@ -90,7 +90,8 @@ impl PhaseMap {
 
     /// Fits the map over the steady cycles of several demonstrations, each
     /// given as `(t, theta)`: sample times and a protophase that never
-    /// decreases and steps by at most `pi` (as [`crate::protophase`] returns).
+    /// decreases and steps by less than `2 pi` per sample ([`crate::protophase`]
+    /// steps by at most `pi`).
     ///
     /// A demonstration contributes every complete cycle `k`, the span
     /// `[2 pi k, 2 pi (k + 1))` with `theta_0 < 2 pi k` and
@@ -211,7 +212,7 @@ fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
     check_finite("theta", theta)?;
     match theta
         .windows(2)
-        .position(|w| !(w[1] - w[0] >= 0.0 && w[1] - w[0] <= PI))
+        .position(|w| !(w[1] - w[0] >= 0.0 && w[1] - w[0] < TAU))
     {
         Some(i) => Err(Error::BadProtophaseStep {
             index: i + 1,

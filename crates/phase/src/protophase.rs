@@ -22,7 +22,13 @@ pub struct Protophase {
 /// Wraps an angle difference into `(-pi, pi]`.
 pub(crate) fn wrap(d: f64) -> f64 {
     let r = d - TAU * (d / TAU).round();
-    if r <= -PI { r + TAU } else { r }
+    if r <= -PI {
+        r + TAU
+    } else if r > PI {
+        r - TAU
+    } else {
+        r
+    }
 }
 
 /// Index of the first moving sample, `|v_j| >= fraction * w_j * A_j`,
