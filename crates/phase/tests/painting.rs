@@ -4,7 +4,7 @@
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use common::rms_up_to_offset;
 use cyclic_phase::{DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMethod};
@@ -20,11 +20,14 @@ struct Recording {
 }
 
 /// Column `col` of a CSV with a header line.
-fn column(path: &PathBuf, col: usize) -> Vec<f64> {
-    let text = std::fs::read_to_string(path).unwrap();
+fn column(path: &Path, col: usize) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).expect("fixture file");
     text.lines()
         .skip(1)
-        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .map(|l| {
+            let field = l.split(',').nth(col).expect("column");
+            field.parse().expect("number")
+        })
         .collect()
 }
 
