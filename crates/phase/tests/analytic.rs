@@ -170,7 +170,7 @@ fn skewed_wave_map_recovers_the_generator_phase() {
 
 #[test]
 fn rest_is_held_and_mid_stroke_starts_align_near_pi() {
-    let starts = [PI - 0.3, -PI + 0.25, PI - 0.05, -PI + 0.02];
+    let starts = [PI - 0.8, -PI + 0.3, PI - 0.05, -PI + 0.5];
     let demos: Vec<Demo> = starts
         .iter()
         .enumerate()
@@ -190,11 +190,18 @@ fn rest_is_held_and_mid_stroke_starts_align_near_pi() {
         for j in 0..onset {
             assert_eq!(ph[j].to_bits(), ph[onset].to_bits(), "demo {m} sample {j}");
         }
-        assert!(ph[onset + 50] > ph[onset]);
         println!(
-            "rest demo {m}: onset {onset} at {:.2} s, start phase {:.3}",
-            d.t[onset], ph[0]
+            "rest demo {m}: onset {onset} at {:.2} s, start phase {:.3}, +1 s {:.3}, repairs {}",
+            d.t[onset],
+            ph[0],
+            ph[onset + 100],
+            set.demos[m].diagnostics.repairs
         );
+        // While the speed ramps, eq. 6 (scaled by the steady w) lags and may
+        // step back (repairs); once steady it advances at w.
+        let n = ph.len();
+        let rate = (ph[n - 1] - ph[n - 101]) / (d.t[n - 1] - d.t[n - 101]);
+        assert!((rate - TAU / 3.773).abs() < 0.02 * TAU / 3.773, "{rate}");
     }
     let p = set.mean_initial_phase;
     println!("mean initial phase {p:.3}");
