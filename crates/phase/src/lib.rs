@@ -19,6 +19,18 @@
 //! Inputs are plain slices; every caller mistake (lengths, NaN, non-positive
 //! periods, time order) is an [`Error`]. Results are deterministic: all sums
 //! run sequentially in sample order.
+//!
+//! **Architecture invariant:** the crate sees one reference coordinate per
+//! demonstration as slices (position, velocity, baseline, instantaneous period
+//! and amplitude, extrema times) and knows nothing of files, DOFs or the
+//! signal analysis that produced them.
+//!
+//! **Architecture invariant:** every returned phase is non-decreasing in time,
+//! puts peaks at `0 mod 2 pi`, and commutes with whole turns: shifting a
+//! protophase by `2 pi k` shifts its phase by `2 pi k`.
+//!
+//! **Architecture invariant:** only [`PhaseConfig`] and [`PhaseMap`] are
+//! `Serialize`; a [`PhaseMap`] deserializes only if its table is valid.
 mod align;
 mod config;
 mod constant;

@@ -85,18 +85,27 @@ fn drifting_period_instantaneous_beats_constant_frequency() {
         .unwrap()
         .estimate_set(&[d.input()])
         .unwrap();
+    let peaks = PhaseEstimator::new(PhaseConfig {
+        method: PhaseMethod::Peaks,
+        ..Default::default()
+    })
+    .unwrap()
+    .estimate_set(&[d.input()])
+    .unwrap();
+    let e_peaks = rms(&peaks.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_inst = rms(&inst.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_map = rms(&mapped.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_cons = rms(&cons.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_cons_best = rms_up_to_offset(&cons.demos[0].phase, &d.truth, 0..n);
     println!(
-        "drifting period: RMS instantaneous {e_inst:.2e}, mapped {e_map:.3}, constant {e_cons:.3} (best offset {e_cons_best:.3}) rad, omega {:?}",
+        "drifting period: RMS instantaneous {e_inst:.2e}, mapped {e_map:.3}, peaks {e_peaks:.3}, constant {e_cons:.3} (best offset {e_cons_best:.3}) rad, omega {:?}",
         cons.demos[0].diagnostics.omega
     );
     assert!(e_inst < 1e-9);
     assert!(e_cons_best > 0.1);
     assert!(e_map < 0.5 * e_cons_best);
     assert!(e_inst < 0.01 * e_cons_best);
+    assert!(e_peaks < 0.5 * e_cons_best);
 }
 
 #[test]
