@@ -10,6 +10,24 @@ use cyclic_phase::{
     peak_interpolated_phase, protophase,
 };
 
+/// The phase set of `demos` under `cfg`.
+fn run(cfg: PhaseConfig, demos: &[cyclic_phase::DemoPhaseInput<'_>]) -> cyclic_phase::PhaseSet {
+    let est = PhaseEstimator::new(cfg).expect("valid config");
+    est.estimate_set(demos)
+        .expect("phase set")
+        .unwrap()
+        .estimate_set(demos)
+        .unwrap()
+}
+
+/// The default configuration with another method.
+fn method(method: PhaseMethod) -> PhaseConfig {
+    PhaseConfig {
+        method,
+        ..Default::default()
+    }
+}
+
 fn raw() -> PhaseConfig {
     PhaseConfig {
         protophase_map: false,
@@ -69,29 +87,10 @@ fn cosine_protophase_with_finite_difference_velocity() {
 fn drifting_period_instantaneous_beats_constant_frequency() {
     let d = drifting(2300, 0.01, 2.0, 0.1, 7.3, 0.4);
     let n = d.t.len();
-    let inst = PhaseEstimator::new(raw())
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
-    let mapped = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
-    let cfg = PhaseConfig {
-        method: PhaseMethod::Constant,
-        ..Default::default()
-    };
-    let cons = PhaseEstimator::new(cfg)
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
-    let peaks = PhaseEstimator::new(PhaseConfig {
-        method: PhaseMethod::Peaks,
-        ..Default::default()
-    })
-    .unwrap()
-    .estimate_set(&[d.input()])
-    .unwrap();
+    let inst = run(raw(), &[d.input()]);
+    let mapped = run(PhaseConfig::default(), &[d.input()]);
+    let cons = run(method(PhaseMethod::Constant), &[d.input()]);
+    let peaks = run(method(PhaseMethod::Peaks), &[d.input()]);
     let e_peaks = rms(&peaks.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_inst = rms(&inst.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_map = rms(&mapped.demos[0].phase, &d.truth, 0..n, 0.0);
@@ -117,14 +116,8 @@ fn skewed_wave_map_recovers_the_generator_phase() {
         .map(|&(n, p)| skewed(n, 0.01, period, p))
         .collect();
     let inputs: Vec<_> = demos.iter().map(Demo::input).collect();
-    let mapped = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
-    let proto = PhaseEstimator::new(raw())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
+    let mapped = run(PhaseConfig::default(), &inputs);
+    let proto = run(raw(), &inputs);
     // The generator phase of the wave's peak: the map puts it at 0.
     let extreme = |better: fn(f64, f64) -> bool| {
         (0..100_000)
@@ -186,10 +179,7 @@ fn rest_is_held_and_mid_stroke_starts_align_near_pi() {
         .map(|(m, &p)| rest_then_ramp(2300 - 100 * m, 0.01, 3.773, p, 0.8 + 0.1 * m as f64, 1.5))
         .collect();
     let inputs: Vec<_> = demos.iter().map(Demo::input).collect();
-    let set = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
+    let set = run(PhaseConfig::default(), &inputs);
     let t_start: Vec<f64> = (0..4).map(|m| 0.8 + 0.1 * m as f64).collect();
     for (m, d) in demos.iter().enumerate() {
         let ph = &set.demos[m].phase;
@@ -258,13 +248,7 @@ fn peak_interpolated_phase_is_exact_on_a_cosine() {
     println!("peak-interpolated phase: max error {err:.2e}");
     assert!(err < 1e-9);
     assert!((jump - jump.round()).abs() < 1e-9);
-    let set = PhaseEstimator::new(PhaseConfig {
-        method: PhaseMethod::Peaks,
-        ..Default::default()
-    })
-    .unwrap()
-    .estimate_set(&[d.input()])
-    .unwrap();
+    let set = run(method(PhaseMethod::Peaks), &[d.input()]);
     assert!(set.map.is_identity());
     assert!((set.valley_phase - PI).abs() < 1e-9);
     assert!(wrapped(set.mean_initial_phase, p).abs() < 1e-9);
