@@ -13,11 +13,7 @@ use cyclic_phase::{
 /// The phase set of `demos` under `cfg`.
 fn run(cfg: PhaseConfig, demos: &[cyclic_phase::DemoPhaseInput<'_>]) -> cyclic_phase::PhaseSet {
     let est = PhaseEstimator::new(cfg).expect("valid config");
-    est.estimate_set(demos)
-        .expect("phase set")
-        .unwrap()
-        .estimate_set(demos)
-        .unwrap()
+    est.estimate_set(demos).expect("phase set")
 }
 
 /// The default configuration with another method.
