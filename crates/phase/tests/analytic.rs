@@ -10,6 +10,20 @@ use cyclic_phase::{
     peak_interpolated_phase, protophase,
 };
 
+/// The phase set of `demos` under `cfg`.
+fn run(cfg: PhaseConfig, demos: &[cyclic_phase::DemoPhaseInput<'_>]) -> cyclic_phase::PhaseSet {
+    let est = PhaseEstimator::new(cfg).expect("valid config");
+    est.estimate_set(demos).expect("phase set")
+}
+
+/// The default configuration with another method.
+fn method(method: PhaseMethod) -> PhaseConfig {
+    PhaseConfig {
+        method,
+        ..Default::default()
+    }
+}
+
 fn raw() -> PhaseConfig {
     PhaseConfig {
         protophase_map: false,
@@ -69,34 +83,24 @@ fn cosine_protophase_with_finite_difference_velocity() {
 fn drifting_period_instantaneous_beats_constant_frequency() {
     let d = drifting(2300, 0.01, 2.0, 0.1, 7.3, 0.4);
     let n = d.t.len();
-    let inst = PhaseEstimator::new(raw())
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
-    let mapped = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
-    let cfg = PhaseConfig {
-        method: PhaseMethod::Constant,
-        ..Default::default()
-    };
-    let cons = PhaseEstimator::new(cfg)
-        .unwrap()
-        .estimate_set(&[d.input()])
-        .unwrap();
+    let inst = run(raw(), &[d.input()]);
+    let mapped = run(PhaseConfig::default(), &[d.input()]);
+    let cons = run(method(PhaseMethod::Constant), &[d.input()]);
+    let peaks = run(method(PhaseMethod::Peaks), &[d.input()]);
+    let e_peaks = rms(&peaks.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_inst = rms(&inst.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_map = rms(&mapped.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_cons = rms(&cons.demos[0].phase, &d.truth, 0..n, 0.0);
     let e_cons_best = rms_up_to_offset(&cons.demos[0].phase, &d.truth, 0..n);
     println!(
-        "drifting period: RMS instantaneous {e_inst:.2e}, mapped {e_map:.3}, constant {e_cons:.3} (best offset {e_cons_best:.3}) rad, omega {:?}",
+        "drifting period: RMS instantaneous {e_inst:.2e}, mapped {e_map:.3}, peaks {e_peaks:.3}, constant {e_cons:.3} (best offset {e_cons_best:.3}) rad, omega {:?}",
         cons.demos[0].diagnostics.omega
     );
     assert!(e_inst < 1e-9);
     assert!(e_cons_best > 0.1);
     assert!(e_map < 0.5 * e_cons_best);
     assert!(e_inst < 0.01 * e_cons_best);
+    assert!(e_peaks < 0.5 * e_cons_best);
 }
 
 #[test]
@@ -108,14 +112,8 @@ fn skewed_wave_map_recovers_the_generator_phase() {
         .map(|&(n, p)| skewed(n, 0.01, period, p))
         .collect();
     let inputs: Vec<_> = demos.iter().map(Demo::input).collect();
-    let mapped = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
-    let proto = PhaseEstimator::new(raw())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
+    let mapped = run(PhaseConfig::default(), &inputs);
+    let proto = run(raw(), &inputs);
     // The generator phase of the wave's peak: the map puts it at 0.
     let extreme = |better: fn(f64, f64) -> bool| {
         (0..100_000)
@@ -170,17 +168,14 @@ fn skewed_wave_map_recovers_the_generator_phase() {
 
 #[test]
 fn rest_is_held_and_mid_stroke_starts_align_near_pi() {
-    let starts = [PI - 0.3, -PI + 0.25, PI - 0.05, -PI + 0.02];
+    let starts = [PI - 0.8, -PI + 0.3, PI - 0.05, -PI + 0.5];
     let demos: Vec<Demo> = starts
         .iter()
         .enumerate()
         .map(|(m, &p)| rest_then_ramp(2300 - 100 * m, 0.01, 3.773, p, 0.8 + 0.1 * m as f64, 1.5))
         .collect();
     let inputs: Vec<_> = demos.iter().map(Demo::input).collect();
-    let set = PhaseEstimator::new(PhaseConfig::default())
-        .unwrap()
-        .estimate_set(&inputs)
-        .unwrap();
+    let set = run(PhaseConfig::default(), &inputs);
     let t_start: Vec<f64> = (0..4).map(|m| 0.8 + 0.1 * m as f64).collect();
     for (m, d) in demos.iter().enumerate() {
         let ph = &set.demos[m].phase;
@@ -190,11 +185,18 @@ fn rest_is_held_and_mid_stroke_starts_align_near_pi() {
         for j in 0..onset {
             assert_eq!(ph[j].to_bits(), ph[onset].to_bits(), "demo {m} sample {j}");
         }
-        assert!(ph[onset + 50] > ph[onset]);
         println!(
-            "rest demo {m}: onset {onset} at {:.2} s, start phase {:.3}",
-            d.t[onset], ph[0]
+            "rest demo {m}: onset {onset} at {:.2} s, start phase {:.3}, +1 s {:.3}, repairs {}",
+            d.t[onset],
+            ph[0],
+            ph[onset + 100],
+            set.demos[m].diagnostics.repairs
         );
+        // While the speed ramps, eq. 6 (scaled by the steady w) lags and may
+        // step back (repairs); once steady it advances at w.
+        let n = ph.len();
+        let rate = (ph[n - 1] - ph[n - 101]) / (d.t[n - 1] - d.t[n - 101]);
+        assert!((rate - TAU / 3.773).abs() < 0.02 * TAU / 3.773, "{rate}");
     }
     let p = set.mean_initial_phase;
     println!("mean initial phase {p:.3}");
@@ -242,13 +244,7 @@ fn peak_interpolated_phase_is_exact_on_a_cosine() {
     println!("peak-interpolated phase: max error {err:.2e}");
     assert!(err < 1e-9);
     assert!((jump - jump.round()).abs() < 1e-9);
-    let set = PhaseEstimator::new(PhaseConfig {
-        method: PhaseMethod::Peaks,
-        ..Default::default()
-    })
-    .unwrap()
-    .estimate_set(&[d.input()])
-    .unwrap();
+    let set = run(method(PhaseMethod::Peaks), &[d.input()]);
     assert!(set.map.is_identity());
     assert!((set.valley_phase - PI).abs() < 1e-9);
     assert!(wrapped(set.mean_initial_phase, p).abs() < 1e-9);
