@@ -14,6 +14,11 @@ pub use cyclic_phase as phase;
 pub use cyclic_regression as regression;
 pub use cyclic_signal as signal;
 
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;
+
 mod config;
 mod error;
 mod learner;
