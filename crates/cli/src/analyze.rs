@@ -32,7 +32,12 @@ pub(crate) fn run(args: &Args) -> Result<()> {
     let columns = split_list(&args.columns);
     for file in &args.files {
         let demos = read_demos(std::slice::from_ref(file), &columns)?;
-        let set = analyze_set(&demos, &AnalysisConfig::default(), &PhaseConfig::default(), args.reference.as_deref())?;
+        let set = analyze_set(
+            &demos,
+            &AnalysisConfig::default(),
+            &PhaseConfig::default(),
+            args.reference.as_deref(),
+        )?;
         let report = report(&demos[0], &set);
         if args.json {
             emit(&format!("{}", serde_json::to_string(&report)?))?;
@@ -100,9 +105,20 @@ fn print_summary(r: &Value) -> Result<()> {
     ))?;
     if let Some(coords) = r["coordinates"].as_object() {
         for (name, c) in coords {
-            let periods: Vec<f64> = c["periods"].as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
-            let (lo, hi) = periods.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-            let range = if periods.is_empty() { "no complete cycle".to_owned() } else { format!("period {lo:.3} .. {hi:.3} s") };
+            let periods: Vec<f64> = c["periods"]
+                .as_array()
+                .map(|a| a.iter().filter_map(Value::as_f64).collect())
+                .unwrap_or_default();
+            let (lo, hi) = periods
+                .iter()
+                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &p| {
+                    (lo.min(p), hi.max(p))
+                });
+            let range = if periods.is_empty() {
+                "no complete cycle".to_owned()
+            } else {
+                format!("period {lo:.3} .. {hi:.3} s")
+            };
             emit(&format!(
                 "  {name:>10}: {} peaks, {} valleys, {range}, amplitude {:.4}, trend slope {:+.4}/s, smoothing {} samples",
                 c["peaks"].as_array().map_or(0, Vec::len),

@@ -66,9 +66,15 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: &Args) -> Result<()> {
-    let ext = args.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let ext = args
+        .output
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
     if !matches!(ext.as_deref(), Some("msgpack" | "mpk" | "json")) {
-        bail!("{}: the model file must end in .msgpack or .json", args.output.display());
+        bail!(
+            "{}: the model file must end in .msgpack or .json",
+            args.output.display()
+        );
     }
     let demos = read_demos(&args.demos, &split_list(&args.columns))?;
     let mut cfg = LearnerConfig {
@@ -107,12 +113,21 @@ fn print_summary(model: &Model, path: &std::path::Path) -> Result<()> {
     for d in model.dofs() {
         emit(&format!(
             "  {:>10}: goal {:.4}, amplitude {:.4}, fit R^2 {:.5}, residual RMS {:.3e}, condition {:.2e}, {} samples",
-            d.name, d.goal, d.amplitude, d.fit.r_squared, d.fit.residual_rms, d.fit.condition_estimate, d.fit.samples
+            d.name,
+            d.goal,
+            d.amplitude,
+            d.fit.r_squared,
+            d.fit.residual_rms,
+            d.fit.condition_estimate,
+            d.fit.samples
         ))?;
     }
     for d in model.demos() {
         if d.repairs > d.samples / 100 {
-            emit(&format!("  warning: {}: {} phase repairs (noisy phase)", d.source, d.repairs))?;
+            emit(&format!(
+                "  warning: {}: {} phase repairs (noisy phase)",
+                d.source, d.repairs
+            ))?;
         }
     }
     emit(&format!("wrote {}", path.display()))

@@ -20,7 +20,9 @@ pub enum Error {
     #[error(transparent)]
     Dynamics(#[from] cyclic_dynamics::Error),
     /// A demonstration has too few cycles of its reference coordinate.
-    #[error("demo {demo} ({source_name}): reference `{reference}` has {found} cycles, need at least {required}")]
+    #[error(
+        "demo {demo} ({source_name}): reference `{reference}` has {found} cycles, need at least {required}"
+    )]
     TooFewCycles {
         /// 0-based demonstration index.
         demo: usize,
@@ -75,7 +77,9 @@ pub enum Error {
     #[error("no coordinate {0} in the model")]
     UnknownDof(String),
     /// A model file was written by an incompatible version.
-    #[error("model format version {found} is not supported (this library reads version {supported})")]
+    #[error(
+        "model format version {found} is not supported (this library reads version {supported})"
+    )]
     UnsupportedVersion {
         /// Version in the file.
         found: u32,

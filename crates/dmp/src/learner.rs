@@ -68,7 +68,12 @@ impl Learner {
 
     /// Analyses the demonstrations (smoothing, extrema, phase) without learning.
     pub fn analyze(&self, demos: &[Trajectory]) -> Result<SetAnalysis> {
-        analyze_set(demos, &self.cfg.analysis, &self.cfg.phase, self.cfg.reference.as_deref())
+        analyze_set(
+            demos,
+            &self.cfg.analysis,
+            &self.cfg.phase,
+            self.cfg.reference.as_deref(),
+        )
     }
 
     /// Learns a model from demonstrations of different lengths.
@@ -80,7 +85,9 @@ impl Learner {
     /// Learns a model from an analysis made by [`Learner::analyze`].
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
         let n_dofs = set.names.len();
-        let windows: Vec<Window> = (0..set.demos.len()).map(|m| self.window(set, m)).collect::<Result<_>>()?;
+        let windows: Vec<Window> = (0..set.demos.len())
+            .map(|m| self.window(set, m))
+            .collect::<Result<_>>()?;
 
         let total: usize = windows.iter().map(|w| w.end - w.start).sum();
         let mut phases = Vec::with_capacity(total);
@@ -96,13 +103,21 @@ impl Learner {
                 amplitude_sum[d] += mean(&amplitude);
                 for (k, j) in (w.start..w.end).enumerate() {
                     let tau = w.tau[k];
-                    let f = self.system.target(a.position[j], a.velocity[j], a.acceleration[j], g, 0.0, tau);
+                    let f = self.system.target(
+                        a.position[j],
+                        a.velocity[j],
+                        a.acceleration[j],
+                        g,
+                        0.0,
+                        tau,
+                    );
                     targets[d].push(f / amplitude[k]);
                 }
             }
         }
         let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-        let fits = cyclic_regression::fit_multi(&self.basis, &phases, &target_refs, &self.cfg.regression)?;
+        let fits =
+            cyclic_regression::fit_multi(&self.basis, &phases, &target_refs, &self.cfg.regression)?;
 
         let m = set.demos.len() as f64;
         let dofs = fits
@@ -113,8 +128,18 @@ impl Learner {
                 weights: fit.weights,
                 goal: goal_sum[d] / m,
                 amplitude: amplitude_sum[d] / m,
-                initial_position: set.demos.iter().map(|s| s.coordinates[d].position[0]).sum::<f64>() / m,
-                initial_velocity: set.demos.iter().map(|s| s.coordinates[d].velocity[0]).sum::<f64>() / m,
+                initial_position: set
+                    .demos
+                    .iter()
+                    .map(|s| s.coordinates[d].position[0])
+                    .sum::<f64>()
+                    / m,
+                initial_velocity: set
+                    .demos
+                    .iter()
+                    .map(|s| s.coordinates[d].velocity[0])
+                    .sum::<f64>()
+                    / m,
                 fit: fit.diagnostics,
             })
             .collect();
@@ -123,7 +148,11 @@ impl Learner {
             reference: set.names[set.reference].clone(),
             period: period_stats(set),
             dt: median_dt(set),
-            longest_duration: set.demos.iter().map(|d| d.t[d.t.len() - 1] - d.t[0]).fold(0.0, f64::max),
+            longest_duration: set
+                .demos
+                .iter()
+                .map(|d| d.t[d.t.len() - 1] - d.t[0])
+                .fold(0.0, f64::max),
             initial_phase: set.mean_initial_phase.rem_euclid(std::f64::consts::TAU),
             valley_phase: set.valley_phase,
             phase_map: set.map.clone(),
@@ -159,12 +188,22 @@ impl Learner {
             .min()
             .unwrap_or(onset);
         let n = demo.t.len();
-        let end = n.saturating_sub(r.smoothing.window_samples.div_ceil(2)).max(first + 1).min(n);
+        let end = n
+            .saturating_sub(r.smoothing.window_samples.div_ceil(2))
+            .max(first + 1)
+            .min(n);
         let tau = match (set.method, demo.phase.diagnostics.omega) {
             (PhaseMethod::Constant, Some(omega)) => vec![1.0 / omega; end - first],
-            _ => r.period[first..end].iter().map(|p| p / std::f64::consts::TAU).collect(),
+            _ => r.period[first..end]
+                .iter()
+                .map(|p| p / std::f64::consts::TAU)
+                .collect(),
         };
-        Ok(Window { start: first, end, tau })
+        Ok(Window {
+            start: first,
+            end,
+            tau,
+        })
     }
 }
 
@@ -183,7 +222,10 @@ fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
         return own.to_vec();
     }
     let g = baseline(a, w);
-    let rms = (a.position[w.start..w.end].iter().map(|y| (y - g) * (y - g)).sum::<f64>()
+    let rms = (a.position[w.start..w.end]
+        .iter()
+        .map(|y| (y - g) * (y - g))
+        .sum::<f64>()
         / (w.end - w.start) as f64)
         .sqrt();
     let floor = 1e-9 * g.abs().max(1.0);
@@ -191,20 +233,35 @@ fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
 }
 
 fn mean(x: &[f64]) -> f64 {
-    if x.is_empty() { 0.0 } else { x.iter().sum::<f64>() / x.len() as f64 }
+    if x.is_empty() {
+        0.0
+    } else {
+        x.iter().sum::<f64>() / x.len() as f64
+    }
 }
 
 fn period_stats(set: &SetAnalysis) -> PeriodStats {
-    let per_demo: Vec<Vec<f64>> = (0..set.demos.len()).map(|m| set.reference_of(m).peak_periods()).collect();
+    let per_demo: Vec<Vec<f64>> = (0..set.demos.len())
+        .map(|m| set.reference_of(m).peak_periods())
+        .collect();
     let all = per_demo.iter().flatten().copied();
     let min = all.clone().fold(f64::INFINITY, f64::min);
     let max = all.fold(0.0, f64::max);
     let per_demo: Vec<f64> = per_demo.iter().map(|p| mean(p)).collect();
-    PeriodStats { mean: mean(&per_demo), min, max, per_demo }
+    PeriodStats {
+        mean: mean(&per_demo),
+        min,
+        max,
+        per_demo,
+    }
 }
 
 fn median_dt(set: &SetAnalysis) -> f64 {
-    let mut dt: Vec<f64> = set.demos.iter().flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0])).collect();
+    let mut dt: Vec<f64> = set
+        .demos
+        .iter()
+        .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
+        .collect();
     dt.sort_by(f64::total_cmp);
     dt[dt.len() / 2]
 }

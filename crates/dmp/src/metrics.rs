@@ -175,7 +175,10 @@ mod tests {
 
     fn cosine(n: usize, dt: f64, period: f64, shift: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
-        let y = t.iter().map(|&t| (TAU * (t - shift) / period).cos()).collect();
+        let y = t
+            .iter()
+            .map(|&t| (TAU * (t - shift) / period).cos())
+            .collect();
         let first = shift.rem_euclid(period);
         let peaks = (0..)
             .map(|k| first + k as f64 * period)
@@ -202,16 +205,32 @@ mod tests {
         let (t2, y2, p2) = cosine(2600, 0.01, 2.5, 0.1);
         let (tr, yr, pr) = cosine(1500, 0.01, 1.8, 0.0);
         let demos = [
-            Aligned { t: &t1, y: &y1, peaks: &p1 },
-            Aligned { t: &t2, y: &y2, peaks: &p2 },
+            Aligned {
+                t: &t1,
+                y: &y1,
+                peaks: &p1,
+            },
+            Aligned {
+                t: &t2,
+                y: &y2,
+                peaks: &p2,
+            },
         ];
-        let repro = Aligned { t: &tr, y: &yr, peaks: &pr };
+        let repro = Aligned {
+            t: &tr,
+            y: &yr,
+            peaks: &pr,
+        };
         let e = rmse_neutral_phase(repro, &demos);
         // Linear interpolation of sampled cosines: tiny but nonzero.
         assert!(e < 2e-3, "{e}");
         // An offset shows up one to one.
         let shifted: Vec<f64> = yr.iter().map(|y| y + 0.1).collect();
-        let repro = Aligned { t: &tr, y: &shifted, peaks: &pr };
+        let repro = Aligned {
+            t: &tr,
+            y: &shifted,
+            peaks: &pr,
+        };
         let e = rmse_neutral_phase(repro, &demos);
         assert!((e - 0.1).abs() < 2e-3, "{e}");
     }
@@ -222,10 +241,22 @@ mod tests {
         let (t2, y2, _) = cosine(500, 0.01, 2.5, 0.0);
         let (tr, yr, _) = cosine(300, 0.01, 3.0, 0.0);
         let demos = [
-            Aligned { t: &t1, y: &y1, peaks: &[] },
-            Aligned { t: &t2, y: &y2, peaks: &[] },
+            Aligned {
+                t: &t1,
+                y: &y1,
+                peaks: &[],
+            },
+            Aligned {
+                t: &t2,
+                y: &y2,
+                peaks: &[],
+            },
         ];
-        let repro = Aligned { t: &tr, y: &yr, peaks: &[] };
+        let repro = Aligned {
+            t: &tr,
+            y: &yr,
+            peaks: &[],
+        };
         let e = rmse_start_aligned(repro, 3.0, &demos, &[2.0, 2.5], 3.0);
         assert!(e < 1e-3, "{e}");
         let e_wrong = rmse_start_aligned(repro, 3.0, &demos, &[2.5, 2.0], 3.0);
@@ -236,7 +267,11 @@ mod tests {
     fn too_few_defined_demos_give_nan() {
         let t = [0.0, 1.0, 2.0];
         let y = [0.0; 3];
-        let d = Aligned { t: &t, y: &y, peaks: &[0.0] };
+        let d = Aligned {
+            t: &t,
+            y: &y,
+            peaks: &[0.0],
+        };
         assert!(rmse_neutral_phase(d, &[d]).is_nan());
     }
 

@@ -245,7 +245,8 @@ impl Model {
 }
 
 fn extension(path: &Path) -> Option<String> {
-    path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase())
+    path.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
 }
 
 fn is_json(path: &Path) -> bool {
@@ -259,7 +260,10 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         path: path.display().to_string(),
         message: e.to_string(),
     };
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(|e| {
@@ -320,14 +324,21 @@ impl From<Model> for ModelData {
 
 fn validate(d: &ModelData) -> std::result::Result<(), String> {
     if d.format_version != FORMAT_VERSION {
-        return Err(format!("format version {} (expected {FORMAT_VERSION})", d.format_version));
+        return Err(format!(
+            "format version {} (expected {FORMAT_VERSION})",
+            d.format_version
+        ));
     }
     if d.dofs.is_empty() {
         return Err("no coordinates".into());
     }
     let n = d.config.basis.n_kernels;
     let positive = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{name} = {v} must be positive and finite")) }
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{name} = {v} must be positive and finite"))
+        }
     };
     positive("period.mean", d.period.mean)?;
     positive("dt", d.dt)?;
@@ -338,14 +349,28 @@ fn validate(d: &ModelData) -> std::result::Result<(), String> {
         return Err("initial or valley phase is not finite".into());
     }
     if !d.dofs.iter().any(|dof| dof.name == d.reference) {
-        return Err(format!("reference `{}` is not one of the coordinates", d.reference));
+        return Err(format!(
+            "reference `{}` is not one of the coordinates",
+            d.reference
+        ));
     }
     for dof in &d.dofs {
         if dof.weights.len() != n {
-            return Err(format!("`{}` has {} weights, the basis has {n} kernels", dof.name, dof.weights.len()));
+            return Err(format!(
+                "`{}` has {} weights, the basis has {n} kernels",
+                dof.name,
+                dof.weights.len()
+            ));
         }
         let finite = dof.weights.iter().all(|w| w.is_finite())
-            && [dof.goal, dof.amplitude, dof.initial_position, dof.initial_velocity].iter().all(|v| v.is_finite());
+            && [
+                dof.goal,
+                dof.amplitude,
+                dof.initial_position,
+                dof.initial_velocity,
+            ]
+            .iter()
+            .all(|v| v.is_finite());
         if !finite {
             return Err(format!("`{}` has non-finite parameters", dof.name));
         }

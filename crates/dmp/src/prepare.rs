@@ -3,7 +3,9 @@
 
 use rayon::prelude::*;
 
-use cyclic_phase::{DemoPhase, DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMap, PhaseMethod};
+use cyclic_phase::{
+    DemoPhase, DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMap, PhaseMethod,
+};
 use cyclic_signal::{Analysis, AnalysisConfig, Analyzer, Trajectory, check_same_coordinates};
 
 use crate::error::{Error, Result};
@@ -70,10 +72,15 @@ pub fn analyze_set(
         .map(|d| analyze_columns(&analyzer, d, None))
         .collect::<Result<_>>()?;
     let reference = match reference {
-        Some(name) => names.iter().position(|n| n == name).ok_or_else(|| Error::UnknownReference {
-            name: name.to_owned(),
-            available: names.join(","),
-        })?,
+        Some(name) => {
+            names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| Error::UnknownReference {
+                    name: name.to_owned(),
+                    available: names.join(","),
+                })?
+        }
         None => largest_amplitude(&first_pass),
     };
     let coordinates: Vec<Vec<Analysis>> = demos
@@ -90,10 +97,14 @@ pub fn analyze_set(
         })
         .collect::<Result<_>>()?;
 
-    let peak_times: Vec<Vec<f64>> =
-        coordinates.iter().map(|c| c[reference].peaks.iter().map(|e| e.t).collect()).collect();
-    let valley_times: Vec<Vec<f64>> =
-        coordinates.iter().map(|c| c[reference].valleys.iter().map(|e| e.t).collect()).collect();
+    let peak_times: Vec<Vec<f64>> = coordinates
+        .iter()
+        .map(|c| c[reference].peaks.iter().map(|e| e.t).collect())
+        .collect();
+    let valley_times: Vec<Vec<f64>> = coordinates
+        .iter()
+        .map(|c| c[reference].valleys.iter().map(|e| e.t).collect())
+        .collect();
     let inputs: Vec<DemoPhaseInput<'_>> = coordinates
         .iter()
         .enumerate()
@@ -110,6 +121,7 @@ pub fn analyze_set(
                 },
                 peak_times: &peak_times[m],
                 valley_times: &valley_times[m],
+                trusted: Some(trusted_range(a)),
             }
         })
         .collect();
@@ -136,12 +148,25 @@ pub fn analyze_set(
     })
 }
 
+/// Samples more than half a smoothing window from either end of the
+/// recording, where the smoothed derivatives are trustworthy.
+pub(crate) fn trusted_range(a: &Analysis) -> (usize, usize) {
+    let n = a.t.len();
+    let half = a.smoothing.window_samples.div_ceil(2);
+    let lo = half.min(n / 2);
+    (lo, n.saturating_sub(half).max(lo + 1).min(n))
+}
+
 fn column(d: &Trajectory, i: usize) -> &[f64] {
     // `i` ranges over the trajectory's own coordinates.
     d.column(i).unwrap_or(&[])
 }
 
-fn analyze_columns(analyzer: &Analyzer, d: &Trajectory, period: Option<f64>) -> Result<Vec<Analysis>> {
+fn analyze_columns(
+    analyzer: &Analyzer,
+    d: &Trajectory,
+    period: Option<f64>,
+) -> Result<Vec<Analysis>> {
     (0..d.n_coordinates())
         .map(|i| {
             let x = column(d, i);

@@ -76,10 +76,17 @@ impl ReproductionSpec {
     pub(crate) fn resolve(&self, model: &Model) -> Result<ResolvedSpec> {
         let n = model.dofs().len();
         let period = positive_spec("period", self.period.unwrap_or(model.period().mean))?;
-        let duration = positive_spec("duration", self.duration.unwrap_or(model.longest_duration()))?;
+        let duration = positive_spec(
+            "duration",
+            self.duration.unwrap_or(model.longest_duration()),
+        )?;
         let dt = positive_spec("dt", self.dt.unwrap_or(model.dt()))?;
         if dt > duration {
-            return Err(Error::InvalidSpec { name: "dt", value: dt, reason: "must not exceed the duration" });
+            return Err(Error::InvalidSpec {
+                name: "dt",
+                value: dt,
+                reason: "must not exceed the duration",
+            });
         }
         if !(self.amplitude_scale.is_finite() && self.amplitude_scale >= 0.0) {
             return Err(Error::InvalidSpec {
@@ -89,18 +96,36 @@ impl ReproductionSpec {
             });
         }
         if !self.baseline_shift.is_finite() {
-            return Err(Error::InvalidSpec { name: "baseline shift", value: self.baseline_shift, reason: "must be finite" });
+            return Err(Error::InvalidSpec {
+                name: "baseline shift",
+                value: self.baseline_shift,
+                reason: "must be finite",
+            });
         }
         let (start, start_velocity) = match &self.start {
-            Some(s) if s.len() != n => return Err(Error::DofCount { what: "start", found: s.len(), expected: n }),
+            Some(s) if s.len() != n => {
+                return Err(Error::DofCount {
+                    what: "start",
+                    found: s.len(),
+                    expected: n,
+                });
+            }
             Some(s) => {
                 if let Some(&bad) = s.iter().find(|v| !v.is_finite()) {
-                    return Err(Error::InvalidSpec { name: "start", value: bad, reason: "must be finite" });
+                    return Err(Error::InvalidSpec {
+                        name: "start",
+                        value: bad,
+                        reason: "must be finite",
+                    });
                 }
                 (s.clone(), vec![0.0; n])
             }
             None => (
-                model.dofs().iter().map(|d| d.initial_position + self.baseline_shift).collect(),
+                model
+                    .dofs()
+                    .iter()
+                    .map(|d| d.initial_position + self.baseline_shift)
+                    .collect(),
                 model.dofs().iter().map(|d| d.initial_velocity).collect(),
             ),
         };
@@ -148,7 +173,11 @@ impl Reproduction {
         for j in 0..self.t.len() {
             write!(out, "{},{}", self.t[j], self.phase[j])?;
             for d in 0..self.names.len() {
-                write!(out, ",{},{},{}", self.position[d][j], self.velocity[d][j], self.acceleration[d][j])?;
+                write!(
+                    out,
+                    ",{},{},{}",
+                    self.position[d][j], self.velocity[d][j], self.acceleration[d][j]
+                )?;
             }
             writeln!(out)?;
         }

@@ -11,7 +11,10 @@
 //! so position and velocity never jump.
 
 use cyclic_basis::VonMisesBasis;
-use cyclic_dynamics::{DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator, TransformationSystem};
+use cyclic_dynamics::{
+    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
+    TransformationSystem,
+};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
@@ -74,7 +77,11 @@ impl Runner {
             .collect::<std::result::Result<_, _>>()?;
         let mut runner = Self {
             n_kernels,
-            weights: model.dofs().iter().flat_map(|d| d.weights.iter().copied()).collect(),
+            weights: model
+                .dofs()
+                .iter()
+                .flat_map(|d| d.weights.iter().copied())
+                .collect(),
             amplitude: model.dofs().iter().map(|d| d.amplitude).collect(),
             system: DampedSystem::new(model.config().alpha, model.config().beta)?,
             integrator: spec.integrator,
@@ -119,8 +126,26 @@ impl Runner {
         let tau = self.oscillator.tau();
         if self.integrator == Integrator::Rk4 {
             let phi = self.oscillator.phase();
-            Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), phi + 0.5 * dt / tau, &mut self.forcing_half)?;
-            Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), phi + dt / tau, &mut self.forcing_end)?;
+            Self::forcing_at(
+                &self.basis,
+                &mut self.psi,
+                &self.weights,
+                self.n_kernels,
+                &self.amplitude,
+                self.scale.value(),
+                phi + 0.5 * dt / tau,
+                &mut self.forcing_half,
+            )?;
+            Self::forcing_at(
+                &self.basis,
+                &mut self.psi,
+                &self.weights,
+                self.n_kernels,
+                &self.amplitude,
+                self.scale.value(),
+                phi + dt / tau,
+                &mut self.forcing_end,
+            )?;
         }
         for d in 0..self.y.len() {
             let g = self.goal[d].value();
@@ -171,7 +196,11 @@ impl Runner {
     /// Requests a new amplitude scale `K` (1 = as demonstrated).
     pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
         if !scale.is_finite() || scale < 0.0 {
-            return Err(Error::InvalidSpec { name: "amplitude scale", value: scale, reason: "must be finite and non-negative" });
+            return Err(Error::InvalidSpec {
+                name: "amplitude scale",
+                value: scale,
+                reason: "must be finite and non-negative",
+            });
         }
         Ok(self.scale.set_target(scale)?)
     }
@@ -179,9 +208,16 @@ impl Runner {
     /// Requests a new goal (baseline) for DOF `dof`.
     pub fn set_goal(&mut self, dof: usize, goal: f64) -> Result<()> {
         let n = self.goal.len();
-        let filter = self.goal.get_mut(dof).ok_or_else(|| Error::UnknownDof(format!("{dof} (the model has {n})")))?;
+        let filter = self
+            .goal
+            .get_mut(dof)
+            .ok_or_else(|| Error::UnknownDof(format!("{dof} (the model has {n})")))?;
         if !goal.is_finite() {
-            return Err(Error::InvalidSpec { name: "goal", value: goal, reason: "must be finite" });
+            return Err(Error::InvalidSpec {
+                name: "goal",
+                value: goal,
+                reason: "must be finite",
+            });
         }
         Ok(filter.set_target(goal)?)
     }
@@ -194,10 +230,17 @@ impl Runner {
     /// Displaces DOF `dof`'s state by `dy` and `dv` (a perturbation).
     pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
         if dof >= self.y.len() {
-            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.y.len())));
+            return Err(Error::UnknownDof(format!(
+                "{dof} (the model has {})",
+                self.y.len()
+            )));
         }
         if !dy.is_finite() || !dv.is_finite() {
-            return Err(Error::InvalidSpec { name: "perturbation", value: if dy.is_finite() { dv } else { dy }, reason: "must be finite" });
+            return Err(Error::InvalidSpec {
+                name: "perturbation",
+                value: if dy.is_finite() { dv } else { dy },
+                reason: "must be finite",
+            });
         }
         self.y[dof] += dy;
         self.v[dof] += dv;
@@ -206,10 +249,25 @@ impl Runner {
 
     /// Recomputes the forcing term and accelerations at the current state.
     fn refresh(&mut self) -> Result<()> {
-        Self::forcing_at(&self.basis, &mut self.psi, &self.weights, self.n_kernels, &self.amplitude, self.scale.value(), self.oscillator.phase(), &mut self.forcing)?;
+        Self::forcing_at(
+            &self.basis,
+            &mut self.psi,
+            &self.weights,
+            self.n_kernels,
+            &self.amplitude,
+            self.scale.value(),
+            self.oscillator.phase(),
+            &mut self.forcing,
+        )?;
         let tau = self.oscillator.tau();
         for d in 0..self.y.len() {
-            self.a[d] = self.system.acceleration(DofState::new(self.y[d], self.v[d]), self.goal[d].value(), 0.0, tau, self.forcing[d]);
+            self.a[d] = self.system.acceleration(
+                DofState::new(self.y[d], self.v[d]),
+                self.goal[d].value(),
+                0.0,
+                tau,
+                self.forcing[d],
+            );
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use cyclic_dmp::dynamics::Integrator;
 use cyclic_dmp::metrics::{Aligned, rmse_neutral_phase};
 use cyclic_dmp::phase::PhaseMethod;
 use cyclic_dmp::signal::{CsvOptions, Trajectory};
@@ -16,10 +17,18 @@ fn demos(dir: &str) -> Vec<Trajectory> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(fixtures().join(dir))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("demo_"))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("demo_")
+        })
         .collect();
     files.sort();
-    files.iter().map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap()).collect()
+    files
+        .iter()
+        .map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap())
+        .collect()
 }
 
 fn learn(demos: &[Trajectory], method: PhaseMethod, map: bool) -> (Model, SetAnalysis) {
@@ -38,7 +47,12 @@ fn neutral_rmse(model: &Model, set: &SetAnalysis, out: &Reproduction, d: usize) 
     let r = set.reference;
     let repro = Trajectory::from_slices("repro", &out.t, &[("y", &out.position[r])]).unwrap();
     let repro_set = learner.analyze(&[repro]).unwrap();
-    let repro_peaks: Vec<f64> = repro_set.reference_of(0).peaks.iter().map(|e| e.t).collect();
+    let repro_peaks: Vec<f64> = repro_set
+        .reference_of(0)
+        .peaks
+        .iter()
+        .map(|e| e.t)
+        .collect();
     let demo_peaks: Vec<Vec<f64>> = (0..set.demos.len())
         .map(|m| set.reference_of(m).peaks.iter().map(|e| e.t).collect())
         .collect();
@@ -46,78 +60,149 @@ fn neutral_rmse(model: &Model, set: &SetAnalysis, out: &Reproduction, d: usize) 
         .demos
         .iter()
         .zip(&demo_peaks)
-        .map(|(demo, peaks)| Aligned { t: &demo.t, y: &demo.coordinates[d].position, peaks })
+        .map(|(demo, peaks)| Aligned {
+            t: &demo.t,
+            y: &demo.coordinates[d].position,
+            peaks,
+        })
         .collect();
-    rmse_neutral_phase(Aligned { t: &out.t, y: &out.position[d], peaks: &repro_peaks }, &aligned)
+    rmse_neutral_phase(
+        Aligned {
+            t: &out.t,
+            y: &out.position[d],
+            peaks: &repro_peaks,
+        },
+        &aligned,
+    )
 }
 
-#[test]
-fn report() {
-    for case in ["synthetic/cosine", "synthetic/harmonics", "synthetic/drifting", "painting"] {
-        let demos = demos(case);
-        for (method, map) in [(PhaseMethod::Instantaneous, true), (PhaseMethod::Instantaneous, false), (PhaseMethod::Constant, false), (PhaseMethod::Peaks, false)] {
-            let (model, set) = learn(&demos, method, map);
-            let out = model.reproduce(&ReproductionSpec::default()).unwrap();
-            let r = set.reference;
-            let e = neutral_rmse(&model, &set, &out, r);
-            println!("{case:22} {method:?} map={map}: rmse {e:.3e} = {:.4} % of A {:.4}", 100.0 * e / model.dofs()[r].amplitude, model.dofs()[r].amplitude);
+/// RMS of `y - (g + A cos(phase))` over the samples after `skip` periods:
+/// the reproduction's error against the analytic cosine at its own phase.
+fn cosine_error(out: &Reproduction, goal: f64, amplitude: f64, skip: f64) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for j in 0..out.t.len() {
+        if out.t[j] >= skip * out.period {
+            let e = out.position[0][j] - (goal + amplitude * out.phase[j].cos());
+            sum += e * e;
+            n += 1;
         }
     }
+    (sum / n as f64).sqrt()
 }
 
-#[test]
-fn probe() {
-    for case in ["synthetic/noisy", "synthetic/cosine"] {
-        let demos = demos(case);
-        let learner = Learner::new(LearnerConfig::default()).unwrap();
-        match learner.analyze(&demos) {
-            Err(e) => println!("{case}: analyze error {e}"),
-            Ok(set) => {
-                for (m, d) in set.demos.iter().enumerate() {
-                    let r = set.reference_of(m);
-                    println!("{case} demo {m}: peaks {:?} onset {} initial phase {:.3}", r.peaks.iter().map(|e| (e.t * 100.0).round() / 100.0).collect::<Vec<_>>(), d.phase.diagnostics.onset, d.phase.phase[0]);
-                }
-                match learner.fit_analyzed(&set) {
-                    Err(e) => println!("fit error {e}"),
-                    Ok(model) => {
-                        let out = model.reproduce(&ReproductionSpec::default()).unwrap();
-                        let dof = &model.dofs()[0];
-                        let n = out.t.len();
-                        let mut worst: f64 = 0.0;
-                        let mut sum = 0.0; let mut cnt = 0;
-                        for j in 0..n {
-                            if out.t[j] < 2.0 * out.period { continue; }
-                            let e = out.position[0][j] - (dof.goal + dof.amplitude * out.phase[j].cos());
-                            worst = worst.max(e.abs()); sum += e * e; cnt += 1;
-                        }
-                        println!("{case}: initial phase {:.3}, goal {:.5} amp {:.5}; vs analytic after 2 periods: rms {:.3e} max {:.3e}", model.initial_phase(), dof.goal, dof.amplitude, (sum / cnt as f64).sqrt(), worst);
-                    }
-                }
-            }
-        }
-    }
-}
+/// The cosine fixture: y = 0.5 + 0.15 cos(2 pi t / 2 + p), four demos of
+/// different lengths and start phases.
+const GOAL: f64 = 0.5;
+const AMPLITUDE: f64 = 0.15;
 
 #[test]
-fn probe_smoothing() {
-    let demos = demos("synthetic/cosine");
-    for (order, integ) in [(3usize, 0), (3, 1), (3, 2)] {
-        for frac in [0.2] {
-            let mut cfg = LearnerConfig::default();
-            cfg.analysis.smoothing_order = order;
-            cfg.analysis.smoothing_fraction = frac;
-            let learner = Learner::new(cfg).unwrap();
-            let model = learner.fit(&demos).unwrap();
-            let spec = match integ { 0 => ReproductionSpec::default(), 1 => ReproductionSpec { integrator: cyclic_dmp::dynamics::Integrator::Rk4, ..Default::default() }, _ => ReproductionSpec { dt: Some(0.001), ..Default::default() } };
+fn pure_cosine_is_reproduced_within_a_thousandth_of_the_amplitude() {
+    let all = demos("synthetic/cosine");
+    for (label, set) in [("one demo", &all[..1]), ("four demos", &all[..])] {
+        let (model, _) = learn(set, PhaseMethod::Instantaneous, true);
+        let dof = &model.dofs()[0];
+        assert!(
+            (dof.goal - GOAL).abs() < 1e-4 * AMPLITUDE,
+            "{label}: goal {}",
+            dof.goal
+        );
+        assert!(
+            (dof.amplitude - AMPLITUDE).abs() < 1e-3 * AMPLITUDE,
+            "{label}: amplitude {}",
+            dof.amplitude
+        );
+        assert!(
+            (model.period().mean - 2.0).abs() < 2e-3,
+            "{label}: period {}",
+            model.period().mean
+        );
+        // RK4 at the demos' step, and semi-implicit Euler at a 1 ms step: the
+        // learned forcing term is accurate; semi-implicit Euler at 10 ms adds
+        // its own O(dt) error (about 0.4 % here), reported, not asserted.
+        let rk4 = ReproductionSpec {
+            integrator: Integrator::Rk4,
+            ..Default::default()
+        };
+        let fine = ReproductionSpec {
+            dt: Some(0.001),
+            ..Default::default()
+        };
+        for (name, spec) in [("rk4, dt 10 ms", rk4), ("euler, dt 1 ms", fine)] {
             let out = model.reproduce(&spec).unwrap();
-            let dof = &model.dofs()[0];
-            let (mut sum, mut cnt, mut worst) = (0.0, 0, 0.0f64);
-            for j in 0..out.t.len() {
-                if out.t[j] < 2.0 * out.period { continue; }
-                let e = out.position[0][j] - (0.5 + 0.15 * out.phase[j].cos());
-                worst = worst.max(e.abs()); sum += e * e; cnt += 1;
-            }
-            println!("order {order} integ {integ} frac {frac}: amp {:.6} rms {:.3e} max {:.3e}", dof.amplitude, (sum / cnt as f64).sqrt(), worst);
+            let e = cosine_error(&out, GOAL, AMPLITUDE, 2.0);
+            println!(
+                "{label}, {name}: rms error {e:.3e} = {:.4} % of A",
+                100.0 * e / AMPLITUDE
+            );
+            assert!(e < 1e-3 * AMPLITUDE, "{label}, {name}: rms {e:.3e}");
         }
+        let coarse = model.reproduce(&ReproductionSpec::default()).unwrap();
+        let e = cosine_error(&coarse, GOAL, AMPLITUDE, 2.0);
+        println!(
+            "{label}, euler, dt 10 ms: rms error {e:.3e} = {:.4} % of A",
+            100.0 * e / AMPLITUDE
+        );
+        assert!(e < 1e-2 * AMPLITUDE, "{label}, euler 10 ms: rms {e:.3e}");
     }
+}
+
+#[test]
+fn non_sinusoidal_wave_is_reproduced_within_a_percent() {
+    let demos = demos("synthetic/harmonics");
+    let (model, set) = learn(&demos, PhaseMethod::Instantaneous, true);
+    let out = model.reproduce(&ReproductionSpec::default()).unwrap();
+    let a = model.dofs()[0].amplitude;
+    let e = neutral_rmse(&model, &set, &out, 0);
+    println!("harmonics: rms error {e:.3e} = {:.4} % of A", 100.0 * e / a);
+    assert!(e < 1e-2 * a, "rms {e:.3e}");
+}
+
+/// E1 of DESIGN.md: the instantaneous phase tracks demonstrations whose
+/// period drifts better than one Fourier frequency per demonstration.
+fn e1(case: &str) -> [(String, f64); 4] {
+    let demos = demos(case);
+    let arms = [
+        ("instantaneous", PhaseMethod::Instantaneous, true),
+        ("raw protophase", PhaseMethod::Instantaneous, false),
+        ("constant", PhaseMethod::Constant, false),
+        ("peaks", PhaseMethod::Peaks, false),
+    ];
+    arms.map(|(name, method, map)| {
+        let (model, set) = learn(&demos, method, map);
+        let out = model.reproduce(&ReproductionSpec::default()).unwrap();
+        let e = neutral_rmse(&model, &set, &out, set.reference);
+        println!(
+            "E1 {case}: {name:>14}: rmse {e:.4e} ({:.3} % of A)",
+            100.0 * e / model.dofs()[set.reference].amplitude
+        );
+        (name.to_owned(), e)
+    })
+}
+
+#[test]
+fn e1_instantaneous_phase_beats_constant_frequency_on_drifting_period() {
+    let [inst, _, constant, _] = e1("synthetic/drifting");
+    assert!(
+        inst.1 < 0.5 * constant.1,
+        "instantaneous {} vs constant {}",
+        inst.1,
+        constant.1
+    );
+}
+
+#[test]
+fn e1_on_the_painting_set_the_mapped_phase_beats_constant_and_raw_protophase() {
+    let [inst, raw, constant, _] = e1("painting");
+    assert!(
+        inst.1 < constant.1,
+        "instantaneous {} vs constant {}",
+        inst.1,
+        constant.1
+    );
+    assert!(
+        inst.1 < raw.1,
+        "instantaneous {} vs raw protophase {}",
+        inst.1,
+        raw.1
+    );
 }

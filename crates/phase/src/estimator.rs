@@ -61,7 +61,7 @@ pub struct PhaseSet {
 /// let v: Vec<f64> = t.iter().map(|t| -w * (w * t + 0.5).sin()).collect();
 /// let (b, period, amp) = (vec![0.0; 1000], vec![2.0; 1000], vec![1.0; 1000]);
 /// let signal = PhaseInput { t: &t, x: &x, v: &v, midline: &b, period: &period, amplitude: &amp };
-/// let demo = DemoPhaseInput { signal, peak_times: &[], valley_times: &[] };
+/// let demo = DemoPhaseInput { signal, peak_times: &[], valley_times: &[], trusted: None };
 /// let set = PhaseEstimator::new(PhaseConfig::default())?.estimate_set(&[demo])?;
 /// assert!((set.mean_initial_phase - 0.5).abs() < 1e-3);
 /// assert!((set.valley_phase - std::f64::consts::PI).abs() < 1e-3);
@@ -113,7 +113,12 @@ impl PhaseEstimator {
             let pairs: Vec<(&[f64], &[f64])> = demos
                 .iter()
                 .zip(&phases)
-                .map(|(d, th)| (d.signal.t, th.as_slice()))
+                .map(|(d, th)| {
+                    let (lo, hi) = d.trusted.unwrap_or((0, th.len()));
+                    let hi = hi.min(th.len());
+                    let lo = lo.min(hi.saturating_sub(1));
+                    (&d.signal.t[lo..hi], &th[lo..hi])
+                })
                 .collect();
             let map = PhaseMap::fit(&pairs, cfg.map_knots)?;
             for th in &mut phases {

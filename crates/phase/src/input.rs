@@ -34,6 +34,11 @@ pub struct DemoPhaseInput<'a> {
     /// Valley times (s), strictly increasing; used for the valley phase of the
     /// constant-frequency and peak-interpolated methods (may be empty).
     pub valley_times: &'a [f64],
+    /// Samples whose position and velocity are trustworthy: the
+    /// [`crate::PhaseMap`] is fitted only on cycles inside this range, so a
+    /// smoother's end effects (derivatives distorted within half a window of
+    /// either end) do not bias it. `None`: every sample.
+    pub trusted: Option<(usize, usize)>,
 }
 
 impl PhaseInput<'_> {

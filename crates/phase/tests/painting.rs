@@ -92,6 +92,7 @@ fn painting_phase_follows_the_generator() {
             },
             peak_times: &[],
             valley_times: &[],
+            trusted: None,
         })
         .collect();
     let run = |cfg: PhaseConfig| {

@@ -37,7 +37,10 @@ fn fixtures() -> PathBuf {
 /// A path relative to the fixtures folder, with `/` separators.
 fn label(path: &Path) -> String {
     let rel = path.strip_prefix(fixtures()).unwrap_or(path);
-    rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
+    rel.components()
+        .map(|c| c.as_os_str().to_string_lossy())
+        .collect::<Vec<_>>()
+        .join("/")
 }
 
 #[derive(Serialize)]
@@ -141,59 +144,72 @@ fn learn_and_reproduce() {
     let mut settings = insta::Settings::clone_current();
     settings.set_prepend_module_to_snapshot(false);
     settings.bind(|| {
-        insta::glob!("../../../../fixtures", "{synthetic/*/case.json,painting/ground_truth.json}", |path| {
-            let dir = path.parent().unwrap();
-            let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-                .unwrap()
-                .map(|e| e.unwrap().path())
-                .filter(|p| {
-                    let name = p.file_name().unwrap().to_string_lossy().into_owned();
-                    name.starts_with("demo_") && name.ends_with(".csv")
-                })
-                .collect();
-            files.sort();
-            let demos: Vec<Trajectory> =
-                files.iter().map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap()).collect();
-            let name = "learn";
-            let model = match Learner::new(LearnerConfig::default()).unwrap().fit(&demos) {
-                Ok(m) => m,
-                Err(e) => {
-                    insta::assert_yaml_snapshot!(name, format!("error: {e}").replace(&label_root(), ""));
-                    return;
-                }
-            };
-            let out = model.reproduce(&ReproductionSpec::default()).unwrap();
-            let trace = (0..out.t.len())
-                .step_by(25)
-                .map(|j| {
-                    let mut row = vec![r6(out.t[j]), r6(out.phase[j])];
-                    for d in 0..out.names.len() {
-                        row.extend([r6(out.position[d][j]), r6(out.velocity[d][j]), r6(out.acceleration[d][j])]);
-                    }
-                    row
-                })
-                .collect();
-            let summary = LearnSummary {
-                demos: files.iter().map(|f| label(f)).collect(),
-                reference: model.reference().to_owned(),
-                period_mean: r6(model.period().mean),
-                initial_phase: r6(model.initial_phase()),
-                valley_phase: r6(model.valley_phase()),
-                dofs: model
-                    .dofs()
-                    .iter()
-                    .map(|d| DofSummary {
-                        name: d.name.clone(),
-                        goal: r6(d.goal),
-                        amplitude: r6(d.amplitude),
-                        r_squared: r6(d.fit.r_squared),
-                        weights: r6v(&d.weights),
+        insta::glob!(
+            "../../../../fixtures",
+            "{synthetic/*/case.json,painting/ground_truth.json}",
+            |path| {
+                let dir = path.parent().unwrap();
+                let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+                    .unwrap()
+                    .map(|e| e.unwrap().path())
+                    .filter(|p| {
+                        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                        name.starts_with("demo_") && name.ends_with(".csv")
                     })
-                    .collect(),
-                trace,
-            };
-            insta::assert_yaml_snapshot!(name, summary);
-        });
+                    .collect();
+                files.sort();
+                let demos: Vec<Trajectory> = files
+                    .iter()
+                    .map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap())
+                    .collect();
+                let name = "learn";
+                let model = match Learner::new(LearnerConfig::default()).unwrap().fit(&demos) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        insta::assert_yaml_snapshot!(
+                            name,
+                            format!("error: {e}").replace(&label_root(), "")
+                        );
+                        return;
+                    }
+                };
+                let out = model.reproduce(&ReproductionSpec::default()).unwrap();
+                let trace = (0..out.t.len())
+                    .step_by(25)
+                    .map(|j| {
+                        let mut row = vec![r6(out.t[j]), r6(out.phase[j])];
+                        for d in 0..out.names.len() {
+                            row.extend([
+                                r6(out.position[d][j]),
+                                r6(out.velocity[d][j]),
+                                r6(out.acceleration[d][j]),
+                            ]);
+                        }
+                        row
+                    })
+                    .collect();
+                let summary = LearnSummary {
+                    demos: files.iter().map(|f| label(f)).collect(),
+                    reference: model.reference().to_owned(),
+                    period_mean: r6(model.period().mean),
+                    initial_phase: r6(model.initial_phase()),
+                    valley_phase: r6(model.valley_phase()),
+                    dofs: model
+                        .dofs()
+                        .iter()
+                        .map(|d| DofSummary {
+                            name: d.name.clone(),
+                            goal: r6(d.goal),
+                            amplitude: r6(d.amplitude),
+                            r_squared: r6(d.fit.r_squared),
+                            weights: r6v(&d.weights),
+                        })
+                        .collect(),
+                    trace,
+                };
+                insta::assert_yaml_snapshot!(name, summary);
+            }
+        );
     });
 }
 

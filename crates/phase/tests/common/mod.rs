@@ -36,6 +36,7 @@ impl Demo {
             signal: self.signal(),
             peak_times: &self.peaks,
             valley_times: &self.valleys,
+            trusted: None,
         }
     }
 }
