@@ -52,10 +52,10 @@ pub(crate) struct Args {
     #[arg(long, default_value_t = 50)]
     basis: usize,
     /// Damping gain alpha of eq. 2.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     alpha: f64,
     /// Stiffness gain beta of eq. 2 (alpha / 4 is critical damping).
-    #[arg(long, default_value_t = 2.5)]
+    #[arg(long, default_value_t = 2.5, allow_hyphen_values = true)]
     beta: f64,
     /// Phase estimator.
     #[arg(long, value_enum, default_value_t = PhaseArg::Instantaneous)]

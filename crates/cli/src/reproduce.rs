@@ -17,16 +17,16 @@ pub(crate) struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Period in seconds (default: mean period of the demonstrations).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     period: Option<f64>,
     /// Duration in seconds (default: the longest demonstration).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     duration: Option<f64>,
     /// Time step in seconds (default: the demonstrations').
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Scale of the oscillation about the baseline.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     amplitude_scale: f64,
     /// Shift of every coordinate's baseline (demo units).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
