@@ -1,6 +1,11 @@
 //! The analysis pipeline: rough period, smoothing, detrending, cyclic
 //! stretches, extrema, instantaneous period, amplitude and midline.
 //!
+//! Cyclic stretches are where the local periodicity passes the hysteresis
+//! and the local amplitude is at least `amplitude_floor` times its median over
+//! the clearly periodic samples (so standing still is not cyclic even next to
+//! walking).
+//!
 //! All thresholds are relative to the signal's own rough period and
 //! amplitude, so scaling time or values (or adding an offset) gives the same
 //! extrema. Time stamps may be irregular.
@@ -15,7 +20,7 @@ use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
 use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
 use crate::stretches::{Stretch, find_stretches, periodicity};
-use crate::util::{median_step, validate};
+use crate::util::{median_in_place, median_step, validate};
 
 /// Fewest samples [`Analyzer::analyze`] accepts.
 pub const MIN_SAMPLES: usize = 16;
@@ -269,7 +274,27 @@ impl Analyzer {
         let mut rho = Vec::new();
         periodicity(&detrended, rough / dt, &mut rho);
         let min_len = (rough / dt).ceil() as usize;
-        let stretches = find_stretches(t, &rho, c.periodicity_enter, c.periodicity_stay, min_len);
+        // Samples whose local amplitude is below `amplitude_floor` times the
+        // median over the clearly periodic samples are not cyclic (rest).
+        let mut periodic_amp: Vec<f64> = amp_local
+            .iter()
+            .zip(&rho)
+            .filter(|(_, r)| **r > c.periodicity_enter)
+            .map(|(a, _)| *a)
+            .collect();
+        let a_ref = median_in_place(&mut periodic_amp);
+        let gated: Vec<f64> = rho
+            .iter()
+            .zip(&amp_local)
+            .map(|(&r, &a)| {
+                if a >= c.amplitude_floor * a_ref {
+                    r
+                } else {
+                    -1.0
+                }
+            })
+            .collect();
+        let stretches = find_stretches(t, &gated, c.periodicity_enter, c.periodicity_stay, min_len);
         let params = ExtremaParams {
             min_prominence: c.min_prominence,
             amplitude_floor: c.amplitude_floor,
@@ -292,7 +317,7 @@ impl Analyzer {
             return Err(too_few);
         }
         let mut period_v = Vec::new();
-        if !period(t, &peaks, &valleys, &stretches, &mut period_v) {
+        if !period(t, &peaks, &valleys, &stretches, rough, &mut period_v) {
             return Err(too_few);
         }
         let mut upper = Vec::new();

@@ -5,7 +5,11 @@
 //! $T = t_{k+1} - t_k$ placed at the interval's midpoint
 //! $\tfrac12(t_k + t_{k+1})$; the samples of both kinds are merged in time
 //! order and linearly interpolated to every time stamp, held constant before
-//! the first and after the last.
+//! the first and after the last. An interval differing by more than
+//! [`OUTLIER_FRACTION`] from the median of the intervals whose midpoints lie
+//! within 1.5 rough periods of its own is left out (a knee angle's deeper
+//! valley can alternate between its two valleys, giving intervals of 0.6 and
+//! 1.4 periods).
 //!
 //! Amplitude and midline: the peak envelope $P(t)$ and the valley envelope
 //! $V(t)$ interpolate the extremum values linearly (held at the ends);
@@ -16,7 +20,10 @@
 
 use crate::extrema::Extremum;
 use crate::stretches::Stretch;
-use crate::util::interpolate_points;
+use crate::util::{interpolate_points, median_in_place};
+
+/// Relative deviation from the local median beyond which an interval is left out.
+pub(crate) const OUTLIER_FRACTION: f64 = 0.25;
 
 fn stretch_of(stretches: &[Stretch], index: usize) -> Option<usize> {
     stretches
@@ -41,6 +48,7 @@ pub(crate) fn period(
     peaks: &[Extremum],
     valleys: &[Extremum],
     stretches: &[Stretch],
+    rough: f64,
     out: &mut Vec<f64>,
 ) -> bool {
     let mut pts = intervals(peaks, stretches);
@@ -49,6 +57,25 @@ pub(crate) fn period(
         return false;
     }
     pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut window = Vec::new();
+    let keep: Vec<bool> = pts
+        .iter()
+        .map(|&(m, v)| {
+            window.clear();
+            window.extend(
+                pts.iter()
+                    .filter(|p| (p.0 - m).abs() <= 1.5 * rough)
+                    .map(|p| p.1),
+            );
+            let med = median_in_place(&mut window);
+            (v - med).abs() <= OUTLIER_FRACTION * med
+        })
+        .collect();
+    let mut kept = keep.iter();
+    pts.retain(|_| kept.next().copied().unwrap_or(true));
+    if pts.is_empty() {
+        return false;
+    }
     // Merge equal midpoints so the interpolation nodes increase strictly.
     let mut pt: Vec<f64> = Vec::with_capacity(pts.len());
     let mut pv: Vec<f64> = Vec::with_capacity(pts.len());

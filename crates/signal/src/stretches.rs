@@ -6,7 +6,7 @@
 //!   \frac{\sum_{j=s}^{s+W-1} d_j d_{j+k}}
 //!        {\sqrt{\sum_{j=s}^{s+W-1} d_j^2 \sum_{j=s}^{s+W-1} d_{j+k}^2}},
 //!   \quad W = \lceil 1.5 L \rceil,$$
-//! assigned to sample $s + (W + k)/2$ (held towards the ends). A stretch is
+//! assigned to sample $s + (W + L)/2$ for every lag (held towards the ends). A stretch is
 //! entered where $\rho$ exceeds `enter` and left where it falls below `stay`
 //! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
 //! period are dropped.
@@ -34,6 +34,7 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let k_hi = (1.25 * l).ceil() as usize;
     let w = ((1.5 * l).ceil() as usize).max(3);
     let step = (k_lo / 20).max(1);
+    let k_mid = l.round() as usize;
     let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
     e.push(0.0);
     let mut s = 0.0;
@@ -43,8 +44,10 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
     let mut p = Vec::with_capacity(n + 1);
+    // Largest lag that fits; window pairs start where every lag fits.
+    let k_top = k_hi.min(n.saturating_sub(w + 1));
     let mut k = k_lo;
-    while k <= k_hi {
+    while k <= k_top {
         if k + w > n {
             break;
         }
@@ -55,14 +58,15 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             acc += d[j] * d[j + k];
             p.push(acc);
         }
-        for st in 0..=n - k - w {
+        // Window pairs of every lag share the centre st + (w + L) / 2.
+        for st in 0..n - k_top - w {
             let num = p[st + w] - p[st];
             let e1 = e[st + w] - e[st];
             let e2 = e[st + k + w] - e[st + k];
             let den = (e1 * e2).sqrt();
             let r = if den > 0.0 { num / den } else { 0.0 };
-            let c = st + (w + k) / 2;
-            if r > best[c] {
+            let c = st + (w + k_mid) / 2;
+            if c < n && r > best[c] {
                 best[c] = r;
             }
         }
