@@ -390,9 +390,10 @@ pub struct Analysis {
 }
 
 impl Analysis {
-    /// Intervals between consecutive peaks of one stretch, in time order.
+    /// Intervals between consecutive peaks of one stretch, in time order
+    /// (peaks on the first or last sample left out).
     pub fn peak_periods(&self) -> Vec<f64> {
-        intervals(&self.peaks, &self.stretches)
+        intervals(&self.peaks, &self.stretches, self.t.len())
             .into_iter()
             .map(|p| p.1)
             .collect()
@@ -400,7 +401,7 @@ impl Analysis {
 
     /// Intervals between consecutive valleys of one stretch, in time order.
     pub fn valley_periods(&self) -> Vec<f64> {
-        intervals(&self.valleys, &self.stretches)
+        intervals(&self.valleys, &self.stretches, self.t.len())
             .into_iter()
             .map(|p| p.1)
             .collect()

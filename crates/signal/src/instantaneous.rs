@@ -5,7 +5,8 @@
 //! $T = t_{k+1} - t_k$ placed at the interval's midpoint
 //! $\tfrac12(t_k + t_{k+1})$; the samples of both kinds are merged in time
 //! order and linearly interpolated to every time stamp, held constant before
-//! the first and after the last. An interval differing by more than
+//! the first and after the last. Extrema on the first or last sample are
+//! left out (their true time may lie outside the recording). An interval differing by more than
 //! [`OUTLIER_FRACTION`] from the median of the intervals whose midpoints lie
 //! within 1.5 rough periods of its own is left out (a knee angle's deeper
 //! valley can alternate between its two valleys, giving intervals of 0.6 and
@@ -31,12 +32,15 @@ fn stretch_of(stretches: &[Stretch], index: usize) -> Option<usize> {
         .position(|s| (s.start..=s.end).contains(&index))
 }
 
-/// Consecutive intervals `(midpoint, length)` of one kind within one stretch.
-pub(crate) fn intervals(ext: &[Extremum], stretches: &[Stretch]) -> Vec<(f64, f64)> {
+/// Consecutive intervals `(midpoint, length)` of one kind within one stretch,
+/// leaving out extrema on the first or last of the `n` samples (their true
+/// time may lie outside the recording).
+pub(crate) fn intervals(ext: &[Extremum], stretches: &[Stretch], n: usize) -> Vec<(f64, f64)> {
+    let inner = |e: &Extremum| e.index > 0 && e.index + 1 < n;
     ext.windows(2)
         .filter(|w| {
             let a = stretch_of(stretches, w[0].index);
-            a.is_some() && a == stretch_of(stretches, w[1].index)
+            inner(&w[0]) && inner(&w[1]) && a.is_some() && a == stretch_of(stretches, w[1].index)
         })
         .map(|w| (0.5 * (w[0].t + w[1].t), w[1].t - w[0].t))
         .collect()
@@ -51,8 +55,8 @@ pub(crate) fn period(
     rough: f64,
     out: &mut Vec<f64>,
 ) -> bool {
-    let mut pts = intervals(peaks, stretches);
-    pts.extend(intervals(valleys, stretches));
+    let mut pts = intervals(peaks, stretches, t.len());
+    pts.extend(intervals(valleys, stretches, t.len()));
     if pts.is_empty() {
         return false;
     }

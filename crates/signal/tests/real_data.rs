@@ -39,6 +39,14 @@ fn gaitmap_heel_stride_periods_match_reference() {
             ours.iter().copied().fold(0.0, f64::max)
         );
         assert!(rel < 0.02, "{col}: {m_ours} vs {m_ref}");
+        // Every stride of the walk is found (the turn and the standing at
+        // both ends are not cyclic), none is doubled.
+        assert!(
+            ours.len() + 3 >= durations.len(),
+            "{col}: {} strides",
+            ours.len()
+        );
+        assert!(ours.iter().all(|&s| s > 0.8 * m_ref && s < 1.25 * m_ref));
     }
 }
 
@@ -69,10 +77,17 @@ fn tum_knee_stride_counts_and_periods() {
                 .collect::<Vec<_>>()
         );
         assert!(
-            (55..=61).contains(&strides.len()) || (55..=62).contains(&a.peaks.len()),
+            (55..=61).contains(&strides.len()),
             "{name}: {} strides",
             strides.len()
         );
+        // Glitches must not create (or swallow) cycles.
+        for &s in &strides {
+            assert!(
+                s > 0.8 * m && s < 1.25 * m,
+                "{name}: stride {s} vs median {m}"
+            );
+        }
         match period {
             Some(p) => assert!((m - p).abs() / p < 0.02, "{name}: median {m} vs {p}"),
             None => assert!((0.99..=1.13).contains(&m), "{name}: median {m}"),
