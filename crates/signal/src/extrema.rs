@@ -14,11 +14,11 @@
 //! inserted as a valley (a knee angle has two valleys per stride). Valleys
 //! likewise.
 //!
-//! Then: pairs of consecutive extrema closer than `min_spacing` periods are
-//! removed, smallest swing first (step-like glitches); an extremum at the edge
-//! of a stretch is judged by its inner side (kept if the signal turns back by
-//! at least $\delta/4$ there or its velocity is below `edge_velocity`
-//! $\cdot \omega a$); each extremum is relocated to the extreme of the smoothed,
+//! Then: an extremum at the edge of a stretch is judged by its inner side
+//! (kept if the signal turns back by at least $\delta/4$ there or its velocity
+//! is below `edge_velocity` $\cdot \omega a$); pairs of consecutive extrema
+//! closer than `min_spacing` periods are removed, smallest swing first
+//! (step-like glitches); each extremum is relocated to the extreme of the smoothed,
 //! non-detrended signal within `relocate_fraction` periods (between its
 //! neighbours), and placed between samples by the parabola through its
 //! three samples.
@@ -87,7 +87,6 @@ pub(crate) fn find_extrema(
     let mut all: Vec<Raw> = Vec::new();
     for s in stretches {
         let mut raw = zigzag(sig, period, s.start, s.end, p, &thr);
-        remove_close_pairs(sig, &mut raw, period * p.min_spacing);
         let edge_ok = |r: &Raw, towards_end: bool| -> bool {
             let i = r.index;
             let range = if towards_end { i..=s.end } else { s.start..=i };
@@ -108,6 +107,7 @@ pub(crate) fn find_extrema(
         if raw.last().is_some_and(|r| !edge_ok(r, true)) {
             raw.pop();
         }
+        remove_close_pairs(sig, &mut raw, period * p.min_spacing);
         all.extend(raw);
     }
     relocate(sig, &all, period * p.relocate_fraction)
