@@ -111,6 +111,24 @@ fn check_fraction(
     }
 }
 
+fn check_count(
+    name: &'static str,
+    value: usize,
+    lo: usize,
+    hi: usize,
+    expected: &'static str,
+) -> Result<()> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: value as f64,
+            expected,
+        })
+    }
+}
+
 impl Analyzer {
     /// Validates `cfg`.
     ///
@@ -124,13 +142,7 @@ impl Analyzer {
             1.0,
             "a fraction in (0, 1]",
         )?;
-        if cfg.acf_levels == 0 || cfg.acf_levels > 16 {
-            return Err(Error::InvalidParameter {
-                name: "acf_levels",
-                value: cfg.acf_levels as f64,
-                expected: "1 ..= 16 window sizes",
-            });
-        }
+        check_count("acf_levels", cfg.acf_levels, 1, 16, "1 ..= 16 window sizes")?;
         check_fraction(
             "smoothing_fraction",
             cfg.smoothing_fraction,
@@ -138,13 +150,13 @@ impl Analyzer {
             1.0,
             "a fraction in (0, 1]",
         )?;
-        if !(2..=MAX_ORDER).contains(&cfg.smoothing_order) {
-            return Err(Error::InvalidParameter {
-                name: "smoothing_order",
-                value: cfg.smoothing_order as f64,
-                expected: "an order from 2 to 5",
-            });
-        }
+        check_count(
+            "smoothing_order",
+            cfg.smoothing_order,
+            2,
+            MAX_ORDER,
+            "an order from 2 to 5",
+        )?;
         check_fraction(
             "periodicity_enter",
             cfg.periodicity_enter,

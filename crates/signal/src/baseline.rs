@@ -196,20 +196,20 @@ pub fn segments(
         } else {
             cur.valleys.last()
         };
-        if let (Some(&last), Some(a)) = (same, cur.amplitude()) {
-            if (v - last).abs() > threshold * a {
-                let tp = prev.map_or(te, |p| p.0);
-                change_times.push(0.5 * (tp + te));
-                segs.push(SegAcc::default());
-                prev = None;
-            }
+        if let (Some(&last), Some(a)) = (same, cur.amplitude())
+            && (v - last).abs() > threshold * a
+        {
+            let tp = prev.map_or(te, |p| p.0);
+            change_times.push(0.5 * (tp + te));
+            segs.push(SegAcc::default());
+            prev = None;
         }
         let cur = segs.last_mut().expect("at least one segment");
-        if let Some((_, pv, pk)) = prev {
-            if pk != is_peak {
-                cur.half_swings += 0.5 * (v - pv).abs();
-                cur.n_swings += 1;
-            }
+        if let Some((_, pv, pk)) = prev
+            && pk != is_peak
+        {
+            cur.half_swings += 0.5 * (v - pv).abs();
+            cur.n_swings += 1;
         }
         if is_peak {
             cur.peaks.push(v);

@@ -63,6 +63,22 @@ enum Kind {
     Valley,
 }
 
+impl Kind {
+    fn sign(self) -> f64 {
+        match self {
+            Kind::Peak => 1.0,
+            Kind::Valley => -1.0,
+        }
+    }
+
+    fn other(self) -> Self {
+        match self {
+            Kind::Peak => Kind::Valley,
+            Kind::Valley => Kind::Peak,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Raw {
     index: usize,
@@ -128,9 +144,10 @@ fn zigzag(
     let merge = p.merge_fraction * period;
     let mut out = Vec::new();
     let (mut mx, mut mn) = (start, start);
-    // Deepest point since the current candidate (for the insertion rule).
-    let mut dip = start;
-    let mut mode: Option<Kind> = None; // the kind being looked for next
+    // Candidate of the kind looked for, and the deepest point since it on the
+    // other side (for the insertion rule).
+    let (mut cand, mut dip) = (start, start);
+    let mut mode: Option<Kind> = None;
     for i in start..=end {
         match mode {
             None => {
@@ -146,84 +163,41 @@ fn zigzag(
                         kind: Kind::Peak,
                     });
                     mode = Some(Kind::Valley);
-                    mn = i;
-                    dip = i;
+                    (cand, dip) = (i, i);
                 } else if d[i] > d[mn] + thr(mn) {
                     out.push(Raw {
                         index: mn,
                         kind: Kind::Valley,
                     });
                     mode = Some(Kind::Peak);
-                    mx = i;
-                    dip = i;
+                    (cand, dip) = (i, i);
                 }
             }
-            Some(Kind::Peak) => {
-                if d[i] > d[mx] {
-                    if t[i] - t[mx] > merge && d[mx] - d[dip] >= 0.5 * thr(mx) {
-                        out.push(Raw {
-                            index: mx,
-                            kind: Kind::Peak,
-                        });
-                        out.push(Raw {
-                            index: dip,
-                            kind: Kind::Valley,
-                        });
-                    }
-                    mx = i;
-                    dip = i;
-                } else if d[i] < d[dip] {
-                    dip = i;
-                }
-                if d[i] < d[mx] - thr(mx) {
-                    out.push(Raw {
-                        index: mx,
-                        kind: Kind::Peak,
-                    });
-                    mode = Some(Kind::Valley);
-                    mn = i;
-                    dip = i;
-                }
-            }
-            Some(Kind::Valley) => {
-                if d[i] < d[mn] {
-                    if t[i] - t[mn] > merge && d[dip] - d[mn] >= 0.5 * thr(mn) {
-                        out.push(Raw {
-                            index: mn,
-                            kind: Kind::Valley,
-                        });
+            Some(kind) => {
+                // Looking for a peak: maximise d; for a valley: maximise -d.
+                let f = |j: usize| kind.sign() * d[j];
+                if f(i) > f(cand) {
+                    if t[i] - t[cand] > merge && f(cand) - f(dip) >= 0.5 * thr(cand) {
+                        out.push(Raw { index: cand, kind });
                         out.push(Raw {
                             index: dip,
-                            kind: Kind::Peak,
+                            kind: kind.other(),
                         });
                     }
-                    mn = i;
-                    dip = i;
-                } else if d[i] > d[dip] {
+                    (cand, dip) = (i, i);
+                } else if f(i) < f(dip) {
                     dip = i;
                 }
-                if d[i] > d[mn] + thr(mn) {
-                    out.push(Raw {
-                        index: mn,
-                        kind: Kind::Valley,
-                    });
-                    mode = Some(Kind::Peak);
-                    mx = i;
-                    dip = i;
+                if f(i) < f(cand) - thr(cand) {
+                    out.push(Raw { index: cand, kind });
+                    mode = Some(kind.other());
+                    (cand, dip) = (i, i);
                 }
             }
         }
     }
-    match mode {
-        Some(Kind::Peak) => out.push(Raw {
-            index: mx,
-            kind: Kind::Peak,
-        }),
-        Some(Kind::Valley) => out.push(Raw {
-            index: mn,
-            kind: Kind::Valley,
-        }),
-        None => {}
+    if let Some(kind) = mode {
+        out.push(Raw { index: cand, kind });
     }
     out
 }

@@ -19,6 +19,7 @@ mod baseline;
 mod detrend;
 mod error;
 mod extrema;
+mod fft;
 mod instantaneous;
 mod rough_period;
 mod smoothing;

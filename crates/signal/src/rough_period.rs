@@ -9,7 +9,7 @@
 //!
 //! $$r_w(k) = \frac{\frac{1}{W-k}\sum_{i<W-k} y_i\\,y_{i+k}}{\frac{1}{W}\sum_i y_i^2}, \quad k \le W/3$$
 //!
-//! is formed. The windows' $r_w$ are averaged with equal weight, so the loudest
+//! is formed (by FFT). The windows' $r_w$ are averaged with equal weight, so the loudest
 //! stretch cannot capture the estimate. On the average, the local maxima after
 //! the first local minimum are candidates; the *first* one reaching
 //! `threshold` (0.7) times the highest is the period of that window size
@@ -17,6 +17,7 @@
 //! over the window sizes that found one.
 
 use crate::error::{Error, Result};
+use crate::fft::Autocorrelation;
 use crate::util::{is_uniform, median_in_place, median_step, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
@@ -54,6 +55,7 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
     let mut acc = Vec::new();
     let mut buf = Vec::new();
     let mut scratch = Vec::new();
+    let mut sums = Vec::new();
     for level in 0..levels {
         let w = n >> level;
         if w < MIN_WINDOW {
@@ -62,6 +64,9 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         let max_lag = w / 3;
         acc.clear();
         acc.resize(max_lag + 1, 0.0);
+        sums.clear();
+        sums.resize(max_lag + 1, 0.0);
+        let mut fft = Autocorrelation::new(w);
         let mut count = 0usize;
         let step = (w / 2).max(1);
         let mut starts: Vec<usize> = (0..)
@@ -77,13 +82,9 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
             if energy <= 0.0 {
                 continue;
             }
-            for (k, a) in acc.iter_mut().enumerate() {
-                let m = w - k;
-                let mut sum = 0.0;
-                for i in 0..m {
-                    sum += buf[i] * buf[i + k];
-                }
-                *a += sum / m as f64 / energy;
+            fft.sums(&buf, &mut sums);
+            for (k, (a, s)) in acc.iter_mut().zip(&sums).enumerate() {
+                *a += s / (w - k) as f64 / energy;
             }
             count += 1;
         }

@@ -105,7 +105,7 @@ pub(crate) fn smooth_validated(
         report,
     };
     let ht = (half as f64 + 0.5) * dt;
-    if n >= 2 * half + 1 && is_uniform(t, dt) {
+    if n > 2 * half && is_uniform(t, dt) {
         smooth_uniform(t, x, half, order, ht, &mut out);
     } else {
         for i in 0..n {
@@ -131,27 +131,27 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     let dt = ht / (half as f64 + 0.5);
     let offsets: Vec<f64> = (0..w).map(|j| (j as f64 - half as f64) * dt / ht).collect();
     let inv = normal_inverse(&offsets, order);
-    let mut coef = vec![[0.0; 3]; w];
+    // Coefficient rows for c_0, c_1, c_2 (zero beyond the order).
+    let mut coef = [vec![0.0; w], vec![0.0; w], vec![0.0; w]];
     for (j, &u) in offsets.iter().enumerate() {
-        for (k, ck) in coef[j].iter_mut().enumerate().take(order.min(2) + 1) {
+        for (k, row) in coef.iter_mut().enumerate().take(order.min(2) + 1) {
             let mut s = 0.0;
             let mut p = 1.0;
             for inv_km in inv[k].iter().take(order + 1) {
                 s += inv_km * p;
                 p *= u;
             }
-            *ck = s;
+            row[j] = s;
         }
     }
     for i in half..n - half {
         let xi = x[i];
-        let mut c = [0.0; 3];
-        for (cj, &xj) in coef.iter().zip(&x[i - half..=i + half]) {
-            let d = xj - xi;
-            c[0] += cj[0] * d;
-            c[1] += cj[1] * d;
-            c[2] += cj[2] * d;
-        }
+        let seg = &x[i - half..=i + half];
+        let c = [
+            dot_centred(&coef[0], seg, xi),
+            dot_centred(&coef[1], seg, xi),
+            dot_centred(&coef[2], seg, xi),
+        ];
         store(out, i, xi, c, ht);
     }
     for i in (0..half).chain(n - half..n) {
@@ -159,6 +159,24 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
         let c = fit(t, x, lo, hi, i, ht, order);
         store(out, i, x[i], c, ht);
     }
+}
+
+/// `sum_j c_j (x_j - x_c)` with four interleaved partial sums (a fixed
+/// order, so the result is the same on every run).
+fn dot_centred(c: &[f64], x: &[f64], xc: f64) -> f64 {
+    let mut acc = [0.0; 4];
+    let mut cs = c.chunks_exact(4);
+    let mut xs = x.chunks_exact(4);
+    for (c4, x4) in (&mut cs).zip(&mut xs) {
+        for l in 0..4 {
+            acc[l] += c4[l] * (x4[l] - xc);
+        }
+    }
+    let mut tail = 0.0;
+    for (cj, xj) in cs.remainder().iter().zip(xs.remainder()) {
+        tail += cj * (xj - xc);
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
@@ -286,8 +304,9 @@ fn solve(
         for r in col + 1..m {
             let f = a[r][col] / p;
             if f != 0.0 {
-                for c in col..m {
-                    a[r][c] -= f * a[col][c];
+                let pivot_row = a[col];
+                for (v, pv) in a[r][col..m].iter_mut().zip(&pivot_row[col..m]) {
+                    *v -= f * pv;
                 }
                 b[r] -= f * b[col];
             }
@@ -350,8 +369,8 @@ mod tests {
         let sm = smooth_with_derivatives(&t, &x, 1.0, 3).unwrap();
         assert_eq!(sm.report.window_samples, 3);
         assert_eq!(sm.report.order, 2);
-        for i in 0..11 {
-            assert!((sm.position[i] - x[i]).abs() < 1e-12);
+        for (p, v) in sm.position.iter().zip(&x) {
+            assert!((p - v).abs() < 1e-12);
         }
     }
 

@@ -6,7 +6,9 @@
 //!   \frac{\sum_{j=s}^{s+W-1} d_j d_{j+k}}
 //!        {\sqrt{\sum_{j=s}^{s+W-1} d_j^2 \sum_{j=s}^{s+W-1} d_{j+k}^2}},
 //!   \quad W = \lceil 1.5 L \rceil,$$
-//! assigned to sample $s + (W + L)/2$ for every lag (held towards the ends). A stretch is
+//! assigned to sample $s + (W + L)/2$ for every lag, evaluated every
+//! $\max(1, \lfloor 0.8 L / 32 \rfloor)$ samples, interpolated linearly
+//! between and held towards the ends. A stretch is
 //! entered where $\rho$ exceeds `enter` and left where it falls below `stay`
 //! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
 //! period are dropped.
@@ -35,6 +37,7 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let w = ((1.5 * l).ceil() as usize).max(3);
     let step = (k_lo / 20).max(1);
     let k_mid = l.round() as usize;
+    let stride = (k_lo / 32).max(1);
     let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
     e.push(0.0);
     let mut s = 0.0;
@@ -58,8 +61,9 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             acc += d[j] * d[j + k];
             p.push(acc);
         }
-        // Window pairs of every lag share the centre st + (w + L) / 2.
-        for st in 0..n - k_top - w {
+        // Window pairs of every lag share the centre st + (w + L) / 2;
+        // evaluated every `stride` samples and filled linearly below.
+        for st in (0..n - k_top - w).step_by(stride) {
             let num = p[st + w] - p[st];
             let e1 = e[st + w] - e[st];
             let e2 = e[st + k + w] - e[st + k];
@@ -72,23 +76,23 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         }
         k += step;
     }
-    // Hold the first and last assigned values towards the ends.
-    let first = best.iter().position(|v| v.is_finite());
-    let Some(first) = first else {
+    // Linear between the evaluated centres, held towards the ends.
+    let known: Vec<usize> = (0..n).filter(|&i| best[i].is_finite()).collect();
+    let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
         return;
     };
-    let last = best.iter().rposition(|v| v.is_finite()).unwrap_or(first);
-    let mut held = best[first];
+    let mut seg = 0;
     for (i, o) in out.iter_mut().enumerate() {
-        if best[i].is_finite() {
-            held = best[i];
-        }
-        *o = if i < first {
+        *o = if i <= first {
             best[first]
-        } else if i > last {
+        } else if i >= last {
             best[last]
         } else {
-            held
+            while known[seg + 1] < i {
+                seg += 1;
+            }
+            let (a, b) = (known[seg], known[seg + 1]);
+            best[a] + (best[b] - best[a]) * (i - a) as f64 / (b - a) as f64
         };
     }
 }

@@ -45,18 +45,21 @@ pub(crate) fn validate(t: &[f64], x: &[f64], required: usize) -> Result<()> {
     Ok(())
 }
 
-/// Median of `v` (sorted in place); the mean of the two middle values for an
+/// Median of `v` (reordered in place, linear time); the mean of the two middle values for an
 /// even length; `NaN` for an empty slice.
 pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    v.sort_unstable_by(f64::total_cmp);
     let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
+    let odd = v.len() % 2 == 1;
+    let (lower, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
+    let mid = *mid;
+    if odd {
+        mid
     } else {
-        0.5 * (v[m - 1] + v[m])
+        let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + mid)
     }
 }
 
@@ -137,6 +140,13 @@ mod tests {
         let (tv, vv) = parabola_vertex(ts, ts.map(f));
         assert!((tv - 0.37).abs() < 1e-12);
         assert!((vv - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn medians() {
+        assert!((median_in_place(&mut [3.0, 1.0, 2.0]) - 2.0).abs() < 1e-15);
+        assert!((median_in_place(&mut [4.0, 1.0, 3.0, 2.0]) - 2.5).abs() < 1e-15);
+        assert!(median_in_place(&mut []).is_nan());
     }
 
     #[test]

@@ -6,7 +6,7 @@ use common::{Table, median};
 use cyclic_signal::{AnalysisConfig, Analyzer};
 
 fn analyzer() -> Analyzer {
-    Analyzer::new(AnalysisConfig::default()).unwrap()
+    Analyzer::new(AnalysisConfig::default()).expect("default config is valid")
 }
 
 #[test]

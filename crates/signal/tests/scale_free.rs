@@ -31,7 +31,10 @@ fn case(period: f64, spc: f64, cycles: usize, a2: f64, seed: u64) -> Case {
 }
 
 fn run(t: &[f64], x: &[f64]) -> Analysis {
-    Analyzer::new(AnalysisConfig::default()).unwrap().analyze(t, x).unwrap()
+    Analyzer::new(AnalysisConfig::default())
+        .expect("default config is valid")
+        .analyze(t, x)
+        .expect("analysis succeeds")
 }
 
 fn indices(a: &Analysis) -> (Vec<usize>, Vec<usize>) {

@@ -8,7 +8,7 @@ use common::{Noise, median, uniform_time};
 use cyclic_signal::{AnalysisConfig, Analyzer, Error};
 
 fn analyzer() -> Analyzer {
-    Analyzer::new(AnalysisConfig::default()).unwrap()
+    Analyzer::new(AnalysisConfig::default()).expect("default config is valid")
 }
 
 /// Nearest distance from `t` to a multiple of `period` shifted by `offset`.

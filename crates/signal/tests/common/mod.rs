@@ -41,11 +41,16 @@ pub struct Table {
 
 impl Table {
     pub fn read(rel: &str) -> Self {
-        let mut rdr = csv::Reader::from_path(fixture(rel)).unwrap();
-        let names: Vec<String> = rdr.headers().unwrap().iter().map(str::to_owned).collect();
+        let mut rdr = csv::Reader::from_path(fixture(rel)).expect("fixture readable");
+        let names: Vec<String> = rdr
+            .headers()
+            .expect("fixture readable")
+            .iter()
+            .map(str::to_owned)
+            .collect();
         let mut columns = vec![Vec::new(); names.len()];
         for rec in rdr.records() {
-            let rec = rec.unwrap();
+            let rec = rec.expect("fixture readable");
             for (c, field) in columns.iter_mut().zip(rec.iter()) {
                 c.push(field.trim().parse::<f64>().unwrap_or(f64::NAN));
             }
@@ -54,20 +59,26 @@ impl Table {
     }
 
     pub fn col(&self, name: &str) -> &[f64] {
-        let k = self.names.iter().position(|n| n == name).unwrap();
+        let k = self
+            .names
+            .iter()
+            .position(|n| n == name)
+            .expect("fixture readable");
         &self.columns[k]
     }
 
     /// Raw string column (for non-numeric fields).
     pub fn strings(rel: &str, name: &str) -> Vec<String> {
-        let mut rdr = csv::Reader::from_path(fixture(rel)).unwrap();
+        let mut rdr = csv::Reader::from_path(fixture(rel)).expect("fixture readable");
         let k = rdr
             .headers()
-            .unwrap()
+            .expect("fixture readable")
             .iter()
             .position(|n| n == name)
-            .unwrap();
-        rdr.records().map(|r| r.unwrap()[k].to_owned()).collect()
+            .expect("fixture readable");
+        rdr.records()
+            .map(|r| r.expect("fixture readable")[k].to_owned())
+            .collect()
     }
 }
 

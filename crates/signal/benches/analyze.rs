@@ -1,0 +1,63 @@
+//! `analyze` of the 7 painting demonstrations, 3 coordinates each.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use cyclic_signal::{AnalysisConfig, Analyzer};
+
+/// `(t, [x, y, z])` of every painting demonstration.
+fn load() -> Vec<(Vec<f64>, [Vec<f64>; 3])> {
+    (1..=7)
+        .map(|d| {
+            let path = format!(
+                "{}/../../fixtures/painting/demo_0{d}.csv",
+                env!("CARGO_MANIFEST_DIR")
+            );
+            let mut rdr = csv::Reader::from_path(path).expect("painting fixture");
+            let mut t = Vec::new();
+            let mut xyz = [Vec::new(), Vec::new(), Vec::new()];
+            for rec in rdr.records() {
+                let rec = rec.expect("csv record");
+                let v: Vec<f64> = rec.iter().map(|f| f.parse().expect("number")).collect();
+                t.push(v[0]);
+                for (c, col) in xyz.iter_mut().enumerate() {
+                    col.push(v[c + 1]);
+                }
+            }
+            (t, xyz)
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let demos = load();
+    let an = Analyzer::new(AnalysisConfig::default()).expect("default config");
+    let mut group = c.benchmark_group("painting");
+    group.bench_function(BenchmarkId::new("analyze", "7x3"), |b| {
+        b.iter(|| {
+            for (t, xyz) in &demos {
+                for x in xyz {
+                    black_box(an.analyze(black_box(t), black_box(x)).expect("analysis"));
+                }
+            }
+        });
+    });
+    group.bench_function(BenchmarkId::new("analyze_shared_period", "7x3"), |b| {
+        b.iter(|| {
+            for (t, [x, y, z]) in &demos {
+                let reference = an.analyze(black_box(t), black_box(y)).expect("analysis");
+                for other in [x, z] {
+                    black_box(
+                        an.analyze_with_period(t, other, reference.rough_period)
+                            .expect("analysis"),
+                    );
+                }
+                black_box(reference);
+            }
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,108 @@
+//! A small radix-2 complex FFT, used for autocorrelations.
+//!
+//! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$ are the inverse
+//! transform of $|Y|^2$ with $Y$ the transform of $y$ zero-padded to a power of
+//! two $\ge 2W$ (so the circular correlation equals the linear one).
+//! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`.
+
+use std::f64::consts::PI;
+
+/// Reusable buffers of an autocorrelation of length `len` (padded to `size`).
+pub(crate) struct Autocorrelation {
+    size: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl Autocorrelation {
+    /// Buffers for signals of up to `len` samples.
+    pub(crate) fn new(len: usize) -> Self {
+        let size = (2 * len).next_power_of_two().max(2);
+        let half = size / 2;
+        let cos = (0..half)
+            .map(|k| (2.0 * PI * k as f64 / size as f64).cos())
+            .collect();
+        let sin = (0..half)
+            .map(|k| (2.0 * PI * k as f64 / size as f64).sin())
+            .collect();
+        Self {
+            size,
+            re: vec![0.0; size],
+            im: vec![0.0; size],
+            cos,
+            sin,
+        }
+    }
+
+    /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
+    pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
+        self.re.iter_mut().for_each(|v| *v = 0.0);
+        self.im.iter_mut().for_each(|v| *v = 0.0);
+        self.re[..y.len()].copy_from_slice(y);
+        self.transform(false);
+        for (r, i) in self.re.iter_mut().zip(self.im.iter_mut()) {
+            *r = *r * *r + *i * *i;
+            *i = 0.0;
+        }
+        self.transform(true);
+        let scale = 1.0 / self.size as f64;
+        for (o, r) in out.iter_mut().zip(&self.re) {
+            *o = r * scale;
+        }
+    }
+
+    fn transform(&mut self, inverse: bool) {
+        let n = self.size;
+        let (re, im) = (&mut self.re, &mut self.im);
+        let mut j = 0;
+        for i in 1..n {
+            let mut bit = n >> 1;
+            while j & bit != 0 {
+                j ^= bit;
+                bit >>= 1;
+            }
+            j |= bit;
+            if i < j {
+                re.swap(i, j);
+                im.swap(i, j);
+            }
+        }
+        let sign = if inverse { 1.0 } else { -1.0 };
+        let mut len = 2;
+        while len <= n {
+            let stride = n / len;
+            for start in (0..n).step_by(len) {
+                for k in 0..len / 2 {
+                    let (wr, wi) = (self.cos[k * stride], sign * self.sin[k * stride]);
+                    let (a, b) = (start + k, start + k + len / 2);
+                    let tr = re[b] * wr - im[b] * wi;
+                    let ti = re[b] * wi + im[b] * wr;
+                    re[b] = re[a] - tr;
+                    im[b] = im[a] - ti;
+                    re[a] += tr;
+                    im[a] += ti;
+                }
+            }
+            len <<= 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_direct_sums() {
+        let y: Vec<f64> = (0..37).map(|i| ((i * i) % 11) as f64 - 4.0).collect();
+        let mut ac = Autocorrelation::new(40);
+        let mut out = vec![0.0; 37];
+        ac.sums(&y, &mut out);
+        for (k, o) in out.iter().enumerate() {
+            let direct: f64 = (0..37 - k).map(|i| y[i] * y[i + k]).sum();
+            assert!((o - direct).abs() < 1e-9 * (1.0 + direct.abs()), "{k}");
+        }
+    }
+}
