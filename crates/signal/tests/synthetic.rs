@@ -398,3 +398,46 @@ fn config_round_trips_and_rejects_unknown_fields() {
     );
     assert!(serde_json::from_str::<AnalysisConfig>(r#"{"bogus": 1}"#).is_err());
 }
+
+#[test]
+fn step_like_glitches_do_not_create_cycles() {
+    let (period, amp, dt) = (1.1, 0.8, 0.01);
+    let n = (30.0 * period / dt) as usize;
+    let t = uniform_time(n, dt);
+    let clean: Vec<f64> = t
+        .iter()
+        .map(|&s| 0.5 + amp * (2.0 * PI * s / period).cos())
+        .collect();
+    let reference = analyzer().analyze(&t, &clean).unwrap();
+    let mut noise = Noise::new(5);
+    let mut x = clean.clone();
+    // Abrupt jumps of 0.3-0.45 of the peak-to-valley span lasting 1-4
+    // samples, about one per three cycles, anywhere in the cycle.
+    let mut i = 50;
+    while i + 5 < n {
+        let len = 1 + (noise.uniform() * 4.0) as usize;
+        let jump =
+            (0.6 + 0.3 * noise.uniform()) * amp * if noise.uniform() < 0.5 { 1.0 } else { -1.0 };
+        for v in &mut x[i..i + len] {
+            *v += jump;
+        }
+        i += (3.0 * period / dt * (0.7 + 0.6 * noise.uniform())) as usize;
+    }
+    let a = analyzer().analyze(&t, &x).unwrap();
+    let pp = a.peak_periods();
+    let worst = pp
+        .iter()
+        .map(|p| (p - period).abs() / period)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "glitches: {} peaks {} valleys (clean {} / {}), worst peak-period error {worst:.4}",
+        a.peaks.len(),
+        a.valleys.len(),
+        reference.peaks.len(),
+        reference.valleys.len()
+    );
+    assert_eq!(a.peaks.len(), reference.peaks.len());
+    assert_eq!(a.valleys.len(), reference.valleys.len());
+    // A glitch on a peak pulls that peak (it is not removed, only smoothed).
+    assert!(worst < 0.1);
+}
