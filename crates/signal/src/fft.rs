@@ -14,6 +14,8 @@ pub(crate) struct Autocorrelation {
     im: Vec<f64>,
     cos: Vec<f64>,
     sin: Vec<f64>,
+    power_a: Vec<f64>,
+    power_b: Vec<f64>,
 }
 
 impl Autocorrelation {
@@ -33,6 +35,8 @@ impl Autocorrelation {
             im: vec![0.0; size],
             cos,
             sin,
+            power_a: vec![0.0; size],
+            power_b: vec![0.0; size],
         }
     }
 
@@ -49,6 +53,40 @@ impl Autocorrelation {
         self.transform(true);
         let scale = 1.0 / self.size as f64;
         for (o, r) in out.iter_mut().zip(&self.re) {
+            *o = r * scale;
+        }
+    }
+
+    /// Sums of two signals at once: `a` in the real and `b` in the imaginary
+    /// part. Both power spectra are real and even, so one forward and one
+    /// inverse transform give both autocorrelations:
+    /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
+    /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
+    pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        self.re.iter_mut().for_each(|v| *v = 0.0);
+        self.im.iter_mut().for_each(|v| *v = 0.0);
+        self.re[..a.len()].copy_from_slice(a);
+        self.im[..b.len()].copy_from_slice(b);
+        self.transform(false);
+        let n = self.size;
+        let (pa, pb) = (&mut self.power_a, &mut self.power_b);
+        for k in 0..n {
+            let m = (n - k) % n;
+            let (zr, zi, wr, wi) = (self.re[k], self.im[k], self.re[m], -self.im[m]);
+            // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
+            let (ar, ai) = (0.5 * (zr + wr), 0.5 * (zi + wi));
+            let (br, bi) = (0.5 * (zi - wi), -0.5 * (zr - wr));
+            pa[k] = ar * ar + ai * ai;
+            pb[k] = br * br + bi * bi;
+        }
+        self.re.copy_from_slice(pa);
+        self.im.copy_from_slice(pb);
+        self.transform(true);
+        let scale = 1.0 / n as f64;
+        for (o, r) in out_a.iter_mut().zip(&self.re) {
+            *o = r * scale;
+        }
+        for (o, r) in out_b.iter_mut().zip(&self.im) {
             *o = r * scale;
         }
     }
@@ -93,6 +131,24 @@ impl Autocorrelation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pair_matches_single() {
+        let a: Vec<f64> = (0..30).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
+        let b: Vec<f64> = (0..30).map(|i| (i as f64 * 0.3).sin()).collect();
+        let mut ac = Autocorrelation::new(30);
+        let (mut sa, mut sb, mut pa, mut pb) =
+            (vec![0.0; 30], vec![0.0; 30], vec![0.0; 30], vec![0.0; 30]);
+        ac.sums(&a, &mut sa);
+        ac.sums(&b, &mut sb);
+        ac.sums_pair(&a, &b, &mut pa, &mut pb);
+        for k in 0..30 {
+            assert!(
+                (sa[k] - pa[k]).abs() < 1e-9 && (sb[k] - pb[k]).abs() < 1e-9,
+                "{k}"
+            );
+        }
+    }
 
     #[test]
     fn matches_direct_sums() {

@@ -3,7 +3,7 @@
 //! The signal is resampled onto a uniform grid of its median step `dt` (and
 //! block-averaged down to at most [`MAX_ACF_SAMPLES`] samples). For each window
 //! size $W = N, N/2, N/4, \dots$ (at least [`MIN_WINDOW`] samples) the recording
-//! is cut into half-overlapping windows; in each window the least-squares line
+//! is cut into consecutive windows (the last one aligned to the end); in each window the least-squares line
 //! is removed, values are clipped to $\pm 3 \cdot 1.4826\,\mathrm{MAD}$ (so a sensor
 //! spike cannot dominate) and the unbiased normalised autocorrelation
 //!
@@ -56,6 +56,7 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
     let mut buf = Vec::new();
     let mut scratch = Vec::new();
     let mut sums = Vec::new();
+    let mut sums_b = Vec::new();
     for level in 0..levels {
         let w = n >> level;
         if w < MIN_WINDOW {
@@ -66,9 +67,11 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         acc.resize(max_lag + 1, 0.0);
         sums.clear();
         sums.resize(max_lag + 1, 0.0);
+        sums_b.clear();
+        sums_b.resize(max_lag + 1, 0.0);
         let mut fft = Autocorrelation::new(w);
         let mut count = 0usize;
-        let step = (w / 2).max(1);
+        let step = w;
         let mut starts: Vec<usize> = (0..)
             .map(|k| k * step)
             .take_while(|&s| s + w <= n)
@@ -76,17 +79,33 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         if starts.last().is_some_and(|&s| s + w < n) {
             starts.push(n - w);
         }
+        // Windows go through the FFT in pairs (real and imaginary part).
+        let mut prepared: Vec<(Vec<f64>, f64)> = Vec::with_capacity(starts.len());
         for &s in &starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
             let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
-            if energy <= 0.0 {
-                continue;
+            if energy > 0.0 {
+                prepared.push((buf.clone(), energy));
             }
-            fft.sums(&buf, &mut sums);
-            for (k, (a, s)) in acc.iter_mut().zip(&sums).enumerate() {
-                *a += s / (w - k) as f64 / energy;
+        }
+        for pair in prepared.chunks(2) {
+            match pair {
+                [(a, ea), (b, eb)] => {
+                    fft.sums_pair(a, b, &mut sums, &mut sums_b);
+                    for (k, ((acc_k, sa), sb)) in acc.iter_mut().zip(&sums).zip(&sums_b).enumerate()
+                    {
+                        *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+                    }
+                }
+                [(a, ea)] => {
+                    fft.sums(a, &mut sums);
+                    for (k, (acc_k, sa)) in acc.iter_mut().zip(&sums).enumerate() {
+                        *acc_k += sa / ea / (w - k) as f64;
+                    }
+                }
+                _ => {}
             }
-            count += 1;
+            count += pair.len();
         }
         if count == 0 {
             continue;

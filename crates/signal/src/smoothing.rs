@@ -147,11 +147,7 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     for i in half..n - half {
         let xi = x[i];
         let seg = &x[i - half..=i + half];
-        let c = [
-            dot_centred(&coef[0], seg, xi),
-            dot_centred(&coef[1], seg, xi),
-            dot_centred(&coef[2], seg, xi),
-        ];
+        let c = dot3_centred(&coef, seg, xi);
         store(out, i, xi, c, ht);
     }
     for i in (0..half).chain(n - half..n) {
@@ -161,22 +157,27 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     }
 }
 
-/// `sum_j c_j (x_j - x_c)` with four interleaved partial sums (a fixed
-/// order, so the result is the same on every run).
-fn dot_centred(c: &[f64], x: &[f64], xc: f64) -> f64 {
-    let mut acc = [0.0; 4];
-    let mut cs = c.chunks_exact(4);
-    let mut xs = x.chunks_exact(4);
-    for (c4, x4) in (&mut cs).zip(&mut xs) {
-        for l in 0..4 {
-            acc[l] += c4[l] * (x4[l] - xc);
+/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows, in one pass with
+/// two interleaved partial sums each (a fixed order, so the result is the
+/// same on every run).
+fn dot3_centred(c: &[Vec<f64>; 3], x: &[f64], xc: f64) -> [f64; 3] {
+    let mut acc = [[0.0; 2]; 3];
+    let pairs = x.len() / 2;
+    for j in 0..pairs {
+        let (d0, d1) = (x[2 * j] - xc, x[2 * j + 1] - xc);
+        for (a, row) in acc.iter_mut().zip(c) {
+            a[0] += row[2 * j] * d0;
+            a[1] += row[2 * j + 1] * d1;
         }
     }
-    let mut tail = 0.0;
-    for (cj, xj) in cs.remainder().iter().zip(xs.remainder()) {
-        tail += cj * (xj - xc);
+    let mut out = [0.0; 3];
+    for ((o, a), row) in out.iter_mut().zip(&acc).zip(c) {
+        *o = a[0] + a[1];
+        if x.len() % 2 == 1 {
+            *o += row[x.len() - 1] * (x[x.len() - 1] - xc);
+        }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    out
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid

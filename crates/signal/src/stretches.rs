@@ -55,11 +55,11 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             break;
         }
         p.clear();
-        p.push(0.0);
+        p.resize(n - k + 1, 0.0);
         let mut acc = 0.0;
-        for j in 0..n - k {
-            acc += d[j] * d[j + k];
-            p.push(acc);
+        for ((pj, a), b) in p[1..].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
+            acc += a * b;
+            *pj = acc;
         }
         // Window pairs of every lag share the centre st + (w + L) / 2;
         // evaluated every `stride` samples and filled linearly below.
