@@ -11,7 +11,8 @@
 //!
 //! is formed (by FFT). The windows' $r_w$ are averaged with equal weight, so the loudest
 //! stretch cannot capture the estimate. On the average, the local maxima after
-//! the first local minimum are candidates; the *first* one reaching
+//! the first local minimum are candidates (the highest must reach 0.3); the
+//! *first* one reaching
 //! `threshold` (0.7) times the highest is the period of that window size
 //! (refined by a parabola through three lags). The rough period is the median
 //! over the window sizes that found one.
@@ -22,6 +23,9 @@ use crate::util::{is_uniform, median_in_place, median_step, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
 pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
+/// Lowest averaged autocorrelation a period maximum must reach (noise stays
+/// far below; a recorded cycle reaches 0.5 to 1).
+pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
 
@@ -43,6 +47,7 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
             .collect()
     };
     let dt_eff = dt * factor as f64;
+    let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let n = y.len();
     let no_period = Error::NoPeriod {
         threshold,
@@ -84,7 +89,8 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         for &s in &starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
             let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
-            if energy > 0.0 {
+            // A residue at rounding level (a straight line, a constant) is no signal.
+            if energy > (1e-10 * scale) * (1e-10 * scale) {
                 prepared.push((buf.clone(), energy));
             }
         }
@@ -169,6 +175,9 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
         .iter()
         .map(|&k| r[k])
         .fold(f64::NEG_INFINITY, f64::max);
+    if highest < MIN_CORRELATION {
+        return None;
+    }
     let k = *maxima.iter().find(|&&k| r[k] >= threshold * highest)?;
     let (a, b, c) = (r[k - 1], r[k], r[k + 1]);
     let denom = a - 2.0 * b + c;

@@ -441,3 +441,19 @@ fn step_like_glitches_do_not_create_cycles() {
     // A glitch on a peak pulls that peak (it is not removed, only smoothed).
     assert!(worst < 0.1);
 }
+
+#[test]
+fn noise_and_lines_are_not_cyclic() {
+    let t = uniform_time(3000, 0.01);
+    let mut noise = Noise::new(9);
+    let white: Vec<f64> = t.iter().map(|_| noise.normal()).collect();
+    let line: Vec<f64> = t.iter().map(|&s| 1.0 + 2.0 * s).collect();
+    for (name, x) in [("white noise", &white), ("line", &line)] {
+        let r = analyzer().analyze(&t, x);
+        assert!(
+            matches!(r, Err(Error::NoPeriod { .. } | Error::TooFewExtrema { .. })),
+            "{name}: {:?}",
+            r.map(|a| (a.rough_period, a.peaks.len(), a.stretches))
+        );
+    }
+}
