@@ -14,8 +14,11 @@
 //! the first local minimum are candidates (the highest must reach 0.3); the
 //! *first* one reaching
 //! `threshold` (0.7) times the highest is the period of that window size
-//! (refined by a parabola through three lags). The rough period is the median
-//! over the window sizes that found one.
+//! (refined between lags by the cosine through three lags, exact for a
+//! harmonic's autocorrelation). The rough period is the median
+//! over the window sizes that found one. It is rough (about 0.1-0.3 % on a
+//! pure cosine, from the few cycles in the smallest windows); the
+//! instantaneous period from the extrema is the precise one.
 
 use crate::error::{Error, Result};
 use crate::fft::Autocorrelation;
@@ -179,14 +182,26 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
         return None;
     }
     let k = *maxima.iter().find(|&&k| r[k] >= threshold * highest)?;
-    let (a, b, c) = (r[k - 1], r[k], r[k + 1]);
+    Some(k as f64 + peak_offset(r[k - 1], r[k], r[k + 1]))
+}
+
+/// Sub-lag offset of a maximum from three samples `a, b, c`: exact for a
+/// cosine-shaped peak `b cos(omega (k - delta))` (the autocorrelation of a
+/// harmonic), with `cos omega = (a + c) / 2b` and
+/// `tan(omega delta) = (c - a) / (2 b sin omega)`; a parabola otherwise.
+fn peak_offset(a: f64, b: f64, c: f64) -> f64 {
+    let cos_w = (a + c) / (2.0 * b);
+    if b > 0.0 && cos_w > -1.0 && cos_w < 1.0 {
+        let w = cos_w.acos();
+        let delta = ((c - a) / (2.0 * b * w.sin())).atan() / w;
+        return delta.clamp(-0.5, 0.5);
+    }
     let denom = a - 2.0 * b + c;
-    let offset = if denom < 0.0 {
+    if denom < 0.0 {
         (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
     } else {
         0.0
-    };
-    Some(k as f64 + offset)
+    }
 }
 
 #[cfg(test)]
@@ -203,6 +218,13 @@ mod tests {
             .collect();
         let p = rough_period(&t, &x, 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
+    }
+
+    #[test]
+    fn cosine_offset_is_exact() {
+        let (w, delta) = (0.55_f64, 0.3_f64);
+        let f = |k: f64| 0.8 * (w * (k - delta)).cos();
+        assert!((peak_offset(f(-1.0), f(0.0), f(1.0)) - delta).abs() < 1e-12);
     }
 
     #[test]
