@@ -157,27 +157,40 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     }
 }
 
-/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows, in one pass with
-/// two interleaved partial sums each (a fixed order, so the result is the
-/// same on every run).
+/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows of a centred
+/// window (`x` of odd length, `x_c` its middle). The rows of position and
+/// acceleration are even and the velocity row odd in `j`, so each pair
+/// `x_{c+j}, x_{c-j}` enters once as sum and once as difference (a fixed
+/// order, so the result is the same on every run).
 fn dot3_centred(c: &[Vec<f64>; 3], x: &[f64], xc: f64) -> [f64; 3] {
-    let mut acc = [[0.0; 2]; 3];
-    let pairs = x.len() / 2;
-    for j in 0..pairs {
-        let (d0, d1) = (x[2 * j] - xc, x[2 * j + 1] - xc);
-        for (a, row) in acc.iter_mut().zip(c) {
-            a[0] += row[2 * j] * d0;
-            a[1] += row[2 * j + 1] * d1;
-        }
+    let h = x.len() / 2;
+    let (c0, c1, c2) = (&c[0][h + 1..], &c[1][h + 1..], &c[2][h + 1..]);
+    let up = &x[h + 1..];
+    let down = &x[..h];
+    // Two partial sums per output (even and odd j) shorten the add chains.
+    let (mut p0, mut p1, mut v0, mut v1, mut a0, mut a1) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut j = 0;
+    while j + 1 < h {
+        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
+        let (s1, d1) = (
+            up[j + 1] - xc + (down[h - 2 - j] - xc),
+            up[j + 1] - down[h - 2 - j],
+        );
+        p0 += c0[j] * s0;
+        p1 += c0[j + 1] * s1;
+        v0 += c1[j] * d0;
+        v1 += c1[j + 1] * d1;
+        a0 += c2[j] * s0;
+        a1 += c2[j + 1] * s1;
+        j += 2;
     }
-    let mut out = [0.0; 3];
-    for ((o, a), row) in out.iter_mut().zip(&acc).zip(c) {
-        *o = a[0] + a[1];
-        if x.len() % 2 == 1 {
-            *o += row[x.len() - 1] * (x[x.len() - 1] - xc);
-        }
+    if j < h {
+        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
+        p0 += c0[j] * s0;
+        v0 += c1[j] * d0;
+        a0 += c2[j] * s0;
     }
-    out
+    [p0 + p1, v0 + v1, a0 + a1]
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
