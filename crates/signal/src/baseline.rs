@@ -28,7 +28,8 @@ pub fn constant_baseline(x: &[f64]) -> f64 {
 }
 
 /// Per-sample median of `x` over each peak-to-peak cycle (see the module doc);
-/// the constant median if there are fewer than two peaks.
+/// the constant median if there are fewer than two peaks. `peaks` must be in
+/// time order with indices into `x` (others leave the affected samples at 0).
 pub fn per_cycle_median(x: &[f64], peaks: &[Extremum]) -> Vec<f64> {
     let n = x.len();
     if peaks.len() < 2 {
@@ -44,8 +45,10 @@ pub fn per_cycle_median(x: &[f64], peaks: &[Extremum]) -> Vec<f64> {
         let m = median_in_place(&mut scratch);
         let from = if k == 0 { 0 } else { a };
         let to = if k == last { n } else { b };
-        for o in &mut out[from..to] {
-            *o = m;
+        if from < to {
+            for o in &mut out[from..to] {
+                *o = m;
+            }
         }
     }
     out

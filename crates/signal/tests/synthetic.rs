@@ -457,3 +457,44 @@ fn noise_and_lines_are_not_cyclic() {
         );
     }
 }
+
+#[test]
+fn same_input_same_bits() {
+    let mut noise = Noise::new(21);
+    let mut t = Vec::new();
+    let mut s = 0.0;
+    while s < 20.0 {
+        t.push(s);
+        s += 0.01 * (0.8 + 0.4 * noise.uniform());
+    }
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&s| (2.0 * PI * s / 1.3).cos() + 0.01 * noise.normal())
+        .collect();
+    let (a, b) = (
+        analyzer().analyze(&t, &x).unwrap(),
+        analyzer().analyze(&t, &x).unwrap(),
+    );
+    assert_eq!(a, b);
+    let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.acceleration), bits(&b.acceleration));
+    assert_eq!(bits(&a.period), bits(&b.period));
+}
+
+#[test]
+fn baseline_helpers_tolerate_odd_peaks() {
+    let x: Vec<f64> = (0..50).map(|i| i as f64).collect();
+    let p = |index: usize| cyclic_signal::Extremum {
+        index,
+        t: index as f64,
+        value: x[index],
+    };
+    // Out of order peaks do not panic.
+    let pc = cyclic_signal::per_cycle_median(&x, &[p(30), p(10), p(40)]);
+    assert_eq!(pc.len(), 50);
+    assert!(cyclic_signal::PeakLine::fit(&[p(3)]).is_err());
+    let line = cyclic_signal::PeakLine::fit(&[p(3), p(13), p(23)]).unwrap();
+    assert!((line.slope - 1.0).abs() < 1e-12 && (line.slope_per_cycle - 10.0).abs() < 1e-12);
+    assert!((line.at_time(5.0) - 5.0).abs() < 1e-12 && (line.at_cycle(1.0) - 13.0).abs() < 1e-12);
+    assert!(cyclic_signal::segments(&x, &[p(3)], &[], 0.25).is_err());
+}
