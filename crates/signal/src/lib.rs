@@ -2,7 +2,32 @@
 //! extrema, instantaneous period and amplitude, and baselines.
 //!
 //! The analysis half works on slices `t: &[f64], x: &[f64]` (time stamps
-//! strictly increasing, possibly irregular):
+//! strictly increasing, possibly irregular). [`Analyzer::analyze`] runs, with
+//! every threshold relative to the signal's own rough period $T$ and
+//! amplitude (so units of time and value do not matter):
+//!
+//! 1. rough period: normalised, clipped autocorrelations averaged over
+//!    windows of $N, N/2, N/4, \dots$ samples, median over window sizes, the
+//!    first maximum $\ge 0.7\times$ the highest;
+//! 2. zero-phase Savitzky-Golay smoothing with derivatives on the real time
+//!    stamps, window `smoothing_fraction` $\cdot T$ ([`smooth_with_derivatives`]
+//!    applies a chosen window to further coordinates);
+//! 3. detrending by a running mean over $T$ applied twice (a triangle over
+//!    $2T$), and the local amplitude (half the running range over $T$);
+//! 4. cyclic [`Stretch`]es: local periodicity (correlation at a lag near $T$)
+//!    with hysteresis, gated by the local amplitude;
+//! 5. alternating peaks and valleys ([`Extremum`]) by a hysteresis search with
+//!    prominence relative to the local amplitude, relocated on the smoothed
+//!    signal and placed between samples by a parabola;
+//! 6. instantaneous period (peak-to-peak and valley-to-valley intervals at
+//!    their midpoints, interpolated), amplitude $A = \tfrac12(P - V)$ and
+//!    midline $m = \tfrac12(P + V)$ from the peak and valley envelopes;
+//! 7. baselines on demand: [`constant_baseline`], [`per_cycle_median`],
+//!    [`PeakLine`] (through the peaks, against time and against cycle count)
+//!    and [`segments`] (piecewise constant, split at jumps of more than
+//!    $0.25 A$ between consecutive extrema of one kind).
+//!
+//! Deterministic: the same input gives the same bits.
 //!
 //! ```
 //! use cyclic_signal::{AnalysisConfig, Analyzer};
@@ -11,6 +36,8 @@
 //! let a = Analyzer::new(AnalysisConfig::default())?.analyze(&t, &x)?;
 //! assert!((a.rough_period - 1.6).abs() < 0.01);
 //! assert!((a.mean_amplitude() - 0.1).abs() < 1e-3);
+//! let peak_times: Vec<f64> = a.peaks.iter().map(|p| p.t).collect();
+//! assert!((peak_times[1] - 1.6).abs() < 1e-6);
 //! # Ok::<(), cyclic_signal::Error>(())
 //! ```
 
