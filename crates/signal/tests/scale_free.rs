@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 use common::Noise;
 use cyclic_signal::{Analysis, AnalysisConfig, Analyzer};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 struct Case {
     t: Vec<f64>,
@@ -45,7 +46,11 @@ fn indices(a: &Analysis) -> (Vec<usize>, Vec<usize>) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn scaling_and_resampling_keep_the_extrema(
