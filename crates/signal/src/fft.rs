@@ -7,7 +7,9 @@
 
 use std::f64::consts::PI;
 
-/// Reusable buffers of an autocorrelation of length `len` (padded to `size`).
+/// Reusable buffers and twiddles for autocorrelations of up to `len`
+/// samples; a shorter signal uses the leading part (the twiddles of a stage
+/// do not depend on the transform length).
 pub(crate) struct Autocorrelation {
     size: usize,
     re: Vec<f64>,
@@ -22,13 +24,19 @@ impl Autocorrelation {
     /// Buffers for signals of up to `len` samples.
     pub(crate) fn new(len: usize) -> Self {
         let size = (2 * len).next_power_of_two().max(2);
-        let half = size / 2;
-        let cos = (0..half)
-            .map(|k| (2.0 * PI * k as f64 / size as f64).cos())
-            .collect();
-        let sin = (0..half)
-            .map(|k| (2.0 * PI * k as f64 / size as f64).sin())
-            .collect();
+        // Twiddles of the stage of length `len` at `len/2 .. len`:
+        // exp(-2 pi i k / len), k = 0 .. len/2.
+        let mut cos = vec![0.0; size];
+        let mut sin = vec![0.0; size];
+        let mut len = 2;
+        while len <= size {
+            for k in 0..len / 2 {
+                let angle = 2.0 * PI * k as f64 / len as f64;
+                cos[len / 2 + k] = angle.cos();
+                sin[len / 2 + k] = angle.sin();
+            }
+            len <<= 1;
+        }
         Self {
             size,
             re: vec![0.0; size],
@@ -42,16 +50,17 @@ impl Autocorrelation {
 
     /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
-        self.re.iter_mut().for_each(|v| *v = 0.0);
-        self.im.iter_mut().for_each(|v| *v = 0.0);
+        let n = self.use_size(y.len());
+        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
         self.re[..y.len()].copy_from_slice(y);
-        self.transform(false);
-        for (r, i) in self.re.iter_mut().zip(self.im.iter_mut()) {
+        self.transform(n, false);
+        for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
             *r = *r * *r + *i * *i;
             *i = 0.0;
         }
-        self.transform(true);
-        let scale = 1.0 / self.size as f64;
+        self.transform(n, true);
+        let scale = 1.0 / n as f64;
         for (o, r) in out.iter_mut().zip(&self.re) {
             *o = r * scale;
         }
@@ -63,12 +72,12 @@ impl Autocorrelation {
     /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
-        self.re.iter_mut().for_each(|v| *v = 0.0);
-        self.im.iter_mut().for_each(|v| *v = 0.0);
+        let n = self.use_size(a.len().max(b.len()));
+        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
         self.re[..a.len()].copy_from_slice(a);
         self.im[..b.len()].copy_from_slice(b);
-        self.transform(false);
-        let n = self.size;
+        self.transform(n, false);
         let (pa, pb) = (&mut self.power_a, &mut self.power_b);
         for k in 0..n {
             let m = (n - k) % n;
@@ -79,9 +88,9 @@ impl Autocorrelation {
             pa[k] = ar * ar + ai * ai;
             pb[k] = br * br + bi * bi;
         }
-        self.re.copy_from_slice(pa);
-        self.im.copy_from_slice(pb);
-        self.transform(true);
+        self.re[..n].copy_from_slice(&pa[..n]);
+        self.im[..n].copy_from_slice(&pb[..n]);
+        self.transform(n, true);
         let scale = 1.0 / n as f64;
         for (o, r) in out_a.iter_mut().zip(&self.re) {
             *o = r * scale;
@@ -91,9 +100,14 @@ impl Autocorrelation {
         }
     }
 
-    fn transform(&mut self, inverse: bool) {
-        let n = self.size;
-        let (re, im) = (&mut self.re, &mut self.im);
+    /// Transform length for a signal of `len` samples (at most the `len`
+    /// given to [`Autocorrelation::new`]).
+    fn use_size(&self, len: usize) -> usize {
+        (2 * len).next_power_of_two().clamp(2, self.size)
+    }
+
+    fn transform(&mut self, n: usize, inverse: bool) {
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         let mut j = 0;
         for i in 1..n {
             let mut bit = n >> 1;
@@ -110,17 +124,19 @@ impl Autocorrelation {
         let sign = if inverse { 1.0 } else { -1.0 };
         let mut len = 2;
         while len <= n {
-            let stride = n / len;
-            for start in (0..n).step_by(len) {
-                for k in 0..len / 2 {
-                    let (wr, wi) = (self.cos[k * stride], sign * self.sin[k * stride]);
-                    let (a, b) = (start + k, start + k + len / 2);
-                    let tr = re[b] * wr - im[b] * wi;
-                    let ti = re[b] * wi + im[b] * wr;
-                    re[b] = re[a] - tr;
-                    im[b] = im[a] - ti;
-                    re[a] += tr;
-                    im[a] += ti;
+            let half = len / 2;
+            let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
+            for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
+                let (ar, br) = cr.split_at_mut(half);
+                let (ai, bi) = ci.split_at_mut(half);
+                for k in 0..half {
+                    let (wr, wi) = (tw_r[k], sign * tw_i[k]);
+                    let tr = br[k] * wr - bi[k] * wi;
+                    let ti = br[k] * wi + bi[k] * wr;
+                    br[k] = ar[k] - tr;
+                    bi[k] = ai[k] - ti;
+                    ar[k] += tr;
+                    ai[k] += ti;
                 }
             }
             len <<= 1;
@@ -153,7 +169,7 @@ mod tests {
     #[test]
     fn matches_direct_sums() {
         let y: Vec<f64> = (0..37).map(|i| ((i * i) % 11) as f64 - 4.0).collect();
-        let mut ac = Autocorrelation::new(40);
+        let mut ac = Autocorrelation::new(300); // a shorter signal uses part of it
         let mut out = vec![0.0; 37];
         ac.sums(&y, &mut out);
         for (k, o) in out.iter().enumerate() {

@@ -65,6 +65,7 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
     let mut scratch = Vec::new();
     let mut sums = Vec::new();
     let mut sums_b = Vec::new();
+    let mut fft = Autocorrelation::new(n);
     for level in 0..levels {
         let w = n >> level;
         if w < MIN_WINDOW {
@@ -77,7 +78,6 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         sums.resize(max_lag + 1, 0.0);
         sums_b.clear();
         sums_b.resize(max_lag + 1, 0.0);
-        let mut fft = Autocorrelation::new(w);
         let mut count = 0usize;
         let step = w;
         let mut starts: Vec<usize> = (0..)
