@@ -1,6 +1,11 @@
 //! The analysis pipeline: rough period, smoothing, detrending, cyclic
 //! stretches, extrema, instantaneous period, amplitude and midline.
 //!
+//! Cyclic stretches are where the local periodicity passes the hysteresis
+//! and the local amplitude is at least `amplitude_floor` times its median over
+//! the clearly periodic samples (so standing still is not cyclic even next to
+//! walking).
+//!
 //! All thresholds are relative to the signal's own rough period and
 //! amplitude, so scaling time or values (or adding an offset) gives the same
 //! extrema. Time stamps may be irregular.
@@ -15,7 +20,7 @@ use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
 use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
 use crate::stretches::{Stretch, find_stretches, periodicity};
-use crate::util::{median_step, validate};
+use crate::util::{median_in_place, median_step, validate};
 
 /// Fewest samples [`Analyzer::analyze`] accepts.
 pub const MIN_SAMPLES: usize = 16;
@@ -106,6 +111,24 @@ fn check_fraction(
     }
 }
 
+fn check_count(
+    name: &'static str,
+    value: usize,
+    lo: usize,
+    hi: usize,
+    expected: &'static str,
+) -> Result<()> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: value as f64,
+            expected,
+        })
+    }
+}
+
 impl Analyzer {
     /// Validates `cfg`.
     ///
@@ -119,13 +142,7 @@ impl Analyzer {
             1.0,
             "a fraction in (0, 1]",
         )?;
-        if cfg.acf_levels == 0 || cfg.acf_levels > 16 {
-            return Err(Error::InvalidParameter {
-                name: "acf_levels",
-                value: cfg.acf_levels as f64,
-                expected: "1 ..= 16 window sizes",
-            });
-        }
+        check_count("acf_levels", cfg.acf_levels, 1, 16, "1 ..= 16 window sizes")?;
         check_fraction(
             "smoothing_fraction",
             cfg.smoothing_fraction,
@@ -133,13 +150,13 @@ impl Analyzer {
             1.0,
             "a fraction in (0, 1]",
         )?;
-        if !(2..=MAX_ORDER).contains(&cfg.smoothing_order) {
-            return Err(Error::InvalidParameter {
-                name: "smoothing_order",
-                value: cfg.smoothing_order as f64,
-                expected: "an order from 2 to 5",
-            });
-        }
+        check_count(
+            "smoothing_order",
+            cfg.smoothing_order,
+            2,
+            MAX_ORDER,
+            "an order from 2 to 5",
+        )?;
         check_fraction(
             "periodicity_enter",
             cfg.periodicity_enter,
@@ -269,7 +286,27 @@ impl Analyzer {
         let mut rho = Vec::new();
         periodicity(&detrended, rough / dt, &mut rho);
         let min_len = (rough / dt).ceil() as usize;
-        let stretches = find_stretches(t, &rho, c.periodicity_enter, c.periodicity_stay, min_len);
+        // Samples whose local amplitude is below `amplitude_floor` times the
+        // median over the clearly periodic samples are not cyclic (rest).
+        let mut periodic_amp: Vec<f64> = amp_local
+            .iter()
+            .zip(&rho)
+            .filter(|(_, r)| **r > c.periodicity_enter)
+            .map(|(a, _)| *a)
+            .collect();
+        let a_ref = median_in_place(&mut periodic_amp);
+        let gated: Vec<f64> = rho
+            .iter()
+            .zip(&amp_local)
+            .map(|(&r, &a)| {
+                if a >= c.amplitude_floor * a_ref {
+                    r
+                } else {
+                    -1.0
+                }
+            })
+            .collect();
+        let stretches = find_stretches(t, &gated, c.periodicity_enter, c.periodicity_stay, min_len);
         let params = ExtremaParams {
             min_prominence: c.min_prominence,
             amplitude_floor: c.amplitude_floor,
@@ -292,7 +329,7 @@ impl Analyzer {
             return Err(too_few);
         }
         let mut period_v = Vec::new();
-        if !period(t, &peaks, &valleys, &stretches, &mut period_v) {
+        if !period(t, &peaks, &valleys, &stretches, rough, &mut period_v) {
             return Err(too_few);
         }
         let mut upper = Vec::new();
@@ -365,9 +402,10 @@ pub struct Analysis {
 }
 
 impl Analysis {
-    /// Intervals between consecutive peaks of one stretch, in time order.
+    /// Intervals between consecutive peaks of one stretch, in time order
+    /// (peaks on the first or last sample left out).
     pub fn peak_periods(&self) -> Vec<f64> {
-        intervals(&self.peaks, &self.stretches)
+        intervals(&self.peaks, &self.stretches, self.t.len())
             .into_iter()
             .map(|p| p.1)
             .collect()
@@ -375,7 +413,7 @@ impl Analysis {
 
     /// Intervals between consecutive valleys of one stretch, in time order.
     pub fn valley_periods(&self) -> Vec<f64> {
-        intervals(&self.valleys, &self.stretches)
+        intervals(&self.valleys, &self.stretches, self.t.len())
             .into_iter()
             .map(|p| p.1)
             .collect()

@@ -28,7 +28,8 @@ pub fn constant_baseline(x: &[f64]) -> f64 {
 }
 
 /// Per-sample median of `x` over each peak-to-peak cycle (see the module doc);
-/// the constant median if there are fewer than two peaks.
+/// the constant median if there are fewer than two peaks. `peaks` must be in
+/// time order with indices into `x` (others leave the affected samples at 0).
 pub fn per_cycle_median(x: &[f64], peaks: &[Extremum]) -> Vec<f64> {
     let n = x.len();
     if peaks.len() < 2 {
@@ -44,8 +45,10 @@ pub fn per_cycle_median(x: &[f64], peaks: &[Extremum]) -> Vec<f64> {
         let m = median_in_place(&mut scratch);
         let from = if k == 0 { 0 } else { a };
         let to = if k == last { n } else { b };
-        for o in &mut out[from..to] {
-            *o = m;
+        if from < to {
+            for o in &mut out[from..to] {
+                *o = m;
+            }
         }
     }
     out
@@ -196,20 +199,20 @@ pub fn segments(
         } else {
             cur.valleys.last()
         };
-        if let (Some(&last), Some(a)) = (same, cur.amplitude()) {
-            if (v - last).abs() > threshold * a {
-                let tp = prev.map_or(te, |p| p.0);
-                change_times.push(0.5 * (tp + te));
-                segs.push(SegAcc::default());
-                prev = None;
-            }
+        if let (Some(&last), Some(a)) = (same, cur.amplitude())
+            && (v - last).abs() > threshold * a
+        {
+            let tp = prev.map_or(te, |p| p.0);
+            change_times.push(0.5 * (tp + te));
+            segs.push(SegAcc::default());
+            prev = None;
         }
         let cur = segs.last_mut().expect("at least one segment");
-        if let Some((_, pv, pk)) = prev {
-            if pk != is_peak {
-                cur.half_swings += 0.5 * (v - pv).abs();
-                cur.n_swings += 1;
-            }
+        if let Some((_, pv, pk)) = prev
+            && pk != is_peak
+        {
+            cur.half_swings += 0.5 * (v - pv).abs();
+            cur.n_swings += 1;
         }
         if is_peak {
             cur.peaks.push(v);

@@ -3,24 +3,32 @@
 //! The signal is resampled onto a uniform grid of its median step `dt` (and
 //! block-averaged down to at most [`MAX_ACF_SAMPLES`] samples). For each window
 //! size $W = N, N/2, N/4, \dots$ (at least [`MIN_WINDOW`] samples) the recording
-//! is cut into half-overlapping windows; in each window the least-squares line
+//! is cut into consecutive windows (the last one aligned to the end); in each window the least-squares line
 //! is removed, values are clipped to $\pm 3 \cdot 1.4826\,\mathrm{MAD}$ (so a sensor
 //! spike cannot dominate) and the unbiased normalised autocorrelation
 //!
 //! $$r_w(k) = \frac{\frac{1}{W-k}\sum_{i<W-k} y_i\\,y_{i+k}}{\frac{1}{W}\sum_i y_i^2}, \quad k \le W/3$$
 //!
-//! is formed. The windows' $r_w$ are averaged with equal weight, so the loudest
+//! is formed (by FFT). The windows' $r_w$ are averaged with equal weight, so the loudest
 //! stretch cannot capture the estimate. On the average, the local maxima after
-//! the first local minimum are candidates; the *first* one reaching
+//! the first local minimum are candidates (the highest must reach 0.3); the
+//! *first* one reaching
 //! `threshold` (0.7) times the highest is the period of that window size
-//! (refined by a parabola through three lags). The rough period is the median
-//! over the window sizes that found one.
+//! (refined between lags by the cosine through three lags, exact for a
+//! harmonic's autocorrelation). The rough period is the median
+//! over the window sizes that found one. It is rough (about 0.1-0.3 % on a
+//! pure cosine, from the few cycles in the smallest windows); the
+//! instantaneous period from the extrema is the precise one.
 
 use crate::error::{Error, Result};
+use crate::fft::Autocorrelation;
 use crate::util::{is_uniform, median_in_place, median_step, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
 pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
+/// Lowest averaged autocorrelation a period maximum must reach (noise stays
+/// far below; a recorded cycle reaches 0.5 to 1).
+pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
 
@@ -42,6 +50,7 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
             .collect()
     };
     let dt_eff = dt * factor as f64;
+    let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let n = y.len();
     let no_period = Error::NoPeriod {
         threshold,
@@ -54,6 +63,9 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
     let mut acc = Vec::new();
     let mut buf = Vec::new();
     let mut scratch = Vec::new();
+    let mut sums = Vec::new();
+    let mut sums_b = Vec::new();
+    let mut fft = Autocorrelation::new(n);
     for level in 0..levels {
         let w = n >> level;
         if w < MIN_WINDOW {
@@ -62,8 +74,12 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         let max_lag = w / 3;
         acc.clear();
         acc.resize(max_lag + 1, 0.0);
+        sums.clear();
+        sums.resize(max_lag + 1, 0.0);
+        sums_b.clear();
+        sums_b.resize(max_lag + 1, 0.0);
         let mut count = 0usize;
-        let step = (w / 2).max(1);
+        let step = w;
         let mut starts: Vec<usize> = (0..)
             .map(|k| k * step)
             .take_while(|&s| s + w <= n)
@@ -71,21 +87,34 @@ pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) 
         if starts.last().is_some_and(|&s| s + w < n) {
             starts.push(n - w);
         }
+        // Windows go through the FFT in pairs (real and imaginary part).
+        let mut prepared: Vec<(Vec<f64>, f64)> = Vec::with_capacity(starts.len());
         for &s in &starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
             let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
-            if energy <= 0.0 {
-                continue;
+            // A residue at rounding level (a straight line, a constant) is no signal.
+            if energy > (1e-10 * scale) * (1e-10 * scale) {
+                prepared.push((buf.clone(), energy));
             }
-            for (k, a) in acc.iter_mut().enumerate() {
-                let m = w - k;
-                let mut sum = 0.0;
-                for i in 0..m {
-                    sum += buf[i] * buf[i + k];
+        }
+        for pair in prepared.chunks(2) {
+            match pair {
+                [(a, ea), (b, eb)] => {
+                    fft.sums_pair(a, b, &mut sums, &mut sums_b);
+                    for (k, ((acc_k, sa), sb)) in acc.iter_mut().zip(&sums).zip(&sums_b).enumerate()
+                    {
+                        *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+                    }
                 }
-                *a += sum / m as f64 / energy;
+                [(a, ea)] => {
+                    fft.sums(a, &mut sums);
+                    for (k, (acc_k, sa)) in acc.iter_mut().zip(&sums).enumerate() {
+                        *acc_k += sa / ea / (w - k) as f64;
+                    }
+                }
+                _ => {}
             }
-            count += 1;
+            count += pair.len();
         }
         if count == 0 {
             continue;
@@ -149,15 +178,30 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
         .iter()
         .map(|&k| r[k])
         .fold(f64::NEG_INFINITY, f64::max);
+    if highest < MIN_CORRELATION {
+        return None;
+    }
     let k = *maxima.iter().find(|&&k| r[k] >= threshold * highest)?;
-    let (a, b, c) = (r[k - 1], r[k], r[k + 1]);
+    Some(k as f64 + peak_offset(r[k - 1], r[k], r[k + 1]))
+}
+
+/// Sub-lag offset of a maximum from three samples `a, b, c`: exact for a
+/// cosine-shaped peak `b cos(omega (k - delta))` (the autocorrelation of a
+/// harmonic), with `cos omega = (a + c) / 2b` and
+/// `tan(omega delta) = (c - a) / (2 b sin omega)`; a parabola otherwise.
+fn peak_offset(a: f64, b: f64, c: f64) -> f64 {
+    let cos_w = (a + c) / (2.0 * b);
+    if b > 0.0 && cos_w > -1.0 && cos_w < 1.0 {
+        let w = cos_w.acos();
+        let delta = ((c - a) / (2.0 * b * w.sin())).atan() / w;
+        return delta.clamp(-0.5, 0.5);
+    }
     let denom = a - 2.0 * b + c;
-    let offset = if denom < 0.0 {
+    if denom < 0.0 {
         (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
     } else {
         0.0
-    };
-    Some(k as f64 + offset)
+    }
 }
 
 #[cfg(test)]
@@ -174,6 +218,13 @@ mod tests {
             .collect();
         let p = rough_period(&t, &x, 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
+    }
+
+    #[test]
+    fn cosine_offset_is_exact() {
+        let (w, delta) = (0.55_f64, 0.3_f64);
+        let f = |k: f64| 0.8 * (w * (k - delta)).cos();
+        assert!((peak_offset(f(-1.0), f(0.0), f(1.0)) - delta).abs() < 1e-12);
     }
 
     #[test]

@@ -105,7 +105,7 @@ pub(crate) fn smooth_validated(
         report,
     };
     let ht = (half as f64 + 0.5) * dt;
-    if n >= 2 * half + 1 && is_uniform(t, dt) {
+    if n > 2 * half && is_uniform(t, dt) {
         smooth_uniform(t, x, half, order, ht, &mut out);
     } else {
         for i in 0..n {
@@ -131,27 +131,23 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     let dt = ht / (half as f64 + 0.5);
     let offsets: Vec<f64> = (0..w).map(|j| (j as f64 - half as f64) * dt / ht).collect();
     let inv = normal_inverse(&offsets, order);
-    let mut coef = vec![[0.0; 3]; w];
+    // Coefficient rows for c_0, c_1, c_2 (zero beyond the order).
+    let mut coef = [vec![0.0; w], vec![0.0; w], vec![0.0; w]];
     for (j, &u) in offsets.iter().enumerate() {
-        for (k, ck) in coef[j].iter_mut().enumerate().take(order.min(2) + 1) {
+        for (k, row) in coef.iter_mut().enumerate().take(order.min(2) + 1) {
             let mut s = 0.0;
             let mut p = 1.0;
             for inv_km in inv[k].iter().take(order + 1) {
                 s += inv_km * p;
                 p *= u;
             }
-            *ck = s;
+            row[j] = s;
         }
     }
     for i in half..n - half {
         let xi = x[i];
-        let mut c = [0.0; 3];
-        for (cj, &xj) in coef.iter().zip(&x[i - half..=i + half]) {
-            let d = xj - xi;
-            c[0] += cj[0] * d;
-            c[1] += cj[1] * d;
-            c[2] += cj[2] * d;
-        }
+        let seg = &x[i - half..=i + half];
+        let c = dot3_centred(&coef, seg, xi);
         store(out, i, xi, c, ht);
     }
     for i in (0..half).chain(n - half..n) {
@@ -159,6 +155,42 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
         let c = fit(t, x, lo, hi, i, ht, order);
         store(out, i, x[i], c, ht);
     }
+}
+
+/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows of a centred
+/// window (`x` of odd length, `x_c` its middle). The rows of position and
+/// acceleration are even and the velocity row odd in `j`, so each pair
+/// `x_{c+j}, x_{c-j}` enters once as sum and once as difference (a fixed
+/// order, so the result is the same on every run).
+fn dot3_centred(c: &[Vec<f64>; 3], x: &[f64], xc: f64) -> [f64; 3] {
+    let h = x.len() / 2;
+    let (c0, c1, c2) = (&c[0][h + 1..], &c[1][h + 1..], &c[2][h + 1..]);
+    let up = &x[h + 1..];
+    let down = &x[..h];
+    // Two partial sums per output (even and odd j) shorten the add chains.
+    let (mut p0, mut p1, mut v0, mut v1, mut a0, mut a1) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut j = 0;
+    while j + 1 < h {
+        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
+        let (s1, d1) = (
+            up[j + 1] - xc + (down[h - 2 - j] - xc),
+            up[j + 1] - down[h - 2 - j],
+        );
+        p0 += c0[j] * s0;
+        p1 += c0[j + 1] * s1;
+        v0 += c1[j] * d0;
+        v1 += c1[j + 1] * d1;
+        a0 += c2[j] * s0;
+        a1 += c2[j + 1] * s1;
+        j += 2;
+    }
+    if j < h {
+        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
+        p0 += c0[j] * s0;
+        v0 += c1[j] * d0;
+        a0 += c2[j] * s0;
+    }
+    [p0 + p1, v0 + v1, a0 + a1]
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
@@ -286,8 +318,9 @@ fn solve(
         for r in col + 1..m {
             let f = a[r][col] / p;
             if f != 0.0 {
-                for c in col..m {
-                    a[r][c] -= f * a[col][c];
+                let pivot_row = a[col];
+                for (v, pv) in a[r][col..m].iter_mut().zip(&pivot_row[col..m]) {
+                    *v -= f * pv;
                 }
                 b[r] -= f * b[col];
             }
@@ -350,8 +383,8 @@ mod tests {
         let sm = smooth_with_derivatives(&t, &x, 1.0, 3).unwrap();
         assert_eq!(sm.report.window_samples, 3);
         assert_eq!(sm.report.order, 2);
-        for i in 0..11 {
-            assert!((sm.position[i] - x[i]).abs() < 1e-12);
+        for (p, v) in sm.position.iter().zip(&x) {
+            assert!((p - v).abs() < 1e-12);
         }
     }
 

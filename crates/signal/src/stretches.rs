@@ -6,7 +6,9 @@
 //!   \frac{\sum_{j=s}^{s+W-1} d_j d_{j+k}}
 //!        {\sqrt{\sum_{j=s}^{s+W-1} d_j^2 \sum_{j=s}^{s+W-1} d_{j+k}^2}},
 //!   \quad W = \lceil 1.5 L \rceil,$$
-//! assigned to sample $s + (W + k)/2$ (held towards the ends). A stretch is
+//! assigned to sample $s + (W + L)/2$ for every lag, evaluated every
+//! $\max(1, \lfloor 0.8 L / 32 \rfloor)$ samples, interpolated linearly
+//! between and held towards the ends. A stretch is
 //! entered where $\rho$ exceeds `enter` and left where it falls below `stay`
 //! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
 //! period are dropped.
@@ -34,6 +36,8 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let k_hi = (1.25 * l).ceil() as usize;
     let w = ((1.5 * l).ceil() as usize).max(3);
     let step = (k_lo / 20).max(1);
+    let k_mid = l.round() as usize;
+    let stride = (k_lo / 32).max(1);
     let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
     e.push(0.0);
     let mut s = 0.0;
@@ -43,48 +47,52 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
     let mut p = Vec::with_capacity(n + 1);
+    // Largest lag that fits; window pairs start where every lag fits.
+    let k_top = k_hi.min(n.saturating_sub(w + 1));
     let mut k = k_lo;
-    while k <= k_hi {
+    while k <= k_top {
         if k + w > n {
             break;
         }
         p.clear();
-        p.push(0.0);
+        p.resize(n - k + 1, 0.0);
         let mut acc = 0.0;
-        for j in 0..n - k {
-            acc += d[j] * d[j + k];
-            p.push(acc);
+        for ((pj, a), b) in p[1..].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
+            acc += a * b;
+            *pj = acc;
         }
-        for st in 0..=n - k - w {
+        // Window pairs of every lag share the centre st + (w + L) / 2;
+        // evaluated every `stride` samples and filled linearly below.
+        for st in (0..n - k_top - w).step_by(stride) {
             let num = p[st + w] - p[st];
             let e1 = e[st + w] - e[st];
             let e2 = e[st + k + w] - e[st + k];
             let den = (e1 * e2).sqrt();
             let r = if den > 0.0 { num / den } else { 0.0 };
-            let c = st + (w + k) / 2;
-            if r > best[c] {
+            let c = st + (w + k_mid) / 2;
+            if c < n && r > best[c] {
                 best[c] = r;
             }
         }
         k += step;
     }
-    // Hold the first and last assigned values towards the ends.
-    let first = best.iter().position(|v| v.is_finite());
-    let Some(first) = first else {
+    // Linear between the evaluated centres, held towards the ends.
+    let known: Vec<usize> = (0..n).filter(|&i| best[i].is_finite()).collect();
+    let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
         return;
     };
-    let last = best.iter().rposition(|v| v.is_finite()).unwrap_or(first);
-    let mut held = best[first];
+    let mut seg = 0;
     for (i, o) in out.iter_mut().enumerate() {
-        if best[i].is_finite() {
-            held = best[i];
-        }
-        *o = if i < first {
+        *o = if i <= first {
             best[first]
-        } else if i > last {
+        } else if i >= last {
             best[last]
         } else {
-            held
+            while known[seg + 1] < i {
+                seg += 1;
+            }
+            let (a, b) = (known[seg], known[seg + 1]);
+            best[a] + (best[b] - best[a]) * (i - a) as f64 / (b - a) as f64
         };
     }
 }

@@ -1,0 +1,180 @@
+//! A small radix-2 complex FFT, used for autocorrelations.
+//!
+//! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$ are the inverse
+//! transform of $|Y|^2$ with $Y$ the transform of $y$ zero-padded to a power of
+//! two $\ge 2W$ (so the circular correlation equals the linear one).
+//! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`.
+
+use std::f64::consts::PI;
+
+/// Reusable buffers and twiddles for autocorrelations of up to `len`
+/// samples; a shorter signal uses the leading part (the twiddles of a stage
+/// do not depend on the transform length).
+pub(crate) struct Autocorrelation {
+    size: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    power_a: Vec<f64>,
+    power_b: Vec<f64>,
+}
+
+impl Autocorrelation {
+    /// Buffers for signals of up to `len` samples.
+    pub(crate) fn new(len: usize) -> Self {
+        let size = (2 * len).next_power_of_two().max(2);
+        // Twiddles of the stage of length `len` at `len/2 .. len`:
+        // exp(-2 pi i k / len), k = 0 .. len/2.
+        let mut cos = vec![0.0; size];
+        let mut sin = vec![0.0; size];
+        let mut len = 2;
+        while len <= size {
+            for k in 0..len / 2 {
+                let angle = 2.0 * PI * k as f64 / len as f64;
+                cos[len / 2 + k] = angle.cos();
+                sin[len / 2 + k] = angle.sin();
+            }
+            len <<= 1;
+        }
+        Self {
+            size,
+            re: vec![0.0; size],
+            im: vec![0.0; size],
+            cos,
+            sin,
+            power_a: vec![0.0; size],
+            power_b: vec![0.0; size],
+        }
+    }
+
+    /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
+    pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
+        let n = self.use_size(y.len());
+        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.re[..y.len()].copy_from_slice(y);
+        self.transform(n, false);
+        for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
+            *r = *r * *r + *i * *i;
+            *i = 0.0;
+        }
+        self.transform(n, true);
+        let scale = 1.0 / n as f64;
+        for (o, r) in out.iter_mut().zip(&self.re) {
+            *o = r * scale;
+        }
+    }
+
+    /// Sums of two signals at once: `a` in the real and `b` in the imaginary
+    /// part. Both power spectra are real and even, so one forward and one
+    /// inverse transform give both autocorrelations:
+    /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
+    /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
+    pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        let n = self.use_size(a.len().max(b.len()));
+        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.re[..a.len()].copy_from_slice(a);
+        self.im[..b.len()].copy_from_slice(b);
+        self.transform(n, false);
+        let (pa, pb) = (&mut self.power_a, &mut self.power_b);
+        for k in 0..n {
+            let m = (n - k) % n;
+            let (zr, zi, wr, wi) = (self.re[k], self.im[k], self.re[m], -self.im[m]);
+            // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
+            let (ar, ai) = (0.5 * (zr + wr), 0.5 * (zi + wi));
+            let (br, bi) = (0.5 * (zi - wi), -0.5 * (zr - wr));
+            pa[k] = ar * ar + ai * ai;
+            pb[k] = br * br + bi * bi;
+        }
+        self.re[..n].copy_from_slice(&pa[..n]);
+        self.im[..n].copy_from_slice(&pb[..n]);
+        self.transform(n, true);
+        let scale = 1.0 / n as f64;
+        for (o, r) in out_a.iter_mut().zip(&self.re) {
+            *o = r * scale;
+        }
+        for (o, r) in out_b.iter_mut().zip(&self.im) {
+            *o = r * scale;
+        }
+    }
+
+    /// Transform length for a signal of `len` samples (at most the `len`
+    /// given to [`Autocorrelation::new`]).
+    fn use_size(&self, len: usize) -> usize {
+        (2 * len).next_power_of_two().clamp(2, self.size)
+    }
+
+    fn transform(&mut self, n: usize, inverse: bool) {
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
+        let mut j = 0;
+        for i in 1..n {
+            let mut bit = n >> 1;
+            while j & bit != 0 {
+                j ^= bit;
+                bit >>= 1;
+            }
+            j |= bit;
+            if i < j {
+                re.swap(i, j);
+                im.swap(i, j);
+            }
+        }
+        let sign = if inverse { 1.0 } else { -1.0 };
+        let mut len = 2;
+        while len <= n {
+            let half = len / 2;
+            let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
+            for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
+                let (ar, br) = cr.split_at_mut(half);
+                let (ai, bi) = ci.split_at_mut(half);
+                for k in 0..half {
+                    let (wr, wi) = (tw_r[k], sign * tw_i[k]);
+                    let tr = br[k] * wr - bi[k] * wi;
+                    let ti = br[k] * wi + bi[k] * wr;
+                    br[k] = ar[k] - tr;
+                    bi[k] = ai[k] - ti;
+                    ar[k] += tr;
+                    ai[k] += ti;
+                }
+            }
+            len <<= 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pair_matches_single() {
+        let a: Vec<f64> = (0..30).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
+        let b: Vec<f64> = (0..30).map(|i| (i as f64 * 0.3).sin()).collect();
+        let mut ac = Autocorrelation::new(30);
+        let (mut sa, mut sb, mut pa, mut pb) =
+            (vec![0.0; 30], vec![0.0; 30], vec![0.0; 30], vec![0.0; 30]);
+        ac.sums(&a, &mut sa);
+        ac.sums(&b, &mut sb);
+        ac.sums_pair(&a, &b, &mut pa, &mut pb);
+        for k in 0..30 {
+            assert!(
+                (sa[k] - pa[k]).abs() < 1e-9 && (sb[k] - pb[k]).abs() < 1e-9,
+                "{k}"
+            );
+        }
+    }
+
+    #[test]
+    fn matches_direct_sums() {
+        let y: Vec<f64> = (0..37).map(|i| ((i * i) % 11) as f64 - 4.0).collect();
+        let mut ac = Autocorrelation::new(300); // a shorter signal uses part of it
+        let mut out = vec![0.0; 37];
+        ac.sums(&y, &mut out);
+        for (k, o) in out.iter().enumerate() {
+            let direct: f64 = (0..37 - k).map(|i| y[i] * y[i + k]).sum();
+            assert!((o - direct).abs() < 1e-9 * (1.0 + direct.abs()), "{k}");
+        }
+    }
+}
