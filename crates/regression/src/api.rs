@@ -4,7 +4,7 @@ use cyclic_basis::Basis;
 
 use crate::{
     Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, RegressionConfig, Result, Rls,
-    fit::TargetStats,
+    fit::TargetStats, normal::validate_demo,
 };
 
 /// Fits the weights of one target sequence in the configured [`Mode`].
@@ -50,12 +50,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let n = basis.n_kernels();
     let m = targets.len();
     crate::fit::check_dims(n, m)?;
-    if let Some(t) = targets.iter().find(|t| t.len() != phases.len()) {
-        return Err(Error::TargetLength {
-            found: t.len(),
-            expected: phases.len(),
-        });
-    }
+    validate_demo(basis, n, m, phases, targets, 0)?;
     if phases.is_empty() {
         return Err(Error::NoSamples);
     }
@@ -69,11 +64,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let mut fits = match cfg.mode {
         Mode::Batch => {
             let mut ne = NormalEquations::new(n, m)?;
-            for (j, &x) in phases.iter().enumerate() {
-                basis.normalized_into(x, &mut psi)?;
-                gather(j, &mut f);
-                ne.add_sample(&psi, &f)?;
-            }
+            ne.add_demo(basis, phases, targets)?;
             ne.solve(cfg)?
         }
         Mode::Lwr => {

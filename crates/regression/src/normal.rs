@@ -1,5 +1,6 @@
 //! Batch least squares through the normal equations (the paper's method).
 
+use cyclic_basis::Basis;
 use faer::Mat;
 
 use crate::{
@@ -106,6 +107,37 @@ impl NormalEquations {
         Ok(())
     }
 
+    /// Adds one demonstration: phases $x_j$ and, per right-hand side $k$, the
+    /// targets `targets[k][j]`, evaluating the normalised features of `basis`.
+    /// Demonstrations may have any lengths; adding them one by one gives the same
+    /// bits as adding their concatenation. Everything is checked before anything is
+    /// added, so on error the equations are unchanged.
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] if the basis' kernel count differs,
+    /// [`Error::TargetLength`] if `targets.len()` is not the number of right-hand
+    /// sides or a slice's length differs from `phases.len()`,
+    /// [`Error::Basis`] for a non-finite phase, [`Error::NonFiniteTarget`] naming
+    /// the sample's index in the stack.
+    pub fn add_demo<B: Basis + ?Sized>(
+        &mut self,
+        basis: &B,
+        phases: &[f64],
+        targets: &[&[f64]],
+    ) -> Result<()> {
+        validate_demo(basis, self.n, self.m, phases, targets, self.samples)?;
+        let mut psi = vec![0.0; self.n];
+        let mut f = vec![0.0; self.m];
+        for (j, &x) in phases.iter().enumerate() {
+            basis.normalized_into(x, &mut psi)?;
+            for (fk, t) in f.iter_mut().zip(targets) {
+                *fk = t[j];
+            }
+            self.add_sample(&psi, &f)?;
+        }
+        Ok(())
+    }
+
     /// The full symmetric Gram matrix $G$.
     fn gram_matrix(&self) -> Mat<f64> {
         let n = self.n;
@@ -195,4 +227,47 @@ impl NormalEquations {
             .collect();
         Ok(fits)
     }
+}
+
+/// Checks a demonstration's shapes and values before any of it is used;
+/// `first_sample` is the stack index of its first sample (for error messages).
+pub(crate) fn validate_demo<B: Basis + ?Sized>(
+    basis: &B,
+    n: usize,
+    m: usize,
+    phases: &[f64],
+    targets: &[&[f64]],
+    first_sample: usize,
+) -> Result<()> {
+    if basis.n_kernels() != n {
+        return Err(Error::FeatureLength {
+            found: basis.n_kernels(),
+            expected: n,
+        });
+    }
+    if targets.len() != m {
+        return Err(Error::TargetLength {
+            found: targets.len(),
+            expected: m,
+        });
+    }
+    if let Some(t) = targets.iter().find(|t| t.len() != phases.len()) {
+        return Err(Error::TargetLength {
+            found: t.len(),
+            expected: phases.len(),
+        });
+    }
+    if let Some(&phase) = phases.iter().find(|p| !p.is_finite()) {
+        return Err(cyclic_basis::Error::NonFinitePhase { phase }.into());
+    }
+    for (rhs, t) in targets.iter().enumerate() {
+        if let Some((j, &value)) = t.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFiniteTarget {
+                sample: first_sample + j,
+                rhs,
+                value,
+            });
+        }
+    }
+    Ok(())
 }

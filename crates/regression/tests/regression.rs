@@ -458,3 +458,74 @@ fn fits_are_deterministic_and_configs_round_trip() {
     assert_eq!(cfg.mode, Mode::Lwr);
     assert!(serde_json::from_str::<RegressionConfig>(r#"{"ridg":1}"#).is_err());
 }
+
+#[test]
+fn demos_added_one_by_one_equal_their_concatenation() {
+    let basis = default_basis();
+    let all = phases(6_000, 15.0);
+    let f: Vec<f64> = all
+        .iter()
+        .map(|x| (2.0 * x).cos() - 0.3 * x.sin())
+        .collect();
+    let g: Vec<f64> = all.iter().map(|x| x.sin()).collect();
+    let cuts = [0, 1_700, 4_100, 6_000];
+    let mut ne = NormalEquations::new(50, 2).unwrap();
+    for w in cuts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        ne.add_demo(&basis, &all[a..b], &[&f[a..b], &g[a..b]])
+            .unwrap();
+    }
+    assert_eq!(ne.samples(), 6_000);
+    let split = ne.solve(&RegressionConfig::default()).unwrap();
+    let joint = fit_multi(&basis, &all, &[&f, &g], &RegressionConfig::default()).unwrap();
+    for (s, j) in split.iter().zip(&joint) {
+        assert_eq!(bits(s), bits(j));
+    }
+
+    // A bad second demo is rejected whole, naming its sample's stack index.
+    let mut bad = g[100..200].to_vec();
+    bad[5] = f64::INFINITY;
+    let before = ne.clone();
+    assert!(matches!(
+        ne.add_demo(&basis, &all[100..200], &[&f[100..200], &bad]),
+        Err(Error::NonFiniteTarget {
+            sample: 6_005,
+            rhs: 1,
+            ..
+        })
+    ));
+    assert_eq!(ne, before);
+    assert!(matches!(
+        ne.add_demo(&basis, &all[..10], &[&f[..10]]),
+        Err(Error::TargetLength {
+            found: 1,
+            expected: 2
+        })
+    ));
+    assert!(matches!(
+        ne.add_demo(&von_mises(20), &all[..10], &[&f[..10], &g[..10]]),
+        Err(Error::FeatureLength {
+            found: 20,
+            expected: 50
+        })
+    ));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn batch_recovers_random_weights(
+        w in proptest::collection::vec(-5.0f64..5.0, 12),
+        offset in -10.0f64..10.0,
+        samples in 200usize..2_000,
+    ) {
+        let basis = von_mises(12);
+        let xs: Vec<f64> = phases(samples, 3.0).iter().map(|x| x + offset).collect();
+        let f = targets_from(&basis, &w, &xs);
+        let fit = fit(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+        let scale = w.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        let err = fit.weights.iter().zip(&w).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        proptest::prop_assert!(err < 1e-9 * scale, "{}", err);
+    }
+}
