@@ -39,7 +39,7 @@ pub fn fit<B: Basis + ?Sized>(
 /// target slice's length differs from `phases.len()`; [`Error::NoSamples`];
 /// [`Error::Basis`] for a non-finite phase; [`Error::NonFiniteTarget`] naming the
 /// sample; [`Error::InvalidConfig`]; and the mode's own errors
-/// ([`NormalEquations::solve`], [`Rls::update`]).
+/// ([`NormalEquations::solve`], [`Rls::update`]); [`Error::NonFiniteWeights`] on overflow.
 pub fn fit_multi<B: Basis + ?Sized>(
     basis: &B,
     phases: &[f64],
@@ -107,6 +107,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
                 .collect::<Result<Vec<_>>>()?
         }
     };
+    crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
     // Exact residuals: second pass.
     let mut stats = vec![TargetStats::default(); m];
     let mut sse = vec![0.0; m];

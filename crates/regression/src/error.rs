@@ -74,6 +74,12 @@ pub enum Error {
         /// The offending denominator $\lambda + \psi^\top P \psi$.
         denominator: f64,
     },
+    /// The solution overflowed (targets or features near the `f64` range).
+    #[error("weights of right-hand side {rhs} are not finite (overflow)")]
+    NonFiniteWeights {
+        /// Index of the right-hand side.
+        rhs: usize,
+    },
     /// A configuration field is out of range.
     #[error("configuration field `{field}` is out of range: {value}")]
     InvalidConfig {

@@ -114,3 +114,13 @@ pub(crate) fn check_dims(n: usize, m: usize) -> Result<()> {
     }
     Ok(())
 }
+
+/// Err if any weight of any fit is not finite.
+pub(crate) fn check_weights<'a>(weights: impl IntoIterator<Item = &'a [f64]>) -> Result<()> {
+    for (rhs, w) in weights.into_iter().enumerate() {
+        if !w.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteWeights { rhs });
+        }
+    }
+    Ok(())
+}

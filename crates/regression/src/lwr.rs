@@ -2,7 +2,7 @@
 
 use crate::{
     Error, Result,
-    fit::{check_dims, check_sample},
+    fit::{check_dims, check_sample, check_weights},
 };
 
 /// Locally weighted regression with unit input: each kernel's weight is the
@@ -71,12 +71,12 @@ impl Lwr {
     /// $\max_i \sum_j \psi_{ij} / \min_i \sum_j \psi_{ij}$ (infinite if a kernel never fired).
     ///
     /// # Errors
-    /// [`Error::NoSamples`] before the first sample.
+    /// [`Error::NoSamples`] before the first sample, [`Error::NonFiniteWeights`] on overflow.
     pub fn weights(&self) -> Result<(Vec<Vec<f64>>, f64)> {
         if self.samples == 0 {
             return Err(Error::NoSamples);
         }
-        let weights = (0..self.m)
+        let weights: Vec<Vec<f64>> = (0..self.m)
             .map(|k| {
                 (0..self.n)
                     .map(|i| {
@@ -90,6 +90,7 @@ impl Lwr {
                     .collect()
             })
             .collect();
+        check_weights(weights.iter().map(Vec::as_slice))?;
         let max = self.den.iter().copied().fold(0.0, f64::max);
         let min = self.den.iter().copied().fold(f64::INFINITY, f64::min);
         let condition = if min > 0.0 { max / min } else { f64::INFINITY };

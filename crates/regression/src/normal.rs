@@ -6,7 +6,7 @@ use faer::Mat;
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
     dense::{cholesky_solve, eigen_range},
-    fit::{TargetStats, check_dims, check_sample},
+    fit::{TargetStats, check_dims, check_sample, check_weights},
 };
 
 /// The normal equations of a stacked least-squares problem with several
@@ -157,7 +157,8 @@ impl NormalEquations {
     /// # Errors
     /// [`Error::InvalidConfig`]; [`Error::NoSamples`]; [`Error::TooFewSamples`] when
     /// there are fewer samples than kernels (always, ridge or not: it is never an
-    /// intended use); [`Error::Singular`] if $G = 0$ or the factorisation fails.
+    /// intended use); [`Error::Singular`] if $G = 0$ or the factorisation fails;
+    /// [`Error::NonFiniteWeights`] on overflow.
     pub fn solve(&self, cfg: &RegressionConfig) -> Result<Vec<Fit>> {
         cfg.validate()?;
         if self.samples == 0 {
@@ -197,9 +198,14 @@ impl NormalEquations {
                 largest_eigenvalue: mu_max,
             });
         }
-        let fits = (0..self.m)
-            .map(|k| {
-                let weights: Vec<f64> = (0..n).map(|i| w[(i, k)]).collect();
+        let columns: Vec<Vec<f64>> = (0..self.m)
+            .map(|k| (0..n).map(|i| w[(i, k)]).collect())
+            .collect();
+        check_weights(columns.iter().map(Vec::as_slice))?;
+        let fits = columns
+            .into_iter()
+            .enumerate()
+            .map(|(k, weights)| {
                 // SSE = sum f^2 - 2 w.r + w.G w
                 let mut wr = 0.0;
                 let mut wgw = 0.0;

@@ -353,6 +353,34 @@ fn degenerate_problems_are_typed_errors() {
     }
     assert!(matches!(ne.solve(&cfg), Err(Error::Singular { .. })));
 
+    // Targets near the f64 range: an error or finite weights, never NaN.
+    let huge = vec![1e308; 100];
+    for mode in [Mode::Batch, Mode::Lwr, Mode::Rls] {
+        match fit(&basis, &xs, &huge, &with_mode(mode)) {
+            Ok(fit) => {
+                assert!(fit.weights.iter().all(|w| w.is_finite()), "{mode:?}");
+                assert!(!fit.diagnostics.residual_rms.is_nan(), "{mode:?}");
+                assert!(!fit.diagnostics.r_squared.is_nan(), "{mode:?}");
+            }
+            Err(e) => assert!(
+                matches!(
+                    e,
+                    Error::NonFiniteWeights { rhs: 0 } | Error::RlsBreakdown { .. }
+                ),
+                "{mode:?}: {e:?}"
+            ),
+        }
+    }
+    let mut ne = NormalEquations::new(2, 1).unwrap();
+    for k in 0..4 {
+        let psi = if k % 2 == 0 { [1.0, 0.0] } else { [0.0, 1.0] };
+        ne.add_sample(&psi, &[f64::MAX]).unwrap();
+    }
+    assert_eq!(
+        ne.solve(&cfg).unwrap_err(),
+        Error::NonFiniteWeights { rhs: 0 }
+    );
+
     let mut rls = Rls::new(3, &cfg).unwrap();
     assert!(rls.update(&[0.0; 2], 0.0).is_err());
     assert!(matches!(
