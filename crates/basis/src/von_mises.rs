@@ -10,12 +10,12 @@ use crate::{BasisConfig, Error, Result, check_len};
 /// Built by [`VonMisesBasis::new`], which validates the [`BasisConfig`];
 /// deserialisation goes through the same constructor. Evaluation writes into
 /// caller buffers and never allocates. The exponent is evaluated in half-angle
-/// form, $h(\cos(\phi - c_i) - 1) = -2h\,t_i^2$ with
+/// form, $h(\cos(\phi - c_i) - 1) = -2h\\,t_i^2$ with
 /// $t_i = \sin\frac{\phi - c_i}{2} = \sin\frac{\phi}{2}\cos\frac{c_i}{2} - \cos\frac{\phi}{2}\sin\frac{c_i}{2}$,
 /// from one `sin_cos` of $\phi / 2$ and the precomputed half-angle cosines and
 /// sines of the centers, then one `exp` per kernel. Unlike $\cos\phi\cos c_i +
-/// \sin\phi\sin c_i - 1$ this does not cancel near the peak (error $O(h\,|t|\,\varepsilon)$
-/// instead of $O(h\,\varepsilon)$), and $\psi_i(c_i) = 1$ exactly.
+/// \sin\phi\sin c_i - 1$ this does not cancel near the peak (error $O(h\\,|t|\\,\varepsilon)$
+/// instead of $O(h\\,\varepsilon)$), and $\psi_i(c_i) = 1$ exactly.
 ///
 /// Every kernel is $2\pi$-periodic: $\phi$ and $\phi + 2\pi$ flip the sign of
 /// every $t_i$ and give the same values up to the rounding of $\phi + 2\pi$

@@ -36,14 +36,14 @@ pub struct RegressionConfig {
     pub mode: Mode,
     /// Relative ridge: the batch solve adds $\lambda = \text{ridge} \cdot \operatorname{tr}(G) / N$
     /// to the diagonal of the Gram matrix $G$. Default `1e-12` (a bias of order
-    /// $10^{-12}\,\kappa(G)$ relative, invisible for well-posed problems). Finite, $\ge 0$.
+    /// $10^{-12}\\,\kappa(G)$ relative, invisible for well-posed problems). Finite, $\ge 0$.
     pub ridge: f64,
     /// Largest accepted condition number $\kappa_2(G + \lambda I)$ of the batch
     /// solve. When $G$ is worse (phases that leave kernels unvisited), $\lambda$ is
     /// raised to the value that makes the condition exactly `max_condition` and the
     /// raised value is reported in [`FitDiagnostics::ridge_used`](crate::FitDiagnostics::ridge_used).
     /// Default `1e10`: the normal equations then lose at most about
-    /// $10^{10}\,\varepsilon \approx 2 \cdot 10^{-6}$ relative accuracy. Finite, $> 1$.
+    /// $10^{10}\\,\varepsilon \approx 2 \cdot 10^{-6}$ relative accuracy. Finite, $> 1$.
     pub max_condition: f64,
     /// RLS forgetting factor $\lambda_f \in (0, 1]$; old samples are down-weighted
     /// by $\lambda_f$ per new sample (memory about $1 / (1 - \lambda_f)$ samples).

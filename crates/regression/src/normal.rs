@@ -33,7 +33,7 @@ use crate::{
 /// makes the condition exactly $\kappa$ = `max_condition` (a documented ridge
 /// fallback rather than a QR of the design matrix, which would need it stored).
 /// The relative error of the weights is then bounded by about
-/// $\kappa\,\varepsilon$. Kernels that no sample reaches get weights near 0.
+/// $\kappa\\,\varepsilon$. Kernels that no sample reaches get weights near 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NormalEquations {
     n: usize,
