@@ -157,7 +157,7 @@ impl NormalEquations {
     /// # Errors
     /// [`Error::InvalidConfig`]; [`Error::NoSamples`]; [`Error::TooFewSamples`] when
     /// there are fewer samples than kernels (always, ridge or not: it is never an
-    /// intended use); [`Error::Singular`] if $G = 0$ or the factorisation fails;
+    /// intended use); [`Error::Singular`] if $G = 0$, overflowed, or the factorisation fails;
     /// [`Error::NonFiniteWeights`] on overflow.
     pub fn solve(&self, cfg: &RegressionConfig) -> Result<Vec<Fit>> {
         cfg.validate()?;
@@ -168,6 +168,11 @@ impl NormalEquations {
             return Err(Error::TooFewSamples {
                 found: self.samples,
                 required: self.n,
+            });
+        }
+        if !self.gram.iter().all(|v| v.is_finite()) {
+            return Err(Error::Singular {
+                largest_eigenvalue: f64::INFINITY,
             });
         }
         let n = self.n;

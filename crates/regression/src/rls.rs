@@ -131,6 +131,9 @@ impl Rls {
     /// # Errors
     /// [`Error::EigenNoConvergence`].
     pub fn condition_estimate(&self) -> Result<f64> {
+        if !self.p.iter().all(|v| v.is_finite()) {
+            return Ok(f64::INFINITY);
+        }
         let n = self.n;
         let (min, max) = eigen_range(&Mat::from_fn(n, n, |i, j| self.p[i * n + j]))?;
         Ok(if min > 0.0 { max / min } else { f64::INFINITY })

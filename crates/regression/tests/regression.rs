@@ -380,6 +380,25 @@ fn degenerate_problems_are_typed_errors() {
         ne.solve(&cfg).unwrap_err(),
         Error::NonFiniteWeights { rhs: 0 }
     );
+    let mut ne = NormalEquations::new(2, 1).unwrap();
+    for _ in 0..3 {
+        ne.add_sample(&[1e200, 1.0], &[1.0]).unwrap();
+    }
+    assert!(matches!(ne.solve(&cfg), Err(Error::Singular { .. })));
+    let mut rls = Rls::new(
+        2,
+        &RegressionConfig {
+            forgetting: 1e-300,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut outcome = Ok(0.0);
+    for _ in 0..3 {
+        outcome = rls.update(&[0.5, 0.5], 1.0);
+    }
+    assert!(matches!(outcome, Err(Error::RlsBreakdown { .. })));
+    assert!(rls.condition_estimate().unwrap().is_infinite());
 
     let mut rls = Rls::new(3, &cfg).unwrap();
     assert!(rls.update(&[0.0; 2], 0.0).is_err());
