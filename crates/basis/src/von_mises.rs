@@ -151,7 +151,7 @@ fn uniform_circle(n: usize) -> Vec<f64> {
 }
 
 /// Replaces exponents $e_i$ (to be multiplied by `scale`) by $e^{scale (e_i - e_{max})} / \sum_j e^{scale (e_j - e_{max})}$.
-pub(crate) fn normalize_exponents(out: &mut [f64], scale: f64) {
+fn normalize_exponents(out: &mut [f64], scale: f64) {
     let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut sum = 0.0;
     for o in out.iter_mut() {
