@@ -33,6 +33,23 @@ pub enum Error {
         /// The value passed.
         value: f64,
     },
+    /// A time constant `tau` of a transformation system is not positive and
+    /// finite (seconds).
+    #[error("time constant tau must be positive and finite, got {value} s")]
+    InvalidTau {
+        /// The value passed, in seconds.
+        value: f64,
+    },
+    /// The scaled step `dt / tau` (times the gains) of an exact step overflows.
+    #[error(
+        "time step {dt} s is out of range for tau = {tau} s: dt / tau times the gains overflows"
+    )]
+    StepOutOfRange {
+        /// The time step, in seconds.
+        dt: f64,
+        /// The time constant, in seconds.
+        tau: f64,
+    },
     /// A value that must be finite (a phase, a filter value or target) is NaN or infinite.
     #[error("`{name}` must be finite, got {value}")]
     NonFinite {

@@ -34,6 +34,7 @@
 //! # Ok::<(), cyclic_dynamics::Error>(())
 //! ```
 mod error;
+mod exact;
 mod filter;
 mod forcing;
 mod integrator;
@@ -44,6 +45,7 @@ mod system;
 // The whole public surface, in one place.
 pub use crate::{
     error::{Error, Result},
+    exact::ExactStep,
     filter::{FilterConfig, GoalFilter, ParameterFilter, smoothstep, smoothstep_derivative},
     forcing::{forcing, forcing_unchecked},
     integrator::Integrator,
