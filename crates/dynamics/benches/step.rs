@@ -1,9 +1,10 @@
-//! One damped step of one degree of freedom with given features, and one
-//! oscillator step.
+//! One damped step of one degree of freedom with given features, one exact
+//! (first-order-hold) step, and one oscillator step.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use cyclic_dynamics::{
-    DampedSystem, DofState, Integrator, PhaseOscillator, TransformationSystem, forcing_unchecked,
+    DampedSystem, DofState, ExactStep, Integrator, PhaseOscillator, TransformationSystem,
+    forcing_unchecked,
 };
 use std::{f64::consts::TAU, hint::black_box};
 
@@ -42,6 +43,33 @@ fn damped_step(c: &mut Criterion) {
     group.finish();
 }
 
+fn exact_step(c: &mut Criterion) {
+    let tau = 1.9 / TAU;
+    let damped = ExactStep::damped(10.0, 2.5, tau, 0.01).expect("valid parameters");
+    let undamped = ExactStep::undamped(tau, 0.01).expect("valid parameters");
+    let mut group = c.benchmark_group("exact_step");
+    for (name, step) in [("damped", damped), ("undamped", undamped)] {
+        group.bench_function(BenchmarkId::new("advance", name), |b| {
+            let mut state = DofState::new(0.1, 0.0);
+            b.iter(|| {
+                black_box(&step).advance(&mut state, black_box(0.0), 0.0, 0.5, 0.6);
+                black_box(state)
+            });
+        });
+    }
+    // Recomputing the matrices (a tau change): the cost of `update`.
+    group.bench_function("update", |b| {
+        let mut step = damped;
+        let mut k = 0_u32;
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let tau = black_box(tau) * (1.0 + f64::from(k % 2) * 1e-3);
+            black_box(step.update(tau, 0.01))
+        });
+    });
+    group.finish();
+}
+
 fn oscillator_step(c: &mut Criterion) {
     let mut osc = PhaseOscillator::new(0.0, 1.9).expect("valid period");
     c.bench_function("oscillator_step", |b| {
@@ -52,5 +80,5 @@ fn oscillator_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, damped_step, oscillator_step);
+criterion_group!(benches, damped_step, exact_step, oscillator_step);
 criterion_main!(benches);

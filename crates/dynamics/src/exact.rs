@@ -1,58 +1,7 @@
 //! Exact discretization of the linear transformation systems with a
 //! first-order-hold forcing term.
 //!
-//! Both transformation systems are linear in the error coordinate
-//! `e = y - g` (goal `g` moving with constant velocity `g'`, so `e' = y' - g'`):
-//!
-//! $$\ddot e = -\frac{\alpha\beta}{\tau^2} e - \frac{\alpha}{\tau} \dot e + \frac{f}{\tau^2}
-//!   \quad \text{(damped, eq. 2)}, \qquad
-//!   \ddot e = -\frac{1}{\tau^2} e + \frac{\hat f}{\tau^2} \quad \text{(undamped, eq. 7)}.$$
-//!
-//! In the scaled time `s = t / tau` with the state `x = (e, tau e')` both read
-//! `x' = N x + b f` with `b = (0, 1)` and the companion matrix
-//!
-//! $$N = \begin{pmatrix} 0 & 1 \\\\ -\kappa & -\gamma \end{pmatrix}, \quad
-//!   (\kappa, \gamma) = (\alpha\beta, \alpha) \text{ (damped)}, \ (1, 0) \text{ (undamped)}.$$
-//!
-//! Over one step of `theta = dt / tau` with `tau` constant and the forcing term
-//! held linearly in time (first-order hold, `f(s) = f_n + (s / theta)(f_{n+1} - f_n)`)
-//! the variation-of-constants formula is exact:
-//!
-//! $$x_{n+1} = \Phi x_n + \Gamma_0 f_n + \Gamma_1 (f_{n+1} - f_n), \quad
-//!   \Phi = e^{N\theta}, \quad
-//!   \Gamma_0 = \int_0^\theta e^{N r} b \\, dr, \quad
-//!   \Gamma_1 = \int_0^\theta e^{N r} \frac{\theta - r}{\theta} b \\, dr.$$
-//!
-//! `Phi` is evaluated in closed form, valid in all regimes: with
-//! `m = -gamma theta / 2` and `z = (gamma^2 / 4 - kappa) theta^2`,
-//!
-//! $$e^{N\theta} = e^m \left( C(z) I + S(z) (N\theta - m I) \right), \quad
-//!   C(z) = \cosh\sqrt z, \quad S(z) = \frac{\sinh\sqrt z}{\sqrt z},$$
-//!
-//! entire functions of `z` (summed as power series for `|z| < 1`, `cos`/`sin`
-//! of `sqrt(-z)` when under-damped or undamped, the two real exponentials when
-//! over-damped; `z = 0` exactly at critical damping, `beta = alpha / 4`).
-//! For the undamped system `Phi` is the rotation by `theta`, so the discrete
-//! system conserves the energy `e^2 + (tau e')^2` up to rounding for any `dt`.
-//!
-//! The integrals are computed without cancellation by scaling and doubling:
-//! their power series `Gamma_0 = theta phi_1(N theta) b`,
-//! `Gamma_1 = theta phi_2(N theta) b` (`phi_1(X) = sum X^j / (j+1)!`,
-//! `phi_2(X) = sum X^j / (j+2)!`) are summed on `theta / 2^k` with
-//! `|N theta / 2^k|_1 <= 1/2`, then doubled `k` times with
-//!
-//! $$G(2h) = (I + \Phi(h)) G(h), \quad K(2h) = (I + \Phi(h)) K(h) + h G(h),$$
-//!
-//! where `G(h) = int_0^h e^{N r} b dr` and `K(h) = int_0^h e^{N r} (h - r) b dr`
-//! (so `Gamma_1 = K(theta) / theta`), and `Phi(h)` in closed form at every level.
-//! This is the block squaring of the augmented exponential
-//! `exp([[N, b, 0], [0, 0, 1/theta], [0, 0, 0]] theta)`.
-//!
-//! The step is exact to rounding for the unforced and for the linearly forced
-//! system, for any `dt` (also `dt > tau`), and second order in `dt` for smooth
-//! forcing. Prefer it to [`crate::Integrator`] whenever `tau` (and the gains)
-//! are fixed over a step, which holds for both of our systems: it costs about
-//! one semi-implicit Euler step and is far more accurate.
+//! The equations and the algorithm are documented on [`ExactStep`].
 
 use crate::{
     error::{Error, Result, positive, time_step},
@@ -71,11 +20,64 @@ const SERIES_TERMS: usize = 10;
 /// Precomputed exact one-step map of a damped (eq. 2) or undamped (eq. 7)
 /// transformation system with a first-order-hold forcing term.
 ///
-/// `x_{n+1} = Phi x_n + Gamma_0 f_n + Gamma_1 (f_{n+1} - f_n)` for
-/// `x = (y - g, y' - g')`, see the [module documentation](self) for the
-/// equations. The matrices depend on `tau` and `dt` only; [`ExactStep::update`]
-/// recomputes them when either changes and is one comparison otherwise.
-/// [`ExactStep::advance`] is allocation-free and infallible.
+/// Both transformation systems are linear in the error coordinate
+/// `e = y - g` (goal `g` moving with constant velocity `g'`, so `e' = y' - g'`):
+///
+/// $$\ddot e = -\frac{\alpha\beta}{\tau^2} e - \frac{\alpha}{\tau} \dot e + \frac{f}{\tau^2}
+///   \quad \text{(damped, eq. 2)}, \qquad
+///   \ddot e = -\frac{1}{\tau^2} e + \frac{\hat f}{\tau^2} \quad \text{(undamped, eq. 7)}.$$
+///
+/// In the scaled time `s = t / tau` with the state `x = (e, tau e')` both read
+/// `x' = N x + b f` with `b = (0, 1)` and the companion matrix
+///
+/// $$N = \begin{pmatrix} 0 & 1 \\\\ -\kappa & -\gamma \end{pmatrix}, \quad
+///   (\kappa, \gamma) = (\alpha\beta, \alpha) \text{ (damped)}, \ (1, 0) \text{ (undamped)}.$$
+///
+/// Over one step of `theta = dt / tau` with `tau` constant and the forcing term
+/// held linearly in time (first-order hold, `f(s) = f_n + (s / theta)(f_{n+1} - f_n)`)
+/// the variation-of-constants formula is exact:
+///
+/// $$x_{n+1} = \Phi x_n + \Gamma_0 f_n + \Gamma_1 (f_{n+1} - f_n), \quad
+///   \Phi = e^{N\theta}, \quad
+///   \Gamma_0 = \int_0^\theta e^{N r} b \\, dr, \quad
+///   \Gamma_1 = \int_0^\theta e^{N r} \frac{\theta - r}{\theta} b \\, dr.$$
+///
+/// `Phi` is evaluated in closed form, valid in all regimes: with
+/// `m = -gamma theta / 2` and `z = (gamma^2 / 4 - kappa) theta^2`,
+///
+/// $$e^{N\theta} = e^m \left( C(z) I + S(z) (N\theta - m I) \right), \quad
+///   C(z) = \cosh\sqrt z, \quad S(z) = \frac{\sinh\sqrt z}{\sqrt z},$$
+///
+/// entire functions of `z` (summed as power series for `|z| < 1`, `cos`/`sin`
+/// of `sqrt(-z)` when under-damped or undamped, the two real exponentials when
+/// over-damped; `z = 0` exactly at critical damping, `beta = alpha / 4`).
+/// For the undamped system `Phi` is the rotation by `theta`, so the discrete
+/// system conserves the energy `e^2 + (tau e')^2` up to rounding for any `dt`.
+///
+/// The integrals are computed without cancellation by scaling and doubling:
+/// their power series `Gamma_0 = theta phi_1(N theta) b`,
+/// `Gamma_1 = theta phi_2(N theta) b` (`phi_1(X) = sum X^j / (j+1)!`,
+/// `phi_2(X) = sum X^j / (j+2)!`) are summed on `theta / 2^k` with
+/// `|N theta / 2^k|_1 <= 1/2`, then doubled `k` times with
+///
+/// $$G(2h) = (I + \Phi(h)) G(h), \quad K(2h) = (I + \Phi(h)) K(h) + h G(h),$$
+///
+/// where `G(h) = int_0^h e^{N r} b dr` and `K(h) = int_0^h e^{N r} (h - r) b dr`
+/// (so `Gamma_1 = K(theta) / theta`), and `Phi(h)` in closed form at every level.
+/// This is the block squaring of the augmented exponential
+/// `exp([[N, b, 0], [0, 0, 1/theta], [0, 0, 0]] theta)`.
+///
+/// The step is exact to rounding for the unforced and for the linearly forced
+/// system, for any `dt` (also `dt > tau`), and second order in `dt` for smooth
+/// forcing. Prefer it to [`crate::Integrator`] whenever `tau` (and the gains)
+/// are fixed over a step, which holds for both of our systems: it costs about
+/// one semi-implicit Euler step and is far more accurate.
+///
+/// The matrices depend on `tau` and `dt` only (and on the gains, fixed at
+/// construction); [`ExactStep::update`] recomputes them when either changes
+/// and is one comparison otherwise. [`ExactStep::advance`] works in `(e, e')`
+/// (the matrices are converted from the scaled coordinates once), is
+/// allocation-free and infallible.
 ///
 /// ```
 /// use cyclic_dynamics::{DampedSystem, DofState, ExactStep, TransformationSystem};
@@ -181,6 +183,8 @@ impl ExactStep {
     ///
     /// The acceleration at the new state is the system's
     /// [`crate::TransformationSystem::acceleration`] with `f_next`.
+    /// The state keeps the position `y` itself, so the error `e = y - g` is
+    /// resolved to `eps |g|` (absolutely), not relative to a small `e`.
     /// Allocation-free; non-finite inputs give a non-finite state.
     pub fn advance(&self, state: &mut DofState, goal: f64, goal_vel: f64, f_now: f64, f_next: f64) {
         let e = state.y - goal;

@@ -16,6 +16,10 @@ use crate::{
 /// be evaluated at the sub-step phases `phi + omega t_offset` and a moving goal
 /// at `g + g' t_offset`. Both are allocation-free.
 ///
+/// For the two transformation systems with `tau` fixed over a step,
+/// [`crate::ExactStep`] is exact for the unforced system and second order
+/// with the forcing term, at the cost of one Euler step.
+///
 /// Explicit (forward) Euler is deliberately absent: on the undamped system
 /// (eq. 7) it multiplies the energy by `1 + (omega dt)^2` every step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]

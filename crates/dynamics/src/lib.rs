@@ -12,6 +12,21 @@
 //! $$f = A \sum_i w_i \bar\psi_i(\phi) \quad \text{(eq. 4)}, \qquad
 //!   \tau \dot\phi = 1 \quad \text{(eq. 3)}.$$
 //!
+//! Two ways to step a degree of freedom: [`Integrator`] (semi-implicit Euler,
+//! RK4) for any acceleration closure, and [`ExactStep`], the exact
+//! discretization of the two transformation systems, which are linear in the
+//! error `e = y - g`: with `tau` and the gains fixed over a step and the
+//! forcing term held linearly between its values at the step's ends
+//! (first-order hold),
+//!
+//! $$x_{n+1} = \Phi x_n + \Gamma_0 f_n + \Gamma_1 (f_{n+1} - f_n), \quad
+//!   x = (e, \dot e), \quad \Phi = e^{M \Delta t}.$$
+//!
+//! It is exact to rounding without forcing and for linear forcing, at any
+//! `dt` (also `dt > tau`), never pumps energy into the undamped system, and is
+//! second order for smooth forcing at about the cost of an Euler step; prefer
+//! it whenever `tau` is constant over a step, which holds for both systems here.
+//!
 //! Everything here is on the real-time path: `f64`, no allocation in any step
 //! function, deterministic.
 //!

@@ -155,7 +155,8 @@ impl TransformationSystem for DampedSystem {
 /// does not enter (the system has no damping term); it is accepted so that
 /// both systems share [`TransformationSystem`].
 ///
-/// It conserves energy, so integrate it with [`crate::Integrator::SemiImplicitEuler`]
+/// It conserves energy, so integrate it with [`crate::ExactStep::undamped`]
+/// (exact: a rotation per step), [`crate::Integrator::SemiImplicitEuler`]
 /// or [`crate::Integrator::Rk4`]; explicit Euler would pump energy into it
 /// (its amplification per step is `sqrt(1 + (omega dt)^2) > 1`), which is why
 /// it is not offered.

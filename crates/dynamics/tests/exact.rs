@@ -6,6 +6,7 @@
 use cyclic_dynamics::{
     DampedSystem, DofState, Error, ExactStep, Integrator, TransformationSystem, UndampedSystem,
 };
+use proptest::prelude::*;
 use std::f64::consts::TAU;
 
 /// Homogeneous solution of `e'' + gamma e' + kappa e = 0` in scaled time `s`
@@ -386,4 +387,78 @@ fn constructors_and_update_validate() {
         (state.y - 0.08).abs() < 1e-15 && state.v.abs() < 1e-12,
         "{state:?}"
     );
+}
+
+/// One exact step against 4000 RK4 sub-steps of the system's own
+/// acceleration, with the goal moving and the forcing linear over the step.
+fn against_rk4(
+    system: &dyn TransformationSystem,
+    step: &ExactStep,
+    start: DofState,
+    f: (f64, f64),
+) {
+    let (g, gd) = (0.2, -0.3);
+    let (tau, dt) = (step.tau(), step.dt());
+    let mut exact = start;
+    step.advance(&mut exact, g, gd, f.0, f.1);
+    let n = 4000;
+    let h = dt / n as f64;
+    let mut reference = start;
+    for k in 0..n {
+        let t = k as f64 * h;
+        Integrator::Rk4
+            .step(&mut reference, h, |o, y, v| {
+                let forcing = f.0 + (f.1 - f.0) * (t + o) / dt;
+                system.acceleration(DofState { y, v }, g + gd * (t + o), gd, tau, forcing)
+            })
+            .expect("valid test input");
+    }
+    let scale = 1.0 + start.y.abs() + tau * start.v.abs() + f.0.abs() + f.1.abs();
+    let err = (exact.y - reference.y).abs() + tau * (exact.v - reference.v).abs();
+    assert!(err < 1e-8 * scale, "{exact:?} vs {reference:?}: {err:e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn damped_step_matches_fine_rk4(
+        alpha in 0.5..40.0_f64,
+        beta in 0.05..20.0_f64,
+        tau in 0.05..2.0_f64,
+        theta in 1e-3..5.0_f64,
+        y in -2.0..2.0_f64,
+        v in -5.0..5.0_f64,
+        f0 in -20.0..20.0_f64,
+        f1 in -20.0..20.0_f64,
+    ) {
+        let system = DampedSystem::new(alpha, beta).expect("valid test input");
+        let step = ExactStep::for_system(&system, tau, theta * tau).expect("valid test input");
+        against_rk4(&system, &step, DofState::new(y, v), (f0, f1));
+    }
+
+    #[test]
+    fn undamped_step_matches_fine_rk4_and_is_a_rotation(
+        tau in 0.05..2.0_f64,
+        theta in 1e-3..5.0_f64,
+        y in -2.0..2.0_f64,
+        v in -5.0..5.0_f64,
+        f0 in -2.0..2.0_f64,
+        f1 in -2.0..2.0_f64,
+    ) {
+        let step = ExactStep::undamped(tau, theta * tau).expect("valid test input");
+        against_rk4(&UndampedSystem::new(), &step, DofState::new(y, v), (f0, f1));
+        // In (e, tau e') Phi is the rotation by theta = dt / tau: orthogonal,
+        // det 1 (angle rounding scaled by theta).
+        let p = step.phi();
+        let theta = step.dt() / tau;
+        let tol = 4.0 * f64::EPSILON * (1.0 + theta);
+        let (c, s) = (p[0][0], p[0][1] / tau);
+        prop_assert!((c - theta.cos()).abs() < tol, "{c} vs {}", theta.cos());
+        prop_assert!((s - theta.sin()).abs() < tol, "{s} vs {}", theta.sin());
+        prop_assert!((p[1][1] - c).abs() < tol);
+        prop_assert!((p[1][0] * tau + s).abs() < tol);
+        let det = p[0][0] * p[1][1] - p[0][1] * p[1][0];
+        prop_assert!((det - 1.0).abs() < 8.0 * f64::EPSILON, "det {det}");
+    }
 }
