@@ -140,7 +140,7 @@ impl ExactStep {
             gamma0: [0.0; 2],
             gamma1: [0.0; 2],
         };
-        step.update(tau, dt)?;
+        step.recompute(tau, dt)?;
         Ok(step)
     }
 
@@ -154,6 +154,12 @@ impl ExactStep {
         if tau.to_bits() == self.tau.to_bits() && dt.to_bits() == self.dt.to_bits() {
             return Ok(());
         }
+        self.recompute(tau, dt)
+    }
+
+    /// Validates `tau` and `dt` and recomputes the matrices; `self` is
+    /// unchanged on `Err`.
+    fn recompute(&mut self, tau: f64, dt: f64) -> Result<()> {
         let tau = positive(tau, |value| Error::InvalidTau { value })?;
         let dt = time_step(dt)?;
         let theta = dt / tau;
@@ -301,7 +307,8 @@ fn transition(kappa: f64, gamma: f64, h: f64) -> [[f64; 2]; 2] {
         )
     } else {
         // Under-damped or undamped: complex roots m / h +- i sqrt(-d).
-        let w = (-z).sqrt();
+        // sqrt(-d) h rather than sqrt(-z): z may overflow where this does not.
+        let w = (-d).sqrt() * h;
         let scale = m.exp();
         (scale * w.cos(), scale * (w.sin() / w))
     };

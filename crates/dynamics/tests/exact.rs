@@ -368,6 +368,8 @@ fn constructors_and_update_validate() {
         ExactStep::damped(1e200, 1e200, 0.3, 0.01),
         Err(Error::StepOutOfRange { .. })
     ));
+    assert!(ExactStep::undamped(f64::NAN, f64::NAN).is_err());
+    assert!(ExactStep::damped(10.0, 2.5, f64::NAN, f64::NAN).is_err());
     let mut step = ExactStep::undamped(0.3, 0.01).expect("valid test input");
     let before = step;
     assert!(step.update(-1.0, 0.01).is_err());
@@ -387,6 +389,19 @@ fn constructors_and_update_validate() {
         (state.y - 0.08).abs() < 1e-15 && state.v.abs() < 1e-12,
         "{state:?}"
     );
+    // Extreme but representable scaled steps stay finite in every regime.
+    for (alpha, beta, tau, dt) in [
+        (1e150, 1e-151, 1e-100, 1e-2),
+        (1e-3, 1e150, 1.0, 1e100),
+        (1e100, 1e100, 1.0, 1e-150),
+    ] {
+        let step = ExactStep::damped(alpha, beta, tau, dt).expect("valid test input");
+        let mut state = DofState::new(1.0, 0.0);
+        step.advance(&mut state, 0.0, 0.0, 0.0, 0.0);
+        let p = step.phi();
+        assert!(p.iter().flatten().all(|x| x.is_finite()), "{step:?}");
+        assert!(state.y.is_finite() && state.v.is_finite(), "{step:?}");
+    }
 }
 
 /// One exact step against 4000 RK4 sub-steps of the system's own
