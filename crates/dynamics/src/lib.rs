@@ -24,7 +24,8 @@
 //!
 //! It is exact to rounding without forcing and for linear forcing, at any
 //! `dt` (also `dt > tau`), never pumps energy into the undamped system, and is
-//! second order for smooth forcing at about the cost of an Euler step; prefer
+//! second order for smooth forcing at about the cost of an Euler step (one
+//! forcing evaluation per step: `f_{n+1}` is the next step's `f_n`); prefer
 //! it whenever `tau` is constant over a step, which holds for both systems here.
 //!
 //! Everything here is on the real-time path: `f64`, no allocation in any step
