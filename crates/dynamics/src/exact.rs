@@ -70,7 +70,7 @@ const SERIES_TERMS: usize = 10;
 /// The step is exact to rounding for the unforced and for the linearly forced
 /// system, for any `dt` (also `dt > tau`), and second order in `dt` for smooth
 /// forcing. Prefer it to [`crate::Integrator`] whenever `tau` (and the gains)
-/// are fixed over a step, which holds for both of our systems: a step is ten
+/// are fixed over a step, which holds for both of our systems: a step is nine
 /// multiplications (about the cost of a semi-implicit Euler step) and needs the
 /// forcing term once per step, since `f_{n+1}` of one step is `f_n` of the next.
 ///
