@@ -4,7 +4,7 @@ use cyclic_basis::Basis;
 
 use crate::{
     Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, RegressionConfig, Result, Rls,
-    fit::TargetStats,
+    fit::TargetStats, normal::validate_demo,
 };
 
 /// Fits the weights of one target sequence in the configured [`Mode`].
@@ -39,7 +39,7 @@ pub fn fit<B: Basis + ?Sized>(
 /// target slice's length differs from `phases.len()`; [`Error::NoSamples`];
 /// [`Error::Basis`] for a non-finite phase; [`Error::NonFiniteTarget`] naming the
 /// sample; [`Error::InvalidConfig`]; and the mode's own errors
-/// ([`NormalEquations::solve`], [`Rls::update`]).
+/// ([`NormalEquations::solve`], [`Rls::update`]); [`Error::NonFiniteWeights`] on overflow.
 pub fn fit_multi<B: Basis + ?Sized>(
     basis: &B,
     phases: &[f64],
@@ -50,12 +50,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let n = basis.n_kernels();
     let m = targets.len();
     crate::fit::check_dims(n, m)?;
-    if let Some(t) = targets.iter().find(|t| t.len() != phases.len()) {
-        return Err(Error::TargetLength {
-            found: t.len(),
-            expected: phases.len(),
-        });
-    }
+    validate_demo(basis, n, m, phases, targets, 0)?;
     if phases.is_empty() {
         return Err(Error::NoSamples);
     }
@@ -69,11 +64,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let mut fits = match cfg.mode {
         Mode::Batch => {
             let mut ne = NormalEquations::new(n, m)?;
-            for (j, &x) in phases.iter().enumerate() {
-                basis.normalized_into(x, &mut psi)?;
-                gather(j, &mut f);
-                ne.add_sample(&psi, &f)?;
-            }
+            ne.add_demo(basis, phases, targets)?;
             ne.solve(cfg)?
         }
         Mode::Lwr => {
@@ -116,6 +107,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
                 .collect::<Result<Vec<_>>>()?
         }
     };
+    crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
     // Exact residuals: second pass.
     let mut stats = vec![TargetStats::default(); m];
     let mut sse = vec![0.0; m];
