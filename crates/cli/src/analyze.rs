@@ -40,7 +40,7 @@ pub(crate) fn run(args: &Args) -> Result<()> {
         )?;
         let report = report(&demos[0], &set);
         if args.json {
-            emit(&format!("{}", serde_json::to_string(&report)?))?;
+            emit(&serde_json::to_string(&report)?)?;
         } else {
             print_summary(&report)?;
         }

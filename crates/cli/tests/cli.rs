@@ -1,6 +1,8 @@
 //! The `cyclic` command end to end: outputs on the bundled data, and one
 //! line on stderr with exit code 2 for every bad input.
 
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -13,7 +15,9 @@ fn root() -> PathBuf {
 }
 
 fn painting() -> Vec<PathBuf> {
-    (1..=7).map(|k| root().join(format!("fixtures/painting/demo_{k:02}.csv"))).collect()
+    (1..=7)
+        .map(|k| root().join(format!("fixtures/painting/demo_{k:02}.csv")))
+        .collect()
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -38,9 +42,20 @@ fn assert_bad(out: &Output, want: &str) {
 #[test]
 fn analyze_json_has_the_contract_fields() {
     let out = run(bin().arg("analyze").arg(&painting()[0]).arg("--json"));
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in ["file", "samples", "duration", "reference", "coordinates", "phase"] {
+    for k in [
+        "file",
+        "samples",
+        "duration",
+        "reference",
+        "coordinates",
+        "phase",
+    ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v["reference"], "y");
@@ -66,10 +81,16 @@ fn analyze_prints_one_object_per_file_and_a_summary_by_default() {
     for line in text.lines() {
         serde_json::from_str::<serde_json::Value>(line).unwrap();
     }
-    let out = run(bin().arg("analyze").arg(&painting()[0]).args(["--columns", "y"]));
+    let out = run(bin()
+        .arg("analyze")
+        .arg(&painting()[0])
+        .args(["--columns", "y"]));
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("reference `y`") && text.contains("peaks"), "{text}");
+    assert!(
+        text.contains("reference `y`") && text.contains("peaks"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -78,9 +99,16 @@ fn learn_then_reproduce_writes_the_documented_columns() {
     for ext in ["msgpack", "json"] {
         let model = dir.join(format!("m.{ext}"));
         let out = run(bin().arg("learn").args(painting()).arg("-o").arg(&model));
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let summary = String::from_utf8_lossy(&out.stdout);
-        assert!(summary.contains("learned from 7 demos") && summary.contains("R^2"), "{summary}");
+        assert!(
+            summary.contains("learned from 7 demos") && summary.contains("R^2"),
+            "{summary}"
+        );
         let csv = dir.join(format!("r_{ext}.csv"));
         let out = run(bin()
             .arg("reproduce")
@@ -88,10 +116,17 @@ fn learn_then_reproduce_writes_the_documented_columns() {
             .arg("-o")
             .arg(&csv)
             .args(["--period", "3.773", "--duration", "20", "--dt", "0.01"]));
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let text = std::fs::read_to_string(&csv).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("t,phase,x,x_vel,x_acc,y,y_vel,y_acc,z,z_vel,z_acc"));
+        assert_eq!(
+            lines.next(),
+            Some("t,phase,x,x_vel,x_acc,y,y_vel,y_acc,z,z_vel,z_acc")
+        );
         assert_eq!(lines.count(), 2001);
     }
     // Both formats reproduce the same numbers.
@@ -112,15 +147,59 @@ fn bad_input_exits_2_with_one_line() {
     std::fs::write(&backwards, "t,y\n0,1\n0.02,1\n0.01,1\n0.03,1\n").unwrap();
     assert_bad(&run(bin().arg("analyze").arg(&empty)), "the file is empty");
     assert_bad(&run(bin().arg("analyze").arg(&ragged)), "row 3: 3 cells");
-    assert_bad(&run(bin().arg("analyze").arg(&backwards)), "row 4: time 0.01 s is before");
-    assert_bad(&run(bin().arg("analyze").arg(dir.join("missing.csv"))), "missing.csv");
-    assert_bad(&run(bin().arg("analyze").arg(&painting()[0]).args(["--columns", "q"])), "no column `q`");
-    assert_bad(&run(bin().arg("analyze").arg(&painting()[0]).args(["--reference", "q"])), "`q`");
+    assert_bad(
+        &run(bin().arg("analyze").arg(&backwards)),
+        "row 4: time 0.01 s is before",
+    );
+    assert_bad(
+        &run(bin().arg("analyze").arg(dir.join("missing.csv"))),
+        "missing.csv",
+    );
+    assert_bad(
+        &run(bin()
+            .arg("analyze")
+            .arg(&painting()[0])
+            .args(["--columns", "q"])),
+        "no column `q`",
+    );
+    assert_bad(
+        &run(bin()
+            .arg("analyze")
+            .arg(&painting()[0])
+            .args(["--reference", "q"])),
+        "`q`",
+    );
     let model = dir.join("m.msgpack");
-    assert_bad(&run(bin().arg("learn").arg(&empty).arg("-o").arg(&model)), "the file is empty");
-    assert_bad(&run(bin().arg("learn").args(painting()).arg("-o").arg(dir.join("m.txt"))), ".msgpack or .json");
-    assert_bad(&run(bin().arg("learn").args(painting()).args(["--basis", "0"]).arg("-o").arg(&model)), "");
-    assert_bad(&run(bin().arg("learn").args(painting()).args(["--alpha", "-1"]).arg("-o").arg(&model)), "alpha");
+    assert_bad(
+        &run(bin().arg("learn").arg(&empty).arg("-o").arg(&model)),
+        "the file is empty",
+    );
+    assert_bad(
+        &run(bin()
+            .arg("learn")
+            .args(painting())
+            .arg("-o")
+            .arg(dir.join("m.txt"))),
+        ".msgpack or .json",
+    );
+    assert_bad(
+        &run(bin()
+            .arg("learn")
+            .args(painting())
+            .args(["--basis", "0"])
+            .arg("-o")
+            .arg(&model)),
+        "",
+    );
+    assert_bad(
+        &run(bin()
+            .arg("learn")
+            .args(painting())
+            .args(["--alpha", "-1"])
+            .arg("-o")
+            .arg(&model)),
+        "alpha",
+    );
 
     let out = run(bin().arg("learn").args(painting()).arg("-o").arg(&model));
     assert!(out.status.success());
@@ -132,19 +211,41 @@ fn bad_input_exits_2_with_one_line() {
         ("--duration", "-1", "invalid duration -1"),
         ("--start", "1,2", "start has 2 values"),
     ] {
-        assert_bad(&run(bin().arg("reproduce").arg(&model).arg("-o").arg(&csv).args([flag, value])), want);
+        assert_bad(
+            &run(bin()
+                .arg("reproduce")
+                .arg(&model)
+                .arg("-o")
+                .arg(&csv)
+                .args([flag, value])),
+            want,
+        );
     }
     // A truncated model, corrupted bytes, a wrong format version.
     let bytes = std::fs::read(&model).unwrap();
     let truncated = dir.join("truncated.msgpack");
     std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
-    assert_bad(&run(bin().arg("reproduce").arg(&truncated).arg("-o").arg(&csv)), "not a valid model file");
+    assert_bad(
+        &run(bin().arg("reproduce").arg(&truncated).arg("-o").arg(&csv)),
+        "not a valid model file",
+    );
     let json = dir.join("m.json");
-    assert!(run(bin().arg("learn").args(painting()).arg("-o").arg(&json)).status.success());
+    assert!(
+        run(bin().arg("learn").args(painting()).arg("-o").arg(&json))
+            .status
+            .success()
+    );
     let text = std::fs::read_to_string(&json).unwrap();
     let old = dir.join("old.json");
-    std::fs::write(&old, text.replacen("\"format_version\": 1", "\"format_version\": 99", 1)).unwrap();
-    assert_bad(&run(bin().arg("reproduce").arg(&old).arg("-o").arg(&csv)), "format version 99 is not supported");
+    std::fs::write(
+        &old,
+        text.replacen("\"format_version\": 1", "\"format_version\": 99", 1),
+    )
+    .unwrap();
+    assert_bad(
+        &run(bin().arg("reproduce").arg(&old).arg("-o").arg(&csv)),
+        "format version 99 is not supported",
+    );
     assert!(!csv.exists(), "no output is written on failure");
     std::fs::remove_dir_all(&dir).unwrap();
 }

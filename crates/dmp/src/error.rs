@@ -35,6 +35,18 @@ pub enum Error {
         /// Cycles needed.
         required: usize,
     },
+    /// The phase reference coordinate of a demonstration has no usable cycles.
+    #[error("demo {demo} ({source_name}): reference coordinate `{reference}`: {message}")]
+    Reference {
+        /// 0-based demonstration index.
+        demo: usize,
+        /// The demonstration's source label.
+        source_name: String,
+        /// Reference coordinate.
+        reference: String,
+        /// What the analysis said.
+        message: String,
+    },
     /// The requested reference coordinate does not exist.
     #[error("no coordinate `{name}` to use as the phase reference (available: {available})")]
     UnknownReference {

@@ -168,7 +168,7 @@ impl Learner {
     fn window(&self, set: &SetAnalysis, m: usize) -> Result<Window> {
         let demo = &set.demos[m];
         let r = set.reference_of(m);
-        let cycles = r.peaks.len().saturating_sub(1);
+        let cycles = set.moving_periods(m).len();
         if cycles < self.cfg.min_cycles {
             return Err(Error::TooFewCycles {
                 demo: m,
@@ -274,7 +274,7 @@ fn demo_summaries(set: &SetAnalysis) -> Vec<DemoSummary> {
             source: d.source.clone(),
             samples: d.t.len(),
             duration: d.t[d.t.len() - 1] - d.t[0],
-            cycles: set.reference_of(m).peaks.len().saturating_sub(1),
+            cycles: set.moving_periods(m).len(),
             repairs: d.phase.diagnostics.repairs,
             circularity: d.phase.diagnostics.circularity,
         })

@@ -6,7 +6,9 @@ use rayon::prelude::*;
 use cyclic_phase::{
     DemoPhase, DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMap, PhaseMethod,
 };
-use cyclic_signal::{Analysis, AnalysisConfig, Analyzer, Trajectory, check_same_coordinates};
+use cyclic_signal::{
+    Analysis, AnalysisConfig, Analyzer, Extremum, Trajectory, check_same_coordinates,
+};
 
 use crate::error::{Error, Result};
 
@@ -47,6 +49,38 @@ impl SetAnalysis {
     pub fn reference_of(&self, m: usize) -> &Analysis {
         &self.demos[m].coordinates[self.reference]
     }
+
+    /// The reference coordinate's peaks of demonstration `m` after its motion
+    /// onset: a demonstration that starts at rest at the top of a stroke
+    /// shows a peak at its first sample, and the interval from it to the next
+    /// peak holds the rest and the ramp, not a cycle.
+    pub fn moving_peaks(&self, m: usize) -> Vec<Extremum> {
+        let onset = self.demos[m].phase.diagnostics.onset;
+        self.reference_of(m)
+            .peaks
+            .iter()
+            .copied()
+            .filter(|e| e.index > onset)
+            .collect()
+    }
+
+    /// Peak-to-peak intervals of [`SetAnalysis::moving_peaks`] inside one
+    /// cyclic stretch (s).
+    pub fn moving_periods(&self, m: usize) -> Vec<f64> {
+        let a = self.reference_of(m);
+        let onset = self.demos[m].phase.diagnostics.onset;
+        let peaks = &a.peaks;
+        peaks
+            .windows(2)
+            .filter(|w| w[0].index > onset)
+            .filter(|w| {
+                a.stretches
+                    .iter()
+                    .any(|s| s.start <= w[0].index && w[1].index <= s.end)
+            })
+            .map(|w| w[1].t - w[0].t)
+            .collect()
+    }
 }
 
 /// Analyses a set of demonstrations sharing the same coordinates.
@@ -67,10 +101,16 @@ pub fn analyze_set(
     let estimator = PhaseEstimator::new(phase.clone())?;
     let names = demos[0].names().to_vec();
 
-    let first_pass: Vec<Vec<Analysis>> = demos
+    // First pass: every coordinate on its own, to find the reference. A
+    // coordinate without cycles fails here and is simply not a candidate.
+    let first_pass: Vec<Vec<Result<Analysis>>> = demos
         .par_iter()
-        .map(|d| analyze_columns(&analyzer, d, None))
-        .collect::<Result<_>>()?;
+        .map(|d| {
+            (0..d.n_coordinates())
+                .map(|i| Ok(analyzer.analyze(d.t(), column(d, i))?))
+                .collect()
+        })
+        .collect();
     let reference = match reference {
         Some(name) => {
             names
@@ -83,17 +123,31 @@ pub fn analyze_set(
         }
         None => largest_amplitude(&first_pass),
     };
+    // Second pass: the other coordinates with the reference's rough period.
     let coordinates: Vec<Vec<Analysis>> = demos
         .par_iter()
         .zip(first_pass)
-        .map(|(d, mut first)| {
-            let rough = first[reference].rough_period;
-            for (i, a) in first.iter_mut().enumerate() {
-                if i != reference && a.rough_period.to_bits() != rough.to_bits() {
-                    *a = analyzer.analyze_with_period(d.t(), column(d, i), rough)?;
+        .enumerate()
+        .map(|(m, (d, first))| {
+            let rough = match &first[reference] {
+                Ok(a) => a.rough_period,
+                Err(e) => {
+                    return Err(Error::Reference {
+                        demo: m,
+                        source_name: d.source().to_owned(),
+                        reference: names[reference].clone(),
+                        message: e.to_string(),
+                    });
                 }
-            }
-            Ok(first)
+            };
+            first
+                .into_iter()
+                .enumerate()
+                .map(|(i, a)| match a {
+                    Ok(a) if i == reference || a.rough_period.to_bits() == rough.to_bits() => Ok(a),
+                    _ => Ok(analyzer.analyze_secondary(d.t(), column(d, i), rough)?),
+                })
+                .collect::<Result<Vec<_>>>()
         })
         .collect::<Result<_>>()?;
 
@@ -162,31 +216,15 @@ fn column(d: &Trajectory, i: usize) -> &[f64] {
     d.column(i).unwrap_or(&[])
 }
 
-fn analyze_columns(
-    analyzer: &Analyzer,
-    d: &Trajectory,
-    period: Option<f64>,
-) -> Result<Vec<Analysis>> {
-    (0..d.n_coordinates())
-        .map(|i| {
-            let x = column(d, i);
-            Ok(match period {
-                Some(p) => analyzer.analyze_with_period(d.t(), x, p)?,
-                None => analyzer.analyze(d.t(), x)?,
-            })
-        })
-        .collect()
-}
-
 /// The coordinate with the largest detrended cyclic amplitude, summed over demos.
-fn largest_amplitude(analyses: &[Vec<Analysis>]) -> usize {
+fn largest_amplitude(analyses: &[Vec<Result<Analysis>>]) -> usize {
     let n = analyses.first().map_or(0, Vec::len);
     let score = |i: usize| -> f64 {
         analyses
             .iter()
-            .map(|c| {
-                let a = c[i].mean_amplitude();
-                if a.is_finite() { a } else { 0.0 }
+            .map(|c| match &c[i] {
+                Ok(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
+                _ => 0.0,
             })
             .sum()
     };

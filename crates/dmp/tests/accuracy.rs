@@ -1,6 +1,8 @@
 //! Reproduction accuracy against analytic cases and the paper's E1
 //! experiment (instantaneous vs constant-frequency phase).
 
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
 use std::path::{Path, PathBuf};
 
 use cyclic_dmp::dynamics::Integrator;
@@ -47,14 +49,9 @@ fn neutral_rmse(model: &Model, set: &SetAnalysis, out: &Reproduction, d: usize) 
     let r = set.reference;
     let repro = Trajectory::from_slices("repro", &out.t, &[("y", &out.position[r])]).unwrap();
     let repro_set = learner.analyze(&[repro]).unwrap();
-    let repro_peaks: Vec<f64> = repro_set
-        .reference_of(0)
-        .peaks
-        .iter()
-        .map(|e| e.t)
-        .collect();
+    let repro_peaks: Vec<f64> = repro_set.moving_peaks(0).iter().map(|e| e.t).collect();
     let demo_peaks: Vec<Vec<f64>> = (0..set.demos.len())
-        .map(|m| set.reference_of(m).peaks.iter().map(|e| e.t).collect())
+        .map(|m| set.moving_peaks(m).iter().map(|e| e.t).collect())
         .collect();
     let aligned: Vec<Aligned<'_>> = set
         .demos

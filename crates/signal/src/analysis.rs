@@ -247,7 +247,7 @@ impl Analyzer {
     /// [`Error::TooFewExtrema`] when no full cycle is found.
     pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
         let p = self.rough_period(t, x)?;
-        self.run(t, x, p)
+        self.run(t, x, p, false)
     }
 
     /// Analysis with a given rough period (e.g. the reference coordinate's,
@@ -266,10 +266,33 @@ impl Analyzer {
                 expected: "a finite period longer than two time steps",
             });
         }
-        self.run(t, x, rough_period)
+        self.run(t, x, rough_period, false)
     }
 
-    fn run(&self, t: &[f64], x: &[f64], rough: f64) -> Result<Analysis> {
+    /// Analysis of a further coordinate with the reference coordinate's
+    /// rough period, for which having no cycles is not an error: a
+    /// coordinate that does not oscillate (a depth held constant, a lateral
+    /// coordinate) gets no extrema, the rough period as its period, its local
+    /// amplitude (half the running range over one period) as its amplitude
+    /// and its trend as its midline.
+    ///
+    /// # Errors
+    /// As [`Analyzer::analyze_with_period`], except [`Error::TooFewExtrema`].
+    pub fn analyze_secondary(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
+        validate(t, x, MIN_SAMPLES)?;
+        let dt = median_step(t);
+        if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
+            return Err(Error::InvalidParameter {
+                name: "rough_period",
+                value: rough_period,
+                expected: "a finite period longer than two time steps",
+            });
+        }
+        self.run(t, x, rough_period, true)
+    }
+
+    /// `lenient`: too few extrema give a non-cyclic analysis instead of an error.
+    fn run(&self, t: &[f64], x: &[f64], rough: f64, lenient: bool) -> Result<Analysis> {
         let c = &self.cfg;
         let sm = smooth_validated(t, x, c.smoothing_fraction * rough, c.smoothing_order);
         let mut trend_v = Vec::new();
@@ -325,21 +348,43 @@ impl Analyzer {
         let (peaks, valleys) = find_extrema(&sig, rough, &stretches, &params);
         let found = peaks.len() + valleys.len();
         let too_few = Error::TooFewExtrema { found, required: 3 };
-        if peaks.is_empty() || valleys.is_empty() {
-            return Err(too_few);
-        }
         let mut period_v = Vec::new();
-        if !period(t, &peaks, &valleys, &stretches, rough, &mut period_v) {
-            return Err(too_few);
+        let cyclic = !peaks.is_empty()
+            && !valleys.is_empty()
+            && period(t, &peaks, &valleys, &stretches, rough, &mut period_v);
+        if !cyclic {
+            if !lenient {
+                return Err(too_few);
+            }
+            return Ok(Analysis {
+                t: t.to_vec(),
+                rough_period: rough,
+                smoothing: sm.report,
+                position: sm.position,
+                velocity: sm.velocity,
+                acceleration: sm.acceleration,
+                midline: trend_v.clone(),
+                trend: trend_v,
+                periodicity: rho,
+                peaks: Vec::new(),
+                valleys: Vec::new(),
+                period: vec![rough; t.len()],
+                amplitude: amp_local,
+                stretches: Vec::new(),
+                change_threshold: c.change_threshold,
+            });
         }
         let mut upper = Vec::new();
         let mut lower = Vec::new();
         envelope(t, &peaks, &mut upper);
         envelope(t, &valleys, &mut lower);
+        // Envelopes extrapolated past the first or last extremum of a
+        // translating coordinate can cross; an amplitude is never negative.
+        let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
         let amplitude: Vec<f64> = upper
             .iter()
             .zip(&lower)
-            .map(|(p, v)| 0.5 * (p - v))
+            .map(|(p, v)| (0.5 * (p - v)).max(floor))
             .collect();
         let midline: Vec<f64> = upper
             .iter()

@@ -333,7 +333,7 @@ fn invalid_input_is_an_error() {
     let x = vec![0.0; 99];
     assert!(matches!(
         an.analyze(&t, &x),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::SliceLengthMismatch { .. })
     ));
     assert!(matches!(
         an.analyze(&t[..5], &t[..5]),
@@ -349,7 +349,7 @@ fn invalid_input_is_an_error() {
     nan[3] = f64::NAN;
     assert!(matches!(
         an.analyze(&t, &nan),
-        Err(Error::NonFinite { index: 3, .. })
+        Err(Error::NonFiniteSample { index: 3, .. })
     ));
     let flat = vec![1.0; 100];
     assert!(matches!(an.analyze(&t, &flat), Err(Error::NoPeriod { .. })));

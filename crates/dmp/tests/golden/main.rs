@@ -6,6 +6,8 @@
 //! `cargo xtask regenerate-goldens` rewrites the snapshots after an intended
 //! change; review the diff before committing.
 
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
