@@ -8,6 +8,7 @@ use cyclic_regression::RegressionConfig;
 use cyclic_signal::AnalysisConfig;
 
 use crate::error::{Error, Result};
+use crate::switching::SwitchingLearnConfig;
 
 /// Everything [`crate::Learner`] needs to know.
 ///
@@ -21,6 +22,7 @@ use crate::error::{Error, Result};
 /// | `analysis` | see [`AnalysisConfig`] | smoothing and extrema |
 /// | `reference` | `None`: largest detrended cyclic amplitude | phase reference coordinate |
 /// | `min_cycles` | 2 | fewest complete reference cycles per demonstration |
+/// | `switching` | 50 Gaussians, DESIGN.md schedule | start-up system and supervisor |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LearnerConfig {
@@ -42,6 +44,8 @@ pub struct LearnerConfig {
     /// Fewest complete cycles (peak to peak) of the reference coordinate a
     /// demonstration must hold. Default `2`.
     pub min_cycles: usize,
+    /// The switching scheme (Section IV): start-up kernels and schedule.
+    pub switching: SwitchingLearnConfig,
 }
 
 impl Default for LearnerConfig {
@@ -55,6 +59,7 @@ impl Default for LearnerConfig {
             analysis: AnalysisConfig::default(),
             reference: None,
             min_cycles: 2,
+            switching: SwitchingLearnConfig::default(),
         }
     }
 }

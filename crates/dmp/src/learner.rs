@@ -157,6 +157,14 @@ impl Learner {
             valley_phase: set.valley_phase,
             phase_map: set.map.clone(),
             dofs,
+            plan: crate::switching::learn_plan(
+                set,
+                self.cfg.alpha,
+                self.cfg.beta,
+                &self.cfg.basis,
+                &self.cfg.regression,
+                &self.cfg.switching,
+            )?,
             demos: demo_summaries(set),
         })
     }
@@ -214,18 +222,20 @@ fn baseline(a: &Analysis, w: &Window) -> f64 {
 }
 
 /// Per-sample amplitude over the window: the coordinate's own instantaneous
-/// amplitude where it has cycles; otherwise (a coordinate that does not
-/// oscillate) its RMS deviation from the baseline, so targets stay finite.
+/// amplitude, floored at a quarter of its median so that the envelope's
+/// extrapolation at the ends of a translating coordinate cannot blow the
+/// targets up; a coordinate without cycles uses its RMS deviation from the
+/// baseline, so targets stay finite.
 fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
-    if a.peaks.len() >= 2 && own.iter().all(|v| v.is_finite() && *v > 0.0) {
-        return own.to_vec();
+    let mut sorted = own.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    if a.peaks.len() >= 2 && median.is_finite() && median > 0.0 {
+        return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
     let g = baseline(a, w);
-    let rms = (a.position[w.start..w.end]
-        .iter()
-        .map(|y| (y - g) * (y - g))
-        .sum::<f64>()
+    let rms = (a.position[w.start..w.end].iter().map(|y| (y - g) * (y - g)).sum::<f64>()
         / (w.end - w.start) as f64)
         .sqrt();
     let floor = 1e-9 * g.abs().max(1.0);

@@ -13,6 +13,7 @@ pub use cyclic_dynamics as dynamics;
 pub use cyclic_phase as phase;
 pub use cyclic_regression as regression;
 pub use cyclic_signal as signal;
+pub use cyclic_supervisor as supervisor;
 
 /// The README's example, compiled and run as a doctest.
 #[cfg(doctest)]
@@ -27,6 +28,7 @@ mod model;
 mod prepare;
 mod reproduce;
 mod runner;
+mod switching;
 
 pub use crate::{
     config::LearnerConfig,
@@ -36,4 +38,5 @@ pub use crate::{
     prepare::{DemoAnalysis, SetAnalysis, analyze_set},
     reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec},
     runner::{Runner, Sample},
+    switching::SwitchingLearnConfig,
 };

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use cyclic_phase::PhaseMap;
 use cyclic_regression::FitDiagnostics;
+use cyclic_supervisor::Plan;
 
 use crate::config::LearnerConfig;
 use crate::error::{Error, Result};
@@ -82,6 +83,7 @@ struct ModelData {
     valley_phase: f64,
     phase_map: PhaseMap,
     dofs: Vec<DofModel>,
+    plan: Plan,
     demos: Vec<DemoSummary>,
 }
 
@@ -104,6 +106,7 @@ pub(crate) struct ModelParts {
     pub(crate) valley_phase: f64,
     pub(crate) phase_map: PhaseMap,
     pub(crate) dofs: Vec<DofModel>,
+    pub(crate) plan: Plan,
     pub(crate) demos: Vec<DemoSummary>,
 }
 
@@ -120,6 +123,7 @@ impl Model {
             valley_phase: p.valley_phase,
             phase_map: p.phase_map,
             dofs: p.dofs,
+            plan: p.plan,
             demos: p.demos,
         })
     }
@@ -163,6 +167,10 @@ impl Model {
     /// Protophase-to-phase map of the demonstrations.
     pub fn phase_map(&self) -> &PhaseMap {
         &self.data.phase_map
+    }
+    /// The switching scheme: start-up and damped systems of every DOF.
+    pub fn plan(&self) -> &Plan {
+        &self.data.plan
     }
     /// Summaries of the demonstrations.
     pub fn demos(&self) -> &[DemoSummary] {
@@ -354,7 +362,13 @@ fn validate(d: &ModelData) -> std::result::Result<(), String> {
             d.reference
         ));
     }
-    for dof in &d.dofs {
+    if d.plan.dofs.len() != d.dofs.len() {
+        return Err(format!("the switching plan has {} coordinates, the model {}", d.plan.dofs.len(), d.dofs.len()));
+    }
+    for (dof, plan) in d.dofs.iter().zip(&d.plan.dofs) {
+        if plan.damped.weights.len() != n || plan.startup.weights.len() != plan.startup.basis.n_kernels {
+            return Err(format!("`{}`: the switching plan's weight counts do not match its bases", dof.name));
+        }
         if dof.weights.len() != n {
             return Err(format!(
                 "`{}` has {} weights, the basis has {n} kernels",

@@ -1,0 +1,218 @@
+//! Learning the switching scheme of the paper's Section IV (DESIGN.md,
+//! "Switching supervisor"): per DOF an undamped start-up system on the clock
+//! phase, and the damped system anchored at the peak level, learned only
+//! after each demonstration's first hand-over.
+//!
+//! Start-up system (eqs. 7-10), for demonstration $m$ with median period
+//! $T_m$, $\tau_m = T_m / 2\pi$, clock phase $s_j = \varphi_0 + 2\pi (t_j -
+//! t_0) / T_m$, median baseline $g_m$ and median amplitude $A_m$:
+//!
+//! $$\hat f_j = \frac{\tau_m^2 \ddot y_j - (g_m - y_j)}{A_m},$$
+//!
+//! fitted with Gaussian kernels on the clock-phase span of the starts, from
+//! each start to a quarter period past its first hand-over extremum (at
+//! least one cycle). Damped system: the targets of eq. 2 with the goal at the
+//! demonstration's peak level, from its first hand-over on.
+
+use cyclic_basis::{BasisConfig, GaussianBasis, GaussianConfig};
+use cyclic_dynamics::{DampedSystem, TransformationSystem};
+use cyclic_regression::{Fit, RegressionConfig};
+use cyclic_signal::Analysis;
+use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, UndampedPlan};
+
+use crate::error::Result;
+use crate::prepare::SetAnalysis;
+
+/// Settings of the switching scheme's learning.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SwitchingLearnConfig {
+    /// Gaussian kernels of the start-up system. Default: 50, width equal to
+    /// the spacing (eq. 9).
+    pub startup_basis: GaussianConfig,
+    /// Schedule parameters of the reproduction.
+    pub schedule: SwitchingConfig,
+}
+
+impl Default for SwitchingLearnConfig {
+    fn default() -> Self {
+        Self {
+            startup_basis: GaussianConfig::default(),
+            schedule: SwitchingConfig::default(),
+        }
+    }
+}
+
+/// What kind of extremum a hand-over happens at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Peak,
+    Valley,
+}
+
+/// The first extremum after motion onset: the velocity `v - gd` changes
+/// sign after its magnitude exceeded `threshold`. Returns the sample index
+/// at or after the sign change and its kind.
+pub(crate) fn first_handover(v: &[f64], gd: f64, threshold: f64) -> Option<(usize, Kind)> {
+    let start = v.iter().position(|&vi| (vi - gd).abs() > threshold)?;
+    let sign = (v[start] - gd).signum();
+    let j = (start + 1..v.len()).find(|&j| (v[j] - gd).signum() != sign)?;
+    Some((j, if sign > 0.0 { Kind::Peak } else { Kind::Valley }))
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    if x.is_empty() {
+        return f64::NAN;
+    }
+    x.sort_by(f64::total_cmp);
+    let n = x.len();
+    if n % 2 == 1 { x[n / 2] } else { 0.5 * (x[n / 2 - 1] + x[n / 2]) }
+}
+
+fn mean(x: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+/// One demonstration's DOF, prepared for the switching scheme.
+struct DofDemo<'a> {
+    a: &'a Analysis,
+    /// Hand-over sample.
+    handover: usize,
+    /// Median baseline and amplitude.
+    baseline: f64,
+    amplitude: f64,
+    /// Peak level.
+    peak_level: f64,
+}
+
+fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a> {
+    let baseline = median(a.midline.clone());
+    let amplitude = {
+        let m = median(a.amplitude.clone());
+        if m.is_finite() && m > 0.0 { m } else { f64::MIN_POSITIVE }
+    };
+    let threshold = onset_fraction * std::f64::consts::TAU / period * amplitude;
+    let handover = first_handover(&a.velocity, 0.0, threshold).map_or(0, |(j, _)| j);
+    let after: Vec<f64> = a.peaks.iter().filter(|p| p.index >= handover).map(|p| p.value).collect();
+    let peak_level = if after.is_empty() { baseline + amplitude } else { mean(after.into_iter()) };
+    DofDemo { a, handover, baseline, amplitude, peak_level }
+}
+
+/// Learns the [`Plan`] of a demonstration set.
+pub(crate) fn learn_plan(
+    set: &SetAnalysis,
+    alpha: f64,
+    beta: f64,
+    basis: &BasisConfig,
+    regression: &RegressionConfig,
+    cfg: &SwitchingLearnConfig,
+) -> Result<Plan> {
+    let system = DampedSystem::new(alpha, beta)?;
+    let von_mises = cyclic_basis::VonMisesBasis::new(basis.clone())?;
+    let phi0 = set.mean_initial_phase;
+    let n_demos = set.demos.len();
+    let periods: Vec<f64> = (0..n_demos)
+        .map(|m| {
+            let p = median(set.moving_periods(m));
+            if p.is_finite() { p } else { median(set.reference_of(m).period.clone()) }
+        })
+        .collect();
+    let onset = cfg.schedule.onset_fraction;
+    let mut dofs = Vec::with_capacity(set.names.len());
+    let mut handover_phases = Vec::new();
+    for d in 0..set.names.len() {
+        let per_demo: Vec<DofDemo<'_>> =
+            (0..n_demos).map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset)).collect();
+
+        // Start-up system on the clock phase.
+        let mut s_all = Vec::new();
+        let mut f_all = Vec::new();
+        for (m, dd) in per_demo.iter().enumerate() {
+            let t = &dd.a.t;
+            let tau = periods[m] / std::f64::consts::TAU;
+            let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
+            for j in (0..t.len()).take_while(|&j| t[j] <= t_end) {
+                s_all.push(phi0 + std::f64::consts::TAU * (t[j] - t[0]) / periods[m]);
+                let y = dd.a.position[j];
+                f_all.push((tau * tau * dd.a.acceleration[j] - (dd.baseline - y)) / dd.amplitude);
+            }
+        }
+        let s_end = s_all.iter().copied().fold(phi0, f64::max);
+        let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
+        let startup_fit: Fit = cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
+
+        // Damped system at the peak level, after each demo's hand-over.
+        let mut phases = Vec::new();
+        let mut targets = Vec::new();
+        for (m, dd) in per_demo.iter().enumerate() {
+            let demo = &set.demos[m];
+            let r = set.reference_of(m);
+            let end = crate::prepare::trusted_range(r).1;
+            for j in dd.handover..end {
+                let tau = r.period[j] / std::f64::consts::TAU;
+                let amplitude = dd.a.amplitude[j].max(0.25 * dd.amplitude);
+                let f = system.target(dd.a.position[j], dd.a.velocity[j], dd.a.acceleration[j], dd.peak_level, 0.0, tau);
+                phases.push(demo.phase.phase[j]);
+                targets.push(f / amplitude);
+            }
+            if d == set.reference {
+                handover_phases.push(demo.phase.phase[dd.handover.min(demo.phase.phase.len() - 1)]);
+            }
+        }
+        let damped_fit = cyclic_regression::fit(&von_mises, &phases, &targets, regression)?;
+        dofs.push(DofPlan {
+            startup: UndampedPlan {
+                basis: cfg.startup_basis.clone(),
+                s_start: phi0,
+                s_end: gaussian.interval().1,
+                weights: startup_fit.weights,
+                goal: mean(per_demo.iter().map(|p| p.baseline)),
+                amplitude: mean(per_demo.iter().map(|p| p.amplitude)),
+            },
+            damped: DampedPlan {
+                weights: damped_fit.weights,
+                goal: mean(per_demo.iter().map(|p| p.peak_level)),
+                goal_per_cycle: 0.0,
+                amplitude: mean(per_demo.iter().map(|p| mean(p.a.amplitude[p.handover..].iter().copied()))),
+            },
+            transitions: Vec::new(),
+            final_position: mean(per_demo.iter().map(|p| p.a.position[p.a.position.len() - 1])),
+        });
+    }
+    Ok(Plan {
+        alpha,
+        beta,
+        basis: basis.clone(),
+        reference: set.reference,
+        initial_phase: phi0,
+        handover_phase: mean(handover_phases.into_iter()),
+        valley_phase: set.valley_phase,
+        dofs,
+        switching: cfg.schedule.clone(),
+    })
+}
+
+/// The start-up fit is always a batch solve (LWR and RLS are options of the
+/// steady system).
+fn batch(regression: &RegressionConfig) -> RegressionConfig {
+    RegressionConfig { mode: cyclic_regression::Mode::Batch, ..regression.clone() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_handover_waits_for_onset() {
+        // At rest (noise below threshold), then moving down, then back up.
+        let v = [0.001, -0.001, 0.002, -0.5, -1.0, -0.4, 0.3, 1.0];
+        assert_eq!(first_handover(&v, 0.0, 0.1), Some((6, Kind::Valley)));
+        let v = [0.0, 0.5, 1.0, -0.2];
+        assert_eq!(first_handover(&v, 0.0, 0.1), Some((3, Kind::Peak)));
+        assert_eq!(first_handover(&[0.0, 0.01], 0.0, 0.1), None);
+        // A moving goal: the detrended velocity counts.
+        let v = [0.3, 0.8, 0.31, 0.29];
+        assert_eq!(first_handover(&v, 0.3, 0.1), Some((3, Kind::Peak)));
+    }
+}
