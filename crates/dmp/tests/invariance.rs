@@ -53,7 +53,7 @@ fn time_scaled(c: f64, start: Vec<f64>) -> Reproduction {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::proptest_config("invariance"))]
 
     /// Period `c T` with step `c dt`: the same positions sample by sample,
     /// velocities divided by `c`, accelerations by `c^2`.

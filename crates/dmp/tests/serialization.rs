@@ -283,7 +283,7 @@ fn decode_never_panics(bytes: &[u8]) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(common::proptest_config("serialization"))]
 
     #[test]
     fn random_byte_flips_never_panic(flips in proptest::collection::vec((any::<proptest::sample::Index>(), 1u8..=255), 1..8)) {

@@ -92,3 +92,16 @@ pub(crate) fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 pub(crate) fn max_abs(a: &[f64]) -> f64 {
     a.iter().map(|x| x.abs()).fold(0.0, f64::max)
 }
+
+/// 64 cases; failures are saved to `proptest-regressions/<name>.txt` in the
+/// crate (commit that file) and replayed first on every run.
+pub(crate) fn proptest_config(name: &'static str) -> proptest::test_runner::Config {
+    let path: &'static str = Box::leak(format!("proptest-regressions/{name}.txt").into_boxed_str());
+    proptest::test_runner::Config {
+        cases: 64,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(path),
+        )),
+        ..proptest::test_runner::Config::default()
+    }
+}
