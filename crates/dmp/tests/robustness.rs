@@ -263,6 +263,9 @@ fn a_state_held_for_a_second_returns_to_the_limit_cycle() {
     let s = held.current();
     assert!((s.position[0] - hold).abs() < 1e-12 && s.velocity[0].abs() < 1e-12);
     let off = (s.position[0] - reference.current().position[0]).abs();
-    eprintln!("held 1 s: {:.3} A off the cycle at release", off / amplitude());
+    eprintln!(
+        "held 1 s: {:.3} A off the cycle at release",
+        off / amplitude()
+    );
     assert_recovers(&mut reference, &mut held, "held 1 s");
 }
