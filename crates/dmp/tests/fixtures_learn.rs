@@ -1,6 +1,5 @@
 //! Every synthetic fixture case learns, and its model reproduces a finite
 //! motion about the generator's baseline with the generator's amplitude.
-//! Cases that do not learn yet are `#[ignore]`d with the error they give.
 
 mod common;
 
@@ -86,13 +85,11 @@ fn noncyclic() {
 }
 
 #[test]
-#[ignore = "fails: Signal(TooFewExtrema { found: 2, required: 3 }); the translating `x` has no extrema of its own and its first-pass analysis aborts learning"]
 fn translation() {
     learns("translation", Some(0.5), Some(0.15));
 }
 
 #[test]
-#[ignore = "fails: TooFewCycles for demo_03 (1 cycle found; the truth has 4 peaks: the analysis misses the peak at 4.1 s and the valley at 2.2 s)"]
 fn noisy() {
     learns("noisy", Some(0.5), Some(0.15));
 }
