@@ -1,0 +1,838 @@
+//! The switching runtime: one [`Supervisor::step`] per control tick,
+//! allocation-free.
+
+use std::f64::consts::TAU;
+
+use cyclic_basis::{GaussianBasis, VonMisesBasis};
+use cyclic_dynamics::{
+    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
+    forcing_unchecked, smoothstep,
+};
+
+use crate::{
+    error::{Error, Result, amplitude, finite, positive},
+    events::{ActiveSystem, Event, EventLog},
+    handover::{ExtremumDetector, Kind, handover_target},
+    plan::{Plan, SwitchingConfig, UndampedPlan},
+};
+
+/// Spare event slots beyond the schedule's own count (hand-over, two per
+/// transition, ending, and one for a fallback per DOF).
+const EVENT_SLACK: usize = 8;
+
+/// An undamped system (eq. 7) with its Gaussian basis (eq. 9), validated.
+#[derive(Debug, Clone)]
+struct Undamped {
+    basis: GaussianBasis,
+    weights: Vec<f64>,
+    goal: f64,
+    amplitude: f64,
+}
+
+impl Undamped {
+    fn new(plan: &UndampedPlan, dof: usize, system: ActiveSystem) -> Result<Self> {
+        let basis = GaussianBasis::new(plan.basis.clone(), plan.s_start, plan.s_end)?;
+        check_weights(&plan.weights, basis.n_kernels(), dof, system)?;
+        Ok(Self {
+            basis,
+            weights: plan.weights.clone(),
+            goal: finite(plan.goal, "undamped goal", Some(dof))?,
+            amplitude: amplitude(plan.amplitude, "undamped amplitude", Some(dof))?,
+        })
+    }
+
+    /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8), using the
+    /// front of `scratch` for the features.
+    fn forcing(&self, s: f64, scale: f64, scratch: &mut [f64]) -> Result<f64> {
+        let n = self.weights.len();
+        let found = scratch.len();
+        let psi = scratch
+            .get_mut(..n)
+            .ok_or(cyclic_basis::Error::BufferLength { found, expected: n })?;
+        self.basis.normalized_into(s, psi)?;
+        Ok(forcing_unchecked(
+            &self.weights,
+            psi,
+            scale * self.amplitude,
+        ))
+    }
+}
+
+fn check_weights(weights: &[f64], expected: usize, dof: usize, system: ActiveSystem) -> Result<()> {
+    if weights.len() != expected {
+        return Err(Error::WeightCount {
+            dof,
+            system,
+            found: weights.len(),
+            expected,
+        });
+    }
+    for &w in weights {
+        finite(w, "weight", Some(dof))?;
+    }
+    Ok(())
+}
+
+#[derive(Debug, Clone)]
+struct Transition {
+    at_phase: f64,
+    system: Undamped,
+    new_goal: f64,
+    new_amplitude: f64,
+}
+
+/// The time-dependent inputs shared by every DOF at one instant.
+#[derive(Debug, Clone, Copy)]
+struct Instant {
+    /// Time since the start (s).
+    t: f64,
+    /// Unwrapped canonical phase (rad).
+    phase: f64,
+    /// Unwrapped clock phase `phi_0 + int omega dt` (rad).
+    clock: f64,
+    /// Period `T` (s).
+    period: f64,
+    /// Amplitude scale `K`.
+    scale: f64,
+}
+
+/// The ending window: forcing fades out, goal moves to the final position.
+#[derive(Debug, Clone, Copy)]
+struct Ending {
+    start: f64,
+    length: f64,
+}
+
+impl Ending {
+    /// Smoothstep progress `sigma` in `[0, 1]` at time `t`.
+    fn progress(ending: Option<Self>, t: f64) -> f64 {
+        ending.map_or(0.0, |e| smoothstep((t - e.start) / e.length))
+    }
+}
+
+/// Goal (without the hand-over offset), goal velocity and forcing term of the
+/// active system at one instant.
+#[derive(Debug, Clone, Copy)]
+struct Drive {
+    kind: Kind,
+    goal: f64,
+    goal_vel: f64,
+    f: f64,
+}
+
+/// Plan-wide constants the drives need.
+#[derive(Debug, Clone, Copy)]
+struct Context {
+    system: DampedSystem,
+    handover_phase: f64,
+    blend_periods: f64,
+    ending: Option<Ending>,
+}
+
+#[derive(Debug, Clone)]
+struct Dof {
+    startup: Undamped,
+    weights: Vec<f64>,
+    /// Current damped goal, goal advance per stroke and amplitude (after the
+    /// transitions passed so far).
+    goal: f64,
+    goal_per_cycle: f64,
+    amplitude: f64,
+    transitions: Vec<Transition>,
+    next_transition: usize,
+    final_position: f64,
+    shift: ParameterFilter,
+    active: ActiveSystem,
+    pending: Option<ActiveSystem>,
+    /// Hand-over goal offset and the time its fade started.
+    offset: f64,
+    offset_start: f64,
+    detector: ExtremumDetector,
+}
+
+impl Dof {
+    /// `g(phi) = goal + (K - 1) A + goal_per_cycle (phi - phi_handover) / (2 pi) + D`:
+    /// the peak-level goal, moved so that an amplitude scale keeps the stroke's
+    /// mid-level, translating with the canonical phase, shifted by `D`.
+    fn damped_goal(&self, at: &Instant, ctx: &Context) -> f64 {
+        self.goal
+            + (at.scale - 1.0) * self.amplitude
+            + self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
+            + self.shift.value()
+    }
+
+    fn goal_velocity(&self, period: f64) -> f64 {
+        self.goal_per_cycle / period
+    }
+
+    fn drive(
+        &self,
+        at: &Instant,
+        ctx: &Context,
+        psi: &[f64],
+        scratch: &mut [f64],
+    ) -> Result<Drive> {
+        let damped = Kind::Damped(ctx.system);
+        let shift = self.shift.value();
+        let undamped = |system: &Undamped, s: f64, scratch: &mut [f64]| -> Result<Drive> {
+            Ok(Drive {
+                kind: Kind::Undamped,
+                goal: system.goal + shift,
+                goal_vel: 0.0,
+                f: system.forcing(s, at.scale, scratch)?,
+            })
+        };
+        let f_damped = || forcing_unchecked(&self.weights, psi, at.scale * self.amplitude);
+        match self.active {
+            ActiveSystem::Startup => undamped(&self.startup, at.clock, scratch),
+            ActiveSystem::Transition(i) if i < self.transitions.len() => {
+                undamped(&self.transitions[i].system, at.phase, scratch)
+            }
+            ActiveSystem::Ending => {
+                let sigma = Ending::progress(ctx.ending, at.t);
+                let keep = 1.0 - sigma;
+                Ok(Drive {
+                    kind: damped,
+                    goal: keep * self.damped_goal(at, ctx) + sigma * (self.final_position + shift),
+                    goal_vel: keep * self.goal_velocity(at.period),
+                    f: keep * f_damped(),
+                })
+            }
+            ActiveSystem::Damped | ActiveSystem::Transition(_) => Ok(Drive {
+                kind: damped,
+                goal: self.damped_goal(at, ctx),
+                goal_vel: self.goal_velocity(at.period),
+                f: f_damped(),
+            }),
+        }
+    }
+
+    /// The hand-over offset at `at`, faded by `1 - smoothstep` over
+    /// `blend_periods * T`.
+    fn offset_at(&self, at: &Instant, ctx: &Context) -> f64 {
+        let length = ctx.blend_periods * at.period;
+        self.offset * (1.0 - smoothstep((at.t - self.offset_start) / length))
+    }
+
+    /// Acceleration of the active system at `state`.
+    fn acceleration(
+        &self,
+        state: DofState,
+        at: &Instant,
+        ctx: &Context,
+        psi: &[f64],
+        scratch: &mut [f64],
+    ) -> Result<f64> {
+        let d = self.drive(at, ctx, psi, scratch)?;
+        let tau = at.period / TAU;
+        Ok(d.kind.acceleration(
+            state,
+            d.goal + self.offset_at(at, ctx),
+            d.goal_vel,
+            tau,
+            d.f,
+        ))
+    }
+
+    /// Restarts the offset fade with the offset that makes the active
+    /// system's acceleration at `state` equal `a`.
+    fn match_acceleration(
+        &mut self,
+        state: DofState,
+        a: f64,
+        at: &Instant,
+        ctx: &Context,
+        psi: &[f64],
+        scratch: &mut [f64],
+    ) -> Result<()> {
+        let d = self.drive(at, ctx, psi, scratch)?;
+        let tau = at.period / TAU;
+        self.offset = d
+            .kind
+            .matching_offset(state, a, d.goal, d.goal_vel, tau, d.f);
+        self.offset_start = at.t;
+        Ok(())
+    }
+
+    /// Onset threshold `onset_fraction * omega * K A` of the active system.
+    fn onset_threshold(&self, config: &SwitchingConfig, at: &Instant) -> f64 {
+        let a = match self.active {
+            ActiveSystem::Transition(i) => self
+                .transitions
+                .get(i)
+                .map_or(self.amplitude, |tr| tr.system.amplitude),
+            _ => self.amplitude,
+        };
+        config.onset_fraction * (TAU / at.period) * at.scale * a
+    }
+}
+
+/// Runs the switching scheme of a [`Plan`] (DESIGN.md, "Switching supervisor").
+///
+/// Per DOF, [`ActiveSystem::Startup`] (the undamped system, eq. 7, at the
+/// clock phase `s = phi_0 + int 2 pi / T dt`) until its first extremum after
+/// motion onset (a sign change of `v - g'` once `|v - g'|` exceeded
+/// `onset_fraction * omega * K A`), or the fallback after
+/// `fallback_periods * T`; then [`ActiveSystem::Damped`] (eq. 2) at the
+/// canonical phase, with the moving goal
+/// `g(phi) = goal + goal_per_cycle (phi - phi_handover) / (2 pi)` and
+/// `g' = goal_per_cycle / T`; [`ActiveSystem::Transition`] from each
+/// transition's `at_phase` to the next extremum; [`ActiveSystem::Ending`]
+/// over the last `ending_periods * T` of `duration`.
+///
+/// At every switch the new system's goal gets the offset that makes its
+/// acceleration equal the old one's at that state (for the damped system
+/// `delta = (tau^2 a + alpha tau (v - g') - f) / (alpha beta) - (g - y)`),
+/// faded to 0 by a smoothstep over `blend_periods * T`; position and velocity
+/// are carried over unchanged. The reference DOF's first hand-over sets the
+/// canonical phase to the demos' hand-over phase (DESIGN.md 2a); the other
+/// DOFs driven by the canonical phase then get the same offset treatment.
+///
+/// An amplitude scale `K` multiplies every forcing term and moves the damped
+/// (peak-level) goal by `(K - 1) A`, so the stroke keeps its mid-level.
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    system: DampedSystem,
+    integrator: Integrator,
+    basis: VonMisesBasis,
+    dofs: Vec<Dof>,
+    reference: usize,
+    valley_phase: f64,
+    config: SwitchingConfig,
+    ctx: Context,
+    duration: Option<f64>,
+    oscillator: PhaseOscillator,
+    clock: f64,
+    period: ParameterFilter,
+    scale: ParameterFilter,
+    filter: FilterConfig,
+    t: f64,
+    y: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    active: Vec<ActiveSystem>,
+    /// Von Mises features at the step's start, half and end phase.
+    psi: [Vec<f64>; 3],
+    /// Gaussian features (longest undamped basis).
+    gauss: Vec<f64>,
+    events: EventLog,
+}
+
+impl Supervisor {
+    /// A supervisor for `plan` at period `period` (s) from the states `start`
+    /// (one per DOF), every DOF in [`ActiveSystem::Startup`]. With
+    /// `duration` (s) the motion comes to rest at each DOF's final position at
+    /// that time.
+    ///
+    /// # Errors
+    /// Every inconsistency of the plan or the arguments: [`Error::NoDofs`],
+    /// [`Error::StartLength`], [`Error::ReferenceOutOfRange`],
+    /// [`Error::WeightCount`], [`Error::NonFinite`], [`Error::NegativeAmplitude`],
+    /// [`Error::NotPositive`] (period, duration, schedule fields),
+    /// [`Error::InvalidOnsetFraction`], [`Error::TransitionOrder`],
+    /// [`Error::Basis`] (kernel counts, widths, intervals) and
+    /// [`Error::Dynamics`] (gains).
+    pub fn new(
+        plan: &Plan,
+        period: f64,
+        start: &[DofState],
+        duration: Option<f64>,
+    ) -> Result<Self> {
+        let n = plan.dofs.len();
+        if n == 0 {
+            return Err(Error::NoDofs);
+        }
+        if start.len() != n {
+            return Err(Error::StartLength {
+                found: start.len(),
+                expected: n,
+            });
+        }
+        if plan.reference >= n {
+            return Err(Error::ReferenceOutOfRange {
+                reference: plan.reference,
+                dofs: n,
+            });
+        }
+        let period = positive(period, "period")?;
+        let duration = duration.map(|d| positive(d, "duration")).transpose()?;
+        let system = DampedSystem::new(plan.alpha, plan.beta)?;
+        let basis = VonMisesBasis::new(plan.basis.clone())?;
+        let initial_phase = finite(plan.initial_phase, "initial_phase", None)?;
+        let handover_phase = finite(plan.handover_phase, "handover_phase", None)?;
+        let valley_phase = finite(plan.valley_phase, "valley_phase", None)?;
+        let config = validate_switching(&plan.switching)?;
+        let filter = FilterConfig::default();
+        let tc = filter.time_constant(period)?;
+
+        let mut dofs = Vec::with_capacity(n);
+        for (d, (dp, s)) in plan.dofs.iter().zip(start).enumerate() {
+            finite(s.y, "start position", Some(d))?;
+            finite(s.v, "start velocity", Some(d))?;
+            let startup = Undamped::new(&dp.startup, d, ActiveSystem::Startup)?;
+            check_weights(
+                &dp.damped.weights,
+                basis.n_kernels(),
+                d,
+                ActiveSystem::Damped,
+            )?;
+            let mut transitions = Vec::with_capacity(dp.transitions.len());
+            let mut previous = f64::NEG_INFINITY;
+            for (i, tp) in dp.transitions.iter().enumerate() {
+                let at_phase = finite(tp.at_phase, "transition at_phase", Some(d))?;
+                if at_phase <= previous {
+                    return Err(Error::TransitionOrder {
+                        dof: d,
+                        index: i,
+                        at_phase,
+                        previous,
+                    });
+                }
+                previous = at_phase;
+                transitions.push(Transition {
+                    at_phase,
+                    system: Undamped::new(&tp.system, d, ActiveSystem::Transition(i))?,
+                    new_goal: finite(tp.new_goal, "transition new_goal", Some(d))?,
+                    new_amplitude: amplitude(
+                        tp.new_amplitude,
+                        "transition new_amplitude",
+                        Some(d),
+                    )?,
+                });
+            }
+            let goal_per_cycle = finite(dp.damped.goal_per_cycle, "goal_per_cycle", Some(d))?;
+            dofs.push(Dof {
+                startup,
+                weights: dp.damped.weights.clone(),
+                goal: finite(dp.damped.goal, "damped goal", Some(d))?,
+                goal_per_cycle,
+                amplitude: amplitude(dp.damped.amplitude, "damped amplitude", Some(d))?,
+                transitions,
+                next_transition: 0,
+                final_position: finite(dp.final_position, "final_position", Some(d))?,
+                shift: ParameterFilter::new(0.0, tc)?,
+                active: ActiveSystem::Startup,
+                pending: None,
+                offset: 0.0,
+                offset_start: 0.0,
+                detector: ExtremumDetector::new(s.v - goal_per_cycle / period),
+            });
+        }
+        let capacity = dofs
+            .iter()
+            .map(|d| 3 + 2 * d.transitions.len())
+            .sum::<usize>()
+            + EVENT_SLACK;
+        let gauss_len = dofs
+            .iter()
+            .flat_map(|d| {
+                std::iter::once(d.startup.weights.len())
+                    .chain(d.transitions.iter().map(|t| t.system.weights.len()))
+            })
+            .max()
+            .unwrap_or(0);
+        let k = basis.n_kernels();
+        let mut supervisor = Self {
+            system,
+            integrator: Integrator::default(),
+            dofs,
+            reference: plan.reference,
+            valley_phase,
+            ctx: Context {
+                system,
+                handover_phase,
+                blend_periods: config.blend_periods,
+                ending: None,
+            },
+            config,
+            duration,
+            oscillator: PhaseOscillator::new(initial_phase, period)?,
+            clock: initial_phase,
+            period: ParameterFilter::new(period, tc)?,
+            scale: ParameterFilter::new(1.0, tc)?,
+            filter,
+            t: 0.0,
+            y: start.iter().map(|s| s.y).collect(),
+            v: start.iter().map(|s| s.v).collect(),
+            a: vec![0.0; n],
+            active: vec![ActiveSystem::Startup; n],
+            psi: [vec![0.0; k], vec![0.0; k], vec![0.0; k]],
+            gauss: vec![0.0; gauss_len],
+            basis,
+            events: EventLog::with_capacity(capacity),
+        };
+        supervisor.refresh()?;
+        Ok(supervisor)
+    }
+
+    /// Uses `integrator` from now on (default [`Integrator::SemiImplicitEuler`];
+    /// [`Integrator::Rk4`] evaluates the forcing terms at the sub-step phases).
+    #[must_use]
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
+    }
+
+    /// The inputs shared by every DOF `offset` seconds after the current time.
+    fn instant(&self, offset: f64) -> Instant {
+        let advance = self.oscillator.omega() * offset;
+        Instant {
+            t: self.t + offset,
+            phase: self.oscillator.unwrapped_phase() + advance,
+            clock: self.clock + advance,
+            period: self.oscillator.period(),
+            scale: self.scale.value(),
+        }
+    }
+
+    /// Advances every DOF by `dt` seconds, then applies the switches due at
+    /// the new state. Never allocates.
+    ///
+    /// # Errors
+    /// [`Error::NotPositive`] if `dt` is not positive and finite (nothing changes then).
+    pub fn step(&mut self, dt: f64) -> Result<()> {
+        let dt = positive(dt, "dt")?;
+        let rk4 = self.integrator == Integrator::Rk4;
+        let half = 0.5 * dt;
+        let instants = [self.instant(0.0), self.instant(half), self.instant(dt)];
+        if rk4 {
+            let phi = self.oscillator.phase();
+            let omega = self.oscillator.omega();
+            let [_, psi_half, psi_end] = &mut self.psi;
+            self.basis.normalized_into(phi + omega * half, psi_half)?;
+            self.basis.normalized_into(phi + omega * dt, psi_end)?;
+        }
+        let tau = self.oscillator.tau();
+        let evaluations = if rk4 { 3 } else { 1 };
+        for (d, dof) in self.dofs.iter().enumerate() {
+            let mut drives = [None; 3];
+            for (k, slot) in drives.iter_mut().enumerate().take(evaluations) {
+                let at = &instants[k];
+                let drive = dof.drive(at, &self.ctx, &self.psi[k], &mut self.gauss)?;
+                *slot = Some((drive, dof.offset_at(at, &self.ctx)));
+            }
+            let mut state = DofState::new(self.y[d], self.v[d]);
+            self.integrator.step(&mut state, dt, |offset, y, v| {
+                let k = if offset <= 0.0 {
+                    0
+                } else if offset <= half {
+                    1
+                } else {
+                    2
+                };
+                drives[k].or(drives[0]).map_or(0.0, |(dr, off)| {
+                    dr.kind
+                        .acceleration(DofState::new(y, v), dr.goal + off, dr.goal_vel, tau, dr.f)
+                })
+            })?;
+            self.y[d] = state.y;
+            self.v[d] = state.v;
+        }
+        let omega = self.oscillator.omega();
+        self.oscillator.step(dt)?;
+        self.clock += omega * dt;
+        self.t += dt;
+        let period = self.period.step(dt)?;
+        if period.to_bits() != self.oscillator.period().to_bits() {
+            self.oscillator.set_period(period)?;
+        }
+        self.scale.step(dt)?;
+        for dof in &mut self.dofs {
+            dof.shift.step(dt)?;
+        }
+        self.refresh()?;
+        self.supervise(dt)
+    }
+
+    /// Recomputes the features at the current phase and every acceleration.
+    fn refresh(&mut self) -> Result<()> {
+        let [psi, _, _] = &mut self.psi;
+        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        let at = self.instant(0.0);
+        for (d, dof) in self.dofs.iter().enumerate() {
+            let state = DofState::new(self.y[d], self.v[d]);
+            self.a[d] = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+        }
+        Ok(())
+    }
+
+    /// Decides and applies the switches due at the current state (`dt`: the
+    /// step just taken, for the extremum's sub-step instant).
+    fn supervise(&mut self, dt: f64) -> Result<()> {
+        let at = self.instant(0.0);
+        let omega = self.oscillator.omega();
+        if let (Some(duration), None) = (self.duration, self.ctx.ending) {
+            let length = self.config.ending_periods * at.period;
+            if at.t >= duration - length {
+                self.ctx.ending = Some(Ending {
+                    start: at.t,
+                    length,
+                });
+            }
+        }
+        let ending = self.ctx.ending.is_some();
+        let mut phase_jump = None;
+        for (d, dof) in self.dofs.iter_mut().enumerate() {
+            let detrended = self.v[d] - dof.goal_velocity(at.period);
+            let threshold = dof.onset_threshold(&self.config, &at);
+            let extremum = match dof.active {
+                ActiveSystem::Startup | ActiveSystem::Transition(_) => {
+                    dof.detector.update(detrended, threshold)
+                }
+                _ => None,
+            };
+            dof.pending = match dof.active {
+                ActiveSystem::Ending => None,
+                _ if ending => Some(ActiveSystem::Ending),
+                ActiveSystem::Startup => {
+                    if let Some((kind, r)) = extremum {
+                        if d == self.reference {
+                            let target = handover_target(
+                                kind,
+                                self.ctx.handover_phase,
+                                self.valley_phase,
+                                at.phase,
+                            );
+                            // The extremum was a fraction r into the last step.
+                            phase_jump = Some(target + omega * dt * (1.0 - r));
+                        }
+                        Some(ActiveSystem::Damped)
+                    } else if at.t >= self.config.fallback_periods * at.period {
+                        Some(ActiveSystem::Damped)
+                    } else {
+                        None
+                    }
+                }
+                ActiveSystem::Damped => dof
+                    .transitions
+                    .get(dof.next_transition)
+                    .filter(|tr| at.phase >= tr.at_phase)
+                    .map(|_| ActiveSystem::Transition(dof.next_transition)),
+                ActiveSystem::Transition(_) => extremum.map(|_| ActiveSystem::Damped),
+            };
+        }
+        if let Some(target) = phase_jump {
+            self.jump_phase(target)?;
+        }
+        for d in 0..self.dofs.len() {
+            if let Some(to) = self.dofs[d].pending.take() {
+                self.switch(d, to)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the canonical phase to `target` and re-matches the accelerations
+    /// of the DOFs that run on it and do not switch now.
+    fn jump_phase(&mut self, target: f64) -> Result<()> {
+        self.oscillator.set_unwrapped_phase(target)?;
+        let [psi, _, _] = &mut self.psi;
+        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        let at = self.instant(0.0);
+        for (d, dof) in self.dofs.iter_mut().enumerate() {
+            if dof.active != ActiveSystem::Startup && dof.pending.is_none() {
+                let state = DofState::new(self.y[d], self.v[d]);
+                dof.match_acceleration(
+                    state,
+                    self.a[d],
+                    &at,
+                    &self.ctx,
+                    &self.psi[0],
+                    &mut self.gauss,
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Switches DOF `d` to `to` with acceleration continuity and records the event.
+    fn switch(&mut self, d: usize, to: ActiveSystem) -> Result<()> {
+        let at = self.instant(0.0);
+        let state = DofState::new(self.y[d], self.v[d]);
+        let a_before = self.a[d];
+        let dof = &mut self.dofs[d];
+        let from = dof.active;
+        if let ActiveSystem::Transition(i) = from
+            && let Some(tr) = dof.transitions.get(i)
+        {
+            dof.goal = tr.new_goal;
+            dof.amplitude = tr.new_amplitude;
+        }
+        if let ActiveSystem::Transition(i) = to {
+            dof.next_transition = i + 1;
+        }
+        dof.active = to;
+        dof.detector = ExtremumDetector::new(state.v - dof.goal_velocity(at.period));
+        dof.match_acceleration(
+            state,
+            a_before,
+            &at,
+            &self.ctx,
+            &self.psi[0],
+            &mut self.gauss,
+        )?;
+        let a_after = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+        self.a[d] = a_after;
+        self.active[d] = to;
+        self.events.push(Event {
+            t: at.t,
+            phase: self.oscillator.phase(),
+            dof: d,
+            from,
+            to,
+            y: state.y,
+            v: state.v,
+            a_before,
+            a_after,
+        });
+        Ok(())
+    }
+
+    /// Requests a new period `T` (s), followed smoothly (first-order filter,
+    /// time constant `0.25 T`); the damped and undamped `tau = T / (2 pi)`, the
+    /// canonical and clock phases follow it.
+    ///
+    /// # Errors
+    /// [`Error::NotPositive`] unless `period` is positive and finite.
+    pub fn set_period(&mut self, period: f64) -> Result<()> {
+        let period = positive(period, "period")?;
+        let tc = self.filter.time_constant(period)?;
+        self.period.set_target(period)?;
+        self.period.set_time_constant(tc)?;
+        self.scale.set_time_constant(tc)?;
+        for dof in &mut self.dofs {
+            dof.shift.set_time_constant(tc)?;
+        }
+        Ok(())
+    }
+
+    /// Requests an amplitude scale `K` (1 = as planned), followed smoothly.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::NegativeAmplitude`].
+    pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
+        let scale = amplitude(scale, "amplitude scale", None)?;
+        Ok(self.scale.set_target(scale)?)
+    }
+
+    /// Requests a shift `D` of every goal of DOF `dof` (start-up, damped,
+    /// transition and final), followed smoothly.
+    ///
+    /// # Errors
+    /// [`Error::UnknownDof`] or [`Error::NonFinite`].
+    pub fn set_goal_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
+        let dofs = self.dofs.len();
+        let shift = finite(shift, "goal shift", Some(dof))?;
+        let d = self
+            .dofs
+            .get_mut(dof)
+            .ok_or(Error::UnknownDof { dof, dofs })?;
+        Ok(d.shift.set_target(shift)?)
+    }
+
+    /// Displaces DOF `dof` by `dy` and `dv` (a perturbation); the active
+    /// system pulls it back.
+    ///
+    /// # Errors
+    /// [`Error::UnknownDof`] or [`Error::NonFinite`].
+    pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
+        if dof >= self.dofs.len() {
+            return Err(Error::UnknownDof {
+                dof,
+                dofs: self.dofs.len(),
+            });
+        }
+        let dy = finite(dy, "perturbation dy", Some(dof))?;
+        let dv = finite(dv, "perturbation dv", Some(dof))?;
+        self.y[dof] += dy;
+        self.v[dof] += dv;
+        self.refresh()
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Time since the start (s).
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Canonical phase, wrapped to `[0, 2 pi)` (rad).
+    pub fn phase(&self) -> f64 {
+        self.oscillator.phase()
+    }
+
+    /// Unwrapped canonical phase (rad).
+    pub fn unwrapped_phase(&self) -> f64 {
+        self.oscillator.unwrapped_phase()
+    }
+
+    /// Unwrapped clock phase `phi_0 + int 2 pi / T dt` of the start-up systems (rad).
+    pub fn clock_phase(&self) -> f64 {
+        self.clock
+    }
+
+    /// Current (filtered) period `T` (s).
+    pub fn period(&self) -> f64 {
+        self.oscillator.period()
+    }
+
+    /// Current (filtered) amplitude scale `K`.
+    pub fn amplitude_scale(&self) -> f64 {
+        self.scale.value()
+    }
+
+    /// Position per DOF.
+    pub fn position(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Velocity per DOF (units/s).
+    pub fn velocity(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// Acceleration per DOF, of the active system at the current state (units/s^2).
+    pub fn acceleration(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// Active system per DOF.
+    pub fn active(&self) -> &[ActiveSystem] {
+        &self.active
+    }
+
+    /// Every switch so far, in order.
+    pub fn events(&self) -> &[Event] {
+        self.events.events()
+    }
+
+    /// Switches not recorded because the event buffer was full.
+    pub fn dropped_events(&self) -> usize {
+        self.events.dropped()
+    }
+
+    /// The integrator in use.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// The damped system (gains `alpha`, `beta`).
+    pub fn system(&self) -> DampedSystem {
+        self.system
+    }
+}
+
+/// Validates the schedule parameters.
+fn validate_switching(config: &SwitchingConfig) -> Result<SwitchingConfig> {
+    let onset = config.onset_fraction;
+    if !(onset.is_finite() && (0.0..1.0).contains(&onset)) {
+        return Err(Error::InvalidOnsetFraction { value: onset });
+    }
+    positive(config.fallback_periods, "fallback_periods")?;
+    positive(config.blend_periods, "blend_periods")?;
+    positive(config.ending_periods, "ending_periods")?;
+    Ok(config.clone())
+}
