@@ -641,6 +641,8 @@ impl Supervisor {
                     &mut self.gauss,
                 )?;
             }
+            let state = DofState::new(self.y[d], self.v[d]);
+            self.a[d] = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
         }
         Ok(())
     }
