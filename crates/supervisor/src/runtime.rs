@@ -20,6 +20,12 @@ use crate::{
 /// transition, ending, and one for a fallback per DOF).
 const EVENT_SLACK: usize = 8;
 
+/// The ending's fade of forcing and goal is over this many time constants
+/// `2 tau / alpha` of the damped system (its double root `-alpha / (2 tau)`)
+/// before the requested duration: the remaining lag then decays to
+/// `(1 + 8) e^-8 = 0.3 %` of its value at the end of the fade.
+const SETTLE_TIME_CONSTANTS: f64 = 8.0;
+
 /// An undamped system (eq. 7) with its Gaussian basis (eq. 9), validated.
 #[derive(Debug, Clone)]
 struct Undamped {
@@ -278,7 +284,11 @@ impl Dof {
 /// `g(phi) = goal + goal_per_cycle (phi - phi_handover) / (2 pi)` and
 /// `g' = goal_per_cycle / T`; [`ActiveSystem::Transition`] from each
 /// transition's `at_phase` to the next extremum; [`ActiveSystem::Ending`]
-/// over the last `ending_periods * T` of `duration`.
+/// for the end of `duration`: the forcing term fades out
+/// (`(1 - smoothstep)`) and the goal moves to the final position
+/// (smoothstep) over `ending_periods * T`, finishing `16 tau / alpha`
+/// (eight time constants of the damped system) before `duration`, so the DOF
+/// is at rest at the final position at `duration`.
 ///
 /// At every switch the new system's goal gets the offset that makes its
 /// acceleration equal the old one's at that state (for the damped system
@@ -563,7 +573,10 @@ impl Supervisor {
         let omega = self.oscillator.omega();
         if let (Some(duration), None) = (self.duration, self.ctx.ending) {
             let length = self.config.ending_periods * at.period;
-            if at.t >= duration - length {
+            // The fade ends `SETTLE_TIME_CONSTANTS` damped time constants
+            // `2 tau / alpha` before `duration`, so the DOFs are at rest then.
+            let settle = SETTLE_TIME_CONSTANTS * 2.0 * (at.period / TAU) / self.system.alpha();
+            if at.t >= duration - length - settle {
                 self.ctx.ending = Some(Ending {
                     start: at.t,
                     length,

@@ -36,17 +36,27 @@ fn start_at_top_hands_over_at_first_valley_and_stays_on_the_cosine() {
     let events = sup.events();
     assert_eq!(events.len(), 1, "{events:?}");
     let e = events[0];
-    assert_eq!((e.from, e.to, e.dof), (ActiveSystem::Startup, ActiveSystem::Damped, 0));
+    assert_eq!(
+        (e.from, e.to, e.dof),
+        (ActiveSystem::Startup, ActiveSystem::Damped, 0)
+    );
     assert!((e.t - T / 2.0).abs() <= 1.5 * DT, "hand-over at {} s", e.t);
     // Phase set to the demos' valley phase, advanced by the sub-step remainder.
-    assert!((e.phase - PI).abs() <= 2.0 * omega() * DT, "phase {}", e.phase);
+    assert!(
+        (e.phase - PI).abs() <= 2.0 * omega() * DT,
+        "phase {}",
+        e.phase
+    );
     let a_max = A * omega() * omega();
     let jump = (e.a_after - e.a_before).abs();
     assert!(jump <= 1e-9 * a_max, "acceleration jump {jump}");
     let step_jump = max_acc_jump(&samples, e.t - 0.01, e.t + 0.01);
     assert!(step_jump <= 0.25 * a_max, "{step_jump}");
     let err = cosine_error(&samples, 0.0);
-    eprintln!("exact start: hand-over t = {} s, |da| = {jump:e}, max |da| per step {step_jump:e} (a_max {a_max:e}), max cosine error {err:e}", e.t);
+    eprintln!(
+        "exact start: hand-over t = {} s, |da| = {jump:e}, max |da| per step {step_jump:e} (a_max {a_max:e}), max cosine error {err:e}",
+        e.t
+    );
     // Semi-implicit Euler: phase error O(omega dt) per period, times A.
     assert!(err < 2e-3 * A, "{err}");
     assert_eq!(sup.active(), &[ActiveSystem::Damped]);
@@ -76,9 +86,15 @@ fn off_cycle_start_up_hands_over_smoothly_and_converges() {
         .windows(2)
         .filter(|w| (w[0].t - e.t).abs() < 0.01)
         .fold((0.0_f64, 0.0_f64), |(dy, dv), w| {
-            (dy.max((w[1].y - w[0].y).abs()), dv.max((w[1].v - w[0].v).abs()))
+            (
+                dy.max((w[1].y - w[0].y).abs()),
+                dv.max((w[1].v - w[0].v).abs()),
+            )
         });
-    assert!(dy <= 1.1 * A * omega() * DT && dv <= 2.0 * a_max * DT, "{dy} {dv}");
+    assert!(
+        dy <= 1.1 * A * omega() * DT && dv <= 2.0 * a_max * DT,
+        "{dy} {dv}"
+    );
     let err_late = cosine_error(&samples, 3.0 * T);
     eprintln!(
         "off-cycle start: |da| at switch {jump:e}, max |da| per step {step_jump:e}, naive jump {naive:e} (a_max {a_max:e}), error after 3 T {err_late:e}"
@@ -93,9 +109,16 @@ fn fallback_switches_a_start_up_that_never_moves() {
     let mut sup = Supervisor::new(&plan, T, &[DofState::at_rest(B)], None).unwrap();
     let samples = run(&mut sup, 0, DT, (6.0 * T / DT) as usize);
     let e = sup.events()[0];
-    assert_eq!((e.from, e.to), (ActiveSystem::Startup, ActiveSystem::Damped));
+    assert_eq!(
+        (e.from, e.to),
+        (ActiveSystem::Startup, ActiveSystem::Damped)
+    );
     let fallback = plan.switching.fallback_periods * T;
-    assert!(e.t >= fallback - 1e-9 && e.t <= fallback + 1.5 * DT, "{}", e.t);
+    assert!(
+        e.t >= fallback - 1e-9 && e.t <= fallback + 1.5 * DT,
+        "{}",
+        e.t
+    );
     // The phase is not touched by a fallback: the clock's 3 pi.
     assert!((e.phase - PI).abs() < 2.0 * omega() * DT, "{}", e.phase);
     assert!((e.a_after - e.a_before).abs() < 1e-12 && e.y.to_bits() == B.to_bits());
@@ -109,7 +132,10 @@ fn rk4_follows_the_cosine_closer_than_semi_implicit_euler() {
     let plan = plan(vec![cosine_dof(&basis(), B, A, 0.0)]);
     let dt = 0.005;
     let mut errors = [0.0; 2];
-    for (k, integrator) in [Integrator::SemiImplicitEuler, Integrator::Rk4].into_iter().enumerate() {
+    for (k, integrator) in [Integrator::SemiImplicitEuler, Integrator::Rk4]
+        .into_iter()
+        .enumerate()
+    {
         let mut sup = Supervisor::new(&plan, T, &[DofState::at_rest(B + A)], None)
             .unwrap()
             .with_integrator(integrator);
@@ -117,7 +143,10 @@ fn rk4_follows_the_cosine_closer_than_semi_implicit_euler() {
         assert_eq!(sup.events().len(), 1);
         errors[k] = cosine_error(&samples, 0.0);
     }
-    eprintln!("dt {dt}: SIE error {:e}, RK4 error {:e}", errors[0], errors[1]);
+    eprintln!(
+        "dt {dt}: SIE error {:e}, RK4 error {:e}",
+        errors[0], errors[1]
+    );
     assert!(errors[1] < 0.2 * errors[0], "{errors:?}");
 }
 
@@ -125,7 +154,10 @@ fn rk4_follows_the_cosine_closer_than_semi_implicit_euler() {
 fn only_the_reference_sets_the_phase_and_other_dofs_keep_their_start_up() {
     // DOF 0 (reference) starts at the top: valley at T / 2. DOF 1 starts at
     // its spring's goal at rest: it falls back at 1.5 T.
-    let mut plan = plan(vec![cosine_dof(&basis(), B, A, 0.0), cosine_dof(&basis(), -1.0, 0.5, 0.0)]);
+    let mut plan = plan(vec![
+        cosine_dof(&basis(), B, A, 0.0),
+        cosine_dof(&basis(), -1.0, 0.5, 0.0),
+    ]);
     // The demos' valley is 0.3 rad later than the clock's: the canonical phase jumps.
     plan.handover_phase = PI + 0.3;
     plan.valley_phase = PI + 0.3;
@@ -148,7 +180,10 @@ fn only_the_reference_sets_the_phase_and_other_dofs_keep_their_start_up() {
 fn phase_jump_keeps_a_damped_non_reference_dof_smooth() {
     // DOF 1 starts a quarter stroke past the top: valley at 3 T / 8, before
     // the reference's at T / 2, whose phase jump (0.3 rad) it must not feel.
-    let mut plan = plan(vec![cosine_dof(&basis(), B, A, 0.0), cosine_dof(&basis(), B, A, 0.0)]);
+    let mut plan = plan(vec![
+        cosine_dof(&basis(), B, A, 0.0),
+        cosine_dof(&basis(), B, A, 0.0),
+    ]);
     plan.handover_phase = PI + 0.3;
     plan.valley_phase = PI + 0.3;
     let th = PI / 4.0;
@@ -161,12 +196,18 @@ fn phase_jump_keeps_a_damped_non_reference_dof_smooth() {
     let events = sup.events();
     assert_eq!(events.len(), 2, "{events:?}");
     assert_eq!((events[0].dof, events[1].dof), (1, 0));
-    assert!((events[0].t - 3.0 * T / 8.0).abs() < 1.5 * DT, "{}", events[0].t);
+    assert!(
+        (events[0].t - 3.0 * T / 8.0).abs() < 1.5 * DT,
+        "{}",
+        events[0].t
+    );
     let t_jump = events[1].t;
     let a_max = A * omega() * omega();
     let at_jump = max_acc_jump(&samples, t_jump - 1.5 * DT, t_jump + 1.5 * DT);
     let typical = max_acc_jump(&samples, t_jump - 0.05, t_jump - 0.01);
-    eprintln!("phase jump: DOF 1 |da| over the jump step {at_jump:e}, typical per step {typical:e}");
+    eprintln!(
+        "phase jump: DOF 1 |da| over the jump step {at_jump:e}, typical per step {typical:e}"
+    );
     // Only the jerk changes (the forcing rate at the new phase): the
     // acceleration moves by a few per cent of its range, not by alpha beta
     // Delta f (about 4 a_max here without re-matching the offset).

@@ -39,7 +39,9 @@ pub fn undamped_weights(
 ) -> Vec<f64> {
     let basis = GaussianBasis::new(config.clone(), s0, s1).unwrap();
     let n = 2000;
-    let phases: Vec<f64> = (0..=n).map(|j| s0 + (s1 - s0) * j as f64 / n as f64).collect();
+    let phases: Vec<f64> = (0..=n)
+        .map(|j| s0 + (s1 - s0) * j as f64 / n as f64)
+        .collect();
     let targets: Vec<f64> = phases
         .iter()
         .map(|&p| {
