@@ -1,5 +1,5 @@
 //! Hand-built plans for analytic motions.
-#![allow(dead_code, unreachable_pub, missing_docs)]
+#![allow(dead_code, unreachable_pub, missing_docs, clippy::unwrap_used)]
 
 use std::f64::consts::{PI, TAU};
 
