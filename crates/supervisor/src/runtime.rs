@@ -154,6 +154,9 @@ struct Dof {
     offset: f64,
     offset_start: f64,
     detector: ExtremumDetector,
+    /// The drive at the current instant (set with the current acceleration;
+    /// reused by the next step's first evaluation).
+    current: Option<Drive>,
 }
 
 impl Dof {
@@ -220,9 +223,10 @@ impl Dof {
         self.offset * (1.0 - smoothstep((at.t - self.offset_start) / length))
     }
 
-    /// Acceleration of the active system at `state`.
-    fn acceleration(
-        &self,
+    /// Acceleration of the active system at `state` at the current instant
+    /// `at`; its drive is kept for the next step's first evaluation.
+    fn current_acceleration(
+        &mut self,
         state: DofState,
         at: &Instant,
         ctx: &Context,
@@ -230,6 +234,7 @@ impl Dof {
         scratch: &mut [f64],
     ) -> Result<f64> {
         let d = self.drive(at, ctx, psi, scratch)?;
+        self.current = Some(d);
         let tau = at.period / TAU;
         Ok(d.kind.acceleration(
             state,
@@ -426,6 +431,7 @@ impl Supervisor {
                 offset: 0.0,
                 offset_start: 0.0,
                 detector: ExtremumDetector::new(s.v - goal_per_cycle / period),
+                current: None,
             });
         }
         let capacity = dofs
@@ -518,7 +524,10 @@ impl Supervisor {
             let mut drives = [None; 3];
             for (k, slot) in drives.iter_mut().enumerate().take(evaluations) {
                 let at = &instants[k];
-                let drive = dof.drive(at, &self.ctx, &self.psi[k], &mut self.gauss)?;
+                let drive = match (k, dof.current) {
+                    (0, Some(drive)) => drive,
+                    _ => dof.drive(at, &self.ctx, &self.psi[k], &mut self.gauss)?,
+                };
                 *slot = Some((drive, dof.offset_at(at, &self.ctx)));
             }
             let mut state = DofState::new(self.y[d], self.v[d]);
@@ -559,9 +568,10 @@ impl Supervisor {
         let [psi, _, _] = &mut self.psi;
         self.basis.normalized_into(self.oscillator.phase(), psi)?;
         let at = self.instant(0.0);
-        for (d, dof) in self.dofs.iter().enumerate() {
+        for (d, dof) in self.dofs.iter_mut().enumerate() {
             let state = DofState::new(self.y[d], self.v[d]);
-            self.a[d] = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+            self.a[d] =
+                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -655,7 +665,8 @@ impl Supervisor {
                 )?;
             }
             let state = DofState::new(self.y[d], self.v[d]);
-            self.a[d] = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+            self.a[d] =
+                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -686,7 +697,8 @@ impl Supervisor {
             &self.psi[0],
             &mut self.gauss,
         )?;
-        let a_after = dof.acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+        let a_after =
+            dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
         self.a[d] = a_after;
         self.active[d] = to;
         self.events.push(Event {
