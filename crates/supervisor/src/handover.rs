@@ -140,3 +140,39 @@ impl Kind {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use super::*;
+
+    #[test]
+    fn same_kind_maps_to_the_demos_phase_other_kind_to_the_nearest_branch() {
+        // Demos hand over at a valley at 3 pi (valleys at pi).
+        assert!((handover_target(Extremum::Valley, 3.0 * PI, PI, 0.4) - 3.0 * PI).abs() < 1e-15);
+        // A peak near canonical phase 2 pi + 0.3 maps to 2 pi.
+        let p = handover_target(Extremum::Peak, 3.0 * PI, PI, TAU + 0.3);
+        assert!((p - TAU).abs() < 1e-12, "{p}");
+        // Demos hand over at a peak (4 pi); a valley near -2.9 maps to -pi.
+        let v = handover_target(Extremum::Valley, 4.0 * PI, 2.5, -2.9);
+        assert!((v - (2.5 - TAU)).abs() < 1e-12, "{v}");
+        assert!((handover_target(Extremum::Peak, 4.0 * PI, 2.5, 0.0) - 4.0 * PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn detector_needs_onset_before_a_sign_change_counts() {
+        let mut d = ExtremumDetector::new(0.0);
+        // Small wiggles below the threshold of 1 never count.
+        for v in [0.5, -0.5, 0.5, -0.5] {
+            assert_eq!(d.update(v, 1.0), None);
+        }
+        assert_eq!(d.update(2.0, 1.0), None); // onset, no sign change counted yet
+        let (kind, r) = d.update(-2.0, 1.0).unwrap();
+        assert_eq!(kind, Extremum::Peak);
+        assert!((r - 0.5).abs() < 1e-15);
+        let (kind, r) = d.update(1.0, 1.0).unwrap();
+        assert_eq!(kind, Extremum::Valley);
+        assert!((r - 2.0 / 3.0).abs() < 1e-15);
+    }
+}

@@ -305,6 +305,16 @@ impl Dof {
 ///
 /// An amplitude scale `K` multiplies every forcing term and moves the damped
 /// (peak-level) goal by `(K - 1) A`, so the stroke keeps its mid-level.
+///
+/// Schedule details: a transition starts only from [`ActiveSystem::Damped`]
+/// (one whose `at_phase` passes while the DOF is still in start-up starts at
+/// its first damped step); after it, `new_goal` replaces the plan's damped
+/// `goal` in `g(phi)` (same anchor `phi_handover`) and `new_amplitude` its
+/// `A`. The ending overrides whatever runs when it begins. Switches are
+/// decided after each step on the new state, so an extremum is found at the
+/// first sample past it; the reference DOF's phase is set to the demos'
+/// phase plus `omega` times the time since the linearly interpolated zero
+/// crossing.
 #[derive(Debug, Clone)]
 pub struct Supervisor {
     system: DampedSystem,
