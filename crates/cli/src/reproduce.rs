@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
-use cyclic_dmp::{Model, ReproductionSpec};
+use clap::ValueEnum;
+
+use cyclic_dmp::{Model, ReproductionSpec, Scheme};
 
 use crate::common::{emit, write_file};
 
@@ -34,6 +36,22 @@ pub(crate) struct Args {
     /// Start position per coordinate, comma separated (default: mean initial state).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     start: Option<Vec<f64>>,
+    /// `switching`: undamped start-up, damped cycles, smooth hand-over (adds
+    /// a `NAME_system` column per coordinate); `damped`: eq. 2 alone.
+    #[arg(long, value_enum, default_value_t = SchemeArg::Switching)]
+    scheme: SchemeArg,
+    /// Write every switch (time, phase, DOF, from, to, state) as JSON here.
+    #[arg(long)]
+    events: Option<PathBuf>,
+}
+
+/// Reproduction schemes.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum SchemeArg {
+    /// Switching supervisor (the paper's Section IV).
+    Switching,
+    /// The damped system alone (Sections II-III).
+    Damped,
 }
 
 pub(crate) fn run(args: &Args) -> Result<()> {
@@ -45,12 +63,33 @@ pub(crate) fn run(args: &Args) -> Result<()> {
         amplitude_scale: args.amplitude_scale,
         baseline_shift: args.baseline_shift,
         start: args.start.clone(),
+        scheme: match args.scheme {
+            SchemeArg::Switching => Scheme::Switching,
+            SchemeArg::Damped => Scheme::Damped,
+        },
         ..ReproductionSpec::default()
     };
     let out = model.reproduce(&spec)?;
     let mut csv = Vec::new();
     out.write_csv(&mut csv).context("formatting the CSV")?;
     write_file(&args.output, &csv)?;
+    if let Some(path) = &args.events {
+        let events: Vec<serde_json::Value> = out
+            .events
+            .iter()
+            .map(|e| {
+                serde_json::json!({
+                    "t": e.t,
+                    "phase": e.phase,
+                    "dof": out.names[e.dof],
+                    "from": e.from,
+                    "to": e.to,
+                    "state": {"y": e.y, "v": e.v, "a_before": e.a_before, "a_after": e.a_after},
+                })
+            })
+            .collect();
+        write_file(path, serde_json::to_string_pretty(&events)?.as_bytes())?;
+    }
     emit(&format!(
         "wrote {} samples ({:.3} s at period {:.3} s) to {}",
         out.t.len(),

@@ -19,6 +19,9 @@ pub enum Error {
     /// A dynamical-system parameter is invalid.
     #[error(transparent)]
     Dynamics(#[from] cyclic_dynamics::Error),
+    /// The switching supervisor rejected its plan or a setting.
+    #[error(transparent)]
+    Supervisor(#[from] cyclic_supervisor::Error),
     /// A demonstration has too few cycles of its reference coordinate.
     #[error(
         "demo {demo} ({source_name}): reference `{reference}` has {found} cycles, need at least {required}"

@@ -273,7 +273,11 @@ fn median_dt(set: &SetAnalysis) -> f64 {
         .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
         .collect();
     dt.sort_by(f64::total_cmp);
-    dt[dt.len() / 2]
+    // Time stamps written with a few decimals give steps like
+    // 0.009999999999999787; keep 12 significant digits.
+    let raw = dt[dt.len() / 2];
+    let scale = 10f64.powi(11 - raw.log10().floor() as i32);
+    (raw * scale).round() / scale
 }
 
 fn demo_summaries(set: &SetAnalysis) -> Vec<DemoSummary> {

@@ -36,7 +36,7 @@ pub use crate::{
     learner::Learner,
     model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats, write_atomically},
     prepare::{DemoAnalysis, SetAnalysis, analyze_set},
-    reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec},
-    runner::{Runner, Sample},
+    reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec, system_label},
+    runner::{Runner, Sample, Scheme},
     switching::SwitchingLearnConfig,
 };

@@ -5,10 +5,11 @@ use std::io::Write;
 use serde::{Deserialize, Serialize};
 
 use cyclic_dynamics::Integrator;
+use cyclic_supervisor::{ActiveSystem, Event};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
-use crate::runner::Runner;
+use crate::runner::{Runner, Scheme};
 
 /// Most samples one batch reproduction may hold (about 80 MB for 3 DOFs).
 pub const MAX_SAMPLES: usize = 1 << 22;
@@ -24,6 +25,7 @@ pub const MAX_SAMPLES: usize = 1 << 22;
 /// | `baseline_shift` | `0` for every DOF (demo units) |
 /// | `start` | mean initial state of the demonstrations |
 /// | `integrator` | semi-implicit Euler |
+/// | `scheme` | switching supervisor |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReproductionSpec {
@@ -43,6 +45,8 @@ pub struct ReproductionSpec {
     pub start: Option<Vec<f64>>,
     /// Integrator.
     pub integrator: Integrator,
+    /// Switching supervisor (default) or the damped system alone.
+    pub scheme: Scheme,
 }
 
 impl Default for ReproductionSpec {
@@ -55,6 +59,7 @@ impl Default for ReproductionSpec {
             baseline_shift: 0.0,
             start: None,
             integrator: Integrator::default(),
+            scheme: Scheme::default(),
         }
     }
 }
@@ -70,6 +75,9 @@ pub(crate) struct ResolvedSpec {
     pub(crate) start: Vec<f64>,
     pub(crate) start_velocity: Vec<f64>,
     pub(crate) integrator: Integrator,
+    pub(crate) scheme: Scheme,
+    /// When the switching scheme brings the motion to rest (s).
+    pub(crate) end_at: Option<f64>,
 }
 
 impl ReproductionSpec {
@@ -138,6 +146,8 @@ impl ReproductionSpec {
             start,
             start_velocity,
             integrator: self.integrator,
+            scheme: self.scheme,
+            end_at: self.duration.map(|_| duration),
         })
     }
 }
@@ -160,14 +170,25 @@ pub struct Reproduction {
     pub acceleration: Vec<Vec<f64>>,
     /// The period used (s).
     pub period: f64,
+    /// Per DOF and sample, the system that drove it (switching scheme only).
+    pub system: Option<Vec<Vec<ActiveSystem>>>,
+    /// Every switch (switching scheme only).
+    pub events: Vec<Event>,
 }
 
 impl Reproduction {
-    /// Writes CSV: `t,phase`, then `NAME,NAME_vel,NAME_acc` per coordinate.
+    /// Writes CSV: `t,phase`, then `NAME,NAME_vel,NAME_acc` per coordinate,
+    /// and for the switching scheme `NAME_system` (`undamped` or `damped`)
+    /// per coordinate after those.
     pub fn write_csv<W: Write>(&self, mut out: W) -> std::io::Result<()> {
         write!(out, "t,phase")?;
         for n in &self.names {
             write!(out, ",{n},{n}_vel,{n}_acc")?;
+        }
+        if self.system.is_some() {
+            for n in &self.names {
+                write!(out, ",{n}_system")?;
+            }
         }
         writeln!(out)?;
         for j in 0..self.t.len() {
@@ -178,6 +199,11 @@ impl Reproduction {
                     ",{},{},{}",
                     self.position[d][j], self.velocity[d][j], self.acceleration[d][j]
                 )?;
+            }
+            if let Some(system) = &self.system {
+                for column in system {
+                    write!(out, ",{}", system_label(column[j]))?;
+                }
             }
             writeln!(out)?;
         }
@@ -203,8 +229,12 @@ impl Model {
                 reason: "too many samples for one batch reproduction (use the runner)",
             });
         }
+        // A batch reproduction always has an end: the switching scheme
+        // brings the motion to rest there.
+        let resolved = ResolvedSpec { end_at: Some(resolved.duration), ..resolved };
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
+        let switching = runner.active().is_some();
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),
             t: Vec::with_capacity(steps + 1),
@@ -213,8 +243,14 @@ impl Model {
             velocity: vec![Vec::with_capacity(steps + 1); n],
             acceleration: vec![Vec::with_capacity(steps + 1); n],
             period: resolved.period,
+            system: switching.then(|| vec![Vec::with_capacity(steps + 1); n]),
+            events: Vec::new(),
         };
-        let mut record = |s: crate::runner::Sample<'_>, j: usize| {
+        for j in 0..=steps {
+            if j > 0 {
+                runner.step(resolved.dt)?;
+            }
+            let s = runner.current();
             out.t.push(j as f64 * resolved.dt);
             out.phase.push(s.phase);
             for d in 0..n {
@@ -222,11 +258,22 @@ impl Model {
                 out.velocity[d].push(s.velocity[d]);
                 out.acceleration[d].push(s.acceleration[d]);
             }
-        };
-        record(runner.current(), 0);
-        for j in 1..=steps {
-            record(runner.step(resolved.dt)?, j);
+            if let (Some(system), Some(active)) = (out.system.as_mut(), runner.active()) {
+                for (column, &a) in system.iter_mut().zip(active) {
+                    column.push(a);
+                }
+            }
         }
+        out.events = runner.events().to_vec();
         Ok(out)
+    }
+}
+
+/// The CSV label of a driving system: the undamped start-up and transition
+/// systems are `undamped`; the damped system and its ending are `damped`.
+pub fn system_label(a: ActiveSystem) -> &'static str {
+    match a {
+        ActiveSystem::Startup | ActiveSystem::Transition(_) => "undamped",
+        _ => "damped",
     }
 }

@@ -16,6 +16,8 @@ use cyclic_dynamics::{
     TransformationSystem,
 };
 
+use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
+
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
 use crate::reproduce::ResolvedSpec;
@@ -36,8 +38,156 @@ pub struct Sample<'a> {
 }
 
 /// Steps a [`Model`] in real time. Built by [`Model::runner`].
+///
+/// With [`Scheme::Switching`] (the default) the switching supervisor of the
+/// paper's Section IV drives every DOF: an undamped start-up system, the
+/// damped system for the steady cycles, smooth hand-overs, and the ending;
+/// with [`Scheme::Damped`] the damped system of eq. 2 runs alone from the
+/// start (Sections II-III).
 #[derive(Debug, Clone)]
 pub struct Runner {
+    inner: Inner,
+}
+
+#[derive(Debug, Clone)]
+enum Inner {
+    Damped(Box<DampedRunner>),
+    Switching(Box<Supervisor>),
+}
+
+/// Which dynamical systems reproduce the model.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// Undamped start-up, damped steady cycles, smooth hand-over (Section IV).
+    #[default]
+    Switching,
+    /// The damped system of eq. 2 alone, goal at the baseline (Sections II-III).
+    Damped,
+}
+
+impl Runner {
+    pub(crate) fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
+        let inner = match spec.scheme {
+            Scheme::Damped => Inner::Damped(Box::new(DampedRunner::new(model, spec)?)),
+            Scheme::Switching => {
+                let plan = model.plan();
+                let start: Vec<DofState> =
+                    spec.start.iter().zip(&spec.start_velocity).map(|(&y, &v)| DofState::new(y, v)).collect();
+                let mut sup = Supervisor::new(plan, spec.period, &start, spec.end_at)?.with_integrator(spec.integrator);
+                sup.set_amplitude_scale(spec.amplitude_scale)?;
+                for (d, &shift) in spec.baseline_shift.iter().enumerate() {
+                    if shift != 0.0 {
+                        sup.set_goal_shift(d, shift)?;
+                    }
+                }
+                Inner::Switching(Box::new(sup))
+            }
+        };
+        Ok(Self { inner })
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        match &self.inner {
+            Inner::Damped(r) => r.n_dofs(),
+            Inner::Switching(s) => s.n_dofs(),
+        }
+    }
+
+    /// The current sample (the state before the next step).
+    pub fn current(&self) -> Sample<'_> {
+        match &self.inner {
+            Inner::Damped(r) => r.current(),
+            Inner::Switching(s) => Sample {
+                t: s.t(),
+                phase: s.phase(),
+                position: s.position(),
+                velocity: s.velocity(),
+                acceleration: s.acceleration(),
+            },
+        }
+    }
+
+    /// Advances by `dt` seconds and returns the new sample. Never allocates.
+    pub fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
+        match &mut self.inner {
+            Inner::Damped(r) => {
+                r.step(dt)?;
+            }
+            Inner::Switching(s) => s.step(dt)?,
+        }
+        Ok(self.current())
+    }
+
+    /// The system driving each DOF now (`None` for [`Scheme::Damped`]).
+    pub fn active(&self) -> Option<&[ActiveSystem]> {
+        match &self.inner {
+            Inner::Damped(_) => None,
+            Inner::Switching(s) => Some(s.active()),
+        }
+    }
+
+    /// Every switch so far (empty for [`Scheme::Damped`]).
+    pub fn events(&self) -> &[Event] {
+        match &self.inner {
+            Inner::Damped(_) => &[],
+            Inner::Switching(s) => s.events(),
+        }
+    }
+
+    /// Requests a new period (s); followed smoothly within about a period.
+    pub fn set_period(&mut self, period: f64) -> Result<()> {
+        match &mut self.inner {
+            Inner::Damped(r) => r.set_period(period),
+            Inner::Switching(s) => Ok(s.set_period(positive_spec("period", period)?)?),
+        }
+    }
+
+    /// Requests a new amplitude scale `K` (1 = as demonstrated).
+    pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
+        if !scale.is_finite() || scale < 0.0 {
+            return Err(Error::InvalidSpec { name: "amplitude scale", value: scale, reason: "must be finite and non-negative" });
+        }
+        match &mut self.inner {
+            Inner::Damped(r) => r.set_amplitude_scale(scale),
+            Inner::Switching(s) => Ok(s.set_amplitude_scale(scale)?),
+        }
+    }
+
+    /// Requests a shift of DOF `dof`'s baseline (demo units) relative to
+    /// the learned one.
+    pub fn set_baseline_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
+        if dof >= self.n_dofs() {
+            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.n_dofs())));
+        }
+        if !shift.is_finite() {
+            return Err(Error::InvalidSpec { name: "baseline shift", value: shift, reason: "must be finite" });
+        }
+        match &mut self.inner {
+            Inner::Damped(r) => r.set_baseline_shift(dof, shift),
+            Inner::Switching(s) => Ok(s.set_goal_shift(dof, shift)?),
+        }
+    }
+
+    /// Displaces DOF `dof`'s state by `dy` and `dv` (a perturbation).
+    pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
+        if dof >= self.n_dofs() {
+            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.n_dofs())));
+        }
+        if !dy.is_finite() || !dv.is_finite() {
+            return Err(Error::InvalidSpec { name: "perturbation", value: if dy.is_finite() { dv } else { dy }, reason: "must be finite" });
+        }
+        match &mut self.inner {
+            Inner::Damped(r) => r.perturb(dof, dy, dv),
+            Inner::Switching(s) => Ok(s.perturb(dof, dy, dv)?),
+        }
+    }
+}
+
+/// The damped system of eq. 2 alone.
+#[derive(Debug, Clone)]
+struct DampedRunner {
     basis: VonMisesBasis,
     n_kernels: usize,
     /// Weights, DOF-major: `weights[d * n_kernels + i]`.
@@ -49,6 +199,8 @@ pub struct Runner {
     period: ParameterFilter,
     scale: ParameterFilter,
     goal: Vec<ParameterFilter>,
+    /// The learned goals, before any baseline shift.
+    base_goal: Vec<f64>,
     filter: FilterConfig,
     y: Vec<f64>,
     v: Vec<f64>,
@@ -62,8 +214,8 @@ pub struct Runner {
     t: f64,
 }
 
-impl Runner {
-    pub(crate) fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
+impl DampedRunner {
+    fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
         let n_dofs = model.dofs().len();
         let basis = VonMisesBasis::new(model.config().basis.clone())?;
         let n_kernels = basis.n_kernels();
@@ -89,6 +241,7 @@ impl Runner {
             period: ParameterFilter::new(spec.period, tc)?,
             scale: ParameterFilter::new(spec.amplitude_scale, tc)?,
             goal,
+            base_goal: model.dofs().iter().map(|d| d.goal).collect(),
             filter,
             y: spec.start.clone(),
             v: spec.start_velocity.clone(),
@@ -105,12 +258,12 @@ impl Runner {
     }
 
     /// Number of DOFs.
-    pub fn n_dofs(&self) -> usize {
+    fn n_dofs(&self) -> usize {
         self.y.len()
     }
 
     /// The current sample (the state before the next step).
-    pub fn current(&self) -> Sample<'_> {
+    fn current(&self) -> Sample<'_> {
         Sample {
             t: self.t,
             phase: self.oscillator.phase(),
@@ -121,7 +274,7 @@ impl Runner {
     }
 
     /// Advances by `dt` seconds and returns the new sample. Never allocates.
-    pub fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
+    fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
         let dt = positive_spec("dt", dt)?;
         let tau = self.oscillator.tau();
         if self.integrator == Integrator::Rk4 {
@@ -181,7 +334,7 @@ impl Runner {
     }
 
     /// Requests a new period (s); followed smoothly within about a period.
-    pub fn set_period(&mut self, period: f64) -> Result<()> {
+    fn set_period(&mut self, period: f64) -> Result<()> {
         let period = positive_spec("period", period)?;
         self.period.set_target(period)?;
         let tc = self.filter.time_constant(period)?;
@@ -193,55 +346,15 @@ impl Runner {
         Ok(())
     }
 
-    /// Requests a new amplitude scale `K` (1 = as demonstrated).
-    pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
-        if !scale.is_finite() || scale < 0.0 {
-            return Err(Error::InvalidSpec {
-                name: "amplitude scale",
-                value: scale,
-                reason: "must be finite and non-negative",
-            });
-        }
+    fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
         Ok(self.scale.set_target(scale)?)
     }
 
-    /// Requests a new goal (baseline) for DOF `dof`.
-    pub fn set_goal(&mut self, dof: usize, goal: f64) -> Result<()> {
-        let n = self.goal.len();
-        let filter = self
-            .goal
-            .get_mut(dof)
-            .ok_or_else(|| Error::UnknownDof(format!("{dof} (the model has {n})")))?;
-        if !goal.is_finite() {
-            return Err(Error::InvalidSpec {
-                name: "goal",
-                value: goal,
-                reason: "must be finite",
-            });
-        }
-        Ok(filter.set_target(goal)?)
+    fn set_baseline_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
+        Ok(self.goal[dof].set_target(self.base_goal[dof] + shift)?)
     }
 
-    /// The goal DOF `dof` is heading to.
-    pub fn goal(&self, dof: usize) -> Option<f64> {
-        self.goal.get(dof).map(ParameterFilter::target)
-    }
-
-    /// Displaces DOF `dof`'s state by `dy` and `dv` (a perturbation).
-    pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
-        if dof >= self.y.len() {
-            return Err(Error::UnknownDof(format!(
-                "{dof} (the model has {})",
-                self.y.len()
-            )));
-        }
-        if !dy.is_finite() || !dv.is_finite() {
-            return Err(Error::InvalidSpec {
-                name: "perturbation",
-                value: if dy.is_finite() { dv } else { dy },
-                reason: "must be finite",
-            });
-        }
+    fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
         self.y[dof] += dy;
         self.v[dof] += dv;
         self.refresh()
