@@ -6,6 +6,7 @@
 
 mod analyze;
 mod common;
+mod evaluate;
 mod learn;
 mod reproduce;
 
@@ -31,6 +32,8 @@ enum Command {
     Learn(learn::Args),
     /// Reproduce a learned model as CSV.
     Reproduce(reproduce::Args),
+    /// Run the paper's experiments E1-E4 on demonstrations and print the metrics.
+    Evaluate(evaluate::Args),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze::run(&args),
         Command::Learn(args) => learn::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Evaluate(args) => evaluate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

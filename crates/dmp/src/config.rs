@@ -23,6 +23,7 @@ use crate::switching::SwitchingLearnConfig;
 /// | `reference` | `None`: largest detrended cyclic amplitude | phase reference coordinate |
 /// | `min_cycles` | 2 | fewest complete reference cycles per demonstration |
 /// | `switching` | 50 Gaussians, DESIGN.md schedule | start-up system and supervisor |
+/// | `baseline` | auto: line through the peaks where they drift | goal of the damped scheme |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LearnerConfig {
@@ -46,6 +47,27 @@ pub struct LearnerConfig {
     pub min_cycles: usize,
     /// The switching scheme (Section IV): start-up kernels and schedule.
     pub switching: SwitchingLearnConfig,
+    /// Baseline (goal) of each coordinate for the damped scheme. Default
+    /// [`BaselineMode::Auto`].
+    pub baseline: BaselineMode,
+}
+
+/// The goal of a coordinate's damped system (DESIGN.md, "Translation").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaselineMode {
+    /// A line through the peaks for a coordinate whose peaks drift by more
+    /// than a quarter of its amplitude over a demonstration, else constant.
+    #[default]
+    Auto,
+    /// The mean midline, constant.
+    Constant,
+    /// A line through the peaks against the cycle count, `g(phi) = a + s phi
+    /// / (2 pi)`: stroke spacing is kept when the period changes.
+    Line,
+    /// The median of each cycle (the paper's rejected alternative, kept for
+    /// comparison): the goal steps once per cycle.
+    CycleMedian,
 }
 
 impl Default for LearnerConfig {
@@ -60,6 +82,7 @@ impl Default for LearnerConfig {
             reference: None,
             min_cycles: 2,
             switching: SwitchingLearnConfig::default(),
+            baseline: BaselineMode::default(),
         }
     }
 }

@@ -17,7 +17,7 @@ use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_phase::PhaseMethod;
 use cyclic_signal::{Analysis, Trajectory};
 
-use crate::config::LearnerConfig;
+use crate::config::{BaselineMode, LearnerConfig};
 use crate::error::{Error, Result};
 use crate::model::{DemoSummary, DofModel, Model, ModelParts, PeriodStats};
 use crate::prepare::{SetAnalysis, analyze_set};
@@ -93,22 +93,38 @@ impl Learner {
         let mut phases = Vec::with_capacity(total);
         let mut targets = vec![Vec::with_capacity(total); n_dofs];
         let mut goal_sum = vec![0.0; n_dofs];
+        let mut per_cycle_sum = vec![0.0; n_dofs];
         let mut amplitude_sum = vec![0.0; n_dofs];
-        for (demo, w) in set.demos.iter().zip(&windows) {
-            phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
+        let modes: Vec<BaselineMode> = (0..n_dofs)
+            .map(|d| self.baseline_mode(set, &windows, d))
+            .collect();
+        // Lines through the peaks of translating coordinates, for the switching plan.
+        let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
+        for (m, (demo, w)) in set.demos.iter().zip(&windows).enumerate() {
+            let phase = &demo.phase.phase;
+            phases.extend_from_slice(&phase[w.start..w.end]);
             for (d, a) in demo.coordinates.iter().enumerate() {
-                let g = baseline(a, w);
+                let path = goal_path(set, m, d, w, modes[d]);
+                if modes[d] == BaselineMode::Line {
+                    lines[d][m] = Some((path.intercept, path.per_cycle));
+                }
                 let amplitude = amplitude_of(a, w);
-                goal_sum[d] += g;
+                goal_sum[d] += path.intercept;
+                per_cycle_sum[d] += path.per_cycle;
                 amplitude_sum[d] += mean(&amplitude);
+                let r = set.reference_of(m);
                 for (k, j) in (w.start..w.end).enumerate() {
                     let tau = w.tau[k];
+                    let (g, gd) = match modes[d] {
+                        BaselineMode::CycleMedian => (path.median[k], 0.0),
+                        _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
+                    };
                     let f = self.system.target(
                         a.position[j],
                         a.velocity[j],
                         a.acceleration[j],
                         g,
-                        0.0,
+                        gd,
                         tau,
                     );
                     targets[d].push(f / amplitude[k]);
@@ -127,6 +143,8 @@ impl Learner {
                 name: set.names[d].clone(),
                 weights: fit.weights,
                 goal: goal_sum[d] / m,
+                goal_per_cycle: per_cycle_sum[d] / m,
+                goal_steps: modes[d] == BaselineMode::CycleMedian,
                 amplitude: amplitude_sum[d] / m,
                 initial_position: set
                     .demos
@@ -164,9 +182,33 @@ impl Learner {
                 &self.cfg.basis,
                 &self.cfg.regression,
                 &self.cfg.switching,
+                &lines,
             )?,
             demos: demo_summaries(set),
         })
+    }
+
+    /// The baseline mode of DOF `d`: the configured one, or for
+    /// [`BaselineMode::Auto`] a line through the peaks where the peaks drift
+    /// by more than a quarter amplitude over the demonstrations, else constant.
+    fn baseline_mode(&self, set: &SetAnalysis, windows: &[Window], d: usize) -> BaselineMode {
+        match self.cfg.baseline {
+            BaselineMode::Auto => {
+                let drifts = (0..set.demos.len()).all(|m| {
+                    let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);
+                    let a = &set.demos[m].coordinates[d];
+                    let amplitude = mean(&amplitude_of(a, &windows[m]));
+                    let cycles = set.moving_periods(m).len().max(1) as f64;
+                    (line.per_cycle * cycles).abs() > 0.25 * amplitude
+                });
+                if drifts {
+                    BaselineMode::Line
+                } else {
+                    BaselineMode::Constant
+                }
+            }
+            mode => mode,
+        }
     }
 
     /// Samples of demonstration `m` that learning uses: from the reference's
@@ -215,6 +257,92 @@ impl Learner {
     }
 }
 
+/// How a coordinate's goal moves with the phase: `g(phi) = intercept +
+/// per_cycle * phi / (2 pi)`; for the per-cycle median, also the per-sample
+/// medians over the window.
+struct GoalPath {
+    intercept: f64,
+    per_cycle: f64,
+    median: Vec<f64>,
+}
+
+impl GoalPath {
+    fn at(&self, phi: f64) -> f64 {
+        self.intercept + self.per_cycle * phi / std::f64::consts::TAU
+    }
+}
+
+/// Least-squares line `y = a + s u`.
+fn line_fit(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f64, f64) {
+    let n = points.clone().count() as f64;
+    if n < 1.0 {
+        return (f64::NAN, 0.0);
+    }
+    let (su, sy) = points
+        .clone()
+        .fold((0.0, 0.0), |(a, b), (u, y)| (a + u, b + y));
+    let (mu, my) = (su / n, sy / n);
+    let (mut suu, mut suy) = (0.0, 0.0);
+    for (u, y) in points {
+        suu += (u - mu) * (u - mu);
+        suy += (u - mu) * (y - my);
+    }
+    let s = if suu > 0.0 { suy / suu } else { 0.0 };
+    (my - s * mu, s)
+}
+
+/// The goal path of DOF `d` in demonstration `m` (DESIGN.md, "Translation"):
+/// constant at the mean midline; a line through the DOF's peaks against the
+/// cycle count `phi / 2 pi` of the shared phase; or the per-cycle median
+/// (the paper's rejected alternative), with a staircase line through it.
+fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMode) -> GoalPath {
+    let a = &set.demos[m].coordinates[d];
+    let phase = &set.demos[m].phase.phase;
+    let constant = GoalPath {
+        intercept: baseline(a, w),
+        per_cycle: 0.0,
+        median: Vec::new(),
+    };
+    match mode {
+        BaselineMode::Constant | BaselineMode::Auto => constant,
+        BaselineMode::Line => {
+            let onset = set.demos[m].phase.diagnostics.onset;
+            let peaks: Vec<(f64, f64)> = a
+                .peaks
+                .iter()
+                .filter(|p| p.index > onset && p.index < phase.len())
+                .map(|p| (phase[p.index] / std::f64::consts::TAU, p.value))
+                .collect();
+            if peaks.len() < 2 {
+                return constant;
+            }
+            let (intercept, per_cycle) = line_fit(peaks.iter().copied());
+            GoalPath {
+                intercept,
+                per_cycle,
+                median: Vec::new(),
+            }
+        }
+        BaselineMode::CycleMedian => {
+            if a.peaks.len() < 2 {
+                return constant;
+            }
+            let median = a.per_cycle_median()[w.start..w.end].to_vec();
+            let (intercept, per_cycle) = line_fit((w.start..w.end).map(|j| {
+                (
+                    (phase[j] / std::f64::consts::TAU).floor(),
+                    median[j - w.start],
+                )
+            }));
+            GoalPath {
+                intercept,
+                per_cycle,
+                median,
+            }
+        }
+    }
+}
+
 /// The coordinate's baseline over the window: the mean of its midline (the
 /// centre between its peak and valley envelopes).
 fn baseline(a: &Analysis, w: &Window) -> f64 {
@@ -235,7 +363,10 @@ fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
         return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
     let g = baseline(a, w);
-    let rms = (a.position[w.start..w.end].iter().map(|y| (y - g) * (y - g)).sum::<f64>()
+    let rms = (a.position[w.start..w.end]
+        .iter()
+        .map(|y| (y - g) * (y - g))
+        .sum::<f64>()
         / (w.end - w.start) as f64)
         .sqrt();
     let floor = 1e-9 * g.abs().max(1.0);

@@ -22,6 +22,7 @@ struct ReadmeDoctests;
 
 mod config;
 mod error;
+pub mod evaluate;
 mod learner;
 pub mod metrics;
 mod model;
@@ -31,7 +32,7 @@ mod runner;
 mod switching;
 
 pub use crate::{
-    config::LearnerConfig,
+    config::{BaselineMode, LearnerConfig},
     error::{Error, Result},
     learner::Learner,
     model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats, write_atomically},

@@ -39,8 +39,14 @@ pub struct DofModel {
     pub name: String,
     /// Forcing-term weights `w_i`, one per kernel (eq. 4, per unit amplitude).
     pub weights: Vec<f64>,
-    /// Goal `g`: the baseline, mean over demonstrations (demo units).
+    /// Goal `g` at phase 0: the baseline, mean over demonstrations (demo
+    /// units). The goal moves as `goal + goal_per_cycle * phi / (2 pi)`.
     pub goal: f64,
+    /// Advance of the goal per cycle (demo units; 0 for a constant goal).
+    pub goal_per_cycle: f64,
+    /// The goal steps once per cycle (the per-cycle median baseline) instead
+    /// of moving continuously.
+    pub goal_steps: bool,
     /// Amplitude `A`: half peak-to-valley, mean over demonstrations.
     pub amplitude: f64,
     /// Mean initial position of the demonstrations.
@@ -363,11 +369,20 @@ fn validate(d: &ModelData) -> std::result::Result<(), String> {
         ));
     }
     if d.plan.dofs.len() != d.dofs.len() {
-        return Err(format!("the switching plan has {} coordinates, the model {}", d.plan.dofs.len(), d.dofs.len()));
+        return Err(format!(
+            "the switching plan has {} coordinates, the model {}",
+            d.plan.dofs.len(),
+            d.dofs.len()
+        ));
     }
     for (dof, plan) in d.dofs.iter().zip(&d.plan.dofs) {
-        if plan.damped.weights.len() != n || plan.startup.weights.len() != plan.startup.basis.n_kernels {
-            return Err(format!("`{}`: the switching plan's weight counts do not match its bases", dof.name));
+        if plan.damped.weights.len() != n
+            || plan.startup.weights.len() != plan.startup.basis.n_kernels
+        {
+            return Err(format!(
+                "`{}`: the switching plan's weight counts do not match its bases",
+                dof.name
+            ));
         }
         if dof.weights.len() != n {
             return Err(format!(

@@ -231,7 +231,10 @@ impl Model {
         }
         // A batch reproduction always has an end: the switching scheme
         // brings the motion to rest there.
-        let resolved = ResolvedSpec { end_at: Some(resolved.duration), ..resolved };
+        let resolved = ResolvedSpec {
+            end_at: Some(resolved.duration),
+            ..resolved
+        };
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
         let switching = runner.active().is_some();

@@ -72,9 +72,14 @@ impl Runner {
             Scheme::Damped => Inner::Damped(Box::new(DampedRunner::new(model, spec)?)),
             Scheme::Switching => {
                 let plan = model.plan();
-                let start: Vec<DofState> =
-                    spec.start.iter().zip(&spec.start_velocity).map(|(&y, &v)| DofState::new(y, v)).collect();
-                let mut sup = Supervisor::new(plan, spec.period, &start, spec.end_at)?.with_integrator(spec.integrator);
+                let start: Vec<DofState> = spec
+                    .start
+                    .iter()
+                    .zip(&spec.start_velocity)
+                    .map(|(&y, &v)| DofState::new(y, v))
+                    .collect();
+                let mut sup = Supervisor::new(plan, spec.period, &start, spec.end_at)?
+                    .with_integrator(spec.integrator);
                 sup.set_amplitude_scale(spec.amplitude_scale)?;
                 for (d, &shift) in spec.baseline_shift.iter().enumerate() {
                     if shift != 0.0 {
@@ -147,7 +152,11 @@ impl Runner {
     /// Requests a new amplitude scale `K` (1 = as demonstrated).
     pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
         if !scale.is_finite() || scale < 0.0 {
-            return Err(Error::InvalidSpec { name: "amplitude scale", value: scale, reason: "must be finite and non-negative" });
+            return Err(Error::InvalidSpec {
+                name: "amplitude scale",
+                value: scale,
+                reason: "must be finite and non-negative",
+            });
         }
         match &mut self.inner {
             Inner::Damped(r) => r.set_amplitude_scale(scale),
@@ -159,10 +168,17 @@ impl Runner {
     /// the learned one.
     pub fn set_baseline_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
         if dof >= self.n_dofs() {
-            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.n_dofs())));
+            return Err(Error::UnknownDof(format!(
+                "{dof} (the model has {})",
+                self.n_dofs()
+            )));
         }
         if !shift.is_finite() {
-            return Err(Error::InvalidSpec { name: "baseline shift", value: shift, reason: "must be finite" });
+            return Err(Error::InvalidSpec {
+                name: "baseline shift",
+                value: shift,
+                reason: "must be finite",
+            });
         }
         match &mut self.inner {
             Inner::Damped(r) => r.set_baseline_shift(dof, shift),
@@ -173,10 +189,17 @@ impl Runner {
     /// Displaces DOF `dof`'s state by `dy` and `dv` (a perturbation).
     pub fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
         if dof >= self.n_dofs() {
-            return Err(Error::UnknownDof(format!("{dof} (the model has {})", self.n_dofs())));
+            return Err(Error::UnknownDof(format!(
+                "{dof} (the model has {})",
+                self.n_dofs()
+            )));
         }
         if !dy.is_finite() || !dv.is_finite() {
-            return Err(Error::InvalidSpec { name: "perturbation", value: if dy.is_finite() { dv } else { dy }, reason: "must be finite" });
+            return Err(Error::InvalidSpec {
+                name: "perturbation",
+                value: if dy.is_finite() { dv } else { dy },
+                reason: "must be finite",
+            });
         }
         match &mut self.inner {
             Inner::Damped(r) => r.perturb(dof, dy, dv),
@@ -199,8 +222,13 @@ struct DampedRunner {
     period: ParameterFilter,
     scale: ParameterFilter,
     goal: Vec<ParameterFilter>,
-    /// The learned goals, before any baseline shift.
+    /// The learned goals at phase 0, before any baseline shift.
     base_goal: Vec<f64>,
+    /// Baseline shifts requested.
+    shift: Vec<f64>,
+    /// Goal advance per cycle, and whether it steps once per cycle.
+    per_cycle: Vec<f64>,
+    steps: Vec<bool>,
     filter: FilterConfig,
     y: Vec<f64>,
     v: Vec<f64>,
@@ -242,6 +270,9 @@ impl DampedRunner {
             scale: ParameterFilter::new(spec.amplitude_scale, tc)?,
             goal,
             base_goal: model.dofs().iter().map(|d| d.goal).collect(),
+            shift: spec.baseline_shift.clone(),
+            per_cycle: model.dofs().iter().map(|d| d.goal_per_cycle).collect(),
+            steps: model.dofs().iter().map(|d| d.goal_steps).collect(),
             filter,
             y: spec.start.clone(),
             v: spec.start_velocity.clone(),
@@ -301,7 +332,7 @@ impl DampedRunner {
             )?;
         }
         for d in 0..self.y.len() {
-            let g = self.goal[d].value();
+            let (g, gd) = self.goal_at(d);
             let (f0, fh, f1) = (self.forcing[d], self.forcing_half[d], self.forcing_end[d]);
             let system = self.system;
             let half = 0.5 * dt;
@@ -314,7 +345,9 @@ impl DampedRunner {
                 } else {
                     f1
                 };
-                system.acceleration(DofState::new(y, v), g, 0.0, tau, f)
+                // The goal moves on during the step: in error coordinates
+                // only `y - g(t)` matters, and g advances linearly.
+                system.acceleration(DofState::new(y, v), g + gd * offset, gd, tau, f)
             })?;
             self.y[d] = state.y;
             self.v[d] = state.v;
@@ -325,8 +358,13 @@ impl DampedRunner {
             self.oscillator.set_period(period)?;
         }
         self.scale.step(dt)?;
-        for g in &mut self.goal {
-            g.step(dt)?;
+        let cycles = (self.oscillator.unwrapped_phase() / std::f64::consts::TAU).floor();
+        for d in 0..self.goal.len() {
+            if self.steps[d] {
+                let target = self.base_goal[d] + self.shift[d] + self.per_cycle[d] * cycles;
+                self.goal[d].set_target(target)?;
+            }
+            self.goal[d].step(dt)?;
         }
         self.t += dt;
         self.refresh()?;
@@ -351,7 +389,23 @@ impl DampedRunner {
     }
 
     fn set_baseline_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
+        self.shift[dof] = shift;
         Ok(self.goal[dof].set_target(self.base_goal[dof] + shift)?)
+    }
+
+    /// Goal and goal velocity of DOF `d` now: the filtered goal plus, for a
+    /// line through the peaks, its advance with the unwrapped phase
+    /// (`g' = s / T`, so the stroke spacing is kept at any period).
+    fn goal_at(&self, d: usize) -> (f64, f64) {
+        let g = self.goal[d].value();
+        if self.steps[d] || self.per_cycle[d] == 0.0 {
+            return (g, 0.0);
+        }
+        let cycles = self.oscillator.unwrapped_phase() / std::f64::consts::TAU;
+        (
+            g + self.per_cycle[d] * cycles,
+            self.per_cycle[d] / self.oscillator.period(),
+        )
     }
 
     fn perturb(&mut self, dof: usize, dy: f64, dv: f64) -> Result<()> {
@@ -374,10 +428,11 @@ impl DampedRunner {
         )?;
         let tau = self.oscillator.tau();
         for d in 0..self.y.len() {
+            let (g, gd) = self.goal_at(d);
             self.a[d] = self.system.acceleration(
                 DofState::new(self.y[d], self.v[d]),
-                self.goal[d].value(),
-                0.0,
+                g,
+                gd,
                 tau,
                 self.forcing[d],
             );

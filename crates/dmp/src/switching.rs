@@ -66,7 +66,11 @@ fn median(mut x: Vec<f64>) -> f64 {
     }
     x.sort_by(f64::total_cmp);
     let n = x.len();
-    if n % 2 == 1 { x[n / 2] } else { 0.5 * (x[n / 2 - 1] + x[n / 2]) }
+    if n % 2 == 1 {
+        x[n / 2]
+    } else {
+        0.5 * (x[n / 2 - 1] + x[n / 2])
+    }
 }
 
 fn mean(x: impl Iterator<Item = f64>) -> f64 {
@@ -90,13 +94,32 @@ fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a
     let baseline = median(a.midline.clone());
     let amplitude = {
         let m = median(a.amplitude.clone());
-        if m.is_finite() && m > 0.0 { m } else { f64::MIN_POSITIVE }
+        if m.is_finite() && m > 0.0 {
+            m
+        } else {
+            f64::MIN_POSITIVE
+        }
     };
     let threshold = onset_fraction * std::f64::consts::TAU / period * amplitude;
     let handover = first_handover(&a.velocity, 0.0, threshold).map_or(0, |(j, _)| j);
-    let after: Vec<f64> = a.peaks.iter().filter(|p| p.index >= handover).map(|p| p.value).collect();
-    let peak_level = if after.is_empty() { baseline + amplitude } else { mean(after.into_iter()) };
-    DofDemo { a, handover, baseline, amplitude, peak_level }
+    let after: Vec<f64> = a
+        .peaks
+        .iter()
+        .filter(|p| p.index >= handover)
+        .map(|p| p.value)
+        .collect();
+    let peak_level = if after.is_empty() {
+        baseline + amplitude
+    } else {
+        mean(after.into_iter())
+    };
+    DofDemo {
+        a,
+        handover,
+        baseline,
+        amplitude,
+        peak_level,
+    }
 }
 
 /// Learns the [`Plan`] of a demonstration set.
@@ -107,6 +130,7 @@ pub(crate) fn learn_plan(
     basis: &BasisConfig,
     regression: &RegressionConfig,
     cfg: &SwitchingLearnConfig,
+    lines: &[Vec<Option<(f64, f64)>>],
 ) -> Result<Plan> {
     let system = DampedSystem::new(alpha, beta)?;
     let von_mises = cyclic_basis::VonMisesBasis::new(basis.clone())?;
@@ -115,15 +139,20 @@ pub(crate) fn learn_plan(
     let periods: Vec<f64> = (0..n_demos)
         .map(|m| {
             let p = median(set.moving_periods(m));
-            if p.is_finite() { p } else { median(set.reference_of(m).period.clone()) }
+            if p.is_finite() {
+                p
+            } else {
+                median(set.reference_of(m).period.clone())
+            }
         })
         .collect();
     let onset = cfg.schedule.onset_fraction;
     let mut dofs = Vec::with_capacity(set.names.len());
     let mut handover_phases = Vec::new();
     for d in 0..set.names.len() {
-        let per_demo: Vec<DofDemo<'_>> =
-            (0..n_demos).map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset)).collect();
+        let per_demo: Vec<DofDemo<'_>> = (0..n_demos)
+            .map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset))
+            .collect();
 
         // Start-up system on the clock phase.
         let mut s_all = Vec::new();
@@ -140,9 +169,12 @@ pub(crate) fn learn_plan(
         }
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
-        let startup_fit: Fit = cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
+        let startup_fit: Fit =
+            cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
 
-        // Damped system at the peak level, after each demo's hand-over.
+        // Damped system at the peak level, after each demo's hand-over; for a
+        // translating coordinate the peak level is the line through its
+        // peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
         let mut phases = Vec::new();
         let mut targets = Vec::new();
         for (m, dd) in per_demo.iter().enumerate() {
@@ -152,7 +184,21 @@ pub(crate) fn learn_plan(
             for j in dd.handover..end {
                 let tau = r.period[j] / std::f64::consts::TAU;
                 let amplitude = dd.a.amplitude[j].max(0.25 * dd.amplitude);
-                let f = system.target(dd.a.position[j], dd.a.velocity[j], dd.a.acceleration[j], dd.peak_level, 0.0, tau);
+                let (g, gd) = match lines[d][m] {
+                    Some((a, s)) => (
+                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                        s / r.period[j],
+                    ),
+                    None => (dd.peak_level, 0.0),
+                };
+                let f = system.target(
+                    dd.a.position[j],
+                    dd.a.velocity[j],
+                    dd.a.acceleration[j],
+                    g,
+                    gd,
+                    tau,
+                );
                 phases.push(demo.phase.phase[j]);
                 targets.push(f / amplitude);
             }
@@ -160,6 +206,7 @@ pub(crate) fn learn_plan(
                 handover_phases.push(demo.phase.phase[dd.handover.min(demo.phase.phase.len() - 1)]);
             }
         }
+        let translating = lines[d].iter().all(Option::is_some);
         let damped_fit = cyclic_regression::fit(&von_mises, &phases, &targets, regression)?;
         dofs.push(DofPlan {
             startup: UndampedPlan {
@@ -172,13 +219,36 @@ pub(crate) fn learn_plan(
             },
             damped: DampedPlan {
                 weights: damped_fit.weights,
-                goal: mean(per_demo.iter().map(|p| p.peak_level)),
-                goal_per_cycle: 0.0,
-                amplitude: mean(per_demo.iter().map(|p| mean(p.a.amplitude[p.handover..].iter().copied()))),
+                // For a translating coordinate: the intercept at phase 0;
+                // fixed below to the hand-over phase the plan counts from.
+                goal: if translating {
+                    mean(lines[d].iter().flatten().map(|l| l.0))
+                } else {
+                    mean(per_demo.iter().map(|p| p.peak_level))
+                },
+                goal_per_cycle: if translating {
+                    mean(lines[d].iter().flatten().map(|l| l.1))
+                } else {
+                    0.0
+                },
+                amplitude: mean(
+                    per_demo
+                        .iter()
+                        .map(|p| mean(p.a.amplitude[p.handover..].iter().copied())),
+                ),
             },
             transitions: Vec::new(),
-            final_position: mean(per_demo.iter().map(|p| p.a.position[p.a.position.len() - 1])),
+            final_position: mean(
+                per_demo
+                    .iter()
+                    .map(|p| p.a.position[p.a.position.len() - 1]),
+            ),
         });
+    }
+    let handover_phase = mean(handover_phases.into_iter());
+    // The plan's moving goal counts cycles from the hand-over phase.
+    for dof in &mut dofs {
+        dof.damped.goal += dof.damped.goal_per_cycle * handover_phase / std::f64::consts::TAU;
     }
     Ok(Plan {
         alpha,
@@ -186,7 +256,7 @@ pub(crate) fn learn_plan(
         basis: basis.clone(),
         reference: set.reference,
         initial_phase: phi0,
-        handover_phase: mean(handover_phases.into_iter()),
+        handover_phase,
         valley_phase: set.valley_phase,
         dofs,
         switching: cfg.schedule.clone(),
@@ -196,7 +266,10 @@ pub(crate) fn learn_plan(
 /// The start-up fit is always a batch solve (LWR and RLS are options of the
 /// steady system).
 fn batch(regression: &RegressionConfig) -> RegressionConfig {
-    RegressionConfig { mode: cyclic_regression::Mode::Batch, ..regression.clone() }
+    RegressionConfig {
+        mode: cyclic_regression::Mode::Batch,
+        ..regression.clone()
+    }
 }
 
 #[cfg(test)]

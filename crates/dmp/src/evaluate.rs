@@ -1,0 +1,261 @@
+//! The paper's experiments E1-E4 (DESIGN.md, "The paper's experiments") on
+//! a set of demonstrations, with the shared metrics of [`crate::metrics`].
+//!
+//! | id | compares | alignment of `rmse` | window of `max_acc` |
+//! |---|---|---|---|
+//! | E1 | instantaneous vs constant-frequency phase (damped scheme) | neutral phase | whole motion |
+//! | E2 | switching vs damped-only (instantaneous phase) | start time | first period |
+//! | E3 | switching vs damped-only at baseline/amplitude changes | neutral phase | half-cycles around the change |
+//! | E4 | line through the peaks vs per-cycle median (translating coordinates) | neutral phase | whole motion |
+//!
+//! E3 needs learned transition systems and is left out of [`Evaluation`]
+//! until they exist; E4 runs only when some coordinate translates.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use cyclic_phase::PhaseMethod;
+use cyclic_signal::Trajectory;
+
+use crate::config::{BaselineMode, LearnerConfig};
+use crate::error::Result;
+use crate::learner::Learner;
+use crate::metrics::{Aligned, Metrics, max_abs_in, rmse_neutral_phase, rmse_start_aligned};
+use crate::model::Model;
+use crate::prepare::SetAnalysis;
+use crate::reproduce::{Reproduction, ReproductionSpec};
+use crate::runner::Scheme;
+
+/// Metrics per coordinate name, for one arm of an experiment.
+pub type Arm = BTreeMap<String, Metrics>;
+
+/// The experiments that apply to a demonstration set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// E1: `instantaneous` and `constant` arms.
+    #[serde(rename = "E1")]
+    pub e1: BTreeMap<&'static str, Arm>,
+    /// E2: `switching` and `damped` arms.
+    #[serde(rename = "E2")]
+    pub e2: BTreeMap<&'static str, Arm>,
+    /// E4: `line` and `median` arms, translating coordinates only (absent
+    /// when none translates).
+    #[serde(rename = "E4", skip_serializing_if = "Option::is_none")]
+    pub e4: Option<BTreeMap<&'static str, Arm>>,
+    /// Reproduction period used by every arm (s): the demonstrations' mean.
+    pub period: f64,
+}
+
+/// Runs E1, E2 and (where a coordinate translates) E4 with `base` settings.
+pub fn evaluate(demos: &[Trajectory], base: &LearnerConfig) -> Result<Evaluation> {
+    let learner = Learner::new(base.clone())?;
+    let set = learner.analyze(demos)?;
+    let model = learner.fit_analyzed(&set)?;
+    let period = model.period().mean;
+
+    let damped = ReproductionSpec {
+        scheme: Scheme::Damped,
+        ..Default::default()
+    };
+    let switching = ReproductionSpec {
+        scheme: Scheme::Switching,
+        ..Default::default()
+    };
+
+    let mut e1 = BTreeMap::new();
+    e1.insert(
+        "instantaneous",
+        neutral_arm(&set, &model, &model.reproduce(&damped)?, None)?,
+    );
+    let constant = with(base, |c| c.phase.method = PhaseMethod::Constant);
+    let (cset, cmodel) = fit(demos, &constant)?;
+    e1.insert(
+        "constant",
+        neutral_arm(&cset, &cmodel, &cmodel.reproduce(&damped)?, None)?,
+    );
+
+    let mut e2 = BTreeMap::new();
+    e2.insert(
+        "switching",
+        start_arm(&set, &model, &model.reproduce(&switching)?),
+    );
+    e2.insert(
+        "damped",
+        start_arm(&set, &model, &model.reproduce(&damped)?),
+    );
+
+    let line = with(base, |c| c.baseline = BaselineMode::Line);
+    let median = with(base, |c| c.baseline = BaselineMode::CycleMedian);
+    let translating: Vec<usize> = model
+        .dofs()
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.goal_per_cycle != 0.0 && !d.goal_steps)
+        .map(|(i, _)| i)
+        .collect();
+    let e4 = if translating.is_empty() {
+        None
+    } else {
+        let mut e4 = BTreeMap::new();
+        let (lset, lmodel) = fit(demos, &line)?;
+        e4.insert(
+            "line",
+            neutral_arm(
+                &lset,
+                &lmodel,
+                &lmodel.reproduce(&damped)?,
+                Some(&translating),
+            )?,
+        );
+        let (mset, mmodel) = fit(demos, &median)?;
+        e4.insert(
+            "median",
+            neutral_arm(
+                &mset,
+                &mmodel,
+                &mmodel.reproduce(&damped)?,
+                Some(&translating),
+            )?,
+        );
+        Some(e4)
+    };
+    Ok(Evaluation { e1, e2, e4, period })
+}
+
+fn with(base: &LearnerConfig, change: impl FnOnce(&mut LearnerConfig)) -> LearnerConfig {
+    let mut c = base.clone();
+    change(&mut c);
+    c
+}
+
+fn fit(demos: &[Trajectory], cfg: &LearnerConfig) -> Result<(SetAnalysis, Model)> {
+    let learner = Learner::new(cfg.clone())?;
+    let set = learner.analyze(demos)?;
+    let model = learner.fit_analyzed(&set)?;
+    Ok((set, model))
+}
+
+/// Largest |acceleration| of coordinate `d` over the demonstrations, each
+/// from `t0 + from(m)` to `t0 + to(m)` and never within the last half
+/// smoothing window of its recording (the smoother's end effect).
+fn demo_max_acc(set: &SetAnalysis, d: usize, window: impl Fn(usize) -> (f64, f64)) -> f64 {
+    set.demos
+        .iter()
+        .enumerate()
+        .map(|(m, demo)| {
+            let a = &demo.coordinates[d];
+            let end = crate::prepare::trusted_range(a).1.min(a.t.len()) - 1;
+            let (lo, hi) = window(m);
+            let t0 = a.t[0];
+            max_abs_in(&a.t[..=end], &a.acceleration[..=end], t0 + lo, t0 + hi)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The reference coordinate's peaks after motion onset of a reproduction.
+fn reproduction_peaks(model: &Model, out: &Reproduction) -> Result<Vec<f64>> {
+    let r = model
+        .dofs()
+        .iter()
+        .position(|d| d.name == model.reference())
+        .unwrap_or(0);
+    let repro = Trajectory::from_slices("reproduction", &out.t, &[("y", &out.position[r])])?;
+    let learner = Learner::new(model.config().clone())?;
+    let set = learner.analyze(&[repro])?;
+    Ok(set.moving_peaks(0).iter().map(|e| e.t).collect())
+}
+
+/// Neutral-phase rmse and whole-motion accelerations, for the coordinates
+/// `only` (all when `None`).
+fn neutral_arm(
+    set: &SetAnalysis,
+    model: &Model,
+    out: &Reproduction,
+    only: Option<&[usize]>,
+) -> Result<Arm> {
+    let repro_peaks = reproduction_peaks(model, out)?;
+    let demo_peaks: Vec<Vec<f64>> = (0..set.demos.len())
+        .map(|m| set.moving_peaks(m).iter().map(|e| e.t).collect())
+        .collect();
+    let mut arm = Arm::new();
+    for (d, name) in set.names.iter().enumerate() {
+        if only.is_some_and(|o| !o.contains(&d)) {
+            continue;
+        }
+        let aligned: Vec<Aligned<'_>> = set
+            .demos
+            .iter()
+            .zip(&demo_peaks)
+            .map(|(demo, peaks)| Aligned {
+                t: &demo.t,
+                y: &demo.coordinates[d].position,
+                peaks,
+            })
+            .collect();
+        let rmse = rmse_neutral_phase(
+            Aligned {
+                t: &out.t,
+                y: &out.position[d],
+                peaks: &repro_peaks,
+            },
+            &aligned,
+        );
+        let max_acc = max_abs_in(
+            &out.t,
+            &out.acceleration[d],
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+        );
+        let demo = demo_max_acc(set, d, |_| (f64::NEG_INFINITY, f64::INFINITY));
+        arm.insert(
+            name.clone(),
+            Metrics {
+                rmse,
+                max_acc,
+                demo_max_acc: demo,
+            },
+        );
+    }
+    Ok(arm)
+}
+
+/// Start-aligned rmse and accelerations over the first period.
+fn start_arm(set: &SetAnalysis, model: &Model, out: &Reproduction) -> Arm {
+    let period = out.period;
+    let demo_periods = &model.period().per_demo;
+    let mut arm = Arm::new();
+    for (d, name) in set.names.iter().enumerate() {
+        let aligned: Vec<Aligned<'_>> = set
+            .demos
+            .iter()
+            .map(|demo| Aligned {
+                t: &demo.t,
+                y: &demo.coordinates[d].position,
+                peaks: &[],
+            })
+            .collect();
+        let rmse = rmse_start_aligned(
+            Aligned {
+                t: &out.t,
+                y: &out.position[d],
+                peaks: &[],
+            },
+            period,
+            &aligned,
+            demo_periods,
+            period,
+        );
+        let max_acc = max_abs_in(&out.t, &out.acceleration[d], 0.0, period);
+        let demo = demo_max_acc(set, d, |m| (0.0, demo_periods[m]));
+        arm.insert(
+            name.clone(),
+            Metrics {
+                rmse,
+                max_acc,
+                demo_max_acc: demo,
+            },
+        );
+    }
+    arm
+}
