@@ -10,14 +10,24 @@ use cyclic_dmp::signal::{CsvOptions, Trajectory};
 use cyclic_dmp::{Learner, LearnerConfig, ReproductionSpec, Scheme};
 
 fn demos(dir: &str) -> Vec<Trajectory> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(dir);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(dir);
     let mut files: Vec<PathBuf> = std::fs::read_dir(root)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("demo_"))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("demo_")
+        })
         .collect();
     files.sort();
-    files.iter().map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap()).collect()
+    files
+        .iter()
+        .map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap())
+        .collect()
 }
 
 /// E2: with switching, the first period's largest acceleration stays within
@@ -29,9 +39,24 @@ fn e2(case: &str, coord: &str, factor: f64, bound: f64) {
     let s = e.e2["switching"][coord];
     let d = e.e2["damped"][coord];
     println!("E2 {case} {coord}: switching {s:?}\n   damped {d:?}");
-    assert!(s.max_acc <= bound * s.demo_max_acc, "switching max_acc {} vs demos {}", s.max_acc, s.demo_max_acc);
-    assert!(s.rmse < d.rmse, "switching rmse {} vs damped {}", s.rmse, d.rmse);
-    assert!(d.max_acc >= factor * s.max_acc, "damped {} vs switching {}", d.max_acc, s.max_acc);
+    assert!(
+        s.max_acc <= bound * s.demo_max_acc,
+        "switching max_acc {} vs demos {}",
+        s.max_acc,
+        s.demo_max_acc
+    );
+    assert!(
+        s.rmse < d.rmse,
+        "switching rmse {} vs damped {}",
+        s.rmse,
+        d.rmse
+    );
+    assert!(
+        d.max_acc >= factor * s.max_acc,
+        "damped {} vs switching {}",
+        d.max_acc,
+        s.max_acc
+    );
 }
 
 #[test]
@@ -66,18 +91,36 @@ fn e4_a_line_through_the_peaks_beats_the_per_cycle_median() {
 #[test]
 fn handover_in_the_papers_setting_is_continuous() {
     let demos = demos("painting");
-    let model = Learner::new(LearnerConfig::default()).unwrap().fit(&demos).unwrap();
-    let spec = ReproductionSpec { period: Some(3.773), duration: Some(23.07), dt: Some(0.01), ..Default::default() };
+    let model = Learner::new(LearnerConfig::default())
+        .unwrap()
+        .fit(&demos)
+        .unwrap();
+    let spec = ReproductionSpec {
+        period: Some(3.773),
+        duration: Some(23.07),
+        dt: Some(0.01),
+        ..Default::default()
+    };
     let out = model.reproduce(&spec).unwrap();
     let y = out.names.iter().position(|n| n == "y").unwrap();
-    let first = out.events.iter().find(|e| e.dof == y).expect("y hands over");
+    let first = out
+        .events
+        .iter()
+        .find(|e| e.dof == y)
+        .expect("y hands over");
     println!("y hands over at {:.2} s, phase {:.3}", first.t, first.phase);
     assert!(first.t > 0.5 && first.t < 3.773, "hand-over at {}", first.t);
     let demo_max: f64 = demos
         .iter()
         .map(|d| {
-            let a = Learner::new(LearnerConfig::default()).unwrap().analyze(std::slice::from_ref(d)).unwrap();
-            a.demos[0].coordinates[y].acceleration.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+            let a = Learner::new(LearnerConfig::default())
+                .unwrap()
+                .analyze(std::slice::from_ref(d))
+                .unwrap();
+            a.demos[0].coordinates[y]
+                .acceleration
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()))
         })
         .fold(0.0, f64::max);
     for e in &out.events {
@@ -88,17 +131,29 @@ fn handover_in_the_papers_setting_is_continuous() {
         if j > 0 && j < out.t.len() {
             let dy = (out.position[e.dof][j] - out.position[e.dof][j - 1]).abs();
             let dv = (out.velocity[e.dof][j] - out.velocity[e.dof][j - 1]).abs();
-            let a = out.acceleration[e.dof][j].abs().max(out.acceleration[e.dof][j - 1].abs());
-            assert!(dy <= 0.01 * out.velocity[e.dof][j].abs().max(1e-3) + 1e-9, "position jump {dy}");
+            let a = out.acceleration[e.dof][j]
+                .abs()
+                .max(out.acceleration[e.dof][j - 1].abs());
+            assert!(
+                dy <= 0.01 * out.velocity[e.dof][j].abs().max(1e-3) + 1e-9,
+                "position jump {dy}"
+            );
             assert!(dv <= 0.01 * a * 1.5 + 1e-9, "velocity jump {dv}");
         }
     }
     // The switching columns say which system drives each sample.
     let system = out.system.as_ref().unwrap();
     assert_eq!(cyclic_dmp::system_label(system[y][0]), "undamped");
-    assert_eq!(cyclic_dmp::system_label(system[y][out.t.len() / 2]), "damped");
+    assert_eq!(
+        cyclic_dmp::system_label(system[y][out.t.len() / 2]),
+        "damped"
+    );
     // The damped-only scheme has no events.
-    let damped = model.reproduce(&ReproductionSpec { scheme: Scheme::Damped, ..spec }).unwrap();
+    let damped = model
+        .reproduce(&ReproductionSpec {
+            scheme: Scheme::Damped,
+            ..spec
+        })
+        .unwrap();
     assert!(damped.events.is_empty() && damped.system.is_none());
 }
-
