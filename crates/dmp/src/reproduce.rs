@@ -25,7 +25,7 @@ pub const MAX_SAMPLES: usize = 1 << 22;
 /// | `baseline_shift` | `0` for every DOF (demo units) |
 /// | `start` | mean initial state of the demonstrations |
 /// | `integrator` | semi-implicit Euler |
-/// | `scheme` | switching supervisor |
+/// | `scheme` | the damped system alone ([`Scheme::Damped`]) |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReproductionSpec {
@@ -45,7 +45,7 @@ pub struct ReproductionSpec {
     pub start: Option<Vec<f64>>,
     /// Integrator.
     pub integrator: Integrator,
-    /// Switching supervisor (default) or the damped system alone.
+    /// The damped system alone (default) or the switching supervisor.
     pub scheme: Scheme,
 }
 

@@ -39,11 +39,12 @@ pub struct Sample<'a> {
 
 /// Steps a [`Model`] in real time. Built by [`Model::runner`].
 ///
-/// With [`Scheme::Switching`] (the default) the switching supervisor of the
-/// paper's Section IV drives every DOF: an undamped start-up system, the
-/// damped system for the steady cycles, smooth hand-overs, and the ending;
-/// with [`Scheme::Damped`] the damped system of eq. 2 runs alone from the
-/// start (Sections II-III).
+/// With [`Scheme::Switching`] the switching supervisor of the paper's
+/// Section IV drives every DOF: an undamped start-up system, the damped
+/// system for the steady cycles, smooth hand-overs, and the ending; with
+/// [`Scheme::Damped`] (the library default) the damped system of eq. 2 runs
+/// alone from the start (Sections II-III). The `cyclic` command defaults to
+/// the switching scheme.
 #[derive(Debug, Clone)]
 pub struct Runner {
     inner: Inner,
@@ -60,9 +61,9 @@ enum Inner {
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// Undamped start-up, damped steady cycles, smooth hand-over (Section IV).
-    #[default]
     Switching,
     /// The damped system of eq. 2 alone, goal at the baseline (Sections II-III).
+    #[default]
     Damped,
 }
 

@@ -24,7 +24,7 @@ use crate::error::Result;
 use crate::prepare::SetAnalysis;
 
 /// Settings of the switching scheme's learning.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SwitchingLearnConfig {
     /// Gaussian kernels of the start-up system. Default: 50, width equal to
@@ -32,15 +32,6 @@ pub struct SwitchingLearnConfig {
     pub startup_basis: GaussianConfig,
     /// Schedule parameters of the reproduction.
     pub schedule: SwitchingConfig,
-}
-
-impl Default for SwitchingLearnConfig {
-    fn default() -> Self {
-        Self {
-            startup_basis: GaussianConfig::default(),
-            schedule: SwitchingConfig::default(),
-        }
-    }
 }
 
 /// What kind of extremum a hand-over happens at.
@@ -56,7 +47,7 @@ pub(crate) enum Kind {
 pub(crate) fn first_handover(v: &[f64], gd: f64, threshold: f64) -> Option<(usize, Kind)> {
     let start = v.iter().position(|&vi| (vi - gd).abs() > threshold)?;
     let sign = (v[start] - gd).signum();
-    let j = (start + 1..v.len()).find(|&j| (v[j] - gd).signum() != sign)?;
+    let j = (start + 1..v.len()).find(|&j| (v[j] - gd) * sign < 0.0)?;
     Some((j, if sign > 0.0 { Kind::Peak } else { Kind::Valley }))
 }
 
@@ -149,7 +140,7 @@ pub(crate) fn learn_plan(
     let onset = cfg.schedule.onset_fraction;
     let mut dofs = Vec::with_capacity(set.names.len());
     let mut handover_phases = Vec::new();
-    for d in 0..set.names.len() {
+    for (d, dof_lines) in lines.iter().enumerate().take(set.names.len()) {
         let per_demo: Vec<DofDemo<'_>> = (0..n_demos)
             .map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset))
             .collect();
@@ -184,7 +175,7 @@ pub(crate) fn learn_plan(
             for j in dd.handover..end {
                 let tau = r.period[j] / std::f64::consts::TAU;
                 let amplitude = dd.a.amplitude[j].max(0.25 * dd.amplitude);
-                let (g, gd) = match lines[d][m] {
+                let (g, gd) = match dof_lines[m] {
                     Some((a, s)) => (
                         a + s * demo.phase.phase[j] / std::f64::consts::TAU,
                         s / r.period[j],
@@ -206,7 +197,7 @@ pub(crate) fn learn_plan(
                 handover_phases.push(demo.phase.phase[dd.handover.min(demo.phase.phase.len() - 1)]);
             }
         }
-        let translating = lines[d].iter().all(Option::is_some);
+        let translating = dof_lines.iter().all(Option::is_some);
         let damped_fit = cyclic_regression::fit(&von_mises, &phases, &targets, regression)?;
         dofs.push(DofPlan {
             startup: UndampedPlan {
@@ -222,12 +213,12 @@ pub(crate) fn learn_plan(
                 // For a translating coordinate: the intercept at phase 0;
                 // fixed below to the hand-over phase the plan counts from.
                 goal: if translating {
-                    mean(lines[d].iter().flatten().map(|l| l.0))
+                    mean(dof_lines.iter().flatten().map(|l| l.0))
                 } else {
                     mean(per_demo.iter().map(|p| p.peak_level))
                 },
                 goal_per_cycle: if translating {
-                    mean(lines[d].iter().flatten().map(|l| l.1))
+                    mean(dof_lines.iter().flatten().map(|l| l.1))
                 } else {
                     0.0
                 },

@@ -104,7 +104,7 @@ fn runner_step_never_allocates() {
         let (n, ()) = allocations_in(|| {
             runner.set_period(1.1 * model.period().mean).unwrap();
             runner.set_amplitude_scale(0.8).unwrap();
-            runner.set_goal(1, 0.6).unwrap();
+            runner.set_baseline_shift(1, 0.01).unwrap();
             runner.perturb(2, 0.01, 0.0).unwrap();
             for _ in 0..1000 {
                 runner.step(dt).unwrap();

@@ -99,6 +99,7 @@ fn handover_in_the_papers_setting_is_continuous() {
         period: Some(3.773),
         duration: Some(23.07),
         dt: Some(0.01),
+        scheme: Scheme::Switching,
         ..Default::default()
     };
     let out = model.reproduce(&spec).unwrap();

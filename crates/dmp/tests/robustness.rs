@@ -227,10 +227,9 @@ fn amplitude_changed_while_running_is_followed_without_jumps() {
 
 #[test]
 fn goal_changed_while_running_is_followed_without_jumps() {
-    let g = model().dofs()[0].goal;
     let a = amplitude();
     for shift in [0.5 * a, -a] {
-        let c = change(|r| r.set_goal(0, g + shift).unwrap());
+        let c = change(|r| r.set_baseline_shift(0, shift).unwrap());
         let (a0, mid0) = half_range_and_mid(&c.before);
         let (a1, mid1) = half_range_and_mid(&c.settled);
         eprintln!(

@@ -137,6 +137,10 @@ struct LearnSummary {
     /// Every 25th sample of the default reproduction: t, phase, then
     /// position, velocity, acceleration per DOF.
     trace: Vec<Vec<f64>>,
+    /// The same for the switching scheme, and its events as
+    /// `[t, phase, dof, y, v, a_after]`.
+    switching_trace: Vec<Vec<f64>>,
+    switching_events: Vec<String>,
 }
 
 /// The demonstration sets learned: every synthetic case whose demos have at
@@ -176,18 +180,29 @@ fn learn_and_reproduce() {
                     }
                 };
                 let out = model.reproduce(&ReproductionSpec::default()).unwrap();
-                let trace = (0..out.t.len())
-                    .step_by(25)
-                    .map(|j| {
-                        let mut row = vec![r6(out.t[j]), r6(out.phase[j])];
-                        for d in 0..out.names.len() {
-                            row.extend([
-                                r6(out.position[d][j]),
-                                r6(out.velocity[d][j]),
-                                r6(out.acceleration[d][j]),
-                            ]);
-                        }
-                        row
+                let switching = model
+                    .reproduce(&ReproductionSpec {
+                        scheme: cyclic_dmp::Scheme::Switching,
+                        ..Default::default()
+                    })
+                    .unwrap();
+                let trace = decimate(&out);
+                let switching_trace = decimate(&switching);
+                let switching_events = switching
+                    .events
+                    .iter()
+                    .map(|e| {
+                        format!(
+                            "{:?} -> {:?}: t {} phase {} dof {} y {} v {} a {}",
+                            e.from,
+                            e.to,
+                            r6(e.t),
+                            r6(e.phase),
+                            e.dof,
+                            r6(e.y),
+                            r6(e.v),
+                            r6(e.a_after)
+                        )
                     })
                     .collect();
                 let summary = LearnSummary {
@@ -208,6 +223,8 @@ fn learn_and_reproduce() {
                         })
                         .collect(),
                     trace,
+                    switching_trace,
+                    switching_events,
                 };
                 insta::assert_yaml_snapshot!(name, summary);
             }
@@ -218,4 +235,22 @@ fn learn_and_reproduce() {
 /// The absolute fixtures path, as it appears in error messages.
 fn label_root() -> String {
     format!("{}/", fixtures().display())
+}
+
+/// Every 25th sample: t, phase, then position, velocity, acceleration per DOF.
+fn decimate(out: &cyclic_dmp::Reproduction) -> Vec<Vec<f64>> {
+    (0..out.t.len())
+        .step_by(25)
+        .map(|j| {
+            let mut row = vec![r6(out.t[j]), r6(out.phase[j])];
+            for d in 0..out.names.len() {
+                row.extend([
+                    r6(out.position[d][j]),
+                    r6(out.velocity[d][j]),
+                    r6(out.acceleration[d][j]),
+                ]);
+            }
+            row
+        })
+        .collect()
 }
