@@ -125,10 +125,42 @@ fn learn_then_reproduce_writes_the_documented_columns() {
         let mut lines = text.lines();
         assert_eq!(
             lines.next(),
-            Some("t,phase,x,x_vel,x_acc,y,y_vel,y_acc,z,z_vel,z_acc")
+            Some("t,phase,x,x_vel,x_acc,y,y_vel,y_acc,z,z_vel,z_acc,x_system,y_system,z_system")
         );
         assert_eq!(lines.count(), 2001);
     }
+    // The damped scheme has no system columns; the switching scheme's events go to JSON.
+    let model = dir.join("m.msgpack");
+    let csv = dir.join("damped.csv");
+    let events = dir.join("events.json");
+    let out = run(bin()
+        .arg("reproduce")
+        .arg(&model)
+        .arg("-o")
+        .arg(&csv)
+        .args(["--scheme", "damped"]));
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().next(),
+        Some("t,phase,x,x_vel,x_acc,y,y_vel,y_acc,z,z_vel,z_acc")
+    );
+    let out = run(bin()
+        .arg("reproduce")
+        .arg(&model)
+        .arg("-o")
+        .arg(&csv)
+        .arg("--events")
+        .arg(&events));
+    assert!(out.status.success());
+    let ev: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&events).unwrap()).unwrap();
+    let ev = ev.as_array().unwrap();
+    assert!(
+        ev.iter()
+            .any(|e| e["dof"] == "y" && e["from"] == "startup" && e["to"] == "damped"),
+        "{ev:?}"
+    );
     // Both formats reproduce the same numbers.
     let a = std::fs::read_to_string(dir.join("r_msgpack.csv")).unwrap();
     let b = std::fs::read_to_string(dir.join("r_json.csv")).unwrap();
