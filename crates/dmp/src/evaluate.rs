@@ -160,7 +160,7 @@ fn reproduction_peaks(model: &Model, out: &Reproduction) -> Result<Vec<f64>> {
         .iter()
         .position(|d| d.name == model.reference())
         .unwrap_or(0);
-    let repro = Trajectory::from_slices("reproduction", &out.t, &[("y", &out.position[r])])?;
+    let repro = Trajectory::from_slices("reproduction", &out.t, &[(model.reference(), &out.position[r])])?;
     let learner = Learner::new(model.config().clone())?;
     let set = learner.analyze(&[repro])?;
     Ok(set.moving_peaks(0).iter().map(|e| e.t).collect())

@@ -216,7 +216,11 @@ fn column(d: &Trajectory, i: usize) -> &[f64] {
     d.column(i).unwrap_or(&[])
 }
 
-/// The coordinate with the largest detrended cyclic amplitude, summed over demos.
+/// The coordinate with the largest detrended cyclic amplitude, summed over
+/// demos, among the coordinates that do not translate (a line through the
+/// peaks advancing less than a quarter amplitude per cycle): a translating
+/// coordinate's phase plot is not a circle, so it is a poor phase
+/// reference. When every coordinate translates, all are candidates.
 fn largest_amplitude(analyses: &[Vec<Result<Analysis>>]) -> usize {
     let n = analyses.first().map_or(0, Vec::len);
     let score = |i: usize| -> f64 {
@@ -228,5 +232,13 @@ fn largest_amplitude(analyses: &[Vec<Result<Analysis>>]) -> usize {
             })
             .sum()
     };
-    (0..n).fold(0, |best, i| if score(i) > score(best) { i } else { best })
+    let translates = |i: usize| -> bool {
+        analyses.iter().any(|c| match &c[i] {
+            Ok(a) => a.peak_line().is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude()),
+            Err(_) => false,
+        })
+    };
+    let candidates: Vec<usize> = (0..n).filter(|&i| !translates(i)).collect();
+    let candidates = if candidates.is_empty() { (0..n).collect() } else { candidates };
+    candidates.iter().copied().fold(candidates[0], |best, i| if score(i) > score(best) { i } else { best })
 }

@@ -158,3 +158,22 @@ fn handover_in_the_papers_setting_is_continuous() {
         .unwrap();
     assert!(damped.events.is_empty() && damped.system.is_none());
 }
+
+/// E4 on real data: one pass of the gaitmap heel marker along the walkway
+/// (x translates at about 1.3 m/s while the heel cycles once per stride).
+#[test]
+fn e4_on_the_gaitmap_heel_one_pass() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/real/gaitmap_walk_mocap/mocap_markers.csv");
+    let options = CsvOptions { columns: Some(vec!["L_FCC_x".into(), "L_FCC_z".into()]), ..Default::default() };
+    let walk = Trajectory::from_csv_path(path, &options).unwrap();
+    // The first pass ends before the turn at about 17.5 s.
+    let n = walk.t().iter().take_while(|&&t| t <= 17.5).count();
+    let x = &walk.column_by_name("L_FCC_x").unwrap()[..n];
+    let z = &walk.column_by_name("L_FCC_z").unwrap()[..n];
+    let pass = Trajectory::from_slices("first pass", &walk.t()[..n], &[("L_FCC_x", x), ("L_FCC_z", z)]).unwrap();
+    let e = evaluate(&[pass], &LearnerConfig::default()).unwrap();
+    let e4 = e.e4.expect("the heel translates along the walkway");
+    let (line, median) = (e4["line"]["L_FCC_x"], e4["median"]["L_FCC_x"]);
+    println!("E4 gaitmap heel x: line {line:?}\n   median {median:?}");
+    assert!(line.rmse < median.rmse && line.max_acc < median.max_acc);
+}
