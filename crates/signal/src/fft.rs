@@ -5,7 +5,38 @@
 //! two $\ge 2W$ (so the circular correlation equals the linear one).
 //! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`.
 
+use std::borrow::Cow;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// Transform length whose twiddles are computed once per process and shared
+/// (the rough period transforms at most `2 * MAX_ACF_SAMPLES` samples).
+const SHARED_SIZE: usize = 2048;
+
+/// Twiddles of every stage up to length `size` (a power of two): the stage of
+/// length `len` holds `exp(-2 pi i k / len)`, `k = 0 .. len/2`, at
+/// `len/2 .. len`. A stage's values do not depend on `size`, so the table of
+/// a larger size serves every smaller one.
+fn twiddles(size: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut cos = vec![0.0; size];
+    let mut sin = vec![0.0; size];
+    let mut len = 2;
+    while len <= size {
+        for k in 0..len / 2 {
+            let angle = 2.0 * PI * k as f64 / len as f64;
+            cos[len / 2 + k] = angle.cos();
+            sin[len / 2 + k] = angle.sin();
+        }
+        len <<= 1;
+    }
+    (cos, sin)
+}
+
+/// The twiddles of [`SHARED_SIZE`], computed on first use.
+fn shared_twiddles() -> &'static (Vec<f64>, Vec<f64>) {
+    static TABLE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
+    TABLE.get_or_init(|| twiddles(SHARED_SIZE))
+}
 
 /// Reusable buffers and twiddles for autocorrelations of up to `len`
 /// samples; a shorter signal uses the leading part (the twiddles of a stage
@@ -14,8 +45,8 @@ pub(crate) struct Autocorrelation {
     size: usize,
     re: Vec<f64>,
     im: Vec<f64>,
-    cos: Vec<f64>,
-    sin: Vec<f64>,
+    cos: Cow<'static, [f64]>,
+    sin: Cow<'static, [f64]>,
     power_a: Vec<f64>,
     power_b: Vec<f64>,
 }
@@ -24,19 +55,13 @@ impl Autocorrelation {
     /// Buffers for signals of up to `len` samples.
     pub(crate) fn new(len: usize) -> Self {
         let size = (2 * len).next_power_of_two().max(2);
-        // Twiddles of the stage of length `len` at `len/2 .. len`:
-        // exp(-2 pi i k / len), k = 0 .. len/2.
-        let mut cos = vec![0.0; size];
-        let mut sin = vec![0.0; size];
-        let mut len = 2;
-        while len <= size {
-            for k in 0..len / 2 {
-                let angle = 2.0 * PI * k as f64 / len as f64;
-                cos[len / 2 + k] = angle.cos();
-                sin[len / 2 + k] = angle.sin();
-            }
-            len <<= 1;
-        }
+        let (cos, sin) = if size <= SHARED_SIZE {
+            let (c, s) = shared_twiddles();
+            (Cow::Borrowed(&c[..size]), Cow::Borrowed(&s[..size]))
+        } else {
+            let (c, s) = twiddles(size);
+            (Cow::Owned(c), Cow::Owned(s))
+        };
         Self {
             size,
             re: vec![0.0; size],
@@ -108,21 +133,25 @@ impl Autocorrelation {
 
     fn transform(&mut self, n: usize, inverse: bool) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        let mut j = 0;
+        let shift = usize::BITS - n.trailing_zeros();
         for i in 1..n {
-            let mut bit = n >> 1;
-            while j & bit != 0 {
-                j ^= bit;
-                bit >>= 1;
-            }
-            j |= bit;
+            let j = i.reverse_bits() >> shift;
             if i < j {
                 re.swap(i, j);
                 im.swap(i, j);
             }
         }
+        // The first stage's twiddle is 1: sums and differences of pairs.
+        for (cr, ci) in re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)) {
+            let (ar, br) = (cr[0], cr[1]);
+            let (ai, bi) = (ci[0], ci[1]);
+            cr[0] = ar + br;
+            cr[1] = ar - br;
+            ci[0] = ai + bi;
+            ci[1] = ai - bi;
+        }
         let sign = if inverse { 1.0 } else { -1.0 };
-        let mut len = 2;
+        let mut len = 4;
         while len <= n {
             let half = len / 2;
             let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);

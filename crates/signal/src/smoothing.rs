@@ -144,12 +144,7 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
             row[j] = s;
         }
     }
-    for i in half..n - half {
-        let xi = x[i];
-        let seg = &x[i - half..=i + half];
-        let c = dot3_centred(&coef, seg, xi);
-        store(out, i, xi, c, ht);
-    }
+    convolve_centred(&coef, x, half, ht, out);
     for i in (0..half).chain(n - half..n) {
         let (lo, hi) = window_at(t, i, ht, order);
         let c = fit(t, x, lo, hi, i, ht, order);
@@ -157,40 +152,50 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     }
 }
 
-/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows of a centred
-/// window (`x` of odd length, `x_c` its middle). The rows of position and
-/// acceleration are even and the velocity row odd in `j`, so each pair
-/// `x_{c+j}, x_{c-j}` enters once as sum and once as difference (a fixed
-/// order, so the result is the same on every run).
-fn dot3_centred(c: &[Vec<f64>; 3], x: &[f64], xc: f64) -> [f64; 3] {
-    let h = x.len() / 2;
-    let (c0, c1, c2) = (&c[0][h + 1..], &c[1][h + 1..], &c[2][h + 1..]);
-    let up = &x[h + 1..];
-    let down = &x[..h];
-    // Two partial sums per output (even and odd j) shorten the add chains.
-    let (mut p0, mut p1, mut v0, mut v1, mut a0, mut a1) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut j = 0;
-    while j + 1 < h {
-        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
-        let (s1, d1) = (
-            up[j + 1] - xc + (down[h - 2 - j] - xc),
-            up[j + 1] - down[h - 2 - j],
-        );
-        p0 += c0[j] * s0;
-        p1 += c0[j + 1] * s1;
-        v0 += c1[j] * d0;
-        v1 += c1[j + 1] * d1;
-        a0 += c2[j] * s0;
-        a1 += c2[j + 1] * s1;
-        j += 2;
+/// Samples per block of the convolution: the block's slices of `x` and of
+/// the three outputs stay in the first-level cache.
+const BLOCK: usize = 512;
+
+/// Interior samples `half .. n - half`: `sum_j c_kj (x_{i+j} - x_i)` for the
+/// three coefficient rows, stored as position, velocity and acceleration.
+/// The rows of position and acceleration are even and the velocity row odd
+/// in `j`, so each pair `x_{i+j}, x_{i-j}` enters once as sum and once as
+/// difference. The sums run over `j = 1 ..= half` in order for every sample
+/// (a fixed order, so the result is the same on every run); the loop over the
+/// samples is innermost, so consecutive samples are computed side by side.
+fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mut Smoothed) {
+    let n = x.len();
+    let mut from = half;
+    while from < n - half {
+        let to = (from + BLOCK).min(n - half);
+        let pos = &mut out.position[from..to];
+        let vel = &mut out.velocity[from..to];
+        let acc = &mut out.acceleration[from..to];
+        let mid = &x[from..to];
+        for j in 1..=half {
+            let (c0, c1, c2) = (c[0][half + j], c[1][half + j], c[2][half + j]);
+            let up = &x[from + j..to + j];
+            let down = &x[from - j..to - j];
+            for (((((p, v), a), &u), &d), &xc) in pos
+                .iter_mut()
+                .zip(vel.iter_mut())
+                .zip(acc.iter_mut())
+                .zip(up)
+                .zip(down)
+                .zip(mid)
+            {
+                let s = u - xc + (d - xc);
+                *p += c0 * s;
+                *v += c1 * (u - d);
+                *a += c2 * s;
+            }
+        }
+        for (i, xc) in (from..to).zip(mid) {
+            let c = [out.position[i], out.velocity[i], out.acceleration[i]];
+            store(out, i, *xc, c, ht);
+        }
+        from = to;
     }
-    if j < h {
-        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
-        p0 += c0[j] * s0;
-        v0 += c1[j] * d0;
-        a0 += c2[j] * s0;
-    }
-    [p0 + p1, v0 + v1, a0 + a1]
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
