@@ -234,7 +234,13 @@ impl Analyzer {
     /// Input validation errors, or [`Error::NoPeriod`].
     pub fn rough_period(&self, t: &[f64], x: &[f64]) -> Result<f64> {
         validate(t, x, MIN_SAMPLES)?;
-        rough_period(t, x, self.cfg.acf_threshold, self.cfg.acf_levels)
+        rough_period(
+            t,
+            x,
+            median_step(t),
+            self.cfg.acf_threshold,
+            self.cfg.acf_levels,
+        )
     }
 
     /// Full analysis of `x` sampled at `t` (strictly increasing, may be
@@ -246,8 +252,10 @@ impl Analyzer {
     /// [`Error::NonIncreasingTime`]), [`Error::NoPeriod`], or
     /// [`Error::TooFewExtrema`] when no full cycle is found.
     pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
-        let p = self.rough_period(t, x)?;
-        self.run(t, x, p, false)
+        validate(t, x, MIN_SAMPLES)?;
+        let dt = median_step(t);
+        let p = rough_period(t, x, dt, self.cfg.acf_threshold, self.cfg.acf_levels)?;
+        self.run(t, x, dt, p, false)
     }
 
     /// Analysis with a given rough period (e.g. the reference coordinate's,
@@ -266,7 +274,7 @@ impl Analyzer {
                 expected: "a finite period longer than two time steps",
             });
         }
-        self.run(t, x, rough_period, false)
+        self.run(t, x, dt, rough_period, false)
     }
 
     /// Analysis of a further coordinate with the reference coordinate's
@@ -288,13 +296,14 @@ impl Analyzer {
                 expected: "a finite period longer than two time steps",
             });
         }
-        self.run(t, x, rough_period, true)
+        self.run(t, x, dt, rough_period, true)
     }
 
     /// `lenient`: too few extrema give a non-cyclic analysis instead of an error.
-    fn run(&self, t: &[f64], x: &[f64], rough: f64, lenient: bool) -> Result<Analysis> {
+    /// `dt`: the median step of `t`.
+    fn run(&self, t: &[f64], x: &[f64], dt: f64, rough: f64, lenient: bool) -> Result<Analysis> {
         let c = &self.cfg;
-        let sm = smooth_validated(t, x, c.smoothing_fraction * rough, c.smoothing_order);
+        let sm = smooth_validated(t, x, dt, c.smoothing_fraction * rough, c.smoothing_order);
         let mut trend_v = Vec::new();
         trend(t, &sm.position, rough, &mut trend_v);
         let detrended: Vec<f64> = sm
@@ -305,7 +314,6 @@ impl Analyzer {
             .collect();
         let mut amp_local = Vec::new();
         local_amplitude(t, &detrended, rough, &mut amp_local);
-        let dt = median_step(t);
         let mut rho = Vec::new();
         periodicity(&detrended, rough / dt, &mut rho);
         let min_len = (rough / dt).ceil() as usize;

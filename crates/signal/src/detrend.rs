@@ -12,8 +12,6 @@
 //! $a_i = \tfrac12(\max_{|t_j - t_i| \le T/2} d_j - \min_{|t_j - t_i| \le T/2} d_j)$,
 //! computed with monotone queues in linear time.
 
-use std::collections::VecDeque;
-
 /// `out = M_T(M_T(x))`, the running mean of window `period` applied twice.
 pub(crate) fn trend(t: &[f64], x: &[f64], period: f64, out: &mut Vec<f64>) {
     let mut once = Vec::with_capacity(x.len());
@@ -26,24 +24,25 @@ fn running_mean(t: &[f64], x: &[f64], period: f64, out: &mut Vec<f64>) {
     let half = 0.5 * period;
     let x0 = x[0];
     // prefix[k] = sum of (x_j - x0) for j < k
-    let mut prefix = Vec::with_capacity(n + 1);
-    prefix.push(0.0);
+    let mut prefix = vec![0.0; n + 1];
     let mut s = 0.0;
-    for &v in x {
+    for (p, &v) in prefix[1..].iter_mut().zip(x) {
         s += v - x0;
-        prefix.push(s);
+        *p = s;
     }
     out.clear();
+    out.resize(n, 0.0);
     let (mut lo, mut hi) = (0usize, 0usize);
-    for &ti in t {
-        while t[lo] < ti - half {
+    for (o, &ti) in out.iter_mut().zip(t) {
+        let (a, b) = (ti - half, ti + half);
+        while t[lo] < a {
             lo += 1;
         }
-        while hi + 1 < n && t[hi + 1] <= ti + half {
+        while hi + 1 < n && t[hi + 1] <= b {
             hi += 1;
         }
         let count = (hi + 1 - lo) as f64;
-        out.push(x0 + (prefix[hi + 1] - prefix[lo]) / count);
+        *o = x0 + (prefix[hi + 1] - prefix[lo]) / count;
     }
 }
 
@@ -51,30 +50,37 @@ fn running_mean(t: &[f64], x: &[f64], period: f64, out: &mut Vec<f64>) {
 pub(crate) fn local_amplitude(t: &[f64], d: &[f64], period: f64, out: &mut Vec<f64>) {
     let n = d.len();
     let half = 0.5 * period;
-    let mut maxq: VecDeque<usize> = VecDeque::new();
-    let mut minq: VecDeque<usize> = VecDeque::new();
+    // Monotone queues of sample indices: `q[head..]` is the queue, pushed at
+    // the back and popped at both ends (every index enters once, so a buffer
+    // of `n` never moves).
+    let mut maxq: Vec<usize> = Vec::with_capacity(n);
+    let mut minq: Vec<usize> = Vec::with_capacity(n);
+    let (mut max_head, mut min_head) = (0usize, 0usize);
     out.clear();
+    out.reserve(n);
     let mut next = 0usize;
     for &ti in t {
         while next < n && t[next] <= ti + half {
-            while maxq.back().is_some_and(|&j| d[j] <= d[next]) {
-                maxq.pop_back();
+            let v = d[next];
+            while maxq.len() > max_head && maxq.last().is_some_and(|&j| d[j] <= v) {
+                maxq.pop();
             }
-            maxq.push_back(next);
-            while minq.back().is_some_and(|&j| d[j] >= d[next]) {
-                minq.pop_back();
+            maxq.push(next);
+            while minq.len() > min_head && minq.last().is_some_and(|&j| d[j] >= v) {
+                minq.pop();
             }
-            minq.push_back(next);
+            minq.push(next);
             next += 1;
         }
-        while maxq.front().is_some_and(|&j| t[j] < ti - half) {
-            maxq.pop_front();
+        let lo_t = ti - half;
+        while maxq.get(max_head).is_some_and(|&j| t[j] < lo_t) {
+            max_head += 1;
         }
-        while minq.front().is_some_and(|&j| t[j] < ti - half) {
-            minq.pop_front();
+        while minq.get(min_head).is_some_and(|&j| t[j] < lo_t) {
+            min_head += 1;
         }
-        let hi = maxq.front().map_or(0.0, |&j| d[j]);
-        let lo = minq.front().map_or(0.0, |&j| d[j]);
+        let hi = maxq.get(max_head).map_or(0.0, |&j| d[j]);
+        let lo = minq.get(min_head).map_or(0.0, |&j| d[j]);
         out.push(0.5 * (hi - lo));
     }
 }

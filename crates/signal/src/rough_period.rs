@@ -22,7 +22,7 @@
 
 use crate::error::{Error, Result};
 use crate::fft::Autocorrelation;
-use crate::util::{is_uniform, median_in_place, median_step, resample_uniform};
+use crate::util::{is_uniform, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
 pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
@@ -32,9 +32,15 @@ pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
 
-/// Rough period of `(t, x)` in the unit of `t`; inputs must be validated.
-pub(crate) fn rough_period(t: &[f64], x: &[f64], threshold: f64, levels: usize) -> Result<f64> {
-    let dt = median_step(t);
+/// Rough period of `(t, x)` in the unit of `t`, `dt` the median step of `t`;
+/// inputs must be validated.
+pub(crate) fn rough_period(
+    t: &[f64],
+    x: &[f64],
+    dt: f64,
+    threshold: f64,
+    levels: usize,
+) -> Result<f64> {
     let uniform = if is_uniform(t, dt) {
         x.to_vec()
     } else {
@@ -216,7 +222,7 @@ mod tests {
             .iter()
             .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos())
             .collect();
-        let p = rough_period(&t, &x, 0.7, 4).unwrap();
+        let p = rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
     }
 
@@ -232,7 +238,7 @@ mod tests {
         let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
         let x = vec![1.0; 200];
         assert!(matches!(
-            rough_period(&t, &x, 0.7, 4),
+            rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4),
             Err(Error::NoPeriod { .. })
         ));
     }

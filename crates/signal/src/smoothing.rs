@@ -77,18 +77,24 @@ pub fn smooth_with_derivatives(
             expected: "an order from 2 to 5",
         });
     }
-    Ok(smooth_validated(t, x, window_seconds, order))
+    Ok(smooth_validated(
+        t,
+        x,
+        median_step(t),
+        window_seconds,
+        order,
+    ))
 }
 
-/// [`smooth_with_derivatives`] without the checks.
+/// [`smooth_with_derivatives`] without the checks, `dt` the median step of `t`.
 pub(crate) fn smooth_validated(
     t: &[f64],
     x: &[f64],
+    dt: f64,
     window_seconds: f64,
     order: usize,
 ) -> Smoothed {
     let n = t.len();
-    let dt = median_step(t);
     let max_half = (n - 1) / 2;
     let half =
         (((window_seconds / dt - 1.0) / 2.0).round().max(1.0) as usize).clamp(1, max_half.max(1));
@@ -172,22 +178,31 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
         let vel = &mut out.velocity[from..to];
         let acc = &mut out.acceleration[from..to];
         let mid = &x[from..to];
-        for j in 1..=half {
-            let (c0, c1, c2) = (c[0][half + j], c[1][half + j], c[2][half + j]);
-            let up = &x[from + j..to + j];
-            let down = &x[from - j..to - j];
-            for (((((p, v), a), &u), &d), &xc) in pos
+        // Two taps per pass halve the passes over the outputs; an odd last
+        // tap is paired with itself at zero weight.
+        for j in (1..=half).step_by(2) {
+            let jb = if j < half { j + 1 } else { j };
+            let wb = if j < half { 1.0 } else { 0.0 };
+            let (c0a, c1a, c2a) = (c[0][half + j], c[1][half + j], c[2][half + j]);
+            let (c0b, c1b, c2b) = (
+                wb * c[0][half + jb],
+                wb * c[1][half + jb],
+                wb * c[2][half + jb],
+            );
+            let (up_a, down_a) = (&x[from + j..to + j], &x[from - j..to - j]);
+            let (up_b, down_b) = (&x[from + jb..to + jb], &x[from - jb..to - jb]);
+            for (i, ((p, v), a)) in pos
                 .iter_mut()
                 .zip(vel.iter_mut())
                 .zip(acc.iter_mut())
-                .zip(up)
-                .zip(down)
-                .zip(mid)
+                .enumerate()
             {
-                let s = u - xc + (d - xc);
-                *p += c0 * s;
-                *v += c1 * (u - d);
-                *a += c2 * s;
+                let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
+                let sa = ua - xc + (da - xc);
+                let sb = ub - xc + (db - xc);
+                *p += c0a * sa + c0b * sb;
+                *v += c1a * (ua - da) + c1b * (ub - db);
+                *a += c2a * sa + c2b * sb;
             }
         }
         for (i, xc) in (from..to).zip(mid) {
@@ -369,7 +384,7 @@ mod tests {
             .iter()
             .map(|&s| (3.0 * s).sin() + 0.1 * (17.0 * s).cos())
             .collect();
-        let fast = smooth_validated(&t, &x, 0.31, 3);
+        let fast = smooth_validated(&t, &x, median_step(&t), 0.31, 3);
         let ht = (15.0 + 0.5) * 0.01;
         for i in 0..t.len() {
             let (lo, hi) = window_at(&t, i, ht, 3);

@@ -38,33 +38,52 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let step = (k_lo / 20).max(1);
     let k_mid = l.round() as usize;
     let stride = (k_lo / 32).max(1);
-    let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
-    e.push(0.0);
+    let mut e = vec![0.0; n + 1]; // prefix sums of d^2
     let mut s = 0.0;
-    for &v in d {
+    for (ej, &v) in e[1..].iter_mut().zip(d) {
         s += v * v;
-        e.push(s);
+        *ej = s;
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
-    let mut p = Vec::with_capacity(n + 1);
+    // Products d_j d_{j+k}, their sums over the part of each block of
+    // `stride` samples before the offset `w % stride` and prefix sums over
+    // whole blocks: a window starting at a block start spans `w / stride`
+    // whole blocks and one leading part. The short block sums are
+    // independent, so only the prefix over the blocks is a serial chain.
+    let (mut prod, mut part, mut full) = (Vec::new(), Vec::new(), Vec::new());
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
+    let rem = w % stride;
+    let whole = w / stride;
     let mut k = k_lo;
     while k <= k_top {
         if k + w > n {
             break;
         }
-        p.clear();
-        p.resize(n - k + 1, 0.0);
+        let starts = (n - k_top - w).div_ceil(stride);
+        let blocks = starts + whole;
+        let len = (blocks - 1) * stride + rem;
+        prod.clear();
+        prod.extend(d[..len].iter().zip(&d[k..k + len]).map(|(a, b)| a * b));
+        part.clear();
+        full.clear();
+        full.push(0.0);
         let mut acc = 0.0;
-        for ((pj, a), b) in p[1..].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
-            acc += a * b;
-            *pj = acc;
+        for m in 0..blocks {
+            let base = m * stride;
+            let a: f64 = prod[base..base + rem].iter().sum();
+            part.push(a);
+            if m + 1 < blocks {
+                let b: f64 = prod[base + rem..base + stride].iter().sum();
+                acc += a + b;
+                full.push(acc);
+            }
         }
         // Window pairs of every lag share the centre st + (w + L) / 2;
         // evaluated every `stride` samples and filled linearly below.
-        for st in (0..n - k_top - w).step_by(stride) {
-            let num = p[st + w] - p[st];
+        for m in 0..starts {
+            let st = m * stride;
+            let num = full[m + whole] - full[m] + part[m + whole];
             let e1 = e[st + w] - e[st];
             let e2 = e[st + k + w] - e[st + k];
             let den = (e1 * e2).sqrt();
