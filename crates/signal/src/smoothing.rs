@@ -166,20 +166,29 @@ const BLOCK: usize = 512;
 /// three coefficient rows, stored as position, velocity and acceleration.
 /// The rows of position and acceleration are even and the velocity row odd
 /// in `j`, so each pair `x_{i+j}, x_{i-j}` enters once as sum and once as
-/// difference. The sums run over `j = 1 ..= half` in order for every sample
-/// (a fixed order, so the result is the same on every run); the loop over the
-/// samples is innermost, so consecutive samples are computed side by side.
+/// difference. Every output has two partial sums, over the odd and over the
+/// even `j`, each in increasing `j` (a fixed order, so the result is the same
+/// on every run); the loop over the samples is innermost, so consecutive
+/// samples are computed side by side.
 fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mut Smoothed) {
     let n = x.len();
+    // Partial sums over the even `j`; the odd ones accumulate in `out`.
+    let mut even = [vec![0.0; BLOCK], vec![0.0; BLOCK], vec![0.0; BLOCK]];
     let mut from = half;
     while from < n - half {
         let to = (from + BLOCK).min(n - half);
+        let m = to - from;
         let pos = &mut out.position[from..to];
         let vel = &mut out.velocity[from..to];
         let acc = &mut out.acceleration[from..to];
+        let [pos_e, vel_e, acc_e] = &mut even;
+        let (pos_e, vel_e, acc_e) = (&mut pos_e[..m], &mut vel_e[..m], &mut acc_e[..m]);
+        for buf in [&mut *pos_e, &mut *vel_e, &mut *acc_e] {
+            buf.fill(0.0);
+        }
         let mid = &x[from..to];
-        // Two taps per pass halve the passes over the outputs; an odd last
-        // tap is paired with itself at zero weight.
+        // Taps `j` (odd) and `j + 1` (even) per pass; an odd last tap is
+        // paired with itself at zero weight (adding `0 * s` changes nothing).
         for j in (1..=half).step_by(2) {
             let jb = if j < half { j + 1 } else { j };
             let wb = if j < half { 1.0 } else { 0.0 };
@@ -191,22 +200,24 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
             );
             let (up_a, down_a) = (&x[from + j..to + j], &x[from - j..to - j]);
             let (up_b, down_b) = (&x[from + jb..to + jb], &x[from - jb..to - jb]);
-            for (i, ((p, v), a)) in pos
-                .iter_mut()
-                .zip(vel.iter_mut())
-                .zip(acc.iter_mut())
-                .enumerate()
-            {
+            for i in 0..m {
                 let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
                 let sa = ua - xc + (da - xc);
                 let sb = ub - xc + (db - xc);
-                *p += c0a * sa + c0b * sb;
-                *v += c1a * (ua - da) + c1b * (ub - db);
-                *a += c2a * sa + c2b * sb;
+                pos[i] += c0a * sa;
+                vel[i] += c1a * (ua - da);
+                acc[i] += c2a * sa;
+                pos_e[i] += c0b * sb;
+                vel_e[i] += c1b * (ub - db);
+                acc_e[i] += c2b * sb;
             }
         }
-        for (i, xc) in (from..to).zip(mid) {
-            let c = [out.position[i], out.velocity[i], out.acceleration[i]];
+        for (k, (i, xc)) in (from..to).zip(mid).enumerate() {
+            let c = [
+                out.position[i] + even[0][k],
+                out.velocity[i] + even[1][k],
+                out.acceleration[i] + even[2][k],
+            ];
             store(out, i, *xc, c, ht);
         }
         from = to;

@@ -45,45 +45,23 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         *ej = s;
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
-    // Products d_j d_{j+k}, their sums over the part of each block of
-    // `stride` samples before the offset `w % stride` and prefix sums over
-    // whole blocks: a window starting at a block start spans `w / stride`
-    // whole blocks and one leading part. The short block sums are
-    // independent, so only the prefix over the blocks is a serial chain.
-    let (mut prod, mut part, mut full) = (Vec::new(), Vec::new(), Vec::new());
+    let mut p = vec![0.0; n + 1];
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
-    let rem = w % stride;
-    let whole = w / stride;
     let mut k = k_lo;
     while k <= k_top {
         if k + w > n {
             break;
         }
-        let starts = (n - k_top - w).div_ceil(stride);
-        let blocks = starts + whole;
-        let len = (blocks - 1) * stride + rem;
-        prod.clear();
-        prod.extend(d[..len].iter().zip(&d[k..k + len]).map(|(a, b)| a * b));
-        part.clear();
-        full.clear();
-        full.push(0.0);
         let mut acc = 0.0;
-        for m in 0..blocks {
-            let base = m * stride;
-            let a: f64 = prod[base..base + rem].iter().sum();
-            part.push(a);
-            if m + 1 < blocks {
-                let b: f64 = prod[base + rem..base + stride].iter().sum();
-                acc += a + b;
-                full.push(acc);
-            }
+        for ((pj, a), b) in p[1..=n - k].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
+            acc += a * b;
+            *pj = acc;
         }
         // Window pairs of every lag share the centre st + (w + L) / 2;
         // evaluated every `stride` samples and filled linearly below.
-        for m in 0..starts {
-            let st = m * stride;
-            let num = full[m + whole] - full[m] + part[m + whole];
+        for st in (0..n - k_top - w).step_by(stride) {
+            let num = p[st + w] - p[st];
             let e1 = e[st + w] - e[st];
             let e2 = e[st + k + w] - e[st + k];
             let den = (e1 * e2).sqrt();
