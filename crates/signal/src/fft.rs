@@ -32,6 +32,18 @@ fn twiddles(size: usize) -> (Vec<f64>, Vec<f64>) {
     (cos, sin)
 }
 
+/// Bit reversal of `0 .. SHARED_SIZE` over its `log2(SHARED_SIZE)` bits,
+/// computed on first use.
+fn shared_reversal() -> &'static [u32] {
+    static TABLE: OnceLock<Vec<u32>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let shift = usize::BITS - SHARED_SIZE.trailing_zeros();
+        (0..SHARED_SIZE)
+            .map(|i| (i.reverse_bits() >> shift) as u32)
+            .collect()
+    })
+}
+
 /// The twiddles of [`SHARED_SIZE`], computed on first use.
 fn shared_twiddles() -> &'static (Vec<f64>, Vec<f64>) {
     static TABLE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
@@ -133,12 +145,26 @@ impl Autocorrelation {
 
     fn transform(&mut self, n: usize, inverse: bool) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        let shift = usize::BITS - n.trailing_zeros();
-        for i in 1..n {
-            let j = i.reverse_bits() >> shift;
-            if i < j {
-                re.swap(i, j);
-                im.swap(i, j);
+        // Bit-reversal permutation: the swaps `i < j` of the shared table
+        // (reversal over SHARED_SIZE bits, shifted down to this length).
+        if n <= SHARED_SIZE {
+            let shift = (SHARED_SIZE / n).trailing_zeros();
+            let rev = shared_reversal();
+            for (i, &r) in rev[..n].iter().enumerate() {
+                let j = (r >> shift) as usize;
+                if i < j {
+                    re.swap(i, j);
+                    im.swap(i, j);
+                }
+            }
+        } else {
+            let shift = usize::BITS - n.trailing_zeros();
+            for i in 1..n {
+                let j = i.reverse_bits() >> shift;
+                if i < j {
+                    re.swap(i, j);
+                    im.swap(i, j);
+                }
             }
         }
         // The first stage's twiddle is 1: sums and differences of pairs.
@@ -158,14 +184,21 @@ impl Autocorrelation {
             for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
                 let (ar, br) = cr.split_at_mut(half);
                 let (ai, bi) = ci.split_at_mut(half);
-                for k in 0..half {
-                    let (wr, wi) = (tw_r[k], sign * tw_i[k]);
-                    let tr = br[k] * wr - bi[k] * wi;
-                    let ti = br[k] * wi + bi[k] * wr;
-                    br[k] = ar[k] - tr;
-                    bi[k] = ai[k] - ti;
-                    ar[k] += tr;
-                    ai[k] += ti;
+                for (((((ar, br), ai), bi), &wr), &wi) in ar
+                    .iter_mut()
+                    .zip(br.iter_mut())
+                    .zip(ai.iter_mut())
+                    .zip(bi.iter_mut())
+                    .zip(tw_r)
+                    .zip(tw_i)
+                {
+                    let wi = sign * wi;
+                    let tr = *br * wr - *bi * wi;
+                    let ti = *br * wi + *bi * wr;
+                    *br = *ar - tr;
+                    *bi = *ai - ti;
+                    *ar += tr;
+                    *ai += ti;
                 }
             }
             len <<= 1;
