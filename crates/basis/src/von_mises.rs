@@ -150,12 +150,23 @@ fn uniform_circle(n: usize) -> Vec<f64> {
     (0..n).map(|i| step * i as f64).collect()
 }
 
-/// Replaces exponents $e_i$ (to be multiplied by `scale`) by $e^{scale (e_i - e_{max})} / \sum_j e^{scale (e_j - e_{max})}$.
+/// Relative exponents below this are not evaluated: their kernel is set to 0.
+/// $e^{-70} < 4 \cdot 10^{-31}$, so each skipped normalised value is below
+/// $4 \cdot 10^{-31}$ absolute (the sum is at least 1) and every other value
+/// changes by less than $N \cdot 4 \cdot 10^{-31}$ relative: far below the
+/// rounding of a sum near 1, so the kept values have in practice the same bits
+/// as with every kernel evaluated.
+const SKIP_EXPONENT: f64 = -70.0;
+
+/// Replaces exponents $e_i$ (to be multiplied by `scale`) by $e^{scale (e_i - e_{max})} / \sum_j e^{scale (e_j - e_{max})}$,
+/// skipping the `exp` of kernels below [`SKIP_EXPONENT`] (with $h = N = 50$
+/// those further than about 2 rad from the nearest center, over a third of them).
 fn normalize_exponents(out: &mut [f64], scale: f64) {
     let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut sum = 0.0;
     for o in out.iter_mut() {
-        *o = (scale * (*o - max)).exp();
+        let d = scale * (*o - max);
+        *o = if d < SKIP_EXPONENT { 0.0 } else { d.exp() };
         sum += *o;
     }
     for o in out.iter_mut() {

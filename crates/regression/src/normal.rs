@@ -1,7 +1,13 @@
 //! Batch least squares through the normal equations (the paper's method).
 
 use cyclic_basis::Basis;
-use faer::Mat;
+use faer::{
+    Accum, Mat, Par,
+    linalg::matmul::{
+        matmul,
+        triangular::{self, BlockStructure},
+    },
+};
 
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
@@ -18,6 +24,18 @@ use crate::{
 /// multiply-adds per sample), $r_k = \sum_j \bar\psi_j f_{jk}$ for each
 /// right-hand side (DOF) $k$. Every DOF shares the phase and so $G$; only $r_k$
 /// differs.
+///
+/// **Blocked accumulation.** Samples are buffered in a block of [`Self::BLOCK`]
+/// feature columns $\Psi_b$ (allocated once, in [`NormalEquations::new`]; memory
+/// $O(\text{BLOCK} \cdot N)$, never $O(\text{samples} \cdot N)$); a full block
+/// is folded in as $G \mathrel{+}= \Psi_b \Psi_b^\top$ (upper triangle) and
+/// $r_k \mathrel{+}= \Psi_b f_{b,k}$ by faer's sequential matrix products, one
+/// right-hand side at a time. Block boundaries fall at fixed multiples of
+/// `BLOCK` in the stack, whatever the demonstrations' lengths, so adding
+/// demonstrations one by one gives the same bits as adding their concatenation,
+/// and a right-hand side's result does not depend on the others. The sums are
+/// grouped differently from a sample-by-sample accumulation (same value to
+/// rounding: measured below $10^{-14}$ relative on $G$ and the weights).
 ///
 /// [`NormalEquations::solve`] minimises
 /// $\sum_j (f_{jk} - w_k^\top \bar\psi_j)^2 + \lambda \lVert w_k \rVert^2$ by a
@@ -38,15 +56,59 @@ use crate::{
 pub struct NormalEquations {
     n: usize,
     m: usize,
-    /// Row-major $N \times N$; only the upper triangle ($j \ge i$) is accumulated.
-    gram: Vec<f64>,
-    /// Row-major $N \times m$.
-    rhs: Vec<f64>,
+    /// $N \times N$; only the upper triangle ($j \ge i$) is accumulated.
+    gram: Mat<f64>,
+    /// $N \times m$.
+    rhs: Mat<f64>,
+    /// $N \times$ `BLOCK`: column $j$ holds the features of buffered sample $j$.
+    block: Mat<f64>,
+    /// `BLOCK` $\times m$: row $j$ holds the targets of buffered sample $j$.
+    block_targets: Mat<f64>,
+    /// Buffered samples not yet folded into `gram` and `rhs`.
+    pending: usize,
     stats: Vec<TargetStats>,
     samples: usize,
 }
 
+/// Folds the first `pending` buffered samples into `gram` (upper triangle) and `rhs`.
+fn fold_block(
+    gram: &mut Mat<f64>,
+    rhs: &mut Mat<f64>,
+    block: &Mat<f64>,
+    block_targets: &Mat<f64>,
+    pending: usize,
+) {
+    if pending == 0 {
+        return;
+    }
+    let psi = block.subcols(0, pending);
+    triangular::matmul(
+        gram.as_mut(),
+        BlockStructure::TriangularUpper,
+        Accum::Add,
+        psi,
+        BlockStructure::Rectangular,
+        psi.transpose(),
+        BlockStructure::Rectangular,
+        1.0,
+        Par::Seq,
+    );
+    for k in 0..rhs.ncols() {
+        matmul(
+            rhs.as_mut().col_mut(k).as_mat_mut(),
+            Accum::Add,
+            psi,
+            block_targets.col(k).subrows(0, pending).as_mat(),
+            1.0,
+            Par::Seq,
+        );
+    }
+}
+
 impl NormalEquations {
+    /// Samples per block of the blocked accumulation (see the type's docs).
+    pub const BLOCK: usize = 256;
+
     /// Empty normal equations for `n_kernels` kernels and `n_rhs` right-hand sides.
     ///
     /// # Errors
@@ -56,8 +118,11 @@ impl NormalEquations {
         Ok(Self {
             n: n_kernels,
             m: n_rhs,
-            gram: vec![0.0; n_kernels * n_kernels],
-            rhs: vec![0.0; n_kernels * n_rhs],
+            gram: Mat::zeros(n_kernels, n_kernels),
+            rhs: Mat::zeros(n_kernels, n_rhs),
+            block: Mat::zeros(n_kernels, Self::BLOCK),
+            block_targets: Mat::zeros(Self::BLOCK, n_rhs),
+            pending: 0,
             stats: vec![TargetStats::default(); n_rhs],
             samples: 0,
         })
@@ -89,21 +154,26 @@ impl NormalEquations {
     /// [`Error::NonFiniteTarget`] (naming the sample's index in the stack).
     pub fn add_sample(&mut self, psi: &[f64], targets: &[f64]) -> Result<()> {
         check_sample(psi, self.n, targets, self.m, self.samples)?;
-        let n = self.n;
-        for (i, &pi) in psi.iter().enumerate() {
-            let row = &mut self.gram[i * n + i..(i + 1) * n];
-            for (g, &pj) in row.iter_mut().zip(&psi[i..]) {
-                *g += pi * pj;
-            }
-            let r = &mut self.rhs[i * self.m..(i + 1) * self.m];
-            for (rk, &f) in r.iter_mut().zip(targets) {
-                *rk += pi * f;
-            }
+        let p = self.pending;
+        for (b, &v) in self.block.col_mut(p).iter_mut().zip(psi) {
+            *b = v;
         }
-        for (s, &f) in self.stats.iter_mut().zip(targets) {
+        for (k, (s, &f)) in self.stats.iter_mut().zip(targets).enumerate() {
+            self.block_targets[(p, k)] = f;
             s.add(f);
         }
         self.samples += 1;
+        self.pending += 1;
+        if self.pending == Self::BLOCK {
+            fold_block(
+                &mut self.gram,
+                &mut self.rhs,
+                &self.block,
+                &self.block_targets,
+                self.pending,
+            );
+            self.pending = 0;
+        }
         Ok(())
     }
 
@@ -138,13 +208,22 @@ impl NormalEquations {
         Ok(())
     }
 
-    /// The full symmetric Gram matrix $G$.
-    fn gram_matrix(&self) -> Mat<f64> {
-        let n = self.n;
-        Mat::from_fn(n, n, |i, j| {
-            let (a, b) = if i <= j { (i, j) } else { (j, i) };
-            self.gram[a * n + b]
-        })
+    /// The full symmetric Gram matrix $G$ and the right-hand sides $r$, with
+    /// the buffered samples folded in.
+    fn totals(&self) -> (Mat<f64>, Mat<f64>) {
+        let mut upper = self.gram.clone();
+        let mut rhs = self.rhs.clone();
+        fold_block(
+            &mut upper,
+            &mut rhs,
+            &self.block,
+            &self.block_targets,
+            self.pending,
+        );
+        let g = Mat::from_fn(self.n, self.n, |i, j| {
+            if i <= j { upper[(i, j)] } else { upper[(j, i)] }
+        });
+        (g, rhs)
     }
 
     /// Solves for every right-hand side (see the type's docs for the method).
@@ -170,13 +249,13 @@ impl NormalEquations {
                 required: self.n,
             });
         }
-        if !self.gram.iter().all(|v| v.is_finite()) {
+        let n = self.n;
+        let (g, rhs) = self.totals();
+        if !(0..n).all(|j| g.col(j).iter().all(|v| v.is_finite())) {
             return Err(Error::Singular {
                 largest_eigenvalue: f64::INFINITY,
             });
         }
-        let n = self.n;
-        let g = self.gram_matrix();
         let (mu_min, mu_max) = eigen_range(&g)?;
         if !(mu_max > 0.0 && mu_max.is_finite()) {
             return Err(Error::Singular {
@@ -197,7 +276,7 @@ impl NormalEquations {
         for i in 0..n {
             a[(i, i)] += lambda;
         }
-        let mut w = Mat::from_fn(n, self.m, |i, k| self.rhs[i * self.m + k]);
+        let mut w = rhs.clone();
         if !cholesky_solve(&mut a, &mut w) {
             return Err(Error::Singular {
                 largest_eigenvalue: mu_max,
@@ -215,7 +294,7 @@ impl NormalEquations {
                 let mut wr = 0.0;
                 let mut wgw = 0.0;
                 for i in 0..n {
-                    wr += weights[i] * self.rhs[i * self.m + k];
+                    wr += weights[i] * rhs[(i, k)];
                     let mut gw = 0.0;
                     for (j, wj) in weights.iter().enumerate() {
                         gw += g[(i, j)] * wj;
