@@ -27,12 +27,18 @@ pub fn fit<B: Basis + ?Sized>(
     })
 }
 
+/// Largest size in bytes of the normalised features (`samples * N * 8`) that
+/// [`fit_multi`] keeps in memory instead of evaluating them twice: 16 MiB.
+pub const FEATURE_CACHE_BYTES: usize = 16 << 20;
+
 /// Fits several target sequences (DOFs) sharing the same phases.
 ///
 /// Batch shares one Gram matrix and one factorisation across all of them; LWR
 /// shares the kernel masses; RLS runs one estimator per DOF. The diagnostics'
 /// `residual_rms` and `r_squared` are recomputed exactly in a second pass over the
-/// samples (features are evaluated twice rather than stored).
+/// samples. The normalised features are evaluated once and kept for that pass
+/// when they take at most [`FEATURE_CACHE_BYTES`] (16 MiB: 40,000 samples of 50
+/// kernels), else evaluated again; both give the same bits.
 ///
 /// # Errors
 /// [`Error::EmptyDimension`] if `targets` is empty; [`Error::TargetLength`] if a
@@ -54,6 +60,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     if phases.is_empty() {
         return Err(Error::NoSamples);
     }
+    let cache = feature_cache(basis, phases)?;
     let mut psi = vec![0.0; n];
     let mut f = vec![0.0; m];
     let gather = |j: usize, f: &mut [f64]| {
@@ -64,7 +71,15 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let mut fits = match cfg.mode {
         Mode::Batch => {
             let mut ne = NormalEquations::new(n, m)?;
-            ne.add_demo(basis, phases, targets)?;
+            match &cache {
+                Some(rows) => {
+                    for (j, row) in rows.chunks_exact(n).enumerate() {
+                        gather(j, &mut f);
+                        ne.add_sample(row, &f)?;
+                    }
+                }
+                None => ne.add_demo(basis, phases, targets)?,
+            }
             ne.solve(cfg)?
         }
         Mode::Lwr => {
@@ -88,9 +103,9 @@ pub fn fit_multi<B: Basis + ?Sized>(
                 .map(|_| Rls::new(n, cfg))
                 .collect::<Result<Vec<_>>>()?;
             for (j, &x) in phases.iter().enumerate() {
-                basis.normalized_into(x, &mut psi)?;
+                let row = normalized(basis, cache.as_deref(), j, x, &mut psi)?;
                 for (r, t) in rls.iter_mut().zip(targets) {
-                    r.update(&psi, t[j])?;
+                    r.update(row, t[j])?;
                 }
             }
             rls.iter()
@@ -112,10 +127,10 @@ pub fn fit_multi<B: Basis + ?Sized>(
     let mut stats = vec![TargetStats::default(); m];
     let mut sse = vec![0.0; m];
     for (j, &x) in phases.iter().enumerate() {
-        basis.normalized_into(x, &mut psi)?;
+        let row = normalized(basis, cache.as_deref(), j, x, &mut psi)?;
         for (k, fit) in fits.iter().enumerate() {
             let mut prediction = 0.0;
-            for (w, p) in fit.weights.iter().zip(&psi) {
+            for (w, p) in fit.weights.iter().zip(row) {
                 prediction += w * p;
             }
             let r = targets[k][j] - prediction;
@@ -129,6 +144,40 @@ pub fn fit_multi<B: Basis + ?Sized>(
         fit.diagnostics.r_squared = r_squared;
     }
     Ok(fits)
+}
+
+/// The normalised features of every sample, row-major (`samples x N`), if they
+/// fit in [`FEATURE_CACHE_BYTES`].
+fn feature_cache<B: Basis + ?Sized>(basis: &B, phases: &[f64]) -> Result<Option<Vec<f64>>> {
+    let n = basis.n_kernels();
+    let len = phases.len().saturating_mul(n);
+    if len.saturating_mul(std::mem::size_of::<f64>()) > FEATURE_CACHE_BYTES {
+        return Ok(None);
+    }
+    let mut rows = vec![0.0; len];
+    for (row, &x) in rows.chunks_exact_mut(n).zip(phases) {
+        basis.normalized_into(x, row)?;
+    }
+    Ok(Some(rows))
+}
+
+/// The normalised features of sample `j` (phase `x`): from the cache, or
+/// evaluated into `psi`.
+fn normalized<'a, B: Basis + ?Sized>(
+    basis: &B,
+    cache: Option<&'a [f64]>,
+    j: usize,
+    x: f64,
+    psi: &'a mut [f64],
+) -> Result<&'a [f64]> {
+    let n = psi.len();
+    match cache {
+        Some(rows) => Ok(&rows[j * n..(j + 1) * n]),
+        None => {
+            basis.normalized_into(x, psi)?;
+            Ok(psi)
+        }
+    }
 }
 
 /// Diagnostics whose residual fields the second pass fills in.

@@ -35,7 +35,7 @@ mod rls;
 
 // The whole public surface, in one place.
 pub use crate::{
-    api::{fit, fit_multi},
+    api::{FEATURE_CACHE_BYTES, fit, fit_multi},
     config::{Mode, RegressionConfig},
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},

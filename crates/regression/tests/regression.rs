@@ -2,6 +2,7 @@
 
 use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_regression::{Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi};
+use faer::linalg::solvers::Solve;
 
 /// Drifting phase over about `cycles` turns: irregular spacing, like a demo.
 fn phases(samples: usize, cycles: f64) -> Vec<f64> {
@@ -556,6 +557,116 @@ fn demos_added_one_by_one_equal_their_concatenation() {
             expected: 50
         })
     ));
+}
+
+/// The straightforward normal equations, accumulated sample by sample
+/// (upper triangle, in stack order) and solved without ridge by Cholesky:
+/// the oracle for the blocked accumulation.
+fn oracle_weights<B: Basis>(basis: &B, xs: &[f64], targets: &[&[f64]]) -> Vec<Vec<f64>> {
+    let n = basis.n_kernels();
+    let m = targets.len();
+    let mut g = faer::Mat::<f64>::zeros(n, n);
+    let mut r = faer::Mat::<f64>::zeros(n, m);
+    let mut psi = vec![0.0; n];
+    for (j, &x) in xs.iter().enumerate() {
+        basis.normalized_into(x, &mut psi).expect("valid phase");
+        for a in 0..n {
+            for b in a..n {
+                g[(a, b)] += psi[a] * psi[b];
+            }
+            for (k, t) in targets.iter().enumerate() {
+                r[(a, k)] += psi[a] * t[j];
+            }
+        }
+    }
+    let g = faer::Mat::from_fn(n, n, |a, b| if a <= b { g[(a, b)] } else { g[(b, a)] });
+    let w = g
+        .llt(faer::Side::Lower)
+        .expect("positive definite")
+        .solve(&r);
+    (0..m)
+        .map(|k| (0..n).map(|i| w[(i, k)]).collect())
+        .collect()
+}
+
+/// Exact residual rms of `w` on the samples, summed in stack order.
+fn oracle_rms<B: Basis>(basis: &B, xs: &[f64], f: &[f64], w: &[f64]) -> f64 {
+    let sse: f64 = xs
+        .iter()
+        .zip(f)
+        .map(|(&x, &t)| (t - predict(basis, w, x)).powi(2))
+        .sum();
+    #[allow(clippy::cast_precision_loss)]
+    let n = xs.len() as f64;
+    (sse / n).sqrt()
+}
+
+#[test]
+fn blocked_accumulation_equals_sample_by_sample() {
+    let basis = default_basis();
+    // Fewer samples than one block, a few blocks with a remainder, the painting size.
+    for (samples, cycles) in [(120, 1.0), (1_000, 2.0), (16_500, 30.0)] {
+        let xs = phases(samples, cycles);
+        let f: Vec<Vec<f64>> = (1..=3)
+            .map(|k| {
+                xs.iter()
+                    .map(|&x| (f64::from(k) * x).cos() + 0.3 * (37.0 * x).sin() + 0.1)
+                    .collect()
+            })
+            .collect();
+        let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
+        let fits = fit_multi(&basis, &xs, &views, &no_ridge(Mode::Batch)).unwrap();
+        let oracle = oracle_weights(&basis, &xs, &views);
+        for (k, (fit, w)) in fits.iter().zip(&oracle).enumerate() {
+            let err = max_rel_diff(&fit.weights, w);
+            let rms = oracle_rms(&basis, &xs, &f[k], w);
+            let rms_err = (fit.diagnostics.residual_rms - rms).abs() / rms;
+            eprintln!(
+                "blocked vs sample-by-sample, {samples} samples, rhs {k}: weights {err:e}, \
+                 rms {rms_err:e} (rms {rms:e}, cond {:e})",
+                fit.diagnostics.condition_estimate
+            );
+            assert!(rms > 0.05);
+            // Both are solutions to rounding; they may differ by about cond * eps.
+            let cond = fit.diagnostics.condition_estimate;
+            assert!(err < 1e-12_f64.max(10.0 * cond * f64::EPSILON), "{err}");
+            assert!(rms_err < 1e-12, "{rms_err}");
+        }
+    }
+}
+
+#[test]
+fn feature_cache_limit_changes_no_bits() {
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let limit = cyclic_regression::FEATURE_CACHE_BYTES / (8 * n);
+    // Just below the limit (features kept) and just above (evaluated twice).
+    for samples in [limit - 10, limit + 10] {
+        let xs = phases(samples, 60.0);
+        let f: Vec<f64> = xs
+            .iter()
+            .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
+            .collect();
+        let cfg = RegressionConfig::default();
+        let fitted = fit(&basis, &xs, &f, &cfg).unwrap();
+        let mut ne = NormalEquations::new(n, 1).unwrap();
+        ne.add_demo(&basis, &xs, &[&f]).unwrap();
+        let direct = ne.solve(&cfg).unwrap().pop().unwrap();
+        assert_eq!(bits(&fitted), bits(&direct), "{samples} samples");
+        // The exact residual, summed in stack order like the second pass.
+        let mut sse = 0.0;
+        for (&x, &t) in xs.iter().zip(&f) {
+            let r = t - predict(&basis, &fitted.weights, x);
+            sse += r * r;
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let rms = (sse / samples as f64).sqrt();
+        assert_eq!(
+            fitted.diagnostics.residual_rms.to_bits(),
+            rms.to_bits(),
+            "{samples} samples"
+        );
+    }
 }
 
 proptest::proptest! {
