@@ -92,6 +92,42 @@ fn normalised_values_are_a_partition_of_unity() {
 }
 
 #[test]
+fn skipped_kernels_are_negligible_and_only_far_ones_are_skipped() {
+    // Default basis, h = N = 50: kernels further than about 2 rad are not
+    // evaluated (set to 0); the output stays within 1e-15 of raw / sum(raw).
+    let basis = VonMisesBasis::new(BasisConfig::default()).unwrap();
+    let mut worst = 0.0_f64;
+    let mut skipped = 0;
+    for k in 0..2000 {
+        let phi = -7.0 + 0.007 * f64::from(k);
+        let bar = eval(&basis, phi, true);
+        let raw = eval(&basis, phi, false);
+        let total: f64 = raw.iter().sum();
+        for ((&b, &r), &c) in bar.iter().zip(&raw).zip(basis.centers()) {
+            worst = worst.max((b - r / total).abs());
+            // Angular distance to the center, in [0, pi].
+            let d = (phi - c).rem_euclid(TAU);
+            let d = d.min(TAU - d);
+            if d < 1.9 {
+                assert!(b > 0.0, "kernel at {c} skipped at {phi}");
+            }
+            if d > 2.1 {
+                assert!(b == 0.0 && r / total < 1e-30, "{b} {r} at {phi}");
+            }
+            if b == 0.0 {
+                skipped += 1;
+            }
+        }
+    }
+    eprintln!(
+        "skipped {skipped} of {} kernels, worst deviation {worst:e}",
+        2000 * 50
+    );
+    assert!(worst < 1e-15, "{worst}");
+    assert!(skipped > 2000 * 50 / 4);
+}
+
+#[test]
 fn periodic_in_two_pi() {
     let basis = VonMisesBasis::new(BasisConfig::gams(50)).unwrap();
     let mut worst: f64 = 0.0;

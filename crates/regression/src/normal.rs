@@ -155,8 +155,13 @@ impl NormalEquations {
     pub fn add_sample(&mut self, psi: &[f64], targets: &[f64]) -> Result<()> {
         check_sample(psi, self.n, targets, self.m, self.samples)?;
         let p = self.pending;
-        for (b, &v) in self.block.col_mut(p).iter_mut().zip(psi) {
-            *b = v;
+        match self.block.col_mut(p).try_as_col_major_mut() {
+            Some(column) => column.as_slice_mut().copy_from_slice(psi),
+            None => {
+                for (b, &v) in self.block.col_mut(p).iter_mut().zip(psi) {
+                    *b = v;
+                }
+            }
         }
         for (k, (s, &f)) in self.stats.iter_mut().zip(targets).enumerate() {
             self.block_targets[(p, k)] = f;
