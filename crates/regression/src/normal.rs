@@ -34,8 +34,10 @@ use crate::{
 /// `BLOCK` in the stack, whatever the demonstrations' lengths, so adding
 /// demonstrations one by one gives the same bits as adding their concatenation,
 /// and a right-hand side's result does not depend on the others. The sums are
-/// grouped differently from a sample-by-sample accumulation (same value to
-/// rounding: measured below $10^{-14}$ relative on $G$ and the weights).
+/// grouped differently from a sample-by-sample accumulation: same $G$ to
+/// rounding, and weights that agree to about $\kappa_2(G)\,\varepsilon$ (measured
+/// $1.1 \cdot 10^{-11}$ relative at $\kappa_2 = 1.2 \cdot 10^5$ for 16,500 samples
+/// of 50 kernels; neither grouping is the more accurate one).
 ///
 /// [`NormalEquations::solve`] minimises
 /// $\sum_j (f_{jk} - w_k^\top \bar\psi_j)^2 + \lambda \lVert w_k \rVert^2$ by a
