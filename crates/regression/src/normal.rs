@@ -37,7 +37,7 @@ use crate::{
 /// grouped differently from a sample-by-sample accumulation: same $G$ to
 /// rounding, and weights that agree to about $\kappa_2(G)\,\varepsilon$ (measured
 /// $1.1 \cdot 10^{-11}$ relative at $\kappa_2 = 1.2 \cdot 10^5$ for 16,500 samples
-/// of 50 kernels; neither grouping is the more accurate one).
+/// of 50 kernels).
 ///
 /// [`NormalEquations::solve`] minimises
 /// $\sum_j (f_{jk} - w_k^\top \bar\psi_j)^2 + \lambda \lVert w_k \rVert^2$ by a
