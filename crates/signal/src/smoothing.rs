@@ -77,18 +77,24 @@ pub fn smooth_with_derivatives(
             expected: "an order from 2 to 5",
         });
     }
-    Ok(smooth_validated(t, x, window_seconds, order))
+    Ok(smooth_validated(
+        t,
+        x,
+        median_step(t),
+        window_seconds,
+        order,
+    ))
 }
 
-/// [`smooth_with_derivatives`] without the checks.
+/// [`smooth_with_derivatives`] without the checks, `dt` the median step of `t`.
 pub(crate) fn smooth_validated(
     t: &[f64],
     x: &[f64],
+    dt: f64,
     window_seconds: f64,
     order: usize,
 ) -> Smoothed {
     let n = t.len();
-    let dt = median_step(t);
     let max_half = (n - 1) / 2;
     let half =
         (((window_seconds / dt - 1.0) / 2.0).round().max(1.0) as usize).clamp(1, max_half.max(1));
@@ -144,12 +150,7 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
             row[j] = s;
         }
     }
-    for i in half..n - half {
-        let xi = x[i];
-        let seg = &x[i - half..=i + half];
-        let c = dot3_centred(&coef, seg, xi);
-        store(out, i, xi, c, ht);
-    }
+    convolve_centred(&coef, x, half, ht, out);
     for i in (0..half).chain(n - half..n) {
         let (lo, hi) = window_at(t, i, ht, order);
         let c = fit(t, x, lo, hi, i, ht, order);
@@ -157,40 +158,70 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     }
 }
 
-/// `sum_j c_kj (x_j - x_c)` for the three coefficient rows of a centred
-/// window (`x` of odd length, `x_c` its middle). The rows of position and
-/// acceleration are even and the velocity row odd in `j`, so each pair
-/// `x_{c+j}, x_{c-j}` enters once as sum and once as difference (a fixed
-/// order, so the result is the same on every run).
-fn dot3_centred(c: &[Vec<f64>; 3], x: &[f64], xc: f64) -> [f64; 3] {
-    let h = x.len() / 2;
-    let (c0, c1, c2) = (&c[0][h + 1..], &c[1][h + 1..], &c[2][h + 1..]);
-    let up = &x[h + 1..];
-    let down = &x[..h];
-    // Two partial sums per output (even and odd j) shorten the add chains.
-    let (mut p0, mut p1, mut v0, mut v1, mut a0, mut a1) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut j = 0;
-    while j + 1 < h {
-        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
-        let (s1, d1) = (
-            up[j + 1] - xc + (down[h - 2 - j] - xc),
-            up[j + 1] - down[h - 2 - j],
-        );
-        p0 += c0[j] * s0;
-        p1 += c0[j + 1] * s1;
-        v0 += c1[j] * d0;
-        v1 += c1[j + 1] * d1;
-        a0 += c2[j] * s0;
-        a1 += c2[j + 1] * s1;
-        j += 2;
+/// Samples per block of the convolution: the block's slices of `x` and of
+/// the three outputs stay in the first-level cache.
+const BLOCK: usize = 512;
+
+/// Interior samples `half .. n - half`: `sum_j c_kj (x_{i+j} - x_i)` for the
+/// three coefficient rows, stored as position, velocity and acceleration.
+/// The rows of position and acceleration are even and the velocity row odd
+/// in `j`, so each pair `x_{i+j}, x_{i-j}` enters once as sum and once as
+/// difference. Every output has two partial sums, over the odd and over the
+/// even `j`, each in increasing `j` (a fixed order, so the result is the same
+/// on every run); the loop over the samples is innermost, so consecutive
+/// samples are computed side by side.
+fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mut Smoothed) {
+    let n = x.len();
+    // Partial sums over the even `j`; the odd ones accumulate in `out`.
+    let mut even = [vec![0.0; BLOCK], vec![0.0; BLOCK], vec![0.0; BLOCK]];
+    let mut from = half;
+    while from < n - half {
+        let to = (from + BLOCK).min(n - half);
+        let m = to - from;
+        let pos = &mut out.position[from..to];
+        let vel = &mut out.velocity[from..to];
+        let acc = &mut out.acceleration[from..to];
+        let [pos_e, vel_e, acc_e] = &mut even;
+        let (pos_e, vel_e, acc_e) = (&mut pos_e[..m], &mut vel_e[..m], &mut acc_e[..m]);
+        for buf in [&mut *pos_e, &mut *vel_e, &mut *acc_e] {
+            buf.fill(0.0);
+        }
+        let mid = &x[from..to];
+        // Taps `j` (odd) and `j + 1` (even) per pass; an odd last tap is
+        // paired with itself at zero weight (adding `0 * s` changes nothing).
+        for j in (1..=half).step_by(2) {
+            let jb = if j < half { j + 1 } else { j };
+            let wb = if j < half { 1.0 } else { 0.0 };
+            let (c0a, c1a, c2a) = (c[0][half + j], c[1][half + j], c[2][half + j]);
+            let (c0b, c1b, c2b) = (
+                wb * c[0][half + jb],
+                wb * c[1][half + jb],
+                wb * c[2][half + jb],
+            );
+            let (up_a, down_a) = (&x[from + j..to + j], &x[from - j..to - j]);
+            let (up_b, down_b) = (&x[from + jb..to + jb], &x[from - jb..to - jb]);
+            for i in 0..m {
+                let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
+                let sa = ua - xc + (da - xc);
+                let sb = ub - xc + (db - xc);
+                pos[i] += c0a * sa;
+                vel[i] += c1a * (ua - da);
+                acc[i] += c2a * sa;
+                pos_e[i] += c0b * sb;
+                vel_e[i] += c1b * (ub - db);
+                acc_e[i] += c2b * sb;
+            }
+        }
+        for (k, (i, xc)) in (from..to).zip(mid).enumerate() {
+            let c = [
+                out.position[i] + even[0][k],
+                out.velocity[i] + even[1][k],
+                out.acceleration[i] + even[2][k],
+            ];
+            store(out, i, *xc, c, ht);
+        }
+        from = to;
     }
-    if j < h {
-        let (s0, d0) = (up[j] - xc + (down[h - 1 - j] - xc), up[j] - down[h - 1 - j]);
-        p0 += c0[j] * s0;
-        v0 += c1[j] * d0;
-        a0 += c2[j] * s0;
-    }
-    [p0 + p1, v0 + v1, a0 + a1]
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
@@ -364,7 +395,7 @@ mod tests {
             .iter()
             .map(|&s| (3.0 * s).sin() + 0.1 * (17.0 * s).cos())
             .collect();
-        let fast = smooth_validated(&t, &x, 0.31, 3);
+        let fast = smooth_validated(&t, &x, median_step(&t), 0.31, 3);
         let ht = (15.0 + 0.5) * 0.01;
         for i in 0..t.len() {
             let (lo, hi) = window_at(&t, i, ht, 3);

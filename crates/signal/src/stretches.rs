@@ -38,15 +38,14 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let step = (k_lo / 20).max(1);
     let k_mid = l.round() as usize;
     let stride = (k_lo / 32).max(1);
-    let mut e = Vec::with_capacity(n + 1); // prefix sums of d^2
-    e.push(0.0);
+    let mut e = vec![0.0; n + 1]; // prefix sums of d^2
     let mut s = 0.0;
-    for &v in d {
+    for (ej, &v) in e[1..].iter_mut().zip(d) {
         s += v * v;
-        e.push(s);
+        *ej = s;
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
-    let mut p = Vec::with_capacity(n + 1);
+    let mut p = vec![0.0; n + 1];
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
     let mut k = k_lo;
@@ -54,10 +53,8 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         if k + w > n {
             break;
         }
-        p.clear();
-        p.resize(n - k + 1, 0.0);
         let mut acc = 0.0;
-        for ((pj, a), b) in p[1..].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
+        for ((pj, a), b) in p[1..=n - k].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
             acc += a * b;
             *pj = acc;
         }
