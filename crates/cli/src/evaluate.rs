@@ -32,6 +32,7 @@ const METRICS: &str = "\
 Experiments (each one that applies to the demos):
   E1  instantaneous vs constant-frequency phase, damped system (paper Figs. 1-2)
   E2  switching (undamped start-up) vs damped only, first period (Figs. 3-5)
+  E3  switching (undamped transition) vs damped only at baseline/amplitude changes (Figs. 6-7)
   E4  line through the peaks vs per-cycle median baseline, translating coordinates (Figs. 8-10)
 Metrics, per coordinate:
   rmse          position error against the mean of the demonstrations, aligned sample by
@@ -39,7 +40,7 @@ Metrics, per coordinate:
                 phase (linear between the reference coordinate's peaks after motion onset),
                 E2 by start time (demo time scaled by T / T_demo)
   max_acc       largest |acceleration| of the reproduction in the window (E2: first period;
-                E1, E4: whole motion)
+                E3: half a period before to a period after each change; E1, E4: whole motion)
   demo_max_acc  the same over the demonstrations, leaving out the last half smoothing window
 See docs/metrics.md.";
 
@@ -54,13 +55,19 @@ pub(crate) fn run(args: &Args) -> Result<()> {
         return emit(&serde_json::to_string(&e)?);
     }
     emit(&format!("reproduction period {:.3} s", e.period))?;
-    for (id, arms) in [
-        ("E1", Some(&e.e1)),
-        ("E2", Some(&e.e2)),
-        ("E4", e.e4.as_ref()),
-    ] {
+    let experiments = [
+        ("E1", Some(&e.e1), ""),
+        ("E2", Some(&e.e2), ""),
+        (
+            "E3",
+            e.e3.as_ref(),
+            "no baseline/amplitude change shared by every demonstration",
+        ),
+        ("E4", e.e4.as_ref(), "no coordinate translates"),
+    ];
+    for (id, arms, why) in experiments {
         let Some(arms) = arms else {
-            emit(&format!("{id}: does not apply (no coordinate translates)"))?;
+            emit(&format!("{id}: does not apply ({why})"))?;
             continue;
         };
         for (arm, metrics) in arms {

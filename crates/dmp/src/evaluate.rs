@@ -8,8 +8,8 @@
 //! | E3 | switching vs damped-only at baseline/amplitude changes | neutral phase | half-cycles around the change |
 //! | E4 | line through the peaks vs per-cycle median (translating coordinates) | neutral phase | whole motion |
 //!
-//! E3 needs learned transition systems and is left out of [`Evaluation`]
-//! until they exist; E4 runs only when some coordinate translates.
+//! E3 runs only when every demonstration shows the same baseline/amplitude
+//! changes; E4 only when some coordinate translates.
 
 use std::collections::BTreeMap;
 
@@ -39,6 +39,10 @@ pub struct Evaluation {
     /// E2: `switching` and `damped` arms.
     #[serde(rename = "E2")]
     pub e2: BTreeMap<&'static str, Arm>,
+    /// E3: `switching` and `damped` arms, coordinates with baseline/amplitude
+    /// changes only (absent when there are none).
+    #[serde(rename = "E3", skip_serializing_if = "Option::is_none")]
+    pub e3: Option<BTreeMap<&'static str, Arm>>,
     /// E4: `line` and `median` arms, translating coordinates only (absent
     /// when none translates).
     #[serde(rename = "E4", skip_serializing_if = "Option::is_none")]
@@ -85,6 +89,27 @@ pub fn evaluate(demos: &[Trajectory], base: &LearnerConfig) -> Result<Evaluation
         start_arm(&set, &model, &model.reproduce(&damped)?),
     );
 
+    let changing: Vec<usize> = (0..set.names.len())
+        .filter(|&d| {
+            !model.dofs()[d].changes.is_empty()
+                && !crate::changes::consistent_changes(&set, d).is_empty()
+        })
+        .collect();
+    let e3 = if changing.is_empty() {
+        None
+    } else {
+        let mut e3 = BTreeMap::new();
+        e3.insert(
+            "switching",
+            change_arm(&set, &model, &model.reproduce(&switching)?, &changing)?,
+        );
+        e3.insert(
+            "damped",
+            change_arm(&set, &model, &model.reproduce(&damped)?, &changing)?,
+        );
+        Some(e3)
+    };
+
     let line = with(base, |c| c.baseline = BaselineMode::Line);
     let median = with(base, |c| c.baseline = BaselineMode::CycleMedian);
     let translating: Vec<usize> = model
@@ -120,7 +145,13 @@ pub fn evaluate(demos: &[Trajectory], base: &LearnerConfig) -> Result<Evaluation
         );
         Some(e4)
     };
-    Ok(Evaluation { e1, e2, e4, period })
+    Ok(Evaluation {
+        e1,
+        e2,
+        e3,
+        e4,
+        period,
+    })
 }
 
 fn with(base: &LearnerConfig, change: impl FnOnce(&mut LearnerConfig)) -> LearnerConfig {
@@ -160,10 +191,15 @@ fn reproduction_peaks(model: &Model, out: &Reproduction) -> Result<Vec<f64>> {
         .iter()
         .position(|d| d.name == model.reference())
         .unwrap_or(0);
-    let repro = Trajectory::from_slices("reproduction", &out.t, &[(model.reference(), &out.position[r])])?;
+    let repro = Trajectory::from_slices(
+        "reproduction",
+        &out.t,
+        &[(model.reference(), &out.position[r])],
+    )?;
     let learner = Learner::new(model.config().clone())?;
-    let set = learner.analyze(&[repro])?;
-    Ok(set.moving_peaks(0).iter().map(|e| e.t).collect())
+    // A reproduction without cycles of its own (a failed arm) has no
+    // neutral phase: its rmse is NaN rather than an error for the whole run.
+    Ok(learner.analyze(&[repro]).map(|set| set.moving_peaks(0).iter().map(|e| e.t).collect()).unwrap_or_default())
 }
 
 /// Neutral-phase rmse and whole-motion accelerations, for the coordinates
@@ -258,4 +294,39 @@ fn start_arm(set: &SetAnalysis, model: &Model, out: &Reproduction) -> Arm {
         );
     }
     arm
+}
+
+/// Neutral-phase rmse, and accelerations in the half-cycles around each
+/// change: from half a period before it to a period after it, in the
+/// reproduction (change at its learned phase) and in each demonstration.
+fn change_arm(set: &SetAnalysis, model: &Model, out: &Reproduction, only: &[usize]) -> Result<Arm> {
+    let mut arm = neutral_arm(set, model, out, Some(only))?;
+    let period = out.period;
+    for &d in only {
+        let changes = crate::changes::consistent_changes(set, d);
+        let mut max_acc: f64 = 0.0;
+        for c in &model.dofs()[d].changes {
+            let t = (c.at_phase - model.initial_phase()) * period / std::f64::consts::TAU;
+            max_acc = max_acc.max(max_abs_in(
+                &out.t,
+                &out.acceleration[d],
+                t - 0.5 * period,
+                t + period,
+            ));
+        }
+        let mut demo: f64 = 0.0;
+        for change in &changes {
+            demo = demo.max(demo_max_acc(set, d, |m| {
+                let a = &set.demos[m].coordinates[d];
+                let tc = a.t[change[m].index] - a.t[0];
+                let tm = model.period().per_demo[m];
+                (tc - 0.5 * tm, tc + tm)
+            }));
+        }
+        if let Some(metrics) = arm.get_mut(&set.names[d]) {
+            metrics.max_acc = max_acc;
+            metrics.demo_max_acc = demo;
+        }
+    }
+    Ok(arm)
 }

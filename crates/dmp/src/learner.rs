@@ -19,7 +19,7 @@ use cyclic_signal::{Analysis, Trajectory};
 
 use crate::config::{BaselineMode, LearnerConfig};
 use crate::error::{Error, Result};
-use crate::model::{DemoSummary, DofModel, Model, ModelParts, PeriodStats};
+use crate::model::{DemoSummary, DofModel, GoalChange, Model, ModelParts, PeriodStats};
 use crate::prepare::{SetAnalysis, analyze_set};
 
 /// Learns [`Model`]s with a validated [`LearnerConfig`].
@@ -100,6 +100,14 @@ impl Learner {
             .collect();
         // Lines through the peaks of translating coordinates, for the switching plan.
         let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
+        // Baseline/amplitude changes of non-translating coordinates: the goal
+        // follows the segment baseline.
+        let changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+            .map(|d| match modes[d] {
+                BaselineMode::Constant => crate::changes::consistent_changes(set, d),
+                _ => Vec::new(),
+            })
+            .collect();
         for (m, (demo, w)) in set.demos.iter().zip(&windows).enumerate() {
             let phase = &demo.phase.phase;
             phases.extend_from_slice(&phase[w.start..w.end]);
@@ -117,6 +125,7 @@ impl Learner {
                     let tau = w.tau[k];
                     let (g, gd) = match modes[d] {
                         BaselineMode::CycleMedian => (path.median[k], 0.0),
+                        _ if !changes[d].is_empty() => (segment_baseline(&changes[d], m, j), 0.0),
                         _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
                     };
                     let f = self.system.target(
@@ -142,10 +151,29 @@ impl Learner {
             .map(|(d, fit)| DofModel {
                 name: set.names[d].clone(),
                 weights: fit.weights,
-                goal: goal_sum[d] / m,
+                goal: match changes[d].first() {
+                    Some(first) => first.iter().map(|c| c.old_baseline).sum::<f64>() / m,
+                    None => goal_sum[d] / m,
+                },
                 goal_per_cycle: per_cycle_sum[d] / m,
                 goal_steps: modes[d] == BaselineMode::CycleMedian,
-                amplitude: amplitude_sum[d] / m,
+                changes: changes[d]
+                    .iter()
+                    .map(|c| GoalChange {
+                        at_phase: c
+                            .iter()
+                            .enumerate()
+                            .map(|(k, e)| set.demos[k].phase.phase[e.index])
+                            .sum::<f64>()
+                            / m,
+                        goal: c.iter().map(|e| e.new_baseline).sum::<f64>() / m,
+                        amplitude: c.iter().map(|e| e.new_amplitude).sum::<f64>() / m,
+                    })
+                    .collect(),
+                amplitude: match changes[d].first() {
+                    Some(first) => first.iter().map(|c| c.old_amplitude).sum::<f64>() / m,
+                    None => amplitude_sum[d] / m,
+                },
                 initial_position: set
                     .demos
                     .iter()
@@ -171,7 +199,9 @@ impl Learner {
                 .iter()
                 .map(|d| d.t[d.t.len() - 1] - d.t[0])
                 .fold(0.0, f64::max),
-            initial_phase: set.mean_initial_phase.rem_euclid(std::f64::consts::TAU),
+            // Unwrapped, on the demonstrations' branch: moving goals and changes
+            // are indexed by it.
+            initial_phase: set.mean_initial_phase,
             valley_phase: set.valley_phase,
             phase_map: set.map.clone(),
             dofs,
@@ -189,10 +219,16 @@ impl Learner {
     }
 
     /// The baseline mode of DOF `d`: the configured one, or for
-    /// [`BaselineMode::Auto`] a line through the peaks where the peaks drift
-    /// by more than a quarter amplitude over the demonstrations, else constant.
+    /// [`BaselineMode::Auto`]: constant with segment steps where every
+    /// demonstration shows the same baseline/amplitude changes, a line
+    /// through the peaks where the peaks drift by more than a quarter
+    /// amplitude, else constant.
     fn baseline_mode(&self, set: &SetAnalysis, windows: &[Window], d: usize) -> BaselineMode {
         match self.cfg.baseline {
+            // A baseline/amplitude change is not a translation.
+            BaselineMode::Auto if !crate::changes::consistent_changes(set, d).is_empty() => {
+                BaselineMode::Constant
+            }
             BaselineMode::Auto => {
                 let drifts = (0..set.demos.len()).all(|m| {
                     let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);
@@ -270,6 +306,17 @@ impl GoalPath {
     fn at(&self, phi: f64) -> f64 {
         self.intercept + self.per_cycle * phi / std::f64::consts::TAU
     }
+}
+
+/// The baseline of the segment sample `j` of demonstration `m` lies in.
+fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: usize) -> f64 {
+    let mut level = changes[0][m].old_baseline;
+    for c in changes {
+        if j >= c[m].index {
+            level = c[m].new_baseline;
+        }
+    }
+    level
 }
 
 /// Least-squares line `y = a + s u`.

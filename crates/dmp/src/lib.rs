@@ -20,6 +20,7 @@ pub use cyclic_supervisor as supervisor;
 #[doc = include_str!("../../../README.md")]
 struct ReadmeDoctests;
 
+mod changes;
 mod config;
 mod error;
 pub mod evaluate;

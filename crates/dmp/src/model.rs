@@ -47,6 +47,10 @@ pub struct DofModel {
     /// The goal steps once per cycle (the per-cycle median baseline) instead
     /// of moving continuously.
     pub goal_steps: bool,
+    /// Baseline/amplitude changes of the demonstrations, in phase order: the
+    /// damped system's goal and amplitude jump there (the damped-only
+    /// reproduction of the paper's Fig. 6).
+    pub changes: Vec<GoalChange>,
     /// Amplitude `A`: half peak-to-valley, mean over demonstrations.
     pub amplitude: f64,
     /// Mean initial position of the demonstrations.
@@ -55,6 +59,18 @@ pub struct DofModel {
     pub initial_velocity: f64,
     /// How well the weights fit the targets.
     pub fit: FitDiagnostics,
+}
+
+/// A baseline/amplitude change of a coordinate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalChange {
+    /// Unwrapped canonical phase of the change (rad).
+    pub at_phase: f64,
+    /// Goal (baseline) after the change.
+    pub goal: f64,
+    /// Amplitude after the change.
+    pub amplitude: f64,
 }
 
 /// A summary of one demonstration the model was learned from.

@@ -234,11 +234,20 @@ fn largest_amplitude(analyses: &[Vec<Result<Analysis>>]) -> usize {
     };
     let translates = |i: usize| -> bool {
         analyses.iter().any(|c| match &c[i] {
-            Ok(a) => a.peak_line().is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude()),
+            Ok(a) => a
+                .peak_line()
+                .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude()),
             Err(_) => false,
         })
     };
     let candidates: Vec<usize> = (0..n).filter(|&i| !translates(i)).collect();
-    let candidates = if candidates.is_empty() { (0..n).collect() } else { candidates };
-    candidates.iter().copied().fold(candidates[0], |best, i| if score(i) > score(best) { i } else { best })
+    let candidates = if candidates.is_empty() {
+        (0..n).collect()
+    } else {
+        candidates
+    };
+    candidates.iter().copied().fold(
+        candidates[0],
+        |best, i| if score(i) > score(best) { i } else { best },
+    )
 }

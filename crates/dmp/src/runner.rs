@@ -230,6 +230,9 @@ struct DampedRunner {
     /// Goal advance per cycle, and whether it steps once per cycle.
     per_cycle: Vec<f64>,
     steps: Vec<bool>,
+    /// Baseline/amplitude changes per DOF and the next one to apply.
+    changes: Vec<Vec<crate::model::GoalChange>>,
+    next_change: Vec<usize>,
     filter: FilterConfig,
     y: Vec<f64>,
     v: Vec<f64>,
@@ -274,6 +277,8 @@ impl DampedRunner {
             shift: spec.baseline_shift.clone(),
             per_cycle: model.dofs().iter().map(|d| d.goal_per_cycle).collect(),
             steps: model.dofs().iter().map(|d| d.goal_steps).collect(),
+            changes: model.dofs().iter().map(|d| d.changes.clone()).collect(),
+            next_change: vec![0; n_dofs],
             filter,
             y: spec.start.clone(),
             v: spec.start_velocity.clone(),
@@ -359,8 +364,20 @@ impl DampedRunner {
             self.oscillator.set_period(period)?;
         }
         self.scale.step(dt)?;
-        let cycles = (self.oscillator.unwrapped_phase() / std::f64::consts::TAU).floor();
+        let unwrapped = self.oscillator.unwrapped_phase();
+        let cycles = (unwrapped / std::f64::consts::TAU).floor();
         for d in 0..self.goal.len() {
+            // A demonstrated baseline/amplitude change: the goal and the
+            // amplitude jump (the goal through its filter).
+            while let Some(c) = self.changes[d].get(self.next_change[d]) {
+                if unwrapped < c.at_phase {
+                    break;
+                }
+                self.base_goal[d] = c.goal;
+                self.amplitude[d] = c.amplitude;
+                self.goal[d].set_target(c.goal + self.shift[d])?;
+                self.next_change[d] += 1;
+            }
             if self.steps[d] {
                 let target = self.base_goal[d] + self.shift[d] + self.per_cycle[d] * cycles;
                 self.goal[d].set_target(target)?;

@@ -18,13 +18,14 @@ use cyclic_basis::{BasisConfig, GaussianBasis, GaussianConfig};
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_regression::{Fit, RegressionConfig};
 use cyclic_signal::Analysis;
-use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, UndampedPlan};
+use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan};
 
+use crate::changes::{DemoChange, consistent_changes, in_transition};
 use crate::error::Result;
 use crate::prepare::SetAnalysis;
 
 /// Settings of the switching scheme's learning.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SwitchingLearnConfig {
     /// Gaussian kernels of the start-up system. Default: 50, width equal to
@@ -32,6 +33,114 @@ pub struct SwitchingLearnConfig {
     pub startup_basis: GaussianConfig,
     /// Schedule parameters of the reproduction.
     pub schedule: SwitchingConfig,
+    /// Gaussian kernels of each transition system. Default: 25, width equal
+    /// to the spacing.
+    pub transition_basis: GaussianConfig,
+}
+
+impl Default for SwitchingLearnConfig {
+    fn default() -> Self {
+        Self {
+            startup_basis: GaussianConfig::default(),
+            schedule: SwitchingConfig::default(),
+            transition_basis: GaussianConfig {
+                n_kernels: 25,
+                width_factor: 1.0,
+            },
+        }
+    }
+}
+
+/// A per-segment quantity (`pick` gives its value before and after a
+/// change) at sample `j` of demonstration `m`, when the DOF has
+/// baseline/amplitude changes.
+fn segment_level(
+    changes: &[Vec<DemoChange>],
+    m: usize,
+    j: usize,
+    pick: impl Fn(&DemoChange) -> (f64, f64),
+) -> Option<f64> {
+    let mut level = pick(&changes.first()?[m]).0;
+    for c in changes {
+        if j > c[m].after {
+            level = pick(&c[m]).1;
+        }
+    }
+    Some(level)
+}
+
+/// The transition systems of DOF `d` (Figs. 6-7): for the k-th change, an
+/// undamped system on the canonical phase over the half-cycle around it,
+/// `tau_j^2 y''_j = (g - y_j) + A_old f`, `g` midway between the old and
+/// new baselines, each demonstration's half-cycle stretched onto the mean
+/// phase span.
+fn transitions(
+    set: &SetAnalysis,
+    changes: &[Vec<DemoChange>],
+    d: usize,
+    basis: &GaussianConfig,
+    regression: &RegressionConfig,
+) -> Vec<TransitionPlan> {
+    let mut out = Vec::with_capacity(changes.len());
+    for change in changes {
+        let phase_at = |m: usize, j: usize| set.demos[m].phase.phase[j];
+        let s0 = mean(
+            change
+                .iter()
+                .enumerate()
+                .map(|(m, c)| phase_at(m, c.before)),
+        );
+        let s1 = mean(change.iter().enumerate().map(|(m, c)| phase_at(m, c.after)));
+        if !(s1 > s0) {
+            continue;
+        }
+        let mut s_all = Vec::new();
+        let mut f_all = Vec::new();
+        for (m, c) in change.iter().enumerate() {
+            let a = &set.demos[m].coordinates[d];
+            let r = set.reference_of(m);
+            let (pa, pb) = (phase_at(m, c.before), phase_at(m, c.after));
+            let g = 0.5 * (c.old_baseline + c.new_baseline);
+            let amplitude = c.old_amplitude.max(f64::MIN_POSITIVE);
+            for j in c.before..=c.after {
+                let tau = r.period[j] / std::f64::consts::TAU;
+                let u = if pb > pa {
+                    (phase_at(m, j) - pa) / (pb - pa)
+                } else {
+                    0.0
+                };
+                s_all.push(s0 + u * (s1 - s0));
+                f_all.push((tau * tau * a.acceleration[j] - (g - a.position[j])) / amplitude);
+            }
+        }
+        // A change whose half-cycles do not support a fit (too short, a
+        // degenerate span) gets no transition system: the damped system
+        // follows it as in the damped-only scheme.
+        let Ok(gaussian) = GaussianBasis::new(basis.clone(), s0, s1) else {
+            continue;
+        };
+        let Ok(fit) = cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression)) else {
+            continue;
+        };
+        out.push(TransitionPlan {
+            at_phase: s0,
+            system: UndampedPlan {
+                basis: basis.clone(),
+                s_start: s0,
+                s_end: s1,
+                weights: fit.weights,
+                goal: mean(
+                    change
+                        .iter()
+                        .map(|c| 0.5 * (c.old_baseline + c.new_baseline)),
+                ),
+                amplitude: mean(change.iter().map(|c| c.old_amplitude)),
+            },
+            new_goal: mean(change.iter().map(|c| c.new_baseline + c.new_amplitude)),
+            new_amplitude: mean(change.iter().map(|c| c.new_amplitude)),
+        });
+    }
+    out
 }
 
 /// What kind of extremum a hand-over happens at.
@@ -92,7 +201,9 @@ fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a
         }
     };
     let threshold = onset_fraction * std::f64::consts::TAU / period * amplitude;
-    let handover = first_handover(&a.velocity, 0.0, threshold).map_or(0, |(j, _)| j);
+    // Search past the smoother's start effect, where the velocity can blip.
+    let lo = crate::prepare::trusted_range(a).0;
+    let handover = first_handover(&a.velocity[lo..], 0.0, threshold).map_or(lo, |(j, _)| j + lo);
     let after: Vec<f64> = a
         .peaks
         .iter()
@@ -166,6 +277,7 @@ pub(crate) fn learn_plan(
         // Damped system at the peak level, after each demo's hand-over; for a
         // translating coordinate the peak level is the line through its
         // peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
+        let changes = consistent_changes(set, d);
         let mut phases = Vec::new();
         let mut targets = Vec::new();
         for (m, dd) in per_demo.iter().enumerate() {
@@ -173,14 +285,32 @@ pub(crate) fn learn_plan(
             let r = set.reference_of(m);
             let end = crate::prepare::trusted_range(r).1;
             for j in dd.handover..end {
+                // Transition half-cycles belong to the transition systems.
+                if in_transition(&changes, m, j) {
+                    continue;
+                }
                 let tau = r.period[j] / std::f64::consts::TAU;
-                let amplitude = dd.a.amplitude[j].max(0.25 * dd.amplitude);
+                // Around a change the envelopes interpolate across it; the
+                // segment's own amplitude is the right divisor there.
+                let amplitude =
+                    segment_level(&changes, m, j, |c| (c.old_amplitude, c.new_amplitude))
+                        .unwrap_or(dd.a.amplitude[j])
+                        .max(0.25 * dd.amplitude);
                 let (g, gd) = match dof_lines[m] {
                     Some((a, s)) => (
                         a + s * demo.phase.phase[j] / std::f64::consts::TAU,
                         s / r.period[j],
                     ),
-                    None => (dd.peak_level, 0.0),
+                    None => (
+                        segment_level(&changes, m, j, |c| {
+                            (
+                                c.old_baseline + c.old_amplitude,
+                                c.new_baseline + c.new_amplitude,
+                            )
+                        })
+                        .unwrap_or(dd.peak_level),
+                        0.0,
+                    ),
                 };
                 let f = system.target(
                     dd.a.position[j],
@@ -214,6 +344,10 @@ pub(crate) fn learn_plan(
                 // fixed below to the hand-over phase the plan counts from.
                 goal: if translating {
                     mean(dof_lines.iter().flatten().map(|l| l.0))
+                } else if let Some(first) = changes.first() {
+                    mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
+                } else if let Some(first) = changes.first() {
+                    mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
                 } else {
                     mean(per_demo.iter().map(|p| p.peak_level))
                 },
@@ -222,13 +356,16 @@ pub(crate) fn learn_plan(
                 } else {
                     0.0
                 },
-                amplitude: mean(
-                    per_demo
-                        .iter()
-                        .map(|p| mean(p.a.amplitude[p.handover..].iter().copied())),
-                ),
+                amplitude: match changes.first() {
+                    Some(first) => mean(first.iter().map(|c| c.old_amplitude)),
+                    None => mean(
+                        per_demo
+                            .iter()
+                            .map(|p| mean(p.a.amplitude[p.handover..].iter().copied())),
+                    ),
+                },
             },
-            transitions: Vec::new(),
+            transitions: transitions(set, &changes, d, &cfg.transition_basis, regression),
             final_position: mean(
                 per_demo
                     .iter()

@@ -163,17 +163,57 @@ fn handover_in_the_papers_setting_is_continuous() {
 /// (x translates at about 1.3 m/s while the heel cycles once per stride).
 #[test]
 fn e4_on_the_gaitmap_heel_one_pass() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/real/gaitmap_walk_mocap/mocap_markers.csv");
-    let options = CsvOptions { columns: Some(vec!["L_FCC_x".into(), "L_FCC_z".into()]), ..Default::default() };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/real/gaitmap_walk_mocap/mocap_markers.csv");
+    let options = CsvOptions {
+        columns: Some(vec!["L_FCC_x".into(), "L_FCC_z".into()]),
+        ..Default::default()
+    };
     let walk = Trajectory::from_csv_path(path, &options).unwrap();
     // The first pass ends before the turn at about 17.5 s.
     let n = walk.t().iter().take_while(|&&t| t <= 17.5).count();
     let x = &walk.column_by_name("L_FCC_x").unwrap()[..n];
     let z = &walk.column_by_name("L_FCC_z").unwrap()[..n];
-    let pass = Trajectory::from_slices("first pass", &walk.t()[..n], &[("L_FCC_x", x), ("L_FCC_z", z)]).unwrap();
+    let pass = Trajectory::from_slices(
+        "first pass",
+        &walk.t()[..n],
+        &[("L_FCC_x", x), ("L_FCC_z", z)],
+    )
+    .unwrap();
     let e = evaluate(&[pass], &LearnerConfig::default()).unwrap();
     let e4 = e.e4.expect("the heel translates along the walkway");
     let (line, median) = (e4["line"]["L_FCC_x"], e4["median"]["L_FCC_x"]);
     println!("E4 gaitmap heel x: line {line:?}\n   median {median:?}");
     assert!(line.rmse < median.rmse && line.max_acc < median.max_acc);
+}
+
+/// E3: at a baseline/amplitude change the switching scheme's transition
+/// system keeps the acceleration at the demonstrations' level; damped-only
+/// shows a spike several times larger.
+#[test]
+fn e3_no_acceleration_spike_at_a_baseline_change() {
+    let e = evaluate(&demos("synthetic/baseline_step"), &LearnerConfig::default()).unwrap();
+    let e3 = e.e3.expect("the fixture has one baseline/amplitude change");
+    let (s, d) = (e3["switching"]["y"], e3["damped"]["y"]);
+    println!("E3 baseline_step y: switching {s:?}\n   damped {d:?}");
+    assert!(
+        s.max_acc <= 1.5 * s.demo_max_acc,
+        "switching {} vs demos {}",
+        s.max_acc,
+        s.demo_max_acc
+    );
+    assert!(
+        d.max_acc >= 3.0 * s.max_acc,
+        "damped {} vs switching {}",
+        d.max_acc,
+        s.max_acc
+    );
+    assert!(s.rmse < d.rmse);
+    // Painting has no such change: E3 does not apply.
+    assert!(
+        evaluate(&demos("painting"), &LearnerConfig::default())
+            .unwrap()
+            .e3
+            .is_none()
+    );
 }

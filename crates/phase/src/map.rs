@@ -99,10 +99,12 @@ impl PhaseMap {
     /// `2 pi` does not count its rest). With `t_k(theta)` the time at which
     /// the protophase first reaches `theta` (linear between samples),
     ///
-    /// $$F(\vartheta_i) = \frac{1}{C} \sum_{\text{cycles}}
+    /// $$F(\vartheta_i) = \operatorname{median}_{\text{cycles}}
     ///   \frac{t_k(2\pi k + \vartheta_i) - t_k(2\pi k)}{t_k(2\pi (k + 1)) - t_k(2\pi k)}$$
     ///
-    /// averaged over all `C` cycles of all demonstrations with equal weight.
+    /// over all cycles of all demonstrations: the median rather than the
+    /// mean of DESIGN.md, so one unusual cycle (a baseline/amplitude
+    /// transition) does not bend the map; on regular sets the two agree.
     ///
     /// Errors: [`Error::InvalidConfig`] for `knots < 2`, input errors
     /// (lengths, finiteness, time order, [`Error::BadProtophaseStep`]), each
@@ -119,21 +121,33 @@ impl PhaseMap {
         if demos.is_empty() {
             return Err(Error::NoDemos);
         }
-        let mut sum = vec![0.0; knots];
-        let mut cycles = 0usize;
+        let mut fractions: Vec<Vec<f64>> = Vec::new();
         for (m, &(t, theta)) in demos.iter().enumerate() {
             check_fit_input(t, theta).map_err(|e| e.in_demo(m))?;
-            cycles += accumulate_cycles(t, theta, &mut sum);
+            collect_cycles(t, theta, knots, &mut fractions);
         }
+        let cycles = fractions.len();
         if cycles == 0 {
             return Err(Error::NoSteadyCycle { demos: demos.len() });
         }
-        let c = cycles as f64;
+        // The median over cycles at each knot: a cycle that is not like the
+        // others (a baseline/amplitude transition, a stumble) does not bend
+        // the map. Each cycle's fractions are monotone, so their pointwise
+        // median is too.
+        let mut column = vec![0.0; cycles];
         let mut level = 0.0;
-        let mut f: Vec<f64> = sum
-            .iter()
-            .map(|s| {
-                level = (s / c).clamp(level, 1.0);
+        let mut f: Vec<f64> = (0..knots)
+            .map(|i| {
+                for (c, fr) in column.iter_mut().zip(&fractions) {
+                    *c = fr[i];
+                }
+                column.sort_by(f64::total_cmp);
+                let median = if cycles % 2 == 1 {
+                    column[cycles / 2]
+                } else {
+                    0.5 * (column[cycles / 2 - 1] + column[cycles / 2])
+                };
+                level = median.clamp(level, 1.0);
                 level
             })
             .collect();
@@ -223,15 +237,15 @@ fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
 }
 
 /// Adds the time fractions of every complete cycle of one demonstration to
-/// `sum` (one entry per knot); returns the number of cycles.
-fn accumulate_cycles(t: &[f64], theta: &[f64], sum: &mut [f64]) -> usize {
+/// `out` (one vector of `knots` fractions per cycle).
+fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>>) {
     let n = theta.len();
     let first = (theta[0] / TAU).floor() as i64 + 1;
     let last = (theta[n - 1] / TAU).floor() as i64 - 1;
     if n < 2 || last < first {
-        return 0;
+        return;
     }
-    let segments = (sum.len() - 1) as f64;
+    let segments = (knots - 1) as f64;
     // Time at which theta first reaches `level`, scanning forward from `j`
     // (levels are visited in increasing order).
     let reach = |level: f64, j: &mut usize| {
@@ -242,7 +256,7 @@ fn accumulate_cycles(t: &[f64], theta: &[f64], sum: &mut [f64]) -> usize {
         let s = if b > a { (level - a) / (b - a) } else { 1.0 };
         t[*j - 1] + s.clamp(0.0, 1.0) * (t[*j] - t[*j - 1])
     };
-    let mut times = vec![0.0; sum.len()];
+    let mut times = vec![0.0; knots];
     let mut j = 1;
     for k in first..=last {
         let base = TAU * k as f64;
@@ -251,11 +265,8 @@ fn accumulate_cycles(t: &[f64], theta: &[f64], sum: &mut [f64]) -> usize {
         }
         let t0 = times[0];
         let span = times[times.len() - 1] - t0;
-        for (acc, ti) in sum.iter_mut().zip(&times) {
-            *acc += (ti - t0) / span;
-        }
+        out.push(times.iter().map(|ti| (ti - t0) / span).collect());
     }
-    (last - first + 1) as usize
 }
 
 #[cfg(test)]

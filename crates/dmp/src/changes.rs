@@ -1,0 +1,75 @@
+//! Baseline and amplitude changes inside the demonstrations (paper Figs.
+//! 6-7): a jump of more than a quarter amplitude between consecutive
+//! extrema of one kind, found by [`cyclic_signal::Analysis::segments`], kept
+//! only when every demonstration shows the same number of them, so the k-th
+//! change of every demonstration is the same event of the task.
+
+use cyclic_signal::Analysis;
+
+use crate::prepare::SetAnalysis;
+
+/// One change in one demonstration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DemoChange {
+    /// Sample of the change.
+    pub(crate) index: usize,
+    /// The extremum before the change and the one after: the transition
+    /// half-cycle.
+    pub(crate) before: usize,
+    pub(crate) after: usize,
+    pub(crate) old_baseline: f64,
+    pub(crate) new_baseline: f64,
+    pub(crate) old_amplitude: f64,
+    pub(crate) new_amplitude: f64,
+}
+
+/// Changes of DOF `d`, as `[k][m]` (change, demonstration); empty when the
+/// demonstrations disagree on their number or show none.
+pub(crate) fn consistent_changes(set: &SetAnalysis, d: usize) -> Vec<Vec<DemoChange>> {
+    let per_demo: Vec<Vec<DemoChange>> = set
+        .demos
+        .iter()
+        .map(|demo| demo_changes(&demo.coordinates[d], demo.phase.diagnostics.onset))
+        .collect();
+    let k = per_demo.first().map_or(0, Vec::len);
+    if k == 0 || per_demo.iter().any(|c| c.len() != k) {
+        return Vec::new();
+    }
+    (0..k)
+        .map(|i| per_demo.iter().map(|c| c[i]).collect())
+        .collect()
+}
+
+fn demo_changes(a: &Analysis, onset: usize) -> Vec<DemoChange> {
+    let Ok(segments) = a.segments() else {
+        return Vec::new();
+    };
+    let mut extrema: Vec<usize> = a.peaks.iter().chain(&a.valleys).map(|e| e.index).collect();
+    extrema.sort_unstable();
+    segments
+        .changes
+        .iter()
+        .filter(|c| c.index > onset)
+        // A segment without a positive amplitude is not a cyclic segment.
+        .filter(|c| c.old_amplitude > 0.0 && c.new_amplitude > 0.0)
+        .filter_map(|c| {
+            let before = extrema.iter().copied().filter(|&i| i < c.index).max()?;
+            let after = extrema.iter().copied().find(|&i| i > c.index)?;
+            Some(DemoChange {
+                index: c.index,
+                before,
+                after,
+                old_baseline: c.old_baseline,
+                new_baseline: c.new_baseline,
+                old_amplitude: c.old_amplitude,
+                new_amplitude: c.new_amplitude,
+            })
+        })
+        .collect()
+}
+
+/// Whether sample `j` lies in one of the transition half-cycles of `changes`
+/// (for demonstration `m`).
+pub(crate) fn in_transition(changes: &[Vec<DemoChange>], m: usize, j: usize) -> bool {
+    changes.iter().any(|c| c[m].before <= j && j <= c[m].after)
+}
