@@ -29,7 +29,16 @@ pub(crate) fn consistent_changes(set: &SetAnalysis, d: usize) -> Vec<Vec<DemoCha
     let per_demo: Vec<Vec<DemoChange>> = set
         .demos
         .iter()
-        .map(|demo| demo_changes(&demo.coordinates[d], demo.phase.diagnostics.onset))
+        .enumerate()
+        .map(|(m, demo)| {
+            // A change needs one steady cycle before it: the amplitude ramp of
+            // a start from rest is the start-up system's job, not a change.
+            let settled = set.moving_peaks(m).get(1).map_or(usize::MAX, |p| p.index);
+            demo_changes(
+                &demo.coordinates[d],
+                settled.max(demo.phase.diagnostics.onset),
+            )
+        })
         .collect();
     let k = per_demo.first().map_or(0, Vec::len);
     if k == 0 || per_demo.iter().any(|c| c.len() != k) {

@@ -199,7 +199,10 @@ fn reproduction_peaks(model: &Model, out: &Reproduction) -> Result<Vec<f64>> {
     let learner = Learner::new(model.config().clone())?;
     // A reproduction without cycles of its own (a failed arm) has no
     // neutral phase: its rmse is NaN rather than an error for the whole run.
-    Ok(learner.analyze(&[repro]).map(|set| set.moving_peaks(0).iter().map(|e| e.t).collect()).unwrap_or_default())
+    Ok(learner
+        .analyze(&[repro])
+        .map(|set| set.moving_peaks(0).iter().map(|e| e.t).collect())
+        .unwrap_or_default())
 }
 
 /// Neutral-phase rmse and whole-motion accelerations, for the coordinates

@@ -91,7 +91,7 @@ fn transitions(
                 .map(|(m, c)| phase_at(m, c.before)),
         );
         let s1 = mean(change.iter().enumerate().map(|(m, c)| phase_at(m, c.after)));
-        if !(s1 > s0) {
+        if s1.partial_cmp(&s0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let mut s_all = Vec::new();

@@ -99,12 +99,14 @@ impl PhaseMap {
     /// `2 pi` does not count its rest). With `t_k(theta)` the time at which
     /// the protophase first reaches `theta` (linear between samples),
     ///
-    /// $$F(\vartheta_i) = \operatorname{median}_{\text{cycles}}
+    /// $$F(\vartheta_i) = \operatorname{IQM}_{\text{cycles}}
     ///   \frac{t_k(2\pi k + \vartheta_i) - t_k(2\pi k)}{t_k(2\pi (k + 1)) - t_k(2\pi k)}$$
     ///
-    /// over all cycles of all demonstrations: the median rather than the
-    /// mean of DESIGN.md, so one unusual cycle (a baseline/amplitude
-    /// transition) does not bend the map; on regular sets the two agree.
+    /// over all cycles of all demonstrations, IQM the interquartile mean (the
+    /// mean of the middle half of the cycles' values at each knot) rather
+    /// than the plain mean of DESIGN.md, so one unusual cycle (a
+    /// baseline/amplitude transition) does not bend the map; with fewer than
+    /// four cycles it is the mean.
     ///
     /// Errors: [`Error::InvalidConfig`] for `knots < 2`, input errors
     /// (lengths, finiteness, time order, [`Error::BadProtophaseStep`]), each
@@ -130,11 +132,13 @@ impl PhaseMap {
         if cycles == 0 {
             return Err(Error::NoSteadyCycle { demos: demos.len() });
         }
-        // The median over cycles at each knot: a cycle that is not like the
-        // others (a baseline/amplitude transition, a stumble) does not bend
-        // the map. Each cycle's fractions are monotone, so their pointwise
-        // median is too.
+        // The interquartile mean over cycles at each knot (the mean of the
+        // middle half): a cycle that is not like the others (a
+        // baseline/amplitude transition, a stumble) does not bend the map,
+        // and the map stays as smooth as a mean. Each cycle's fractions are
+        // monotone, and so is any order statistic and their average.
         let mut column = vec![0.0; cycles];
+        let trim = cycles / 4;
         let mut level = 0.0;
         let mut f: Vec<f64> = (0..knots)
             .map(|i| {
@@ -142,11 +146,8 @@ impl PhaseMap {
                     *c = fr[i];
                 }
                 column.sort_by(f64::total_cmp);
-                let median = if cycles % 2 == 1 {
-                    column[cycles / 2]
-                } else {
-                    0.5 * (column[cycles / 2 - 1] + column[cycles / 2])
-                };
+                let middle = &column[trim..cycles - trim];
+                let median = middle.iter().sum::<f64>() / middle.len() as f64;
                 level = median.clamp(level, 1.0);
                 level
             })
