@@ -6,8 +6,11 @@
 
 mod analyze;
 mod common;
+mod demo;
 mod evaluate;
 mod learn;
+mod plot;
+mod report;
 mod reproduce;
 
 use std::process::ExitCode;
@@ -34,6 +37,13 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Run the paper's experiments E1-E4 on demonstrations and print the metrics.
     Evaluate(evaluate::Args),
+    /// Draw one figure (SVG) of demonstrations and what is learned from them.
+    Plot(plot::Args),
+    /// Write one self-contained HTML report: data, figures, E1-E4, model, events.
+    Report(report::Args),
+    /// Learn the bundled painting set, reproduce it in the paper's setting and
+    /// write the model, the reproduction, the figures and the report.
+    Demo(demo::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +53,9 @@ fn main() -> ExitCode {
         Command::Learn(args) => learn::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Plot(args) => plot::run(&args),
+        Command::Report(args) => report::run(&args),
+        Command::Demo(args) => demo::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

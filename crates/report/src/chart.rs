@@ -1,0 +1,253 @@
+//! A small layer over plotters: figures are stacks of panels, each with
+//! line series (solid or dashed, optionally labelled), vertical marker lines
+//! and shaded time bands.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// Line colours (Tableau 10): distinguishable and readable on white.
+pub(crate) const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// Grey of the demonstrations drawn behind a reproduction.
+pub(crate) const DEMO_GREY: RGBColor = RGBColor(150, 150, 150);
+
+/// Most points kept per series; longer series are decimated evenly (the
+/// last point is always kept), which keeps the SVG small.
+const MAX_POINTS: usize = 1200;
+
+/// One polyline.
+#[derive(Debug, Clone)]
+pub(crate) struct Series {
+    /// Legend text; `None` leaves it out of the legend.
+    pub(crate) label: Option<String>,
+    /// Points `(x, y)`; non-finite points are skipped.
+    pub(crate) points: Vec<(f64, f64)>,
+    pub(crate) color: RGBColor,
+    pub(crate) dashed: bool,
+    pub(crate) width: u32,
+}
+
+impl Series {
+    /// A solid line of width 2.
+    pub(crate) fn solid(label: Option<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self {
+            label,
+            points,
+            color,
+            dashed: false,
+            width: 2,
+        }
+    }
+
+    /// A thin dashed line.
+    pub(crate) fn dashed(label: Option<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self {
+            label,
+            points,
+            color,
+            dashed: true,
+            width: 1,
+        }
+    }
+}
+
+/// A shaded band `x0..x1` over the whole height of a panel.
+#[derive(Debug, Clone)]
+pub(crate) struct Band {
+    pub(crate) x0: f64,
+    pub(crate) x1: f64,
+    pub(crate) color: RGBColor,
+}
+
+/// One chart.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Panel {
+    pub(crate) title: String,
+    pub(crate) x_label: String,
+    pub(crate) y_label: String,
+    pub(crate) series: Vec<Series>,
+    /// Vertical lines at these x (the switch instants), drawn black dotted.
+    pub(crate) vlines: Vec<f64>,
+    /// Legend text of the vertical lines.
+    pub(crate) vline_label: Option<String>,
+    pub(crate) bands: Vec<Band>,
+    /// Same scale on both axes (2-D paths).
+    pub(crate) equal_axes: bool,
+}
+
+/// `points` with at most [`MAX_POINTS`], evenly spaced, first and last kept,
+/// non-finite ones dropped.
+pub(crate) fn decimate(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let finite: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    if finite.len() <= MAX_POINTS {
+        return finite;
+    }
+    let step = finite.len().div_ceil(MAX_POINTS);
+    let mut out: Vec<(f64, f64)> = finite.iter().copied().step_by(step).collect();
+    if let (Some(&last), Some(&kept)) = (finite.last(), out.last())
+        && last != kept
+    {
+        out.push(last);
+    }
+    out
+}
+
+/// `(x, y)` pairs of two equally long slices.
+pub(crate) fn zip_points(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    x.iter().copied().zip(y.iter().copied()).collect()
+}
+
+fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() || !hi.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 {
+        0.05 * span
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Draws `panels` stacked vertically into one SVG document of
+/// `width` x `panel_height * panels.len()` pixels.
+pub(crate) fn draw_svg(
+    figure: &str,
+    panels: &[Panel],
+    width: u32,
+    panel_height: u32,
+) -> Result<String> {
+    let err = |e: &dyn std::fmt::Display| Error::Draw {
+        figure: figure.to_owned(),
+        message: e.to_string(),
+    };
+    let n = panels.len().max(1);
+    let height = panel_height * n as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let areas = root.split_evenly((n, 1));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel).map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    Ok(svg)
+}
+
+type DrawResult = std::result::Result<(), DrawingAreaErrorKind<std::io::Error>>;
+
+fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResult {
+    let series: Vec<(Series, Vec<(f64, f64)>)> = p
+        .series
+        .iter()
+        .map(|s| (s.clone(), decimate(&s.points)))
+        .collect();
+    let (mut x0, mut x1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.0)));
+    let (mut y0, mut y1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.1)));
+    if p.equal_axes {
+        let (w, h) = area.dim_in_pixel();
+        let aspect =
+            f64::from(w.saturating_sub(110).max(1)) / f64::from(h.saturating_sub(90).max(1));
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let half_y = (0.5 * (y1 - y0)).max(0.5 * (x1 - x0) / aspect);
+        let half_x = half_y * aspect;
+        (x0, x1, y0, y1) = (cx - half_x, cx + half_x, cy - half_y, cy + half_y);
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_label)
+        .y_desc(&p.y_label)
+        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 12))
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(220, 220, 220))
+        .draw()?;
+    let mut labelled = false;
+    for band in &p.bands {
+        let style = band.color.mix(0.15).filled();
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(band.x0.max(x0), y0), (band.x1.min(x1), y1)],
+            style,
+        )))?;
+    }
+    for (s, pts) in &series {
+        let style = ShapeStyle {
+            color: s.color.to_rgba(),
+            filled: false,
+            stroke_width: s.width,
+        };
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 5, 4, style))?
+        } else {
+            chart.draw_series(LineSeries::new(pts.iter().copied(), style))?
+        };
+        if let Some(label) = &s.label {
+            labelled = true;
+            let legend_style = ShapeStyle {
+                stroke_width: 2,
+                ..style
+            };
+            anno.label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], legend_style));
+        }
+    }
+    if !p.vlines.is_empty() {
+        let style = ShapeStyle {
+            color: BLACK.to_rgba(),
+            filled: false,
+            stroke_width: 1,
+        };
+        let line = |x: f64| DashedLineSeries::new([(x, y0), (x, y1)], 2, 3, style);
+        let anno = chart.draw_series(line(p.vlines[0]))?;
+        if let Some(label) = &p.vline_label {
+            labelled = true;
+            anno.label(label).legend(move |(x, y)| {
+                PathElement::new(vec![(x + 11, y - 6), (x + 11, y + 6)], style)
+            });
+        }
+        for &x in &p.vlines[1..] {
+            chart.draw_series(line(x))?;
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .label_font(("sans-serif", 12))
+            .draw()?;
+    }
+    Ok(())
+}

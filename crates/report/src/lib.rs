@@ -1,0 +1,31 @@
+//! Figures and a self-contained HTML report of what cyclic learned from a
+//! set of demonstrations.
+//!
+//! A [`Study`] runs the whole pipeline once (analysis, learning, a
+//! reproduction, and optionally the experiments E1, E2 and E4); the
+//! functions of [`figures`] draw it as SVG with [plotters], after the
+//! paper's figures (Fig. 1a-f, the reproduction panels of Figs. 2, 4, 5, 7,
+//! 9 and 10, the forcing term of Figs. 3d and 4d, the stroke path of
+//! Fig. 8a), and [`report_html`] puts everything into one HTML file with
+//! inline SVG and no external assets.
+//!
+//! ```no_run
+//! use cyclic_report::{Study, StudySpec, figures, report_html};
+//! let study = Study::from_csv_files(&["demo_01.csv", "demo_02.csv"], &StudySpec::default())?;
+//! let all = figures::all(&study)?;                 // every figure, SVG text
+//! let html = report_html(&study, &all);            // one self-contained page
+//! # Ok::<(), cyclic_report::Error>(())
+//! ```
+
+mod chart;
+mod error;
+pub mod figures;
+mod html;
+mod study;
+
+pub use crate::{
+    error::{Error, Result},
+    figures::{Figure, FigureKind},
+    html::{METRIC_NOTES, REPORT_SECTIONS, report_html},
+    study::{Study, StudySpec},
+};
