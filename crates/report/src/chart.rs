@@ -28,6 +28,9 @@ pub(crate) const DEMO_GREY: RGBColor = RGBColor(150, 150, 150);
 /// last point is always kept), which keeps the SVG small.
 const MAX_POINTS: usize = 1200;
 
+/// Fraction of the x range added on the right of a panel with a legend.
+const LEGEND_ROOM: f64 = 0.3;
+
 /// One polyline.
 #[derive(Debug, Clone)]
 pub(crate) struct Series {
@@ -169,15 +172,20 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
         .collect();
     let (mut x0, mut x1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.0)));
     let (mut y0, mut y1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.1)));
+    let has_legend =
+        p.series.iter().any(|s| s.label.is_some()) || (p.vline_label.is_some() && !p.vlines.is_empty());
+    // Room on the right for the legend, so it never hides data.
+    let room = if has_legend { LEGEND_ROOM } else { 0.0 };
     if p.equal_axes {
         let (w, h) = area.dim_in_pixel();
-        let aspect =
-            f64::from(w.saturating_sub(110).max(1)) / f64::from(h.saturating_sub(90).max(1));
+        let plot_w = f64::from(w.saturating_sub(110).max(1)) / (1.0 + room);
+        let aspect = plot_w / f64::from(h.saturating_sub(90).max(1));
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
         let half_y = (0.5 * (y1 - y0)).max(0.5 * (x1 - x0) / aspect);
         let half_x = half_y * aspect;
         (x0, x1, y0, y1) = (cx - half_x, cx + half_x, cy - half_y, cy + half_y);
     }
+    x1 += room * (x1 - x0);
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 17))
         .margin(12)
@@ -189,7 +197,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
         .axis_desc_style(("sans-serif", 14))
-        .label_style(("sans-serif", 12))
+        .label_style(("sans-serif", 13))
         .light_line_style(RGBColor(238, 238, 238))
         .bold_line_style(RGBColor(220, 220, 220))
         .draw()?;
@@ -208,7 +216,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
             stroke_width: s.width,
         };
         let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 5, 4, style))?
+            chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 7, 5, style))?
         } else {
             chart.draw_series(LineSeries::new(pts.iter().copied(), style))?
         };
@@ -246,7 +254,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
             .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
-            .label_font(("sans-serif", 12))
+            .label_font(("sans-serif", 13))
             .draw()?;
     }
     Ok(())

@@ -186,7 +186,13 @@ fn finish(
     caption: String,
     panels: &[Panel],
 ) -> Result<Figure> {
-    let svg = draw_svg(&id, panels, WIDTH, PANEL_HEIGHT)?;
+    // 2-D plots get a taller panel so equal scales leave room for the data.
+    let height = if panels.iter().any(|p| p.equal_axes) {
+        2 * PANEL_HEIGHT
+    } else {
+        PANEL_HEIGHT
+    };
+    let svg = draw_svg(&id, panels, WIDTH, height)?;
     Ok(Figure {
         id,
         kind,
@@ -207,8 +213,12 @@ fn demo_time(study: &Study, m: usize) -> Vec<f64> {
     t.iter().map(|x| x - t0).collect()
 }
 
+/// The demonstration's file name (its source label without directories).
 fn demo_label(study: &Study, m: usize) -> String {
-    study.set.demos[m].source.clone()
+    let source = &study.set.demos[m].source;
+    std::path::Path::new(source)
+        .file_name()
+        .map_or_else(|| source.clone(), |n| n.to_string_lossy().into_owned())
 }
 
 fn units(study: &Study) -> [String; 3] {
