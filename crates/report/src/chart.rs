@@ -172,8 +172,8 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
         .collect();
     let (mut x0, mut x1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.0)));
     let (mut y0, mut y1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.1)));
-    let has_legend =
-        p.series.iter().any(|s| s.label.is_some()) || (p.vline_label.is_some() && !p.vlines.is_empty());
+    let has_legend = p.series.iter().any(|s| s.label.is_some())
+        || (p.vline_label.is_some() && !p.vlines.is_empty());
     // Room on the right for the legend, so it never hides data.
     let room = if has_legend { LEGEND_ROOM } else { 0.0 };
     if p.equal_axes {
@@ -258,4 +258,59 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
             .draw()?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_bounds_points_keeps_ends_and_drops_non_finite() {
+        let pts: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64, (k as f64).sin())).collect();
+        let d = decimate(&pts);
+        assert!(d.len() <= MAX_POINTS + 1, "{}", d.len());
+        assert_eq!(d.first(), pts.first());
+        assert_eq!(d.last(), pts.last());
+        let short = vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0)];
+        assert_eq!(decimate(&short), vec![(0.0, 1.0), (2.0, 3.0)]);
+    }
+
+    #[test]
+    fn ranges_pad_and_survive_degenerate_data() {
+        let (lo, hi) = range_of([0.0, 10.0].into_iter());
+        assert!((lo + 0.5).abs() < 1e-12 && (hi - 10.5).abs() < 1e-12);
+        let (lo, hi) = range_of([2.0, 2.0].into_iter());
+        assert!(lo < 2.0 && hi > 2.0);
+        assert_eq!(range_of(std::iter::empty()), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn a_panel_renders_to_svg_with_its_labels() {
+        let panel = Panel {
+            title: "a cosine".into(),
+            x_label: "time (s)".into(),
+            y_label: "x (m)".into(),
+            series: vec![Series::solid(
+                Some("cos".into()),
+                (0..100)
+                    .map(|k| (k as f64 * 0.1, (k as f64 * 0.1).cos()))
+                    .collect(),
+                PALETTE[0],
+            )],
+            vlines: vec![1.0, 2.0],
+            vline_label: Some("switch".into()),
+            ..Panel::default()
+        };
+        let svg = draw_svg("test", &[panel], 400, 300).unwrap();
+        for text in [
+            "a cosine",
+            "time (s)",
+            "x (m)",
+            "cos",
+            "switch",
+            "viewBox=\"0 0 400 300\"",
+        ] {
+            assert!(svg.contains(text), "{text}");
+        }
+    }
 }
