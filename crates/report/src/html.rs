@@ -150,10 +150,10 @@ fn data_section(h: &mut String, study: &Study) {
     section(h, 0);
     let m = &study.model;
     let p = m.period();
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<p>Coordinates: {}; phase reference <code>{}</code>. Period over the demonstrations: mean \
-         {:.3} s, range {:.3} to {:.3} s; sampling step {:.4} s; longest demonstration {:.2} s.</p>\n",
+         {:.3} s, range {:.3} to {:.3} s; sampling step {:.4} s; longest demonstration {:.2} s.</p>",
         study
             .set
             .names
@@ -246,10 +246,10 @@ fn evaluation_section(h: &mut String, study: &Study) {
         );
         return;
     };
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<table id=\"metrics\"><tr><th class=\"l\">experiment</th><th class=\"l\">arm</th>\
-         <th class=\"l\">coordinate</th><th>rmse</th><th>max_acc</th><th>demo_max_acc</th></tr>\n"
+         <th class=\"l\">coordinate</th><th>rmse</th><th>max_acc</th><th>demo_max_acc</th></tr>"
     );
     for (arm, m) in &e.e1 {
         arm_rows(h, "E1", arm, m);
@@ -314,12 +314,12 @@ fn model_section(h: &mut String, study: &Study) {
         m.format_version()
     );
     let u = esc(&study.unit);
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<table><tr><th class=\"l\">coordinate</th><th>goal ({u})</th><th>goal per cycle ({u})</th>\
          <th>amplitude ({u})</th><th>initial position ({u})</th><th>fit R²</th>\
          <th>residual RMS ({u})</th><th>condition</th><th>samples</th><th>peak-level goal ({u})</th>\
-         <th>final position ({u})</th></tr>\n"
+         <th>final position ({u})</th></tr>"
     );
     for (k, d) in m.dofs().iter().enumerate() {
         let (peak_goal, final_pos) = plan
