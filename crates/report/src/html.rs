@@ -87,6 +87,13 @@ fn esc(s: &str) -> String {
     out
 }
 
+/// The file name of a source label (the label itself if it has none).
+fn file_name(source: &str) -> String {
+    std::path::Path::new(source)
+        .file_name()
+        .map_or_else(|| source.to_owned(), |n| n.to_string_lossy().into_owned())
+}
+
 /// A number in the report's tables: 4 significant decimals, exponent form
 /// (`1.2345e-3`), as `cyclic evaluate` prints it.
 fn num(x: f64) -> String {
@@ -179,9 +186,10 @@ fn data_section(h: &mut String, study: &Study) {
             .map_or_else(|| "-".to_owned(), |x| format!("{x:.3}"));
         let _ = writeln!(
             h,
-            "<tr><td class=\"l\">{}</td><td>{}</td><td>{:.2}</td><td>{}</td><td>{period}</td>\
-             <td>{}</td><td>{:.3}</td></tr>",
+            "<tr><td class=\"l\" title=\"{}\">{}</td><td>{}</td><td>{:.2}</td><td>{}</td>\
+             <td>{period}</td><td>{}</td><td>{:.3}</td></tr>",
             esc(&d.source),
+            esc(&file_name(&d.source)),
             d.samples,
             d.duration,
             d.cycles,
@@ -318,7 +326,7 @@ fn model_section(h: &mut String, study: &Study) {
         h,
         "<table><tr><th class=\"l\">coordinate</th><th>goal ({u})</th><th>goal per cycle ({u})</th>\
          <th>amplitude ({u})</th><th>initial position ({u})</th><th>fit R²</th>\
-         <th>residual RMS ({u})</th><th>condition</th><th>samples</th><th>peak-level goal ({u})</th>\
+         <th>residual RMS of f/A (1)</th><th>condition</th><th>samples</th><th>peak-level goal ({u})</th>\
          <th>final position ({u})</th></tr>"
     );
     for (k, d) in m.dofs().iter().enumerate() {
