@@ -53,115 +53,139 @@ impl Trajectory {
     }
 
     /// Reads a demonstration from CSV text; `source_name` labels errors.
+    ///
+    /// A stream longer than [`CsvOptions::max_bytes`] is refused with
+    /// [`Error::TooLarge`] (its `bytes` then counts what was read before
+    /// stopping, one past the limit), never returned cut short.
     pub fn from_csv_reader<R: Read>(
         reader: R,
         source_name: &str,
         options: &CsvOptions,
     ) -> Result<Self> {
+        let limit = options.max_bytes;
         let mut csv = ::csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
             .trim(::csv::Trim::All)
-            .from_reader(reader.take(options.max_bytes.saturating_add(1)));
-        let mut record = ::csv::StringRecord::new();
-        let io = |e: ::csv::Error| Error::Io {
-            source_name: source_name.to_owned(),
-            message: e.to_string(),
-        };
-        if !csv.read_record(&mut record).map_err(io)? {
-            return Err(Error::Empty {
+            .from_reader(reader.take(limit.saturating_add(1)));
+        let result = read_records(&mut csv, source_name, options);
+        // `take` stops one byte past the limit: if it got there, the text
+        // was cut, and whatever was parsed is not the whole file.
+        if csv.get_ref().limit() == 0 {
+            return Err(Error::TooLarge {
                 source_name: source_name.to_owned(),
+                bytes: limit.saturating_add(1),
+                limit,
             });
         }
-        let header: Vec<String> = record
-            .iter()
-            .enumerate()
-            .map(|(i, cell)| {
-                let cell = if i == 0 {
-                    cell.trim_start_matches('\u{feff}')
-                } else {
-                    cell
-                };
-                cell.trim().to_owned()
-            })
-            .collect();
-        if header.len() == 1 && header[0].is_empty() {
-            return Err(Error::Empty {
-                source_name: source_name.to_owned(),
-            });
-        }
-        if header[0] != "t" {
-            return Err(Error::MissingTime {
-                source_name: source_name.to_owned(),
-                found: header[0].clone(),
-            });
-        }
-        check_unique_names(source_name, &header, 1)?;
-        let all_names = &header[1..];
-        if all_names.is_empty() {
-            return Err(Error::NoCoordinates {
-                source_name: source_name.to_owned(),
-            });
-        }
-        // Which CSV cell feeds each kept coordinate.
-        let picked: Vec<usize> = match &options.columns {
-            None => (1..header.len()).collect(),
-            Some(wanted) => wanted
-                .iter()
-                .map(|name| {
-                    all_names
-                        .iter()
-                        .position(|n| n == name)
-                        .map(|i| i + 1)
-                        .ok_or_else(|| Error::UnknownColumn {
-                            source_name: source_name.to_owned(),
-                            name: name.clone(),
-                            available: all_names.join(","),
-                        })
-                })
-                .collect::<Result<_>>()?,
-        };
-        let names: Vec<String> = picked.iter().map(|&c| header[c].clone()).collect();
-        check_unique_names(source_name, &names, 1)?;
-        if names.is_empty() {
-            return Err(Error::NoCoordinates {
-                source_name: source_name.to_owned(),
-            });
-        }
-
-        let mut t = Vec::new();
-        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-        let mut rows = Vec::new(); // file row of each sample, for time errors
-        while csv.read_record(&mut record).map_err(io)? {
-            let row = record.position().map_or(0, |p| p.line() as usize);
-            if record.len() == 1 && record[0].is_empty() {
-                continue; // blank line
-            }
-            if record.len() != header.len() {
-                return Err(Error::RaggedRow {
-                    source_name: source_name.to_owned(),
-                    row,
-                    expected: header.len(),
-                    found: record.len(),
-                });
-            }
-            let cell = |c: usize| parse_cell(source_name, row, &header[c], &record[c]);
-            t.push(cell(0)?);
-            for (column, &c) in columns.iter_mut().zip(&picked) {
-                column.push(cell(c)?);
-            }
-            rows.push(row);
-        }
-        if t.is_empty() {
-            return Err(Error::HeaderOnly {
-                source_name: source_name.to_owned(),
-            });
-        }
-        if let Err(e) = check_time(source_name, &t, 0) {
-            return Err(renumber(e, &rows));
-        }
-        Trajectory::new(source_name, t, names, columns)
+        result
     }
+}
+
+/// Parses the header and rows of a CSV demonstration.
+fn read_records<R: Read>(
+    csv: &mut ::csv::Reader<R>,
+    source_name: &str,
+    options: &CsvOptions,
+) -> Result<Trajectory> {
+    let mut record = ::csv::StringRecord::new();
+    let io = |e: ::csv::Error| Error::Io {
+        source_name: source_name.to_owned(),
+        message: e.to_string(),
+    };
+    if !csv.read_record(&mut record).map_err(io)? {
+        return Err(Error::Empty {
+            source_name: source_name.to_owned(),
+        });
+    }
+    let header: Vec<String> = record
+        .iter()
+        .enumerate()
+        .map(|(i, cell)| {
+            let cell = if i == 0 {
+                cell.trim_start_matches('\u{feff}')
+            } else {
+                cell
+            };
+            cell.trim().to_owned()
+        })
+        .collect();
+    if header.len() == 1 && header[0].is_empty() {
+        return Err(Error::Empty {
+            source_name: source_name.to_owned(),
+        });
+    }
+    if header[0] != "t" {
+        return Err(Error::MissingTime {
+            source_name: source_name.to_owned(),
+            found: header[0].clone(),
+        });
+    }
+    check_unique_names(source_name, &header, 1)?;
+    let all_names = &header[1..];
+    if all_names.is_empty() {
+        return Err(Error::NoCoordinates {
+            source_name: source_name.to_owned(),
+        });
+    }
+    // Which CSV cell feeds each kept coordinate.
+    let picked: Vec<usize> = match &options.columns {
+        None => (1..header.len()).collect(),
+        Some(wanted) => wanted
+            .iter()
+            .map(|name| {
+                all_names
+                    .iter()
+                    .position(|n| n == name)
+                    .map(|i| i + 1)
+                    .ok_or_else(|| Error::UnknownColumn {
+                        source_name: source_name.to_owned(),
+                        name: name.clone(),
+                        available: all_names.join(","),
+                    })
+            })
+            .collect::<Result<_>>()?,
+    };
+    let names: Vec<String> = picked.iter().map(|&c| header[c].clone()).collect();
+    check_unique_names(source_name, &names, 1)?;
+    if names.is_empty() {
+        return Err(Error::NoCoordinates {
+            source_name: source_name.to_owned(),
+        });
+    }
+
+    let mut t = Vec::new();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut rows = Vec::new(); // file row of each sample, for time errors
+    while csv.read_record(&mut record).map_err(io)? {
+        let row = record.position().map_or(0, |p| p.line() as usize);
+        if record.len() == 1 && record[0].is_empty() {
+            continue; // blank line
+        }
+        if record.len() != header.len() {
+            return Err(Error::RaggedRow {
+                source_name: source_name.to_owned(),
+                row,
+                expected: header.len(),
+                found: record.len(),
+            });
+        }
+        let cell = |c: usize| parse_cell(source_name, row, &header[c], &record[c]);
+        t.push(cell(0)?);
+        for (column, &c) in columns.iter_mut().zip(&picked) {
+            column.push(cell(c)?);
+        }
+        rows.push(row);
+    }
+    if t.is_empty() {
+        return Err(Error::HeaderOnly {
+            source_name: source_name.to_owned(),
+        });
+    }
+    if let Err(e) = check_time(source_name, &t, 0) {
+        return Err(renumber(e, &rows));
+    }
+    Trajectory::new(source_name, t, names, columns)
 }
 
 fn parse_cell(source_name: &str, row: usize, column: &str, cell: &str) -> Result<f64> {
