@@ -221,14 +221,17 @@ impl Model {
     /// Reproduces the skill over `spec`'s duration.
     pub fn reproduce(&self, spec: &ReproductionSpec) -> Result<Reproduction> {
         let resolved = spec.resolve(self)?;
-        let steps = (resolved.duration / resolved.dt).round() as usize;
-        if steps + 1 > MAX_SAMPLES {
+        // Checked as a float: a huge ratio saturates the cast to usize and
+        // the sample count would wrap around.
+        let ratio = (resolved.duration / resolved.dt).round();
+        if ratio.is_nan() || ratio >= MAX_SAMPLES as f64 {
             return Err(Error::InvalidSpec {
                 name: "duration / dt",
-                value: steps as f64,
+                value: ratio,
                 reason: "too many samples for one batch reproduction (use the runner)",
             });
         }
+        let steps = ratio as usize;
         // A batch reproduction always has an end: the switching scheme
         // brings the motion to rest there.
         let resolved = ResolvedSpec {
