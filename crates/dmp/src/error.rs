@@ -88,6 +88,17 @@ pub enum Error {
         /// Coordinates in the model.
         expected: usize,
     },
+    /// The reproduced state stopped being finite: the settings make the
+    /// integration unstable (gains far too stiff for the time step).
+    #[error(
+        "the motion diverged at t = {t} s: coordinate {dof} is no longer finite (gains too stiff for the time step?)"
+    )]
+    Diverged {
+        /// Time of the first non-finite sample (s).
+        t: f64,
+        /// 0-based coordinate index.
+        dof: usize,
+    },
     /// A DOF index or name does not exist in the model.
     #[error("no coordinate {0} in the model")]
     UnknownDof(String),

@@ -116,6 +116,9 @@ impl Runner {
     }
 
     /// Advances by `dt` seconds and returns the new sample. Never allocates.
+    ///
+    /// A state that stops being finite (gains far too stiff for `dt`, a
+    /// hand-edited model) is [`Error::Diverged`], not a sample of NaNs.
     pub fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
         match &mut self.inner {
             Inner::Damped(r) => {
@@ -123,7 +126,16 @@ impl Runner {
             }
             Inner::Switching(s) => s.step(dt)?,
         }
-        Ok(self.current())
+        let s = self.current();
+        let finite = |d: &usize| {
+            s.position[*d].is_finite()
+                && s.velocity[*d].is_finite()
+                && s.acceleration[*d].is_finite()
+        };
+        if let Some(dof) = (0..s.position.len()).find(|d| !finite(d)) {
+            return Err(Error::Diverged { t: s.t, dof });
+        }
+        Ok(s)
     }
 
     /// The system driving each DOF now (`None` for [`Scheme::Damped`]).
