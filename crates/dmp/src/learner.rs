@@ -415,13 +415,21 @@ fn demo_summaries(set: &SetAnalysis) -> Vec<DemoSummary> {
     set.demos
         .iter()
         .enumerate()
-        .map(|(m, d)| DemoSummary {
-            source: d.source.clone(),
-            samples: d.t.len(),
-            duration: d.t[d.t.len() - 1] - d.t[0],
-            cycles: set.moving_periods(m).len(),
-            repairs: d.phase.diagnostics.repairs,
-            circularity: d.phase.diagnostics.circularity,
+        .map(|(m, d)| {
+            let periods = set.moving_periods(m);
+            // Learning needs at least one cycle, so both are set; 0 marks none.
+            let min_period = periods.iter().copied().reduce(f64::min).unwrap_or(0.0);
+            let max_period = periods.iter().copied().reduce(f64::max).unwrap_or(0.0);
+            DemoSummary {
+                source: d.source.clone(),
+                samples: d.t.len(),
+                duration: d.t[d.t.len() - 1] - d.t[0],
+                cycles: periods.len(),
+                repairs: d.phase.diagnostics.repairs,
+                circularity: d.phase.diagnostics.circularity,
+                min_period,
+                max_period,
+            }
         })
         .collect()
 }

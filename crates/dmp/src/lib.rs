@@ -35,7 +35,10 @@ pub use crate::{
     config::{BaselineMode, LearnerConfig},
     error::{Error, Result},
     learner::Learner,
-    model::{DemoSummary, DofModel, FORMAT_VERSION, Model, PeriodStats, write_atomically},
+    model::{
+        DemoSummary, DofModel, FORMAT_VERSION, MANY_REPAIRS_PER_SAMPLE, Model, PERIOD_SPREAD,
+        POOR_FIT_R_SQUARED, PeriodStats, Warning, write_atomically,
+    },
     prepare::{DemoAnalysis, SetAnalysis, analyze_set},
     reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec, system_label},
     runner::{Runner, Sample, Scheme},

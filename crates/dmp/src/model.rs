@@ -73,6 +73,91 @@ pub struct DemoSummary {
     pub repairs: usize,
     /// Circularity of the scaled phase plot, in `[0, 1]`.
     pub circularity: f64,
+    /// Shortest peak-to-peak period of the reference after motion onset (s;
+    /// 0 in files written before it was recorded).
+    #[serde(default)]
+    pub min_period: f64,
+    /// Longest peak-to-peak period of the reference after motion onset (s;
+    /// 0 in files written before it was recorded).
+    #[serde(default)]
+    pub max_period: f64,
+}
+
+/// Fit quality below which [`Model::warnings`] reports a coordinate: the
+/// coefficient of determination `R^2` of its forcing-term regression.
+pub const POOR_FIT_R_SQUARED: f64 = 0.9;
+/// Phase repairs per sample above which [`Model::warnings`] reports a
+/// demonstration (1 %: the phase plot of its reference is noisy).
+pub const MANY_REPAIRS_PER_SAMPLE: f64 = 0.01;
+/// Ratio of a demonstration's longest to shortest period above which
+/// [`Model::warnings`] reports it (the period varies wildly).
+pub const PERIOD_SPREAD: f64 = 1.5;
+
+/// A numerical fault found while learning: the model is usable, but part
+/// of it may be poor. [`Model::warnings`] lists them; the `cyclic` command
+/// prints them in its `learn` summary.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// A coordinate's forcing term fits its targets poorly.
+    PoorFit {
+        /// Coordinate name.
+        dof: String,
+        /// Its `R^2` (below [`POOR_FIT_R_SQUARED`]).
+        r_squared: f64,
+    },
+    /// The phase of a demonstration needed many repairs.
+    ManyRepairs {
+        /// 0-based demonstration index.
+        demo: usize,
+        /// Its source label.
+        source: String,
+        /// Backward phase steps repaired.
+        repairs: usize,
+        /// Samples of the demonstration.
+        samples: usize,
+    },
+    /// A demonstration's period varies by more than [`PERIOD_SPREAD`].
+    PeriodSpread {
+        /// 0-based demonstration index.
+        demo: usize,
+        /// Its source label.
+        source: String,
+        /// Shortest peak-to-peak period (s).
+        min: f64,
+        /// Longest peak-to-peak period (s).
+        max: f64,
+    },
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::PoorFit { dof, r_squared } => write!(
+                f,
+                "`{dof}`: poor fit, R^2 {r_squared:.3} (below {POOR_FIT_R_SQUARED})"
+            ),
+            Self::ManyRepairs {
+                demo,
+                source,
+                repairs,
+                samples,
+            } => write!(
+                f,
+                "demo {demo} ({source}): {repairs} phase repairs in {samples} samples (noisy phase)"
+            ),
+            Self::PeriodSpread {
+                demo,
+                source,
+                min,
+                max,
+            } => write!(
+                f,
+                "demo {demo} ({source}): period varies from {min:.3} to {max:.3} s (ratio {:.2}, over {PERIOD_SPREAD})",
+                max / min
+            ),
+        }
+    }
 }
 
 /// The serialized form; [`Model`] is this, validated.
@@ -185,6 +270,41 @@ impl Model {
     /// The file format version.
     pub fn format_version(&self) -> u32 {
         self.data.format_version
+    }
+
+    /// Numerical faults of the fit, in order: coordinates whose `R^2` is
+    /// below [`POOR_FIT_R_SQUARED`], demonstrations whose phase needed more
+    /// than [`MANY_REPAIRS_PER_SAMPLE`] repairs per sample, and
+    /// demonstrations whose longest period exceeds [`PERIOD_SPREAD`] times
+    /// their shortest. Empty for a clean fit.
+    pub fn warnings(&self) -> Vec<Warning> {
+        let fits = self
+            .data
+            .dofs
+            .iter()
+            .filter(|d| d.fit.r_squared < POOR_FIT_R_SQUARED)
+            .map(|d| Warning::PoorFit {
+                dof: d.name.clone(),
+                r_squared: d.fit.r_squared,
+            });
+        let demos = || self.data.demos.iter().enumerate();
+        let repairs = demos()
+            .filter(|(_, d)| d.repairs as f64 > MANY_REPAIRS_PER_SAMPLE * d.samples as f64)
+            .map(|(m, d)| Warning::ManyRepairs {
+                demo: m,
+                source: d.source.clone(),
+                repairs: d.repairs,
+                samples: d.samples,
+            });
+        let spread = demos()
+            .filter(|(_, d)| d.min_period > 0.0 && d.max_period > PERIOD_SPREAD * d.min_period)
+            .map(|(m, d)| Warning::PeriodSpread {
+                demo: m,
+                source: d.source.clone(),
+                min: d.min_period,
+                max: d.max_period,
+            });
+        fits.chain(repairs).chain(spread).collect()
     }
 
     /// MessagePack bytes (named fields).
