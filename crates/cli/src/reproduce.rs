@@ -55,7 +55,13 @@ pub(crate) enum SchemeArg {
 }
 
 pub(crate) fn run(args: &Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
+    let model = Model::load(&args.model).map_err(|e| {
+        // Every load error names the file except a foreign format version.
+        let name = args.model.display().to_string();
+        let named = e.to_string().contains(&name);
+        let e = anyhow::Error::from(e);
+        if named { e } else { e.context(name) }
+    })?;
     let spec = ReproductionSpec {
         period: args.period,
         duration: args.duration,
