@@ -122,13 +122,9 @@ fn print_summary(model: &Model, path: &std::path::Path) -> Result<()> {
             d.fit.samples
         ))?;
     }
-    for d in model.demos() {
-        if d.repairs > d.samples / 100 {
-            emit(&format!(
-                "  warning: {}: {} phase repairs (noisy phase)",
-                d.source, d.repairs
-            ))?;
-        }
+    // Numerical faults: a poor fit, a noisy phase, a wildly varying period.
+    for w in model.warnings() {
+        emit(&format!("  warning: {w}"))?;
     }
     emit(&format!("wrote {}", path.display()))
 }
