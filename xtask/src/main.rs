@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result, bail};
 
 mod fixtures;
+mod fuzz;
 mod goldens;
 
 const HELP: &str = "\
@@ -23,6 +24,9 @@ Tasks:
                        rewrite the golden snapshots of cyclic-dmp's `golden`
                        test and delete unreferenced ones; with --check, fail
                        on any difference or unreferenced snapshot
+  fuzz [--seconds N] [--seed S]
+                       feed mutated CSV text and model files to the decoders
+                       for N seconds (default 30) and fail on any panic
   help, --help, -h     print this help
 
 Run `cargo xtask <task> --help` for a task's options.
@@ -37,6 +41,7 @@ fn main() -> Result<()> {
     match task.as_str() {
         "fixtures" => fixtures::run(&workspace_root()?, rest),
         "regenerate-goldens" => goldens::run(&workspace_root()?, rest),
+        "fuzz" => fuzz::run(&workspace_root()?, rest),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())
