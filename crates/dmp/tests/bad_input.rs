@@ -10,7 +10,7 @@
 //! | learner settings | alpha, beta, kernel count, kernel width, min cycles, more kernels than samples per cycle, unknown reference |
 //! | reproduction settings | period, dt, duration, amplitude scale, baseline shift, start; runner step and live changes |
 //! | model files | every field removed, an unknown field in every object, every number made huge |
-//! | long run | 10^7 runner steps: amplitude and period drift, phase wrapped, constant size |
+//! | long run | 10^7 runner steps: amplitude and period drift, phase wrapped, no new events (no growth) |
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
@@ -767,7 +767,7 @@ fn amplitude_and_period(y: &[f64], dt: f64) -> (f64, f64) {
 
 #[test]
 #[cfg_attr(debug_assertions, ignore = "10^7 steps: run with --release")]
-fn ten_million_steps_keep_amplitude_period_and_size() {
+fn ten_million_steps_keep_amplitude_period_and_memory() {
     const STEPS: usize = 10_000_000;
     const WINDOW: usize = 2000; // 20 s, ten cycles
     for scheme in [Scheme::Damped, Scheme::Switching] {
@@ -776,7 +776,6 @@ fn ten_million_steps_keep_amplitude_period_and_size() {
             ..Default::default()
         };
         let mut r = model().runner(&spec).unwrap();
-        let size = std::mem::size_of_val(&r);
         let record = |r: &mut cyclic_dmp::Runner| -> Vec<f64> {
             (0..WINDOW)
                 .map(|_| r.step(DT).unwrap().position[0])
@@ -811,8 +810,8 @@ fn ten_million_steps_keep_amplitude_period_and_size() {
         );
         // Time is kept to the step: 10^7 x 0.01 s.
         assert!((r.current().t - STEPS as f64 * DT).abs() < 1e-6 * STEPS as f64 * DT);
-        // No growth: same size, no events after the start.
-        assert_eq!(std::mem::size_of_val(&r), size);
+        // No growth: `step` never allocates (tests/alloc.rs), and the event
+        // log, the runner's one growing buffer, gains nothing after the start.
         assert_eq!(r.events().len(), events, "{scheme:?}");
     }
 }
