@@ -15,7 +15,7 @@
 use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_phase::PhaseMethod;
-use cyclic_signal::{Analysis, Trajectory};
+use cyclic_signal::{Analysis, Trajectory, line_fit};
 
 use crate::config::{BaselineMode, LearnerConfig};
 use crate::error::{Error, Result};
@@ -317,25 +317,6 @@ fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: us
         }
     }
     level
-}
-
-/// Least-squares line `y = a + s u`.
-fn line_fit(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f64, f64) {
-    let n = points.clone().count() as f64;
-    if n < 1.0 {
-        return (f64::NAN, 0.0);
-    }
-    let (su, sy) = points
-        .clone()
-        .fold((0.0, 0.0), |(a, b), (u, y)| (a + u, b + y));
-    let (mu, my) = (su / n, sy / n);
-    let (mut suu, mut suy) = (0.0, 0.0);
-    for (u, y) in points {
-        suu += (u - mu) * (u - mu);
-        suy += (u - mu) * (y - my);
-    }
-    let s = if suu > 0.0 { suy / suu } else { 0.0 };
-    (my - s * mu, s)
 }
 
 /// The goal path of DOF `d` in demonstration `m` (DESIGN.md, "Translation"):

@@ -15,6 +15,7 @@ pub struct Fit {
 
 /// Soft information about a fit (never NaN).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FitDiagnostics {
     /// $\sqrt{\frac{1}{n}\sum_j (f_j - w^\top \bar\psi_j)^2}$, in target units.
     pub residual_rms: f64,

@@ -101,8 +101,9 @@ impl PeakLine {
     }
 }
 
-/// Least-squares `(intercept, slope)` of `y = a + s u`, centred for precision.
-fn line_fit(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f64, f64) {
+/// Least-squares `(intercept, slope)` of `y = a + s u` through `(u, y)`
+/// points, centred for precision; slope 0 when every `u` is equal.
+pub fn line_fit(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f64, f64) {
     let n = points.clone().count() as f64;
     let (su, sy) = points
         .clone()

@@ -67,7 +67,9 @@ mod util;
 
 pub use crate::{
     analysis::{Analysis, AnalysisConfig, Analyzer, MIN_SAMPLES},
-    baseline::{BaselineChange, PeakLine, Segments, constant_baseline, per_cycle_median, segments},
+    baseline::{
+        BaselineChange, PeakLine, Segments, constant_baseline, line_fit, per_cycle_median, segments,
+    },
     csv::CsvOptions,
     error::{Error, Result},
     extrema::Extremum,
