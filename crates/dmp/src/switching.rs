@@ -249,12 +249,85 @@ pub(crate) fn learn_plan(
         })
         .collect();
     let onset = cfg.schedule.onset_fraction;
-    let mut dofs = Vec::with_capacity(set.names.len());
-    let mut handover_phases = Vec::new();
-    for (d, dof_lines) in lines.iter().enumerate().take(set.names.len()) {
-        let per_demo: Vec<DofDemo<'_>> = (0..n_demos)
-            .map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset))
-            .collect();
+    let n_dofs = set.names.len();
+    let per_dof: Vec<Vec<DofDemo<'_>>> = (0..n_dofs)
+        .map(|d| {
+            (0..n_demos)
+                .map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset))
+                .collect()
+        })
+        .collect();
+    let changes: Vec<Vec<Vec<DemoChange>>> =
+        (0..n_dofs).map(|d| consistent_changes(set, d)).collect();
+
+    // Damped systems at the peak level, after each demo's hand-over (the
+    // latest of its DOFs, so every DOF has handed over) and outside every
+    // transition half-cycle: one sample set, so one Gram matrix serves all
+    // DOFs. For a translating coordinate the peak level is the line through
+    // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
+    let mut phases = Vec::new();
+    let mut targets: Vec<Vec<f64>> = vec![Vec::new(); n_dofs];
+    for m in 0..n_demos {
+        let demo = &set.demos[m];
+        let r = set.reference_of(m);
+        let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
+        let end = crate::prepare::trusted_range(r).1;
+        for j in start..end {
+            if changes.iter().any(|c| in_transition(c, m, j)) {
+                continue;
+            }
+            let tau = r.period[j] / std::f64::consts::TAU;
+            phases.push(demo.phase.phase[j]);
+            for d in 0..n_dofs {
+                let dd = &per_dof[d][m];
+                // Around a change the envelopes interpolate across it; the
+                // segment's own amplitude is the right divisor there.
+                let amplitude =
+                    segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
+                        .unwrap_or(dd.a.amplitude[j])
+                        .max(0.25 * dd.amplitude);
+                let (g, gd) = match lines[d][m] {
+                    Some((a, s)) => (
+                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                        s / r.period[j],
+                    ),
+                    None => (
+                        segment_level(&changes[d], m, j, |c| {
+                            (
+                                c.old_baseline + c.old_amplitude,
+                                c.new_baseline + c.new_amplitude,
+                            )
+                        })
+                        .unwrap_or(dd.peak_level),
+                        0.0,
+                    ),
+                };
+                let f = system.target(
+                    dd.a.position[j],
+                    dd.a.velocity[j],
+                    dd.a.acceleration[j],
+                    g,
+                    gd,
+                    tau,
+                );
+                targets[d].push(f / amplitude);
+            }
+        }
+    }
+    let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+    let damped_fits = cyclic_regression::fit_multi(&von_mises, &phases, &target_refs, regression)?;
+    let handover_phases: Vec<f64> = (0..n_demos)
+        .map(|m| {
+            let phase = &set.demos[m].phase.phase;
+            phase[per_dof[set.reference][m].handover.min(phase.len() - 1)]
+        })
+        .collect();
+
+    let mut dofs = Vec::with_capacity(n_dofs);
+    for (d, damped_fit) in damped_fits.into_iter().enumerate() {
+        let per_demo = &per_dof[d];
+        let dof_lines = &lines[d];
+        let changes = &changes[d];
 
         // Start-up system on the clock phase.
         let mut s_all = Vec::new();
@@ -273,62 +346,7 @@ pub(crate) fn learn_plan(
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
         let startup_fit: Fit =
             cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
-
-        // Damped system at the peak level, after each demo's hand-over; for a
-        // translating coordinate the peak level is the line through its
-        // peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
-        let changes = consistent_changes(set, d);
-        let mut phases = Vec::new();
-        let mut targets = Vec::new();
-        for (m, dd) in per_demo.iter().enumerate() {
-            let demo = &set.demos[m];
-            let r = set.reference_of(m);
-            let end = crate::prepare::trusted_range(r).1;
-            for j in dd.handover..end {
-                // Transition half-cycles belong to the transition systems.
-                if in_transition(&changes, m, j) {
-                    continue;
-                }
-                let tau = r.period[j] / std::f64::consts::TAU;
-                // Around a change the envelopes interpolate across it; the
-                // segment's own amplitude is the right divisor there.
-                let amplitude =
-                    segment_level(&changes, m, j, |c| (c.old_amplitude, c.new_amplitude))
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                let (g, gd) = match dof_lines[m] {
-                    Some((a, s)) => (
-                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                        s / r.period[j],
-                    ),
-                    None => (
-                        segment_level(&changes, m, j, |c| {
-                            (
-                                c.old_baseline + c.old_amplitude,
-                                c.new_baseline + c.new_amplitude,
-                            )
-                        })
-                        .unwrap_or(dd.peak_level),
-                        0.0,
-                    ),
-                };
-                let f = system.target(
-                    dd.a.position[j],
-                    dd.a.velocity[j],
-                    dd.a.acceleration[j],
-                    g,
-                    gd,
-                    tau,
-                );
-                phases.push(demo.phase.phase[j]);
-                targets.push(f / amplitude);
-            }
-            if d == set.reference {
-                handover_phases.push(demo.phase.phase[dd.handover.min(demo.phase.phase.len() - 1)]);
-            }
-        }
         let translating = dof_lines.iter().all(Option::is_some);
-        let damped_fit = cyclic_regression::fit(&von_mises, &phases, &targets, regression)?;
         dofs.push(DofPlan {
             startup: UndampedPlan {
                 basis: cfg.startup_basis.clone(),
@@ -344,8 +362,6 @@ pub(crate) fn learn_plan(
                 // fixed below to the hand-over phase the plan counts from.
                 goal: if translating {
                     mean(dof_lines.iter().flatten().map(|l| l.0))
-                } else if let Some(first) = changes.first() {
-                    mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
                 } else if let Some(first) = changes.first() {
                     mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
                 } else {
@@ -365,7 +381,7 @@ pub(crate) fn learn_plan(
                     ),
                 },
             },
-            transitions: transitions(set, &changes, d, &cfg.transition_basis, regression),
+            transitions: transitions(set, changes, d, &cfg.transition_basis, regression),
             final_position: mean(
                 per_demo
                     .iter()
