@@ -141,8 +141,31 @@ impl Learner {
             }
         }
         let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-        let fits =
-            cyclic_regression::fit_multi(&self.basis, &phases, &target_refs, &self.cfg.regression)?;
+        // The damped model and the switching plan are independent fits:
+        // run them side by side (each is sequential inside, so the bits do
+        // not depend on the number of threads).
+        let (fits, plan) = rayon::join(
+            || {
+                cyclic_regression::fit_multi(
+                    &self.basis,
+                    &phases,
+                    &target_refs,
+                    &self.cfg.regression,
+                )
+            },
+            || {
+                crate::switching::learn_plan(
+                    set,
+                    self.cfg.alpha,
+                    self.cfg.beta,
+                    &self.cfg.basis,
+                    &self.cfg.regression,
+                    &self.cfg.switching,
+                    &lines,
+                )
+            },
+        );
+        let (fits, plan) = (fits?, plan?);
 
         let m = set.demos.len() as f64;
         let dofs = fits
@@ -205,15 +228,7 @@ impl Learner {
             valley_phase: set.valley_phase,
             phase_map: set.map.clone(),
             dofs,
-            plan: crate::switching::learn_plan(
-                set,
-                self.cfg.alpha,
-                self.cfg.beta,
-                &self.cfg.basis,
-                &self.cfg.regression,
-                &self.cfg.switching,
-                &lines,
-            )?,
+            plan,
             demos: demo_summaries(set),
         })
     }
