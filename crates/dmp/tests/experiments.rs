@@ -162,9 +162,6 @@ fn handover_in_the_papers_setting_is_continuous() {
 /// E4 on real data: one pass of the gaitmap heel marker along the walkway
 /// (x translates at about 1.3 m/s while the heel cycles once per stride).
 #[test]
-#[ignore = "open: since the blocked regression and kernel skipping landed, the heel's line-goal \
-model gets weights of ~2e4 and the damped reproduction reaches ~1e4 m/s^2 every fifth cycle; \
-with the earlier regression the same test passed (line rmse 0.091 vs median 0.556)"]
 fn e4_on_the_gaitmap_heel_one_pass() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../fixtures/real/gaitmap_walk_mocap/mocap_markers.csv");

@@ -99,14 +99,10 @@ impl PhaseMap {
     /// `2 pi` does not count its rest). With `t_k(theta)` the time at which
     /// the protophase first reaches `theta` (linear between samples),
     ///
-    /// $$F(\vartheta_i) = \operatorname{IQM}_{\text{cycles}}
+    /// $$F(\vartheta_i) = \frac{1}{C} \sum_{\text{cycles}}
     ///   \frac{t_k(2\pi k + \vartheta_i) - t_k(2\pi k)}{t_k(2\pi (k + 1)) - t_k(2\pi k)}$$
     ///
-    /// over all cycles of all demonstrations, IQM the interquartile mean (the
-    /// mean of the middle half of the cycles' values at each knot) rather
-    /// than the plain mean of DESIGN.md, so one unusual cycle (a
-    /// baseline/amplitude transition) does not bend the map; with fewer than
-    /// four cycles it is the mean.
+    /// averaged over all `C` cycles of all demonstrations with equal weight.
     ///
     /// Errors: [`Error::InvalidConfig`] for `knots < 2`, input errors
     /// (lengths, finiteness, time order, [`Error::BadProtophaseStep`]), each
@@ -132,23 +128,16 @@ impl PhaseMap {
         if cycles == 0 {
             return Err(Error::NoSteadyCycle { demos: demos.len() });
         }
-        // The interquartile mean over cycles at each knot (the mean of the
-        // middle half): a cycle that is not like the others (a
-        // baseline/amplitude transition, a stumble) does not bend the map,
-        // and the map stays as smooth as a mean. Each cycle's fractions are
-        // monotone, and so is any order statistic and their average.
-        let mut column = vec![0.0; cycles];
-        let trim = cycles / 4;
+        // The mean over cycles at each knot. (A trimmed mean was tried: it
+        // resists one transition cycle but sharpens the map of irregular
+        // gait cycles until kernels go unvisited; the mean was better on
+        // every experiment.)
+        let c = cycles as f64;
         let mut level = 0.0;
         let mut f: Vec<f64> = (0..knots)
             .map(|i| {
-                for (c, fr) in column.iter_mut().zip(&fractions) {
-                    *c = fr[i];
-                }
-                column.sort_by(f64::total_cmp);
-                let middle = &column[trim..cycles - trim];
-                let median = middle.iter().sum::<f64>() / middle.len() as f64;
-                level = median.clamp(level, 1.0);
+                let mean = fractions.iter().map(|fr| fr[i]).sum::<f64>() / c;
+                level = mean.clamp(level, 1.0);
                 level
             })
             .collect();
