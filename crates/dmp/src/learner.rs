@@ -95,17 +95,22 @@ impl Learner {
         let mut goal_sum = vec![0.0; n_dofs];
         let mut per_cycle_sum = vec![0.0; n_dofs];
         let mut amplitude_sum = vec![0.0; n_dofs];
+        // Baseline/amplitude changes shared by every demonstration, per DOF,
+        // found once for the damped model and the switching plan.
+        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+            .map(|d| crate::changes::consistent_changes(set, d))
+            .collect();
         let modes: Vec<BaselineMode> = (0..n_dofs)
-            .map(|d| self.baseline_mode(set, &windows, d))
+            .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty()))
             .collect();
         // Lines through the peaks of translating coordinates, for the switching plan.
         let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
-        let changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+        let changes: Vec<&[Vec<crate::changes::DemoChange>]> = (0..n_dofs)
             .map(|d| match modes[d] {
-                BaselineMode::Constant => crate::changes::consistent_changes(set, d),
-                _ => Vec::new(),
+                BaselineMode::Constant => all_changes[d].as_slice(),
+                _ => &[],
             })
             .collect();
         for (m, (demo, w)) in set.demos.iter().zip(&windows).enumerate() {
@@ -125,7 +130,7 @@ impl Learner {
                     let tau = w.tau[k];
                     let (g, gd) = match modes[d] {
                         BaselineMode::CycleMedian => (path.median[k], 0.0),
-                        _ if !changes[d].is_empty() => (segment_baseline(&changes[d], m, j), 0.0),
+                        _ if !changes[d].is_empty() => (segment_baseline(changes[d], m, j), 0.0),
                         _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
                     };
                     let f = self.system.target(
@@ -153,17 +158,7 @@ impl Learner {
                     &self.cfg.regression,
                 )
             },
-            || {
-                crate::switching::learn_plan(
-                    set,
-                    self.cfg.alpha,
-                    self.cfg.beta,
-                    &self.cfg.basis,
-                    &self.cfg.regression,
-                    &self.cfg.switching,
-                    &lines,
-                )
-            },
+            || crate::switching::learn_plan(set, &self.cfg, &lines, &all_changes),
         );
         let (fits, plan) = (fits?, plan?);
 
@@ -238,12 +233,16 @@ impl Learner {
     /// demonstration shows the same baseline/amplitude changes, a line
     /// through the peaks where the peaks drift by more than a quarter
     /// amplitude, else constant.
-    fn baseline_mode(&self, set: &SetAnalysis, windows: &[Window], d: usize) -> BaselineMode {
+    fn baseline_mode(
+        &self,
+        set: &SetAnalysis,
+        windows: &[Window],
+        d: usize,
+        changes: bool,
+    ) -> BaselineMode {
         match self.cfg.baseline {
             // A baseline/amplitude change is not a translation.
-            BaselineMode::Auto if !crate::changes::consistent_changes(set, d).is_empty() => {
-                BaselineMode::Constant
-            }
+            BaselineMode::Auto if changes => BaselineMode::Constant,
             BaselineMode::Auto => {
                 let drifts = (0..set.demos.len()).all(|m| {
                     let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);

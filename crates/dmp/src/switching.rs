@@ -14,13 +14,14 @@
 //! least one cycle). Damped system: the targets of eq. 2 with the goal at the
 //! demonstration's peak level, from its first hand-over on.
 
-use cyclic_basis::{BasisConfig, GaussianBasis, GaussianConfig};
+use cyclic_basis::{GaussianBasis, GaussianConfig};
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_regression::{Fit, RegressionConfig};
 use cyclic_signal::Analysis;
 use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan};
 
-use crate::changes::{DemoChange, consistent_changes, in_transition};
+use crate::changes::{DemoChange, in_transition};
+use crate::config::LearnerConfig;
 use crate::error::Result;
 use crate::prepare::SetAnalysis;
 
@@ -224,16 +225,24 @@ fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a
     }
 }
 
-/// Learns the [`Plan`] of a demonstration set.
+/// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
+/// through the peaks of translating DOFs, `changes[d]` the DOFs'
+/// baseline/amplitude changes ([`crate::changes::consistent_changes`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
-    alpha: f64,
-    beta: f64,
-    basis: &BasisConfig,
-    regression: &RegressionConfig,
-    cfg: &SwitchingLearnConfig,
+    learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
+    changes: &[Vec<Vec<DemoChange>>],
 ) -> Result<Plan> {
+    let LearnerConfig {
+        alpha,
+        beta,
+        basis,
+        regression,
+        switching: cfg,
+        ..
+    } = learner;
+    let (alpha, beta) = (*alpha, *beta);
     let system = DampedSystem::new(alpha, beta)?;
     let von_mises = cyclic_basis::VonMisesBasis::new(basis.clone())?;
     let phi0 = set.mean_initial_phase;
@@ -257,8 +266,6 @@ pub(crate) fn learn_plan(
                 .collect()
         })
         .collect();
-    let changes: Vec<Vec<Vec<DemoChange>>> =
-        (0..n_dofs).map(|d| consistent_changes(set, d)).collect();
 
     // Damped systems at the peak level, after each demo's hand-over (the
     // latest of its DOFs, so every DOF has handed over) and outside every

@@ -3,35 +3,15 @@
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::demos;
 
 use cyclic_dmp::dynamics::Integrator;
 use cyclic_dmp::metrics::{Aligned, rmse_neutral_phase};
 use cyclic_dmp::phase::PhaseMethod;
-use cyclic_dmp::signal::{CsvOptions, Trajectory};
+use cyclic_dmp::signal::Trajectory;
 use cyclic_dmp::{Learner, LearnerConfig, Model, Reproduction, ReproductionSpec, SetAnalysis};
-
-fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-}
-
-fn demos(dir: &str) -> Vec<Trajectory> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(fixtures().join(dir))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            p.file_name()
-                .unwrap()
-                .to_string_lossy()
-                .starts_with("demo_")
-        })
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap())
-        .collect()
-}
 
 fn learn(demos: &[Trajectory], method: PhaseMethod, map: bool) -> (Model, SetAnalysis) {
     let mut cfg = LearnerConfig::default();

@@ -3,32 +3,15 @@
 
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::demos;
+
+use std::path::Path;
 
 use cyclic_dmp::evaluate::evaluate;
 use cyclic_dmp::signal::{CsvOptions, Trajectory};
 use cyclic_dmp::{Learner, LearnerConfig, ReproductionSpec, Scheme};
-
-fn demos(dir: &str) -> Vec<Trajectory> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(dir);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            p.file_name()
-                .unwrap()
-                .to_string_lossy()
-                .starts_with("demo_")
-        })
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|f| Trajectory::from_csv_path(f, &CsvOptions::default()).unwrap())
-        .collect()
-}
 
 /// E2: with switching, the first period's largest acceleration stays within
 /// `bound` x the demonstrations' own (DESIGN.md asks 1.5) and its start-aligned error is lower than

@@ -265,15 +265,7 @@ impl Analyzer {
     /// As [`Analyzer::analyze`], and [`Error::InvalidParameter`] for a period
     /// that is not finite or not longer than two time steps.
     pub fn analyze_with_period(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        validate(t, x, MIN_SAMPLES)?;
-        let dt = median_step(t);
-        if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
-            return Err(Error::InvalidParameter {
-                name: "rough_period",
-                value: rough_period,
-                expected: "a finite period longer than two time steps",
-            });
-        }
+        let dt = validate_with_period(t, x, rough_period)?;
         self.run(t, x, dt, rough_period, false)
     }
 
@@ -287,15 +279,7 @@ impl Analyzer {
     /// # Errors
     /// As [`Analyzer::analyze_with_period`], except [`Error::TooFewExtrema`].
     pub fn analyze_secondary(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        validate(t, x, MIN_SAMPLES)?;
-        let dt = median_step(t);
-        if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
-            return Err(Error::InvalidParameter {
-                name: "rough_period",
-                value: rough_period,
-                expected: "a finite period longer than two time steps",
-            });
-        }
+        let dt = validate_with_period(t, x, rough_period)?;
         self.run(t, x, dt, rough_period, true)
     }
 
@@ -417,6 +401,20 @@ impl Analyzer {
             change_threshold: c.change_threshold,
         })
     }
+}
+
+/// Validates the input and a given rough period; returns the median step.
+fn validate_with_period(t: &[f64], x: &[f64], rough_period: f64) -> Result<f64> {
+    validate(t, x, MIN_SAMPLES)?;
+    let dt = median_step(t);
+    if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
+        return Err(Error::InvalidParameter {
+            name: "rough_period",
+            value: rough_period,
+            expected: "a finite period longer than two time steps",
+        });
+    }
+    Ok(dt)
 }
 
 /// Result of [`Analyzer::analyze`]: per-sample signals (one value per input
