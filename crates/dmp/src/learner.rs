@@ -105,6 +105,7 @@ impl Learner {
             .collect();
         // Lines through the peaks of translating coordinates, for the switching plan.
         let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
+        let mut amplitudes: Vec<Vec<f64>> = vec![vec![0.0; set.demos.len()]; n_dofs];
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
         let changes: Vec<&[Vec<crate::changes::DemoChange>]> = (0..n_dofs)
@@ -121,15 +122,16 @@ impl Learner {
                 if modes[d] == BaselineMode::Line {
                     lines[d][m] = Some((path.intercept, path.per_cycle));
                 }
-                let amplitude = amplitude_of(a, w);
+                let amplitude = amplitude_of(a, phase, w, &path);
                 goal_sum[d] += path.intercept;
                 per_cycle_sum[d] += path.per_cycle;
-                amplitude_sum[d] += mean(&amplitude);
+                amplitudes[d][m] = mean(&amplitude);
+                amplitude_sum[d] += amplitudes[d][m];
                 let r = set.reference_of(m);
                 for (k, j) in (w.start..w.end).enumerate() {
                     let tau = w.tau[k];
                     let (g, gd) = match modes[d] {
-                        BaselineMode::CycleMedian => (path.median[k], 0.0),
+                        BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
                         _ if !changes[d].is_empty() => (segment_baseline(changes[d], m, j), 0.0),
                         _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
                     };
@@ -158,7 +160,7 @@ impl Learner {
                     &self.cfg.regression,
                 )
             },
-            || crate::switching::learn_plan(set, &self.cfg, &lines, &all_changes),
+            || crate::switching::learn_plan(set, &self.cfg, &lines, &amplitudes, &all_changes),
         );
         let (fits, plan) = (fits?, plan?);
 
@@ -247,7 +249,8 @@ impl Learner {
                 let drifts = (0..set.demos.len()).all(|m| {
                     let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);
                     let a = &set.demos[m].coordinates[d];
-                    let amplitude = mean(&amplitude_of(a, &windows[m]));
+                    let phase = &set.demos[m].phase.phase;
+                    let amplitude = mean(&amplitude_of(a, phase, &windows[m], &line));
                     let cycles = set.moving_periods(m).len().max(1) as f64;
                     (line.per_cycle * cycles).abs() > 0.25 * amplitude
                 });
@@ -314,6 +317,9 @@ struct GoalPath {
     intercept: f64,
     per_cycle: f64,
     median: Vec<f64>,
+    /// `g - m`: how far the goal lies above the coordinate's mid-level (the
+    /// amplitude for a line through the peaks found from the trend, else 0).
+    above_mid: f64,
 }
 
 impl GoalPath {
@@ -337,6 +343,12 @@ fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: us
 /// constant at the mean midline; a line through the DOF's peaks against the
 /// cycle count `phi / 2 pi` of the shared phase; or the per-cycle median
 /// (the paper's rejected alternative), with a staircase line through it.
+///
+/// A coordinate that translates faster than it oscillates
+/// (`|y'_trend| > omega A`) has no peaks of its own: its line through the
+/// peaks is then the least-squares line of the position against the cycle
+/// count, raised by the amplitude `sqrt(2)` x the residual RMS (a sinusoid's
+/// peaks lie `A` above its mid-line).
 fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMode) -> GoalPath {
     let a = &set.demos[m].coordinates[d];
     let phase = &set.demos[m].phase.phase;
@@ -344,6 +356,7 @@ fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMo
         intercept: baseline(a, w),
         per_cycle: 0.0,
         median: Vec::new(),
+        above_mid: 0.0,
     };
     match mode {
         BaselineMode::Constant | BaselineMode::Auto => constant,
@@ -355,14 +368,17 @@ fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMo
                 .filter(|p| p.index > onset && p.index < phase.len())
                 .map(|p| (phase[p.index] / std::f64::consts::TAU, p.value))
                 .collect();
-            if peaks.len() < 2 {
-                return constant;
+            // Fewer peaks than half the strokes: the coordinate's own
+            // extrema do not mark its cycles.
+            if peaks.len() < 2 || 2 * peaks.len() < set.moving_peaks(m).len() {
+                return trend_line(a, phase, w);
             }
             let (intercept, per_cycle) = line_fit(peaks.iter().copied());
             GoalPath {
                 intercept,
                 per_cycle,
                 median: Vec::new(),
+                above_mid: 0.0,
             }
         }
         BaselineMode::CycleMedian => {
@@ -380,8 +396,25 @@ fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMo
                 intercept,
                 per_cycle,
                 median,
+                above_mid: 0.0,
             }
         }
+    }
+}
+
+/// The peak line of a coordinate from its trend: the least-squares line of
+/// the position against the cycle count over the window, raised by the
+/// amplitude `sqrt(2) RMS(residual)`.
+fn trend_line(a: &Analysis, phase: &[f64], w: &Window) -> GoalPath {
+    let cycles = |j: usize| phase[j] / std::f64::consts::TAU;
+    let (mid, per_cycle) = line_fit((w.start..w.end).map(|j| (cycles(j), a.position[j])));
+    let residual = rms((w.start..w.end).map(|j| a.position[j] - (mid + per_cycle * cycles(j))));
+    let amplitude = std::f64::consts::SQRT_2 * residual;
+    GoalPath {
+        intercept: mid + amplitude,
+        per_cycle,
+        median: Vec::new(),
+        above_mid: amplitude,
     }
 }
 
@@ -391,28 +424,30 @@ fn baseline(a: &Analysis, w: &Window) -> f64 {
     mean(&a.midline[w.start..w.end])
 }
 
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+}
+
 /// Per-sample amplitude over the window: the coordinate's own instantaneous
 /// amplitude, floored at a quarter of its median so that the envelope's
 /// extrapolation at the ends of a translating coordinate cannot blow the
-/// targets up; a coordinate without cycles uses its RMS deviation from the
-/// baseline, so targets stay finite.
-fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
+/// targets up. Where the coordinate's own envelope does not describe it
+/// (fewer than two peaks, or a median envelope below a tenth of the
+/// amplitude `sqrt(2) RMS(y - m)` about the goal path's mid-line `m`),
+/// that RMS amplitude is used instead, so targets stay finite and scaled.
+fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
     let mut sorted = own.to_vec();
     sorted.sort_by(f64::total_cmp);
     let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-    if a.peaks.len() >= 2 && median.is_finite() && median > 0.0 {
+    let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
+    let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
+    if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
         return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
-    let g = baseline(a, w);
-    let rms = (a.position[w.start..w.end]
-        .iter()
-        .map(|y| (y - g) * (y - g))
-        .sum::<f64>()
-        / (w.end - w.start) as f64)
-        .sqrt();
-    let floor = 1e-9 * g.abs().max(1.0);
-    vec![rms.max(floor); w.end - w.start]
+    let floor = 1e-9 * path.intercept.abs().max(1.0);
+    vec![spread.max(floor); w.end - w.start]
 }
 
 fn mean(x: &[f64]) -> f64 {

@@ -191,20 +191,34 @@ struct DofDemo<'a> {
     peak_level: f64,
 }
 
-fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a> {
+/// `fallback` is the learner's amplitude of the DOF in this demonstration,
+/// used where the DOF's own envelope does not describe it (below a tenth
+/// of it: a coordinate that translates faster than it oscillates); `line`
+/// its line through the peaks, whose slope detrends the velocity.
+fn dof_demo<'a>(
+    a: &'a Analysis,
+    period: f64,
+    onset_fraction: f64,
+    line: Option<(f64, f64)>,
+    fallback: f64,
+) -> DofDemo<'a> {
     let baseline = median(a.midline.clone());
     let amplitude = {
         let m = median(a.amplitude.clone());
-        if m.is_finite() && m > 0.0 {
+        if m.is_finite() && m > 0.1 * fallback {
             m
+        } else if fallback > 0.0 {
+            fallback
         } else {
             f64::MIN_POSITIVE
         }
     };
     let threshold = onset_fraction * std::f64::consts::TAU / period * amplitude;
+    let goal_velocity = line.map_or(0.0, |(_, per_cycle)| per_cycle / period);
     // Search past the smoother's start effect, where the velocity can blip.
     let lo = crate::prepare::trusted_range(a).0;
-    let handover = first_handover(&a.velocity[lo..], 0.0, threshold).map_or(lo, |(j, _)| j + lo);
+    let handover =
+        first_handover(&a.velocity[lo..], goal_velocity, threshold).map_or(lo, |(j, _)| j + lo);
     let after: Vec<f64> = a
         .peaks
         .iter()
@@ -226,12 +240,14 @@ fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a
 }
 
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
-/// through the peaks of translating DOFs, `changes[d]` the DOFs'
-/// baseline/amplitude changes ([`crate::changes::consistent_changes`]).
+/// through the peaks of translating DOFs, `amplitudes[d][m]` the learner's
+/// amplitudes, `changes[d]` the DOFs' baseline/amplitude changes
+/// ([`crate::changes::consistent_changes`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
+    amplitudes: &[Vec<f64>],
     changes: &[Vec<Vec<DemoChange>>],
 ) -> Result<Plan> {
     let LearnerConfig {
@@ -262,7 +278,10 @@ pub(crate) fn learn_plan(
     let per_dof: Vec<Vec<DofDemo<'_>>> = (0..n_dofs)
         .map(|d| {
             (0..n_demos)
-                .map(|m| dof_demo(&set.demos[m].coordinates[d], periods[m], onset))
+                .map(|m| {
+                    let a = &set.demos[m].coordinates[d];
+                    dof_demo(a, periods[m], onset, lines[d][m], amplitudes[d][m])
+                })
                 .collect()
         })
         .collect();

@@ -49,12 +49,11 @@ fn e2_painting_start_at_rest_near_the_top() {
 
 #[test]
 fn e2_rest_at_mid_stroke_is_where_damped_only_is_worst() {
-    // Measured: switching 1.72 x the demos' peak acceleration (damped-only
-    // 18.7 x): the hand-over at the first, still shallow valley of the
-    // ramping start leaves the damped system a large goal offset to fade.
-    // The 1.5 x target of DESIGN.md is not met yet; this bound guards the
-    // current figure.
-    e2("synthetic/rest_midstroke", "y", 3.0, 1.8);
+    // Measured: switching 1.10 x the demos' peak acceleration, damped-only
+    // 18.7 x. With the goal offset alone the hand-over at the first, still
+    // shallow valley of the ramping start gave 1.72 x; the hand-over
+    // amplitude factor (docs/method.md, step 2c) brings it within 1.5 x.
+    e2("synthetic/rest_midstroke", "y", 3.0, 1.5);
 }
 
 #[test]

@@ -1,15 +1,32 @@
-//! Every synthetic fixture case learns, and its model reproduces a finite
-//! motion about the generator's baseline with the generator's amplitude.
+//! Every synthetic fixture case learns, and its model reproduces, with
+//! either scheme, a motion that stays near the demonstrations' range for
+//! every DOF, about the generator's baseline with the generator's amplitude.
 
 mod common;
 
-use cyclic_dmp::ReproductionSpec;
+use cyclic_dmp::signal::Trajectory;
+use cyclic_dmp::{ReproductionSpec, Scheme};
+
+/// The smallest and largest value of coordinate `name` over the demonstrations.
+fn demo_range(demos: &[Trajectory], name: &str) -> (f64, f64) {
+    demos
+        .iter()
+        .flat_map(|d| {
+            d.column_by_name(name)
+                .expect("the model's coordinate")
+                .iter()
+        })
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
 
 /// Learns `case`, reproduces it at the default spec and checks the
 /// reference coordinate `y` against the generator (`b = 0.5`, `A = 0.15`
 /// unless the case changes them; `None` skips that check).
 fn learns(case: &str, baseline: Option<f64>, amplitude: Option<f64>) {
-    let model = common::learn(&common::demos(&format!("synthetic/{case}")));
+    let demos = common::demos(&format!("synthetic/{case}"));
+    let model = common::learn(&demos);
     let y = model
         .dofs()
         .iter()
@@ -29,14 +46,20 @@ fn learns(case: &str, baseline: Option<f64>, amplitude: Option<f64>) {
             y.amplitude
         );
     }
-    let r = model
-        .reproduce(&ReproductionSpec::default())
-        .expect("the default spec reproduces");
-    for (d, p) in r.position.iter().enumerate() {
-        assert!(
-            p.iter().all(|v| v.is_finite()),
-            "{case}: DOF {d} not finite"
-        );
+    for scheme in [Scheme::Damped, Scheme::Switching] {
+        let spec = ReproductionSpec {
+            scheme,
+            ..Default::default()
+        };
+        let r = model.reproduce(&spec).expect("the default spec reproduces");
+        for (d, p) in r.position.iter().enumerate() {
+            let (lo, hi) = demo_range(&demos, &model.dofs()[d].name);
+            let margin = 0.5 * (hi - lo);
+            assert!(
+                p.iter().all(|v| (lo - margin..=hi + margin).contains(v)),
+                "{case} {scheme:?}: DOF {d} leaves the demonstrations' range [{lo}, {hi}]"
+            );
+        }
     }
     eprintln!(
         "{case}: goal {:.4}, amplitude {:.4}, period {:.3} s, R^2 {:.5}",

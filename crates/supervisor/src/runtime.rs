@@ -153,6 +153,12 @@ struct Dof {
     /// Hand-over goal offset and the time its fade started.
     offset: f64,
     offset_start: f64,
+    /// Hand-over amplitude factor `kappa_0` and the time its fade started.
+    handover_scale: f64,
+    handover_start: f64,
+    /// Whether the switch decided this step is at a detected extremum (not
+    /// the fallback): only there does the state mark the stroke's amplitude.
+    at_extremum: bool,
     detector: ExtremumDetector,
     /// The drive at the current instant (set with the current acceleration;
     /// reused by the next step's first evaluation).
@@ -165,9 +171,30 @@ impl Dof {
     /// mid-level, translating with the canonical phase, shifted by `D`.
     fn damped_goal(&self, at: &Instant, ctx: &Context) -> f64 {
         self.goal
-            + (at.scale - 1.0) * self.amplitude
+            + (self.damped_scale(at, ctx) - 1.0) * self.amplitude
             + self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
             + self.shift.value()
+    }
+
+    /// The damped system's amplitude factor `K kappa(t)`, with the hand-over
+    /// factor `kappa(t) = 1 + (kappa_0 - 1) (1 - smoothstep((t - t_0) / (b T)))`.
+    fn damped_scale(&self, at: &Instant, ctx: &Context) -> f64 {
+        let length = ctx.blend_periods * at.period;
+        let fade = 1.0 - smoothstep((at.t - self.handover_start) / length);
+        at.scale * (1.0 + (self.handover_scale - 1.0) * fade)
+    }
+
+    /// Starts the hand-over amplitude fade with `kappa_0 = |y - m| / (K A)`
+    /// (`m` the stroke's mid-level, clamped to `[0, 2]`): the scaled limit
+    /// cycle then passes through the extremum the start-up reached.
+    fn start_handover_scale(&mut self, y: f64, at: &Instant, ctx: &Context) {
+        self.handover_scale = 1.0;
+        self.handover_start = at.t;
+        let full = at.scale * self.amplitude;
+        if full > 0.0 {
+            let mid = self.damped_goal(at, ctx) - full;
+            self.handover_scale = ((y - mid).abs() / full).clamp(0.0, 2.0);
+        }
     }
 
     fn goal_velocity(&self, period: f64) -> f64 {
@@ -191,7 +218,13 @@ impl Dof {
                 f: system.forcing(s, at.scale, scratch)?,
             })
         };
-        let f_damped = || forcing_unchecked(&self.weights, psi, at.scale * self.amplitude);
+        let f_damped = || {
+            forcing_unchecked(
+                &self.weights,
+                psi,
+                self.damped_scale(at, ctx) * self.amplitude,
+            )
+        };
         match self.active {
             ActiveSystem::Startup => undamped(&self.startup, at.clock, scratch),
             ActiveSystem::Transition(i) if i < self.transitions.len() => {
@@ -299,7 +332,13 @@ impl Dof {
 /// acceleration equal the old one's at that state (for the damped system
 /// `delta = (tau^2 a + alpha tau (v - g') - f) / (alpha beta) - (g - y)`),
 /// faded to 0 by a smoothstep over `blend_periods * T`; position and velocity
-/// are carried over unchanged. The reference DOF's first hand-over sets the
+/// are carried over unchanged. A hand-over to the damped system also scales
+/// its stroke about the mid-level `m = g - K A` by
+/// `kappa_0 = min(|y - m| / (K A), 2)` when the switch is at a detected
+/// extremum (not the fallback), faded to 1 the same way (forcing
+/// `K kappa A sum w psi`, goal `g + (K kappa - 1) A`): a start whose
+/// amplitude ramps in hands over at a shallow extremum, and the scaled limit
+/// cycle passes through it, leaving `delta` only the remainder. The reference DOF's first hand-over sets the
 /// canonical phase to the demos' hand-over phase (DESIGN.md 2a); the other
 /// DOFs driven by the canonical phase then get the same offset treatment.
 ///
@@ -440,6 +479,9 @@ impl Supervisor {
                 pending: None,
                 offset: 0.0,
                 offset_start: 0.0,
+                handover_scale: 1.0,
+                handover_start: 0.0,
+                at_extremum: false,
                 detector: ExtremumDetector::new(s.v - goal_per_cycle / period),
                 current: None,
             });
@@ -614,6 +656,7 @@ impl Supervisor {
                 }
                 _ => None,
             };
+            dof.at_extremum = extremum.is_some();
             dof.pending = match dof.active {
                 ActiveSystem::Ending => None,
                 _ if ending => Some(ActiveSystem::Ending),
@@ -699,6 +742,11 @@ impl Supervisor {
         }
         dof.active = to;
         dof.detector = ExtremumDetector::new(state.v - dof.goal_velocity(at.period));
+        if to == ActiveSystem::Damped && dof.at_extremum {
+            dof.start_handover_scale(state.y, &at, &self.ctx);
+        } else {
+            dof.handover_scale = 1.0;
+        }
         dof.match_acceleration(
             state,
             a_before,
