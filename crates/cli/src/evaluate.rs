@@ -33,7 +33,8 @@ Experiments (each one that applies to the demos):
   E1  instantaneous vs constant-frequency phase, damped system (paper Figs. 1-2)
   E2  switching (undamped start-up) vs damped only, first period (Figs. 3-5)
   E3  switching (undamped transition) vs damped only at baseline/amplitude changes (Figs. 6-7)
-  E4  line through the peaks vs per-cycle median baseline, translating coordinates (Figs. 8-10)
+  E4  line through the peaks vs per-cycle median baseline, translating coordinates, damped
+      system (Figs. 8-10); `line_switching`: the line with the switching scheme (Fig. 10)
 Metrics, per coordinate:
   rmse          position error against the mean of the demonstrations, aligned sample by
                 sample where at least half the demos are defined; E1/E4 align by a neutral

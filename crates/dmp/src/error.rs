@@ -38,6 +38,22 @@ pub enum Error {
         /// Cycles needed.
         required: usize,
     },
+    /// The demonstrations' period is too short for their sampling: fewer
+    /// than [`crate::MIN_SAMPLES_PER_CYCLE`] samples per cycle (noise taken
+    /// for cycles), so no model can be learned or stepped at that rate.
+    #[error(
+        "mean period {period:.4} s is only {samples_per_cycle:.1} samples of {dt} s per cycle (need at least {required}): the cycles found are noise, not motion"
+    )]
+    UnresolvedPeriod {
+        /// Mean period of the reference coordinate (s).
+        period: f64,
+        /// Median sampling step of the demonstrations (s).
+        dt: f64,
+        /// `period / dt`.
+        samples_per_cycle: f64,
+        /// The minimum, [`crate::MIN_SAMPLES_PER_CYCLE`].
+        required: f64,
+    },
     /// The phase reference coordinate of a demonstration has no usable cycles.
     #[error("demo {demo} ({source_name}): reference coordinate `{reference}`: {message}")]
     Reference {

@@ -6,7 +6,7 @@
 //! | E1 | instantaneous vs constant-frequency phase (damped scheme) | neutral phase | whole motion |
 //! | E2 | switching vs damped-only (instantaneous phase) | start time | first period |
 //! | E3 | switching vs damped-only at baseline/amplitude changes | neutral phase | half-cycles around the change |
-//! | E4 | line through the peaks vs per-cycle median (translating coordinates) | neutral phase | whole motion |
+//! | E4 | line through the peaks vs per-cycle median (translating coordinates; damped scheme, plus the line with the switching scheme as `line_switching`) | neutral phase | whole motion |
 //!
 //! E3 runs only when every demonstration shows the same baseline/amplitude
 //! changes; E4 only when some coordinate translates.
@@ -43,8 +43,10 @@ pub struct Evaluation {
     /// changes only (absent when there are none).
     #[serde(rename = "E3", skip_serializing_if = "Option::is_none")]
     pub e3: Option<BTreeMap<&'static str, Arm>>,
-    /// E4: `line` and `median` arms, translating coordinates only (absent
-    /// when none translates).
+    /// E4: `line` and `median` arms (damped scheme, so that only the goal
+    /// differs) and `line_switching` (the line with the switching scheme,
+    /// without the damped start's transient), translating coordinates only
+    /// (absent when none translates).
     #[serde(rename = "E4", skip_serializing_if = "Option::is_none")]
     pub e4: Option<BTreeMap<&'static str, Arm>>,
     /// Reproduction period used by every arm (s): the demonstrations' mean.
@@ -130,6 +132,15 @@ pub fn evaluate(demos: &[Trajectory], base: &LearnerConfig) -> Result<Evaluation
                 &lset,
                 &lmodel,
                 &lmodel.reproduce(&damped)?,
+                Some(&translating),
+            )?,
+        );
+        e4.insert(
+            "line_switching",
+            neutral_arm(
+                &lset,
+                &lmodel,
+                &lmodel.reproduce(&switching)?,
                 Some(&translating),
             )?,
         );

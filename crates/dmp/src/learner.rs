@@ -22,6 +22,11 @@ use crate::error::{Error, Result};
 use crate::model::{DemoSummary, DofModel, GoalChange, Model, ModelParts, PeriodStats};
 use crate::prepare::{SetAnalysis, analyze_set};
 
+/// Fewest samples per cycle of the demonstrations' mean period that a model
+/// is learned from: below it the cycles are noise, and semi-implicit Euler at
+/// the demonstrations' step (`omega dt > 1.5`) would not be stable.
+pub const MIN_SAMPLES_PER_CYCLE: f64 = 4.0;
+
 /// Learns [`Model`]s with a validated [`LearnerConfig`].
 ///
 /// ```no_run
@@ -84,6 +89,16 @@ impl Learner {
 
     /// Learns a model from an analysis made by [`Learner::analyze`].
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
+        let period = period_stats(set);
+        let dt = median_dt(set);
+        if !(period.mean >= MIN_SAMPLES_PER_CYCLE * dt) {
+            return Err(Error::UnresolvedPeriod {
+                period: period.mean,
+                dt,
+                samples_per_cycle: period.mean / dt,
+                required: MIN_SAMPLES_PER_CYCLE,
+            });
+        }
         let n_dofs = set.names.len();
         let windows: Vec<Window> = (0..set.demos.len())
             .map(|m| self.window(set, m))
@@ -212,8 +227,8 @@ impl Learner {
         Model::from_parts(ModelParts {
             config: self.cfg.clone(),
             reference: set.names[set.reference].clone(),
-            period: period_stats(set),
-            dt: median_dt(set),
+            period,
+            dt,
             longest_duration: set
                 .demos
                 .iter()

@@ -35,7 +35,7 @@ mod switching;
 pub use crate::{
     config::{BaselineMode, LearnerConfig},
     error::{Error, Result},
-    learner::Learner,
+    learner::{Learner, MIN_SAMPLES_PER_CYCLE},
     model::{
         DemoSummary, DofModel, FORMAT_VERSION, MANY_REPAIRS_PER_SAMPLE, Model, PERIOD_SPREAD,
         POOR_FIT_R_SQUARED, PeriodStats, Warning, write_atomically,

@@ -61,8 +61,12 @@ fn e4_a_line_through_the_peaks_beats_the_per_cycle_median() {
     let e = evaluate(&demos("painting"), &LearnerConfig::default()).unwrap();
     let e4 = e.e4.expect("x translates in the painting set");
     let (line, median) = (e4["line"]["x"], e4["median"]["x"]);
-    println!("E4 painting x: line {line:?}\n   median {median:?}");
+    let switching = e4["line_switching"]["x"];
+    println!(
+        "E4 painting x: line {line:?}\n   median {median:?}\n   line, switching {switching:?}"
+    );
     assert!(line.rmse < median.rmse && line.max_acc < median.max_acc);
+    assert!(switching.max_acc < line.max_acc);
     assert!(!e4["line"].contains_key("y"), "y does not translate");
 }
 
@@ -165,8 +169,19 @@ fn e4_on_the_gaitmap_heel_one_pass() {
     let e = evaluate(&[pass], &LearnerConfig::default()).unwrap();
     let e4 = e.e4.expect("the heel translates along the walkway");
     let (line, median) = (e4["line"]["L_FCC_x"], e4["median"]["L_FCC_x"]);
-    println!("E4 gaitmap heel x: line {line:?}\n   median {median:?}");
+    let switching = e4["line_switching"]["L_FCC_x"];
+    println!(
+        "E4 gaitmap heel x: line {line:?}\n   median {median:?}\n   line, switching {switching:?}"
+    );
     assert!(line.rmse < median.rmse && line.max_acc < median.max_acc);
+    // With switching the heel follows the walk stroke for stroke (the
+    // hand-over keeps the demonstration's stroke count), but the forcing
+    // term has a spike at phase 4.1 rad in the swing that the damped model
+    // has too (alternating weights at the regression's condition cap):
+    // measured rmse 0.13 m (1.43 m, a stroke behind, when the hand-over took
+    // the clock's branch and the fallback fired during the rest), max_acc
+    // 913 vs the walk's 31.
+    assert!(switching.rmse < 2.0 * line.rmse);
 }
 
 /// E3: at a baseline/amplitude change the switching scheme's transition

@@ -67,13 +67,11 @@ impl ExtremumDetector {
 /// nearer to `0 mod 2 pi` than to `valley_phase`, a valley otherwise). An
 /// extremum of the same kind maps to `handover_phase`; one of the other kind
 /// to the phase of that kind (`0` or `valley_phase`, `mod 2 pi`) on the
-/// branch nearest to `current`.
-pub(crate) fn handover_target(
-    kind: Extremum,
-    handover_phase: f64,
-    valley_phase: f64,
-    current: f64,
-) -> f64 {
+/// branch nearest to `handover_phase`. Not the branch nearest to the clock:
+/// a demonstration that rests first holds its phase while the clock runs,
+/// and a moving goal counts strokes from the demos' branch, so a clock
+/// branch would put a translating coordinate a whole stroke off.
+pub(crate) fn handover_target(kind: Extremum, handover_phase: f64, valley_phase: f64) -> f64 {
     let demo_kind = if circular_distance(handover_phase, 0.0)
         <= circular_distance(handover_phase, valley_phase)
     {
@@ -88,7 +86,7 @@ pub(crate) fn handover_target(
         Extremum::Peak => 0.0,
         Extremum::Valley => valley_phase.rem_euclid(TAU),
     };
-    anchor + ((current - anchor) / TAU).round() * TAU
+    anchor + ((handover_phase - anchor) / TAU).round() * TAU
 }
 
 /// Distance of two angles on the circle, in `[0, pi]`.
@@ -150,14 +148,20 @@ mod tests {
     #[test]
     fn same_kind_maps_to_the_demos_phase_other_kind_to_the_nearest_branch() {
         // Demos hand over at a valley at 3 pi (valleys at pi).
-        assert!((handover_target(Extremum::Valley, 3.0 * PI, PI, 0.4) - 3.0 * PI).abs() < 1e-15);
-        // A peak near canonical phase 2 pi + 0.3 maps to 2 pi.
-        let p = handover_target(Extremum::Peak, 3.0 * PI, PI, TAU + 0.3);
+        assert!((handover_target(Extremum::Valley, 3.0 * PI, PI) - 3.0 * PI).abs() < 1e-15);
+        // A peak maps to the peak phase nearest 3 pi: 2 pi (4 pi is as near;
+        // rounding half away from zero takes 4 pi).
+        let p = handover_target(Extremum::Peak, 2.9 * PI, PI);
         assert!((p - TAU).abs() < 1e-12, "{p}");
-        // Demos hand over at a peak (4 pi); a valley near -2.9 maps to -pi.
-        let v = handover_target(Extremum::Valley, 4.0 * PI, 2.5, -2.9);
-        assert!((v - (2.5 - TAU)).abs() < 1e-12, "{v}");
-        assert!((handover_target(Extremum::Peak, 4.0 * PI, 2.5, 0.0) - 4.0 * PI).abs() < 1e-15);
+        let p = handover_target(Extremum::Peak, 3.1 * PI, PI);
+        assert!((p - 2.0 * TAU).abs() < 1e-12, "{p}");
+        // Demos hand over at a peak (4 pi); a valley (at 2.5 mod 2 pi) maps
+        // to the valley nearest 4 pi, 2.5 + 4 pi, wherever the clock is.
+        let v = handover_target(Extremum::Valley, 4.0 * PI, 2.5);
+        assert!((v - (2.5 + 2.0 * TAU)).abs() < 1e-12, "{v}");
+        let v = handover_target(Extremum::Valley, 4.0 * PI, 4.0);
+        assert!((v - (4.0 + TAU)).abs() < 1e-12, "{v}");
+        assert!((handover_target(Extremum::Peak, 4.0 * PI, 2.5) - 4.0 * PI).abs() < 1e-15);
     }
 
     #[test]

@@ -30,6 +30,8 @@ const SETTLE_TIME_CONSTANTS: f64 = 8.0;
 #[derive(Debug, Clone)]
 struct Undamped {
     basis: GaussianBasis,
+    /// End of the learned interval of `s` (the demonstrations' data end there).
+    s_end: f64,
     weights: Vec<f64>,
     goal: f64,
     amplitude: f64,
@@ -40,6 +42,7 @@ impl Undamped {
         let basis = GaussianBasis::new(plan.basis.clone(), plan.s_start, plan.s_end)?;
         check_weights(&plan.weights, basis.n_kernels(), dof, system)?;
         Ok(Self {
+            s_end: basis.interval().1,
             basis,
             weights: plan.weights.clone(),
             goal: finite(plan.goal, "undamped goal", Some(dof))?,
@@ -317,7 +320,9 @@ impl Dof {
 /// clock phase `s = phi_0 + int 2 pi / T dt`) until its first extremum after
 /// motion onset (a sign change of `v - g'` once `|v - g'|` exceeded
 /// `onset_fraction * omega * K A`), or the fallback after
-/// `fallback_periods * T`; then [`ActiveSystem::Damped`] (eq. 2) at the
+/// `fallback_periods * T` once the clock phase has left the start-up's
+/// learned interval (a demonstration that rests first is learned over its
+/// rest, and its hand-over comes later than `fallback_periods * T`); then [`ActiveSystem::Damped`] (eq. 2) at the
 /// canonical phase, with the moving goal
 /// `g(phi) = goal + goal_per_cycle (phi - phi_handover) / (2 pi)` and
 /// `g' = goal_per_cycle / T`; [`ActiveSystem::Transition`] from each
@@ -663,17 +668,15 @@ impl Supervisor {
                 ActiveSystem::Startup => {
                     if let Some((kind, r)) = extremum {
                         if d == self.reference {
-                            let target = handover_target(
-                                kind,
-                                self.ctx.handover_phase,
-                                self.valley_phase,
-                                at.phase,
-                            );
+                            let target =
+                                handover_target(kind, self.ctx.handover_phase, self.valley_phase);
                             // The extremum was a fraction r into the last step.
                             phase_jump = Some(target + omega * dt * (1.0 - r));
                         }
                         Some(ActiveSystem::Damped)
-                    } else if at.t >= self.config.fallback_periods * at.period {
+                    } else if at.t >= self.config.fallback_periods * at.period
+                        && at.clock >= dof.startup.s_end
+                    {
                         Some(ActiveSystem::Damped)
                     } else {
                         None
