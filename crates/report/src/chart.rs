@@ -5,6 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::compact::{DASH_MARKER, compact};
 use crate::error::{Error, Result};
 
 /// Line colours (Tableau 10): distinguishable and readable on white.
@@ -24,9 +25,11 @@ pub(crate) const PALETTE: [RGBColor; 10] = [
 /// Grey of the demonstrations drawn behind a reproduction.
 pub(crate) const DEMO_GREY: RGBColor = RGBColor(150, 150, 150);
 
-/// Most points kept per series; longer series are decimated evenly (the
-/// last point is always kept), which keeps the SVG small.
-const MAX_POINTS: usize = 1200;
+/// Dash pattern of dashed series, `stroke-dasharray` in pixels.
+const SERIES_DASH: &str = "7 5";
+
+/// Dash pattern of the vertical marker lines.
+const VLINE_DASH: &str = "2 3";
 
 /// Fraction of the x range added on the right of a panel with a legend.
 const LEGEND_ROOM: f64 = 0.3;
@@ -91,23 +94,37 @@ pub(crate) struct Panel {
     pub(crate) equal_axes: bool,
 }
 
-/// `points` with at most [`MAX_POINTS`], evenly spaced, first and last kept,
-/// non-finite ones dropped.
-pub(crate) fn decimate(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let finite: Vec<(f64, f64)> = points
+/// `points` thinned for drawing at the pixel positions `to_px` gives:
+/// non-finite points are dropped, and of each run of consecutive points in
+/// one pixel column only the first, the lowest, the highest and the last
+/// are kept (in their order), then points on the same pixel as the one
+/// before. So at most 4 points per pixel column (about 2 for a smooth time
+/// series sampled finer than the pixels) and every peak survives: the
+/// drawing differs from the full one by less than a pixel.
+pub(crate) fn decimate(
+    points: &[(f64, f64)],
+    to_px: impl Fn((f64, f64)) -> (i32, i32),
+) -> Vec<(f64, f64)> {
+    let finite: Vec<((f64, f64), (i32, i32))> = points
         .iter()
         .copied()
         .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|p| (p, to_px(p)))
         .collect();
-    if finite.len() <= MAX_POINTS {
-        return finite;
-    }
-    let step = finite.len().div_ceil(MAX_POINTS);
-    let mut out: Vec<(f64, f64)> = finite.iter().copied().step_by(step).collect();
-    if let (Some(&last), Some(&kept)) = (finite.last(), out.last())
-        && last != kept
-    {
-        out.push(last);
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut last_px: Option<(i32, i32)> = None;
+    for run in finite.chunk_by(|a, b| a.1.0 == b.1.0) {
+        let lowest = (0..run.len()).min_by_key(|&k| run[k].1.1).unwrap_or(0);
+        let highest = (0..run.len()).max_by_key(|&k| run[k].1.1).unwrap_or(0);
+        let mut keep = [0, lowest, highest, run.len() - 1];
+        keep.sort_unstable();
+        for &k in &keep {
+            let (p, px) = run[k];
+            if last_px != Some(px) {
+                out.push(p);
+                last_px = Some(px);
+            }
+        }
     }
     out
 }
@@ -159,19 +176,19 @@ pub(crate) fn draw_svg(
         }
         root.present().map_err(|e| err(&e))?;
     }
-    Ok(svg)
+    Ok(compact(&svg))
+}
+
+/// An invisible marker that makes [`compact`] dash the next polyline.
+fn dash_marker<C>(pattern: &str, at: C) -> Text<'static, C, String> {
+    Text::new(format!("{DASH_MARKER}{pattern}"), at, ("sans-serif", 1))
 }
 
 type DrawResult = std::result::Result<(), DrawingAreaErrorKind<std::io::Error>>;
 
 fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResult {
-    let series: Vec<(Series, Vec<(f64, f64)>)> = p
-        .series
-        .iter()
-        .map(|s| (s.clone(), decimate(&s.points)))
-        .collect();
-    let (mut x0, mut x1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.0)));
-    let (mut y0, mut y1) = range_of(series.iter().flat_map(|(_, v)| v.iter().map(|q| q.1)));
+    let (mut x0, mut x1) = range_of(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)));
+    let (mut y0, mut y1) = range_of(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)));
     let has_legend = p.series.iter().any(|s| s.label.is_some())
         || (p.vline_label.is_some() && !p.vlines.is_empty());
     // Room on the right for the legend, so it never hides data.
@@ -209,25 +226,32 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
             style,
         )))?;
     }
-    for (s, pts) in &series {
+    for s in &p.series {
+        let pts = decimate(&s.points, |q| chart.backend_coord(&q));
         let style = ShapeStyle {
             color: s.color.to_rgba(),
             filled: false,
             stroke_width: s.width,
         };
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 7, 5, style))?
-        } else {
-            chart.draw_series(LineSeries::new(pts.iter().copied(), style))?
-        };
+        if s.dashed {
+            chart.draw_series(std::iter::once(dash_marker(SERIES_DASH, (x0, y0))))?;
+        }
+        let anno = chart.draw_series(LineSeries::new(pts, style))?;
         if let Some(label) = &s.label {
             labelled = true;
             let legend_style = ShapeStyle {
                 stroke_width: 2,
                 ..style
             };
-            anno.label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], legend_style));
+            let line =
+                move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 22, y)], legend_style);
+            if s.dashed {
+                anno.label(label).legend(move |c| {
+                    EmptyElement::at((0, 0)) + dash_marker(SERIES_DASH, c) + line(c)
+                });
+            } else {
+                anno.label(label).legend(line);
+            }
         }
     }
     if !p.vlines.is_empty() {
@@ -236,16 +260,17 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel) -> DrawResul
             filled: false,
             stroke_width: 1,
         };
-        let line = |x: f64| DashedLineSeries::new([(x, y0), (x, y1)], 2, 3, style);
-        let anno = chart.draw_series(line(p.vlines[0]))?;
-        if let Some(label) = &p.vline_label {
-            labelled = true;
-            anno.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x + 11, y - 6), (x + 11, y + 6)], style)
-            });
-        }
-        for &x in &p.vlines[1..] {
-            chart.draw_series(line(x))?;
+        let mut first = true;
+        for &x in &p.vlines {
+            chart.draw_series(std::iter::once(dash_marker(VLINE_DASH, (x0, y0))))?;
+            let anno = chart.draw_series(LineSeries::new([(x, y0), (x, y1)], style))?;
+            if first && let Some(label) = &p.vline_label {
+                labelled = true;
+                anno.label(label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x + 11, y - 6), (x + 11, y + 6)], style)
+                });
+            }
+            first = false;
         }
     }
     if labelled {
@@ -265,14 +290,35 @@ mod tests {
     use super::*;
 
     #[test]
-    fn decimation_bounds_points_keeps_ends_and_drops_non_finite() {
-        let pts: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64, (k as f64).sin())).collect();
-        let d = decimate(&pts);
-        assert!(d.len() <= MAX_POINTS + 1, "{}", d.len());
+    fn decimation_keeps_extremes_per_pixel_column_and_drops_non_finite() {
+        // 10 001 samples of a sine over 100 pixel columns, 100 rows.
+        let pts: Vec<(f64, f64)> = (0..10_001)
+            .map(|k| (k as f64 / 100.0, (k as f64 / 100.0).sin()))
+            .collect();
+        let to_px = |(x, y): (f64, f64)| ((x).floor() as i32, (50.0 - 40.0 * y).round() as i32);
+        let d = decimate(&pts, to_px);
+        assert!(d.len() <= 4 * 101, "{}", d.len());
         assert_eq!(d.first(), pts.first());
         assert_eq!(d.last(), pts.last());
+        // Every column keeps its lowest and highest pixel row.
+        for col in 0..=100 {
+            let rows = |v: &[(f64, f64)]| {
+                let r: Vec<i32> = v
+                    .iter()
+                    .map(|&p| to_px(p))
+                    .filter(|q| q.0 == col)
+                    .map(|q| q.1)
+                    .collect();
+                (r.iter().copied().min(), r.iter().copied().max())
+            };
+            assert_eq!(rows(&d), rows(&pts), "column {col}");
+        }
+        // A spike of one sample survives.
+        let mut spiky = pts.clone();
+        spiky[5_000].1 = 9.0;
+        assert!(decimate(&spiky, to_px).contains(&spiky[5_000]));
         let short = vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0)];
-        assert_eq!(decimate(&short), vec![(0.0, 1.0), (2.0, 3.0)]);
+        assert_eq!(decimate(&short, to_px), vec![(0.0, 1.0), (2.0, 3.0)]);
     }
 
     #[test]
@@ -309,8 +355,10 @@ mod tests {
             "cos",
             "switch",
             "viewBox=\"0 0 400 300\"",
+            "stroke-dasharray=\"2 3\"",
         ] {
             assert!(svg.contains(text), "{text}");
         }
+        assert!(!svg.contains(DASH_MARKER) && !svg.contains("<polyline"));
     }
 }

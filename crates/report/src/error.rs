@@ -47,6 +47,28 @@ pub enum Error {
         /// The kinds, comma separated.
         available: String,
     },
+    /// A PNG scale that is not a finite positive number.
+    #[error("PNG scale must be finite and positive, got {scale}")]
+    BadScale {
+        /// The requested scale.
+        scale: f32,
+    },
+    /// The PNG would be empty or larger than the limit.
+    #[error("PNG of {width} x {height} pixels is out of range (1 to {max} per side)")]
+    PngTooLarge {
+        /// Requested width, pixels.
+        width: f64,
+        /// Requested height, pixels.
+        height: f64,
+        /// Largest side allowed, pixels.
+        max: u32,
+    },
+    /// The rasteriser could not read the SVG or encode the PNG.
+    #[error("rasterising SVG to PNG: {message}")]
+    Rasterize {
+        /// What the rasteriser said.
+        message: String,
+    },
 }
 
 /// Result with this crate's [`Error`].

@@ -18,14 +18,17 @@
 //! ```
 
 mod chart;
+mod compact;
 mod error;
 pub mod figures;
 mod html;
+mod png;
 mod study;
 
 pub use crate::{
     error::{Error, Result},
     figures::{Figure, FigureKind},
     html::{METRIC_NOTES, REPORT_SECTIONS, report_html},
+    png::{DEFAULT_PNG_SCALE, MAX_PNG_SIDE, svg_to_png},
     study::{Study, StudySpec},
 };
