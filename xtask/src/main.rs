@@ -10,6 +10,7 @@ use anyhow::{Context as _, Result, bail};
 mod fixtures;
 mod fuzz;
 mod goldens;
+mod screenshot;
 
 const HELP: &str = "\
 Project tasks.
@@ -27,6 +28,9 @@ Tasks:
   fuzz [--seconds N] [--seed S]
                        feed mutated CSV text and model files to the decoders
                        for N seconds (default 30) and fail on any panic
+  screenshot [--report FILE] [-o DIR]
+                       render the demo's report (or FILE) with headless
+                       Chromium and write DIR/report.png (not run by CI)
   help, --help, -h     print this help
 
 Run `cargo xtask <task> --help` for a task's options.
@@ -42,6 +46,7 @@ fn main() -> Result<()> {
         "fixtures" => fixtures::run(&workspace_root()?, rest),
         "regenerate-goldens" => goldens::run(&workspace_root()?, rest),
         "fuzz" => fuzz::run(&workspace_root()?, rest),
+        "screenshot" => screenshot::run(&workspace_root()?, rest),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())

@@ -9,9 +9,10 @@ use anyhow::{Context, Result, bail};
 
 use cyclic_dmp::Learner;
 use cyclic_dmp::evaluate::evaluate;
-use cyclic_report::{Study, StudySpec, figures, report_html};
+use cyclic_report::{DEFAULT_PNG_SCALE, Study, StudySpec, figures, report_html};
 
 use crate::common::{emit, read_demos, write_file};
+use crate::plot::{Format, encode};
 
 /// Where the bundled painting demonstrations live (fixed at build time).
 const PAINTING_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/painting");
@@ -25,6 +26,9 @@ pub(crate) struct Args {
     /// Demonstration CSV files instead of the bundled painting set.
     #[arg(long, num_args = 1..)]
     demos: Vec<PathBuf>,
+    /// Also write every figure as PNG (at twice the SVG's pixel size).
+    #[arg(long)]
+    png: bool,
 }
 
 /// The bundled painting demonstrations, `demo_01.csv` ... in order.
@@ -106,6 +110,12 @@ pub(crate) fn run(args: &Args) -> Result<()> {
     write("reproduction.csv", &csv)?;
     for f in &figs {
         write(&format!("{}.svg", f.id), f.svg.as_bytes())?;
+        if args.png {
+            write(
+                &format!("{}.png", f.id),
+                &encode(&f.svg, Format::Png, DEFAULT_PNG_SCALE)?,
+            )?;
+        }
     }
     write("report.html", report_html(&study, &figs).as_bytes())?;
 

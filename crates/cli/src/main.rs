@@ -37,7 +37,7 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Run the paper's experiments E1-E4 on demonstrations and print the metrics.
     Evaluate(evaluate::Args),
-    /// Draw one figure (SVG) of demonstrations and what is learned from them.
+    /// Draw one figure (SVG, or PNG for `-o FILE.png`) of demonstrations and what is learned from them.
     Plot(plot::Args),
     /// Write one self-contained HTML report: data, figures, E1-E4, model, events.
     Report(report::Args),

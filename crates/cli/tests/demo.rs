@@ -163,6 +163,34 @@ fn report_and_plot_write_their_files() {
     assert!(stdout.contains("Fig. 8a"));
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.contains("x-z plane"));
+
+    // PNG by extension (2 pixels per SVG pixel), or by --format whatever the name.
+    let png = dir.join("basis.png");
+    ok(&bin()
+        .args(["plot", "basis"])
+        .args(painting())
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .unwrap());
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let be32 = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    let (w, h) = (be32(16), be32(20));
+    assert_eq!(w, 1800, "PNG width {w}");
+    assert!(h >= 200 && h % 2 == 0, "PNG height {h}");
+    let forced = dir.join("basis.img");
+    ok(&bin()
+        .args(["plot", "basis", "--format", "png", "--scale", "1"])
+        .args(painting())
+        .arg("-o")
+        .arg(&forced)
+        .output()
+        .unwrap());
+    let small = std::fs::read(&forced).unwrap();
+    assert_eq!(&small[..8], &bytes[..8]);
+    let small_w = u32::from_be_bytes(small[16..20].try_into().unwrap());
+    assert_eq!(small_w, 900);
 }
 
 #[test]
@@ -170,13 +198,17 @@ fn plot_errors_are_one_line_with_exit_code_2() {
     let dir = scratch("bad");
     for (args, want) in [
         (vec!["plot", "histogram"], "no figure kind `histogram`"),
-        (vec!["plot", "demos"], "name the file .svg"),
+        (vec!["plot", "demos"], "figures are written as .svg or .png"),
+        (
+            vec!["plot", "basis", "--scale", "0"],
+            "--scale must be a positive number",
+        ),
         (
             vec!["plot", "reproduction", "--coordinate", "w"],
             "no coordinate `w`",
         ),
     ] {
-        let ext = if want.contains(".svg") { "png" } else { "svg" };
+        let ext = if want.contains(".svg") { "jpg" } else { "png" };
         let out = bin()
             .args(&args)
             .args(painting())

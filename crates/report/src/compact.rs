@@ -7,7 +7,8 @@
 //! [`compact`] removes the marker and gives the next polyline a
 //! `stroke-dasharray`, rewrites every polyline as a `<path>` with relative
 //! coordinates (`M x y l dx dy ...`, repeated pixels dropped) and drops
-//! default `opacity="1"` attributes. The picture is unchanged.
+//! default `opacity="1"` attributes; a run of `<line>`s of one style (the
+//! grid) becomes one `<path>`. The picture is unchanged.
 
 use std::fmt::Write as _;
 
@@ -32,6 +33,19 @@ pub(crate) fn compact(svg: &str) -> String {
             i += 3;
             continue;
         }
+        if let Some((style, _)) = line_parts(line) {
+            // A run of `<line>`s of one style (a grid) becomes one path.
+            let mut d = String::new();
+            while let Some((s, seg)) = lines.get(i).and_then(|l| line_parts(l)) {
+                if s != style {
+                    break;
+                }
+                d.push_str(&seg);
+                i += 1;
+            }
+            let _ = writeln!(out, "<path fill=\"none\"{style} d=\"{d}\"/>");
+            continue;
+        }
         let line = line.replace(" opacity=\"1\"", "");
         if line.starts_with("<polyline ")
             && let Some(path) = polyline_to_path(&line, dash.take())
@@ -52,6 +66,35 @@ fn attr<'a>(element: &'a str, name: &str) -> Option<&'a str> {
     let start = element.find(&key)? + key.len();
     let len = element[start..].find('"')?;
     Some(&element[start..start + len])
+}
+
+/// A `<line opacity=.. stroke=.. stroke-width=.. x1=.. y1=.. x2=.. y2=../>`
+/// as its style attributes (default opacity dropped) and its path segment
+/// (`M x1 y1` then `V y2`, `H x2` or `L x2 y2`); `None` for anything else.
+fn line_parts(element: &str) -> Option<(String, String)> {
+    if !element.starts_with("<line ") || element.matches("=\"").count() != 7 {
+        return None;
+    }
+    let mut style = String::new();
+    for name in ["opacity", "stroke", "stroke-width"] {
+        let v = attr(element, name)?;
+        if !(name == "opacity" && v == "1") {
+            let _ = write!(style, " {name}=\"{v}\"");
+        }
+    }
+    let mut c = [0_i64; 4];
+    for (k, name) in ["x1", "y1", "x2", "y2"].iter().enumerate() {
+        c[k] = attr(element, name)?.parse().ok()?;
+    }
+    let [x1, y1, x2, y2] = c;
+    let seg = if x1 == x2 {
+        format!("M{x1} {y1}V{y2}")
+    } else if y1 == y2 {
+        format!("M{x1} {y1}H{x2}")
+    } else {
+        format!("M{x1} {y1}L{x2} {y2}")
+    };
+    Some((style, seg))
 }
 
 /// `<polyline fill="none" stroke=.. stroke-width=.. points="x,y ..."/>` as
@@ -116,6 +159,10 @@ mod tests {
 <polyline fill=\"none\" opacity=\"1\" stroke=\"#1F77B4\" stroke-width=\"1\" points=\"92,245 93,244 93,244 95,250 90,250 \"/>\n\
 <polyline fill=\"none\" opacity=\"0.5\" stroke=\"#000000\" stroke-width=\"2\" points=\"1,2 -3,-4 \"/>\n\
 <text x=\"5\" y=\"5\">\nlabel\n</text>\n\
+<line opacity=\"1\" stroke=\"#EEEEEE\" stroke-width=\"1\" x1=\"92\" y1=\"245\" x2=\"92\" y2=\"36\"/>\n\
+<line opacity=\"1\" stroke=\"#EEEEEE\" stroke-width=\"1\" x1=\"80\" y1=\"40\" x2=\"600\" y2=\"40\"/>\n\
+<line opacity=\"1\" stroke=\"#EEEEEE\" stroke-width=\"1\" x1=\"1\" y1=\"2\" x2=\"3\" y2=\"4\"/>\n\
+<line opacity=\"1\" stroke=\"#000000\" stroke-width=\"1\" x1=\"1\" y1=\"2\" x2=\"1\" y2=\"9\"/>\n\
 </svg>\n";
         let out = compact(svg);
         let want = "<svg width=\"10\" height=\"10\">\n\
@@ -123,6 +170,8 @@ mod tests {
 <path fill=\"none\" stroke=\"#1F77B4\" stroke-width=\"1\" stroke-dasharray=\"7 5\" d=\"M92 245l1-1 2 6-5 0\"/>\n\
 <path fill=\"none\" opacity=\"0.5\" stroke=\"#000000\" stroke-width=\"2\" d=\"M1 2l-4-6\"/>\n\
 <text x=\"5\" y=\"5\">\nlabel\n</text>\n\
+<path fill=\"none\" stroke=\"#EEEEEE\" stroke-width=\"1\" d=\"M92 245V36M80 40H600M1 2L3 4\"/>\n\
+<path fill=\"none\" stroke=\"#000000\" stroke-width=\"1\" d=\"M1 2V9\"/>\n\
 </svg>\n";
         assert_eq!(out, want);
     }
