@@ -12,19 +12,39 @@
 
 use std::fmt::Write as _;
 
+/// Content prefix of the marker text that stands for a finished path: what
+/// follows it is the path's index in the list given to [`compact`].
+pub(crate) const PATH_MARKER: &str = "cyclic-path:";
+
 /// Content prefix of the marker text that asks for a dashed next polyline;
 /// what follows it is the `stroke-dasharray` value, e.g. `7 5`.
 pub(crate) const DASH_MARKER: &str = "cyclic-dash:";
 
 /// `svg` with dash markers applied, polylines as relative paths and default
 /// opacities dropped. Lines it does not recognise pass unchanged.
-pub(crate) fn compact(svg: &str) -> String {
+pub(crate) fn compact(svg: &str, paths: &[String]) -> String {
     let lines: Vec<&str> = svg.lines().collect();
     let mut out = String::with_capacity(svg.len() / 2);
     let mut dash: Option<&str> = None;
     let mut i = 0;
     while i < lines.len() {
         let line = lines[i];
+        if line.starts_with("<text")
+            && let Some(index) = lines.get(i + 1).and_then(|l| l.strip_prefix(PATH_MARKER))
+            && lines.get(i + 2).is_some_and(|l| l.trim() == "</text>")
+        {
+            if let Some(path) = index
+                .trim()
+                .parse::<usize>()
+                .ok()
+                .and_then(|k| paths.get(k))
+            {
+                out.push_str(path);
+                out.push('\n');
+            }
+            i += 3;
+            continue;
+        }
         if line.starts_with("<text")
             && let Some(pattern) = lines.get(i + 1).and_then(|l| l.strip_prefix(DASH_MARKER))
             && lines.get(i + 2).is_some_and(|l| l.trim() == "</text>")
@@ -164,7 +184,7 @@ mod tests {
 <line opacity=\"1\" stroke=\"#EEEEEE\" stroke-width=\"1\" x1=\"1\" y1=\"2\" x2=\"3\" y2=\"4\"/>\n\
 <line opacity=\"1\" stroke=\"#000000\" stroke-width=\"1\" x1=\"1\" y1=\"2\" x2=\"1\" y2=\"9\"/>\n\
 </svg>\n";
-        let out = compact(svg);
+        let out = compact(svg, &[]);
         let want = "<svg width=\"10\" height=\"10\">\n\
 <rect x=\"0\" y=\"0\" width=\"10\" height=\"10\" fill=\"#FFFFFF\" stroke=\"none\"/>\n\
 <path fill=\"none\" stroke=\"#1F77B4\" stroke-width=\"1\" stroke-dasharray=\"7 5\" d=\"M92 245l1-1 2 6-5 0\"/>\n\
@@ -179,8 +199,8 @@ mod tests {
     #[test]
     fn unknown_polylines_pass_unchanged() {
         let odd = "<polyline fill=\"none\" stroke=\"#000000\" points=\"1.5,2 3,4\"/>";
-        assert_eq!(compact(odd), format!("{odd}\n"));
+        assert_eq!(compact(odd, &[]), format!("{odd}\n"));
         let extra = "<polyline fill=\"none\" class=\"a\" points=\"1,2 3,4\"/>";
-        assert_eq!(compact(extra), format!("{extra}\n"));
+        assert_eq!(compact(extra, &[]), format!("{extra}\n"));
     }
 }
