@@ -122,12 +122,24 @@ fn demo_accepts_other_demonstrations() {
         .arg("demo")
         .arg("-o")
         .arg(&dir)
+        .arg("--png")
         .arg("--demos")
         .args(demos)
         .output()
         .unwrap());
     assert!(stdout.contains("learning from 3 demonstrations"));
     assert!(dir.join("report.html").exists() && dir.join("reproduction.csv").exists());
+    // --png: a PNG beside every SVG.
+    let svgs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .collect();
+    assert!(svgs.len() >= 9, "{} figures", svgs.len());
+    for svg in &svgs {
+        let png = std::fs::read(svg.with_extension("png")).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{}", svg.display());
+    }
 }
 
 #[test]

@@ -104,7 +104,7 @@ const STYLE: &str = "body{font-family:system-ui,sans-serif;max-width:960px;margi
 padding:0 1em;color:#222;line-height:1.45}h1{font-size:1.7em}h2{border-bottom:1px solid #ccc;\
 padding-bottom:.2em;margin-top:2em}table{border-collapse:collapse;margin:1em 0;font-size:.9em}\
 th,td{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}\
-td.l,th.l{text-align:left}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;\
+td.l,th.l{text-align:left}td:not(.l):not(.na){white-space:nowrap}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;\
 border:1px solid #eee}figcaption{font-size:.9em;color:#444}code{background:#f5f5f5;\
 padding:0 .2em}.na{color:#777;font-style:italic}nav a{margin-right:1em}";
 
