@@ -3,6 +3,8 @@
 //! and shaded time bands.
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::compact::{DASH_MARKER, PATH_MARKER, compact};
@@ -31,8 +33,10 @@ const SERIES_DASH: &str = "7 5";
 /// Dash pattern of the vertical marker lines.
 const VLINE_DASH: &str = "2 3";
 
-/// Fraction of the x range added on the right of a panel with a legend.
-const LEGEND_ROOM: f64 = 0.3;
+/// Legend box width, pixels: fixed part (sample line, padding) and per
+/// character of the longest label (13 px labels in DejaVu Sans).
+const LEGEND_BASE_PX: f64 = 55.0;
+const LEGEND_CHAR_PX: f64 = 6.0;
 
 /// One polyline.
 #[derive(Debug, Clone)]
@@ -285,6 +289,24 @@ pub(crate) fn draw_svg(
     Ok(compact(&svg, &paths))
 }
 
+/// Fraction of the data's x span to add on the right so that a legend
+/// whose longest label has `chars` characters fits beside the data in a
+/// plot `plot_w` pixels wide (between 0.15 and 1).
+fn legend_room(chars: usize, plot_w: f64) -> f64 {
+    let legend = LEGEND_BASE_PX + LEGEND_CHAR_PX * chars as f64;
+    let data = (plot_w - legend).max(0.5 * plot_w);
+    (legend / data).clamp(0.15, 1.0)
+}
+
+/// Tick label text: plotters' own, without the sign of a zero (`-0.0`).
+fn tick_label(v: &f64) -> String {
+    let text = <RangedCoordf64 as ValueFormatter<f64>>::format(v);
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
 /// An invisible marker that makes [`compact`] dash the next polyline.
 fn dash_marker<C>(pattern: &str, at: C) -> Text<'static, C, String> {
     Text::new(format!("{DASH_MARKER}{pattern}"), at, ("sans-serif", 1))
@@ -305,9 +327,21 @@ fn draw_panel(
     let has_legend = p.series.iter().any(|s| s.label.is_some())
         || (p.vline_label.is_some() && !p.vlines.is_empty());
     // Room on the right for the legend, so it never hides data.
-    let room = if has_legend { LEGEND_ROOM } else { 0.0 };
+    let (w, h) = area.dim_in_pixel();
+    let room = if has_legend {
+        let longest = p
+            .series
+            .iter()
+            .filter_map(|s| s.label.as_deref())
+            .chain(p.vline_label.as_deref())
+            .map(|l| l.chars().count())
+            .max()
+            .unwrap_or(0);
+        legend_room(longest, f64::from(w.saturating_sub(96)))
+    } else {
+        0.0
+    };
     if p.equal_axes {
-        let (w, h) = area.dim_in_pixel();
         let plot_w = f64::from(w.saturating_sub(110).max(1)) / (1.0 + room);
         let aspect = plot_w / f64::from(h.saturating_sub(90).max(1));
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
@@ -328,6 +362,8 @@ fn draw_panel(
         .y_desc(&p.y_label)
         .axis_desc_style(("sans-serif", 14))
         .label_style(("sans-serif", 13))
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .light_line_style(RGBColor(238, 238, 238))
         .bold_line_style(RGBColor(220, 220, 220))
         .draw()?;
@@ -477,6 +513,18 @@ mod tests {
             assert!(d <= 0.2 + 1e-9, "{p:?} is {d} px away");
         }
         assert_eq!(simplify(&line[..2], 0.2), line[..2].to_vec());
+    }
+
+    #[test]
+    fn legends_get_room_by_label_length_and_zero_has_no_sign() {
+        // 32 characters beside 804 px of plot: a 247 px box, 557 px of data.
+        let room = legend_room(32, 804.0);
+        assert!((room - 247.0 / 557.0).abs() < 1e-12, "{room}");
+        assert!((legend_room(0, 804.0) - 0.15).abs() < 1e-12);
+        assert!((legend_room(500, 804.0) - 1.0).abs() < 1e-12);
+        assert_eq!(tick_label(&-1e-17), "0.0");
+        assert_eq!(tick_label(&-0.5), "-0.5");
+        assert_eq!(tick_label(&2.0), "2.0");
     }
 
     #[test]
