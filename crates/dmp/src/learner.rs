@@ -91,7 +91,7 @@ impl Learner {
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
         let period = period_stats(set);
         let dt = median_dt(set);
-        if !(period.mean >= MIN_SAMPLES_PER_CYCLE * dt) {
+        if period.mean.is_nan() || period.mean < MIN_SAMPLES_PER_CYCLE * dt {
             return Err(Error::UnresolvedPeriod {
                 period: period.mean,
                 dt,
