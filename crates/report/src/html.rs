@@ -66,7 +66,8 @@ const EXPERIMENTS: [(&str, &str, &str, &str); 4] = [
     (
         "E4",
         "Figs. 8-10",
-        "goal on a line through the peaks vs per-cycle median baseline, translating coordinates",
+        "goal on a line through the peaks vs per-cycle median baseline, translating coordinates \
+         (damped system; line_switching: the line with the switching scheme)",
         "lower acceleration and error for a coordinate that translates",
     ),
 ];
@@ -265,11 +266,17 @@ fn evaluation_section(h: &mut String, study: &Study) {
     for (arm, m) in &e.e2 {
         arm_rows(h, "E2", arm, m);
     }
-    h.push_str(
-        "<tr><td class=\"l\">E3</td><td class=\"l na\" colspan=\"5\">not yet available: the \
-         transition systems for baseline and amplitude changes are not evaluated by this version \
-         (and these demonstrations may have no such change)</td></tr>\n",
-    );
+    match &e.e3 {
+        Some(e3) => {
+            for (arm, m) in e3 {
+                arm_rows(h, "E3", arm, m);
+            }
+        }
+        None => h.push_str(
+            "<tr><td class=\"l\">E3</td><td class=\"l na\" colspan=\"5\">does not apply: \
+             the demonstrations share no baseline or amplitude change</td></tr>\n",
+        ),
+    }
     match &e.e4 {
         Some(e4) => {
             for (arm, m) in e4 {

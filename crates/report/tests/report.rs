@@ -239,7 +239,8 @@ fn the_report_is_self_contained_and_complete() {
             }
         }
     }
-    assert!(html.contains("<td class=\"l\">E3</td>") && html.contains("not yet available"));
+    assert!(html.contains("<td class=\"l\">E3</td>") && html.contains("E3</td><td class=\"l na\""));
+    assert!(html.contains("does not apply: the demonstrations share no baseline"));
     for (name, _) in METRIC_NOTES {
         assert!(
             html.contains(&format!("<dt><code>{name}</code></dt>")),
@@ -265,6 +266,35 @@ fn the_report_is_self_contained_and_complete() {
     for ev in &s.reproduction.events {
         assert!(html.contains(&format!("<tr><td>{:.3}</td><td>{:.4}</td>", ev.t, ev.phase)));
     }
+}
+
+/// The baseline-step fixture has a baseline/amplitude change: E3 has rows.
+#[test]
+fn the_report_shows_e3_where_it_applies() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/synthetic/baseline_step");
+    let files: Vec<PathBuf> = (1..=3)
+        .map(|k| dir.join(format!("demo_{k:02}.csv")))
+        .collect();
+    let s = Study::from_csv_files(&files, &StudySpec::default()).unwrap();
+    let e3 = s
+        .evaluation
+        .as_ref()
+        .unwrap()
+        .e3
+        .as_ref()
+        .expect("E3 applies");
+    let html = report_html(&s, &figures::all(&s).unwrap());
+    for (arm, metrics) in e3 {
+        for (coord, m) in metrics {
+            let row = format!(
+                "<td class=\"l\">E3</td><td class=\"l\">{arm}</td><td class=\"l\">{coord}</td>\
+                 <td>{:.4e}</td>",
+                m.rmse
+            );
+            assert!(html.contains(&row), "missing row {row}");
+        }
+    }
+    assert!(!html.contains("does not apply: the demonstrations share no baseline"));
 }
 
 #[test]
