@@ -1,5 +1,7 @@
 //! Real-time stepping benchmarks: one `Runner::step` for models of 1, 3 and
-//! 7 DOFs (50 kernels each), and a 10^4-step batch reproduction of 3 DOFs.
+//! 7 DOFs (50 kernels each) with the switching scheme in steady state (every
+//! DOF handed over to the damped system, no ending), the damped scheme for
+//! comparison, and a 10^4-step batch reproduction of 3 DOFs with each scheme.
 
 mod common;
 
@@ -7,8 +9,10 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
-use cyclic_dmp::ReproductionSpec;
+use cyclic_dmp::dynamics::Integrator;
 use cyclic_dmp::signal::Trajectory;
+use cyclic_dmp::supervisor::ActiveSystem;
+use cyclic_dmp::{Model, ReproductionSpec, Runner, Scheme};
 
 use common::{learn, painting};
 
@@ -40,36 +44,72 @@ fn seven(d: &Trajectory) -> Trajectory {
     Trajectory::from_slices(d.source(), d.t(), &columns).expect("seven columns")
 }
 
-fn step(c: &mut Criterion) {
-    let demos = painting();
-    let one: Vec<Trajectory> = demos.iter().map(|d| d.select(&["y"]).expect("y")).collect();
-    let seven: Vec<Trajectory> = demos.iter().map(seven).collect();
-    let mut group = c.benchmark_group("step");
-    for (name, set) in [("1dof", &one), ("3dof", &demos), ("7dof", &seven)] {
-        let model = learn(set);
-        let dt = model.dt();
-        let mut runner = model.runner(&ReproductionSpec::default()).expect("runner");
-        group.bench_function(BenchmarkId::from_parameter(name), |b| {
+/// A spec for `scheme` with semi-implicit Euler and no end (`duration` unset).
+fn spec(scheme: Scheme) -> ReproductionSpec {
+    ReproductionSpec {
+        integrator: Integrator::SemiImplicitEuler,
+        scheme,
+        ..Default::default()
+    }
+}
+
+/// A runner stepped for three periods: with the switching scheme every DOF
+/// has handed over to the damped system by then.
+fn steady_runner(model: &Model, scheme: Scheme) -> Runner {
+    let mut runner = model.runner(&spec(scheme)).expect("runner");
+    let dt = model.dt();
+    let warm_up = (3.0 * model.period().mean / dt).ceil() as usize;
+    for _ in 0..warm_up {
+        runner.step(dt).expect("warm-up step");
+    }
+    if let Some(active) = runner.active() {
+        assert!(
+            active.iter().all(|&a| a == ActiveSystem::Damped),
+            "not in steady state: {active:?}"
+        );
+    }
+    runner
+}
+
+fn bench_step(c: &mut Criterion, group: &str, model: &Model, name: &str, scheme: Scheme) {
+    let dt = model.dt();
+    let mut runner = steady_runner(model, scheme);
+    c.benchmark_group(group)
+        .bench_function(BenchmarkId::from_parameter(name), |b| {
             b.iter(|| {
                 let s = runner.step(black_box(dt)).expect("step");
                 black_box(s.position[0]);
             });
         });
-    }
-    group.finish();
+}
 
-    let model = learn(&demos);
-    let spec = ReproductionSpec {
-        duration: Some(1e4 * model.dt()),
-        ..Default::default()
-    };
-    c.bench_with_input(
-        BenchmarkId::new("reproduce", "10k_3dof"),
-        &spec,
-        |b, spec| {
-            b.iter(|| model.reproduce(black_box(spec)).expect("reproduce"));
-        },
-    );
+fn step(c: &mut Criterion) {
+    let demos = painting();
+    let one: Vec<Trajectory> = demos.iter().map(|d| d.select(&["y"]).expect("y")).collect();
+    let seven: Vec<Trajectory> = demos.iter().map(seven).collect();
+    let three = learn(&demos);
+    for (name, set) in [("1dof", &one), ("3dof", &demos), ("7dof", &seven)] {
+        let model = if name == "3dof" {
+            three.clone()
+        } else {
+            learn(set)
+        };
+        bench_step(c, "step", &model, name, Scheme::Switching);
+    }
+    bench_step(c, "step_damped", &three, "3dof", Scheme::Damped);
+
+    for (group, scheme) in [
+        ("reproduce", Scheme::Switching),
+        ("reproduce_damped", Scheme::Damped),
+    ] {
+        let spec = ReproductionSpec {
+            duration: Some(1e4 * three.dt()),
+            ..spec(scheme)
+        };
+        c.bench_with_input(BenchmarkId::new(group, "10k_3dof"), &spec, |b, spec| {
+            b.iter(|| three.reproduce(black_box(spec)).expect("reproduce"));
+        });
+    }
 }
 
 criterion_group!(benches, step);
