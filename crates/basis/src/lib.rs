@@ -10,6 +10,13 @@
 //! uniform on a phase interval (eq. 9). Both implement [`Basis`] and write into
 //! caller buffers, allocation-free; a wrong buffer length is an [`Error`].
 //!
+//! The real-time path evaluates only the kernels near the phase
+//! ([`VonMisesBasis::window_into`], 21 of the default 50): every kernel left
+//! out has a normalised value below `f64::EPSILON`, so a forcing term from the
+//! window is within $2 (N - L)\,\varepsilon\, A \max_i |w_i|$
+//! ($1.3 \cdot 10^{-14} A \max_i |w_i|$ for the defaults) of the full sum
+//! ([`WINDOW_EXPONENT`]).
+//!
 //! ```
 //! use cyclic_basis::{BasisConfig, VonMisesBasis};
 //! let basis = VonMisesBasis::new(BasisConfig { n_kernels: 12, ..Default::default() })?;
@@ -31,6 +38,7 @@
 //! ```
 mod config;
 mod error;
+mod exp;
 mod gaussian;
 mod traits;
 mod von_mises;
@@ -41,7 +49,7 @@ pub use crate::{
     error::{Error, Result},
     gaussian::GaussianBasis,
     traits::Basis,
-    von_mises::VonMisesBasis,
+    von_mises::{VonMisesBasis, WINDOW_EXPONENT, Window},
 };
 
 /// Implements [`Basis`] and the inherent `n_kernels` for a type with `centers`

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BasisConfig, Error, Result, check_len};
+use crate::{BasisConfig, Error, Result, check_len, exp::exp_nonpositive};
 
 /// $N$ von Mises kernels $\psi_i(\phi) = e^{h(\cos(\phi - c_i) - 1)}$ on the phase
 /// circle (the paper's eq. 5, whose $h$ is twice ours).
@@ -20,16 +20,57 @@ use crate::{BasisConfig, Error, Result, check_len};
 /// Every kernel is $2\pi$-periodic: $\phi$ and $\phi + 2\pi$ flip the sign of
 /// every $t_i$ and give the same values up to the rounding of $\phi + 2\pi$
 /// itself (measured below $10^{-14}$).
+///
+/// For the real-time path, [`VonMisesBasis::window_into`] evaluates only the
+/// [`VonMisesBasis::window_len`] kernels around the phase (see
+/// [`WINDOW_EXPONENT`] for the kernels it leaves out and the error bound).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "BasisConfig", into = "BasisConfig")]
 pub struct VonMisesBasis {
     config: BasisConfig,
     h: f64,
     centers: Vec<f64>,
-    /// $\cos(c_i / 2)$.
+    /// $\cos(c_{i \bmod N} / 2)$, $i < N + L - 1$ (periodically extended
+    /// for the window of $L$ kernels; the sign of $t_i$ does not matter).
     cos_half: Vec<f64>,
-    /// $\sin(c_i / 2)$.
+    /// $\sin(c_{i \bmod N} / 2)$, as `cos_half`.
     sin_half: Vec<f64>,
+    /// Kernels evaluated by [`VonMisesBasis::window_into`]: $L = 2m + 1 \le N$.
+    window: usize,
+}
+
+/// Kernels whose value is below $e^{-B}$ times the largest one are left out
+/// by [`VonMisesBasis::window_into`], $B = -\ln \varepsilon = 36.04$
+/// (`f64::EPSILON`), so every left-out normalised feature is below
+/// $\varepsilon = 2.2 \cdot 10^{-16}$.
+///
+/// Error bound: with $L$ kernels kept of $N$, the left-out normalised mass is
+/// below $(N - L)\varepsilon$ and each kept normalised feature is too large
+/// by at most that factor, so a forcing term $f = A \sum_i w_i \bar\psi_i$
+/// from the window differs from the full sum by at most
+/// $2 (N - L)\, \varepsilon\, A \max_i |w_i|$: $1.3 \cdot 10^{-14} A \max_i |w_i|$
+/// for the default $N = h = 50$ ($L = 21$), below the rounding of the sums
+/// themselves in practice.
+///
+/// Which kernels: for uniform centers (spacing $\Delta = 2\pi / N$) the
+/// nearest center $c_k$ is within $\Delta / 2$ of $\phi$, so $t_k^2 \le
+/// \sin^2(\Delta / 4)$, and a kernel $m + 1$ or more indices away is at least
+/// $(m + \frac12)\Delta$ away, $t_j^2 \ge \sin^2((m + \frac12)\Delta / 2)$.
+/// The window is $k - m, \dots, k + m$ (indices mod $N$) with the smallest
+/// $m$ for which $2h(\sin^2((m + \frac12)\Delta / 2) - \sin^2(\Delta / 4)) \ge B$
+/// (evaluated with a margin of $10^{-4}\Delta$ for the rounding of $k$).
+/// Explicit centers, and kernels too wide for any $m$ with $2m + 1 < N$, use
+/// all $N$ kernels ($L = N$).
+pub const WINDOW_EXPONENT: f64 = 36.043_653_389_117_15;
+
+/// The kernels [`VonMisesBasis::window_into`] evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// Index of the first kernel: entry `j` of the buffer is kernel
+    /// `(first + j) mod N`.
+    pub first: usize,
+    /// Sum of the buffer's entries (at least 1: the largest entry is 1).
+    pub sum: f64,
 }
 
 impl VonMisesBasis {
@@ -69,15 +110,75 @@ impl VonMisesBasis {
             }
             None => uniform_circle(n),
         };
-        let cos_half = centers.iter().map(|c| (0.5 * c).cos()).collect();
-        let sin_half = centers.iter().map(|c| (0.5 * c).sin()).collect();
+        let window = if config.centers.is_none() {
+            window_len(n, h)
+        } else {
+            n
+        };
+        let extended = || (0..n + window - 1).map(|i| 0.5 * centers[i % n]);
+        let cos_half = extended().map(f64::cos).collect();
+        let sin_half = extended().map(f64::sin).collect();
         Ok(Self {
             config,
             h,
             centers,
             cos_half,
             sin_half,
+            window,
         })
+    }
+
+    /// Number $L$ of kernels [`VonMisesBasis::window_into`] evaluates
+    /// (21 of 50 for the defaults, 13 of 50 for the preset of Gams et al.).
+    #[must_use]
+    pub fn window_len(&self) -> usize {
+        self.window
+    }
+
+    /// The kernels around `phi`, relative to the largest:
+    /// `out[j]` $= \psi_{i}(\phi) / \max_l \psi_l(\phi)$ for
+    /// $i = (\text{first} + j) \bmod N$, $j < L$; the normalised features are
+    /// `out[j] / sum` and every kernel outside the window has a normalised
+    /// value below `f64::EPSILON` ([`WINDOW_EXPONENT`]). Allocation-free; the
+    /// `exp` is a vectorised polynomial accurate to a few units in the last
+    /// place.
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] if `out.len() != window_len()`,
+    /// [`Error::NonFinitePhase`] if `phi` is not finite.
+    pub fn window_into(&self, phi: f64, out: &mut [f64]) -> Result<Window> {
+        check_len(out, self.window)?;
+        if !phi.is_finite() {
+            return Err(Error::NonFinitePhase { phase: phi });
+        }
+        let n = self.n_kernels();
+        let first = if self.window == n {
+            0
+        } else {
+            #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+            let spacing = std::f64::consts::TAU / n as f64;
+            // In [0, n]: the rounding of the cast stays in range.
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let nearest = (phi.rem_euclid(std::f64::consts::TAU) / spacing).round() as usize;
+            (nearest % n + n - self.window / 2) % n
+        };
+        let (s, c) = (0.5 * phi).sin_cos();
+        let ch = self.cos_half.get(first..first + self.window).unwrap_or(&[]);
+        let sh = self.sin_half.get(first..first + self.window).unwrap_or(&[]);
+        for ((o, &ch), &sh) in out.iter_mut().zip(ch).zip(sh) {
+            let t = s * ch - c * sh;
+            *o = -(t * t);
+        }
+        let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let scale = 2.0 * self.h;
+        for o in out.iter_mut() {
+            *o = exp_nonpositive(scale * (*o - max));
+        }
+        let mut sum = 0.0;
+        for &o in out.iter() {
+            sum += o;
+        }
+        Ok(Window { first, sum })
     }
 
     /// Kernel centers $c_i$ in rad.
@@ -105,6 +206,7 @@ impl VonMisesBasis {
             return Err(Error::NonFinitePhase { phase: phi });
         }
         let (s, c) = (0.5 * phi).sin_cos();
+        // `zip` stops at `out`'s N entries: the extension is not used here.
         for ((o, &ch), &sh) in out.iter_mut().zip(&self.cos_half).zip(&self.sin_half) {
             let t = s * ch - c * sh;
             *o = -(t * t);
@@ -140,6 +242,24 @@ impl VonMisesBasis {
         normalize_exponents(out, 2.0 * self.h);
         Ok(())
     }
+}
+
+/// The window length $L = 2m + 1$ for $N$ uniform kernels of width $h$
+/// ([`WINDOW_EXPONENT`]), or $N$ when no $m$ with $2m + 1 < N$ suffices.
+fn window_len(n: usize, h: f64) -> usize {
+    #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+    let spacing = std::f64::consts::TAU / n as f64;
+    let sin2 = |x: f64| x.sin() * x.sin();
+    let nearest = sin2(0.5001 * spacing / 2.0);
+    (0..n)
+        .map(|m| 2 * m + 1)
+        .take_while(|&len| len < n)
+        .find(|&len| {
+            #[allow(clippy::cast_precision_loss)]
+            let far = 0.5 * len as f64 * spacing;
+            2.0 * h * (sin2(far / 2.0) - nearest) >= WINDOW_EXPONENT
+        })
+        .unwrap_or(n)
 }
 
 /// $c_i = 2\pi i / N$, $i = 0, \dots, N - 1$.

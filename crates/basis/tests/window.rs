@@ -1,0 +1,171 @@
+//! The windowed evaluation of the von Mises basis against the full one.
+
+use std::f64::consts::TAU;
+
+use cyclic_basis::{BasisConfig, Error, VonMisesBasis, WINDOW_EXPONENT};
+
+fn basis(n: usize, width_factor: f64) -> VonMisesBasis {
+    VonMisesBasis::new(BasisConfig {
+        n_kernels: n,
+        width_factor,
+        centers: None,
+    })
+    .unwrap()
+}
+
+/// Normalised features from the window, scattered into all N entries.
+fn scattered(b: &VonMisesBasis, phi: f64) -> Vec<f64> {
+    let n = b.n_kernels();
+    let mut w = vec![0.0; b.window_len()];
+    let window = b.window_into(phi, &mut w).unwrap();
+    assert!(window.first < n);
+    assert!(window.sum >= 1.0);
+    let mut full = vec![0.0; n];
+    for (j, &v) in w.iter().enumerate() {
+        full[(window.first + j) % n] = v / window.sum;
+    }
+    full
+}
+
+/// Raw kernel values relative to the largest, from the formula with `std` exp.
+fn relative(b: &VonMisesBasis, phi: f64) -> Vec<f64> {
+    let h = b.width();
+    let e: Vec<f64> = b
+        .centers()
+        .iter()
+        .map(|c| h * ((phi - c).cos() - 1.0))
+        .collect();
+    let max = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    e.iter().map(|x| (x - max).exp()).collect()
+}
+
+#[test]
+fn window_lengths_for_the_presets() {
+    assert_eq!(basis(50, 1.0).window_len(), 21);
+    assert_eq!(basis(50, 2.5).window_len(), 13);
+    // Wide kernels or few of them: all kernels.
+    assert_eq!(basis(1, 1.0).window_len(), 1);
+    assert_eq!(basis(5, 1.0).window_len(), 5);
+    assert_eq!(basis(50, 0.1).window_len(), 50);
+    // Explicit centers: all kernels.
+    let explicit = VonMisesBasis::new(BasisConfig {
+        n_kernels: 3,
+        width_factor: 20.0,
+        centers: Some(vec![0.0, 2.0, 4.0]),
+    })
+    .unwrap();
+    assert_eq!(explicit.window_len(), 3);
+}
+
+#[test]
+fn left_out_kernels_are_below_epsilon_and_the_rest_match_the_full_evaluation() {
+    for (n, wf) in [
+        (50, 1.0),
+        (50, 2.5),
+        (20, 1.0),
+        (200, 1.0),
+        (7, 3.0),
+        (50, 0.1),
+    ] {
+        let b = basis(n, wf);
+        let mut full = vec![0.0; n];
+        for i in 0..2000 {
+            // Phases on and off the circle's first turn, also negative.
+            let phi = -TAU + 3.0 * TAU * f64::from(i) / 2000.0 + 1e-3;
+            let win = scattered(&b, phi);
+            let rel = relative(&b, phi);
+            b.normalized_into(phi, &mut full).unwrap();
+            let mut left_out = 0.0;
+            for k in 0..n {
+                if win[k] == 0.0 {
+                    assert!(
+                        rel[k] < (-WINDOW_EXPONENT).exp() * (1.0 + 1e-6),
+                        "n {n} h {wf} phi {phi}: kernel {k} left out at {:e}",
+                        rel[k]
+                    );
+                    left_out += rel[k];
+                }
+            }
+            // Kept values agree with the full evaluation to the bound plus
+            // a few ulp of the polynomial exp.
+            #[allow(clippy::cast_precision_loss)]
+            let bound = 2.0 * (n - b.window_len()) as f64 * f64::EPSILON + 16.0 * f64::EPSILON;
+            let worst = win
+                .iter()
+                .zip(&full)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= bound,
+                "n {n} h {wf} phi {phi}: {worst:e} > {bound:e}"
+            );
+            assert!(left_out <= n as f64 * f64::EPSILON);
+        }
+    }
+}
+
+#[test]
+fn forcing_from_the_window_is_within_the_documented_bound() {
+    let b = basis(50, 1.0);
+    let weights: Vec<f64> = (0..50).map(|i| (0.37 * f64::from(i)).sin() * 3.0).collect();
+    let max_w = weights.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+    let mut full = vec![0.0; 50];
+    let mut worst: f64 = 0.0;
+    for i in 0..5000 {
+        let phi = TAU * f64::from(i) / 5000.0;
+        b.normalized_into(phi, &mut full).unwrap();
+        let exact: f64 = weights.iter().zip(&full).map(|(w, p)| w * p).sum();
+        let win: f64 = weights
+            .iter()
+            .zip(scattered(&b, phi))
+            .map(|(w, p)| w * p)
+            .sum();
+        worst = worst.max((win - exact).abs());
+    }
+    let bound = 2.0 * 29.0 * f64::EPSILON * max_w + 16.0 * f64::EPSILON * max_w;
+    assert!(worst <= bound, "{worst:e} > {bound:e}");
+}
+
+#[test]
+fn the_peak_kernel_is_one_and_the_window_is_centered() {
+    let b = basis(50, 1.0);
+    let mut w = vec![0.0; 21];
+    // At center 3 exactly: the window is kernels 43..=49, 0..=13, mod 50.
+    let phi = b.centers()[3];
+    let window = b.window_into(phi, &mut w).unwrap();
+    assert_eq!(window.first, 43);
+    assert_eq!(w[10].to_bits(), 1.0_f64.to_bits());
+    // Symmetric about the center to rounding: the exponent (up to
+    // 2h = 100) carries a relative error of a few epsilon.
+    for j in 0..10 {
+        let d = (w[j] - w[20 - j]).abs() / w[j];
+        assert!(d <= 100.0 * 8.0 * f64::EPSILON, "{j}: {d:e}");
+    }
+    // Same bits for the same input.
+    let mut again = vec![0.0; 21];
+    assert_eq!(b.window_into(phi, &mut again).unwrap(), window);
+    assert!(
+        w.iter()
+            .zip(&again)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+}
+
+#[test]
+fn window_bad_input_is_an_error() {
+    let b = basis(50, 1.0);
+    let mut short = vec![0.0; 20];
+    assert!(matches!(
+        b.window_into(0.3, &mut short),
+        Err(Error::BufferLength {
+            found: 20,
+            expected: 21
+        })
+    ));
+    let mut w = vec![0.0; 21];
+    assert!(matches!(
+        b.window_into(f64::NAN, &mut w),
+        Err(Error::NonFinitePhase { .. })
+    ));
+    assert!(b.window_into(f64::INFINITY, &mut w).is_err());
+}
