@@ -10,14 +10,14 @@ fn basis(n: usize, width_factor: f64) -> VonMisesBasis {
         width_factor,
         centers: None,
     })
-    .unwrap()
+    .expect("valid config")
 }
 
 /// Normalised features from the window, scattered into all N entries.
 fn scattered(b: &VonMisesBasis, phi: f64) -> Vec<f64> {
     let n = b.n_kernels();
     let mut w = vec![0.0; b.window_len()];
-    let window = b.window_into(phi, &mut w).unwrap();
+    let window = b.window_into(phi, &mut w).expect("valid input");
     assert!(window.first < n);
     assert!(window.sum >= 1.0);
     let mut full = vec![0.0; n];
