@@ -12,8 +12,8 @@
 
 use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{
-    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
-    TransformationSystem,
+    DampedSystem, DofState, FilterConfig, ForcingTable, Integrator, ParameterFilter,
+    PhaseOscillator, TransformationSystem,
 };
 
 use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
@@ -224,10 +224,7 @@ impl Runner {
 /// The damped system of eq. 2 alone.
 #[derive(Debug, Clone)]
 struct DampedRunner {
-    basis: VonMisesBasis,
-    n_kernels: usize,
-    /// Weights, DOF-major: `weights[d * n_kernels + i]`.
-    weights: Vec<f64>,
+    features: Features,
     amplitude: Vec<f64>,
     system: DampedSystem,
     integrator: Integrator,
@@ -254,15 +251,47 @@ struct DampedRunner {
     /// RK4 forcing at the half and full step.
     forcing_half: Vec<f64>,
     forcing_end: Vec<f64>,
-    psi: Vec<f64>,
     t: f64,
+}
+
+/// The forcing terms of every DOF from one feature window (eq. 4).
+#[derive(Debug, Clone)]
+struct Features {
+    basis: VonMisesBasis,
+    /// The weights of every DOF, laid out for the feature window.
+    table: ForcingTable,
+    /// Feature window (relative kernel values, [`VonMisesBasis::window_into`]).
+    psi: Vec<f64>,
+    /// Per DOF, `sum_i w_i psi_i / sum_j psi_j`.
+    dots: Vec<f64>,
+}
+
+impl Features {
+    /// `out[d] = K A_d sum_i w_{d,i} psi_i(phi) / sum_j psi_j(phi)` over the
+    /// feature window, `K = scale`, `A_d = amplitude[d]`.
+    fn forcing_into(
+        &mut self,
+        phi: f64,
+        scale: f64,
+        amplitude: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        let window = self.basis.window_into(phi, &mut self.psi)?;
+        self.table
+            .weighted_into(window.first, &self.psi, window.sum, &mut self.dots)?;
+        for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
+            *f = scale * a * dot;
+        }
+        Ok(())
+    }
 }
 
 impl DampedRunner {
     fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
         let n_dofs = model.dofs().len();
         let basis = VonMisesBasis::new(model.config().basis.clone())?;
-        let n_kernels = basis.n_kernels();
+        let weights: Vec<&[f64]> = model.dofs().iter().map(|d| d.weights.as_slice()).collect();
+        let table = ForcingTable::new(&weights, basis.n_kernels(), basis.window_len())?;
         let filter = FilterConfig::default();
         let tc = filter.time_constant(spec.period)?;
         let goal = model
@@ -272,12 +301,12 @@ impl DampedRunner {
             .map(|(d, shift)| ParameterFilter::new(d.goal + shift, tc))
             .collect::<std::result::Result<_, _>>()?;
         let mut runner = Self {
-            n_kernels,
-            weights: model
-                .dofs()
-                .iter()
-                .flat_map(|d| d.weights.iter().copied())
-                .collect(),
+            features: Features {
+                psi: vec![0.0; basis.window_len()],
+                dots: vec![0.0; n_dofs],
+                table,
+                basis,
+            },
             amplitude: model.dofs().iter().map(|d| d.amplitude).collect(),
             system: DampedSystem::new(model.config().alpha, model.config().beta)?,
             integrator: spec.integrator,
@@ -298,8 +327,7 @@ impl DampedRunner {
             forcing: vec![0.0; n_dofs],
             forcing_half: vec![0.0; n_dofs],
             forcing_end: vec![0.0; n_dofs],
-            psi: vec![0.0; n_kernels],
-            basis,
+
             t: 0.0,
         };
         runner.refresh()?;
@@ -328,24 +356,17 @@ impl DampedRunner {
         let tau = self.oscillator.tau();
         if self.integrator == Integrator::Rk4 {
             let phi = self.oscillator.phase();
-            Self::forcing_at(
-                &self.basis,
-                &mut self.psi,
-                &self.weights,
-                self.n_kernels,
-                &self.amplitude,
-                self.scale.value(),
+            let scale = self.scale.value();
+            self.features.forcing_into(
                 phi + 0.5 * dt / tau,
+                scale,
+                &self.amplitude,
                 &mut self.forcing_half,
             )?;
-            Self::forcing_at(
-                &self.basis,
-                &mut self.psi,
-                &self.weights,
-                self.n_kernels,
-                &self.amplitude,
-                self.scale.value(),
+            self.features.forcing_into(
                 phi + dt / tau,
+                scale,
+                &self.amplitude,
                 &mut self.forcing_end,
             )?;
         }
@@ -446,14 +467,10 @@ impl DampedRunner {
 
     /// Recomputes the forcing term and accelerations at the current state.
     fn refresh(&mut self) -> Result<()> {
-        Self::forcing_at(
-            &self.basis,
-            &mut self.psi,
-            &self.weights,
-            self.n_kernels,
-            &self.amplitude,
-            self.scale.value(),
+        self.features.forcing_into(
             self.oscillator.phase(),
+            self.scale.value(),
+            &self.amplitude,
             &mut self.forcing,
         )?;
         let tau = self.oscillator.tau();
@@ -466,25 +483,6 @@ impl DampedRunner {
                 tau,
                 self.forcing[d],
             );
-        }
-        Ok(())
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn forcing_at(
-        basis: &VonMisesBasis,
-        psi: &mut [f64],
-        weights: &[f64],
-        n_kernels: usize,
-        amplitude: &[f64],
-        scale: f64,
-        phi: f64,
-        out: &mut [f64],
-    ) -> Result<()> {
-        basis.normalized_into(phi, psi)?;
-        for (d, o) in out.iter_mut().enumerate() {
-            let w = &weights[d * n_kernels..(d + 1) * n_kernels];
-            *o = cyclic_dynamics::forcing_unchecked(w, psi, scale * amplitude[d]);
         }
         Ok(())
     }

@@ -66,6 +66,27 @@ pub enum Error {
         /// Number of normalised features.
         features: usize,
     },
+    /// A buffer passed to a [`crate::ForcingTable`] has the wrong length.
+    #[error("`{what}` has length {found}, expected {expected}")]
+    BufferLength {
+        /// Which buffer.
+        what: &'static str,
+        /// Its length.
+        found: usize,
+        /// The length required.
+        expected: usize,
+    },
+    /// A window's first kernel is not a kernel index, or the window is
+    /// longer than the basis.
+    #[error("window of {window} kernels from kernel {first} does not fit {n_kernels} kernels")]
+    WindowOutOfRange {
+        /// Index of the window's first kernel.
+        first: usize,
+        /// Kernels in the window.
+        window: usize,
+        /// Kernels in the basis.
+        n_kernels: usize,
+    },
 }
 
 /// `Result` with this crate's [`Error`] as the default error type.

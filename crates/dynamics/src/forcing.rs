@@ -35,3 +35,123 @@ pub fn forcing_unchecked(weights: &[f64], psi_normalized: &[f64], amplitude: f64
     }
     amplitude * sum
 }
+
+/// DOFs per block of a [`ForcingTable`]: the lanes of one pass.
+const LANES: usize = 4;
+
+/// The weights of several DOFs over one von Mises basis, laid out so that one
+/// pass over a window of features (as `cyclic_basis::VonMisesBasis::window_into`
+/// writes them) gives the sums $\sum_i w_{d,i} \bar\psi_i$ of eq. 4 for every
+/// DOF `d`.
+///
+/// Kernel-major in blocks of four DOFs and periodically extended by $L - 1$
+/// kernels ($L$ the window length), so a window that wraps past kernel
+/// $N - 1$ is still one contiguous run:
+/// `table[(b (N + L - 1) + i) 4 + q]` $= w_{4b + q,\, i \bmod N}$ (zero for
+/// the padding DOFs of the last block). Each DOF's sum is formed sequentially
+/// in window order (deterministic, no parallel float sums); the four DOFs of
+/// a block are independent lanes, which the compiler vectorises.
+/// Allocation-free after construction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForcingTable {
+    n_dofs: usize,
+    n_kernels: usize,
+    window_len: usize,
+    table: Vec<f64>,
+}
+
+impl ForcingTable {
+    /// A table for `weights[d]` (one slice of `n_kernels` weights per DOF)
+    /// evaluated over windows of `window_len` kernels.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if a DOF does not have `n_kernels` weights,
+    /// [`Error::WindowOutOfRange`] unless `1 <= window_len <= n_kernels`.
+    pub fn new(weights: &[&[f64]], n_kernels: usize, window_len: usize) -> Result<Self> {
+        if window_len == 0 || window_len > n_kernels {
+            return Err(Error::WindowOutOfRange {
+                first: 0,
+                window: window_len,
+                n_kernels,
+            });
+        }
+        if let Some(w) = weights.iter().find(|w| w.len() != n_kernels) {
+            return Err(Error::LengthMismatch {
+                weights: w.len(),
+                features: n_kernels,
+            });
+        }
+        let rows = n_kernels + window_len - 1;
+        let blocks = weights.len().div_ceil(LANES);
+        let mut table = vec![0.0; blocks * rows * LANES];
+        for (d, w) in weights.iter().enumerate() {
+            let (b, q) = (d / LANES, d % LANES);
+            for i in 0..rows {
+                table[(b * rows + i) * LANES + q] = w[i % n_kernels];
+            }
+        }
+        Ok(Self {
+            n_dofs: weights.len(),
+            n_kernels,
+            window_len,
+            table,
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.n_dofs
+    }
+
+    /// `out[d]` $= \sum_j w_{d,\,(\text{first} + j) \bmod N}\, \psi_j / \text{sum}$
+    /// for the window `psi` of relative kernel values starting at kernel
+    /// `first`, with `sum` their sum: the normalised weighted sum of eq. 4
+    /// (multiply by the amplitude for the forcing term).
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] if `psi` is not one window long or `out` not
+    /// one entry per DOF, [`Error::WindowOutOfRange`] if `first >= N`.
+    pub fn weighted_into(
+        &self,
+        first: usize,
+        psi: &[f64],
+        sum: f64,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let check = |what, found, expected| {
+            if found == expected {
+                Ok(())
+            } else {
+                Err(Error::BufferLength {
+                    what,
+                    found,
+                    expected,
+                })
+            }
+        };
+        check("psi", psi.len(), self.window_len)?;
+        check("out", out.len(), self.n_dofs)?;
+        if first >= self.n_kernels {
+            return Err(Error::WindowOutOfRange {
+                first,
+                window: self.window_len,
+                n_kernels: self.n_kernels,
+            });
+        }
+        let rows = self.n_kernels + self.window_len - 1;
+        let blocks = self.table.chunks_exact(rows * LANES);
+        for (block, out) in blocks.zip(out.chunks_mut(LANES)) {
+            let run = &block[first * LANES..(first + self.window_len) * LANES];
+            let mut acc = [0.0; LANES];
+            for (row, &p) in run.chunks_exact(LANES).zip(psi) {
+                for (a, &w) in acc.iter_mut().zip(row) {
+                    *a += w * p;
+                }
+            }
+            for (o, a) in out.iter_mut().zip(acc) {
+                *o = a / sum;
+            }
+        }
+        Ok(())
+    }
+}

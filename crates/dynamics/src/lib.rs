@@ -63,7 +63,7 @@ pub use crate::{
     error::{Error, Result},
     exact::ExactStep,
     filter::{FilterConfig, GoalFilter, ParameterFilter, smoothstep, smoothstep_derivative},
-    forcing::{forcing, forcing_unchecked},
+    forcing::{ForcingTable, forcing, forcing_unchecked},
     integrator::Integrator,
     oscillator::PhaseOscillator,
     state::DofState,

@@ -75,3 +75,79 @@ proptest! {
         prop_assert!((f - amplitude * mean).abs() <= 1e-13 * scale.max(1e-300));
     }
 }
+
+/// Weights of DOF `d`, kernel `i`: distinct, mixed signs.
+fn table_weight(d: usize, i: usize) -> f64 {
+    #[allow(clippy::cast_precision_loss)]
+    let x = (d * 31 + i * 7) as f64;
+    (0.3 * x).sin() * (1.0 + x / 50.0)
+}
+
+#[test]
+fn forcing_table_matches_one_dot_product_per_dof() {
+    use cyclic_dynamics::ForcingTable;
+    let (n, len) = (11, 5);
+    for dofs in [1, 3, 4, 5, 9] {
+        let weights: Vec<Vec<f64>> = (0..dofs)
+            .map(|d| (0..n).map(|i| table_weight(d, i)).collect())
+            .collect();
+        let slices: Vec<&[f64]> = weights.iter().map(Vec::as_slice).collect();
+        let table = ForcingTable::new(&slices, n, len).unwrap();
+        assert_eq!(table.n_dofs(), dofs);
+        let psi = [0.1, 0.5, 1.0, 0.4, 0.05];
+        let sum: f64 = psi.iter().sum();
+        let mut out = vec![f64::NAN; dofs];
+        for first in 0..n {
+            table.weighted_into(first, &psi, sum, &mut out).unwrap();
+            for (d, w) in weights.iter().enumerate() {
+                // The window wraps past kernel n - 1.
+                let mut dot = 0.0;
+                for (j, p) in psi.iter().enumerate() {
+                    dot += w[(first + j) % n] * p;
+                }
+                // Same order of summation: the same bits.
+                assert_eq!(
+                    out[d].to_bits(),
+                    (dot / sum).to_bits(),
+                    "{dofs} dofs, first {first}, dof {d}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn forcing_table_bad_input_is_an_error() {
+    use cyclic_dynamics::ForcingTable;
+    let w = [1.0, 2.0, 3.0];
+    assert!(matches!(
+        ForcingTable::new(&[&w, &w[..2]], 3, 2),
+        Err(Error::LengthMismatch {
+            weights: 2,
+            features: 3
+        })
+    ));
+    assert!(ForcingTable::new(&[&w], 3, 0).is_err());
+    assert!(ForcingTable::new(&[&w], 3, 4).is_err());
+    let table = ForcingTable::new(&[&w, &w], 3, 2).unwrap();
+    let mut out = [0.0; 2];
+    assert!(matches!(
+        table.weighted_into(0, &[1.0], 1.0, &mut out),
+        Err(Error::BufferLength {
+            what: "psi",
+            found: 1,
+            expected: 2
+        })
+    ));
+    assert!(matches!(
+        table.weighted_into(0, &[1.0, 0.5], 1.5, &mut out[..1]),
+        Err(Error::BufferLength { what: "out", .. })
+    ));
+    assert!(matches!(
+        table.weighted_into(3, &[1.0, 0.5], 1.5, &mut out),
+        Err(Error::WindowOutOfRange { first: 3, .. })
+    ));
+    // A window of one kernel at weight 3: 3 * 0.5 / 0.5.
+    table.weighted_into(2, &[1.0, 0.5], 1.5, &mut out).unwrap();
+    assert!((out[0] - (3.0 + 0.5) / 1.5).abs() < 1e-15);
+}

@@ -5,8 +5,8 @@ use std::f64::consts::TAU;
 
 use cyclic_basis::{GaussianBasis, VonMisesBasis};
 use cyclic_dynamics::{
-    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
-    forcing_unchecked, smoothstep,
+    DampedSystem, DofState, FilterConfig, ForcingTable, Integrator, ParameterFilter,
+    PhaseOscillator, forcing_unchecked, smoothstep,
 };
 
 use crate::{
@@ -138,7 +138,6 @@ struct Context {
 #[derive(Debug, Clone)]
 struct Dof {
     startup: Undamped,
-    weights: Vec<f64>,
     /// Current damped goal, goal advance per stroke and amplitude (after the
     /// transitions passed so far).
     goal: f64,
@@ -174,13 +173,7 @@ impl Dof {
         self.goal_per_cycle / period
     }
 
-    fn drive(
-        &self,
-        at: &Instant,
-        ctx: &Context,
-        psi: &[f64],
-        scratch: &mut [f64],
-    ) -> Result<Drive> {
+    fn drive(&self, at: &Instant, ctx: &Context, dot: f64, scratch: &mut [f64]) -> Result<Drive> {
         let damped = Kind::Damped(ctx.system);
         let shift = self.shift.value();
         let undamped = |system: &Undamped, s: f64, scratch: &mut [f64]| -> Result<Drive> {
@@ -191,7 +184,8 @@ impl Dof {
                 f: system.forcing(s, at.scale, scratch)?,
             })
         };
-        let f_damped = || forcing_unchecked(&self.weights, psi, at.scale * self.amplitude);
+        // `dot` = sum_i w_i psi_i / sum_j psi_j of the damped weights (eq. 4).
+        let f_damped = || at.scale * self.amplitude * dot;
         match self.active {
             ActiveSystem::Startup => undamped(&self.startup, at.clock, scratch),
             ActiveSystem::Transition(i) if i < self.transitions.len() => {
@@ -230,10 +224,10 @@ impl Dof {
         state: DofState,
         at: &Instant,
         ctx: &Context,
-        psi: &[f64],
+        dot: f64,
         scratch: &mut [f64],
     ) -> Result<f64> {
-        let d = self.drive(at, ctx, psi, scratch)?;
+        let d = self.drive(at, ctx, dot, scratch)?;
         self.current = Some(d);
         let tau = at.period / TAU;
         Ok(d.kind.acceleration(
@@ -253,10 +247,10 @@ impl Dof {
         a: f64,
         at: &Instant,
         ctx: &Context,
-        psi: &[f64],
+        dot: f64,
         scratch: &mut [f64],
     ) -> Result<()> {
-        let d = self.drive(at, ctx, psi, scratch)?;
+        let d = self.drive(at, ctx, dot, scratch)?;
         let tau = at.period / TAU;
         self.offset = d
             .kind
@@ -336,8 +330,13 @@ pub struct Supervisor {
     v: Vec<f64>,
     a: Vec<f64>,
     active: Vec<ActiveSystem>,
-    /// Von Mises features at the step's start, half and end phase.
+    /// The damped weights of every DOF, laid out for the feature window.
+    table: ForcingTable,
+    /// Von Mises feature windows at the step's start, half and end phase
+    /// (relative kernel values, [`VonMisesBasis::window_into`]).
     psi: [Vec<f64>; 3],
+    /// Per instant and DOF, `sum_i w_i psi_i / sum_j psi_j` of the damped weights.
+    dots: [Vec<f64>; 3],
     /// Gaussian features (longest undamped basis).
     gauss: Vec<f64>,
     events: EventLog,
@@ -428,7 +427,6 @@ impl Supervisor {
             let goal_per_cycle = finite(dp.damped.goal_per_cycle, "goal_per_cycle", Some(d))?;
             dofs.push(Dof {
                 startup,
-                weights: dp.damped.weights.clone(),
                 goal: finite(dp.damped.goal, "damped goal", Some(d))?,
                 goal_per_cycle,
                 amplitude: amplitude(dp.damped.amplitude, "damped amplitude", Some(d))?,
@@ -457,7 +455,13 @@ impl Supervisor {
             })
             .max()
             .unwrap_or(0);
-        let k = basis.n_kernels();
+        let weights: Vec<&[f64]> = plan
+            .dofs
+            .iter()
+            .map(|d| d.damped.weights.as_slice())
+            .collect();
+        let table = ForcingTable::new(&weights, basis.n_kernels(), basis.window_len())?;
+        let k = basis.window_len();
         let mut supervisor = Self {
             system,
             integrator: Integrator::default(),
@@ -482,7 +486,9 @@ impl Supervisor {
             v: start.iter().map(|s| s.v).collect(),
             a: vec![0.0; n],
             active: vec![ActiveSystem::Startup; n],
+            table,
             psi: [vec![0.0; k], vec![0.0; k], vec![0.0; k]],
+            dots: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             gauss: vec![0.0; gauss_len],
             basis,
             events: EventLog::with_capacity(capacity),
@@ -524,9 +530,8 @@ impl Supervisor {
         if rk4 {
             let phi = self.oscillator.phase();
             let omega = self.oscillator.omega();
-            let [_, psi_half, psi_end] = &mut self.psi;
-            self.basis.normalized_into(phi + omega * half, psi_half)?;
-            self.basis.normalized_into(phi + omega * dt, psi_end)?;
+            self.features(1, phi + omega * half)?;
+            self.features(2, phi + omega * dt)?;
         }
         let tau = self.oscillator.tau();
         let evaluations = if rk4 { 3 } else { 1 };
@@ -536,7 +541,7 @@ impl Supervisor {
                 let at = &instants[k];
                 let drive = match (k, dof.current) {
                     (0, Some(drive)) => drive,
-                    _ => dof.drive(at, &self.ctx, &self.psi[k], &mut self.gauss)?,
+                    _ => dof.drive(at, &self.ctx, self.dots[k][d], &mut self.gauss)?,
                 };
                 *slot = Some((drive, dof.offset_at(at, &self.ctx)));
             }
@@ -573,15 +578,24 @@ impl Supervisor {
         self.supervise(dt)
     }
 
+    /// The feature window at phase `phi` into `psi[k]` and every DOF's
+    /// normalised weighted sum into `dots[k]`.
+    fn features(&mut self, k: usize, phi: f64) -> Result<()> {
+        let psi = &mut self.psi[k];
+        let window = self.basis.window_into(phi, psi)?;
+        self.table
+            .weighted_into(window.first, psi, window.sum, &mut self.dots[k])?;
+        Ok(())
+    }
+
     /// Recomputes the features at the current phase and every acceleration.
     fn refresh(&mut self) -> Result<()> {
-        let [psi, _, _] = &mut self.psi;
-        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        self.features(0, self.oscillator.phase())?;
         let at = self.instant(0.0);
         for (d, dof) in self.dofs.iter_mut().enumerate() {
             let state = DofState::new(self.y[d], self.v[d]);
             self.a[d] =
-                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+                dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -659,8 +673,7 @@ impl Supervisor {
     /// of the DOFs that run on it and do not switch now.
     fn jump_phase(&mut self, target: f64) -> Result<()> {
         self.oscillator.set_unwrapped_phase(target)?;
-        let [psi, _, _] = &mut self.psi;
-        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        self.features(0, self.oscillator.phase())?;
         let at = self.instant(0.0);
         for (d, dof) in self.dofs.iter_mut().enumerate() {
             if dof.active != ActiveSystem::Startup && dof.pending.is_none() {
@@ -670,13 +683,13 @@ impl Supervisor {
                     self.a[d],
                     &at,
                     &self.ctx,
-                    &self.psi[0],
+                    self.dots[0][d],
                     &mut self.gauss,
                 )?;
             }
             let state = DofState::new(self.y[d], self.v[d]);
             self.a[d] =
-                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+                dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -704,11 +717,11 @@ impl Supervisor {
             a_before,
             &at,
             &self.ctx,
-            &self.psi[0],
+            self.dots[0][d],
             &mut self.gauss,
         )?;
         let a_after =
-            dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+            dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         self.a[d] = a_after;
         self.active[d] = to;
         self.events.push(Event {
