@@ -27,7 +27,8 @@ const INV_FACTORIALS: [f64; 13] = [
     1.0,
 ];
 
-/// $e^x$ for $x \le 0$, to a few units in the last place; arguments below
+/// $e^x$ for $x \le 0$ (and for $x$ a few units in the last place above 0,
+/// from rounding), to a few units in the last place; arguments below
 /// $-700$ give $e^{-700}$ (under $10^{-304}$, zero next to any kernel near
 /// its peak).
 ///
@@ -76,6 +77,13 @@ mod tests {
         }
         assert!(worst < 4.0 * f64::EPSILON, "{worst:e}");
         assert_eq!(exp_nonpositive(0.0).to_bits(), 1.0_f64.to_bits());
+        // Rounding can make the relative exponent a few ulp positive.
+        for x in [1e-300, 1e-16, 4e-15, 1e-12] {
+            assert!(
+                (exp_nonpositive(x) - x.exp()).abs() <= 2.0 * f64::EPSILON,
+                "{x:e}"
+            );
+        }
     }
 
     #[test]

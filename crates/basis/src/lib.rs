@@ -49,7 +49,7 @@ pub use crate::{
     error::{Error, Result},
     gaussian::GaussianBasis,
     traits::Basis,
-    von_mises::{VonMisesBasis, WINDOW_EXPONENT, Window},
+    von_mises::{VonMisesBasis, WINDOW_EXPONENT},
 };
 
 /// Implements [`Basis`] and the inherent `n_kernels` for a type with `centers`

@@ -63,16 +63,6 @@ pub struct VonMisesBasis {
 /// all $N$ kernels ($L = N$).
 pub const WINDOW_EXPONENT: f64 = 36.043_653_389_117_15;
 
-/// The kernels [`VonMisesBasis::window_into`] evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Window {
-    /// Index of the first kernel: entry `j` of the buffer is kernel
-    /// `(first + j) mod N`.
-    pub first: usize,
-    /// Sum of the buffer's entries (at least 1: the largest entry is 1).
-    pub sum: f64,
-}
-
 impl VonMisesBasis {
     /// Builds the basis.
     ///
@@ -135,50 +125,55 @@ impl VonMisesBasis {
         self.window
     }
 
-    /// The kernels around `phi`, relative to the largest:
+    /// The kernels around `phi`, relative to the largest; returns `first`,
+    /// the index of the window's first kernel.
+    ///
     /// `out[j]` $= \psi_{i}(\phi) / \max_l \psi_l(\phi)$ for
-    /// $i = (\text{first} + j) \bmod N$, $j < L$; the normalised features are
-    /// `out[j] / sum` and every kernel outside the window has a normalised
-    /// value below `f64::EPSILON` ([`WINDOW_EXPONENT`]). Allocation-free; the
-    /// `exp` is a vectorised polynomial accurate to a few units in the last
-    /// place.
+    /// $i = (\text{first} + j) \bmod N$, $j < L$ (the largest entry is 1, so
+    /// their sum is at least 1); the normalised features are `out[j]` divided
+    /// by the sum of `out`, and every kernel outside the window has a
+    /// normalised value below `f64::EPSILON` ([`WINDOW_EXPONENT`]).
+    /// Allocation-free; the `exp` is a vectorised polynomial accurate to a few
+    /// units in the last place.
     ///
     /// # Errors
     /// [`Error::BufferLength`] if `out.len() != window_len()`,
     /// [`Error::NonFinitePhase`] if `phi` is not finite.
-    pub fn window_into(&self, phi: f64, out: &mut [f64]) -> Result<Window> {
+    pub fn window_into(&self, phi: f64, out: &mut [f64]) -> Result<usize> {
         check_len(out, self.window)?;
         if !phi.is_finite() {
             return Err(Error::NonFinitePhase { phase: phi });
         }
         let n = self.n_kernels();
+        let half = self.window / 2;
         let first = if self.window == n {
             0
         } else {
-            #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
-            let spacing = std::f64::consts::TAU / n as f64;
-            // In [0, n]: the rounding of the cast stays in range.
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            let nearest = (phi.rem_euclid(std::f64::consts::TAU) / spacing).round() as usize;
-            (nearest % n + n - self.window / 2) % n
+            (self.nearest_center(phi) + n - half) % n
         };
         let (s, c) = (0.5 * phi).sin_cos();
         let ch = self.cos_half.get(first..first + self.window).unwrap_or(&[]);
         let sh = self.sin_half.get(first..first + self.window).unwrap_or(&[]);
+        // Relative to the kernel at the window's middle (the nearest center,
+        // the largest kernel up to rounding; with all kernels, the largest):
+        // its value is exactly 1 and no entry exceeds 1 by more than rounding.
+        let t_ref = if self.window == n {
+            ch.iter()
+                .zip(sh)
+                .map(|(&ch, &sh)| (s * ch - c * sh).abs())
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            ch.get(half)
+                .zip(sh.get(half))
+                .map_or(0.0, |(&ch, &sh)| s * ch - c * sh)
+        };
+        let reference = t_ref * t_ref;
+        let scale = 2.0 * self.h;
         for ((o, &ch), &sh) in out.iter_mut().zip(ch).zip(sh) {
             let t = s * ch - c * sh;
-            *o = -(t * t);
+            *o = exp_nonpositive(scale * (reference - t * t));
         }
-        let max = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let scale = 2.0 * self.h;
-        for o in out.iter_mut() {
-            *o = exp_nonpositive(scale * (*o - max));
-        }
-        let mut sum = 0.0;
-        for &o in out.iter() {
-            sum += o;
-        }
-        Ok(Window { first, sum })
+        Ok(first)
     }
 
     /// Kernel centers $c_i$ in rad.
@@ -197,6 +192,35 @@ impl VonMisesBasis {
     #[must_use]
     pub fn config(&self) -> &BasisConfig {
         &self.config
+    }
+
+    /// Index of the center nearest to `phi` (uniform centers), from the
+    /// phase by index arithmetic.
+    fn nearest_center(&self, phi: f64) -> usize {
+        let n = self.n_kernels();
+        // Far from the first turns, reduce exactly first (the cast below
+        // would saturate).
+        let phi = if phi.abs() < 1e9 {
+            phi
+        } else {
+            phi.rem_euclid(std::f64::consts::TAU)
+        };
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let x = phi * (n as f64 / std::f64::consts::TAU) + 0.5;
+        // floor(x) without a libm call: truncate, then step down for negative x.
+        #[allow(clippy::cast_possible_truncation)] // |x| < 2^53 here
+        let mut k = x as i64;
+        #[allow(clippy::cast_precision_loss)]
+        if (k as f64) > x {
+            k -= 1;
+        }
+        #[allow(
+            clippy::cast_possible_wrap,
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss
+        )]
+        let k = k.rem_euclid(n as i64) as usize; // in [0, n)
+        k
     }
 
     /// Writes $-t_i^2 = (\cos(\phi - c_i) - 1) / 2$ into `out`, after the argument checks.

@@ -17,12 +17,13 @@ fn basis(n: usize, width_factor: f64) -> VonMisesBasis {
 fn scattered(b: &VonMisesBasis, phi: f64) -> Vec<f64> {
     let n = b.n_kernels();
     let mut w = vec![0.0; b.window_len()];
-    let window = b.window_into(phi, &mut w).expect("valid input");
-    assert!(window.first < n);
-    assert!(window.sum >= 1.0);
+    let first = b.window_into(phi, &mut w).expect("valid input");
+    assert!(first < n);
+    let sum: f64 = w.iter().sum();
+    assert!(sum >= 1.0);
     let mut full = vec![0.0; n];
     for (j, &v) in w.iter().enumerate() {
-        full[(window.first + j) % n] = v / window.sum;
+        full[(first + j) % n] = v / sum;
     }
     full
 }
@@ -132,8 +133,8 @@ fn the_peak_kernel_is_one_and_the_window_is_centered() {
     let mut w = vec![0.0; 21];
     // At center 3 exactly: the window is kernels 43..=49, 0..=13, mod 50.
     let phi = b.centers()[3];
-    let window = b.window_into(phi, &mut w).unwrap();
-    assert_eq!(window.first, 43);
+    let first = b.window_into(phi, &mut w).unwrap();
+    assert_eq!(first, 43);
     assert_eq!(w[10].to_bits(), 1.0_f64.to_bits());
     // Symmetric about the center to rounding: the exponent (up to
     // 2h = 100) carries a relative error of a few epsilon.
@@ -143,7 +144,7 @@ fn the_peak_kernel_is_one_and_the_window_is_centered() {
     }
     // Same bits for the same input.
     let mut again = vec![0.0; 21];
-    assert_eq!(b.window_into(phi, &mut again).unwrap(), window);
+    assert_eq!(b.window_into(phi, &mut again).unwrap(), first);
     assert!(
         w.iter()
             .zip(&again)
@@ -168,4 +169,29 @@ fn window_bad_input_is_an_error() {
         Err(Error::NonFinitePhase { .. })
     ));
     assert!(b.window_into(f64::INFINITY, &mut w).is_err());
+}
+
+#[test]
+fn far_phases_and_every_center_give_the_nearest_window() {
+    let b = basis(50, 1.0);
+    let mut full = vec![0.0; 50];
+    for phi in [1e12 + 0.25, -1e12, 3e9, -7.5e8 - 0.1, 1e-300, -1e-300] {
+        let win = scattered(&b, phi);
+        b.normalized_into(phi, &mut full).unwrap();
+        let worst = win
+            .iter()
+            .zip(&full)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "{phi}: {worst:e}");
+    }
+    // At every center (also one turn back) the window starts 10 before it.
+    let mut w = vec![0.0; 21];
+    for k in 0..50 {
+        for turn in [0.0, -TAU, TAU] {
+            let first = b.window_into(b.centers()[k] + turn, &mut w).unwrap();
+            assert_eq!(first, (k + 40) % 50, "{k} {turn}");
+            assert!((w[10] - 1.0).abs() < 1e-13);
+        }
+    }
 }

@@ -276,9 +276,8 @@ impl Features {
         amplitude: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        let window = self.basis.window_into(phi, &mut self.psi)?;
-        self.table
-            .weighted_into(window.first, &self.psi, window.sum, &mut self.dots)?;
+        let first = self.basis.window_into(phi, &mut self.psi)?;
+        self.table.weighted_into(first, &self.psi, &mut self.dots)?;
         for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
             *f = scale * a * dot;
         }

@@ -108,12 +108,22 @@ impl ParameterFilter {
     /// Advances the filter by `dt` seconds and returns the new value.
     pub fn step(&mut self, dt: f64) -> Result<f64> {
         let dt = error::time_step(dt)?;
+        if self.is_settled() {
+            // The update below would add `gain * 0`.
+            return Ok(self.value);
+        }
         if dt.to_bits() != self.cached_dt {
             self.gain = -(-dt / self.time_constant).exp_m1();
             self.cached_dt = dt.to_bits();
         }
         self.value += self.gain * (self.target - self.value);
         Ok(self.value)
+    }
+
+    /// Whether the value has reached the target (same bits): a step then
+    /// leaves it unchanged.
+    pub fn is_settled(&self) -> bool {
+        self.value.to_bits() == self.target.to_bits()
     }
 
     /// The filtered value.

@@ -36,21 +36,23 @@ pub fn forcing_unchecked(weights: &[f64], psi_normalized: &[f64], amplitude: f64
     amplitude * sum
 }
 
-/// DOFs per block of a [`ForcingTable`]: the lanes of one pass.
+/// Columns per block of a [`ForcingTable`]: the lanes of one pass.
 const LANES: usize = 4;
 
 /// The weights of several DOFs over one von Mises basis, laid out so that one
-/// pass over a window of features (as `cyclic_basis::VonMisesBasis::window_into`
-/// writes them) gives the sums $\sum_i w_{d,i} \bar\psi_i$ of eq. 4 for every
-/// DOF `d`.
+/// pass over a window of relative kernel values (as
+/// `cyclic_basis::VonMisesBasis::window_into` writes them) gives the
+/// normalised sums $\sum_i w_{d,i} \bar\psi_i = \sum_i w_{d,i} \psi_i / \sum_j \psi_j$
+/// of eq. 4 for every DOF `d`.
 ///
-/// Kernel-major in blocks of four DOFs and periodically extended by $L - 1$
-/// kernels ($L$ the window length), so a window that wraps past kernel
-/// $N - 1$ is still one contiguous run:
-/// `table[(b (N + L - 1) + i) 4 + q]` $= w_{4b + q,\, i \bmod N}$ (zero for
-/// the padding DOFs of the last block). Each DOF's sum is formed sequentially
-/// in window order (deterministic, no parallel float sums); the four DOFs of
-/// a block are independent lanes, which the compiler vectorises.
+/// Columns are the DOFs and one column of ones (its sum is the normaliser
+/// $\sum_j \psi_j$), kernel-major in blocks of four columns and periodically
+/// extended by $L - 1$ kernels ($L$ the window length), so a window that
+/// wraps past kernel $N - 1$ is still one contiguous run:
+/// `table[(b (N + L - 1) + i) 4 + q]` $= w_{4b + q,\, i \bmod N}$ (1 for the
+/// column of ones, 0 for padding). Each column's sum is formed sequentially
+/// in window order (deterministic, no parallel float sums); the four columns
+/// of a block are independent lanes, which the compiler vectorises.
 /// Allocation-free after construction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForcingTable {
@@ -58,6 +60,8 @@ pub struct ForcingTable {
     n_kernels: usize,
     window_len: usize,
     table: Vec<f64>,
+    /// Column sums of the last evaluation (DOFs, then the ones).
+    sums: Vec<f64>,
 }
 
 impl ForcingTable {
@@ -82,12 +86,14 @@ impl ForcingTable {
             });
         }
         let rows = n_kernels + window_len - 1;
-        let blocks = weights.len().div_ceil(LANES);
+        let columns = weights.len() + 1;
+        let blocks = columns.div_ceil(LANES);
         let mut table = vec![0.0; blocks * rows * LANES];
-        for (d, w) in weights.iter().enumerate() {
-            let (b, q) = (d / LANES, d % LANES);
+        for c in 0..columns {
+            let (b, q) = (c / LANES, c % LANES);
             for i in 0..rows {
-                table[(b * rows + i) * LANES + q] = w[i % n_kernels];
+                table[(b * rows + i) * LANES + q] =
+                    weights.get(c).map_or(1.0, |w| w[i % n_kernels]);
             }
         }
         Ok(Self {
@@ -95,6 +101,7 @@ impl ForcingTable {
             n_kernels,
             window_len,
             table,
+            sums: vec![0.0; blocks * LANES],
         })
     }
 
@@ -103,21 +110,15 @@ impl ForcingTable {
         self.n_dofs
     }
 
-    /// `out[d]` $= \sum_j w_{d,\,(\text{first} + j) \bmod N}\, \psi_j / \text{sum}$
+    /// `out[d]` $= \sum_j w_{d,\,(\text{first} + j) \bmod N}\, \psi_j / \sum_j \psi_j$
     /// for the window `psi` of relative kernel values starting at kernel
-    /// `first`, with `sum` their sum: the normalised weighted sum of eq. 4
-    /// (multiply by the amplitude for the forcing term).
+    /// `first`: the normalised weighted sum of eq. 4 (multiply by the
+    /// amplitude for the forcing term).
     ///
     /// # Errors
     /// [`Error::BufferLength`] if `psi` is not one window long or `out` not
     /// one entry per DOF, [`Error::WindowOutOfRange`] if `first >= N`.
-    pub fn weighted_into(
-        &self,
-        first: usize,
-        psi: &[f64],
-        sum: f64,
-        out: &mut [f64],
-    ) -> Result<()> {
+    pub fn weighted_into(&mut self, first: usize, psi: &[f64], out: &mut [f64]) -> Result<()> {
         let check = |what, found, expected| {
             if found == expected {
                 Ok(())
@@ -140,7 +141,7 @@ impl ForcingTable {
         }
         let rows = self.n_kernels + self.window_len - 1;
         let blocks = self.table.chunks_exact(rows * LANES);
-        for (block, out) in blocks.zip(out.chunks_mut(LANES)) {
+        for (block, sums) in blocks.zip(self.sums.chunks_exact_mut(LANES)) {
             let run = &block[first * LANES..(first + self.window_len) * LANES];
             let mut acc = [0.0; LANES];
             for (row, &p) in run.chunks_exact(LANES).zip(psi) {
@@ -148,9 +149,11 @@ impl ForcingTable {
                     *a += w * p;
                 }
             }
-            for (o, a) in out.iter_mut().zip(acc) {
-                *o = a / sum;
-            }
+            sums.copy_from_slice(&acc);
+        }
+        let total = self.sums[self.n_dofs];
+        for (o, &s) in out.iter_mut().zip(&self.sums) {
+            *o = s / total;
         }
         Ok(())
     }

@@ -92,13 +92,13 @@ fn forcing_table_matches_one_dot_product_per_dof() {
             .map(|d| (0..n).map(|i| table_weight(d, i)).collect())
             .collect();
         let slices: Vec<&[f64]> = weights.iter().map(Vec::as_slice).collect();
-        let table = ForcingTable::new(&slices, n, len).unwrap();
+        let mut table = ForcingTable::new(&slices, n, len).unwrap();
         assert_eq!(table.n_dofs(), dofs);
         let psi = [0.1, 0.5, 1.0, 0.4, 0.05];
         let sum: f64 = psi.iter().sum();
         let mut out = vec![f64::NAN; dofs];
         for first in 0..n {
-            table.weighted_into(first, &psi, sum, &mut out).unwrap();
+            table.weighted_into(first, &psi, &mut out).unwrap();
             for (d, w) in weights.iter().enumerate() {
                 // The window wraps past kernel n - 1.
                 let mut dot = 0.0;
@@ -129,10 +129,10 @@ fn forcing_table_bad_input_is_an_error() {
     ));
     assert!(ForcingTable::new(&[&w], 3, 0).is_err());
     assert!(ForcingTable::new(&[&w], 3, 4).is_err());
-    let table = ForcingTable::new(&[&w, &w], 3, 2).unwrap();
+    let mut table = ForcingTable::new(&[&w, &w], 3, 2).unwrap();
     let mut out = [0.0; 2];
     assert!(matches!(
-        table.weighted_into(0, &[1.0], 1.0, &mut out),
+        table.weighted_into(0, &[1.0], &mut out),
         Err(Error::BufferLength {
             what: "psi",
             found: 1,
@@ -140,14 +140,14 @@ fn forcing_table_bad_input_is_an_error() {
         })
     ));
     assert!(matches!(
-        table.weighted_into(0, &[1.0, 0.5], 1.5, &mut out[..1]),
+        table.weighted_into(0, &[1.0, 0.5], &mut out[..1]),
         Err(Error::BufferLength { what: "out", .. })
     ));
     assert!(matches!(
-        table.weighted_into(3, &[1.0, 0.5], 1.5, &mut out),
+        table.weighted_into(3, &[1.0, 0.5], &mut out),
         Err(Error::WindowOutOfRange { first: 3, .. })
     ));
     // A window of one kernel at weight 3: 3 * 0.5 / 0.5.
-    table.weighted_into(2, &[1.0, 0.5], 1.5, &mut out).unwrap();
+    table.weighted_into(2, &[1.0, 0.5], &mut out).unwrap();
     assert!((out[0] - (3.0 + 0.5) / 1.5).abs() < 1e-15);
 }

@@ -213,6 +213,9 @@ impl Dof {
     /// The hand-over offset at `at`, faded by `1 - smoothstep` over
     /// `blend_periods * T`.
     fn offset_at(&self, at: &Instant, ctx: &Context) -> f64 {
+        if self.offset == 0.0 {
+            return 0.0;
+        }
         let length = ctx.blend_periods * at.period;
         self.offset * (1.0 - smoothstep((at.t - self.offset_start) / length))
     }
@@ -526,18 +529,26 @@ impl Supervisor {
         let dt = positive(dt, "dt")?;
         let rk4 = self.integrator == Integrator::Rk4;
         let half = 0.5 * dt;
-        let instants = [self.instant(0.0), self.instant(half), self.instant(dt)];
         if rk4 {
             let phi = self.oscillator.phase();
             let omega = self.oscillator.omega();
             self.features(1, phi + omega * half)?;
             self.features(2, phi + omega * dt)?;
         }
+        if !rk4 {
+            // Semi-implicit Euler needs only the acceleration at the current
+            // state and instant, which `refresh` (or a switch) already left in
+            // `a`: `v += a dt; y += v dt`, as `Integrator::SemiImplicitEuler`.
+            for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+                *v += a * dt;
+                *y += *v * dt;
+            }
+        }
         let tau = self.oscillator.tau();
-        let evaluations = if rk4 { 3 } else { 1 };
-        for (d, dof) in self.dofs.iter().enumerate() {
+        let instants = [self.instant(0.0), self.instant(half), self.instant(dt)];
+        for (d, dof) in self.dofs.iter().enumerate().filter(|_| rk4) {
             let mut drives = [None; 3];
-            for (k, slot) in drives.iter_mut().enumerate().take(evaluations) {
+            for (k, slot) in drives.iter_mut().enumerate() {
                 let at = &instants[k];
                 let drive = match (k, dof.current) {
                     (0, Some(drive)) => drive,
@@ -566,13 +577,17 @@ impl Supervisor {
         self.oscillator.step(dt)?;
         self.clock += omega * dt;
         self.t += dt;
-        let period = self.period.step(dt)?;
+        let period = step_unless_settled(&mut self.period, dt)?;
         if period.to_bits() != self.oscillator.period().to_bits() {
             self.oscillator.set_period(period)?;
         }
-        self.scale.step(dt)?;
+        step_unless_settled(&mut self.scale, dt)?;
         for dof in &mut self.dofs {
-            dof.shift.step(dt)?;
+            step_unless_settled(&mut dof.shift, dt)?;
+            // A finished fade stays finished (also if the period grows later).
+            if dof.offset != 0.0 && self.t - dof.offset_start >= self.ctx.blend_periods * period {
+                dof.offset = 0.0;
+            }
         }
         self.refresh()?;
         self.supervise(dt)
@@ -582,9 +597,8 @@ impl Supervisor {
     /// normalised weighted sum into `dots[k]`.
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
-        let window = self.basis.window_into(phi, psi)?;
-        self.table
-            .weighted_into(window.first, psi, window.sum, &mut self.dots[k])?;
+        let first = self.basis.window_into(phi, psi)?;
+        self.table.weighted_into(first, psi, &mut self.dots[k])?;
         Ok(())
     }
 
@@ -620,10 +634,10 @@ impl Supervisor {
         let ending = self.ctx.ending.is_some();
         let mut phase_jump = None;
         for (d, dof) in self.dofs.iter_mut().enumerate() {
-            let detrended = self.v[d] - dof.goal_velocity(at.period);
-            let threshold = dof.onset_threshold(&self.config, &at);
             let extremum = match dof.active {
                 ActiveSystem::Startup | ActiveSystem::Transition(_) => {
+                    let detrended = self.v[d] - dof.goal_velocity(at.period);
+                    let threshold = dof.onset_threshold(&self.config, &at);
                     dof.detector.update(detrended, threshold)
                 }
                 _ => None,
@@ -872,6 +886,16 @@ impl Supervisor {
     /// The damped system (gains `alpha`, `beta`).
     pub fn system(&self) -> DampedSystem {
         self.system
+    }
+}
+
+/// Steps `filter` by `dt` (validated by the caller) unless it is settled;
+/// returns its value.
+fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
+    if filter.is_settled() {
+        Ok(filter.value())
+    } else {
+        Ok(filter.step(dt)?)
     }
 }
 
