@@ -6,7 +6,11 @@
 //! $f = K A \sum_i w_i \bar\psi_i(\varphi)$ (eq. 4, $K$ the amplitude
 //! scale), the damped system (eq. 2)
 //! $\tau^2 \ddot y = \alpha (\beta (g - y) - \tau \dot y) + f$
-//! is advanced by the configured integrator. Period, amplitude scale and
+//! is advanced by the configured integrator. The features are evaluated
+//! only over the window of kernels around the phase (the others are below
+//! `f64::EPSILON` of the normalised sum; `cyclic_basis::WINDOW_EXPONENT`
+//! gives the error bound) and weighted for all DOFs in one pass
+//! (`cyclic_dynamics::ForcingTable`). Period, amplitude scale and
 //! goals requested while running are followed through first-order filters,
 //! so position and velocity never jump.
 
@@ -369,7 +373,15 @@ impl DampedRunner {
                 &mut self.forcing_end,
             )?;
         }
-        for d in 0..self.y.len() {
+        if self.integrator == Integrator::SemiImplicitEuler {
+            // Semi-implicit Euler needs only the acceleration at the current
+            // state, which `refresh` left in `a`: `v += a dt; y += v dt`.
+            for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+                *v += a * dt;
+                *y += *v * dt;
+            }
+        }
+        for d in (0..self.y.len()).filter(|_| self.integrator == Integrator::Rk4) {
             let (g, gd) = self.goal_at(d);
             let (f0, fh, f1) = (self.forcing[d], self.forcing_half[d], self.forcing_end[d]);
             let system = self.system;
@@ -391,11 +403,11 @@ impl DampedRunner {
             self.v[d] = state.v;
         }
         self.oscillator.step(dt)?;
-        let period = self.period.step(dt)?;
+        let period = step_unless_settled(&mut self.period, dt)?;
         if period.to_bits() != self.oscillator.period().to_bits() {
             self.oscillator.set_period(period)?;
         }
-        self.scale.step(dt)?;
+        step_unless_settled(&mut self.scale, dt)?;
         let unwrapped = self.oscillator.unwrapped_phase();
         let cycles = (unwrapped / std::f64::consts::TAU).floor();
         for d in 0..self.goal.len() {
@@ -414,7 +426,7 @@ impl DampedRunner {
                 let target = self.base_goal[d] + self.shift[d] + self.per_cycle[d] * cycles;
                 self.goal[d].set_target(target)?;
             }
-            self.goal[d].step(dt)?;
+            step_unless_settled(&mut self.goal[d], dt)?;
         }
         self.t += dt;
         self.refresh()?;
@@ -484,5 +496,15 @@ impl DampedRunner {
             );
         }
         Ok(())
+    }
+}
+
+/// Steps `filter` by `dt` (validated by the caller) unless it is settled
+/// (a step would not change it); returns its value.
+fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
+    if filter.is_settled() {
+        Ok(filter.value())
+    } else {
+        Ok(filter.step(dt)?)
     }
 }

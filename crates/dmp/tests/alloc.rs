@@ -1,5 +1,5 @@
 //! `Runner::step` never allocates: a counting global allocator watches
-//! 10^4 steps of the 3-DOF painting model with each integrator.
+//! 10^4 steps of the 3-DOF painting model with each integrator and scheme.
 //!
 //! Counting is switched on per thread (a thread-local flag), so other tests
 //! of this binary running in parallel are not counted.
@@ -14,8 +14,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use cyclic_dmp::ReproductionSpec;
 use cyclic_dmp::dynamics::Integrator;
+use cyclic_dmp::{ReproductionSpec, Scheme};
 
 struct Counting;
 
@@ -79,10 +79,14 @@ fn runner_step_never_allocates() {
     let model = common::learn(&common::demos("painting"));
     assert_eq!(model.dofs().len(), 3);
     let dt = model.dt();
-    for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
+    let cases = [Scheme::Damped, Scheme::Switching]
+        .into_iter()
+        .flat_map(|s| [(s, Integrator::SemiImplicitEuler), (s, Integrator::Rk4)]);
+    for (scheme, integrator) in cases {
         let mut runner = model
             .runner(&ReproductionSpec {
                 integrator,
+                scheme,
                 ..Default::default()
             })
             .unwrap();
@@ -98,8 +102,8 @@ fn runner_step_never_allocates() {
             checksum
         });
         assert!(checksum.is_finite());
-        eprintln!("{integrator:?}: {n} allocator calls in 10^4 steps");
-        assert_eq!(n, 0, "{integrator:?}: step allocated");
+        eprintln!("{scheme:?} {integrator:?}: {n} allocator calls in 10^4 steps");
+        assert_eq!(n, 0, "{scheme:?} {integrator:?}: step allocated");
         // Steering calls between steps do not allocate either.
         let (n, ()) = allocations_in(|| {
             runner.set_period(1.1 * model.period().mean).unwrap();
@@ -110,6 +114,6 @@ fn runner_step_never_allocates() {
                 runner.step(dt).unwrap();
             }
         });
-        assert_eq!(n, 0, "{integrator:?}: steering allocated");
+        assert_eq!(n, 0, "{scheme:?} {integrator:?}: steering allocated");
     }
 }

@@ -1,5 +1,14 @@
 //! The switching runtime: one [`Supervisor::step`] per control tick,
 //! allocation-free.
+//!
+//! Per step the von Mises features are evaluated once, for all DOFs, over the
+//! window of kernels around the phase (`VonMisesBasis::window_into`: every
+//! kernel left out is below `f64::EPSILON` of the normalised sum, so the
+//! forcing terms are within $2 (N - L)\,\varepsilon\, K A \max_i |w_i|$ of the
+//! full sum), and one pass over a kernel-major [`ForcingTable`] gives every
+//! DOF's $\sum_i w_i \bar\psi_i$. Semi-implicit Euler reuses the
+//! acceleration computed at the end of the previous step; settled parameter
+//! filters are not stepped.
 
 use std::f64::consts::TAU;
 
@@ -545,7 +554,11 @@ impl Supervisor {
             }
         }
         let tau = self.oscillator.tau();
-        let instants = [self.instant(0.0), self.instant(half), self.instant(dt)];
+        let instants = if rk4 {
+            [self.instant(0.0), self.instant(half), self.instant(dt)]
+        } else {
+            [self.instant(0.0); 3]
+        };
         for (d, dof) in self.dofs.iter().enumerate().filter(|_| rk4) {
             let mut drives = [None; 3];
             for (k, slot) in drives.iter_mut().enumerate() {
