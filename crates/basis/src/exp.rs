@@ -10,20 +10,22 @@ const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// Arguments below this are clamped to it: `e^-700 < 10^-304`.
 const FLOOR: f64 = -700.0;
 
-/// `1 / i!` for `i = 13, 12, ..., 1` (the Horner order).
-const INV_FACTORIALS: [f64; 13] = [
-    1.0 / 6_227_020_800.0,
-    1.0 / 479_001_600.0,
-    1.0 / 39_916_800.0,
-    1.0 / 3_628_800.0,
-    1.0 / 362_880.0,
-    1.0 / 40_320.0,
-    1.0 / 5_040.0,
-    1.0 / 720.0,
-    1.0 / 120.0,
-    1.0 / 24.0,
-    1.0 / 6.0,
-    1.0 / 2.0,
+/// Coefficients of $r^{11}, \dots, r^1$ (the Horner order; the constant is 1)
+/// of the degree-11 Chebyshev fit of $e^r$ on $[-\ln 2 / 2, \ln 2 / 2]$,
+/// rounded to `f64`: the polynomial is within $1.7 \cdot 10^{-17}$ of $e^r$
+/// (relative) on that interval (the Taylor polynomial of the same degree is
+/// off by $6 \cdot 10^{-15}$ at the ends).
+const COEFFICIENTS: [f64; 11] = [
+    2.511_003_760_596_377_7e-8,
+    2.763_263_963_904_103e-7,
+    2.755_724_091_857_897e-6,
+    2.480_148_548_232_849_4e-5,
+    1.984_126_989_004_711_3e-4,
+    1.388_888_895_231_477_5e-3,
+    8.333_333_333_319_601e-3,
+    4.166_666_666_648_81e-2,
+    1.666_666_666_666_668e-1,
+    5.000_000_000_000_019e-1,
     1.0,
 ];
 
@@ -33,9 +35,9 @@ const INV_FACTORIALS: [f64; 13] = [
 /// its peak).
 ///
 /// $x = k \ln 2 + r$ with $k$ the nearest integer to $x / \ln 2$ and
-/// $|r| \le \ln 2 / 2$; $e^r$ is its Taylor polynomial of degree 13
-/// (truncation below $r^{14} / 14! < 5 \cdot 10^{-18}$ relative), and $2^k$ is
-/// put into the exponent bits. Only adds, multiplies and bit operations,
+/// $|r| \le \ln 2 / 2$; $e^r$ is a polynomial of degree 11 ([`COEFFICIENTS`],
+/// within $1.7 \cdot 10^{-17}$ relative), and $2^k$ is put into the exponent
+/// bits. Only adds, multiplies and bit operations,
 /// without branches, so a loop over a buffer is vectorised; deterministic.
 #[inline]
 pub(crate) fn exp_nonpositive(x: f64) -> f64 {
@@ -43,8 +45,8 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
     let shifted = x * LOG2_E + ROUND;
     let k = shifted - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = INV_FACTORIALS[0];
-    for &c in &INV_FACTORIALS[1..] {
+    let mut p = COEFFICIENTS[0];
+    for &c in &COEFFICIENTS[1..] {
         p = p * r + c;
     }
     p = p * r + 1.0;
@@ -62,7 +64,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn matches_std_exp_to_a_few_ulp() {
+    fn matches_std_exp_to_two_ulp() {
         let mut worst: f64 = 0.0;
         for i in 0..=200_000 {
             let x = -700.0 * f64::from(i) / 200_000.0;
@@ -75,7 +77,8 @@ mod tests {
             let (fast, reference) = (exp_nonpositive(x), x.exp());
             worst = worst.max(((fast - reference) / reference).abs());
         }
-        assert!(worst < 4.0 * f64::EPSILON, "{worst:e}");
+        // Measured 2.2e-16: about one unit in the last place.
+        assert!(worst < 2.0 * f64::EPSILON, "{worst:e}");
         assert_eq!(exp_nonpositive(0.0).to_bits(), 1.0_f64.to_bits());
         // Rounding can make the relative exponent a few ulp positive.
         for x in [1e-300, 1e-16, 4e-15, 1e-12] {
