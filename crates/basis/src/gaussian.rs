@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, GaussianConfig, Result, check_len};
+use crate::{Error, GaussianConfig, Result, WINDOW_EXPONENT, check_len, exp::exp_nonpositive};
 
 /// $N$ Gaussian kernels $\psi_i(s) = e^{-(s - c_i)^2 / (2\sigma^2)}$ with centers
 /// uniform on $[s_0, s_1]$ (both ends included; paper eq. 9) and
@@ -16,6 +16,17 @@ use crate::{Error, GaussianConfig, Result, check_len};
 /// $\bar\psi_i = e^{-(c_k - c_i)(2s - c_i - c_k) / (2\sigma^2)} / \sum_j (\dots)$,
 /// so the nearest kernel contributes exactly 1 to the sum and the result is
 /// never NaN; far outside, $\bar\psi$ tends to the unit vector of the end kernel.
+///
+/// For the real-time path, [`GaussianBasis::window_into`] evaluates only the
+/// [`GaussianBasis::window_len`] kernels around `s`: a kernel $j \ge m + 1$
+/// indices from the nearest center $c_k$ has
+/// $(s - c_i)^2 - (s - c_k)^2 \ge j (j - 1) \Delta c^2$ (inside the interval,
+/// where $|s - c_k| \le \Delta c / 2$, and outside it), so with the smallest
+/// $m$ for which $m (m + 1) \ge 2\, \text{width\_factor}^2 B$
+/// ([`WINDOW_EXPONENT`] $B$, with a margin of $10^{-3}$ relative) every left-out
+/// normalised value is below `f64::EPSILON`, and a forcing term from the window
+/// is within $2 (N - L)\, \varepsilon\, A \max_i |w_i|$ of the full sum
+/// ($L = 19$ of 50 for the default width).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "GaussianSpec", into = "GaussianSpec")]
 pub struct GaussianBasis {
@@ -27,6 +38,8 @@ pub struct GaussianBasis {
     /// $1 / (2\sigma^2)$.
     inv_two_sigma2: f64,
     centers: Vec<f64>,
+    /// Kernels evaluated by [`GaussianBasis::window_into`]: $L = \min(N, 2m + 1)$.
+    window: usize,
 }
 
 /// Serialised form of a [`GaussianBasis`]: its configuration and interval.
@@ -89,6 +102,12 @@ impl GaussianBasis {
                 })
                 .collect()
         };
+        let needed = 2.0 * config.width_factor * config.width_factor * WINDOW_EXPONENT * 1.001;
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let half = (0..n)
+            .find(|&m| (m * (m + 1)) as f64 >= needed)
+            .unwrap_or(n);
+        let window = (2 * half + 1).min(n);
         Ok(Self {
             config,
             s0,
@@ -97,6 +116,7 @@ impl GaussianBasis {
             sigma,
             inv_two_sigma2,
             centers,
+            window,
         })
     }
 
@@ -177,6 +197,41 @@ impl GaussianBasis {
             *o /= sum;
         }
         Ok(())
+    }
+
+    /// Number $L$ of kernels [`GaussianBasis::window_into`] evaluates.
+    #[must_use]
+    pub fn window_len(&self) -> usize {
+        self.window
+    }
+
+    /// The kernels around `s` relative to the nearest one (which is exactly
+    /// 1); returns `first`, the index of the window's first kernel:
+    /// `out[j]` $= e^{-(c_k - c_i)(2s - c_i - c_k) / (2\sigma^2)}$ for
+    /// $i = \text{first} + j < N$, $j < L$. The normalised features are
+    /// `out[j]` divided by the sum of `out`; every kernel outside the window
+    /// has a normalised value below `f64::EPSILON` (see the type's docs).
+    /// Allocation-free; the `exp` is a vectorised polynomial within one unit in
+    /// the last place.
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] if `out.len() != window_len()`,
+    /// [`Error::NonFinitePhase`] if `s` is not finite.
+    pub fn window_into(&self, s: f64, out: &mut [f64]) -> Result<usize> {
+        check_len(out, self.window)?;
+        if !s.is_finite() {
+            return Err(Error::NonFinitePhase { phase: s });
+        }
+        let n = self.n_kernels();
+        let k = self.nearest(s);
+        let first = k.saturating_sub(self.window / 2).min(n - self.window);
+        let ck = self.centers[k];
+        let centers = self.centers.get(first..first + self.window).unwrap_or(&[]);
+        for (o, &c) in out.iter_mut().zip(centers) {
+            // As `normalized_into`, factored so that it cannot overflow.
+            *o = exp_nonpositive(-((ck - c) * (2.0 * s - c - ck)) * self.inv_two_sigma2);
+        }
+        Ok(first)
     }
 
     /// Index of the center nearest to `s` (uniform spacing).

@@ -195,3 +195,61 @@ fn far_phases_and_every_center_give_the_nearest_window() {
         }
     }
 }
+
+#[test]
+fn gaussian_window_matches_the_full_evaluation_inside_and_outside() {
+    use cyclic_basis::{GaussianBasis, GaussianConfig};
+    for (n, wf) in [
+        (50, 1.0),
+        (25, 1.0),
+        (50, 0.5),
+        (50, 2.0),
+        (5, 1.0),
+        (1, 1.0),
+    ] {
+        let b = GaussianBasis::new(
+            GaussianConfig {
+                n_kernels: n,
+                width_factor: wf,
+            },
+            -1.0,
+            6.0,
+        )
+        .unwrap();
+        let len = b.window_len();
+        assert!(len <= n && len % 2 == 1 || len == n);
+        let mut w = vec![0.0; len];
+        let mut full = vec![0.0; n];
+        for i in 0..3000 {
+            // From well before the interval to well after it.
+            let s = -4.0 + 13.0 * f64::from(i) / 3000.0;
+            let first = b.window_into(s, &mut w).unwrap();
+            assert!(first + len <= n);
+            let sum: f64 = w.iter().sum();
+            assert!(sum >= 1.0);
+            b.normalized_into(s, &mut full).unwrap();
+            let mut worst: f64 = 0.0;
+            for (k, &f) in full.iter().enumerate() {
+                let win = if (first..first + len).contains(&k) {
+                    w[k - first] / sum
+                } else {
+                    assert!(
+                        f < f64::EPSILON,
+                        "n {n} wf {wf} s {s}: kernel {k} left out at {f:e}"
+                    );
+                    0.0
+                };
+                worst = worst.max((win - f).abs());
+            }
+            #[allow(clippy::cast_precision_loss)]
+            let bound = 2.0 * (n - len) as f64 * f64::EPSILON + 16.0 * f64::EPSILON;
+            assert!(worst <= bound, "n {n} wf {wf} s {s}: {worst:e}");
+        }
+    }
+    let b = GaussianBasis::new(GaussianConfig::default(), 0.0, 6.0).unwrap();
+    assert_eq!(b.window_len(), 19);
+    let mut short = vec![0.0; 18];
+    assert!(b.window_into(1.0, &mut short).is_err());
+    let mut w = vec![0.0; 19];
+    assert!(b.window_into(f64::NAN, &mut w).is_err());
+}

@@ -245,11 +245,12 @@ impl Model {
             names: self.names().map(str::to_owned).collect(),
             t: Vec::with_capacity(steps + 1),
             phase: Vec::with_capacity(steps + 1),
-            position: vec![Vec::with_capacity(steps + 1); n],
-            velocity: vec![Vec::with_capacity(steps + 1); n],
-            acceleration: vec![Vec::with_capacity(steps + 1); n],
+            // Not `vec![Vec::with_capacity(..); n]`: its clones have no capacity.
+            position: columns(n, steps + 1),
+            velocity: columns(n, steps + 1),
+            acceleration: columns(n, steps + 1),
             period: resolved.period,
-            system: switching.then(|| vec![Vec::with_capacity(steps + 1); n]),
+            system: switching.then(|| columns(n, steps + 1)),
             events: Vec::new(),
         };
         for j in 0..=steps {
@@ -273,6 +274,11 @@ impl Model {
         out.events = runner.events().to_vec();
         Ok(out)
     }
+}
+
+/// `n` empty columns with room for `len` samples each.
+fn columns<T>(n: usize, len: usize) -> Vec<Vec<T>> {
+    (0..n).map(|_| Vec::with_capacity(len)).collect()
 }
 
 /// The CSV label of a driving system: the undamped start-up and transition

@@ -15,7 +15,7 @@ use std::f64::consts::TAU;
 use cyclic_basis::{GaussianBasis, VonMisesBasis};
 use cyclic_dynamics::{
     DampedSystem, DofState, FilterConfig, ForcingTable, Integrator, ParameterFilter,
-    PhaseOscillator, forcing_unchecked, smoothstep,
+    PhaseOscillator, smoothstep,
 };
 
 use crate::{
@@ -56,20 +56,23 @@ impl Undamped {
         })
     }
 
-    /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8), using the
-    /// front of `scratch` for the features.
+    /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8) over the
+    /// basis' feature window (`GaussianBasis::window_into`), using the front
+    /// of `scratch` for the features.
     fn forcing(&self, s: f64, scale: f64, scratch: &mut [f64]) -> Result<f64> {
-        let n = self.weights.len();
+        let n = self.basis.window_len();
         let found = scratch.len();
         let psi = scratch
             .get_mut(..n)
             .ok_or(cyclic_basis::Error::BufferLength { found, expected: n })?;
-        self.basis.normalized_into(s, psi)?;
-        Ok(forcing_unchecked(
-            &self.weights,
-            psi,
-            scale * self.amplitude,
-        ))
+        let first = self.basis.window_into(s, psi)?;
+        let weights = self.weights.get(first..first + n).unwrap_or(&[]);
+        let (mut dot, mut sum) = (0.0, 0.0);
+        for (w, &p) in weights.iter().zip(psi.iter()) {
+            dot += w * p;
+            sum += p;
+        }
+        Ok(scale * self.amplitude * (dot / sum))
     }
 }
 
