@@ -10,7 +10,7 @@ const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// Arguments below this are clamped to it: `e^-700 < 10^-304`.
 const FLOOR: f64 = -700.0;
 
-/// Coefficients of $r^{11}, \dots, r^1$ (the Horner order; the constant is 1)
+/// Coefficients of $r^{11}, \dots, r^1$ (the constant is 1)
 /// of the degree-11 Chebyshev fit of $e^r$ on $[-\ln 2 / 2, \ln 2 / 2]$,
 /// rounded to `f64`: the polynomial is within $1.7 \cdot 10^{-17}$ of $e^r$
 /// (relative) on that interval (the Taylor polynomial of the same degree is
@@ -45,11 +45,18 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
     let shifted = x * LOG2_E + ROUND;
     let k = shifted - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = COEFFICIENTS[0];
-    for &c in &COEFFICIENTS[1..] {
-        p = p * r + c;
-    }
-    p = p * r + 1.0;
+    // Estrin's scheme for the terms from r^2 on: a dependency chain of about
+    // seven operations instead of Horner's 22, so that the out-of-order core
+    // overlaps the kernels of a window (Horner made the loop latency-bound);
+    // `1 + (r + tail)` keeps the rounding of the small terms out of the sum.
+    // `c1` is 1 exactly.
+    let [c11, c10, c9, c8, c7, c6, c5, c4, c3, c2, _] = COEFFICIENTS;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let q1 = (c4 + c5 * r) + (c6 + c7 * r) * r2;
+    let q2 = (c8 + c9 * r) + (c10 + c11 * r) * r2;
+    let tail = ((c2 + c3 * r) + (q1 + q2 * r4) * r2) * r2;
+    let p = 1.0 + (r + tail);
     // The low bits of `shifted` hold k (two's complement); k + 1023 is in
     // [13, 1023] here, a normal exponent.
     let biased = shifted
@@ -80,6 +87,8 @@ mod tests {
         // Measured 2.2e-16: about one unit in the last place.
         assert!(worst < 2.0 * f64::EPSILON, "{worst:e}");
         assert_eq!(exp_nonpositive(0.0).to_bits(), 1.0_f64.to_bits());
+        // The evaluation takes the linear coefficient to be 1.
+        assert_eq!(COEFFICIENTS[10].to_bits(), 1.0_f64.to_bits());
         // Rounding can make the relative exponent a few ulp positive.
         for x in [1e-300, 1e-16, 4e-15, 1e-12] {
             assert!(

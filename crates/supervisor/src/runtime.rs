@@ -110,6 +110,8 @@ struct Instant {
     clock: f64,
     /// Period `T` (s).
     period: f64,
+    /// Time constant `tau = T / (2 pi)` (s).
+    tau: f64,
     /// Amplitude scale `K`.
     scale: f64,
 }
@@ -175,14 +177,21 @@ impl Dof {
     /// the peak-level goal, moved so that an amplitude scale keeps the stroke's
     /// mid-level, translating with the canonical phase, shifted by `D`.
     fn damped_goal(&self, at: &Instant, ctx: &Context) -> f64 {
-        self.goal
-            + (at.scale - 1.0) * self.amplitude
-            + self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
-            + self.shift.value()
+        // A goal that does not translate skips the division (the term is 0).
+        let translation = if self.goal_per_cycle == 0.0 {
+            0.0
+        } else {
+            self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
+        };
+        self.goal + (at.scale - 1.0) * self.amplitude + translation + self.shift.value()
     }
 
     fn goal_velocity(&self, period: f64) -> f64 {
-        self.goal_per_cycle / period
+        if self.goal_per_cycle == 0.0 {
+            0.0
+        } else {
+            self.goal_per_cycle / period
+        }
     }
 
     fn drive(&self, at: &Instant, ctx: &Context, dot: f64, scratch: &mut [f64]) -> Result<Drive> {
@@ -244,7 +253,7 @@ impl Dof {
     ) -> Result<f64> {
         let d = self.drive(at, ctx, dot, scratch)?;
         self.current = Some(d);
-        let tau = at.period / TAU;
+        let tau = at.tau;
         Ok(d.kind.acceleration(
             state,
             d.goal + self.offset_at(at, ctx),
@@ -266,7 +275,7 @@ impl Dof {
         scratch: &mut [f64],
     ) -> Result<()> {
         let d = self.drive(at, ctx, dot, scratch)?;
-        let tau = at.period / TAU;
+        let tau = at.tau;
         self.offset = d
             .kind
             .matching_offset(state, a, d.goal, d.goal_vel, tau, d.f);
@@ -528,6 +537,7 @@ impl Supervisor {
             phase: self.oscillator.unwrapped_phase() + advance,
             clock: self.clock + advance,
             period: self.oscillator.period(),
+            tau: self.oscillator.period() / TAU,
             scale: self.scale.value(),
         }
     }
