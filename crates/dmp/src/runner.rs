@@ -6,14 +6,18 @@
 //! $f = K A \sum_i w_i \bar\psi_i(\varphi)$ (eq. 4, $K$ the amplitude
 //! scale), the damped system (eq. 2)
 //! $\tau^2 \ddot y = \alpha (\beta (g - y) - \tau \dot y) + f$
-//! is advanced by the configured integrator. Period, amplitude scale and
+//! is advanced by the configured integrator. The features are evaluated
+//! only over the window of kernels around the phase (the others are below
+//! `f64::EPSILON` of the normalised sum; `cyclic_basis::WINDOW_EXPONENT`
+//! gives the error bound) and weighted for all DOFs in one pass
+//! (`cyclic_dynamics::ForcingTable`). Period, amplitude scale and
 //! goals requested while running are followed through first-order filters,
 //! so position and velocity never jump.
 
 use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{
-    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
-    TransformationSystem,
+    DampedSystem, DofState, FilterConfig, ForcingTable, Integrator, ParameterFilter,
+    PhaseOscillator, TransformationSystem,
 };
 
 use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
@@ -224,10 +228,7 @@ impl Runner {
 /// The damped system of eq. 2 alone.
 #[derive(Debug, Clone)]
 struct DampedRunner {
-    basis: VonMisesBasis,
-    n_kernels: usize,
-    /// Weights, DOF-major: `weights[d * n_kernels + i]`.
-    weights: Vec<f64>,
+    features: Features,
     amplitude: Vec<f64>,
     system: DampedSystem,
     integrator: Integrator,
@@ -254,15 +255,46 @@ struct DampedRunner {
     /// RK4 forcing at the half and full step.
     forcing_half: Vec<f64>,
     forcing_end: Vec<f64>,
-    psi: Vec<f64>,
     t: f64,
+}
+
+/// The forcing terms of every DOF from one feature window (eq. 4).
+#[derive(Debug, Clone)]
+struct Features {
+    basis: VonMisesBasis,
+    /// The weights of every DOF, laid out for the feature window.
+    table: ForcingTable,
+    /// Feature window (relative kernel values, [`VonMisesBasis::window_into`]).
+    psi: Vec<f64>,
+    /// Per DOF, `sum_i w_i psi_i / sum_j psi_j`.
+    dots: Vec<f64>,
+}
+
+impl Features {
+    /// `out[d] = K A_d sum_i w_{d,i} psi_i(phi) / sum_j psi_j(phi)` over the
+    /// feature window, `K = scale`, `A_d = amplitude[d]`.
+    fn forcing_into(
+        &mut self,
+        phi: f64,
+        scale: f64,
+        amplitude: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        let first = self.basis.window_into(phi, &mut self.psi)?;
+        self.table.weighted_into(first, &self.psi, &mut self.dots)?;
+        for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
+            *f = scale * a * dot;
+        }
+        Ok(())
+    }
 }
 
 impl DampedRunner {
     fn new(model: &Model, spec: &ResolvedSpec) -> Result<Self> {
         let n_dofs = model.dofs().len();
         let basis = VonMisesBasis::new(model.config().basis.clone())?;
-        let n_kernels = basis.n_kernels();
+        let weights: Vec<&[f64]> = model.dofs().iter().map(|d| d.weights.as_slice()).collect();
+        let table = ForcingTable::new(&weights, basis.n_kernels(), basis.window_len())?;
         let filter = FilterConfig::default();
         let tc = filter.time_constant(spec.period)?;
         let goal = model
@@ -272,12 +304,12 @@ impl DampedRunner {
             .map(|(d, shift)| ParameterFilter::new(d.goal + shift, tc))
             .collect::<std::result::Result<_, _>>()?;
         let mut runner = Self {
-            n_kernels,
-            weights: model
-                .dofs()
-                .iter()
-                .flat_map(|d| d.weights.iter().copied())
-                .collect(),
+            features: Features {
+                psi: vec![0.0; basis.window_len()],
+                dots: vec![0.0; n_dofs],
+                table,
+                basis,
+            },
             amplitude: model.dofs().iter().map(|d| d.amplitude).collect(),
             system: DampedSystem::new(model.config().alpha, model.config().beta)?,
             integrator: spec.integrator,
@@ -298,8 +330,7 @@ impl DampedRunner {
             forcing: vec![0.0; n_dofs],
             forcing_half: vec![0.0; n_dofs],
             forcing_end: vec![0.0; n_dofs],
-            psi: vec![0.0; n_kernels],
-            basis,
+
             t: 0.0,
         };
         runner.refresh()?;
@@ -328,28 +359,29 @@ impl DampedRunner {
         let tau = self.oscillator.tau();
         if self.integrator == Integrator::Rk4 {
             let phi = self.oscillator.phase();
-            Self::forcing_at(
-                &self.basis,
-                &mut self.psi,
-                &self.weights,
-                self.n_kernels,
-                &self.amplitude,
-                self.scale.value(),
+            let scale = self.scale.value();
+            self.features.forcing_into(
                 phi + 0.5 * dt / tau,
+                scale,
+                &self.amplitude,
                 &mut self.forcing_half,
             )?;
-            Self::forcing_at(
-                &self.basis,
-                &mut self.psi,
-                &self.weights,
-                self.n_kernels,
-                &self.amplitude,
-                self.scale.value(),
+            self.features.forcing_into(
                 phi + dt / tau,
+                scale,
+                &self.amplitude,
                 &mut self.forcing_end,
             )?;
         }
-        for d in 0..self.y.len() {
+        if self.integrator == Integrator::SemiImplicitEuler {
+            // Semi-implicit Euler needs only the acceleration at the current
+            // state, which `refresh` left in `a`: `v += a dt; y += v dt`.
+            for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+                *v += a * dt;
+                *y += *v * dt;
+            }
+        }
+        for d in (0..self.y.len()).filter(|_| self.integrator == Integrator::Rk4) {
             let (g, gd) = self.goal_at(d);
             let (f0, fh, f1) = (self.forcing[d], self.forcing_half[d], self.forcing_end[d]);
             let system = self.system;
@@ -371,11 +403,11 @@ impl DampedRunner {
             self.v[d] = state.v;
         }
         self.oscillator.step(dt)?;
-        let period = self.period.step(dt)?;
+        let period = step_unless_settled(&mut self.period, dt)?;
         if period.to_bits() != self.oscillator.period().to_bits() {
             self.oscillator.set_period(period)?;
         }
-        self.scale.step(dt)?;
+        step_unless_settled(&mut self.scale, dt)?;
         let unwrapped = self.oscillator.unwrapped_phase();
         let cycles = (unwrapped / std::f64::consts::TAU).floor();
         for d in 0..self.goal.len() {
@@ -394,7 +426,7 @@ impl DampedRunner {
                 let target = self.base_goal[d] + self.shift[d] + self.per_cycle[d] * cycles;
                 self.goal[d].set_target(target)?;
             }
-            self.goal[d].step(dt)?;
+            step_unless_settled(&mut self.goal[d], dt)?;
         }
         self.t += dt;
         self.refresh()?;
@@ -446,14 +478,10 @@ impl DampedRunner {
 
     /// Recomputes the forcing term and accelerations at the current state.
     fn refresh(&mut self) -> Result<()> {
-        Self::forcing_at(
-            &self.basis,
-            &mut self.psi,
-            &self.weights,
-            self.n_kernels,
-            &self.amplitude,
-            self.scale.value(),
+        self.features.forcing_into(
             self.oscillator.phase(),
+            self.scale.value(),
+            &self.amplitude,
             &mut self.forcing,
         )?;
         let tau = self.oscillator.tau();
@@ -469,23 +497,14 @@ impl DampedRunner {
         }
         Ok(())
     }
+}
 
-    #[allow(clippy::too_many_arguments)]
-    fn forcing_at(
-        basis: &VonMisesBasis,
-        psi: &mut [f64],
-        weights: &[f64],
-        n_kernels: usize,
-        amplitude: &[f64],
-        scale: f64,
-        phi: f64,
-        out: &mut [f64],
-    ) -> Result<()> {
-        basis.normalized_into(phi, psi)?;
-        for (d, o) in out.iter_mut().enumerate() {
-            let w = &weights[d * n_kernels..(d + 1) * n_kernels];
-            *o = cyclic_dynamics::forcing_unchecked(w, psi, scale * amplitude[d]);
-        }
-        Ok(())
+/// Steps `filter` by `dt` (validated by the caller) unless it is settled
+/// (a step would not change it); returns its value.
+fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
+    if filter.is_settled() {
+        Ok(filter.value())
+    } else {
+        Ok(filter.step(dt)?)
     }
 }

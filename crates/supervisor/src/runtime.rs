@@ -1,12 +1,21 @@
 //! The switching runtime: one [`Supervisor::step`] per control tick,
 //! allocation-free.
+//!
+//! Per step the von Mises features are evaluated once, for all DOFs, over the
+//! window of kernels around the phase (`VonMisesBasis::window_into`: every
+//! kernel left out is below `f64::EPSILON` of the normalised sum, so the
+//! forcing terms are within $2 (N - L)\,\varepsilon\, K A \max_i |w_i|$ of the
+//! full sum), and one pass over a kernel-major [`ForcingTable`] gives every
+//! DOF's $\sum_i w_i \bar\psi_i$. Semi-implicit Euler reuses the
+//! acceleration computed at the end of the previous step; settled parameter
+//! filters are not stepped.
 
 use std::f64::consts::TAU;
 
 use cyclic_basis::{GaussianBasis, VonMisesBasis};
 use cyclic_dynamics::{
-    DampedSystem, DofState, FilterConfig, Integrator, ParameterFilter, PhaseOscillator,
-    forcing_unchecked, smoothstep,
+    DampedSystem, DofState, FilterConfig, ForcingTable, Integrator, ParameterFilter,
+    PhaseOscillator, smoothstep,
 };
 
 use crate::{
@@ -50,20 +59,23 @@ impl Undamped {
         })
     }
 
-    /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8), using the
-    /// front of `scratch` for the features.
+    /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8) over the
+    /// basis' feature window (`GaussianBasis::window_into`), using the front
+    /// of `scratch` for the features.
     fn forcing(&self, s: f64, scale: f64, scratch: &mut [f64]) -> Result<f64> {
-        let n = self.weights.len();
+        let n = self.basis.window_len();
         let found = scratch.len();
         let psi = scratch
             .get_mut(..n)
             .ok_or(cyclic_basis::Error::BufferLength { found, expected: n })?;
-        self.basis.normalized_into(s, psi)?;
-        Ok(forcing_unchecked(
-            &self.weights,
-            psi,
-            scale * self.amplitude,
-        ))
+        let first = self.basis.window_into(s, psi)?;
+        let weights = self.weights.get(first..first + n).unwrap_or(&[]);
+        let (mut dot, mut sum) = (0.0, 0.0);
+        for (w, &p) in weights.iter().zip(psi.iter()) {
+            dot += w * p;
+            sum += p;
+        }
+        Ok(scale * self.amplitude * (dot / sum))
     }
 }
 
@@ -101,6 +113,8 @@ struct Instant {
     clock: f64,
     /// Period `T` (s).
     period: f64,
+    /// Time constant `tau = T / (2 pi)` (s).
+    tau: f64,
     /// Amplitude scale `K`.
     scale: f64,
 }
@@ -141,7 +155,6 @@ struct Context {
 #[derive(Debug, Clone)]
 struct Dof {
     startup: Undamped,
-    weights: Vec<f64>,
     /// Current damped goal, goal advance per stroke and amplitude (after the
     /// transitions passed so far).
     goal: f64,
@@ -173,15 +186,24 @@ impl Dof {
     /// the peak-level goal, moved so that an amplitude scale keeps the stroke's
     /// mid-level, translating with the canonical phase, shifted by `D`.
     fn damped_goal(&self, at: &Instant, ctx: &Context) -> f64 {
+        // A goal that does not translate skips the division (the term is 0).
+        let translation = if self.goal_per_cycle == 0.0 {
+            0.0
+        } else {
+            self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
+        };
         self.goal
             + (self.damped_scale(at, ctx) - 1.0) * self.amplitude
-            + self.goal_per_cycle * (at.phase - ctx.handover_phase) / TAU
+            + translation
             + self.shift.value()
     }
 
     /// The damped system's amplitude factor `K kappa(t)`, with the hand-over
     /// factor `kappa(t) = 1 + (kappa_0 - 1) (1 - smoothstep((t - t_0) / (b T)))`.
     fn damped_scale(&self, at: &Instant, ctx: &Context) -> f64 {
+        if self.handover_scale == 1.0 {
+            return at.scale;
+        }
         let length = ctx.blend_periods * at.period;
         let fade = 1.0 - smoothstep((at.t - self.handover_start) / length);
         at.scale * (1.0 + (self.handover_scale - 1.0) * fade)
@@ -201,16 +223,14 @@ impl Dof {
     }
 
     fn goal_velocity(&self, period: f64) -> f64 {
-        self.goal_per_cycle / period
+        if self.goal_per_cycle == 0.0 {
+            0.0
+        } else {
+            self.goal_per_cycle / period
+        }
     }
 
-    fn drive(
-        &self,
-        at: &Instant,
-        ctx: &Context,
-        psi: &[f64],
-        scratch: &mut [f64],
-    ) -> Result<Drive> {
+    fn drive(&self, at: &Instant, ctx: &Context, dot: f64, scratch: &mut [f64]) -> Result<Drive> {
         let damped = Kind::Damped(ctx.system);
         let shift = self.shift.value();
         let undamped = |system: &Undamped, s: f64, scratch: &mut [f64]| -> Result<Drive> {
@@ -221,13 +241,8 @@ impl Dof {
                 f: system.forcing(s, at.scale, scratch)?,
             })
         };
-        let f_damped = || {
-            forcing_unchecked(
-                &self.weights,
-                psi,
-                self.damped_scale(at, ctx) * self.amplitude,
-            )
-        };
+        // `dot` = sum_i w_i psi_i / sum_j psi_j of the damped weights (eq. 4).
+        let f_damped = || self.damped_scale(at, ctx) * self.amplitude * dot;
         match self.active {
             ActiveSystem::Startup => undamped(&self.startup, at.clock, scratch),
             ActiveSystem::Transition(i) if i < self.transitions.len() => {
@@ -255,6 +270,9 @@ impl Dof {
     /// The hand-over offset at `at`, faded by `1 - smoothstep` over
     /// `blend_periods * T`.
     fn offset_at(&self, at: &Instant, ctx: &Context) -> f64 {
+        if self.offset == 0.0 {
+            return 0.0;
+        }
         let length = ctx.blend_periods * at.period;
         self.offset * (1.0 - smoothstep((at.t - self.offset_start) / length))
     }
@@ -266,12 +284,12 @@ impl Dof {
         state: DofState,
         at: &Instant,
         ctx: &Context,
-        psi: &[f64],
+        dot: f64,
         scratch: &mut [f64],
     ) -> Result<f64> {
-        let d = self.drive(at, ctx, psi, scratch)?;
+        let d = self.drive(at, ctx, dot, scratch)?;
         self.current = Some(d);
-        let tau = at.period / TAU;
+        let tau = at.tau;
         Ok(d.kind.acceleration(
             state,
             d.goal + self.offset_at(at, ctx),
@@ -289,11 +307,11 @@ impl Dof {
         a: f64,
         at: &Instant,
         ctx: &Context,
-        psi: &[f64],
+        dot: f64,
         scratch: &mut [f64],
     ) -> Result<()> {
-        let d = self.drive(at, ctx, psi, scratch)?;
-        let tau = at.period / TAU;
+        let d = self.drive(at, ctx, dot, scratch)?;
+        let tau = at.tau;
         self.offset = d
             .kind
             .matching_offset(state, a, d.goal, d.goal_vel, tau, d.f);
@@ -380,8 +398,13 @@ pub struct Supervisor {
     v: Vec<f64>,
     a: Vec<f64>,
     active: Vec<ActiveSystem>,
-    /// Von Mises features at the step's start, half and end phase.
+    /// The damped weights of every DOF, laid out for the feature window.
+    table: ForcingTable,
+    /// Von Mises feature windows at the step's start, half and end phase
+    /// (relative kernel values, [`VonMisesBasis::window_into`]).
     psi: [Vec<f64>; 3],
+    /// Per instant and DOF, `sum_i w_i psi_i / sum_j psi_j` of the damped weights.
+    dots: [Vec<f64>; 3],
     /// Gaussian features (longest undamped basis).
     gauss: Vec<f64>,
     events: EventLog,
@@ -472,7 +495,6 @@ impl Supervisor {
             let goal_per_cycle = finite(dp.damped.goal_per_cycle, "goal_per_cycle", Some(d))?;
             dofs.push(Dof {
                 startup,
-                weights: dp.damped.weights.clone(),
                 goal: finite(dp.damped.goal, "damped goal", Some(d))?,
                 goal_per_cycle,
                 amplitude: amplitude(dp.damped.amplitude, "damped amplitude", Some(d))?,
@@ -504,7 +526,13 @@ impl Supervisor {
             })
             .max()
             .unwrap_or(0);
-        let k = basis.n_kernels();
+        let weights: Vec<&[f64]> = plan
+            .dofs
+            .iter()
+            .map(|d| d.damped.weights.as_slice())
+            .collect();
+        let table = ForcingTable::new(&weights, basis.n_kernels(), basis.window_len())?;
+        let k = basis.window_len();
         let mut supervisor = Self {
             system,
             integrator: Integrator::default(),
@@ -529,7 +557,9 @@ impl Supervisor {
             v: start.iter().map(|s| s.v).collect(),
             a: vec![0.0; n],
             active: vec![ActiveSystem::Startup; n],
+            table,
             psi: [vec![0.0; k], vec![0.0; k], vec![0.0; k]],
+            dots: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             gauss: vec![0.0; gauss_len],
             basis,
             events: EventLog::with_capacity(capacity),
@@ -554,6 +584,7 @@ impl Supervisor {
             phase: self.oscillator.unwrapped_phase() + advance,
             clock: self.clock + advance,
             period: self.oscillator.period(),
+            tau: self.oscillator.period() / TAU,
             scale: self.scale.value(),
         }
     }
@@ -567,23 +598,34 @@ impl Supervisor {
         let dt = positive(dt, "dt")?;
         let rk4 = self.integrator == Integrator::Rk4;
         let half = 0.5 * dt;
-        let instants = [self.instant(0.0), self.instant(half), self.instant(dt)];
         if rk4 {
             let phi = self.oscillator.phase();
             let omega = self.oscillator.omega();
-            let [_, psi_half, psi_end] = &mut self.psi;
-            self.basis.normalized_into(phi + omega * half, psi_half)?;
-            self.basis.normalized_into(phi + omega * dt, psi_end)?;
+            self.features(1, phi + omega * half)?;
+            self.features(2, phi + omega * dt)?;
+        }
+        if !rk4 {
+            // Semi-implicit Euler needs only the acceleration at the current
+            // state and instant, which `refresh` (or a switch) already left in
+            // `a`: `v += a dt; y += v dt`, as `Integrator::SemiImplicitEuler`.
+            for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+                *v += a * dt;
+                *y += *v * dt;
+            }
         }
         let tau = self.oscillator.tau();
-        let evaluations = if rk4 { 3 } else { 1 };
-        for (d, dof) in self.dofs.iter().enumerate() {
+        let instants = if rk4 {
+            [self.instant(0.0), self.instant(half), self.instant(dt)]
+        } else {
+            [self.instant(0.0); 3]
+        };
+        for (d, dof) in self.dofs.iter().enumerate().filter(|_| rk4) {
             let mut drives = [None; 3];
-            for (k, slot) in drives.iter_mut().enumerate().take(evaluations) {
+            for (k, slot) in drives.iter_mut().enumerate() {
                 let at = &instants[k];
                 let drive = match (k, dof.current) {
                     (0, Some(drive)) => drive,
-                    _ => dof.drive(at, &self.ctx, &self.psi[k], &mut self.gauss)?,
+                    _ => dof.drive(at, &self.ctx, self.dots[k][d], &mut self.gauss)?,
                 };
                 *slot = Some((drive, dof.offset_at(at, &self.ctx)));
             }
@@ -608,27 +650,44 @@ impl Supervisor {
         self.oscillator.step(dt)?;
         self.clock += omega * dt;
         self.t += dt;
-        let period = self.period.step(dt)?;
+        let period = step_unless_settled(&mut self.period, dt)?;
         if period.to_bits() != self.oscillator.period().to_bits() {
             self.oscillator.set_period(period)?;
         }
-        self.scale.step(dt)?;
+        step_unless_settled(&mut self.scale, dt)?;
         for dof in &mut self.dofs {
-            dof.shift.step(dt)?;
+            step_unless_settled(&mut dof.shift, dt)?;
+            // A finished fade stays finished (also if the period grows later).
+            if dof.offset != 0.0 && self.t - dof.offset_start >= self.ctx.blend_periods * period {
+                dof.offset = 0.0;
+            }
+            if dof.handover_scale != 1.0
+                && self.t - dof.handover_start >= self.ctx.blend_periods * period
+            {
+                dof.handover_scale = 1.0;
+            }
         }
         self.refresh()?;
         self.supervise(dt)
     }
 
+    /// The feature window at phase `phi` into `psi[k]` and every DOF's
+    /// normalised weighted sum into `dots[k]`.
+    fn features(&mut self, k: usize, phi: f64) -> Result<()> {
+        let psi = &mut self.psi[k];
+        let first = self.basis.window_into(phi, psi)?;
+        self.table.weighted_into(first, psi, &mut self.dots[k])?;
+        Ok(())
+    }
+
     /// Recomputes the features at the current phase and every acceleration.
     fn refresh(&mut self) -> Result<()> {
-        let [psi, _, _] = &mut self.psi;
-        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        self.features(0, self.oscillator.phase())?;
         let at = self.instant(0.0);
         for (d, dof) in self.dofs.iter_mut().enumerate() {
             let state = DofState::new(self.y[d], self.v[d]);
             self.a[d] =
-                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+                dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -653,10 +712,10 @@ impl Supervisor {
         let ending = self.ctx.ending.is_some();
         let mut phase_jump = None;
         for (d, dof) in self.dofs.iter_mut().enumerate() {
-            let detrended = self.v[d] - dof.goal_velocity(at.period);
-            let threshold = dof.onset_threshold(&self.config, &at);
             let extremum = match dof.active {
                 ActiveSystem::Startup | ActiveSystem::Transition(_) => {
+                    let detrended = self.v[d] - dof.goal_velocity(at.period);
+                    let threshold = dof.onset_threshold(&self.config, &at);
                     dof.detector.update(detrended, threshold)
                 }
                 _ => None,
@@ -705,8 +764,7 @@ impl Supervisor {
     /// of the DOFs that run on it and do not switch now.
     fn jump_phase(&mut self, target: f64) -> Result<()> {
         self.oscillator.set_unwrapped_phase(target)?;
-        let [psi, _, _] = &mut self.psi;
-        self.basis.normalized_into(self.oscillator.phase(), psi)?;
+        self.features(0, self.oscillator.phase())?;
         let at = self.instant(0.0);
         for (d, dof) in self.dofs.iter_mut().enumerate() {
             if dof.active != ActiveSystem::Startup && dof.pending.is_none() {
@@ -716,13 +774,13 @@ impl Supervisor {
                     self.a[d],
                     &at,
                     &self.ctx,
-                    &self.psi[0],
+                    self.dots[0][d],
                     &mut self.gauss,
                 )?;
             }
             let state = DofState::new(self.y[d], self.v[d]);
             self.a[d] =
-                dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+                dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         }
         Ok(())
     }
@@ -755,11 +813,11 @@ impl Supervisor {
             a_before,
             &at,
             &self.ctx,
-            &self.psi[0],
+            self.dots[0][d],
             &mut self.gauss,
         )?;
         let a_after =
-            dof.current_acceleration(state, &at, &self.ctx, &self.psi[0], &mut self.gauss)?;
+            dof.current_acceleration(state, &at, &self.ctx, self.dots[0][d], &mut self.gauss)?;
         self.a[d] = a_after;
         self.active[d] = to;
         self.events.push(Event {
@@ -910,6 +968,16 @@ impl Supervisor {
     /// The damped system (gains `alpha`, `beta`).
     pub fn system(&self) -> DampedSystem {
         self.system
+    }
+}
+
+/// Steps `filter` by `dt` (validated by the caller) unless it is settled;
+/// returns its value.
+fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
+    if filter.is_settled() {
+        Ok(filter.value())
+    } else {
+        Ok(filter.step(dt)?)
     }
 }
 
