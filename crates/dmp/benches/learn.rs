@@ -1,21 +1,87 @@
-//! Learning benchmark: the 7 painting demonstrations, 3 DOFs, 50 kernels,
-//! everything included (analysis, phase, targets, regression).
+//! Learning benchmarks: `Learner::fit` on the 7 painting demonstrations (3
+//! DOFs, 50 kernels, everything included: analysis, phase, targets, start-up
+//! and damped systems, regression), its scaling with the number of samples
+//! and DOFs, and learning several skills at once on 1 and 2 threads.
 
 mod common;
 
 use std::hint::black_box;
+use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
+use cyclic_dmp::signal::Trajectory;
 use cyclic_dmp::{Learner, LearnerConfig};
+
+fn learner() -> Learner {
+    Learner::new(LearnerConfig::default()).expect("default config")
+}
 
 fn fit(c: &mut Criterion) {
     let demos = common::painting();
-    let learner = Learner::new(LearnerConfig::default()).expect("default config");
+    let learner = learner();
     c.bench_with_input(BenchmarkId::new("fit", "painting"), &demos, |b, demos| {
         b.iter(|| learner.fit(black_box(demos)).expect("fit"));
     });
 }
 
-criterion_group!(benches, fit);
+fn fit_scaling(c: &mut Criterion) {
+    let demos = common::painting();
+    let learner = learner();
+    let mut group = c.benchmark_group("fit_scaling");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(3));
+    for repeat in [1usize, 10, 100] {
+        let set: Vec<Trajectory> = (0..repeat).flat_map(|_| demos.iter().cloned()).collect();
+        group.bench_with_input(
+            BenchmarkId::new("samples", format!("{repeat}x")),
+            &set,
+            |b, set| b.iter(|| learner.fit(black_box(set)).expect("fit")),
+        );
+    }
+    let one: Vec<Trajectory> = demos.iter().map(|d| d.select(&["y"]).expect("y")).collect();
+    let seven: Vec<Trajectory> = demos.iter().map(common::seven_columns).collect();
+    for (dofs, set) in [(1usize, &one), (3, &demos), (7, &seven)] {
+        group.bench_with_input(BenchmarkId::new("dofs", dofs), set, |b, set| {
+            b.iter(|| learner.fit(black_box(set)).expect("fit"));
+        });
+    }
+    group.finish();
+}
+
+fn fit_many(c: &mut Criterion) {
+    let demos = common::painting();
+    let learner = learner();
+    // Eight skills: the painting set rotated, so every skill differs.
+    let sets: Vec<Vec<Trajectory>> = (0..8)
+        .map(|k| {
+            (0..demos.len())
+                .map(|i| demos[(i + k) % demos.len()].clone())
+                .collect()
+        })
+        .collect();
+    let mut group = c.benchmark_group("fit_many");
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        group.bench_with_input(
+            BenchmarkId::new("8_skills", format!("{threads}_threads")),
+            &sets,
+            |b, sets| {
+                b.iter(|| {
+                    pool.install(|| {
+                        for model in learner.fit_many(black_box(sets)) {
+                            black_box(model.expect("fit"));
+                        }
+                    });
+                });
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, fit, fit_scaling, fit_many);
 criterion_main!(benches);

@@ -82,6 +82,16 @@ impl Learner {
         self.fit_analyzed(&set)
     }
 
+    /// Learns one model per demonstration set (several skills at once), in
+    /// parallel over the sets on the current rayon pool; the results come
+    /// back in input order and are bit-identical to calling [`Learner::fit`]
+    /// on each set, whatever the number of threads (every float reduction
+    /// stays inside one set's sequential fit).
+    pub fn fit_many(&self, sets: &[Vec<Trajectory>]) -> Vec<Result<Model>> {
+        use rayon::prelude::*;
+        sets.par_iter().map(|demos| self.fit(demos)).collect()
+    }
+
     /// Learns a model from an analysis made by [`Learner::analyze`].
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
         let n_dofs = set.names.len();
@@ -146,19 +156,45 @@ impl Learner {
             }
         }
         let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+        // The normalised features of the learning samples, evaluated once and
+        // shared with the switching plan's damped fit (whose samples are
+        // nearly all among them), when they fit in the regression's feature
+        // cache; LWR weighs raw activations and evaluates its own.
+        let n = self.basis.n_kernels();
+        let shared_rows = (self.cfg.regression.mode != cyclic_regression::Mode::Lwr
+            && total.saturating_mul(n).saturating_mul(8) <= cyclic_regression::FEATURE_CACHE_BYTES)
+            .then(|| feature_rows(&self.basis, &phases))
+            .transpose()?;
+        let mut offset = 0;
+        let shared = shared_rows
+            .as_deref()
+            .map(|rows| crate::switching::SharedFeatures {
+                rows,
+                windows: windows
+                    .iter()
+                    .map(|w| {
+                        let range = (w.start, w.end, offset);
+                        offset += w.end - w.start;
+                        range
+                    })
+                    .collect(),
+            });
         // The damped model and the switching plan are independent fits:
         // run them side by side (each is sequential inside, so the bits do
         // not depend on the number of threads).
         let (fits, plan) = rayon::join(
-            || {
-                cyclic_regression::fit_multi(
+            || match &shared_rows {
+                Some(rows) => {
+                    cyclic_regression::fit_multi_rows(n, rows, &target_refs, &self.cfg.regression)
+                }
+                None => cyclic_regression::fit_multi(
                     &self.basis,
                     &phases,
                     &target_refs,
                     &self.cfg.regression,
-                )
+                ),
             },
-            || crate::switching::learn_plan(set, &self.cfg, &lines, &all_changes),
+            || crate::switching::learn_plan(set, &self.cfg, &lines, &all_changes, shared.as_ref()),
         );
         let (fits, plan) = (fits?, plan?);
 
@@ -307,6 +343,19 @@ impl Learner {
     }
 }
 
+/// The normalised von Mises features of every phase, row-major
+/// (`phases.len() x N`).
+fn feature_rows(basis: &VonMisesBasis, phases: &[f64]) -> Result<Vec<f64>> {
+    let n = basis.n_kernels();
+    let mut rows = vec![0.0; phases.len() * n];
+    for (row, &phi) in rows.chunks_exact_mut(n).zip(phases) {
+        basis
+            .normalized_into(phi, row)
+            .map_err(cyclic_regression::Error::from)?;
+    }
+    Ok(rows)
+}
+
 /// How a coordinate's goal moves with the phase: `g(phi) = intercept +
 /// per_cycle * phi / (2 pi)`; for the per-cycle median, also the per-sample
 /// medians over the window.
@@ -399,8 +448,13 @@ fn baseline(a: &Analysis, w: &Window) -> f64 {
 fn amplitude_of(a: &Analysis, w: &Window) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
     let mut sorted = own.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    // The upper median, as a total-order sort would place it.
+    let median = if sorted.is_empty() {
+        0.0
+    } else {
+        let mid = sorted.len() / 2;
+        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
     if a.peaks.len() >= 2 && median.is_finite() && median > 0.0 {
         return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
@@ -445,10 +499,10 @@ fn median_dt(set: &SetAnalysis) -> f64 {
         .iter()
         .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
         .collect();
-    dt.sort_by(f64::total_cmp);
     // Time stamps written with a few decimals give steps like
     // 0.009999999999999787; keep 12 significant digits.
-    let raw = dt[dt.len() / 2];
+    let mid = dt.len() / 2;
+    let raw = *dt.select_nth_unstable_by(mid, f64::total_cmp).1;
     let scale = 10f64.powi(11 - raw.log10().floor() as i32);
     (raw * scale).round() / scale
 }
@@ -474,4 +528,62 @@ fn demo_summaries(set: &SetAnalysis) -> Vec<DemoSummary> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cyclic_signal::CsvOptions;
+
+    fn painting() -> Vec<Trajectory> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
+        (1..=7)
+            .map(|k| {
+                Trajectory::from_csv_path(
+                    dir.join(format!("demo_{k:02}.csv")),
+                    &CsvOptions::default(),
+                )
+                .unwrap()
+            })
+            .collect()
+    }
+
+    fn bytes(models: Vec<Result<Model>>) -> Vec<Vec<u8>> {
+        models
+            .into_iter()
+            .map(|m| rmp_serde::to_vec_named(&m.unwrap()).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn fit_many_has_the_same_bits_on_one_and_two_threads() {
+        let demos = painting();
+        // Three skills: subsets of the demonstrations, so each differs.
+        let sets: Vec<Vec<Trajectory>> = vec![
+            demos[..5].to_vec(),
+            demos[2..].to_vec(),
+            demos.iter().step_by(2).cloned().collect(),
+        ];
+        let learner = Learner::new(LearnerConfig::default()).unwrap();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| bytes(learner.fit_many(&sets)))
+        };
+        let one = run(1);
+        let two = run(2);
+        assert_eq!(one.len(), 3);
+        assert_eq!(one, two);
+        // In input order, and equal to fitting each set on its own.
+        let each = bytes(sets.iter().map(|s| learner.fit(s)).collect());
+        assert_eq!(one, each);
+        assert_ne!(one[0], one[1]);
+        // A failing set is its own error; the others still learn.
+        let out = learner.fit_many(&[Vec::new(), demos[..3].to_vec()]);
+        assert_eq!(out.len(), 2);
+        assert!(out[0].is_err());
+        assert!(out[1].is_ok());
+    }
 }

@@ -19,6 +19,7 @@ use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_regression::{Fit, RegressionConfig};
 use cyclic_signal::Analysis;
 use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan};
+use rayon::prelude::*;
 
 use crate::changes::{DemoChange, in_transition};
 use crate::config::LearnerConfig;
@@ -161,16 +162,19 @@ pub(crate) fn first_handover(v: &[f64], gd: f64, threshold: f64) -> Option<(usiz
     Some((j, if sign > 0.0 { Kind::Peak } else { Kind::Valley }))
 }
 
+/// The median, the mean of the two middle values for an even length (the
+/// values a total-order sort puts there), by selection in linear time.
 fn median(mut x: Vec<f64>) -> f64 {
-    if x.is_empty() {
+    let n = x.len();
+    if n == 0 {
         return f64::NAN;
     }
-    x.sort_by(f64::total_cmp);
-    let n = x.len();
+    let (lower, &mut mid, _) = x.select_nth_unstable_by(n / 2, f64::total_cmp);
     if n % 2 == 1 {
-        x[n / 2]
+        mid
     } else {
-        0.5 * (x[n / 2 - 1] + x[n / 2])
+        let below = lower.iter().copied().max_by(f64::total_cmp).unwrap_or(mid);
+        0.5 * (below + mid)
     }
 }
 
@@ -225,14 +229,24 @@ fn dof_demo<'a>(a: &'a Analysis, period: f64, onset_fraction: f64) -> DofDemo<'a
     }
 }
 
+/// Normalised von Mises features already evaluated by the learner:
+/// `windows[m] = (start, end, offset)` says that samples `start..end` of
+/// demonstration `m` have their row at `offset + j - start` of `rows`.
+pub(crate) struct SharedFeatures<'a> {
+    pub(crate) rows: &'a [f64],
+    pub(crate) windows: Vec<(usize, usize, usize)>,
+}
+
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
 /// through the peaks of translating DOFs, `changes[d]` the DOFs'
-/// baseline/amplitude changes ([`crate::changes::consistent_changes`]).
+/// baseline/amplitude changes ([`crate::changes::consistent_changes`]);
+/// `shared`, features the damped fit reuses (same bits as evaluating them).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
     changes: &[Vec<Vec<DemoChange>>],
+    shared: Option<&SharedFeatures<'_>>,
 ) -> Result<Plan> {
     let LearnerConfig {
         alpha,
@@ -273,6 +287,8 @@ pub(crate) fn learn_plan(
     // DOFs. For a translating coordinate the peak level is the line through
     // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
     let mut phases = Vec::new();
+    let n_kernels = von_mises.n_kernels();
+    let mut rows = Vec::new();
     let mut targets: Vec<Vec<f64>> = vec![Vec::new(); n_dofs];
     for m in 0..n_demos {
         let demo = &set.demos[m];
@@ -285,6 +301,19 @@ pub(crate) fn learn_plan(
             }
             let tau = r.period[j] / std::f64::consts::TAU;
             phases.push(demo.phase.phase[j]);
+            if let Some(sh) = shared {
+                let (lo, hi, offset) = sh.windows[m];
+                if (lo..hi).contains(&j) {
+                    let k = (offset + j - lo) * n_kernels;
+                    rows.extend_from_slice(&sh.rows[k..k + n_kernels]);
+                } else {
+                    let at = rows.len();
+                    rows.resize(at + n_kernels, 0.0);
+                    von_mises
+                        .normalized_into(demo.phase.phase[j], &mut rows[at..])
+                        .map_err(cyclic_regression::Error::from)?;
+                }
+            }
             for d in 0..n_dofs {
                 let dd = &per_dof[d][m];
                 // Around a change the envelopes interpolate across it; the
@@ -322,7 +351,10 @@ pub(crate) fn learn_plan(
         }
     }
     let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-    let damped_fits = cyclic_regression::fit_multi(&von_mises, &phases, &target_refs, regression)?;
+    let damped_fits = match shared {
+        Some(_) => cyclic_regression::fit_multi_rows(n_kernels, &rows, &target_refs, regression),
+        None => cyclic_regression::fit_multi(&von_mises, &phases, &target_refs, regression),
+    }?;
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
@@ -330,8 +362,10 @@ pub(crate) fn learn_plan(
         })
         .collect();
 
-    let mut dofs = Vec::with_capacity(n_dofs);
-    for (d, damped_fit) in damped_fits.into_iter().enumerate() {
+    // Per DOF (start-up fit, transitions) in parallel: each is sequential
+    // inside and the results are collected in DOF order, the first error
+    // in DOF order wins, so the bits do not depend on the number of threads.
+    let dof_plan = |(d, damped_fit): (usize, Fit)| -> Result<DofPlan> {
         let per_demo = &per_dof[d];
         let dof_lines = &lines[d];
         let changes = &changes[d];
@@ -354,7 +388,7 @@ pub(crate) fn learn_plan(
         let startup_fit: Fit =
             cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
         let translating = dof_lines.iter().all(Option::is_some);
-        dofs.push(DofPlan {
+        Ok(DofPlan {
             startup: UndampedPlan {
                 basis: cfg.startup_basis.clone(),
                 s_start: phi0,
@@ -394,8 +428,15 @@ pub(crate) fn learn_plan(
                     .iter()
                     .map(|p| p.a.position[p.a.position.len() - 1]),
             ),
-        });
-    }
+        })
+    };
+    let mut dofs = damped_fits
+        .into_par_iter()
+        .enumerate()
+        .map(dof_plan)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
     let handover_phase = mean(handover_phases.into_iter());
     // The plan's moving goal counts cycles from the hand-over phase.
     for dof in &mut dofs {

@@ -60,7 +60,14 @@ pub fn fit_multi<B: Basis + ?Sized>(
     if phases.is_empty() {
         return Err(Error::NoSamples);
     }
-    let cache = feature_cache(basis, phases)?;
+    let cache = match cfg.mode {
+        // LWR weighs the raw activations; it never uses the cache.
+        Mode::Lwr => None,
+        _ => feature_cache(basis, phases)?,
+    };
+    if let Some(rows) = &cache {
+        return fit_rows_checked(n, rows, targets, cfg);
+    }
     let mut psi = vec![0.0; n];
     let mut f = vec![0.0; m];
     let gather = |j: usize, f: &mut [f64]| {
@@ -68,18 +75,10 @@ pub fn fit_multi<B: Basis + ?Sized>(
             *fk = t[j];
         }
     };
-    let mut fits = match cfg.mode {
+    let fits = match cfg.mode {
         Mode::Batch => {
             let mut ne = NormalEquations::new(n, m)?;
-            match &cache {
-                Some(rows) => {
-                    for (j, row) in rows.chunks_exact(n).enumerate() {
-                        gather(j, &mut f);
-                        ne.add_sample(row, &f)?;
-                    }
-                }
-                None => ne.add_demo(basis, phases, targets)?,
-            }
+            ne.add_demo(basis, phases, targets)?;
             ne.solve(cfg)?
         }
         Mode::Lwr => {
@@ -99,38 +98,150 @@ pub fn fit_multi<B: Basis + ?Sized>(
                 .collect()
         }
         Mode::Rls => {
-            let mut rls = (0..m)
-                .map(|_| Rls::new(n, cfg))
-                .collect::<Result<Vec<_>>>()?;
+            let mut rls = new_rls(n, m, cfg)?;
             for (j, &x) in phases.iter().enumerate() {
-                let row = normalized(basis, cache.as_deref(), j, x, &mut psi)?;
+                basis.normalized_into(x, &mut psi)?;
+                for (r, t) in rls.iter_mut().zip(targets) {
+                    r.update(&psi, t[j])?;
+                }
+            }
+            rls_fits(&rls)?
+        }
+    };
+    finish(fits, targets, phases.len(), |j, psi| {
+        basis.normalized_into(phases[j], psi)?;
+        Ok(())
+    })
+}
+
+/// Fits several target sequences from normalised features the caller has
+/// evaluated: `rows` is row-major, `samples x n_kernels`, row $j$ holding
+/// $\bar\psi(x_j)$, and `targets[k][j]` the target of sample $j$ for
+/// right-hand side $k$. Batch and RLS give the same bits as [`fit_multi`]
+/// with a basis producing these rows (both accumulate the same values in the
+/// same order); evaluating the features once lets several fits over
+/// overlapping samples share them.
+///
+/// # Errors
+/// [`Error::EmptyDimension`] if `n_kernels` is zero or `targets` empty;
+/// [`Error::FeatureLength`] if `rows.len()` is not a multiple of
+/// `n_kernels`; [`Error::TargetLength`]; [`Error::NoSamples`];
+/// [`Error::NonFiniteFeature`] and [`Error::NonFiniteTarget`] naming the
+/// sample; [`Error::RowsWithoutActivations`] for [`Mode::Lwr`];
+/// [`Error::InvalidConfig`]; and the mode's own errors as in [`fit_multi`].
+pub fn fit_multi_rows(
+    n_kernels: usize,
+    rows: &[f64],
+    targets: &[&[f64]],
+    cfg: &RegressionConfig,
+) -> Result<Vec<Fit>> {
+    cfg.validate()?;
+    crate::fit::check_dims(n_kernels, targets.len())?;
+    if !rows.len().is_multiple_of(n_kernels) {
+        return Err(Error::FeatureLength {
+            found: rows.len() % n_kernels,
+            expected: n_kernels,
+        });
+    }
+    let samples = rows.len() / n_kernels;
+    if let Some(t) = targets.iter().find(|t| t.len() != samples) {
+        return Err(Error::TargetLength {
+            found: t.len(),
+            expected: samples,
+        });
+    }
+    if samples == 0 {
+        return Err(Error::NoSamples);
+    }
+    if let Some((k, &value)) = rows.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::NonFiniteFeature {
+            sample: k / n_kernels,
+            index: k % n_kernels,
+            value,
+        });
+    }
+    for (rhs, t) in targets.iter().enumerate() {
+        if let Some((sample, &value)) = t.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFiniteTarget { sample, rhs, value });
+        }
+    }
+    fit_rows_checked(n_kernels, rows, targets, cfg)
+}
+
+/// [`fit_multi_rows`] after the checks.
+fn fit_rows_checked(
+    n: usize,
+    rows: &[f64],
+    targets: &[&[f64]],
+    cfg: &RegressionConfig,
+) -> Result<Vec<Fit>> {
+    let m = targets.len();
+    let samples = rows.len() / n;
+    let fits = match cfg.mode {
+        Mode::Batch => {
+            let mut ne = NormalEquations::new(n, m)?;
+            let mut f = vec![0.0; m];
+            for (j, row) in rows.chunks_exact(n).enumerate() {
+                for (fk, t) in f.iter_mut().zip(targets) {
+                    *fk = t[j];
+                }
+                ne.add_sample(row, &f)?;
+            }
+            ne.solve(cfg)?
+        }
+        Mode::Lwr => return Err(Error::RowsWithoutActivations),
+        Mode::Rls => {
+            let mut rls = new_rls(n, m, cfg)?;
+            for (j, row) in rows.chunks_exact(n).enumerate() {
                 for (r, t) in rls.iter_mut().zip(targets) {
                     r.update(row, t[j])?;
                 }
             }
-            rls.iter()
-                .map(|r| {
-                    Ok(Fit {
-                        weights: r.weights().to_vec(),
-                        diagnostics: diagnostics(
-                            r.condition_estimate()?,
-                            r.samples(),
-                            1.0 / r.p0(),
-                        ),
-                    })
-                })
-                .collect::<Result<Vec<_>>>()?
+            rls_fits(&rls)?
         }
     };
+    finish(fits, targets, samples, |j, psi| {
+        psi.copy_from_slice(&rows[j * n..(j + 1) * n]);
+        Ok(())
+    })
+}
+
+fn new_rls(n: usize, m: usize, cfg: &RegressionConfig) -> Result<Vec<Rls>> {
+    (0..m).map(|_| Rls::new(n, cfg)).collect()
+}
+
+fn rls_fits(rls: &[Rls]) -> Result<Vec<Fit>> {
+    rls.iter()
+        .map(|r| {
+            Ok(Fit {
+                weights: r.weights().to_vec(),
+                diagnostics: diagnostics(r.condition_estimate()?, r.samples(), 1.0 / r.p0()),
+            })
+        })
+        .collect()
+}
+
+/// Checks the weights and fills in the exact residual diagnostics in a
+/// second pass over the samples; `features(j, psi)` writes the normalised
+/// features of sample `j` into `psi`.
+#[allow(clippy::needless_range_loop)] // `j` indexes every target slice
+fn finish(
+    mut fits: Vec<Fit>,
+    targets: &[&[f64]],
+    samples: usize,
+    mut features: impl FnMut(usize, &mut [f64]) -> Result<()>,
+) -> Result<Vec<Fit>> {
     crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
-    // Exact residuals: second pass.
+    let m = targets.len();
+    let n = fits.first().map_or(0, |f| f.weights.len());
+    let mut psi = vec![0.0; n];
     let mut stats = vec![TargetStats::default(); m];
     let mut sse = vec![0.0; m];
-    for (j, &x) in phases.iter().enumerate() {
-        let row = normalized(basis, cache.as_deref(), j, x, &mut psi)?;
+    for j in 0..samples {
+        features(j, &mut psi)?;
         for (k, fit) in fits.iter().enumerate() {
             let mut prediction = 0.0;
-            for (w, p) in fit.weights.iter().zip(row) {
+            for (w, p) in fit.weights.iter().zip(&psi) {
                 prediction += w * p;
             }
             let r = targets[k][j] - prediction;
@@ -159,25 +270,6 @@ fn feature_cache<B: Basis + ?Sized>(basis: &B, phases: &[f64]) -> Result<Option<
         basis.normalized_into(x, row)?;
     }
     Ok(Some(rows))
-}
-
-/// The normalised features of sample `j` (phase `x`): from the cache, or
-/// evaluated into `psi`.
-fn normalized<'a, B: Basis + ?Sized>(
-    basis: &B,
-    cache: Option<&'a [f64]>,
-    j: usize,
-    x: f64,
-    psi: &'a mut [f64],
-) -> Result<&'a [f64]> {
-    let n = psi.len();
-    match cache {
-        Some(rows) => Ok(&rows[j * n..(j + 1) * n]),
-        None => {
-            basis.normalized_into(x, psi)?;
-            Ok(psi)
-        }
-    }
 }
 
 /// Diagnostics whose residual fields the second pass fills in.

@@ -88,6 +88,10 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// [`crate::fit_multi_rows`] was asked for LWR, which weighs the raw
+    /// kernel activations, not the normalised features it is given.
+    #[error("LWR needs the raw kernel activations: fit it from a basis with `fit_multi`")]
+    RowsWithoutActivations,
     /// The symmetric eigenvalue solver did not converge.
     #[error("symmetric eigenvalue solver did not converge")]
     EigenNoConvergence,

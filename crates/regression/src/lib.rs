@@ -11,7 +11,9 @@
 //! - [`Lwr`]: locally weighted regression, one weighted mean per kernel;
 //! - [`Rls`]: recursive least squares with forgetting, allocation-free updates.
 //!
-//! [`fit`] and [`fit_multi`] do it all from a [`Basis`](cyclic_basis::Basis).
+//! [`fit`] and [`fit_multi`] do it all from a [`Basis`](cyclic_basis::Basis);
+//! [`fit_multi_rows`] from normalised features evaluated once by the caller
+//! (shared by several fits over overlapping samples).
 //!
 //! ```
 //! use cyclic_basis::{Basis, BasisConfig, VonMisesBasis};
@@ -35,7 +37,7 @@ mod rls;
 
 // The whole public surface, in one place.
 pub use crate::{
-    api::{FEATURE_CACHE_BYTES, fit, fit_multi},
+    api::{FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows},
     config::{Mode, RegressionConfig},
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},

@@ -1,7 +1,9 @@
 //! Known-answer tests of the three regression modes.
 
 use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
-use cyclic_regression::{Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi};
+use cyclic_regression::{
+    Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi, fit_multi_rows,
+};
 use faer::linalg::solvers::Solve;
 
 /// Drifting phase over about `cycles` turns: irregular spacing, like a demo.
@@ -667,6 +669,62 @@ fn feature_cache_limit_changes_no_bits() {
             "{samples} samples"
         );
     }
+}
+
+#[test]
+fn precomputed_rows_give_the_bits_of_the_basis_fit() {
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let xs = phases(3_000, 8.0);
+    let f1: Vec<f64> = xs.iter().map(|x| (2.0 * x).sin() + 0.3 * x.cos()).collect();
+    let f2: Vec<f64> = xs.iter().map(|x| 0.5 - (3.0 * x).cos()).collect();
+    let mut rows = vec![0.0; xs.len() * n];
+    for (row, &x) in rows.chunks_exact_mut(n).zip(&xs) {
+        basis.normalized_into(x, row).unwrap();
+    }
+    for mode in [Mode::Batch, Mode::Rls] {
+        let cfg = with_mode(mode);
+        let from_basis = fit_multi(&basis, &xs, &[&f1, &f2], &cfg).unwrap();
+        let from_rows = fit_multi_rows(n, &rows, &[&f1, &f2], &cfg).unwrap();
+        for (a, b) in from_basis.iter().zip(&from_rows) {
+            assert_eq!(bits(a), bits(b), "{mode:?}");
+            assert_eq!(a.diagnostics, b.diagnostics, "{mode:?}");
+        }
+        // And the fit is a real one: the smooth targets are well explained.
+        assert!(from_rows[0].diagnostics.r_squared > 0.999, "{mode:?}");
+    }
+    // Caller mistakes are errors.
+    let cfg = RegressionConfig::default();
+    assert!(matches!(
+        fit_multi_rows(n, &rows, &[&f1], &with_mode(Mode::Lwr)),
+        Err(Error::RowsWithoutActivations)
+    ));
+    assert!(matches!(
+        fit_multi_rows(n, &rows[..rows.len() - 1], &[&f1], &cfg),
+        Err(Error::FeatureLength { .. })
+    ));
+    assert!(matches!(
+        fit_multi_rows(n, &rows, &[&f1[1..]], &cfg),
+        Err(Error::TargetLength { .. })
+    ));
+    assert!(matches!(
+        fit_multi_rows(n, &[], &[&[]], &cfg),
+        Err(Error::NoSamples)
+    ));
+    assert!(matches!(
+        fit_multi_rows(0, &rows, &[&f1], &cfg),
+        Err(Error::EmptyDimension { .. })
+    ));
+    let mut bad = rows.clone();
+    bad[7 * n + 3] = f64::NAN;
+    assert!(matches!(
+        fit_multi_rows(n, &bad, &[&f1], &cfg),
+        Err(Error::NonFiniteFeature {
+            sample: 7,
+            index: 3,
+            ..
+        })
+    ));
 }
 
 proptest::proptest! {

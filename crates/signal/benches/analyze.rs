@@ -1,4 +1,5 @@
-//! `analyze` of the 7 painting demonstrations, 3 coordinates each.
+//! `analyze/painting`: analysis of the 7 painting demonstrations, 3
+//! coordinates each (and with the reference's rough period shared).
 
 use std::hint::black_box;
 
@@ -32,8 +33,8 @@ fn load() -> Vec<(Vec<f64>, [Vec<f64>; 3])> {
 fn bench(c: &mut Criterion) {
     let demos = load();
     let an = Analyzer::new(AnalysisConfig::default()).expect("default config");
-    let mut group = c.benchmark_group("painting");
-    group.bench_function(BenchmarkId::new("analyze", "7x3"), |b| {
+    let mut group = c.benchmark_group("analyze");
+    group.bench_function(BenchmarkId::from_parameter("painting"), |b| {
         b.iter(|| {
             for (t, xyz) in &demos {
                 for x in xyz {
@@ -42,7 +43,7 @@ fn bench(c: &mut Criterion) {
             }
         });
     });
-    group.bench_function(BenchmarkId::new("analyze_shared_period", "7x3"), |b| {
+    group.bench_function(BenchmarkId::from_parameter("painting_shared_period"), |b| {
         b.iter(|| {
             for (t, [x, y, z]) in &demos {
                 let reference = an.analyze(black_box(t), black_box(y)).expect("analysis");
