@@ -180,13 +180,7 @@ fn fit_rows_checked(
     let fits = match cfg.mode {
         Mode::Batch => {
             let mut ne = NormalEquations::new(n, m)?;
-            let mut f = vec![0.0; m];
-            for (j, row) in rows.chunks_exact(n).enumerate() {
-                for (fk, t) in f.iter_mut().zip(targets) {
-                    *fk = t[j];
-                }
-                ne.add_sample(row, &f)?;
-            }
+            ne.add_rows_checked(rows, targets)?;
             ne.solve(cfg)?
         }
         Mode::Lwr => return Err(Error::RowsWithoutActivations),

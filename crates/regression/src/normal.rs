@@ -2,7 +2,7 @@
 
 use cyclic_basis::Basis;
 use faer::{
-    Accum, Mat, Par,
+    Accum, ColRef, Mat, MatRef, Par,
     linalg::matmul::{
         matmul,
         triangular::{self, BlockStructure},
@@ -83,7 +83,19 @@ fn fold_block(
     if pending == 0 {
         return;
     }
-    let psi = block.subcols(0, pending);
+    fold(gram, rhs, block.subcols(0, pending), |k| {
+        block_targets.col(k).subrows(0, pending)
+    });
+}
+
+/// `gram += psi psi^T` (upper triangle), `rhs[:, k] += psi f_k`, with the
+/// features of a block of samples in the columns of `psi`.
+fn fold<'a>(
+    gram: &mut Mat<f64>,
+    rhs: &mut Mat<f64>,
+    psi: MatRef<'_, f64>,
+    targets: impl Fn(usize) -> ColRef<'a, f64>,
+) {
     triangular::matmul(
         gram.as_mut(),
         BlockStructure::TriangularUpper,
@@ -100,7 +112,7 @@ fn fold_block(
             rhs.as_mut().col_mut(k).as_mat_mut(),
             Accum::Add,
             psi,
-            block_targets.col(k).subrows(0, pending).as_mat(),
+            targets(k).as_mat(),
             1.0,
             Par::Seq,
         );
@@ -180,6 +192,39 @@ impl NormalEquations {
                 self.pending,
             );
             self.pending = 0;
+        }
+        Ok(())
+    }
+
+    /// Adds checked samples: `rows` row-major (`samples x N`, finite), and
+    /// `targets[k]` (finite, one per sample). Whole blocks are folded straight
+    /// from `rows` without copying them into the buffer; the block boundaries
+    /// and values are those of [`NormalEquations::add_sample`] one by one, so
+    /// the bits are the same.
+    pub(crate) fn add_rows_checked(&mut self, rows: &[f64], targets: &[&[f64]]) -> Result<()> {
+        let n = self.n;
+        let samples = rows.len() / n;
+        let mut start = 0;
+        while self.pending == 0 && start + Self::BLOCK <= samples {
+            let end = start + Self::BLOCK;
+            let psi = MatRef::from_column_major_slice(&rows[start * n..end * n], n, Self::BLOCK);
+            fold(&mut self.gram, &mut self.rhs, psi, |k| {
+                ColRef::from_slice(&targets[k][start..end])
+            });
+            for (s, t) in self.stats.iter_mut().zip(targets) {
+                for &f in &t[start..end] {
+                    s.add(f);
+                }
+            }
+            self.samples += Self::BLOCK;
+            start = end;
+        }
+        let mut f = vec![0.0; self.m];
+        for j in start..samples {
+            for (fk, t) in f.iter_mut().zip(targets) {
+                *fk = t[j];
+            }
+            self.add_sample(&rows[j * n..(j + 1) * n], &f)?;
         }
         Ok(())
     }
