@@ -16,34 +16,6 @@ use cyclic_dmp::{Model, ReproductionSpec, Runner, Scheme};
 
 use common::{learn, painting};
 
-fn column<'a>(d: &'a Trajectory, name: &str) -> &'a [f64] {
-    d.column_by_name(name).expect("painting column")
-}
-
-/// Seven coordinates from the painting columns: x, y, z and combinations.
-fn seven(d: &Trajectory) -> Trajectory {
-    let (x, y, z) = (column(d, "x"), column(d, "y"), column(d, "z"));
-    let combine = |f: fn(f64, f64, f64) -> f64| -> Vec<f64> {
-        (0..x.len()).map(|j| f(x[j], y[j], z[j])).collect()
-    };
-    let extra = [
-        combine(|x, y, _| y + x),
-        combine(|_, y, z| y - z),
-        combine(|_, y, _| 2.0 * y),
-        combine(|x, _, z| x + z),
-    ];
-    let columns: [(&str, &[f64]); 7] = [
-        ("x", x),
-        ("y", y),
-        ("z", z),
-        ("y_plus_x", &extra[0]),
-        ("y_minus_z", &extra[1]),
-        ("two_y", &extra[2]),
-        ("x_plus_z", &extra[3]),
-    ];
-    Trajectory::from_slices(d.source(), d.t(), &columns).expect("seven columns")
-}
-
 /// A spec for `scheme` with semi-implicit Euler and no end (`duration` unset).
 fn spec(scheme: Scheme) -> ReproductionSpec {
     ReproductionSpec {
@@ -86,7 +58,7 @@ fn bench_step(c: &mut Criterion, group: &str, model: &Model, name: &str, scheme:
 fn step(c: &mut Criterion) {
     let demos = painting();
     let one: Vec<Trajectory> = demos.iter().map(|d| d.select(&["y"]).expect("y")).collect();
-    let seven: Vec<Trajectory> = demos.iter().map(seven).collect();
+    let seven: Vec<Trajectory> = demos.iter().map(common::seven_columns).collect();
     let three = learn(&demos);
     for (name, set) in [("1dof", &one), ("3dof", &demos), ("7dof", &seven)] {
         let model = if name == "3dof" {
