@@ -169,8 +169,9 @@ struct Dof {
     /// Hand-over goal offset and the time its fade started.
     offset: f64,
     offset_start: f64,
-    /// Hand-over amplitude factor `kappa_0` and the time its fade started.
-    handover_scale: f64,
+    /// Hand-over amplitude factor less one, `kappa_0 - 1`, and the time its
+    /// fade started.
+    handover_excess: f64,
     handover_start: f64,
     /// Whether the switch decided this step is at a detected extremum (not
     /// the fallback): only there does the state mark the stroke's amplitude.
@@ -201,24 +202,24 @@ impl Dof {
     /// The damped system's amplitude factor `K kappa(t)`, with the hand-over
     /// factor `kappa(t) = 1 + (kappa_0 - 1) (1 - smoothstep((t - t_0) / (b T)))`.
     fn damped_scale(&self, at: &Instant, ctx: &Context) -> f64 {
-        if self.handover_scale == 1.0 {
+        if self.handover_excess == 0.0 {
             return at.scale;
         }
         let length = ctx.blend_periods * at.period;
         let fade = 1.0 - smoothstep((at.t - self.handover_start) / length);
-        at.scale * (1.0 + (self.handover_scale - 1.0) * fade)
+        at.scale * (1.0 + self.handover_excess * fade)
     }
 
     /// Starts the hand-over amplitude fade with `kappa_0 = |y - m| / (K A)`
     /// (`m` the stroke's mid-level, clamped to `[0, 2]`): the scaled limit
     /// cycle then passes through the extremum the start-up reached.
     fn start_handover_scale(&mut self, y: f64, at: &Instant, ctx: &Context) {
-        self.handover_scale = 1.0;
+        self.handover_excess = 0.0;
         self.handover_start = at.t;
         let full = at.scale * self.amplitude;
         if full > 0.0 {
             let mid = self.damped_goal(at, ctx) - full;
-            self.handover_scale = ((y - mid).abs() / full).clamp(0.0, 2.0);
+            self.handover_excess = ((y - mid).abs() / full).clamp(0.0, 2.0) - 1.0;
         }
     }
 
@@ -506,7 +507,7 @@ impl Supervisor {
                 pending: None,
                 offset: 0.0,
                 offset_start: 0.0,
-                handover_scale: 1.0,
+                handover_excess: 0.0,
                 handover_start: 0.0,
                 at_extremum: false,
                 detector: ExtremumDetector::new(s.v - goal_per_cycle / period),
@@ -661,10 +662,10 @@ impl Supervisor {
             if dof.offset != 0.0 && self.t - dof.offset_start >= self.ctx.blend_periods * period {
                 dof.offset = 0.0;
             }
-            if dof.handover_scale != 1.0
+            if dof.handover_excess != 0.0
                 && self.t - dof.handover_start >= self.ctx.blend_periods * period
             {
-                dof.handover_scale = 1.0;
+                dof.handover_excess = 0.0;
             }
         }
         self.refresh()?;
@@ -806,7 +807,7 @@ impl Supervisor {
         if to == ActiveSystem::Damped && dof.at_extremum {
             dof.start_handover_scale(state.y, &at, &self.ctx);
         } else {
-            dof.handover_scale = 1.0;
+            dof.handover_excess = 0.0;
         }
         dof.match_acceleration(
             state,
