@@ -26,7 +26,7 @@ pub enum Mode {
 /// |---|---|---|
 /// | `mode` | [`Mode::Batch`] | the solver |
 /// | `ridge` | `1e-12` | $\lambda = \text{ridge} \cdot \operatorname{tr}(G) / N$ (relative, dimensionless) |
-/// | `max_condition` | `1e7` | largest accepted 2-norm condition of $G + \lambda I$; above it $\lambda$ is raised |
+/// | `max_condition` | `3e5` | largest accepted 2-norm condition of $G + \lambda I$; above it $\lambda$ is raised |
 /// | `forgetting` | `1.0` | RLS forgetting factor in $(0, 1]$ (1: no forgetting) |
 /// | `p0` | `1e8` | RLS initial covariance $P_0 = p_0 I$ (in target units squared per feature squared) |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,11 +42,12 @@ pub struct RegressionConfig {
     /// solve. When $G$ is worse (phases that leave kernels unvisited), $\lambda$ is
     /// raised to the value that makes the condition exactly `max_condition` and the
     /// raised value is reported in [`FitDiagnostics::ridge_used`](crate::FitDiagnostics::ridge_used).
-    /// Default `1e7`: kernels that the phases of the demonstrations barely
+    /// Default `3e5`: kernels that the phases of the demonstrations barely
     /// visit (a protophase that races through part of the cycle) get weights
-    /// held near zero by the ridge instead of huge ones that the reproduction
-    /// would meet at those phases; well-posed fits (the painting set has
-    /// $\kappa \approx 10^5$) are untouched. Finite, $> 1$.
+    /// held near zero by the ridge instead of huge alternating ones that the
+    /// reproduction would meet at those phases; well-posed fits (50 kernels
+    /// uniformly visited have $\kappa \approx 1.3 \cdot 10^5$, the painting set
+    /// too) are untouched. Finite, $> 1$.
     pub max_condition: f64,
     /// RLS forgetting factor $\lambda_f \in (0, 1]$; old samples are down-weighted
     /// by $\lambda_f$ per new sample (memory about $1 / (1 - \lambda_f)$ samples).
@@ -63,7 +64,7 @@ impl Default for RegressionConfig {
         Self {
             mode: Mode::Batch,
             ridge: 1e-12,
-            max_condition: 1e7,
+            max_condition: 3e5,
             forgetting: 1.0,
             p0: 1e8,
         }

@@ -454,7 +454,9 @@ fn unvisited_kernels_trigger_the_documented_ridge_fallback() {
     assert!(fit.weights.iter().all(|w| w.is_finite()));
     assert!((d.condition_estimate / cfg.max_condition - 1.0).abs() < 1e-6);
     assert!(d.ridge_used > 0.0);
-    assert!(d.residual_rms < 1e-4, "{}", d.residual_rms);
+    // The ridge's bias on the visited range: 1.8e-4 for a unit sine at the
+    // default cap 3e5 (below 1e-4 at 1e7).
+    assert!(d.residual_rms < 3e-4, "{}", d.residual_rms);
     // Kernels on the far side of the circle get weights near 0.
     assert!(fit.weights[25].abs() < 1e-3, "{}", fit.weights[25]);
 }
