@@ -175,12 +175,12 @@ fn e4_on_the_gaitmap_heel_one_pass() {
     );
     assert!(line.rmse < median.rmse && line.max_acc < median.max_acc);
     // With switching the heel follows the walk stroke for stroke (the
-    // hand-over keeps the demonstration's stroke count), but the forcing
-    // term has a spike at phase 4.1 rad in the swing that the damped model
-    // has too (alternating weights at the regression's condition cap):
-    // measured rmse 0.13 m (1.43 m, a stroke behind, when the hand-over took
-    // the clock's branch and the fallback fired during the rest), max_acc
-    // 913 vs the walk's 31.
+    // hand-over keeps the demonstration's stroke count) without the damped
+    // start's transient. Measured: rmse 0.112 m (1.43 m, a stroke behind,
+    // when the hand-over took the clock's branch and the fallback fired
+    // during the rest), max_acc 279 vs the damped line's 349 (913 with the
+    // regression's condition cap at 1e7) and the walk's 31.
+    assert!(switching.max_acc < line.max_acc);
     assert!(switching.rmse < 2.0 * line.rmse);
 }
 
