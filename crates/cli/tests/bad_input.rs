@@ -290,6 +290,7 @@ fn bad_arguments_are_one_line() {
         ("--period", "fast", "--period"),
         ("--dt", "-0.01", "invalid dt -0.01"),
         ("--dt", "100", "must not exceed the duration"),
+        ("--dt", "0.2", "is stable only for dt below"),
         ("--duration", "nan", "invalid duration NaN"),
         ("--duration", "1e30", "too many samples"),
         ("--amplitude-scale", "-1", "amplitude scale"),

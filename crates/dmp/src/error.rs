@@ -115,6 +115,26 @@ pub enum Error {
         /// 0-based coordinate index.
         dof: usize,
     },
+    /// The time step is beyond the integrator's stability limit on the damped
+    /// system (eq. 2) at the requested period
+    /// ([`crate::max_stable_dt`]): the motion would blow up.
+    #[error(
+        "dt {dt} s is too large for period {period} s: with {integrator} the damped system (alpha {alpha}, beta {beta}) is stable only for dt below {max_dt:.4e} s; use a smaller dt or rk4"
+    )]
+    UnstableStep {
+        /// The time step asked for (s).
+        dt: f64,
+        /// The largest stable time step (s).
+        max_dt: f64,
+        /// The reproduction period (s).
+        period: f64,
+        /// The integrator's name.
+        integrator: &'static str,
+        /// The model's gains.
+        alpha: f64,
+        /// The model's gains.
+        beta: f64,
+    },
     /// A DOF index or name does not exist in the model.
     #[error("no coordinate {0} in the model")]
     UnknownDof(String),

@@ -64,6 +64,41 @@ impl Default for ReproductionSpec {
     }
 }
 
+/// The largest time step at which `integrator` is stable on the damped
+/// system (eq. 2), `tau^2 y'' = -alpha beta y - alpha tau y'`, at `period`
+/// (`tau = T / 2 pi`); a larger `dt` is [`Error::UnstableStep`].
+///
+/// Semi-implicit Euler maps `(y, v)` by a matrix with characteristic
+/// polynomial `l^2 - (2 - c h - k h^2) l + (1 - c h)`, `k = alpha beta /
+/// tau^2`, `c = alpha / tau`; by the Jury conditions it is stable iff
+/// `c h < 2` and `k h^2 + 2 c h < 4`, i.e.
+/// `h < tau min(2 / alpha, (sqrt(alpha^2 + 4 alpha beta) - alpha) / (alpha beta))`:
+/// `0.166 tau` (38 steps per period) for the defaults `alpha = 10`,
+/// `beta = 2.5`. RK4 is held to `|lambda| h <= 2.5` on the system's
+/// eigenvalues `lambda` (its stability region contains that disc's part in
+/// the left half-plane up to the imaginary axis, where it reaches 2.83):
+/// `0.5 tau` for the defaults. The undamped start-up system (`k = 1 /
+/// tau^2`, `c = 0`, stable for `h < 2 tau`) is never the tighter limit.
+#[must_use]
+pub fn max_stable_dt(integrator: Integrator, alpha: f64, beta: f64, period: f64) -> f64 {
+    let tau = period / std::f64::consts::TAU;
+    let ab = alpha * beta;
+    match integrator {
+        Integrator::Rk4 => {
+            // tau |lambda|: the larger real root when overdamped, else sqrt(alpha beta).
+            let disc = alpha * alpha - 4.0 * ab;
+            let magnitude = if disc >= 0.0 {
+                0.5 * (alpha + disc.sqrt())
+            } else {
+                ab.sqrt()
+            };
+            2.5 * tau / magnitude
+        }
+        // Semi-implicit Euler (and the tighter limit for any other).
+        _ => tau * (2.0 / alpha).min(((alpha * alpha + 4.0 * ab).sqrt() - alpha) / ab),
+    }
+}
+
 /// A [`ReproductionSpec`] with every default filled in and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct ResolvedSpec {
@@ -94,6 +129,21 @@ impl ReproductionSpec {
                 name: "dt",
                 value: dt,
                 reason: "must not exceed the duration",
+            });
+        }
+        let (alpha, beta) = (model.config().alpha, model.config().beta);
+        let max_dt = max_stable_dt(self.integrator, alpha, beta, period);
+        if dt >= max_dt {
+            return Err(Error::UnstableStep {
+                dt,
+                max_dt,
+                period,
+                integrator: match self.integrator {
+                    Integrator::Rk4 => "rk4",
+                    _ => "semi-implicit Euler",
+                },
+                alpha,
+                beta,
             });
         }
         if !(self.amplitude_scale.is_finite() && self.amplitude_scale >= 0.0) {
@@ -287,5 +337,58 @@ pub fn system_label(a: ActiveSystem) -> &'static str {
     match a {
         ActiveSystem::Startup | ActiveSystem::Transition(_) => "undamped",
         _ => "damped",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cyclic_dynamics::{DampedSystem, DofState, TransformationSystem};
+
+    /// Largest |y| after `steps` steps of the unforced damped system from y = 1.
+    fn excursion(integrator: Integrator, alpha: f64, beta: f64, period: f64, dt: f64) -> f64 {
+        let system = DampedSystem::new(alpha, beta).expect("gains");
+        let tau = period / std::f64::consts::TAU;
+        let mut state = DofState::new(1.0, 0.0);
+        for _ in 0..2_000 {
+            integrator
+                .step(&mut state, dt, |_, y, v| {
+                    system.acceleration(DofState::new(y, v), 0.0, 0.0, tau, 0.0)
+                })
+                .expect("positive dt");
+        }
+        state.y.abs()
+    }
+
+    #[test]
+    fn the_stability_limit_separates_decay_from_blow_up() {
+        for (alpha, beta) in [(10.0, 2.5), (25.0, 6.25), (10.0, 1.0), (4.0, 5.0)] {
+            let period = 2.0;
+            let limit = max_stable_dt(Integrator::SemiImplicitEuler, alpha, beta, period);
+            let below = excursion(
+                Integrator::SemiImplicitEuler,
+                alpha,
+                beta,
+                period,
+                0.98 * limit,
+            );
+            let above = excursion(
+                Integrator::SemiImplicitEuler,
+                alpha,
+                beta,
+                period,
+                1.02 * limit,
+            );
+            assert!(
+                below < 1.0 && above > 1e3,
+                "alpha {alpha} beta {beta}: {below} {above}"
+            );
+            // The bound for RK4 is inside its region: decay there.
+            let rk4 = max_stable_dt(Integrator::Rk4, alpha, beta, period);
+            assert!(excursion(Integrator::Rk4, alpha, beta, period, rk4) < 1.0);
+        }
+        // The defaults: 38 semi-implicit Euler steps per period at the least.
+        let limit = max_stable_dt(Integrator::SemiImplicitEuler, 10.0, 2.5, 1.0);
+        assert!((1.0 / limit - 37.9).abs() < 0.1, "{}", 1.0 / limit);
     }
 }

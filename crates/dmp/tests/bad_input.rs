@@ -847,8 +847,12 @@ proptest! {
                 prop_assert!(m.dofs()[0].weights.iter().all(|w| w.is_finite()));
                 prop_assert!(m.period().mean.is_finite() && m.period().mean > 0.0);
                 let spec = ReproductionSpec { duration: Some(5.0), dt: Some(DT), ..Default::default() };
-                let r = m.reproduce(&spec).unwrap();
-                prop_assert!(r.position[0].iter().all(|v| v.is_finite()));
+                match m.reproduce(&spec) {
+                    Ok(r) => prop_assert!(r.position[0].iter().all(|v| v.is_finite())),
+                    // Noise taken for a short period: refused up front, not diverged.
+                    Err(Error::UnstableStep { dt, max_dt, .. }) => prop_assert!(dt >= max_dt),
+                    Err(e) => prop_assert!(false, "{e}"),
+                }
             }
             Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
