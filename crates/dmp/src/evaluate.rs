@@ -216,9 +216,28 @@ fn reproduction_peaks(model: &Model, out: &Reproduction) -> Result<Vec<f64>> {
         .unwrap_or_default())
 }
 
-/// Neutral-phase rmse and whole-motion accelerations, for the coordinates
-/// `only` (all when `None`).
-fn neutral_arm(
+/// Coordinate `d` of every demonstration, with `peaks[m]` (none when
+/// `peaks` is shorter) as demonstration `m`'s neutral-phase anchors.
+fn demo_curves<'a>(set: &'a SetAnalysis, d: usize, peaks: &'a [Vec<f64>]) -> Vec<Aligned<'a>> {
+    set.demos
+        .iter()
+        .enumerate()
+        .map(|(m, demo)| Aligned {
+            t: &demo.t,
+            y: &demo.coordinates[d].position,
+            peaks: peaks.get(m).map_or(&[], Vec::as_slice),
+        })
+        .collect()
+}
+
+/// Neutral-phase rmse and whole-motion accelerations of the reproduction
+/// `out` of `model` (learned from `set`), for the coordinates `only` (all
+/// when `None`): the E1 and E4 arms.
+///
+/// # Errors
+/// [`crate::Error`] if the reproduction's reference coordinate cannot be
+/// put into a trajectory, or `model`'s config is invalid.
+pub fn neutral_arm(
     set: &SetAnalysis,
     model: &Model,
     out: &Reproduction,
@@ -233,16 +252,7 @@ fn neutral_arm(
         if only.is_some_and(|o| !o.contains(&d)) {
             continue;
         }
-        let aligned: Vec<Aligned<'_>> = set
-            .demos
-            .iter()
-            .zip(&demo_peaks)
-            .map(|(demo, peaks)| Aligned {
-                t: &demo.t,
-                y: &demo.coordinates[d].position,
-                peaks,
-            })
-            .collect();
+        let aligned = demo_curves(set, d, &demo_peaks);
         let rmse = rmse_neutral_phase(
             Aligned {
                 t: &out.t,
@@ -276,15 +286,7 @@ fn start_arm(set: &SetAnalysis, model: &Model, out: &Reproduction) -> Arm {
     let demo_periods = &model.period().per_demo;
     let mut arm = Arm::new();
     for (d, name) in set.names.iter().enumerate() {
-        let aligned: Vec<Aligned<'_>> = set
-            .demos
-            .iter()
-            .map(|demo| Aligned {
-                t: &demo.t,
-                y: &demo.coordinates[d].position,
-                peaks: &[],
-            })
-            .collect();
+        let aligned = demo_curves(set, d, &[]);
         let rmse = rmse_start_aligned(
             Aligned {
                 t: &out.t,

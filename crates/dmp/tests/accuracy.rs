@@ -8,7 +8,7 @@ mod common;
 use common::demos;
 
 use cyclic_dmp::dynamics::Integrator;
-use cyclic_dmp::metrics::{Aligned, rmse_neutral_phase};
+use cyclic_dmp::evaluate::neutral_arm;
 use cyclic_dmp::phase::PhaseMethod;
 use cyclic_dmp::signal::Trajectory;
 use cyclic_dmp::{Learner, LearnerConfig, Model, Reproduction, ReproductionSpec, SetAnalysis};
@@ -25,32 +25,7 @@ fn learn(demos: &[Trajectory], method: PhaseMethod, map: bool) -> (Model, SetAna
 /// RMSE of coordinate `d` against the demos' mean, aligned by neutral phase
 /// (the reproduction's own reference peaks vs each demo's).
 fn neutral_rmse(model: &Model, set: &SetAnalysis, out: &Reproduction, d: usize) -> f64 {
-    let learner = Learner::new(model.config().clone()).unwrap();
-    let r = set.reference;
-    let repro = Trajectory::from_slices("repro", &out.t, &[("y", &out.position[r])]).unwrap();
-    let repro_set = learner.analyze(&[repro]).unwrap();
-    let repro_peaks: Vec<f64> = repro_set.moving_peaks(0).iter().map(|e| e.t).collect();
-    let demo_peaks: Vec<Vec<f64>> = (0..set.demos.len())
-        .map(|m| set.moving_peaks(m).iter().map(|e| e.t).collect())
-        .collect();
-    let aligned: Vec<Aligned<'_>> = set
-        .demos
-        .iter()
-        .zip(&demo_peaks)
-        .map(|(demo, peaks)| Aligned {
-            t: &demo.t,
-            y: &demo.coordinates[d].position,
-            peaks,
-        })
-        .collect();
-    rmse_neutral_phase(
-        Aligned {
-            t: &out.t,
-            y: &out.position[d],
-            peaks: &repro_peaks,
-        },
-        &aligned,
-    )
+    neutral_arm(set, model, out, Some(&[d])).unwrap()[&set.names[d]].rmse
 }
 
 /// RMS of `y - (g + A cos(phase))` over the samples after `skip` periods:

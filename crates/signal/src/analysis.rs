@@ -344,45 +344,41 @@ impl Analyzer {
         let cyclic = !peaks.is_empty()
             && !valleys.is_empty()
             && period(t, &peaks, &valleys, &stretches, rough, &mut period_v);
-        if !cyclic {
-            if !lenient {
-                return Err(too_few);
-            }
-            return Ok(Analysis {
-                t: t.to_vec(),
-                rough_period: rough,
-                smoothing: sm.report,
-                position: sm.position,
-                velocity: sm.velocity,
-                acceleration: sm.acceleration,
-                midline: trend_v.clone(),
-                trend: trend_v,
-                periodicity: rho,
-                peaks: Vec::new(),
-                valleys: Vec::new(),
-                period: vec![rough; t.len()],
-                amplitude: amp_local,
-                stretches: Vec::new(),
-                change_threshold: c.change_threshold,
-            });
+        if !cyclic && !lenient {
+            return Err(too_few);
         }
-        let mut upper = Vec::new();
-        let mut lower = Vec::new();
-        envelope(t, &peaks, &mut upper);
-        envelope(t, &valleys, &mut lower);
-        // Envelopes extrapolated past the first or last extremum of a
-        // translating coordinate can cross; an amplitude is never negative.
-        let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
-        let amplitude: Vec<f64> = upper
-            .iter()
-            .zip(&lower)
-            .map(|(p, v)| (0.5 * (p - v)).max(floor))
-            .collect();
-        let midline: Vec<f64> = upper
-            .iter()
-            .zip(&lower)
-            .map(|(p, v)| 0.5 * (p + v))
-            .collect();
+        // A lenient analysis without cycles keeps its smoothed signals; its
+        // extrema, envelopes and stretches are empty, its period the rough one.
+        let (peaks, valleys, period, amplitude, midline, stretches) = if cyclic {
+            let mut upper = Vec::new();
+            let mut lower = Vec::new();
+            envelope(t, &peaks, &mut upper);
+            envelope(t, &valleys, &mut lower);
+            // Envelopes extrapolated past the first or last extremum of a
+            // translating coordinate can cross; an amplitude is never negative.
+            let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
+            let amplitude: Vec<f64> = upper
+                .iter()
+                .zip(&lower)
+                .map(|(p, v)| (0.5 * (p - v)).max(floor))
+                .collect();
+            let midline: Vec<f64> = upper
+                .iter()
+                .zip(&lower)
+                .map(|(p, v)| 0.5 * (p + v))
+                .collect();
+            (peaks, valleys, period_v, amplitude, midline, stretches)
+        } else {
+            let midline = trend_v.clone();
+            (
+                Vec::new(),
+                Vec::new(),
+                vec![rough; t.len()],
+                amp_local,
+                midline,
+                Vec::new(),
+            )
+        };
         Ok(Analysis {
             t: t.to_vec(),
             rough_period: rough,
@@ -394,7 +390,7 @@ impl Analyzer {
             periodicity: rho,
             peaks,
             valleys,
-            period: period_v,
+            period,
             amplitude,
             midline,
             stretches,

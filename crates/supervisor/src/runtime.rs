@@ -39,8 +39,6 @@ const SETTLE_TIME_CONSTANTS: f64 = 8.0;
 #[derive(Debug, Clone)]
 struct Undamped {
     basis: GaussianBasis,
-    /// End of the learned interval of `s` (the demonstrations' data end there).
-    s_end: f64,
     weights: Vec<f64>,
     goal: f64,
     amplitude: f64,
@@ -51,7 +49,6 @@ impl Undamped {
         let basis = GaussianBasis::new(plan.basis.clone(), plan.s_start, plan.s_end)?;
         check_weights(&plan.weights, basis.n_kernels(), dof, system)?;
         Ok(Self {
-            s_end: basis.interval().1,
             basis,
             weights: plan.weights.clone(),
             goal: finite(plan.goal, "undamped goal", Some(dof))?,
@@ -92,6 +89,14 @@ fn check_weights(weights: &[f64], expected: usize, dof: usize, system: ActiveSys
         finite(w, "weight", Some(dof))?;
     }
     Ok(())
+}
+
+/// A switch decided after a step; `at_extremum` is false for the phase-based
+/// fallback, whose state marks no extremum of the stroke.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    to: ActiveSystem,
+    at_extremum: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -165,7 +170,8 @@ struct Dof {
     final_position: f64,
     shift: ParameterFilter,
     active: ActiveSystem,
-    pending: Option<ActiveSystem>,
+    /// The switch decided at this step, applied once every DOF has decided.
+    pending: Option<Pending>,
     /// Hand-over goal offset and the time its fade started.
     offset: f64,
     offset_start: f64,
@@ -173,9 +179,6 @@ struct Dof {
     /// fade started.
     handover_excess: f64,
     handover_start: f64,
-    /// Whether the switch decided this step is at a detected extremum (not
-    /// the fallback): only there does the state mark the stroke's amplitude.
-    at_extremum: bool,
     detector: ExtremumDetector,
     /// The drive at the current instant (set with the current acceleration;
     /// reused by the next step's first evaluation).
@@ -509,7 +512,6 @@ impl Supervisor {
                 offset_start: 0.0,
                 handover_excess: 0.0,
                 handover_start: 0.0,
-                at_extremum: false,
                 detector: ExtremumDetector::new(s.v - goal_per_cycle / period),
                 current: None,
             });
@@ -721,8 +723,8 @@ impl Supervisor {
                 }
                 _ => None,
             };
-            dof.at_extremum = extremum.is_some();
-            dof.pending = match dof.active {
+            let at_extremum = extremum.is_some();
+            let to = match dof.active {
                 ActiveSystem::Ending => None,
                 _ if ending => Some(ActiveSystem::Ending),
                 ActiveSystem::Startup => {
@@ -735,7 +737,8 @@ impl Supervisor {
                         }
                         Some(ActiveSystem::Damped)
                     } else if at.t >= self.config.fallback_periods * at.period
-                        && at.clock >= dof.startup.s_end
+                        // Past the start-up's learned interval of `s`.
+                        && at.clock >= dof.startup.basis.interval().1
                     {
                         Some(ActiveSystem::Damped)
                     } else {
@@ -749,13 +752,14 @@ impl Supervisor {
                     .map(|_| ActiveSystem::Transition(dof.next_transition)),
                 ActiveSystem::Transition(_) => extremum.map(|_| ActiveSystem::Damped),
             };
+            dof.pending = to.map(|to| Pending { to, at_extremum });
         }
         if let Some(target) = phase_jump {
             self.jump_phase(target)?;
         }
         for d in 0..self.dofs.len() {
-            if let Some(to) = self.dofs[d].pending.take() {
-                self.switch(d, to)?;
+            if let Some(p) = self.dofs[d].pending.take() {
+                self.switch(d, p.to, p.at_extremum)?;
             }
         }
         Ok(())
@@ -787,7 +791,7 @@ impl Supervisor {
     }
 
     /// Switches DOF `d` to `to` with acceleration continuity and records the event.
-    fn switch(&mut self, d: usize, to: ActiveSystem) -> Result<()> {
+    fn switch(&mut self, d: usize, to: ActiveSystem, at_extremum: bool) -> Result<()> {
         let at = self.instant(0.0);
         let state = DofState::new(self.y[d], self.v[d]);
         let a_before = self.a[d];
@@ -804,7 +808,7 @@ impl Supervisor {
         }
         dof.active = to;
         dof.detector = ExtremumDetector::new(state.v - dof.goal_velocity(at.period));
-        if to == ActiveSystem::Damped && dof.at_extremum {
+        if to == ActiveSystem::Damped && at_extremum {
             dof.start_handover_scale(state.y, &at, &self.ctx);
         } else {
             dof.handover_excess = 0.0;
