@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 
 use clap::ValueEnum;
 
-use cyclic_dmp::{Model, ReproductionSpec, Scheme};
+use cyclic_dmp::{Model, ReproductionSpec, Scheme, Translation};
 
 use crate::common::{emit, write_file};
 
@@ -40,6 +40,11 @@ pub(crate) struct Args {
     /// a `NAME_system` column per coordinate); `damped`: eq. 2 alone.
     #[arg(long, value_enum, default_value_t = SchemeArg::Switching)]
     scheme: SchemeArg,
+    /// How a translating coordinate's moving goal advances at another period:
+    /// `stroke` keeps the demonstrations' advance per stroke (their stroke
+    /// spacing); `time` keeps their speed (time-linked).
+    #[arg(long, value_enum, default_value_t = TranslationArg::Stroke)]
+    translation: TranslationArg,
     /// Write every switch (time, phase, DOF, from, to, state) as JSON here.
     #[arg(long)]
     events: Option<PathBuf>,
@@ -52,6 +57,15 @@ pub(crate) enum SchemeArg {
     Switching,
     /// The damped system alone (Sections II-III).
     Damped,
+}
+
+/// How the moving goal advances.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(crate) enum TranslationArg {
+    /// The demonstrations' advance per stroke.
+    Stroke,
+    /// The demonstrations' speed.
+    Time,
 }
 
 pub(crate) fn run(args: &Args) -> Result<()> {
@@ -72,6 +86,10 @@ pub(crate) fn run(args: &Args) -> Result<()> {
         scheme: match args.scheme {
             SchemeArg::Switching => Scheme::Switching,
             SchemeArg::Damped => Scheme::Damped,
+        },
+        translation: match args.translation {
+            TranslationArg::Stroke => Translation::PerStroke,
+            TranslationArg::Time => Translation::PerSecond,
         },
         ..ReproductionSpec::default()
     };

@@ -41,7 +41,9 @@ pub use crate::{
         POOR_FIT_R_SQUARED, PeriodStats, Warning, write_atomically,
     },
     prepare::{DemoAnalysis, SetAnalysis, analyze_set},
-    reproduce::{MAX_SAMPLES, Reproduction, ReproductionSpec, max_stable_dt, system_label},
+    reproduce::{
+        MAX_SAMPLES, Reproduction, ReproductionSpec, Translation, max_stable_dt, system_label,
+    },
     runner::{Runner, Sample, Scheme},
     switching::SwitchingLearnConfig,
 };

@@ -26,6 +26,7 @@ pub const MAX_SAMPLES: usize = 1 << 22;
 /// | `start` | mean initial state of the demonstrations |
 /// | `integrator` | semi-implicit Euler |
 /// | `scheme` | the damped system alone ([`Scheme::Damped`]) |
+/// | `translation` | per stroke ([`Translation::PerStroke`]) |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReproductionSpec {
@@ -47,6 +48,25 @@ pub struct ReproductionSpec {
     pub integrator: Integrator,
     /// The damped system alone (default) or the switching supervisor.
     pub scheme: Scheme,
+    /// How the moving goal of a translating coordinate advances.
+    pub translation: Translation,
+}
+
+/// How the moving goal `g(phi) = a + s phi / (2 pi)` of a translating
+/// coordinate (DESIGN.md, "Translation") advances when the period differs
+/// from the demonstrations' mean `T_d`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Translation {
+    /// `s` per stroke: the stroke spacing of the demonstrations is kept, the
+    /// goal moves at `s / T` (DESIGN.md's choice).
+    #[default]
+    PerStroke,
+    /// Time-linked: the goal moves at the demonstrations' speed `s / T_d`
+    /// whatever the period, i.e. `s T / T_d` per stroke at the period `T` the
+    /// reproduction starts with (a period set while running keeps that
+    /// advance per stroke).
+    PerSecond,
 }
 
 impl Default for ReproductionSpec {
@@ -60,6 +80,7 @@ impl Default for ReproductionSpec {
             start: None,
             integrator: Integrator::default(),
             scheme: Scheme::default(),
+            translation: Translation::default(),
         }
     }
 }
@@ -111,6 +132,9 @@ pub(crate) struct ResolvedSpec {
     pub(crate) start_velocity: Vec<f64>,
     pub(crate) integrator: Integrator,
     pub(crate) scheme: Scheme,
+    /// Factor on every DOF's goal advance per stroke: 1 per stroke,
+    /// `T / T_d` time-linked ([`Translation`]).
+    pub(crate) per_cycle_scale: f64,
     /// When the switching scheme brings the motion to rest (s).
     pub(crate) end_at: Option<f64>,
 }
@@ -197,6 +221,10 @@ impl ReproductionSpec {
             start_velocity,
             integrator: self.integrator,
             scheme: self.scheme,
+            per_cycle_scale: match self.translation {
+                Translation::PerStroke => 1.0,
+                Translation::PerSecond => period / model.period().mean,
+            },
             end_at: self.duration.map(|_| duration),
         })
     }

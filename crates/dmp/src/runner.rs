@@ -76,14 +76,17 @@ impl Runner {
         let inner = match spec.scheme {
             Scheme::Damped => Inner::Damped(Box::new(DampedRunner::new(model, spec)?)),
             Scheme::Switching => {
-                let plan = model.plan();
+                let mut plan = model.plan().clone();
+                for dof in &mut plan.dofs {
+                    dof.damped.goal_per_cycle *= spec.per_cycle_scale;
+                }
                 let start: Vec<DofState> = spec
                     .start
                     .iter()
                     .zip(&spec.start_velocity)
                     .map(|(&y, &v)| DofState::new(y, v))
                     .collect();
-                let mut sup = Supervisor::new(plan, spec.period, &start, spec.end_at)?
+                let mut sup = Supervisor::new(&plan, spec.period, &start, spec.end_at)?
                     .with_integrator(spec.integrator);
                 sup.set_amplitude_scale(spec.amplitude_scale)?;
                 for (d, &shift) in spec.baseline_shift.iter().enumerate() {
@@ -319,7 +322,11 @@ impl DampedRunner {
             goal,
             base_goal: model.dofs().iter().map(|d| d.goal).collect(),
             shift: spec.baseline_shift.clone(),
-            per_cycle: model.dofs().iter().map(|d| d.goal_per_cycle).collect(),
+            per_cycle: model
+                .dofs()
+                .iter()
+                .map(|d| d.goal_per_cycle * spec.per_cycle_scale)
+                .collect(),
             steps: model.dofs().iter().map(|d| d.goal_steps).collect(),
             changes: model.dofs().iter().map(|d| d.changes.clone()).collect(),
             next_change: vec![0; n_dofs],

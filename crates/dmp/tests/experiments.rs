@@ -11,7 +11,7 @@ use std::path::Path;
 
 use cyclic_dmp::evaluate::evaluate;
 use cyclic_dmp::signal::{CsvOptions, Trajectory};
-use cyclic_dmp::{Learner, LearnerConfig, ReproductionSpec, Scheme};
+use cyclic_dmp::{Learner, LearnerConfig, ReproductionSpec, Scheme, Translation};
 
 /// E2: with switching, the first period's largest acceleration stays within
 /// `bound` x the demonstrations' own (DESIGN.md asks 1.5) and its start-aligned error is lower than
@@ -213,4 +213,44 @@ fn e3_no_acceleration_spike_at_a_baseline_change() {
             .e3
             .is_none()
     );
+}
+
+/// Translation at twice the period: per stroke keeps the stroke spacing
+/// (half the speed), time-linked keeps the demonstrations' 0.03 m/s, with
+/// either scheme.
+#[test]
+fn translation_per_stroke_or_time_linked_at_another_period() {
+    let model = Learner::new(LearnerConfig::default())
+        .unwrap()
+        .fit(&demos("synthetic/translation"))
+        .unwrap();
+    let x = model.dofs().iter().position(|d| d.name == "x").unwrap();
+    let period = 2.0 * model.period().mean;
+    // Least-squares slope of x over 8..30 s (past the start, before the ending).
+    let slope = |r: &cyclic_dmp::Reproduction| {
+        let pts: Vec<(f64, f64)> =
+            r.t.iter()
+                .zip(&r.position[x])
+                .filter(|(t, _)| (8.0..30.0).contains(*t))
+                .map(|(&t, &y)| (t, y))
+                .collect();
+        cyclic_dmp::signal::line_fit(pts.iter().copied()).1
+    };
+    for scheme in [Scheme::Damped, Scheme::Switching] {
+        for (translation, speed) in [
+            (Translation::PerStroke, 0.03 * model.period().mean / period),
+            (Translation::PerSecond, 0.03),
+        ] {
+            let spec = ReproductionSpec {
+                period: Some(period),
+                duration: Some(40.0),
+                scheme,
+                translation,
+                ..Default::default()
+            };
+            let s = slope(&model.reproduce(&spec).unwrap());
+            println!("{scheme:?} {translation:?}: {s:.5} m/s vs {speed:.5}");
+            assert!((s - speed).abs() < 0.05 * speed, "{s} vs {speed}");
+        }
+    }
 }
