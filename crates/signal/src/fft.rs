@@ -117,7 +117,7 @@ impl Autocorrelation {
         self.transform(n, false);
         let (pa, pb) = (&mut self.power_a, &mut self.power_b);
         for k in 0..n {
-            let m = (n - k) % n;
+            let m = if k == 0 { 0 } else { n - k };
             let (zr, zi, wr, wi) = (self.re[k], self.im[k], self.re[m], -self.im[m]);
             // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
             let (ar, ai) = (0.5 * (zr + wr), 0.5 * (zi + wi));
@@ -176,7 +176,9 @@ impl Autocorrelation {
             ci[0] = ai + bi;
             ci[1] = ai - bi;
         }
-        let sign = if inverse { 1.0 } else { -1.0 };
+        // The inverse transform is the forward one with real and imaginary
+        // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
+        let (re, im) = if inverse { (im, re) } else { (re, im) };
         let mut len = 4;
         while len <= n {
             let half = len / 2;
@@ -184,25 +186,35 @@ impl Autocorrelation {
             for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
                 let (ar, br) = cr.split_at_mut(half);
                 let (ai, bi) = ci.split_at_mut(half);
-                for (((((ar, br), ai), bi), &wr), &wi) in ar
-                    .iter_mut()
-                    .zip(br.iter_mut())
-                    .zip(ai.iter_mut())
-                    .zip(bi.iter_mut())
-                    .zip(tw_r)
-                    .zip(tw_i)
-                {
-                    let wi = sign * wi;
-                    let tr = *br * wr - *bi * wi;
-                    let ti = *br * wi + *bi * wr;
-                    *br = *ar - tr;
-                    *bi = *ai - ti;
-                    *ar += tr;
-                    *ai += ti;
-                }
+                butterflies(ar, br, ai, bi, tw_r, tw_i);
             }
             len <<= 1;
         }
+    }
+}
+
+/// One stage's butterflies on the halves `a`, `b` with twiddles
+/// `exp(-i angle) = wr - i wi` (all slices of one length, so the loop
+/// vectorises).
+fn butterflies(
+    ar: &mut [f64],
+    br: &mut [f64],
+    ai: &mut [f64],
+    bi: &mut [f64],
+    tw_r: &[f64],
+    tw_i: &[f64],
+) {
+    let half = ar.len();
+    let (br, ai, bi) = (&mut br[..half], &mut ai[..half], &mut bi[..half]);
+    let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
+    for k in 0..half {
+        let (wr, wi) = (tw_r[k], -tw_i[k]);
+        let tr = br[k] * wr - bi[k] * wi;
+        let ti = br[k] * wi + bi[k] * wr;
+        br[k] = ar[k] - tr;
+        bi[k] = ai[k] - ti;
+        ar[k] += tr;
+        ai[k] += ti;
     }
 }
 

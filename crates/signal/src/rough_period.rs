@@ -20,6 +20,8 @@
 //! pure cosine, from the few cycles in the smallest windows); the
 //! instantaneous period from the extrema is the precise one.
 
+use std::borrow::Cow;
+
 use crate::error::{Error, Result};
 use crate::fft::Autocorrelation;
 use crate::util::{is_uniform, median_in_place, resample_uniform};
@@ -41,19 +43,21 @@ pub(crate) fn rough_period(
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
-    let uniform = if is_uniform(t, dt) {
-        x.to_vec()
+    let uniform: Cow<'_, [f64]> = if is_uniform(t, dt) {
+        Cow::Borrowed(x)
     } else {
-        resample_uniform(t, x, dt)
+        Cow::Owned(resample_uniform(t, x, dt))
     };
     let factor = uniform.len().div_ceil(MAX_ACF_SAMPLES).max(1);
-    let y: Vec<f64> = if factor == 1 {
+    let y: Cow<'_, [f64]> = if factor == 1 {
         uniform
     } else {
-        uniform
-            .chunks_exact(factor)
-            .map(|c| c.iter().sum::<f64>() / factor as f64)
-            .collect()
+        Cow::Owned(
+            uniform
+                .chunks_exact(factor)
+                .map(|c| c.iter().sum::<f64>() / factor as f64)
+                .collect(),
+        )
     };
     let dt_eff = dt * factor as f64;
     let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -65,70 +69,83 @@ pub(crate) fn rough_period(
     if n < MIN_WINDOW {
         return Err(no_period);
     }
-    let mut estimates = Vec::new();
-    let mut acc = Vec::new();
-    let mut buf = Vec::new();
-    let mut scratch = Vec::new();
-    let mut sums = Vec::new();
-    let mut sums_b = Vec::new();
-    let mut fft = Autocorrelation::new(n);
+    // Every window of every level, prepared, one after another in `data`.
+    let mut data: Vec<f64> = Vec::with_capacity(2 * levels * n);
+    let mut windows: Vec<Window> = Vec::new();
+    let mut buf = Vec::with_capacity(n);
+    let mut scratch = Vec::with_capacity(n);
+    let mut n_levels = 0;
     for level in 0..levels {
         let w = n >> level;
         if w < MIN_WINDOW {
             break;
         }
-        let max_lag = w / 3;
-        acc.clear();
-        acc.resize(max_lag + 1, 0.0);
-        sums.clear();
-        sums.resize(max_lag + 1, 0.0);
-        sums_b.clear();
-        sums_b.resize(max_lag + 1, 0.0);
-        let mut count = 0usize;
-        let step = w;
-        let mut starts: Vec<usize> = (0..)
-            .map(|k| k * step)
-            .take_while(|&s| s + w <= n)
-            .collect();
-        if starts.last().is_some_and(|&s| s + w < n) {
-            starts.push(n - w);
-        }
-        // Windows go through the FFT in pairs (real and imaginary part).
-        let mut prepared: Vec<(Vec<f64>, f64)> = Vec::with_capacity(starts.len());
-        for &s in &starts {
+        n_levels = level + 1;
+        let full = n / w;
+        let starts = (0..full)
+            .map(|k| k * w)
+            .chain((full * w < n).then_some(n - w));
+        for s in starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
             let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
-                prepared.push((buf.clone(), energy));
+                windows.push(Window {
+                    level,
+                    offset: data.len(),
+                    energy,
+                });
+                data.extend_from_slice(&buf);
             }
         }
-        for pair in prepared.chunks(2) {
-            match pair {
-                [(a, ea), (b, eb)] => {
-                    fft.sums_pair(a, b, &mut sums, &mut sums_b);
-                    for (k, ((acc_k, sa), sb)) in acc.iter_mut().zip(&sums).zip(&sums_b).enumerate()
+    }
+    // Averaged autocorrelations per level: windows go through the FFT in
+    // pairs (real and imaginary part), consecutive windows together, so a
+    // level's odd window shares a transform with the next level's first.
+    let mut acc: Vec<Vec<f64>> = (0..n_levels).map(|l| vec![0.0; (n >> l) / 3 + 1]).collect();
+    let mut count = vec![0usize; n_levels];
+    let mut sums = vec![0.0; n / 3 + 1];
+    let mut sums_b = vec![0.0; n / 3 + 1];
+    let mut fft = Autocorrelation::new(n);
+    let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
+    for pair in windows.chunks(2) {
+        match pair {
+            [a, b] => {
+                let (la, lb) = (acc[a.level].len(), acc[b.level].len());
+                fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
+                if a.level == b.level {
+                    let w = n >> a.level;
+                    let (ea, eb) = (a.energy, b.energy);
+                    for (k, ((acc_k, sa), sb)) in
+                        acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
                     {
                         *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
                     }
+                } else {
+                    a.add(&mut acc[a.level], &sums, n);
+                    b.add(&mut acc[b.level], &sums_b, n);
                 }
-                [(a, ea)] => {
-                    fft.sums(a, &mut sums);
-                    for (k, (acc_k, sa)) in acc.iter_mut().zip(&sums).enumerate() {
-                        *acc_k += sa / ea / (w - k) as f64;
-                    }
-                }
-                _ => {}
+                count[a.level] += 1;
+                count[b.level] += 1;
             }
-            count += pair.len();
+            [a] => {
+                let la = acc[a.level].len();
+                fft.sums(slice(a), &mut sums[..la]);
+                a.add(&mut acc[a.level], &sums, n);
+                count[a.level] += 1;
+            }
+            _ => {}
         }
+    }
+    let mut estimates = Vec::with_capacity(n_levels);
+    for (acc, &count) in acc.iter_mut().zip(&count) {
         if count == 0 {
             continue;
         }
         for a in acc.iter_mut() {
             *a /= count as f64;
         }
-        if let Some(lag) = pick_lag(&acc, threshold) {
+        if let Some(lag) = pick_lag(acc, threshold) {
             estimates.push(lag * dt_eff);
         }
     }
@@ -136,6 +153,25 @@ pub(crate) fn rough_period(
         return Err(no_period);
     }
     Ok(median_in_place(&mut estimates))
+}
+
+/// A prepared window: its level (length `n >> level`), where it starts in
+/// the shared buffer, and its mean energy.
+struct Window {
+    level: usize,
+    offset: usize,
+    energy: f64,
+}
+
+impl Window {
+    /// Adds the window's normalised, unbiased autocorrelation (from the sums
+    /// `s_k`) to `acc`; `n` the length of level 0.
+    fn add(&self, acc: &mut [f64], sums: &[f64], n: usize) {
+        let w = n >> self.level;
+        for (k, (acc_k, sa)) in acc.iter_mut().zip(sums).enumerate() {
+            *acc_k += sa / self.energy / (w - k) as f64;
+        }
+    }
 }
 
 /// Copies `y` into `buf` with its least-squares line removed and clipped to
