@@ -172,6 +172,25 @@ const BLOCK: usize = 512;
 /// samples are computed side by side.
 fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mut Smoothed) {
     let n = x.len();
+    // Taps `j` (odd) and `j + 1` (even) per pass; an odd last tap is paired
+    // with itself at zero weight (adding `0 * s` changes nothing).
+    let passes: Vec<Pass> = (1..=half)
+        .step_by(2)
+        .map(|j| {
+            let jb = if j < half { j + 1 } else { j };
+            let wb = if j < half { 1.0 } else { 0.0 };
+            Pass {
+                ja: j,
+                jb,
+                a: [c[0][half + j], c[1][half + j], c[2][half + j]],
+                b: [
+                    wb * c[0][half + jb],
+                    wb * c[1][half + jb],
+                    wb * c[2][half + jb],
+                ],
+            }
+        })
+        .collect();
     // Partial sums over the even `j`; the odd ones accumulate in `out`.
     let mut even = [vec![0.0; BLOCK], vec![0.0; BLOCK], vec![0.0; BLOCK]];
     let mut from = half;
@@ -187,29 +206,45 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
             buf.fill(0.0);
         }
         let mid = &x[from..to];
-        // Taps `j` (odd) and `j + 1` (even) per pass; an odd last tap is
-        // paired with itself at zero weight (adding `0 * s` changes nothing).
-        for j in (1..=half).step_by(2) {
-            let jb = if j < half { j + 1 } else { j };
-            let wb = if j < half { 1.0 } else { 0.0 };
-            let (c0a, c1a, c2a) = (c[0][half + j], c[1][half + j], c[2][half + j]);
-            let (c0b, c1b, c2b) = (
-                wb * c[0][half + jb],
-                wb * c[1][half + jb],
-                wb * c[2][half + jb],
-            );
-            let (up_a, down_a) = (&x[from + j..to + j], &x[from - j..to - j]);
-            let (up_b, down_b) = (&x[from + jb..to + jb], &x[from - jb..to - jb]);
-            for i in 0..m {
-                let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
-                let sa = ua - xc + (da - xc);
-                let sb = ub - xc + (db - xc);
-                pos[i] += c0a * sa;
-                vel[i] += c1a * (ua - da);
-                acc[i] += c2a * sa;
-                pos_e[i] += c0b * sb;
-                vel_e[i] += c1b * (ub - db);
-                acc_e[i] += c2b * sb;
+        // Two passes per sweep over the block (each output still adds its
+        // terms in increasing `j`), so the partial sums are loaded and stored
+        // half as often.
+        for two in passes.chunks(2) {
+            let p = &two[0];
+            let (up_a, down_a) = (&x[from + p.ja..to + p.ja], &x[from - p.ja..to - p.ja]);
+            let (up_b, down_b) = (&x[from + p.jb..to + p.jb], &x[from - p.jb..to - p.jb]);
+            let (a, b) = (p.a, p.b);
+            if let [_, q] = two {
+                let (up_c, down_c) = (&x[from + q.ja..to + q.ja], &x[from - q.ja..to - q.ja]);
+                let (up_d, down_d) = (&x[from + q.jb..to + q.jb], &x[from - q.jb..to - q.jb]);
+                let (c, d) = (q.a, q.b);
+                for i in 0..m {
+                    let xc = mid[i];
+                    let (ua, da, ub, db) = (up_a[i], down_a[i], up_b[i], down_b[i]);
+                    let (uc, dc, ud, dd) = (up_c[i], down_c[i], up_d[i], down_d[i]);
+                    let sa = ua - xc + (da - xc);
+                    let sb = ub - xc + (db - xc);
+                    let sc = uc - xc + (dc - xc);
+                    let sd = ud - xc + (dd - xc);
+                    pos[i] = pos[i] + a[0] * sa + c[0] * sc;
+                    vel[i] = vel[i] + a[1] * (ua - da) + c[1] * (uc - dc);
+                    acc[i] = acc[i] + a[2] * sa + c[2] * sc;
+                    pos_e[i] = pos_e[i] + b[0] * sb + d[0] * sd;
+                    vel_e[i] = vel_e[i] + b[1] * (ub - db) + d[1] * (ud - dd);
+                    acc_e[i] = acc_e[i] + b[2] * sb + d[2] * sd;
+                }
+            } else {
+                for i in 0..m {
+                    let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
+                    let sa = ua - xc + (da - xc);
+                    let sb = ub - xc + (db - xc);
+                    pos[i] += a[0] * sa;
+                    vel[i] += a[1] * (ua - da);
+                    acc[i] += a[2] * sa;
+                    pos_e[i] += b[0] * sb;
+                    vel_e[i] += b[1] * (ub - db);
+                    acc_e[i] += b[2] * sb;
+                }
             }
         }
         for (k, (i, xc)) in (from..to).zip(mid).enumerate() {
@@ -222,6 +257,15 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
         }
         from = to;
     }
+}
+
+/// One pass of [`convolve_centred`]: the odd tap `ja`, the even tap `jb`
+/// and their coefficients for position, velocity and acceleration.
+struct Pass {
+    ja: usize,
+    jb: usize,
+    a: [f64; 3],
+    b: [f64; 3],
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
@@ -272,20 +316,12 @@ fn window_at(t: &[f64], i: usize, ht: f64, order: usize) -> (usize, usize) {
 /// `u = (t - t[i]) / ht`; returns `c_0, c_1, c_2`.
 fn fit(t: &[f64], x: &[f64], lo: usize, hi: usize, i: usize, ht: f64, order: usize) -> [f64; 3] {
     let m = order + 1;
-    let mut moments = [0.0; 2 * MAX_ORDER + 1];
-    let mut rhs = [0.0; MAX_ORDER + 1];
-    for j in lo..=hi {
-        let u = (t[j] - t[i]) / ht;
-        let d = x[j] - x[i];
-        let mut p = 1.0;
-        for (k, mk) in moments.iter_mut().enumerate().take(2 * order + 1) {
-            *mk += p;
-            if k < m {
-                rhs[k] += p * d;
-            }
-            p *= u;
-        }
-    }
+    let (moments, rhs) = match order {
+        2 => moments::<2>(t, x, lo, hi, i, ht),
+        3 => moments::<3>(t, x, lo, hi, i, ht),
+        4 => moments::<4>(t, x, lo, hi, i, ht),
+        _ => moments::<MAX_ORDER>(t, x, lo, hi, i, ht),
+    };
     let mut a = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
     for (r, row) in a.iter_mut().enumerate().take(m) {
         for (c, v) in row.iter_mut().enumerate().take(m) {
@@ -298,6 +334,36 @@ fn fit(t: &[f64], x: &[f64], lo: usize, hi: usize, i: usize, ht: f64, order: usi
         sol.get(1).copied().unwrap_or(0.0),
         if order >= 2 { sol[2] } else { 0.0 },
     ]
+}
+
+/// Power sums $\sum_j u_j^k$, $k \le 2q$, and right-hand sides
+/// $\sum_j u_j^k (x_j - x_i)$, $k \le q$, of the fit of order `Q`, with
+/// $u_j = (t_j - t_i) / h_t$ (the order fixed at compile time so the powers
+/// stay in registers).
+fn moments<const Q: usize>(
+    t: &[f64],
+    x: &[f64],
+    lo: usize,
+    hi: usize,
+    i: usize,
+    ht: f64,
+) -> ([f64; 2 * MAX_ORDER + 1], [f64; MAX_ORDER + 1]) {
+    let mut moments = [0.0; 2 * MAX_ORDER + 1];
+    let mut rhs = [0.0; MAX_ORDER + 1];
+    let (ti, xi) = (t[i], x[i]);
+    for (&tj, &xj) in t[lo..=hi].iter().zip(&x[lo..=hi]) {
+        let u = (tj - ti) / ht;
+        let d = xj - xi;
+        let mut p = 1.0;
+        for (k, mk) in moments.iter_mut().enumerate().take(2 * Q + 1) {
+            *mk += p;
+            if k <= Q {
+                rhs[k] += p * d;
+            }
+            p *= u;
+        }
+    }
+    (moments, rhs)
 }
 
 /// Rows of `(V^T V)^{-1}` for the Vandermonde matrix of `offsets`.
