@@ -59,8 +59,13 @@ pub(crate) struct Autocorrelation {
     im: Vec<f64>,
     cos: Cow<'static, [f64]>,
     sin: Cow<'static, [f64]>,
-    power_a: Vec<f64>,
-    power_b: Vec<f64>,
+}
+
+/// `buf = y` followed by zeros.
+fn load(buf: &mut [f64], y: &[f64]) {
+    let (head, tail) = buf.split_at_mut(y.len());
+    head.copy_from_slice(y);
+    tail.fill(0.0);
 }
 
 impl Autocorrelation {
@@ -80,17 +85,14 @@ impl Autocorrelation {
             im: vec![0.0; size],
             cos,
             sin,
-            power_a: vec![0.0; size],
-            power_b: vec![0.0; size],
         }
     }
 
     /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
         let n = self.use_size(y.len());
-        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
-        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
-        self.re[..y.len()].copy_from_slice(y);
+        load(&mut self.re[..n], y);
+        self.im[..n].fill(0.0);
         self.transform(n, false);
         for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
             *r = *r * *r + *i * *i;
@@ -110,23 +112,24 @@ impl Autocorrelation {
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
         let n = self.use_size(a.len().max(b.len()));
-        self.re[..n].iter_mut().for_each(|v| *v = 0.0);
-        self.im[..n].iter_mut().for_each(|v| *v = 0.0);
-        self.re[..a.len()].copy_from_slice(a);
-        self.im[..b.len()].copy_from_slice(b);
+        load(&mut self.re[..n], a);
+        load(&mut self.im[..n], b);
         self.transform(n, false);
-        let (pa, pb) = (&mut self.power_a, &mut self.power_b);
-        for k in 0..n {
-            let m = if k == 0 { 0 } else { n - k };
-            let (zr, zi, wr, wi) = (self.re[k], self.im[k], self.re[m], -self.im[m]);
+        // Bins `k` and `n - k` read each other, so they are done together.
+        let power = |zr: f64, zi: f64, wr: f64, wi: f64| {
             // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
             let (ar, ai) = (0.5 * (zr + wr), 0.5 * (zi + wi));
             let (br, bi) = (0.5 * (zi - wi), -0.5 * (zr - wr));
-            pa[k] = ar * ar + ai * ai;
-            pb[k] = br * br + bi * bi;
+            (ar * ar + ai * ai, br * br + bi * bi)
+        };
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
+        for k in 0..=n / 2 {
+            let m = if k == 0 { 0 } else { n - k };
+            let (pa_k, pb_k) = power(re[k], im[k], re[m], -im[m]);
+            let (pa_m, pb_m) = power(re[m], im[m], re[k], -im[k]);
+            (re[k], im[k]) = (pa_k, pb_k);
+            (re[m], im[m]) = (pa_m, pb_m);
         }
-        self.re[..n].copy_from_slice(&pa[..n]);
-        self.im[..n].copy_from_slice(&pb[..n]);
         self.transform(n, true);
         let scale = 1.0 / n as f64;
         for (o, r) in out_a.iter_mut().zip(&self.re) {
