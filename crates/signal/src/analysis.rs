@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::baseline::{self, PeakLine, Segments};
-use crate::detrend::{local_amplitude, trend};
+use crate::detrend::{Windows, local_amplitude, trend};
 use crate::error::{Error, Result};
 use crate::extrema::{ExtremaParams, Extremum, Signals, find_extrema};
 use crate::instantaneous::{envelope, intervals, period};
@@ -288,8 +288,9 @@ impl Analyzer {
     fn run(&self, t: &[f64], x: &[f64], dt: f64, rough: f64, lenient: bool) -> Result<Analysis> {
         let c = &self.cfg;
         let sm = smooth_validated(t, x, dt, c.smoothing_fraction * rough, c.smoothing_order);
+        let windows = Windows::new(t, rough);
         let mut trend_v = Vec::new();
-        trend(t, &sm.position, rough, &mut trend_v);
+        trend(&windows, &sm.position, &mut trend_v);
         let detrended: Vec<f64> = sm
             .position
             .iter()
@@ -297,7 +298,7 @@ impl Analyzer {
             .map(|(a, b)| a - b)
             .collect();
         let mut amp_local = Vec::new();
-        local_amplitude(t, &detrended, rough, &mut amp_local);
+        local_amplitude(&windows, &detrended, &mut amp_local);
         let mut rho = Vec::new();
         periodicity(&detrended, rough / dt, &mut rho);
         let min_len = (rough / dt).ceil() as usize;

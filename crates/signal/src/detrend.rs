@@ -12,44 +12,65 @@
 //! $a_i = \tfrac12(\max_{|t_j - t_i| \le T/2} d_j - \min_{|t_j - t_i| \le T/2} d_j)$,
 //! computed with monotone queues in linear time.
 
-/// `out = M_T(M_T(x))`, the running mean of window `period` applied twice.
-pub(crate) fn trend(t: &[f64], x: &[f64], period: f64, out: &mut Vec<f64>) {
-    let mut once = Vec::with_capacity(x.len());
-    running_mean(t, x, period, &mut once);
-    running_mean(t, &once, period, out);
+/// The centred windows of one period: sample `i` averages (or ranges over)
+/// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
+/// and shared by the running means and the running range.
+pub(crate) struct Windows {
+    lo: Vec<usize>,
+    hi: Vec<usize>,
 }
 
-fn running_mean(t: &[f64], x: &[f64], period: f64, out: &mut Vec<f64>) {
-    let n = x.len();
-    let half = 0.5 * period;
+impl Windows {
+    /// The windows of `period` on the time stamps `t` (increasing).
+    pub(crate) fn new(t: &[f64], period: f64) -> Self {
+        let n = t.len();
+        let half = 0.5 * period;
+        let mut lo = Vec::with_capacity(n);
+        let mut hi = Vec::with_capacity(n);
+        let (mut l, mut h) = (0usize, 0usize);
+        for &ti in t {
+            let (a, b) = (ti - half, ti + half);
+            while t[l] < a {
+                l += 1;
+            }
+            while h + 1 < n && t[h + 1] <= b {
+                h += 1;
+            }
+            lo.push(l);
+            hi.push(h);
+        }
+        Self { lo, hi }
+    }
+}
+
+/// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
+pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
+    let mut once = Vec::with_capacity(x.len());
+    let mut prefix = Vec::with_capacity(x.len() + 1);
+    running_mean(w, x, &mut prefix, &mut once);
+    running_mean(w, &once, &mut prefix, out);
+}
+
+fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64>) {
     let x0 = x[0];
     // prefix[k] = sum of (x_j - x0) for j < k
-    let mut prefix = vec![0.0; n + 1];
+    prefix.clear();
+    prefix.push(0.0);
     let mut s = 0.0;
-    for (p, &v) in prefix[1..].iter_mut().zip(x) {
+    prefix.extend(x.iter().map(|&v| {
         s += v - x0;
-        *p = s;
-    }
+        s
+    }));
     out.clear();
-    out.resize(n, 0.0);
-    let (mut lo, mut hi) = (0usize, 0usize);
-    for (o, &ti) in out.iter_mut().zip(t) {
-        let (a, b) = (ti - half, ti + half);
-        while t[lo] < a {
-            lo += 1;
-        }
-        while hi + 1 < n && t[hi + 1] <= b {
-            hi += 1;
-        }
+    out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
         let count = (hi + 1 - lo) as f64;
-        *o = x0 + (prefix[hi + 1] - prefix[lo]) / count;
-    }
+        x0 + (prefix[hi + 1] - prefix[lo]) / count
+    }));
 }
 
-/// Half the running range of `d` over a centred window of one `period`.
-pub(crate) fn local_amplitude(t: &[f64], d: &[f64], period: f64, out: &mut Vec<f64>) {
+/// Half the running range of `d` over the windows `w` (of one period).
+pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
     let n = d.len();
-    let half = 0.5 * period;
     // Monotone queues of sample indices: `q[head..]` is the queue, pushed at
     // the back and popped at both ends (every index enters once, so a buffer
     // of `n` never moves).
@@ -59,8 +80,8 @@ pub(crate) fn local_amplitude(t: &[f64], d: &[f64], period: f64, out: &mut Vec<f
     out.clear();
     out.reserve(n);
     let mut next = 0usize;
-    for &ti in t {
-        while next < n && t[next] <= ti + half {
+    for (&lo, &hi) in w.lo.iter().zip(&w.hi) {
+        while next <= hi {
             let v = d[next];
             while maxq.len() > max_head && maxq.last().is_some_and(|&j| d[j] <= v) {
                 maxq.pop();
@@ -72,16 +93,15 @@ pub(crate) fn local_amplitude(t: &[f64], d: &[f64], period: f64, out: &mut Vec<f
             minq.push(next);
             next += 1;
         }
-        let lo_t = ti - half;
-        while maxq.get(max_head).is_some_and(|&j| t[j] < lo_t) {
+        while maxq.get(max_head).is_some_and(|&j| j < lo) {
             max_head += 1;
         }
-        while minq.get(min_head).is_some_and(|&j| t[j] < lo_t) {
+        while minq.get(min_head).is_some_and(|&j| j < lo) {
             min_head += 1;
         }
-        let hi = maxq.get(max_head).map_or(0.0, |&j| d[j]);
-        let lo = minq.get(min_head).map_or(0.0, |&j| d[j]);
-        out.push(0.5 * (hi - lo));
+        let hi_v = maxq.get(max_head).map_or(0.0, |&j| d[j]);
+        let lo_v = minq.get(min_head).map_or(0.0, |&j| d[j]);
+        out.push(0.5 * (hi_v - lo_v));
     }
 }
 
@@ -97,15 +117,16 @@ mod tests {
             .iter()
             .map(|&s| 3.0 + 0.4 * s + (std::f64::consts::PI * s).cos())
             .collect();
+        let w = Windows::new(&t, period);
         let mut b = Vec::new();
-        trend(&t, &x, period, &mut b);
+        trend(&w, &x, &mut b);
         for i in 300..1700 {
             // A sampled running mean leaves a residue of order dt / T.
             assert!((b[i] - (3.0 + 0.4 * t[i])).abs() < 0.01, "{i} {}", b[i]);
         }
         let d: Vec<f64> = x.iter().zip(&b).map(|(a, c)| a - c).collect();
         let mut a = Vec::new();
-        local_amplitude(&t, &d, period, &mut a);
+        local_amplitude(&w, &d, &mut a);
         assert!((a[1000] - 1.0).abs() < 0.02);
     }
 }
