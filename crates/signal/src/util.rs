@@ -65,8 +65,53 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
 
 /// Median of the time steps of a strictly increasing `t` (at least 2 samples).
 pub(crate) fn median_step(t: &[f64]) -> f64 {
-    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    median_in_place(&mut steps)
+    few_valued_median(t).unwrap_or_else(|| {
+        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        median_in_place(&mut steps)
+    })
+}
+
+/// Distinct steps counted by [`few_valued_median`].
+const FEW_STEPS: usize = 4;
+
+/// The median step when the steps of `t` take at most [`FEW_STEPS`]
+/// distinct values (a uniform grid up to rounding), from their counts: the
+/// same order statistics as [`median_in_place`] without sorting.
+fn few_valued_median(t: &[f64]) -> Option<f64> {
+    let mut values = [0.0_f64; FEW_STEPS];
+    let mut counts = [0usize; FEW_STEPS];
+    let mut k = 0;
+    for w in t.windows(2) {
+        let s = w[1] - w[0];
+        match values[..k].iter().position(|v| v.to_bits() == s.to_bits()) {
+            Some(p) => counts[p] += 1,
+            None if k < FEW_STEPS => {
+                values[k] = s;
+                counts[k] = 1;
+                k += 1;
+            }
+            None => return None,
+        }
+    }
+    let mut pairs: Vec<(f64, usize)> = values[..k].iter().copied().zip(counts).collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let len = t.len() - 1;
+    let rank = |r: usize| {
+        let mut seen = 0;
+        pairs
+            .iter()
+            .find(|p| {
+                seen += p.1;
+                seen > r
+            })
+            .map_or(f64::NAN, |p| p.0)
+    };
+    let m = len / 2;
+    Some(if len % 2 == 1 {
+        rank(m)
+    } else {
+        0.5 * (rank(m - 1) + rank(m))
+    })
 }
 
 /// Whether every time step is within `1e-6` (relative) of `dt`.
@@ -96,20 +141,26 @@ pub(crate) fn resample_uniform(t: &[f64], x: &[f64], dt: f64) -> Vec<f64> {
 /// every time stamp of `t`, held constant before the first and after the
 /// last point. `pt` must not be empty.
 pub(crate) fn interpolate_points(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
-    out.clear();
     let last = pt.len() - 1;
-    let mut k = 0;
-    for &ti in t {
-        if ti <= pt[0] {
-            out.push(pv[0]);
-        } else if ti >= pt[last] {
-            out.push(pv[last]);
-        } else {
-            while pt[k + 1] < ti {
-                k += 1;
-            }
-            let u = (ti - pt[k]) / (pt[k + 1] - pt[k]);
-            out.push(pv[k] + u * (pv[k + 1] - pv[k]));
+    // Held before the first point and from the last on; in between, each
+    // sample on the first segment `(pt[k], pt[k + 1]]` that holds it.
+    let start = t.partition_point(|&ti| ti <= pt[0]);
+    let end = t.partition_point(|&ti| ti < pt[last]).max(start);
+    out.clear();
+    out.resize(t.len(), pv[last]);
+    out[..start].fill(pv[0]);
+    let mut i = start;
+    for k in 0..last {
+        if i >= end {
+            break;
+        }
+        let (a, b) = (pt[k], pt[k + 1]);
+        let span = b - a;
+        let (v0, dv) = (pv[k], pv[k + 1] - pv[k]);
+        while i < end && t[i] <= b {
+            let u = (t[i] - a) / span;
+            out[i] = v0 + u * dv;
+            i += 1;
         }
     }
 }
@@ -173,6 +224,52 @@ mod tests {
                 required: 3
             })
         ));
+    }
+
+    #[test]
+    fn few_valued_median_is_the_selected_median() {
+        // Steps of a rounded grid take a few values; odd and even counts.
+        for n in [200, 201] {
+            let t: Vec<f64> = (0..n).map(|i| 3.0 + i as f64 * 0.01).collect();
+            let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let fast = few_valued_median(&t).unwrap();
+            assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
+        }
+        let jittered: Vec<f64> = (0..50)
+            .map(|i| i as f64 + 0.01 * (i * i % 7) as f64)
+            .collect();
+        assert!(few_valued_median(&jittered).is_none());
+        let (a, b) = (0.5, 0.75);
+        // Two values, three of each: the mean of the middle pair.
+        let t = [
+            0.0,
+            a,
+            2.0 * a,
+            3.0 * a,
+            3.0 * a + b,
+            3.0 * a + 2.0 * b,
+            3.0 * a + 3.0 * b,
+        ];
+        assert!((median_step(&t) - 0.5 * (a + b)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn interpolation_matches_pointwise_rule() {
+        let (pt, pv) = ([1.0, 2.0, 2.5, 4.0], [10.0, 20.0, -5.0, 7.0]);
+        let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.1).collect();
+        let mut out = Vec::new();
+        interpolate_points(&pt, &pv, &t, &mut out);
+        for (&ti, &o) in t.iter().zip(&out) {
+            let want = if ti <= pt[0] {
+                pv[0]
+            } else if ti >= pt[3] {
+                pv[3]
+            } else {
+                let k = (0..3).find(|&k| pt[k + 1] >= ti).unwrap();
+                pv[k] + (ti - pt[k]) / (pt[k + 1] - pt[k]) * (pv[k + 1] - pv[k])
+            };
+            assert_eq!(o.to_bits(), want.to_bits(), "{ti}");
+        }
     }
 
     #[test]
