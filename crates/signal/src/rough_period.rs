@@ -194,15 +194,42 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
             .enumerate()
             .map(|(i, &v)| v - mean_y - slope * (i as f64 - mean_i)),
     );
+    if clip_is_idle(buf) {
+        return;
+    }
     scratch.clear();
     scratch.extend(buf.iter().map(|v| v.abs()));
     let mad = median_in_place(scratch);
-    let limit = 3.0 * 1.4826 * mad;
+    let limit = CLIP * mad;
     if limit > 0.0 {
         for v in buf.iter_mut() {
             *v = v.clamp(-limit, limit);
         }
     }
+}
+
+/// Clipping limit in robust standard deviations times the MAD's scale, `3 * 1.4826`.
+const CLIP: f64 = 3.0 * 1.4826;
+
+/// Whether clipping `buf` at `CLIP * median |v|` would change nothing, known
+/// without the median: if at least half the values (so the median) reach
+/// `c` with `CLIP * c >= max |v|`, the limit is at least the largest value.
+/// (A cycle's values stay far below three robust deviations; only spikes
+/// need the median.)
+fn clip_is_idle(buf: &[f64]) -> bool {
+    let max_abs = buf.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !(max_abs > 0.0 && max_abs.is_finite()) {
+        return false;
+    }
+    let mut c = max_abs / CLIP;
+    while CLIP * c < max_abs {
+        c = c.next_up();
+    }
+    let len = buf.len();
+    // The median is at least `c` when ranks `len / 2` (odd length) or
+    // `len / 2 - 1` and `len / 2` (even length) are.
+    let need = len - len / 2 + usize::from(len.is_multiple_of(2));
+    buf.iter().filter(|v| v.abs() >= c).count() >= need
 }
 
 /// The first local maximum after the first local minimum of `r` that reaches
@@ -260,6 +287,51 @@ mod tests {
             .collect();
         let p = rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
+    }
+
+    /// The window preparation spelled out: line removed, then clipped at
+    /// `CLIP` times the median absolute value.
+    fn reference_window(y: &[f64]) -> Vec<f64> {
+        let (mut buf, mut scratch) = (Vec::new(), Vec::new());
+        prepare_window(y, &mut buf, &mut scratch);
+        let w = y.len() as f64;
+        let mean_i = (w - 1.0) / 2.0;
+        let mean_y = y.iter().sum::<f64>() / w;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (i, &v) in y.iter().enumerate() {
+            let di = i as f64 - mean_i;
+            sxy += di * (v - mean_y);
+            sxx += di * di;
+        }
+        let slope = sxy / sxx;
+        let mut r: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| v - mean_y - slope * (i as f64 - mean_i))
+            .collect();
+        let mut abs: Vec<f64> = r.iter().map(|v| v.abs()).collect();
+        let limit = CLIP * median_in_place(&mut abs);
+        for v in r.iter_mut() {
+            *v = v.clamp(-limit, limit);
+        }
+        assert_eq!(buf, r);
+        buf
+    }
+
+    #[test]
+    fn clipping_matches_the_median_rule() {
+        let wave: Vec<f64> = (0..301).map(|i| 2.0 + (i as f64 * 0.07).sin()).collect();
+        let mut detrended = Vec::new();
+        prepare_window(&wave, &mut detrended, &mut Vec::new());
+        assert!(clip_is_idle(&detrended));
+        reference_window(&wave);
+        // Spikes are clipped, so the median is needed.
+        let mut spiky = wave.clone();
+        spiky[40] += 30.0;
+        spiky[200] -= 25.0;
+        let clipped = reference_window(&spiky);
+        assert!(clipped.iter().all(|v| v.abs() < 5.0));
+        reference_window(&spiky[..300]);
     }
 
     #[test]
