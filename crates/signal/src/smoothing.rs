@@ -206,45 +206,23 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
             buf.fill(0.0);
         }
         let mid = &x[from..to];
-        // Two passes per sweep over the block (each output still adds its
-        // terms in increasing `j`), so the partial sums are loaded and stored
-        // half as often.
-        for two in passes.chunks(2) {
-            let p = &two[0];
-            let (up_a, down_a) = (&x[from + p.ja..to + p.ja], &x[from - p.ja..to - p.ja]);
-            let (up_b, down_b) = (&x[from + p.jb..to + p.jb], &x[from - p.jb..to - p.jb]);
-            let (a, b) = (p.a, p.b);
-            if let [_, q] = two {
-                let (up_c, down_c) = (&x[from + q.ja..to + q.ja], &x[from - q.ja..to - q.ja]);
-                let (up_d, down_d) = (&x[from + q.jb..to + q.jb], &x[from - q.jb..to - q.jb]);
-                let (c, d) = (q.a, q.b);
-                for i in 0..m {
-                    let xc = mid[i];
-                    let (ua, da, ub, db) = (up_a[i], down_a[i], up_b[i], down_b[i]);
-                    let (uc, dc, ud, dd) = (up_c[i], down_c[i], up_d[i], down_d[i]);
-                    let sa = ua - xc + (da - xc);
-                    let sb = ub - xc + (db - xc);
-                    let sc = uc - xc + (dc - xc);
-                    let sd = ud - xc + (dd - xc);
-                    pos[i] = pos[i] + a[0] * sa + c[0] * sc;
-                    vel[i] = vel[i] + a[1] * (ua - da) + c[1] * (uc - dc);
-                    acc[i] = acc[i] + a[2] * sa + c[2] * sc;
-                    pos_e[i] = pos_e[i] + b[0] * sb + d[0] * sd;
-                    vel_e[i] = vel_e[i] + b[1] * (ub - db) + d[1] * (ud - dd);
-                    acc_e[i] = acc_e[i] + b[2] * sb + d[2] * sd;
-                }
-            } else {
-                for i in 0..m {
-                    let (ua, da, ub, db, xc) = (up_a[i], down_a[i], up_b[i], down_b[i], mid[i]);
-                    let sa = ua - xc + (da - xc);
-                    let sb = ub - xc + (db - xc);
-                    pos[i] += a[0] * sa;
-                    vel[i] += a[1] * (ua - da);
-                    acc[i] += a[2] * sa;
-                    pos_e[i] += b[0] * sb;
-                    vel_e[i] += b[1] * (ub - db);
-                    acc_e[i] += b[2] * sb;
-                }
+        // `SWEEP` passes per sweep over the block (each output still adds
+        // its terms in increasing `j`), so the partial sums are loaded and
+        // stored once per sweep.
+        for group in passes.chunks(SWEEP) {
+            let sums = [
+                &mut *pos,
+                &mut *vel,
+                &mut *acc,
+                &mut *pos_e,
+                &mut *vel_e,
+                &mut *acc_e,
+            ];
+            match group.len() {
+                4 => sweep::<4>(group, x, from, to, sums),
+                3 => sweep::<3>(group, x, from, to, sums),
+                2 => sweep::<2>(group, x, from, to, sums),
+                _ => sweep::<1>(group, x, from, to, sums),
             }
         }
         for (k, (i, xc)) in (from..to).zip(mid).enumerate() {
@@ -256,6 +234,50 @@ fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mu
             store(out, i, *xc, c, ht);
         }
         from = to;
+    }
+}
+
+/// Passes per sweep of [`convolve_centred`] over a block.
+const SWEEP: usize = 4;
+
+/// `P` passes over the block `from..to`: each of the six partial sums (odd
+/// `j`: position, velocity, acceleration; then even `j`) adds its `P` terms
+/// in increasing `j`, as `P` separate passes would, but is loaded and
+/// stored once.
+fn sweep<const P: usize>(
+    passes: &[Pass],
+    x: &[f64],
+    from: usize,
+    to: usize,
+    sums: [&mut [f64]; 6],
+) {
+    let m = to - from;
+    let mid = &x[from..to];
+    let up_a: [&[f64]; P] = std::array::from_fn(|q| &x[from + passes[q].ja..][..m]);
+    let down_a: [&[f64]; P] = std::array::from_fn(|q| &x[from - passes[q].ja..][..m]);
+    let up_b: [&[f64]; P] = std::array::from_fn(|q| &x[from + passes[q].jb..][..m]);
+    let down_b: [&[f64]; P] = std::array::from_fn(|q| &x[from - passes[q].jb..][..m]);
+    let [p_o, v_o, a_o, p_e, v_e, a_e] = sums;
+    let (p_o, v_o, a_o) = (&mut p_o[..m], &mut v_o[..m], &mut a_o[..m]);
+    let (p_e, v_e, a_e) = (&mut p_e[..m], &mut v_e[..m], &mut a_e[..m]);
+    for i in 0..m {
+        let xc = mid[i];
+        let (mut po, mut vo, mut ao) = (p_o[i], v_o[i], a_o[i]);
+        let (mut pe, mut ve, mut ae) = (p_e[i], v_e[i], a_e[i]);
+        for q in 0..P {
+            let (a, b) = (passes[q].a, passes[q].b);
+            let (ua, da, ub, db) = (up_a[q][i], down_a[q][i], up_b[q][i], down_b[q][i]);
+            let sa = ua - xc + (da - xc);
+            let sb = ub - xc + (db - xc);
+            po += a[0] * sa;
+            vo += a[1] * (ua - da);
+            ao += a[2] * sa;
+            pe += b[0] * sb;
+            ve += b[1] * (ub - db);
+            ae += b[2] * sb;
+        }
+        (p_o[i], v_o[i], a_o[i]) = (po, vo, ao);
+        (p_e[i], v_e[i], a_e[i]) = (pe, ve, ae);
     }
 }
 
