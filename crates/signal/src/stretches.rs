@@ -45,33 +45,52 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         *ej = s;
     }
     let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
-    let mut p = vec![0.0; n + 1];
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
-    let mut k = k_lo;
-    while k <= k_top {
-        if k + w > n {
-            break;
+    let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
+    // Window sums read the prefix sums up to index `n - k_top - 1` only.
+    let len = n.saturating_sub(k_top);
+    let mut p = [
+        vec![0.0; len + 1],
+        vec![0.0; len + 1],
+        vec![0.0; len + 1],
+        vec![0.0; len + 1],
+    ];
+    // Four lags at a time: four independent running sums (each in the same
+    // order as alone); a short last group repeats its last lag.
+    for group in lags.chunks(4) {
+        let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
+        let [p0, p1, p2, p3] = &mut p;
+        let (p0, p1, p2, p3) = (&mut p0[1..], &mut p1[1..], &mut p2[1..], &mut p3[1..]);
+        let (d0, d1, d2, d3) = (
+            &d[k[0]..k[0] + len],
+            &d[k[1]..k[1] + len],
+            &d[k[2]..k[2] + len],
+            &d[k[3]..k[3] + len],
+        );
+        let mut acc = [0.0; 4];
+        for (j, &a) in d[..len].iter().enumerate() {
+            acc[0] += a * d0[j];
+            acc[1] += a * d1[j];
+            acc[2] += a * d2[j];
+            acc[3] += a * d3[j];
+            (p0[j], p1[j], p2[j], p3[j]) = (acc[0], acc[1], acc[2], acc[3]);
         }
-        let mut acc = 0.0;
-        for ((pj, a), b) in p[1..=n - k].iter_mut().zip(&d[..n - k]).zip(&d[k..]) {
-            acc += a * b;
-            *pj = acc;
-        }
-        // Window pairs of every lag share the centre st + (w + L) / 2;
-        // evaluated every `stride` samples and filled linearly below.
-        for st in (0..n - k_top - w).step_by(stride) {
-            let num = p[st + w] - p[st];
-            let e1 = e[st + w] - e[st];
-            let e2 = e[st + k + w] - e[st + k];
-            let den = (e1 * e2).sqrt();
-            let r = if den > 0.0 { num / den } else { 0.0 };
-            let c = st + (w + k_mid) / 2;
-            if c < n && r > best[c] {
-                best[c] = r;
+        for (pk, &k) in p.iter().zip(&k).take(group.len()) {
+            // Window pairs of every lag share the centre st + (w + L) / 2;
+            // evaluated every `stride` samples and filled linearly below.
+            for st in (0..n - k_top - w).step_by(stride) {
+                let num = pk[st + w] - pk[st];
+                let e1 = e[st + w] - e[st];
+                let e2 = e[st + k + w] - e[st + k];
+                let den = (e1 * e2).sqrt();
+                let r = if den > 0.0 { num / den } else { 0.0 };
+                let c = st + (w + k_mid) / 2;
+                if c < n && r > best[c] {
+                    best[c] = r;
+                }
             }
         }
-        k += step;
     }
     // Linear between the evaluated centres, held towards the ends.
     let known: Vec<usize> = (0..n).filter(|&i| best[i].is_finite()).collect();
