@@ -61,13 +61,6 @@ pub(crate) struct Autocorrelation {
     sin: Cow<'static, [f64]>,
 }
 
-/// `buf = y` followed by zeros.
-fn load(buf: &mut [f64], y: &[f64]) {
-    let (head, tail) = buf.split_at_mut(y.len());
-    head.copy_from_slice(y);
-    tail.fill(0.0);
-}
-
 impl Autocorrelation {
     /// Buffers for signals of up to `len` samples.
     pub(crate) fn new(len: usize) -> Self {
@@ -91,9 +84,8 @@ impl Autocorrelation {
     /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
         let n = self.use_size(y.len());
-        load(&mut self.re[..n], y);
-        self.im[..n].fill(0.0);
-        self.transform(n, false);
+        self.load_reversed(n, y, &[]);
+        self.stages(n, false);
         for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
             *r = *r * *r + *i * *i;
             *i = 0.0;
@@ -112,9 +104,8 @@ impl Autocorrelation {
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
         let n = self.use_size(a.len().max(b.len()));
-        load(&mut self.re[..n], a);
-        load(&mut self.im[..n], b);
-        self.transform(n, false);
+        self.load_reversed(n, a, b);
+        self.stages(n, false);
         // Bins `k` and `n - k` read each other, so they are done together.
         let power = |zr: f64, zi: f64, wr: f64, wi: f64| {
             // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
@@ -144,6 +135,31 @@ impl Autocorrelation {
     /// given to [`Autocorrelation::new`]).
     fn use_size(&self, len: usize) -> usize {
         (2 * len).next_power_of_two().clamp(2, self.size)
+    }
+
+    /// `a` (real part) and `b` (imaginary part), zero-padded to `n` (at
+    /// least twice their lengths), in bit-reversed order with the first
+    /// stage applied: the partner of every pair is a padding zero, so both
+    /// entries of a pair are the one sample.
+    fn load_reversed(&mut self, n: usize, a: &[f64], b: &[f64]) {
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
+        let table = (n <= SHARED_SIZE).then(shared_reversal);
+        let shift_table = (SHARED_SIZE / n.min(SHARED_SIZE)).trailing_zeros();
+        let shift = usize::BITS - n.trailing_zeros();
+        for (q, (cr, ci)) in re
+            .chunks_exact_mut(2)
+            .zip(im.chunks_exact_mut(2))
+            .enumerate()
+        {
+            let r = match table {
+                Some(t) => (t[2 * q] >> shift_table) as usize,
+                None => (2 * q).reverse_bits() >> shift,
+            };
+            let va = a.get(r).copied().unwrap_or(0.0);
+            let vb = b.get(r).copied().unwrap_or(0.0);
+            (cr[0], cr[1]) = (va, va);
+            (ci[0], ci[1]) = (vb, vb);
+        }
     }
 
     fn transform(&mut self, n: usize, inverse: bool) {
@@ -179,6 +195,12 @@ impl Autocorrelation {
             ci[0] = ai + bi;
             ci[1] = ai - bi;
         }
+        self.stages(n, inverse);
+    }
+
+    /// The stages of lengths `4 ..= n` on bit-reversed input.
+    fn stages(&mut self, n: usize, inverse: bool) {
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
         let (re, im) = if inverse { (im, re) } else { (re, im) };
