@@ -137,7 +137,7 @@ fn zigzag(
     start: usize,
     end: usize,
     p: &ExtremaParams,
-    thr: &dyn Fn(usize) -> f64,
+    thr: &impl Fn(usize) -> f64,
 ) -> Vec<Raw> {
     let d = sig.detrended;
     let t = sig.t;
