@@ -4,7 +4,7 @@ use cyclic_basis::Basis;
 
 use crate::{
     Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, RegressionConfig, Result, Rls,
-    fit::TargetStats, normal::validate_demo,
+    WindowedBasis, fit::TargetStats, normal::validate_demo, window::normalized_window,
 };
 
 /// Fits the weights of one target sequence in the configured [`Mode`].
@@ -21,7 +21,30 @@ pub fn fit<B: Basis + ?Sized>(
     targets: &[f64],
     cfg: &RegressionConfig,
 ) -> Result<Fit> {
-    let mut fits = fit_multi(basis, phases, &[targets], cfg)?;
+    only(fit_multi(basis, phases, &[targets], cfg)?)
+}
+
+/// The checks every basis fit starts with; returns the number of kernels
+/// and of right-hand sides.
+fn check_inputs<B: Basis + ?Sized>(
+    basis: &B,
+    phases: &[f64],
+    targets: &[&[f64]],
+    cfg: &RegressionConfig,
+) -> Result<(usize, usize)> {
+    cfg.validate()?;
+    let n = basis.n_kernels();
+    let m = targets.len();
+    crate::fit::check_dims(n, m)?;
+    validate_demo(basis, n, m, phases, targets, 0)?;
+    if phases.is_empty() {
+        return Err(Error::NoSamples);
+    }
+    Ok((n, m))
+}
+
+/// The one fit of a single right-hand side.
+fn only(mut fits: Vec<Fit>) -> Result<Fit> {
     fits.pop().ok_or(Error::EmptyDimension {
         what: "right-hand side",
     })
@@ -52,14 +75,7 @@ pub fn fit_multi<B: Basis + ?Sized>(
     targets: &[&[f64]],
     cfg: &RegressionConfig,
 ) -> Result<Vec<Fit>> {
-    cfg.validate()?;
-    let n = basis.n_kernels();
-    let m = targets.len();
-    crate::fit::check_dims(n, m)?;
-    validate_demo(basis, n, m, phases, targets, 0)?;
-    if phases.is_empty() {
-        return Err(Error::NoSamples);
-    }
+    let (n, m) = check_inputs(basis, phases, targets, cfg)?;
     let cache = match cfg.mode {
         // LWR weighs the raw activations; it never uses the cache.
         Mode::Lwr => None,
@@ -110,6 +126,87 @@ pub fn fit_multi<B: Basis + ?Sized>(
     };
     finish(fits, targets, phases.len(), |j, psi| {
         basis.normalized_into(phases[j], psi)?;
+        Ok(())
+    })
+}
+
+/// [`fit`] through the windowed features of `basis` (see [`fit_multi_windowed`]).
+///
+/// # Errors
+/// As [`fit_multi_windowed`].
+pub fn fit_windowed<B: WindowedBasis + ?Sized>(
+    basis: &B,
+    phases: &[f64],
+    targets: &[f64],
+    cfg: &RegressionConfig,
+) -> Result<Fit> {
+    only(fit_multi_windowed(basis, phases, &[targets], cfg)?)
+}
+
+/// [`fit_multi`] for a basis evaluated on windows of kernels
+/// ([`WindowedBasis`]): in [`Mode::Batch`] the normal equations are
+/// accumulated in one pass over the samples from each sample's window
+/// ([`NormalEquations::add_window`]: $L (L + 1) / 2$ products instead of
+/// $N (N + 1) / 2$, no design matrix, no feature rows kept), one Gram matrix
+/// for every right-hand side, and the diagnostics' residuals recomputed
+/// exactly in a second pass that evaluates the windows again. Memory is
+/// $O((N + L)^2 + N m)$ whatever the number of samples; nothing is allocated
+/// per sample. Samples are added in input order, so the result is
+/// deterministic. The weights agree with [`fit_multi`]'s to about
+/// $\kappa_2(G)\,(N - L)\,\varepsilon$ relative (the truncation bound is in
+/// [`WindowedBasis`]'s docs). [`Mode::Lwr`] and [`Mode::Rls`] use the dense
+/// features, as [`fit_multi`].
+///
+/// # Errors
+/// As [`fit_multi`].
+pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
+    basis: &B,
+    phases: &[f64],
+    targets: &[&[f64]],
+    cfg: &RegressionConfig,
+) -> Result<Vec<Fit>> {
+    if cfg.mode != Mode::Batch {
+        return fit_multi(basis, phases, targets, cfg);
+    }
+    let (n, m) = check_inputs(basis, phases, targets, cfg)?;
+    let l = basis.window_len();
+    if l == 0 || l > n {
+        return Err(Error::FeatureLength {
+            found: l,
+            expected: n,
+        });
+    }
+    let mut psi = vec![0.0; l];
+    let mut f = vec![0.0; m];
+    let mut ne = NormalEquations::new(n, m)?;
+    for (j, &x) in phases.iter().enumerate() {
+        let first = normalized_window(basis, x, &mut psi)?;
+        if first >= n {
+            return Err(Error::WindowStart {
+                first,
+                n_kernels: n,
+            });
+        }
+        for (fk, t) in f.iter_mut().zip(targets) {
+            *fk = t[j];
+        }
+        ne.add_window_checked(first, &psi, &f);
+    }
+    let fits = ne.solve(cfg)?;
+    // Weights unrolled past N, so a window indexes them without a modulo.
+    let unrolled: Vec<Vec<f64>> = fits
+        .iter()
+        .map(|fit| (0..n + l - 1).map(|i| fit.weights[i % n]).collect())
+        .collect();
+    finish_with(fits, targets, phases.len(), |j, _, predictions| {
+        let first = normalized_window(basis, phases[j], &mut psi)?;
+        for (p, w) in predictions.iter_mut().zip(&unrolled) {
+            let mut prediction = 0.0;
+            for (wi, x) in w[first..first + l].iter().zip(&psi) {
+                prediction += wi * x;
+            }
+            *p = prediction;
+        }
         Ok(())
     })
 }
@@ -218,27 +315,45 @@ fn rls_fits(rls: &[Rls]) -> Result<Vec<Fit>> {
 /// Checks the weights and fills in the exact residual diagnostics in a
 /// second pass over the samples; `features(j, psi)` writes the normalised
 /// features of sample `j` into `psi`.
-#[allow(clippy::needless_range_loop)] // `j` indexes every target slice
 fn finish(
-    mut fits: Vec<Fit>,
+    fits: Vec<Fit>,
     targets: &[&[f64]],
     samples: usize,
     mut features: impl FnMut(usize, &mut [f64]) -> Result<()>,
 ) -> Result<Vec<Fit>> {
-    crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
-    let m = targets.len();
     let n = fits.first().map_or(0, |f| f.weights.len());
     let mut psi = vec![0.0; n];
+    finish_with(fits, targets, samples, |j, fits, predictions| {
+        features(j, &mut psi)?;
+        for (p, fit) in predictions.iter_mut().zip(fits) {
+            let mut prediction = 0.0;
+            for (w, x) in fit.weights.iter().zip(&psi) {
+                prediction += w * x;
+            }
+            *p = prediction;
+        }
+        Ok(())
+    })
+}
+
+/// As [`finish`], with `predict(j, fits, out)` writing each fit's
+/// prediction of sample `j` into `out`.
+#[allow(clippy::needless_range_loop)] // `j` indexes every target slice
+fn finish_with(
+    mut fits: Vec<Fit>,
+    targets: &[&[f64]],
+    samples: usize,
+    mut predict: impl FnMut(usize, &[Fit], &mut [f64]) -> Result<()>,
+) -> Result<Vec<Fit>> {
+    crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
+    let m = targets.len();
+    let mut predictions = vec![0.0; m];
     let mut stats = vec![TargetStats::default(); m];
     let mut sse = vec![0.0; m];
     for j in 0..samples {
-        features(j, &mut psi)?;
-        for (k, fit) in fits.iter().enumerate() {
-            let mut prediction = 0.0;
-            for (w, p) in fit.weights.iter().zip(&psi) {
-                prediction += w * p;
-            }
-            let r = targets[k][j] - prediction;
+        predict(j, &fits, &mut predictions)?;
+        for k in 0..m {
+            let r = targets[k][j] - predictions[k];
             sse[k] += r * r;
             stats[k].add(targets[k][j]);
         }

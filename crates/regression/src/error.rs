@@ -92,6 +92,14 @@ pub enum Error {
     /// kernel activations, not the normalised features it is given.
     #[error("LWR needs the raw kernel activations: fit it from a basis with `fit_multi`")]
     RowsWithoutActivations,
+    /// A window of features starts past the last kernel.
+    #[error("a window of features starts at kernel {first}, but there are {n_kernels} kernels")]
+    WindowStart {
+        /// The window's first kernel index given.
+        first: usize,
+        /// Number of kernels $N$.
+        n_kernels: usize,
+    },
     /// The symmetric eigenvalue solver did not converge.
     #[error("symmetric eigenvalue solver did not converge")]
     EigenNoConvergence,

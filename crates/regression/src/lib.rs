@@ -13,7 +13,9 @@
 //!
 //! [`fit`] and [`fit_multi`] do it all from a [`Basis`](cyclic_basis::Basis);
 //! [`fit_multi_rows`] from normalised features evaluated once by the caller
-//! (shared by several fits over overlapping samples).
+//! (shared by several fits over overlapping samples); [`fit_windowed`] and
+//! [`fit_multi_windowed`] from only the kernels near each sample
+//! ([`WindowedBasis`]), without a design matrix or feature rows.
 //!
 //! ```
 //! use cyclic_basis::{Basis, BasisConfig, VonMisesBasis};
@@ -34,14 +36,16 @@ mod fit;
 mod lwr;
 mod normal;
 mod rls;
+mod window;
 
 // The whole public surface, in one place.
 pub use crate::{
-    api::{FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows},
+    api::{FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed},
     config::{Mode, RegressionConfig},
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},
     lwr::Lwr,
     normal::NormalEquations,
     rls::Rls,
+    window::WindowedBasis,
 };

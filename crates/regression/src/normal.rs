@@ -68,6 +68,13 @@ pub struct NormalEquations {
     block_targets: Mat<f64>,
     /// Buffered samples not yet folded into `gram` and `rhs`.
     pending: usize,
+    /// Side $E$ of the windowed accumulators (0 before the first window).
+    wide: usize,
+    /// $E \times E$ row-major, upper triangle: the windowed samples' Gram
+    /// matrix on the kernel indices unrolled past $N$ (kernel $I \bmod N$).
+    wide_gram: Vec<f64>,
+    /// $m \times E$ row-major: the windowed samples' right-hand sides.
+    wide_rhs: Vec<f64>,
     stats: Vec<TargetStats>,
     samples: usize,
 }
@@ -137,6 +144,9 @@ impl NormalEquations {
             block: Mat::zeros(n_kernels, Self::BLOCK),
             block_targets: Mat::zeros(Self::BLOCK, n_rhs),
             pending: 0,
+            wide: 0,
+            wide_gram: Vec::new(),
+            wide_rhs: Vec::new(),
             stats: vec![TargetStats::default(); n_rhs],
             samples: 0,
         })
@@ -229,6 +239,87 @@ impl NormalEquations {
         Ok(())
     }
 
+    /// Adds one sample whose normalised features vanish outside a window of
+    /// consecutive kernels: `psi[a]` is $\bar\psi_i$ for kernel
+    /// $i = (\text{first} + a) \bmod N$, every other feature is 0 (as a
+    /// [`WindowedBasis`](crate::WindowedBasis) gives them); `targets` has one
+    /// value per right-hand side.
+    ///
+    /// Only the $L (L + 1) / 2$ products of the window enter $G$ (231 for
+    /// $L = 21$, instead of $N (N + 1) / 2 = 1275$ for a dense sample), added
+    /// sample by sample in a fixed order into accumulators indexed by the
+    /// unrolled kernel index $\text{first} + a < N + L - 1$, which
+    /// [`NormalEquations::solve`] folds onto $G$ (indices mod $N$) in a fixed
+    /// order: deterministic, and no product is formed twice. Windowed and
+    /// dense samples may be mixed. Allocation-free except when `psi` is
+    /// longer than every window before it (the accumulators grow once).
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] unless $1 \le L \le N$;
+    /// [`Error::WindowStart`] if `first >= N`; [`Error::TargetLength`];
+    /// [`Error::NonFiniteFeature`] (index within the window) and
+    /// [`Error::NonFiniteTarget`], naming the sample's index in the stack.
+    /// On error nothing is added.
+    pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
+        if psi.is_empty() || psi.len() > self.n {
+            return Err(Error::FeatureLength {
+                found: psi.len(),
+                expected: self.n,
+            });
+        }
+        if first >= self.n {
+            return Err(Error::WindowStart {
+                first,
+                n_kernels: self.n,
+            });
+        }
+        check_sample(psi, psi.len(), targets, self.m, self.samples)?;
+        self.add_window_checked(first, psi, targets);
+        Ok(())
+    }
+
+    /// [`NormalEquations::add_window`] after the checks.
+    pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
+        let l = psi.len();
+        self.grow(self.n + l - 1);
+        let e = self.wide;
+        for (a, &pa) in psi.iter().enumerate() {
+            let at = (first + a) * e + first;
+            let row = &mut self.wide_gram[at + a..at + l];
+            for (g, &pb) in row.iter_mut().zip(&psi[a..]) {
+                *g += pa * pb;
+            }
+        }
+        for (k, (s, &f)) in self.stats.iter_mut().zip(targets).enumerate() {
+            let row = &mut self.wide_rhs[k * e + first..k * e + first + l];
+            for (r, &p) in row.iter_mut().zip(psi) {
+                *r += p * f;
+            }
+            s.add(f);
+        }
+        self.samples += 1;
+    }
+
+    /// Makes the windowed accumulators at least `side` wide, moving the
+    /// entries (exactly) to the same unrolled indices.
+    fn grow(&mut self, side: usize) {
+        if side <= self.wide {
+            return;
+        }
+        let old = self.wide;
+        let mut gram = vec![0.0; side * side];
+        for i in 0..old {
+            gram[i * side..i * side + old].copy_from_slice(&self.wide_gram[i * old..(i + 1) * old]);
+        }
+        let mut rhs = vec![0.0; self.m * side];
+        for k in 0..self.m {
+            rhs[k * side..k * side + old].copy_from_slice(&self.wide_rhs[k * old..(k + 1) * old]);
+        }
+        self.wide = side;
+        self.wide_gram = gram;
+        self.wide_rhs = rhs;
+    }
+
     /// Adds one demonstration: phases $x_j$ and, per right-hand side $k$, the
     /// targets `targets[k][j]`, evaluating the normalised features of `basis`.
     /// Demonstrations may have any lengths; adding them one by one gives the same
@@ -272,6 +363,23 @@ impl NormalEquations {
             &self.block_targets,
             self.pending,
         );
+        // The windowed samples, folded onto kernel indices mod N in a fixed
+        // order (row by row of the unrolled upper triangle).
+        let (n, e) = (self.n, self.wide);
+        for big_i in 0..e {
+            for big_j in big_i..e {
+                let v = self.wide_gram[big_i * e + big_j];
+                if v != 0.0 {
+                    let (i, j) = (big_i % n, big_j % n);
+                    upper[(i.min(j), i.max(j))] += v;
+                }
+            }
+        }
+        for k in 0..self.m {
+            for big_i in 0..e {
+                rhs[(big_i % n, k)] += self.wide_rhs[k * e + big_i];
+            }
+        }
         let g = Mat::from_fn(self.n, self.n, |i, j| {
             if i <= j { upper[(i, j)] } else { upper[(j, i)] }
         });

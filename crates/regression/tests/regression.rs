@@ -3,6 +3,7 @@
 use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_regression::{
     Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi, fit_multi_rows,
+    fit_multi_windowed, fit_windowed,
 };
 use faer::linalg::solvers::Solve;
 
@@ -605,19 +606,25 @@ fn oracle_rms<B: Basis>(basis: &B, xs: &[f64], f: &[f64], w: &[f64]) -> f64 {
     (sse / n).sqrt()
 }
 
+/// Three right-hand sides with structure finer than the kernels (so the
+/// residuals are not zero).
+fn three_targets(xs: &[f64]) -> Vec<Vec<f64>> {
+    (1..=3)
+        .map(|k| {
+            xs.iter()
+                .map(|&x| (f64::from(k) * x).cos() + 0.3 * (37.0 * x).sin() + 0.1)
+                .collect()
+        })
+        .collect()
+}
+
 #[test]
 fn blocked_accumulation_equals_sample_by_sample() {
     let basis = default_basis();
     // Fewer samples than one block, a few blocks with a remainder, the painting size.
     for (samples, cycles) in [(120, 1.0), (1_000, 2.0), (16_500, 30.0)] {
         let xs = phases(samples, cycles);
-        let f: Vec<Vec<f64>> = (1..=3)
-            .map(|k| {
-                xs.iter()
-                    .map(|&x| (f64::from(k) * x).cos() + 0.3 * (37.0 * x).sin() + 0.1)
-                    .collect()
-            })
-            .collect();
+        let f = three_targets(&xs);
         let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
         let fits = fit_multi(&basis, &xs, &views, &no_ridge(Mode::Batch)).unwrap();
         let oracle = oracle_weights(&basis, &xs, &views);
@@ -671,6 +678,169 @@ fn feature_cache_limit_changes_no_bits() {
             "{samples} samples"
         );
     }
+}
+
+#[test]
+fn windowed_fit_agrees_with_the_dense_fit() {
+    // von Mises (windows wrap past the last kernel) at the default and the
+    // narrow preset, and Gaussian start-up kernels (windows clipped at the ends).
+    let vm = default_basis();
+    let narrow = VonMisesBasis::new(BasisConfig {
+        n_kernels: 50,
+        width_factor: 2.5,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(vm.window_len(), 21);
+    assert!(narrow.window_len() < 21);
+    let xs = phases(16_500, 30.0);
+    let f = three_targets(&xs);
+    let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
+    let cfg = no_ridge(Mode::Batch);
+    for basis in [&vm, &narrow] {
+        let dense = fit_multi(basis, &xs, &views, &cfg).unwrap();
+        let windowed = fit_multi_windowed(basis, &xs, &views, &cfg).unwrap();
+        for (k, (a, b)) in windowed.iter().zip(&dense).enumerate() {
+            let err = max_rel_diff(&a.weights, &b.weights);
+            let cond = b.diagnostics.condition_estimate;
+            let rms_err = (a.diagnostics.residual_rms - b.diagnostics.residual_rms).abs()
+                / b.diagnostics.residual_rms;
+            eprintln!(
+                "windowed vs dense, rhs {k}: weights {err:e}, rms {rms_err:e}, cond {cond:e}"
+            );
+            assert!(err < 1e-12_f64.max(10.0 * cond * f64::EPSILON), "{err}");
+            assert!(rms_err < 1e-12, "{rms_err}");
+            assert!(b.diagnostics.residual_rms > 0.05);
+            assert_eq!(a.diagnostics.samples, b.diagnostics.samples);
+            let cond_err = (a.diagnostics.condition_estimate - cond).abs() / cond;
+            assert!(cond_err < 1e-9, "{cond_err}");
+        }
+    }
+    // The start-up system's Gaussians on a stretch of clock phase, with
+    // samples beyond both ends of the interval.
+    let gaussian = GaussianBasis::new(GaussianConfig::default(), 0.5, 7.0).unwrap();
+    assert!(gaussian.window_len() < 50);
+    let s: Vec<f64> = (0..900).map(|j| 0.2 + 0.0075 * f64::from(j)).collect();
+    let g: Vec<f64> = s.iter().map(|x| (1.7 * x).sin() * x).collect();
+    let dense = fit(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    let windowed = fit_windowed(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    let err = max_rel_diff(&windowed.weights, &dense.weights);
+    let cond = dense.diagnostics.condition_estimate;
+    assert!(err < 1e-12_f64.max(10.0 * cond * f64::EPSILON), "{err}");
+    assert!(windowed.diagnostics.r_squared > 0.999);
+    // Same input, same bits.
+    let again = fit_windowed(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    assert_eq!(bits(&windowed), bits(&again));
+    assert_eq!(windowed.diagnostics, again.diagnostics);
+}
+
+#[test]
+fn windowed_fit_recovers_known_weights() {
+    let basis = default_basis();
+    let w = w_true(50);
+    let xs = phases(5_000, 12.0);
+    let f = targets_from(&basis, &w, &xs);
+    let fitted = fit_windowed(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+    let err = max_rel_diff(&fitted.weights, &w);
+    assert!(err < 1e-8, "{err}");
+    assert!(fitted.diagnostics.residual_rms < 1e-10);
+    // LWR and RLS go through the dense features: same bits as `fit`.
+    for mode in [Mode::Lwr, Mode::Rls] {
+        let a = fit_windowed(&basis, &xs, &f, &with_mode(mode)).unwrap();
+        let b = fit(&basis, &xs, &f, &with_mode(mode)).unwrap();
+        assert_eq!(bits(&a), bits(&b), "{mode:?}");
+    }
+}
+
+#[test]
+fn windows_equal_zero_padded_dense_samples() {
+    // A window that wraps past the last kernel, one inside, and the full set.
+    let n = 8;
+    let windows: [(usize, &[f64]); 4] = [
+        (6, &[0.1, 0.5, 0.3, 0.1]),
+        (1, &[0.25, 0.5, 0.25]),
+        (0, &[0.1, 0.1, 0.1, 0.1, 0.2, 0.2, 0.1, 0.1]),
+        (7, &[0.6, 0.4]),
+    ];
+    let mut windowed = NormalEquations::new(n, 2).unwrap();
+    let mut dense = NormalEquations::new(n, 2).unwrap();
+    for rep in 0..6 {
+        for (k, (first, psi)) in windows.iter().enumerate() {
+            #[allow(clippy::cast_precision_loss)]
+            let t = [(rep * 4 + k) as f64 * 0.37 - 1.0, 2.0 - 0.1 * k as f64];
+            windowed.add_window(*first, psi, &t).unwrap();
+            let mut full = vec![0.0; n];
+            for (a, &p) in psi.iter().enumerate() {
+                full[(first + a) % n] = p;
+            }
+            dense.add_sample(&full, &t).unwrap();
+        }
+    }
+    assert_eq!(windowed.samples(), dense.samples());
+    let cfg = RegressionConfig::default();
+    let (a, b) = (windowed.solve(&cfg).unwrap(), dense.solve(&cfg).unwrap());
+    for (x, y) in a.iter().zip(&b) {
+        // Four distinct feature vectors for eight kernels: rank-deficient,
+        // so the ridge is raised to the condition cap and the two solutions
+        // may differ by about cond * eps.
+        let err = max_rel_diff(&x.weights, &y.weights);
+        let cond = y.diagnostics.condition_estimate;
+        assert!(err < 10.0 * cond * f64::EPSILON, "{err} (cond {cond:e})");
+        assert!((x.diagnostics.residual_rms - y.diagnostics.residual_rms).abs() < 1e-7);
+    }
+    // Windows and dense samples mix.
+    let mut mixed = NormalEquations::new(n, 2).unwrap();
+    mixed.add_window(3, &[0.5, 0.5], &[1.0, 1.0]).unwrap();
+    mixed.add_sample(&[0.125; 8], &[1.0, 1.0]).unwrap();
+    assert_eq!(mixed.samples(), 2);
+    // Caller mistakes are errors and add nothing.
+    let mut ne = NormalEquations::new(n, 1).unwrap();
+    assert!(matches!(
+        ne.add_window(8, &[1.0], &[0.0]),
+        Err(Error::WindowStart {
+            first: 8,
+            n_kernels: 8
+        })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[], &[0.0]),
+        Err(Error::FeatureLength { found: 0, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[0.1; 9], &[0.0]),
+        Err(Error::FeatureLength { found: 9, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[1.0], &[0.0, 1.0]),
+        Err(Error::TargetLength { found: 2, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(2, &[0.5, f64::NAN], &[0.0]),
+        Err(Error::NonFiniteFeature { index: 1, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(2, &[1.0], &[f64::INFINITY]),
+        Err(Error::NonFiniteTarget { rhs: 0, .. })
+    ));
+    assert_eq!(ne.samples(), 0);
+    // And the windowed fit checks what `fit_multi` checks.
+    let basis = default_basis();
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1, f64::NAN], &[0.0, 1.0], &cfg),
+        Err(Error::Basis(_))
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1, 0.2], &[0.0], &cfg),
+        Err(Error::TargetLength { .. })
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[], &[], &cfg),
+        Err(Error::NoSamples)
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1; 10], &[0.0; 10], &cfg),
+        Err(Error::TooFewSamples { .. })
+    ));
 }
 
 #[test]
