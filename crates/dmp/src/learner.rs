@@ -173,54 +173,20 @@ impl Learner {
             }
         }
         let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-        // The normalised features of the learning samples, evaluated once and
-        // shared with the switching plan's damped fit (whose samples are
-        // nearly all among them), when they fit in the regression's feature
-        // cache; LWR weighs raw activations and evaluates its own.
-        let n = self.basis.n_kernels();
-        let shared_rows = (self.cfg.regression.mode != cyclic_regression::Mode::Lwr
-            && total.saturating_mul(n).saturating_mul(8) <= cyclic_regression::FEATURE_CACHE_BYTES)
-            .then(|| feature_rows(&self.basis, &phases))
-            .transpose()?;
-        let mut offset = 0;
-        let shared = shared_rows
-            .as_deref()
-            .map(|rows| crate::switching::SharedFeatures {
-                rows,
-                windows: windows
-                    .iter()
-                    .map(|w| {
-                        let range = (w.start, w.end, offset);
-                        offset += w.end - w.start;
-                        range
-                    })
-                    .collect(),
-            });
         // The damped model and the switching plan are independent fits:
         // run them side by side (each is sequential inside, so the bits do
-        // not depend on the number of threads).
+        // not depend on the number of threads). Both accumulate their normal
+        // equations from the windows of kernels around each phase.
         let (fits, plan) = rayon::join(
-            || match &shared_rows {
-                Some(rows) => {
-                    cyclic_regression::fit_multi_rows(n, rows, &target_refs, &self.cfg.regression)
-                }
-                None => cyclic_regression::fit_multi(
+            || {
+                cyclic_regression::fit_multi_windowed(
                     &self.basis,
                     &phases,
                     &target_refs,
                     &self.cfg.regression,
-                ),
-            },
-            || {
-                crate::switching::learn_plan(
-                    set,
-                    &self.cfg,
-                    &lines,
-                    &amplitudes,
-                    &all_changes,
-                    shared.as_ref(),
                 )
             },
+            || crate::switching::learn_plan(set, &self.cfg, &lines, &amplitudes, &all_changes),
         );
         let (fits, plan) = (fits?, plan?);
 
@@ -368,19 +334,6 @@ impl Learner {
             tau,
         })
     }
-}
-
-/// The normalised von Mises features of every phase, row-major
-/// (`phases.len() x N`).
-fn feature_rows(basis: &VonMisesBasis, phases: &[f64]) -> Result<Vec<f64>> {
-    let n = basis.n_kernels();
-    let mut rows = vec![0.0; phases.len() * n];
-    for (row, &phi) in rows.chunks_exact_mut(n).zip(phases) {
-        basis
-            .normalized_into(phi, row)
-            .map_err(cyclic_regression::Error::from)?;
-    }
-    Ok(rows)
 }
 
 /// How a coordinate's goal moves with the phase: `g(phi) = intercept +

@@ -121,7 +121,9 @@ fn transitions(
         let Ok(gaussian) = GaussianBasis::new(basis.clone(), s0, s1) else {
             continue;
         };
-        let Ok(fit) = cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression)) else {
+        let Ok(fit) =
+            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))
+        else {
             continue;
         };
         out.push(TransitionPlan {
@@ -243,26 +245,16 @@ fn dof_demo<'a>(
     }
 }
 
-/// Normalised von Mises features already evaluated by the learner:
-/// `windows[m] = (start, end, offset)` says that samples `start..end` of
-/// demonstration `m` have their row at `offset + j - start` of `rows`.
-pub(crate) struct SharedFeatures<'a> {
-    pub(crate) rows: &'a [f64],
-    pub(crate) windows: Vec<(usize, usize, usize)>,
-}
-
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
 /// through the peaks of translating DOFs, `amplitudes[d][m]` the learner's
 /// amplitudes, `changes[d]` the DOFs' baseline/amplitude changes
-/// ([`crate::changes::consistent_changes`]); `shared`, features the damped
-/// fit reuses (same bits as evaluating them).
+/// ([`crate::changes::consistent_changes`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
     amplitudes: &[Vec<f64>],
     changes: &[Vec<Vec<DemoChange>>],
-    shared: Option<&SharedFeatures<'_>>,
 ) -> Result<Plan> {
     let LearnerConfig {
         alpha,
@@ -306,8 +298,6 @@ pub(crate) fn learn_plan(
     // DOFs. For a translating coordinate the peak level is the line through
     // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
     let mut phases = Vec::new();
-    let n_kernels = von_mises.n_kernels();
-    let mut rows = Vec::new();
     let mut targets: Vec<Vec<f64>> = vec![Vec::new(); n_dofs];
     for m in 0..n_demos {
         let demo = &set.demos[m];
@@ -320,19 +310,6 @@ pub(crate) fn learn_plan(
             }
             let tau = r.period[j] / std::f64::consts::TAU;
             phases.push(demo.phase.phase[j]);
-            if let Some(sh) = shared {
-                let (lo, hi, offset) = sh.windows[m];
-                if (lo..hi).contains(&j) {
-                    let k = (offset + j - lo) * n_kernels;
-                    rows.extend_from_slice(&sh.rows[k..k + n_kernels]);
-                } else {
-                    let at = rows.len();
-                    rows.resize(at + n_kernels, 0.0);
-                    von_mises
-                        .normalized_into(demo.phase.phase[j], &mut rows[at..])
-                        .map_err(cyclic_regression::Error::from)?;
-                }
-            }
             for d in 0..n_dofs {
                 let dd = &per_dof[d][m];
                 // Around a change the envelopes interpolate across it; the
@@ -370,10 +347,8 @@ pub(crate) fn learn_plan(
         }
     }
     let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-    let damped_fits = match shared {
-        Some(_) => cyclic_regression::fit_multi_rows(n_kernels, &rows, &target_refs, regression),
-        None => cyclic_regression::fit_multi(&von_mises, &phases, &target_refs, regression),
-    }?;
+    let damped_fits =
+        cyclic_regression::fit_multi_windowed(&von_mises, &phases, &target_refs, regression)?;
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
@@ -405,7 +380,7 @@ pub(crate) fn learn_plan(
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
         let startup_fit: Fit =
-            cyclic_regression::fit(&gaussian, &s_all, &f_all, &batch(regression))?;
+            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))?;
         let translating = dof_lines.iter().all(Option::is_some);
         Ok(DofPlan {
             startup: UndampedPlan {
