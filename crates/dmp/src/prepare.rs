@@ -85,11 +85,23 @@ impl SetAnalysis {
 
 /// Analyses a set of demonstrations sharing the same coordinates.
 ///
-/// Every coordinate is first analysed on its own; the reference is the one
-/// named, or the one with the largest detrended cyclic amplitude summed over
-/// the demonstrations. The other coordinates are then re-smoothed with the
-/// reference's rough period, so all coordinates of a demonstration share one
-/// smoothing window, and the phase is estimated on the reference.
+/// The reference is the one named, or the one with the largest detrended
+/// cyclic amplitude summed over the demonstrations among those that do not
+/// translate ([`largest_amplitude`]). Every coordinate of a demonstration is
+/// analysed with the reference's rough period, so all share one smoothing
+/// window, and the phase is estimated on the reference.
+///
+/// Choosing the reference takes no extra analyses when the first guess is
+/// right: the coordinates are analysed with a provisional reference's rough
+/// period (the one whose positions vary most about a line, see
+/// [`provisional_reference`]), the choice is made from those analyses, and
+/// only if it differs is the set analysed again with the chosen one's rough
+/// period (and the choice confirmed). A set on which this does not settle,
+/// or whose provisional reference has no period in some demonstration, is
+/// scored as before, from every coordinate analysed with its own rough period.
+/// So a set costs one rough period per demonstration and one analysis per
+/// coordinate, where scoring every coordinate on its own took one of each per
+/// coordinate and then analysed the others again.
 pub fn analyze_set(
     demos: &[Trajectory],
     analysis: &AnalysisConfig,
@@ -100,56 +112,19 @@ pub fn analyze_set(
     let analyzer = Analyzer::new(analysis.clone())?;
     let estimator = PhaseEstimator::new(phase.clone())?;
     let names = demos[0].names().to_vec();
-
-    // First pass: every coordinate on its own, to find the reference. A
-    // coordinate without cycles fails here and is simply not a candidate.
-    let first_pass: Vec<Vec<Result<Analysis>>> = demos
-        .par_iter()
-        .map(|d| {
-            (0..d.n_coordinates())
-                .map(|i| Ok(analyzer.analyze(d.t(), column(d, i))?))
-                .collect()
-        })
-        .collect();
-    let reference = match reference {
-        Some(name) => {
-            names
-                .iter()
-                .position(|n| n == name)
-                .ok_or_else(|| Error::UnknownReference {
-                    name: name.to_owned(),
-                    available: names.join(","),
-                })?
-        }
-        None => largest_amplitude(&first_pass),
-    };
-    // Second pass: the other coordinates with the reference's rough period.
-    let coordinates: Vec<Vec<Analysis>> = demos
-        .par_iter()
-        .zip(first_pass)
-        .enumerate()
-        .map(|(m, (d, first))| {
-            let rough = match &first[reference] {
-                Ok(a) => a.rough_period,
-                Err(e) => {
-                    return Err(Error::Reference {
-                        demo: m,
-                        source_name: d.source().to_owned(),
-                        reference: names[reference].clone(),
-                        message: e.to_string(),
-                    });
-                }
-            };
-            first
-                .into_iter()
-                .enumerate()
-                .map(|(i, a)| match a {
-                    Ok(a) if i == reference || a.rough_period.to_bits() == rough.to_bits() => Ok(a),
-                    _ => Ok(analyzer.analyze_secondary(d.t(), column(d, i), rough)?),
-                })
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<_>>()?;
+    let (reference, coordinates) =
+        match reference {
+            Some(name) => {
+                let r = names.iter().position(|n| n == name).ok_or_else(|| {
+                    Error::UnknownReference {
+                        name: name.to_owned(),
+                        available: names.join(","),
+                    }
+                })?;
+                (r, with_reference(demos, &analyzer, r, &names)?)
+            }
+            None => choose_reference(demos, &analyzer, &names)?,
+        };
 
     let peak_times: Vec<Vec<f64>> = coordinates
         .iter()
@@ -202,6 +177,99 @@ pub fn analyze_set(
     })
 }
 
+/// Every coordinate of every demonstration analysed with the rough period
+/// of coordinate `r` in that demonstration: `r` itself in full (no cycles is
+/// an [`Error::Reference`]), the others as secondary coordinates (no cycles
+/// is not an error).
+fn with_reference(
+    demos: &[Trajectory],
+    analyzer: &Analyzer,
+    r: usize,
+    names: &[String],
+) -> Result<Vec<Vec<Analysis>>> {
+    demos
+        .par_iter()
+        .enumerate()
+        .map(|(m, d)| {
+            let reference_error = |e: cyclic_signal::Error| Error::Reference {
+                demo: m,
+                source_name: d.source().to_owned(),
+                reference: names[r].clone(),
+                message: e.to_string(),
+            };
+            let rough = analyzer
+                .rough_period(d.t(), column(d, r))
+                .map_err(reference_error)?;
+            (0..d.n_coordinates())
+                .map(|i| {
+                    if i == r {
+                        analyzer
+                            .analyze_with_period(d.t(), column(d, i), rough)
+                            .map_err(reference_error)
+                    } else {
+                        Ok(analyzer.analyze_secondary(d.t(), column(d, i), rough)?)
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The reference of [`largest_amplitude`] and every coordinate analysed with
+/// its rough period (see [`analyze_set`] for how the analyses are shared).
+fn choose_reference(
+    demos: &[Trajectory],
+    analyzer: &Analyzer,
+    names: &[String],
+) -> Result<(usize, Vec<Vec<Analysis>>)> {
+    let mut guess = provisional_reference(demos);
+    for _ in 0..2 {
+        let Ok(coordinates) = with_reference(demos, analyzer, guess, names) else {
+            break;
+        };
+        let chosen = largest_amplitude(&coordinates, |a| Some(a));
+        if chosen == guess {
+            return Ok((guess, coordinates));
+        }
+        guess = chosen;
+    }
+    // Scored from every coordinate on its own. A coordinate without cycles
+    // fails here and is simply not a candidate.
+    let own: Vec<Vec<Result<Analysis>>> = demos
+        .par_iter()
+        .map(|d| {
+            (0..d.n_coordinates())
+                .map(|i| Ok(analyzer.analyze(d.t(), column(d, i))?))
+                .collect()
+        })
+        .collect();
+    let chosen = largest_amplitude(&own, |a| a.as_ref().ok());
+    Ok((chosen, with_reference(demos, analyzer, chosen, names)?))
+}
+
+/// The coordinate whose positions vary most about their least-squares line
+/// against time, summed over the demonstrations (an RMS, in the
+/// coordinates' unit): a first guess at [`largest_amplitude`]'s choice
+/// that needs no analysis.
+fn provisional_reference(demos: &[Trajectory]) -> usize {
+    let n = demos.first().map_or(0, Trajectory::n_coordinates);
+    let spread = |i: usize| -> f64 {
+        demos
+            .iter()
+            .map(|d| {
+                let t = d.t();
+                let x = column(d, i);
+                let points = t.iter().copied().zip(x.iter().copied());
+                let (a, s) = cyclic_signal::line_fit(points);
+                let residual = t.iter().zip(x).map(|(&t, &x)| x - (a + s * t));
+                let (sum, count) = residual.fold((0.0, 0usize), |(q, c), r| (q + r * r, c + 1));
+                (sum / count.max(1) as f64).sqrt()
+            })
+            .sum()
+    };
+    (0..n).fold(0, |best, i| if spread(i) > spread(best) { i } else { best })
+}
+
 /// Samples more than half a smoothing window from either end of the
 /// recording, where the smoothed derivatives are trustworthy.
 pub(crate) fn trusted_range(a: &Analysis) -> (usize, usize) {
@@ -221,23 +289,25 @@ fn column(d: &Trajectory, i: usize) -> &[f64] {
 /// peaks advancing less than a quarter amplitude per cycle): a translating
 /// coordinate's phase plot is not a circle, so it is a poor phase
 /// reference. When every coordinate translates, all are candidates.
-fn largest_amplitude(analyses: &[Vec<Result<Analysis>>]) -> usize {
+/// `analysis(c)` is the analysis of a coordinate, or `None` where it failed
+/// (not a candidate: it scores 0).
+fn largest_amplitude<T>(analyses: &[Vec<T>], analysis: impl Fn(&T) -> Option<&Analysis>) -> usize {
     let n = analyses.first().map_or(0, Vec::len);
     let score = |i: usize| -> f64 {
         analyses
             .iter()
-            .map(|c| match &c[i] {
-                Ok(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
+            .map(|c| match analysis(&c[i]) {
+                Some(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
                 _ => 0.0,
             })
             .sum()
     };
     let translates = |i: usize| -> bool {
-        analyses.iter().any(|c| match &c[i] {
-            Ok(a) => a
-                .peak_line()
-                .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude()),
-            Err(_) => false,
+        analyses.iter().any(|c| {
+            analysis(&c[i]).is_some_and(|a| {
+                a.peak_line()
+                    .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude())
+            })
         })
     };
     let candidates: Vec<usize> = (0..n).filter(|&i| !translates(i)).collect();
