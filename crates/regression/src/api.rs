@@ -4,7 +4,7 @@ use cyclic_basis::Basis;
 
 use crate::{
     Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, RegressionConfig, Result, Rls,
-    WindowedBasis, fit::TargetStats, normal::validate_demo, window::normalized_window,
+    WindowedBasis, normal::validate_demo, residuals::Residuals, window::normalized_window,
 };
 
 /// Fits the weights of one target sequence in the configured [`Mode`].
@@ -193,21 +193,8 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
         ne.add_window_checked(first, &psi, &f);
     }
     let fits = ne.solve(cfg)?;
-    // Weights unrolled past N, so a window indexes them without a modulo.
-    let unrolled: Vec<Vec<f64>> = fits
-        .iter()
-        .map(|fit| (0..n + l - 1).map(|i| fit.weights[i % n]).collect())
-        .collect();
-    finish_with(fits, targets, phases.len(), |j, _, predictions| {
-        let first = normalized_window(basis, phases[j], &mut psi)?;
-        for (p, w) in predictions.iter_mut().zip(&unrolled) {
-            let mut prediction = 0.0;
-            for (wi, x) in w[first..first + l].iter().zip(&psi) {
-                prediction += wi * x;
-            }
-            *p = prediction;
-        }
-        Ok(())
+    finish_windows(fits, targets, phases.len(), l, |j, psi| {
+        normalized_window(basis, phases[j], psi)
     })
 }
 
@@ -322,48 +309,32 @@ fn finish(
     mut features: impl FnMut(usize, &mut [f64]) -> Result<()>,
 ) -> Result<Vec<Fit>> {
     let n = fits.first().map_or(0, |f| f.weights.len());
-    let mut psi = vec![0.0; n];
-    finish_with(fits, targets, samples, |j, fits, predictions| {
-        features(j, &mut psi)?;
-        for (p, fit) in predictions.iter_mut().zip(fits) {
-            let mut prediction = 0.0;
-            for (w, x) in fit.weights.iter().zip(&psi) {
-                prediction += w * x;
-            }
-            *p = prediction;
-        }
-        Ok(())
+    finish_windows(fits, targets, samples, n, |j, psi| {
+        features(j, psi)?;
+        Ok(0)
     })
 }
 
-/// As [`finish`], with `predict(j, fits, out)` writing each fit's
-/// prediction of sample `j` into `out`.
-#[allow(clippy::needless_range_loop)] // `j` indexes every target slice
-fn finish_with(
-    mut fits: Vec<Fit>,
+/// As [`finish`] with windows of `l` features: `window(j, psi)` writes the
+/// window of sample `j` and returns its first kernel.
+fn finish_windows(
+    fits: Vec<Fit>,
     targets: &[&[f64]],
     samples: usize,
-    mut predict: impl FnMut(usize, &[Fit], &mut [f64]) -> Result<()>,
+    l: usize,
+    mut window: impl FnMut(usize, &mut [f64]) -> Result<usize>,
 ) -> Result<Vec<Fit>> {
-    crate::fit::check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
-    let m = targets.len();
-    let mut predictions = vec![0.0; m];
-    let mut stats = vec![TargetStats::default(); m];
-    let mut sse = vec![0.0; m];
+    let mut residuals = Residuals::new(fits)?;
+    let mut psi = vec![0.0; l];
+    let mut f = vec![0.0; targets.len()];
     for j in 0..samples {
-        predict(j, &fits, &mut predictions)?;
-        for k in 0..m {
-            let r = targets[k][j] - predictions[k];
-            sse[k] += r * r;
-            stats[k].add(targets[k][j]);
+        let first = window(j, &mut psi)?;
+        for (fk, t) in f.iter_mut().zip(targets) {
+            *fk = t[j];
         }
+        residuals.add_window_checked(first, &psi, &f);
     }
-    for ((fit, s), e) in fits.iter_mut().zip(&stats).zip(&sse) {
-        let (residual_rms, r_squared) = s.quality(*e);
-        fit.diagnostics.residual_rms = residual_rms;
-        fit.diagnostics.r_squared = r_squared;
-    }
-    Ok(fits)
+    Ok(residuals.finish())
 }
 
 /// The normalised features of every sample, row-major (`samples x N`), if they

@@ -55,6 +55,26 @@ impl TargetStats {
         self.m2 += delta * (f - self.mean);
     }
 
+    /// Adds the statistics of another group of samples (Chan et al.'s
+    /// pairwise update of the mean and centred sum of squares).
+    pub(crate) fn merge(&mut self, other: &Self) {
+        if other.count == 0 {
+            return;
+        }
+        if self.count == 0 {
+            *self = *other;
+            return;
+        }
+        let count = self.count + other.count;
+        #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
+        let (na, nb, n) = (self.count as f64, other.count as f64, count as f64);
+        let delta = other.mean - self.mean;
+        self.mean += delta * nb / n;
+        self.m2 += other.m2 + delta * delta * na * nb / n;
+        self.sum_sq += other.sum_sq;
+        self.count = count;
+    }
+
     /// `(residual_rms, r_squared)` from the sum of squared errors.
     pub(crate) fn quality(&self, sse: f64) -> (f64, f64) {
         let sse = sse.max(0.0);

@@ -35,6 +35,7 @@ mod error;
 mod fit;
 mod lwr;
 mod normal;
+mod residuals;
 mod rls;
 mod window;
 
@@ -46,6 +47,7 @@ pub use crate::{
     fit::{Fit, FitDiagnostics},
     lwr::Lwr,
     normal::NormalEquations,
+    residuals::Residuals,
     rls::Rls,
     window::WindowedBasis,
 };

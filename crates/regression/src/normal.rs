@@ -261,18 +261,7 @@ impl NormalEquations {
     /// [`Error::NonFiniteTarget`], naming the sample's index in the stack.
     /// On error nothing is added.
     pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
-        if psi.is_empty() || psi.len() > self.n {
-            return Err(Error::FeatureLength {
-                found: psi.len(),
-                expected: self.n,
-            });
-        }
-        if first >= self.n {
-            return Err(Error::WindowStart {
-                first,
-                n_kernels: self.n,
-            });
-        }
+        crate::residuals::check_window(first, psi, self.n)?;
         check_sample(psi, psi.len(), targets, self.m, self.samples)?;
         self.add_window_checked(first, psi, targets);
         Ok(())
@@ -318,6 +307,71 @@ impl NormalEquations {
         self.wide = side;
         self.wide_gram = gram;
         self.wide_rhs = rhs;
+    }
+
+    /// Equations with the same Gram matrix and only the right-hand sides
+    /// `rhs` (indices into this one's): a Gram matrix accumulated once over
+    /// samples that several problems share serves each of them, and each
+    /// goes on with samples of its own ([`NormalEquations::add_window`],
+    /// [`NormalEquations::merge`]). The accumulators are folded: the copy
+    /// holds the same sums, grouped once more.
+    ///
+    /// # Errors
+    /// [`Error::EmptyDimension`] if `rhs` is empty; [`Error::TargetLength`]
+    /// if it reaches past the right-hand sides.
+    pub fn select_rhs(&self, rhs: std::ops::Range<usize>) -> Result<Self> {
+        if rhs.end > self.m {
+            return Err(Error::TargetLength {
+                found: rhs.end,
+                expected: self.m,
+            });
+        }
+        let mut out = Self::new(self.n, rhs.len())?;
+        let (g, r) = self.totals();
+        out.gram = g;
+        for (k, from) in rhs.clone().enumerate() {
+            for i in 0..self.n {
+                out.rhs[(i, k)] = r[(i, from)];
+            }
+        }
+        out.stats = self.stats[rhs].to_vec();
+        out.samples = self.samples;
+        Ok(out)
+    }
+
+    /// Adds the samples of `other` (same kernels and right-hand sides): its
+    /// Gram matrix, right-hand sides and target statistics (Chan's pairwise
+    /// update), as one more group of the sums.
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] or [`Error::TargetLength`] if the dimensions differ.
+    pub fn merge(&mut self, other: &Self) -> Result<()> {
+        if other.n != self.n {
+            return Err(Error::FeatureLength {
+                found: other.n,
+                expected: self.n,
+            });
+        }
+        if other.m != self.m {
+            return Err(Error::TargetLength {
+                found: other.m,
+                expected: self.m,
+            });
+        }
+        let (g, r) = other.totals();
+        for j in 0..self.n {
+            for i in 0..=j {
+                self.gram[(i, j)] += g[(i, j)];
+            }
+            for k in 0..self.m {
+                self.rhs[(j, k)] += r[(j, k)];
+            }
+        }
+        for (s, o) in self.stats.iter_mut().zip(&other.stats) {
+            s.merge(o);
+        }
+        self.samples += other.samples;
+        Ok(())
     }
 
     /// Adds one demonstration: phases $x_j$ and, per right-hand side $k$, the

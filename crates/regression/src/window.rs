@@ -31,6 +31,25 @@ pub trait WindowedBasis: Basis {
     /// [`cyclic_basis::Error::BufferLength`] for a wrong-length `out`,
     /// [`cyclic_basis::Error::NonFinitePhase`] for a non-finite `x`.
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize>;
+
+    /// The window at `x` normalised by its sum, $\tilde\psi_a$ (the
+    /// features [`NormalEquations::add_window`](crate::NormalEquations::add_window)
+    /// takes); returns the first kernel's index as
+    /// [`WindowedBasis::window_into`].
+    ///
+    /// # Errors
+    /// As [`WindowedBasis::window_into`].
+    fn normalized_window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
+        let first = self.window_into(x, out)?;
+        let mut sum = 0.0;
+        for v in out.iter() {
+            sum += v;
+        }
+        for v in out.iter_mut() {
+            *v /= sum;
+        }
+        Ok(first)
+    }
 }
 
 impl WindowedBasis for VonMisesBasis {
@@ -53,20 +72,11 @@ impl WindowedBasis for GaussianBasis {
     }
 }
 
-/// Evaluates the normalised window of `basis` at `x` into `out`; returns
-/// the first kernel's index.
+/// [`WindowedBasis::normalized_window_into`] with this crate's error.
 pub(crate) fn normalized_window<B: WindowedBasis + ?Sized>(
     basis: &B,
     x: f64,
     out: &mut [f64],
 ) -> crate::Result<usize> {
-    let first = basis.window_into(x, out)?;
-    let mut sum = 0.0;
-    for v in out.iter() {
-        sum += v;
-    }
-    for v in out.iter_mut() {
-        *v /= sum;
-    }
-    Ok(first)
+    Ok(basis.normalized_window_into(x, out)?)
 }

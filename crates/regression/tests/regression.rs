@@ -2,8 +2,8 @@
 
 use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_regression::{
-    Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi, fit_multi_rows,
-    fit_multi_windowed, fit_windowed,
+    Error, Fit, Mode, NormalEquations, RegressionConfig, Residuals, Rls, WindowedBasis, fit,
+    fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed,
 };
 use faer::linalg::solvers::Solve;
 
@@ -840,6 +840,105 @@ fn windows_equal_zero_padded_dense_samples() {
     assert!(matches!(
         fit_windowed(&basis, &[0.1; 10], &[0.0; 10], &cfg),
         Err(Error::TooFewSamples { .. })
+    ));
+}
+
+#[test]
+fn a_shared_gram_serves_two_problems() {
+    // Problem A on samples 0..9000, problem B on 3000..12000: the common
+    // samples accumulated once with both targets, each problem completed by
+    // its own samples, equal each problem accumulated on its own.
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let l = basis.window_len();
+    let xs = phases(12_000, 25.0);
+    let fa: Vec<f64> = xs
+        .iter()
+        .map(|x| (2.0 * x).sin() + 0.2 * (31.0 * x).cos())
+        .collect();
+    let fb: Vec<f64> = xs
+        .iter()
+        .map(|x| 0.5 - (3.0 * x).cos() + 0.2 * (29.0 * x).sin())
+        .collect();
+    let (a_range, b_range) = (0..9_000, 3_000..12_000);
+    let mut common = NormalEquations::new(n, 2).unwrap();
+    let mut a_only = NormalEquations::new(n, 1).unwrap();
+    let mut b_only = NormalEquations::new(n, 1).unwrap();
+    let mut psi = vec![0.0; l];
+    for (j, &x) in xs.iter().enumerate() {
+        let first = basis.normalized_window_into(x, &mut psi).unwrap();
+        match (a_range.contains(&j), b_range.contains(&j)) {
+            (true, true) => common.add_window(first, &psi, &[fa[j], fb[j]]).unwrap(),
+            (true, false) => a_only.add_window(first, &psi, &[fa[j]]).unwrap(),
+            _ => b_only.add_window(first, &psi, &[fb[j]]).unwrap(),
+        }
+    }
+    let mut a = common.select_rhs(0..1).unwrap();
+    a.merge(&a_only).unwrap();
+    let mut b = common.select_rhs(1..2).unwrap();
+    b.merge(&b_only).unwrap();
+    assert_eq!((a.samples(), b.samples()), (9_000, 9_000));
+    let cfg = RegressionConfig::default();
+    for (ne, range, f) in [(&a, &a_range, &fa), (&b, &b_range, &fb)] {
+        let shared = ne.solve(&cfg).unwrap().pop().unwrap();
+        let own = fit_windowed(&basis, &xs[range.clone()], &f[range.clone()], &cfg).unwrap();
+        let err = max_rel_diff(&shared.weights, &own.weights);
+        let cond = own.diagnostics.condition_estimate;
+        assert!(err < 10.0 * cond * f64::EPSILON, "{err}");
+        assert_eq!(shared.diagnostics.samples, own.diagnostics.samples);
+        // The exact residual pass over the problem's own samples.
+        let mut residuals = Residuals::new(vec![shared]).unwrap();
+        for j in range.clone() {
+            let first = basis.normalized_window_into(xs[j], &mut psi).unwrap();
+            residuals.add_window(first, &psi, &[f[j]]).unwrap();
+        }
+        let shared = residuals.finish().pop().unwrap();
+        let rms_err = (shared.diagnostics.residual_rms - own.diagnostics.residual_rms).abs()
+            / own.diagnostics.residual_rms;
+        assert!(rms_err < 1e-9, "{rms_err}");
+        assert!((shared.diagnostics.r_squared - own.diagnostics.r_squared).abs() < 1e-12);
+        assert!(own.diagnostics.residual_rms > 1e-3);
+    }
+    // Mismatched dimensions and bad selections are errors.
+    assert!(matches!(
+        a.merge(&common),
+        Err(Error::TargetLength {
+            found: 2,
+            expected: 1
+        })
+    ));
+    assert!(matches!(
+        a.merge(&NormalEquations::new(10, 1).unwrap()),
+        Err(Error::FeatureLength { .. })
+    ));
+    assert!(matches!(
+        common.select_rhs(1..3),
+        Err(Error::TargetLength { found: 3, .. })
+    ));
+    assert!(matches!(
+        common.select_rhs(1..1),
+        Err(Error::EmptyDimension { .. })
+    ));
+    assert!(matches!(
+        Residuals::new(Vec::new()),
+        Err(Error::EmptyDimension { .. })
+    ));
+    let bad = Fit {
+        weights: vec![f64::NAN; n],
+        diagnostics: a.solve(&cfg).unwrap()[0].diagnostics.clone(),
+    };
+    assert!(matches!(
+        Residuals::new(vec![bad]),
+        Err(Error::NonFiniteWeights { rhs: 0 })
+    ));
+    let mut residuals = Residuals::new(a.solve(&cfg).unwrap()).unwrap();
+    assert!(matches!(
+        residuals.add_window(n, &psi, &[0.0]),
+        Err(Error::WindowStart { .. })
+    ));
+    assert!(matches!(
+        residuals.add_window(0, &psi, &[0.0, 1.0]),
+        Err(Error::TargetLength { .. })
     ));
 }
 

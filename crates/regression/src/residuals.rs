@@ -1,0 +1,129 @@
+//! The exact residual diagnostics of fits, from a pass over the samples.
+
+use crate::{
+    Error, Fit, Result,
+    fit::{TargetStats, check_sample, check_weights},
+};
+
+/// Second pass over the samples of solved fits: the exact
+/// $\text{SSE}_k = \sum_j (f_{jk} - w_k^\top \bar\psi_j)^2$ of each
+/// right-hand side $k$, from which [`Residuals::finish`] sets the
+/// diagnostics' `residual_rms` and `r_squared` (the normal equations' own
+/// estimate cancels, see [`NormalEquations::solve`](crate::NormalEquations::solve)).
+///
+/// Samples come as windows of features, as in
+/// [`NormalEquations::add_window`](crate::NormalEquations::add_window) (a
+/// dense sample is the window of all $N$ kernels from kernel 0). Each
+/// prediction sums its window in order; nothing is allocated per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Residuals {
+    fits: Vec<Fit>,
+    n: usize,
+    /// Per right-hand side, the weights unrolled past $N$ ($w_{i \bmod N}$,
+    /// $i < 2N - 1$), so a window indexes them without a modulo.
+    unrolled: Vec<Vec<f64>>,
+    predictions: Vec<f64>,
+    stats: Vec<TargetStats>,
+    sse: Vec<f64>,
+}
+
+impl Residuals {
+    /// Starts the pass for `fits` (one per right-hand side, all with the same
+    /// number of kernels).
+    ///
+    /// # Errors
+    /// [`Error::EmptyDimension`] if `fits` is empty or has no kernels;
+    /// [`Error::FeatureLength`] if the fits' kernel counts differ;
+    /// [`Error::NonFiniteWeights`].
+    pub fn new(fits: Vec<Fit>) -> Result<Self> {
+        let n = fits.first().map_or(0, |f| f.weights.len());
+        crate::fit::check_dims(n, fits.len())?;
+        if let Some(f) = fits.iter().find(|f| f.weights.len() != n) {
+            return Err(Error::FeatureLength {
+                found: f.weights.len(),
+                expected: n,
+            });
+        }
+        check_weights(fits.iter().map(|f| f.weights.as_slice()))?;
+        let unrolled = fits
+            .iter()
+            .map(|f| (0..2 * n - 1).map(|i| f.weights[i % n]).collect())
+            .collect();
+        let m = fits.len();
+        Ok(Self {
+            fits,
+            n,
+            unrolled,
+            predictions: vec![0.0; m],
+            stats: vec![TargetStats::default(); m],
+            sse: vec![0.0; m],
+        })
+    }
+
+    /// Adds one sample: `psi[a]` the normalised feature of kernel
+    /// $(\text{first} + a) \bmod N$ (every other one 0) and one target per
+    /// right-hand side.
+    ///
+    /// # Errors
+    /// As [`NormalEquations::add_window`](crate::NormalEquations::add_window);
+    /// on error nothing is added.
+    pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
+        let samples = self.stats.first().map_or(0, |s| s.count);
+        check_window(first, psi, self.n)?;
+        check_sample(psi, psi.len(), targets, self.fits.len(), samples)?;
+        self.add_window_checked(first, psi, targets);
+        Ok(())
+    }
+
+    /// [`Residuals::add_window`] after the checks.
+    pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
+        let l = psi.len();
+        for (p, w) in self.predictions.iter_mut().zip(&self.unrolled) {
+            let mut prediction = 0.0;
+            for (wi, x) in w[first..first + l].iter().zip(psi) {
+                prediction += wi * x;
+            }
+            *p = prediction;
+        }
+        for (((s, e), &p), &f) in self
+            .stats
+            .iter_mut()
+            .zip(&mut self.sse)
+            .zip(&self.predictions)
+            .zip(targets)
+        {
+            let r = f - p;
+            *e += r * r;
+            s.add(f);
+        }
+    }
+
+    /// The fits with `residual_rms` and `r_squared` from the samples added.
+    #[must_use]
+    pub fn finish(mut self) -> Vec<Fit> {
+        for ((fit, s), e) in self.fits.iter_mut().zip(&self.stats).zip(&self.sse) {
+            let (residual_rms, r_squared) = s.quality(*e);
+            fit.diagnostics.residual_rms = residual_rms;
+            fit.diagnostics.r_squared = r_squared;
+        }
+        self.fits
+    }
+}
+
+/// Err unless a window of `psi.len()` features from kernel `first` fits
+/// $N$ = `n` kernels ($1 \le L \le N$, `first < n`).
+pub(crate) fn check_window(first: usize, psi: &[f64], n: usize) -> Result<()> {
+    if psi.is_empty() || psi.len() > n {
+        return Err(Error::FeatureLength {
+            found: psi.len(),
+            expected: n,
+        });
+    }
+    if first >= n {
+        return Err(Error::WindowStart {
+            first,
+            n_kernels: n,
+        });
+    }
+    Ok(())
+}
