@@ -42,7 +42,6 @@ pub const MIN_SAMPLES_PER_CYCLE: f64 = 4.0;
 #[derive(Debug, Clone)]
 pub struct Learner {
     cfg: LearnerConfig,
-    basis: VonMisesBasis,
     system: DampedSystem,
 }
 
@@ -58,12 +57,13 @@ impl Learner {
     pub fn new(cfg: LearnerConfig) -> Result<Self> {
         cfg.validate()?;
         cfg.regression.validate()?;
-        let basis = VonMisesBasis::new(cfg.basis.clone())?;
+        // The basis is built where it is used; here it is validated.
+        VonMisesBasis::new(cfg.basis.clone())?;
         let system = DampedSystem::new(cfg.alpha, cfg.beta)?;
         // The other sub-configurations are validated by their constructors in `analyze`.
         cyclic_signal::Analyzer::new(cfg.analysis.clone())?;
         cyclic_phase::PhaseEstimator::new(cfg.phase.clone())?;
-        Ok(Self { cfg, basis, system })
+        Ok(Self { cfg, system })
     }
 
     /// The configuration.
@@ -173,22 +173,22 @@ impl Learner {
             }
         }
         let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-        // The damped model and the switching plan are independent fits:
-        // run them side by side (each is sequential inside, so the bits do
-        // not depend on the number of threads). Both accumulate their normal
-        // equations from the windows of kernels around each phase.
-        let (fits, plan) = rayon::join(
-            || {
-                cyclic_regression::fit_multi_windowed(
-                    &self.basis,
-                    &phases,
-                    &target_refs,
-                    &self.cfg.regression,
-                )
-            },
-            || crate::switching::learn_plan(set, &self.cfg, &lines, &amplitudes, &all_changes),
-        );
-        let (fits, plan) = (fits?, plan?);
+        // The damped model is fitted with the switching plan's damped
+        // system, over nearly the same samples.
+        let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
+        let plain = crate::switching::DampedSamples {
+            ranges: &ranges,
+            phases: &phases,
+            targets: &target_refs,
+        };
+        let (plan, fits) = crate::switching::learn_plan(
+            set,
+            &self.cfg,
+            &lines,
+            &amplitudes,
+            &all_changes,
+            &plain,
+        )?;
 
         let m = set.demos.len() as f64;
         let dofs = fits

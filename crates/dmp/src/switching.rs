@@ -14,7 +14,7 @@
 //! least one cycle). Damped system: the targets of eq. 2 with the goal at the
 //! demonstration's peak level, from its first hand-over on.
 
-use cyclic_basis::{GaussianBasis, GaussianConfig};
+use cyclic_basis::{GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_regression::{Fit, RegressionConfig};
 use cyclic_signal::Analysis;
@@ -248,14 +248,18 @@ fn dof_demo<'a>(
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
 /// through the peaks of translating DOFs, `amplitudes[d][m]` the learner's
 /// amplitudes, `changes[d]` the DOFs' baseline/amplitude changes
-/// ([`crate::changes::consistent_changes`]).
+/// ([`crate::changes::consistent_changes`]); `plain`, the samples of the
+/// learner's damped model (goal at the baseline), whose fits come back with
+/// the plan: both damped fits share one pass over their samples
+/// ([`damped_fits`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
     amplitudes: &[Vec<f64>],
     changes: &[Vec<Vec<DemoChange>>],
-) -> Result<Plan> {
+    plain: &DampedSamples<'_>,
+) -> Result<(Plan, Vec<Fit>)> {
     let LearnerConfig {
         alpha,
         beta,
@@ -266,7 +270,7 @@ pub(crate) fn learn_plan(
     } = learner;
     let (alpha, beta) = (*alpha, *beta);
     let system = DampedSystem::new(alpha, beta)?;
-    let von_mises = cyclic_basis::VonMisesBasis::new(basis.clone())?;
+    let von_mises = VonMisesBasis::new(basis.clone())?;
     let phi0 = set.mean_initial_phase;
     let n_demos = set.demos.len();
     let periods: Vec<f64> = (0..n_demos)
@@ -299,15 +303,17 @@ pub(crate) fn learn_plan(
     // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
     let mut phases = Vec::new();
     let mut targets: Vec<Vec<f64>> = vec![Vec::new(); n_dofs];
-    for m in 0..n_demos {
+    let ranges: Vec<(usize, usize)> = (0..n_demos)
+        .map(|m| {
+            let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
+            (start, crate::prepare::trusted_range(set.reference_of(m)).1)
+        })
+        .collect();
+    let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
+    for (m, &(start, end)) in ranges.iter().enumerate() {
         let demo = &set.demos[m];
         let r = set.reference_of(m);
-        let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
-        let end = crate::prepare::trusted_range(r).1;
-        for j in start..end {
-            if changes.iter().any(|c| in_transition(c, m, j)) {
-                continue;
-            }
+        for j in (start..end).filter(|&j| outside(m, j)) {
             let tau = r.period[j] / std::f64::consts::TAU;
             phases.push(demo.phase.phase[j]);
             for d in 0..n_dofs {
@@ -347,8 +353,11 @@ pub(crate) fn learn_plan(
         }
     }
     let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-    let damped_fits =
-        cyclic_regression::fit_multi_windowed(&von_mises, &phases, &target_refs, regression)?;
+    let at_peaks = DampedSamples {
+        ranges: &ranges,
+        phases: &phases,
+        targets: &target_refs,
+    };
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
@@ -356,14 +365,12 @@ pub(crate) fn learn_plan(
         })
         .collect();
 
-    // Per DOF (start-up fit, transitions) in parallel: each is sequential
-    // inside and the results are collected in DOF order, the first error
-    // in DOF order wins, so the bits do not depend on the number of threads.
-    let dof_plan = |(d, damped_fit): (usize, Fit)| -> Result<DofPlan> {
+    // Per DOF (start-up fit, transitions) in parallel, beside the damped
+    // fits: each is sequential inside and the results are collected in DOF
+    // order, the damped fits' error first, then the first in DOF order, so
+    // the bits do not depend on the number of threads.
+    let startup_plan = |d: usize| -> Result<(UndampedPlan, Vec<TransitionPlan>)> {
         let per_demo = &per_dof[d];
-        let dof_lines = &lines[d];
-        let changes = &changes[d];
-
         // Start-up system on the clock phase.
         let mut s_all = Vec::new();
         let mut f_all = Vec::new();
@@ -381,62 +388,79 @@ pub(crate) fn learn_plan(
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
         let startup_fit: Fit =
             cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))?;
-        let translating = dof_lines.iter().all(Option::is_some);
-        Ok(DofPlan {
-            startup: UndampedPlan {
-                basis: cfg.startup_basis.clone(),
-                s_start: phi0,
-                s_end: gaussian.interval().1,
-                weights: startup_fit.weights,
-                goal: mean(per_demo.iter().map(|p| p.baseline)),
-                amplitude: mean(per_demo.iter().map(|p| p.amplitude)),
-            },
-            damped: DampedPlan {
-                weights: damped_fit.weights,
-                // For a translating coordinate: the intercept at phase 0;
-                // fixed below to the hand-over phase the plan counts from.
-                goal: if translating {
-                    mean(dof_lines.iter().flatten().map(|l| l.0))
-                } else if let Some(first) = changes.first() {
-                    mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
-                } else {
-                    mean(per_demo.iter().map(|p| p.peak_level))
-                },
-                goal_per_cycle: if translating {
-                    mean(dof_lines.iter().flatten().map(|l| l.1))
-                } else {
-                    0.0
-                },
-                amplitude: match changes.first() {
-                    Some(first) => mean(first.iter().map(|c| c.old_amplitude)),
-                    None => mean(
-                        per_demo
-                            .iter()
-                            .map(|p| mean(p.a.amplitude[p.handover..].iter().copied())),
-                    ),
-                },
-            },
-            transitions: transitions(set, changes, d, &cfg.transition_basis, regression),
-            final_position: mean(
-                per_demo
-                    .iter()
-                    .map(|p| p.a.position[p.a.position.len() - 1]),
-            ),
-        })
+        let startup = UndampedPlan {
+            basis: cfg.startup_basis.clone(),
+            s_start: phi0,
+            s_end: gaussian.interval().1,
+            weights: startup_fit.weights,
+            goal: mean(per_demo.iter().map(|p| p.baseline)),
+            amplitude: mean(per_demo.iter().map(|p| p.amplitude)),
+        };
+        let transitions = transitions(set, &changes[d], d, &cfg.transition_basis, regression);
+        Ok((startup, transitions))
     };
-    let mut dofs = damped_fits
-        .into_par_iter()
-        .enumerate()
-        .map(dof_plan)
-        .collect::<Vec<_>>()
+    let (startups, damped) = rayon::join(
+        || {
+            (0..n_dofs)
+                .into_par_iter()
+                .map(startup_plan)
+                .collect::<Vec<_>>()
+        },
+        || damped_fits(&von_mises, regression, plain, &at_peaks, outside),
+    );
+    let (plain_fits, peak_fits) = damped?;
+    let startups = startups.into_iter().collect::<Result<Vec<_>>>()?;
+    let mut dofs: Vec<DofPlan> = peak_fits
         .into_iter()
-        .collect::<Result<Vec<_>>>()?;
+        .zip(startups)
+        .enumerate()
+        .map(|(d, (damped_fit, (startup, transitions)))| {
+            let per_demo = &per_dof[d];
+            let dof_lines = &lines[d];
+            let changes = &changes[d];
+            let translating = dof_lines.iter().all(Option::is_some);
+            DofPlan {
+                startup,
+                damped: DampedPlan {
+                    weights: damped_fit.weights,
+                    // For a translating coordinate: the intercept at phase 0;
+                    // fixed below to the hand-over phase the plan counts from.
+                    goal: if translating {
+                        mean(dof_lines.iter().flatten().map(|l| l.0))
+                    } else if let Some(first) = changes.first() {
+                        mean(first.iter().map(|c| c.old_baseline + c.old_amplitude))
+                    } else {
+                        mean(per_demo.iter().map(|p| p.peak_level))
+                    },
+                    goal_per_cycle: if translating {
+                        mean(dof_lines.iter().flatten().map(|l| l.1))
+                    } else {
+                        0.0
+                    },
+                    amplitude: match changes.first() {
+                        Some(first) => mean(first.iter().map(|c| c.old_amplitude)),
+                        None => mean(
+                            per_demo
+                                .iter()
+                                .map(|p| mean(p.a.amplitude[p.handover..].iter().copied())),
+                        ),
+                    },
+                },
+                transitions,
+                final_position: mean(
+                    per_demo
+                        .iter()
+                        .map(|p| p.a.position[p.a.position.len() - 1]),
+                ),
+            }
+        })
+        .collect();
     let handover_phase = mean(handover_phases.into_iter());
     // The plan's moving goal counts cycles from the hand-over phase.
     for dof in &mut dofs {
         dof.damped.goal += dof.damped.goal_per_cycle * handover_phase / std::f64::consts::TAU;
     }
-    Ok(Plan {
+    let plan = Plan {
         alpha,
         beta,
         basis: basis.clone(),
@@ -446,7 +470,126 @@ pub(crate) fn learn_plan(
         valley_phase: set.valley_phase,
         dofs,
         switching: cfg.schedule.clone(),
-    })
+    };
+    Ok((plan, plain_fits))
+}
+
+/// The samples of one damped fit: per demonstration `m` the range
+/// `ranges[m]` of sample indices (the switching scheme's leaves out the
+/// transition half-cycles inside it), and for the samples in stack order
+/// (demonstration by demonstration, index by index) their phases and, per
+/// DOF, their targets.
+pub(crate) struct DampedSamples<'a> {
+    pub(crate) ranges: &'a [(usize, usize)],
+    pub(crate) phases: &'a [f64],
+    pub(crate) targets: &'a [&'a [f64]],
+}
+
+/// What [`damped_fits`] does with one sample: `(first, psi, row in
+/// plain, row in at_peaks)`, the rows `None` where the sample is not the problem's.
+type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()> + 'a;
+
+/// The learner's damped fits (`plain`, goal at the baseline; every sample
+/// of its ranges) and the switching scheme's (`at_peaks`, goal at the peak
+/// level; the samples of its ranges for which `kept(m, j)`), in one pass.
+///
+/// Their samples are nearly the same, so the normal equations are built
+/// once from the window of kernels around each phase
+/// ([`cyclic_regression::NormalEquations::add_window`]): one Gram matrix
+/// over the common samples (with both problems' right-hand sides), one over
+/// the samples of only one of them, merged into each problem's; and one
+/// exact residual pass ([`cyclic_regression::Residuals`]) evaluates each
+/// window once for both. The samples are visited in stack order, so the
+/// sums are grouped the same way on every run. LWR and RLS fit each problem
+/// on its own ([`cyclic_regression::fit_multi_windowed`]).
+fn damped_fits(
+    basis: &VonMisesBasis,
+    regression: &RegressionConfig,
+    plain: &DampedSamples<'_>,
+    at_peaks: &DampedSamples<'_>,
+    kept: impl Fn(usize, usize) -> bool,
+) -> Result<(Vec<Fit>, Vec<Fit>)> {
+    use cyclic_regression::{NormalEquations, Residuals, WindowedBasis};
+    if regression.mode != cyclic_regression::Mode::Batch {
+        let fit = |s: &DampedSamples<'_>| {
+            cyclic_regression::fit_multi_windowed(basis, s.phases, s.targets, regression)
+        };
+        return Ok((fit(plain)?, fit(at_peaks)?));
+    }
+    let n = basis.n_kernels();
+    let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
+    let mut psi = vec![0.0; basis.window_len()];
+    let mut f = vec![0.0; ma + mb];
+    // Visits every sample of either problem in stack order:
+    // `visit(first, psi, plain target row, at-peaks target row)`.
+    let mut pass = |visit: &mut Visit<'_>| -> Result<()> {
+        let (mut ia, mut ib) = (0, 0);
+        for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
+            for j in a0.min(b0)..a1.max(b1) {
+                let in_a = (a0..a1).contains(&j);
+                let in_b = (b0..b1).contains(&j) && kept(m, j);
+                let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
+                let phi = match (row_a, row_b) {
+                    (Some(i), _) => plain.phases[i],
+                    (None, Some(i)) => at_peaks.phases[i],
+                    (None, None) => continue,
+                };
+                let first = basis
+                    .normalized_window_into(phi, &mut psi)
+                    .map_err(cyclic_regression::Error::from)?;
+                visit(first, &psi, row_a, row_b)?;
+                ia += usize::from(in_a);
+                ib += usize::from(in_b);
+            }
+        }
+        Ok(())
+    };
+    let row = |s: &DampedSamples<'_>, i: usize, out: &mut [f64]| {
+        for (o, t) in out.iter_mut().zip(s.targets) {
+            *o = t[i];
+        }
+    };
+    let mut common = NormalEquations::new(n, ma + mb)?;
+    let mut plain_only = NormalEquations::new(n, ma)?;
+    let mut peaks_only = NormalEquations::new(n, mb)?;
+    pass(&mut |first, psi, row_a, row_b| {
+        match (row_a, row_b) {
+            (Some(i), Some(k)) => {
+                row(plain, i, &mut f[..ma]);
+                row(at_peaks, k, &mut f[ma..]);
+                common.add_window(first, psi, &f)?;
+            }
+            (Some(i), None) => {
+                row(plain, i, &mut f[..ma]);
+                plain_only.add_window(first, psi, &f[..ma])?;
+            }
+            (None, Some(k)) => {
+                row(at_peaks, k, &mut f[ma..]);
+                peaks_only.add_window(first, psi, &f[ma..])?;
+            }
+            (None, None) => {}
+        }
+        Ok(())
+    })?;
+    let solve = |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<Vec<Fit>> {
+        let mut ne = common.select_rhs(range)?;
+        ne.merge(own)?;
+        Ok(ne.solve(regression)?)
+    };
+    let mut plain_res = Residuals::new(solve(0..ma, &plain_only)?)?;
+    let mut peaks_res = Residuals::new(solve(ma..ma + mb, &peaks_only)?)?;
+    pass(&mut |first, psi, row_a, row_b| {
+        if let Some(i) = row_a {
+            row(plain, i, &mut f[..ma]);
+            plain_res.add_window(first, psi, &f[..ma])?;
+        }
+        if let Some(k) = row_b {
+            row(at_peaks, k, &mut f[ma..]);
+            peaks_res.add_window(first, psi, &f[ma..])?;
+        }
+        Ok(())
+    })?;
+    Ok((plain_res.finish(), peaks_res.finish()))
 }
 
 /// The start-up fit is always a batch solve (LWR and RLS are options of the
