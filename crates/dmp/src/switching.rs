@@ -518,12 +518,18 @@ fn damped_fits(
     }
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    let mut psi = vec![0.0; basis.window_len()];
+    let l = basis.window_len();
     let mut f = vec![0.0; ma + mb];
+    // The windows of the first pass, kept for the residual pass (samples x
+    // L values: 2.6 MB for the painting set's 15,500 samples; the features
+    // of all N kernels would take 6.2 MB).
+    let mut windows: Vec<f64> = Vec::new();
+    let mut firsts: Vec<usize> = Vec::new();
     // Visits every sample of either problem in stack order:
-    // `visit(first, psi, plain target row, at-peaks target row)`.
-    let mut pass = |visit: &mut Visit<'_>| -> Result<()> {
-        let (mut ia, mut ib) = (0, 0);
+    // `visit(first, psi, plain target row, at-peaks target row)`; evaluates
+    // the windows, or with `replay` reads them back.
+    let mut pass = |visit: &mut Visit<'_>, replay: bool| -> Result<()> {
+        let (mut ia, mut ib, mut sample) = (0, 0, 0);
         for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
             for j in a0.min(b0)..a1.max(b1) {
                 let in_a = (a0..a1).contains(&j);
@@ -534,10 +540,17 @@ fn damped_fits(
                     (None, Some(i)) => at_peaks.phases[i],
                     (None, None) => continue,
                 };
-                let first = basis
-                    .normalized_window_into(phi, &mut psi)
-                    .map_err(cyclic_regression::Error::from)?;
-                visit(first, &psi, row_a, row_b)?;
+                if !replay {
+                    let at = windows.len();
+                    windows.resize(at + l, 0.0);
+                    let first = basis
+                        .normalized_window_into(phi, &mut windows[at..])
+                        .map_err(cyclic_regression::Error::from)?;
+                    firsts.push(first);
+                }
+                let psi = &windows[sample * l..(sample + 1) * l];
+                visit(firsts[sample], psi, row_a, row_b)?;
+                sample += 1;
                 ia += usize::from(in_a);
                 ib += usize::from(in_b);
             }
@@ -552,25 +565,28 @@ fn damped_fits(
     let mut common = NormalEquations::new(n, ma + mb)?;
     let mut plain_only = NormalEquations::new(n, ma)?;
     let mut peaks_only = NormalEquations::new(n, mb)?;
-    pass(&mut |first, psi, row_a, row_b| {
-        match (row_a, row_b) {
-            (Some(i), Some(k)) => {
-                row(plain, i, &mut f[..ma]);
-                row(at_peaks, k, &mut f[ma..]);
-                common.add_window(first, psi, &f)?;
+    pass(
+        &mut |first, psi, row_a, row_b| {
+            match (row_a, row_b) {
+                (Some(i), Some(k)) => {
+                    row(plain, i, &mut f[..ma]);
+                    row(at_peaks, k, &mut f[ma..]);
+                    common.add_window(first, psi, &f)?;
+                }
+                (Some(i), None) => {
+                    row(plain, i, &mut f[..ma]);
+                    plain_only.add_window(first, psi, &f[..ma])?;
+                }
+                (None, Some(k)) => {
+                    row(at_peaks, k, &mut f[ma..]);
+                    peaks_only.add_window(first, psi, &f[ma..])?;
+                }
+                (None, None) => {}
             }
-            (Some(i), None) => {
-                row(plain, i, &mut f[..ma]);
-                plain_only.add_window(first, psi, &f[..ma])?;
-            }
-            (None, Some(k)) => {
-                row(at_peaks, k, &mut f[ma..]);
-                peaks_only.add_window(first, psi, &f[ma..])?;
-            }
-            (None, None) => {}
-        }
-        Ok(())
-    })?;
+            Ok(())
+        },
+        false,
+    )?;
     let solve = |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<Vec<Fit>> {
         let mut ne = common.select_rhs(range)?;
         ne.merge(own)?;
@@ -578,17 +594,20 @@ fn damped_fits(
     };
     let mut plain_res = Residuals::new(solve(0..ma, &plain_only)?)?;
     let mut peaks_res = Residuals::new(solve(ma..ma + mb, &peaks_only)?)?;
-    pass(&mut |first, psi, row_a, row_b| {
-        if let Some(i) = row_a {
-            row(plain, i, &mut f[..ma]);
-            plain_res.add_window(first, psi, &f[..ma])?;
-        }
-        if let Some(k) = row_b {
-            row(at_peaks, k, &mut f[ma..]);
-            peaks_res.add_window(first, psi, &f[ma..])?;
-        }
-        Ok(())
-    })?;
+    pass(
+        &mut |first, psi, row_a, row_b| {
+            if let Some(i) = row_a {
+                row(plain, i, &mut f[..ma]);
+                plain_res.add_window(first, psi, &f[..ma])?;
+            }
+            if let Some(k) = row_b {
+                row(at_peaks, k, &mut f[ma..]);
+                peaks_res.add_window(first, psi, &f[ma..])?;
+            }
+            Ok(())
+        },
+        true,
+    )?;
     Ok((plain_res.finish(), peaks_res.finish()))
 }
 
