@@ -149,9 +149,10 @@ pub fn fit_windowed<B: WindowedBasis + ?Sized>(
 /// ([`NormalEquations::add_window`]: $L (L + 1) / 2$ products instead of
 /// $N (N + 1) / 2$, no design matrix, no feature rows kept), one Gram matrix
 /// for every right-hand side, and the diagnostics' residuals recomputed
-/// exactly in a second pass that evaluates the windows again. Memory is
-/// $O((N + L)^2 + N m)$ whatever the number of samples; nothing is allocated
-/// per sample. Samples are added in input order, so the result is
+/// exactly in a second pass over the windows, kept from the first pass when
+/// they take at most [`FEATURE_CACHE_BYTES`] (`samples * L * 8`), else
+/// evaluated again (same bits). Beyond that memory is $O((N + L)^2 + N m)$
+/// whatever the number of samples; nothing is allocated per sample. Samples are added in input order, so the result is
 /// deterministic. The weights agree with [`fit_multi`]'s to about
 /// $\kappa_2(G)\,(N - L)\,\varepsilon$ relative (the truncation bound is in
 /// [`WindowedBasis`]'s docs). [`Mode::Lwr`] and [`Mode::Rls`] use the dense
@@ -176,6 +177,11 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
             expected: n,
         });
     }
+    // The windows are kept for the residual pass when they take at most
+    // FEATURE_CACHE_BYTES, else evaluated again; both give the same bits.
+    let keep = phases.len().saturating_mul(l).saturating_mul(8) <= FEATURE_CACHE_BYTES;
+    let mut kept: Vec<f64> = Vec::with_capacity(if keep { phases.len() * l } else { 0 });
+    let mut firsts: Vec<usize> = Vec::with_capacity(if keep { phases.len() } else { 0 });
     let mut psi = vec![0.0; l];
     let mut f = vec![0.0; m];
     let mut ne = NormalEquations::new(n, m)?;
@@ -191,10 +197,19 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
             *fk = t[j];
         }
         ne.add_window_checked(first, &psi, &f);
+        if keep {
+            kept.extend_from_slice(&psi);
+            firsts.push(first);
+        }
     }
     let fits = ne.solve(cfg)?;
     finish_windows(fits, targets, phases.len(), l, |j, psi| {
-        normalized_window(basis, phases[j], psi)
+        if keep {
+            psi.copy_from_slice(&kept[j * l..(j + 1) * l]);
+            Ok(firsts[j])
+        } else {
+            normalized_window(basis, phases[j], psi)
+        }
     })
 }
 

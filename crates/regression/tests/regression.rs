@@ -943,6 +943,40 @@ fn a_shared_gram_serves_two_problems() {
 }
 
 #[test]
+fn window_cache_limit_changes_no_bits() {
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let l = basis.window_len();
+    let limit = cyclic_regression::FEATURE_CACHE_BYTES / (8 * l);
+    // Just below the limit (windows kept) and just above (evaluated twice),
+    // against the same steps by hand.
+    for samples in [limit - 10, limit + 10] {
+        let xs = phases(samples, 120.0);
+        let f: Vec<f64> = xs
+            .iter()
+            .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
+            .collect();
+        let cfg = RegressionConfig::default();
+        let fitted = fit_windowed(&basis, &xs, &f, &cfg).unwrap();
+        let mut ne = NormalEquations::new(n, 1).unwrap();
+        let mut psi = vec![0.0; l];
+        for (&x, &t) in xs.iter().zip(&f) {
+            let first = basis.normalized_window_into(x, &mut psi).unwrap();
+            ne.add_window(first, &psi, &[t]).unwrap();
+        }
+        let mut residuals = Residuals::new(ne.solve(&cfg).unwrap()).unwrap();
+        for (&x, &t) in xs.iter().zip(&f) {
+            let first = basis.normalized_window_into(x, &mut psi).unwrap();
+            residuals.add_window(first, &psi, &[t]).unwrap();
+        }
+        let direct = residuals.finish().pop().unwrap();
+        assert_eq!(bits(&fitted), bits(&direct), "{samples} samples");
+        assert_eq!(fitted.diagnostics, direct.diagnostics, "{samples} samples");
+        assert!(fitted.diagnostics.residual_rms > 0.01);
+    }
+}
+
+#[test]
 fn precomputed_rows_give_the_bits_of_the_basis_fit() {
     let basis = default_basis();
     let n = basis.n_kernels();
