@@ -87,21 +87,23 @@ impl SetAnalysis {
 ///
 /// The reference is the one named, or the one with the largest detrended
 /// cyclic amplitude summed over the demonstrations among those that do not
-/// translate ([`largest_amplitude`]). Every coordinate of a demonstration is
+/// translate (`largest_amplitude`). Every coordinate of a demonstration is
 /// analysed with the reference's rough period, so all share one smoothing
 /// window, and the phase is estimated on the reference.
 ///
 /// Choosing the reference takes no extra analyses when the first guess is
 /// right: the coordinates are analysed with a provisional reference's rough
-/// period (the one whose positions vary most about a line, see
-/// [`provisional_reference`]), the choice is made from those analyses, and
-/// only if it differs is the set analysed again with the chosen one's rough
-/// period (and the choice confirmed). A set on which this does not settle,
-/// or whose provisional reference has no period in some demonstration, is
-/// scored as before, from every coordinate analysed with its own rough period.
-/// So a set costs one rough period per demonstration and one analysis per
-/// coordinate, where scoring every coordinate on its own took one of each per
-/// coordinate and then analysed the others again.
+/// period (the coordinate whose positions vary most about a line against
+/// time, `provisional_reference`), the choice is made from those analyses,
+/// and only if it differs is the set analysed again with the chosen one's
+/// rough period and the choice confirmed. So the scores come from analyses
+/// with one rough period per demonstration rather than each coordinate's own
+/// (the same choice on every fixture and test set of the project). A set on
+/// which the choice does not settle, or whose provisional reference has no
+/// period in some demonstration, is scored from every coordinate analysed
+/// with its own rough period. The common case costs one rough period per
+/// demonstration and one analysis per coordinate (7 and 21 on the painting
+/// set; scoring every coordinate on its own first costs 21 and 35).
 pub fn analyze_set(
     demos: &[Trajectory],
     analysis: &AnalysisConfig,
@@ -215,7 +217,7 @@ fn with_reference(
         .collect()
 }
 
-/// The reference of [`largest_amplitude`] and every coordinate analysed with
+/// The reference of `largest_amplitude` and every coordinate analysed with
 /// its rough period (see [`analyze_set`] for how the analyses are shared).
 fn choose_reference(
     demos: &[Trajectory],
@@ -249,7 +251,7 @@ fn choose_reference(
 
 /// The coordinate whose positions vary most about their least-squares line
 /// against time, summed over the demonstrations (an RMS, in the
-/// coordinates' unit): a first guess at [`largest_amplitude`]'s choice
+/// coordinates' unit): a first guess at `largest_amplitude`'s choice
 /// that needs no analysis.
 fn provisional_reference(demos: &[Trajectory]) -> usize {
     let n = demos.first().map_or(0, Trajectory::n_coordinates);

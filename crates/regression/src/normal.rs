@@ -39,6 +39,15 @@ use crate::{
 /// $1.1 \cdot 10^{-11}$ relative at $\kappa_2 = 1.2 \cdot 10^5$ for 16,500 samples
 /// of 50 kernels).
 ///
+/// **Windowed samples.** [`NormalEquations::add_window`] takes a sample's
+/// features on the window of kernels where they are not negligible (from a
+/// [`WindowedBasis`](crate::WindowedBasis): 21 of 50 von Mises kernels) and
+/// adds only those $L (L + 1) / 2$ products, sample by sample; the bound on
+/// what the left-out kernels change is in [`WindowedBasis`](crate::WindowedBasis)'s
+/// docs. [`NormalEquations::select_rhs`] and [`NormalEquations::merge`] let
+/// problems that share most of their samples accumulate the common Gram
+/// matrix once.
+///
 /// [`NormalEquations::solve`] minimises
 /// $\sum_j (f_{jk} - w_k^\top \bar\psi_j)^2 + \lambda \lVert w_k \rVert^2$ by a
 /// Cholesky factorisation of $G + \lambda I$, once for all right-hand sides.
