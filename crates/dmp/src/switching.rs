@@ -520,14 +520,20 @@ fn damped_fits(
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
     let l = basis.window_len();
     let mut f = vec![0.0; ma + mb];
-    // The windows of the first pass, kept for the residual pass (samples x
-    // L values: 2.6 MB for the painting set's 15,500 samples; the features
-    // of all N kernels would take 6.2 MB).
+    // The windows of the first pass, kept for the residual pass when they
+    // take at most the regression's FEATURE_CACHE_BYTES (samples x L values:
+    // 2.6 MB for the painting set's 15,500 samples), else evaluated again
+    // (same bits); the bound counts the two problems' samples apart.
+    let keep = (plain.phases.len() + at_peaks.phases.len())
+        .saturating_mul(l)
+        .saturating_mul(8)
+        <= cyclic_regression::FEATURE_CACHE_BYTES;
     let mut windows: Vec<f64> = Vec::new();
     let mut firsts: Vec<usize> = Vec::new();
+    let mut psi = vec![0.0; l];
     // Visits every sample of either problem in stack order:
     // `visit(first, psi, plain target row, at-peaks target row)`; evaluates
-    // the windows, or with `replay` reads them back.
+    // the windows, or with `replay` reads back the kept ones.
     let mut pass = |visit: &mut Visit<'_>, replay: bool| -> Result<()> {
         let (mut ia, mut ib, mut sample) = (0, 0, 0);
         for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
@@ -540,16 +546,20 @@ fn damped_fits(
                     (None, Some(i)) => at_peaks.phases[i],
                     (None, None) => continue,
                 };
-                if !replay {
-                    let at = windows.len();
-                    windows.resize(at + l, 0.0);
+                let first = if replay && keep {
+                    psi.copy_from_slice(&windows[sample * l..(sample + 1) * l]);
+                    firsts[sample]
+                } else {
                     let first = basis
-                        .normalized_window_into(phi, &mut windows[at..])
+                        .normalized_window_into(phi, &mut psi)
                         .map_err(cyclic_regression::Error::from)?;
-                    firsts.push(first);
-                }
-                let psi = &windows[sample * l..(sample + 1) * l];
-                visit(firsts[sample], psi, row_a, row_b)?;
+                    if keep {
+                        windows.extend_from_slice(&psi);
+                        firsts.push(first);
+                    }
+                    first
+                };
+                visit(first, &psi, row_a, row_b)?;
                 sample += 1;
                 ia += usize::from(in_a);
                 ib += usize::from(in_b);
