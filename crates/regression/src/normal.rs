@@ -39,6 +39,15 @@ use crate::{
 /// $1.1 \cdot 10^{-11}$ relative at $\kappa_2 = 1.2 \cdot 10^5$ for 16,500 samples
 /// of 50 kernels).
 ///
+/// **Windowed samples.** [`NormalEquations::add_window`] takes a sample's
+/// features on the window of kernels where they are not negligible (from a
+/// [`WindowedBasis`](crate::WindowedBasis): 21 of 50 von Mises kernels) and
+/// adds only those $L (L + 1) / 2$ products, sample by sample; the bound on
+/// what the left-out kernels change is in [`WindowedBasis`](crate::WindowedBasis)'s
+/// docs. [`NormalEquations::select_rhs`] and [`NormalEquations::merge`] let
+/// problems that share most of their samples accumulate the common Gram
+/// matrix once.
+///
 /// [`NormalEquations::solve`] minimises
 /// $\sum_j (f_{jk} - w_k^\top \bar\psi_j)^2 + \lambda \lVert w_k \rVert^2$ by a
 /// Cholesky factorisation of $G + \lambda I$, once for all right-hand sides.
@@ -68,6 +77,13 @@ pub struct NormalEquations {
     block_targets: Mat<f64>,
     /// Buffered samples not yet folded into `gram` and `rhs`.
     pending: usize,
+    /// Side $E$ of the windowed accumulators (0 before the first window).
+    wide: usize,
+    /// $E \times E$ row-major, upper triangle: the windowed samples' Gram
+    /// matrix on the kernel indices unrolled past $N$ (kernel $I \bmod N$).
+    wide_gram: Vec<f64>,
+    /// $m \times E$ row-major: the windowed samples' right-hand sides.
+    wide_rhs: Vec<f64>,
     stats: Vec<TargetStats>,
     samples: usize,
 }
@@ -137,6 +153,9 @@ impl NormalEquations {
             block: Mat::zeros(n_kernels, Self::BLOCK),
             block_targets: Mat::zeros(Self::BLOCK, n_rhs),
             pending: 0,
+            wide: 0,
+            wide_gram: Vec::new(),
+            wide_rhs: Vec::new(),
             stats: vec![TargetStats::default(); n_rhs],
             samples: 0,
         })
@@ -229,6 +248,141 @@ impl NormalEquations {
         Ok(())
     }
 
+    /// Adds one sample whose normalised features vanish outside a window of
+    /// consecutive kernels: `psi[a]` is $\bar\psi_i$ for kernel
+    /// $i = (\text{first} + a) \bmod N$, every other feature is 0 (as a
+    /// [`WindowedBasis`](crate::WindowedBasis) gives them); `targets` has one
+    /// value per right-hand side.
+    ///
+    /// Only the $L (L + 1) / 2$ products of the window enter $G$ (231 for
+    /// $L = 21$, instead of $N (N + 1) / 2 = 1275$ for a dense sample), added
+    /// sample by sample in a fixed order into accumulators indexed by the
+    /// unrolled kernel index $\text{first} + a < N + L - 1$, which
+    /// [`NormalEquations::solve`] folds onto $G$ (indices mod $N$) in a fixed
+    /// order: deterministic, and no product is formed twice. Windowed and
+    /// dense samples may be mixed. Allocation-free except when `psi` is
+    /// longer than every window before it (the accumulators grow once).
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] unless $1 \le L \le N$;
+    /// [`Error::WindowStart`] if `first >= N`; [`Error::TargetLength`];
+    /// [`Error::NonFiniteFeature`] (index within the window) and
+    /// [`Error::NonFiniteTarget`], naming the sample's index in the stack.
+    /// On error nothing is added.
+    pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
+        crate::residuals::check_window(first, psi, self.n)?;
+        check_sample(psi, psi.len(), targets, self.m, self.samples)?;
+        self.add_window_checked(first, psi, targets);
+        Ok(())
+    }
+
+    /// [`NormalEquations::add_window`] after the checks.
+    pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
+        let l = psi.len();
+        self.grow(self.n + l - 1);
+        let e = self.wide;
+        for (a, &pa) in psi.iter().enumerate() {
+            let at = (first + a) * e + first;
+            let row = &mut self.wide_gram[at + a..at + l];
+            for (g, &pb) in row.iter_mut().zip(&psi[a..]) {
+                *g += pa * pb;
+            }
+        }
+        for (k, (s, &f)) in self.stats.iter_mut().zip(targets).enumerate() {
+            let row = &mut self.wide_rhs[k * e + first..k * e + first + l];
+            for (r, &p) in row.iter_mut().zip(psi) {
+                *r += p * f;
+            }
+            s.add(f);
+        }
+        self.samples += 1;
+    }
+
+    /// Makes the windowed accumulators at least `side` wide, moving the
+    /// entries (exactly) to the same unrolled indices.
+    fn grow(&mut self, side: usize) {
+        if side <= self.wide {
+            return;
+        }
+        let old = self.wide;
+        let mut gram = vec![0.0; side * side];
+        for i in 0..old {
+            gram[i * side..i * side + old].copy_from_slice(&self.wide_gram[i * old..(i + 1) * old]);
+        }
+        let mut rhs = vec![0.0; self.m * side];
+        for k in 0..self.m {
+            rhs[k * side..k * side + old].copy_from_slice(&self.wide_rhs[k * old..(k + 1) * old]);
+        }
+        self.wide = side;
+        self.wide_gram = gram;
+        self.wide_rhs = rhs;
+    }
+
+    /// Equations with the same Gram matrix and only the right-hand sides
+    /// `rhs` (indices into this one's): a Gram matrix accumulated once over
+    /// samples that several problems share serves each of them, and each
+    /// goes on with samples of its own ([`NormalEquations::add_window`],
+    /// [`NormalEquations::merge`]). The accumulators are folded: the copy
+    /// holds the same sums, grouped once more.
+    ///
+    /// # Errors
+    /// [`Error::EmptyDimension`] if `rhs` is empty; [`Error::TargetLength`]
+    /// if it reaches past the right-hand sides.
+    pub fn select_rhs(&self, rhs: std::ops::Range<usize>) -> Result<Self> {
+        if rhs.end > self.m {
+            return Err(Error::TargetLength {
+                found: rhs.end,
+                expected: self.m,
+            });
+        }
+        let mut out = Self::new(self.n, rhs.len())?;
+        let (g, r) = self.totals();
+        out.gram = g;
+        for (k, from) in rhs.clone().enumerate() {
+            for i in 0..self.n {
+                out.rhs[(i, k)] = r[(i, from)];
+            }
+        }
+        out.stats = self.stats[rhs].to_vec();
+        out.samples = self.samples;
+        Ok(out)
+    }
+
+    /// Adds the samples of `other` (same kernels and right-hand sides): its
+    /// Gram matrix, right-hand sides and target statistics (Chan's pairwise
+    /// update), as one more group of the sums.
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] or [`Error::TargetLength`] if the dimensions differ.
+    pub fn merge(&mut self, other: &Self) -> Result<()> {
+        if other.n != self.n {
+            return Err(Error::FeatureLength {
+                found: other.n,
+                expected: self.n,
+            });
+        }
+        if other.m != self.m {
+            return Err(Error::TargetLength {
+                found: other.m,
+                expected: self.m,
+            });
+        }
+        let (g, r) = other.totals();
+        for j in 0..self.n {
+            for i in 0..=j {
+                self.gram[(i, j)] += g[(i, j)];
+            }
+            for k in 0..self.m {
+                self.rhs[(j, k)] += r[(j, k)];
+            }
+        }
+        for (s, o) in self.stats.iter_mut().zip(&other.stats) {
+            s.merge(o);
+        }
+        self.samples += other.samples;
+        Ok(())
+    }
+
     /// Adds one demonstration: phases $x_j$ and, per right-hand side $k$, the
     /// targets `targets[k][j]`, evaluating the normalised features of `basis`.
     /// Demonstrations may have any lengths; adding them one by one gives the same
@@ -272,6 +426,23 @@ impl NormalEquations {
             &self.block_targets,
             self.pending,
         );
+        // The windowed samples, folded onto kernel indices mod N in a fixed
+        // order (row by row of the unrolled upper triangle).
+        let (n, e) = (self.n, self.wide);
+        for big_i in 0..e {
+            for big_j in big_i..e {
+                let v = self.wide_gram[big_i * e + big_j];
+                if v != 0.0 {
+                    let (i, j) = (big_i % n, big_j % n);
+                    upper[(i.min(j), i.max(j))] += v;
+                }
+            }
+        }
+        for k in 0..self.m {
+            for big_i in 0..e {
+                rhs[(big_i % n, k)] += self.wide_rhs[k * e + big_i];
+            }
+        }
         let g = Mat::from_fn(self.n, self.n, |i, j| {
             if i <= j { upper[(i, j)] } else { upper[(j, i)] }
         });

@@ -2,7 +2,8 @@
 
 use cyclic_basis::{Basis, BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_regression::{
-    Error, Fit, Mode, NormalEquations, RegressionConfig, Rls, fit, fit_multi, fit_multi_rows,
+    Error, Fit, Mode, NormalEquations, RegressionConfig, Residuals, Rls, WindowedBasis, fit,
+    fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed,
 };
 use faer::linalg::solvers::Solve;
 
@@ -605,19 +606,25 @@ fn oracle_rms<B: Basis>(basis: &B, xs: &[f64], f: &[f64], w: &[f64]) -> f64 {
     (sse / n).sqrt()
 }
 
+/// Three right-hand sides with structure finer than the kernels (so the
+/// residuals are not zero).
+fn three_targets(xs: &[f64]) -> Vec<Vec<f64>> {
+    (1..=3)
+        .map(|k| {
+            xs.iter()
+                .map(|&x| (f64::from(k) * x).cos() + 0.3 * (37.0 * x).sin() + 0.1)
+                .collect()
+        })
+        .collect()
+}
+
 #[test]
 fn blocked_accumulation_equals_sample_by_sample() {
     let basis = default_basis();
     // Fewer samples than one block, a few blocks with a remainder, the painting size.
     for (samples, cycles) in [(120, 1.0), (1_000, 2.0), (16_500, 30.0)] {
         let xs = phases(samples, cycles);
-        let f: Vec<Vec<f64>> = (1..=3)
-            .map(|k| {
-                xs.iter()
-                    .map(|&x| (f64::from(k) * x).cos() + 0.3 * (37.0 * x).sin() + 0.1)
-                    .collect()
-            })
-            .collect();
+        let f = three_targets(&xs);
         let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
         let fits = fit_multi(&basis, &xs, &views, &no_ridge(Mode::Batch)).unwrap();
         let oracle = oracle_weights(&basis, &xs, &views);
@@ -670,6 +677,302 @@ fn feature_cache_limit_changes_no_bits() {
             rms.to_bits(),
             "{samples} samples"
         );
+    }
+}
+
+#[test]
+fn windowed_fit_agrees_with_the_dense_fit() {
+    // von Mises (windows wrap past the last kernel) at the default and the
+    // narrow preset, and Gaussian start-up kernels (windows clipped at the ends).
+    let vm = default_basis();
+    let narrow = VonMisesBasis::new(BasisConfig {
+        n_kernels: 50,
+        width_factor: 2.5,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(vm.window_len(), 21);
+    assert!(narrow.window_len() < 21);
+    let xs = phases(16_500, 30.0);
+    let f = three_targets(&xs);
+    let views: Vec<&[f64]> = f.iter().map(Vec::as_slice).collect();
+    let cfg = no_ridge(Mode::Batch);
+    for basis in [&vm, &narrow] {
+        let dense = fit_multi(basis, &xs, &views, &cfg).unwrap();
+        let windowed = fit_multi_windowed(basis, &xs, &views, &cfg).unwrap();
+        for (k, (a, b)) in windowed.iter().zip(&dense).enumerate() {
+            let err = max_rel_diff(&a.weights, &b.weights);
+            let cond = b.diagnostics.condition_estimate;
+            let rms_err = (a.diagnostics.residual_rms - b.diagnostics.residual_rms).abs()
+                / b.diagnostics.residual_rms;
+            eprintln!(
+                "windowed vs dense, rhs {k}: weights {err:e}, rms {rms_err:e}, cond {cond:e}"
+            );
+            assert!(err < 1e-12_f64.max(10.0 * cond * f64::EPSILON), "{err}");
+            assert!(rms_err < 1e-12, "{rms_err}");
+            assert!(b.diagnostics.residual_rms > 0.05);
+            assert_eq!(a.diagnostics.samples, b.diagnostics.samples);
+            let cond_err = (a.diagnostics.condition_estimate - cond).abs() / cond;
+            assert!(cond_err < 1e-9, "{cond_err}");
+        }
+    }
+    // The start-up system's Gaussians on a stretch of clock phase, with
+    // samples beyond both ends of the interval.
+    let gaussian = GaussianBasis::new(GaussianConfig::default(), 0.5, 7.0).unwrap();
+    assert!(gaussian.window_len() < 50);
+    let s: Vec<f64> = (0..900).map(|j| 0.2 + 0.0075 * f64::from(j)).collect();
+    let g: Vec<f64> = s.iter().map(|x| (1.7 * x).sin() * x).collect();
+    let dense = fit(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    let windowed = fit_windowed(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    let err = max_rel_diff(&windowed.weights, &dense.weights);
+    let cond = dense.diagnostics.condition_estimate;
+    assert!(err < 1e-12_f64.max(10.0 * cond * f64::EPSILON), "{err}");
+    assert!(windowed.diagnostics.r_squared > 0.999);
+    // Same input, same bits.
+    let again = fit_windowed(&gaussian, &s, &g, &RegressionConfig::default()).unwrap();
+    assert_eq!(bits(&windowed), bits(&again));
+    assert_eq!(windowed.diagnostics, again.diagnostics);
+}
+
+#[test]
+fn windowed_fit_recovers_known_weights() {
+    let basis = default_basis();
+    let w = w_true(50);
+    let xs = phases(5_000, 12.0);
+    let f = targets_from(&basis, &w, &xs);
+    let fitted = fit_windowed(&basis, &xs, &f, &no_ridge(Mode::Batch)).unwrap();
+    let err = max_rel_diff(&fitted.weights, &w);
+    assert!(err < 1e-8, "{err}");
+    assert!(fitted.diagnostics.residual_rms < 1e-10);
+    // LWR and RLS go through the dense features: same bits as `fit`.
+    for mode in [Mode::Lwr, Mode::Rls] {
+        let a = fit_windowed(&basis, &xs, &f, &with_mode(mode)).unwrap();
+        let b = fit(&basis, &xs, &f, &with_mode(mode)).unwrap();
+        assert_eq!(bits(&a), bits(&b), "{mode:?}");
+    }
+}
+
+#[test]
+fn windows_equal_zero_padded_dense_samples() {
+    // A window that wraps past the last kernel, one inside, and the full set.
+    let n = 8;
+    let windows: [(usize, &[f64]); 4] = [
+        (6, &[0.1, 0.5, 0.3, 0.1]),
+        (1, &[0.25, 0.5, 0.25]),
+        (0, &[0.1, 0.1, 0.1, 0.1, 0.2, 0.2, 0.1, 0.1]),
+        (7, &[0.6, 0.4]),
+    ];
+    let mut windowed = NormalEquations::new(n, 2).unwrap();
+    let mut dense = NormalEquations::new(n, 2).unwrap();
+    for rep in 0..6 {
+        for (k, (first, psi)) in windows.iter().enumerate() {
+            #[allow(clippy::cast_precision_loss)]
+            let t = [(rep * 4 + k) as f64 * 0.37 - 1.0, 2.0 - 0.1 * k as f64];
+            windowed.add_window(*first, psi, &t).unwrap();
+            let mut full = vec![0.0; n];
+            for (a, &p) in psi.iter().enumerate() {
+                full[(first + a) % n] = p;
+            }
+            dense.add_sample(&full, &t).unwrap();
+        }
+    }
+    assert_eq!(windowed.samples(), dense.samples());
+    let cfg = RegressionConfig::default();
+    let (a, b) = (windowed.solve(&cfg).unwrap(), dense.solve(&cfg).unwrap());
+    for (x, y) in a.iter().zip(&b) {
+        // Four distinct feature vectors for eight kernels: rank-deficient,
+        // so the ridge is raised to the condition cap and the two solutions
+        // may differ by about cond * eps.
+        let err = max_rel_diff(&x.weights, &y.weights);
+        let cond = y.diagnostics.condition_estimate;
+        assert!(err < 10.0 * cond * f64::EPSILON, "{err} (cond {cond:e})");
+        assert!((x.diagnostics.residual_rms - y.diagnostics.residual_rms).abs() < 1e-7);
+    }
+    // Windows and dense samples mix.
+    let mut mixed = NormalEquations::new(n, 2).unwrap();
+    mixed.add_window(3, &[0.5, 0.5], &[1.0, 1.0]).unwrap();
+    mixed.add_sample(&[0.125; 8], &[1.0, 1.0]).unwrap();
+    assert_eq!(mixed.samples(), 2);
+    // Caller mistakes are errors and add nothing.
+    let mut ne = NormalEquations::new(n, 1).unwrap();
+    assert!(matches!(
+        ne.add_window(8, &[1.0], &[0.0]),
+        Err(Error::WindowStart {
+            first: 8,
+            n_kernels: 8
+        })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[], &[0.0]),
+        Err(Error::FeatureLength { found: 0, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[0.1; 9], &[0.0]),
+        Err(Error::FeatureLength { found: 9, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(0, &[1.0], &[0.0, 1.0]),
+        Err(Error::TargetLength { found: 2, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(2, &[0.5, f64::NAN], &[0.0]),
+        Err(Error::NonFiniteFeature { index: 1, .. })
+    ));
+    assert!(matches!(
+        ne.add_window(2, &[1.0], &[f64::INFINITY]),
+        Err(Error::NonFiniteTarget { rhs: 0, .. })
+    ));
+    assert_eq!(ne.samples(), 0);
+    // And the windowed fit checks what `fit_multi` checks.
+    let basis = default_basis();
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1, f64::NAN], &[0.0, 1.0], &cfg),
+        Err(Error::Basis(_))
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1, 0.2], &[0.0], &cfg),
+        Err(Error::TargetLength { .. })
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[], &[], &cfg),
+        Err(Error::NoSamples)
+    ));
+    assert!(matches!(
+        fit_windowed(&basis, &[0.1; 10], &[0.0; 10], &cfg),
+        Err(Error::TooFewSamples { .. })
+    ));
+}
+
+#[test]
+fn a_shared_gram_serves_two_problems() {
+    // Problem A on samples 0..9000, problem B on 3000..12000: the common
+    // samples accumulated once with both targets, each problem completed by
+    // its own samples, equal each problem accumulated on its own.
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let l = basis.window_len();
+    let xs = phases(12_000, 25.0);
+    let fa: Vec<f64> = xs
+        .iter()
+        .map(|x| (2.0 * x).sin() + 0.2 * (31.0 * x).cos())
+        .collect();
+    let fb: Vec<f64> = xs
+        .iter()
+        .map(|x| 0.5 - (3.0 * x).cos() + 0.2 * (29.0 * x).sin())
+        .collect();
+    let (a_range, b_range) = (0..9_000, 3_000..12_000);
+    let mut common = NormalEquations::new(n, 2).unwrap();
+    let mut a_only = NormalEquations::new(n, 1).unwrap();
+    let mut b_only = NormalEquations::new(n, 1).unwrap();
+    let mut psi = vec![0.0; l];
+    for (j, &x) in xs.iter().enumerate() {
+        let first = basis.normalized_window_into(x, &mut psi).unwrap();
+        match (a_range.contains(&j), b_range.contains(&j)) {
+            (true, true) => common.add_window(first, &psi, &[fa[j], fb[j]]).unwrap(),
+            (true, false) => a_only.add_window(first, &psi, &[fa[j]]).unwrap(),
+            _ => b_only.add_window(first, &psi, &[fb[j]]).unwrap(),
+        }
+    }
+    let mut a = common.select_rhs(0..1).unwrap();
+    a.merge(&a_only).unwrap();
+    let mut b = common.select_rhs(1..2).unwrap();
+    b.merge(&b_only).unwrap();
+    assert_eq!((a.samples(), b.samples()), (9_000, 9_000));
+    let cfg = RegressionConfig::default();
+    for (ne, range, f) in [(&a, &a_range, &fa), (&b, &b_range, &fb)] {
+        let shared = ne.solve(&cfg).unwrap().pop().unwrap();
+        let own = fit_windowed(&basis, &xs[range.clone()], &f[range.clone()], &cfg).unwrap();
+        let err = max_rel_diff(&shared.weights, &own.weights);
+        let cond = own.diagnostics.condition_estimate;
+        assert!(err < 10.0 * cond * f64::EPSILON, "{err}");
+        assert_eq!(shared.diagnostics.samples, own.diagnostics.samples);
+        // The exact residual pass over the problem's own samples.
+        let mut residuals = Residuals::new(vec![shared]).unwrap();
+        for j in range.clone() {
+            let first = basis.normalized_window_into(xs[j], &mut psi).unwrap();
+            residuals.add_window(first, &psi, &[f[j]]).unwrap();
+        }
+        let shared = residuals.finish().pop().unwrap();
+        let rms_err = (shared.diagnostics.residual_rms - own.diagnostics.residual_rms).abs()
+            / own.diagnostics.residual_rms;
+        assert!(rms_err < 1e-9, "{rms_err}");
+        assert!((shared.diagnostics.r_squared - own.diagnostics.r_squared).abs() < 1e-12);
+        assert!(own.diagnostics.residual_rms > 1e-3);
+    }
+    // Mismatched dimensions and bad selections are errors.
+    assert!(matches!(
+        a.merge(&common),
+        Err(Error::TargetLength {
+            found: 2,
+            expected: 1
+        })
+    ));
+    assert!(matches!(
+        a.merge(&NormalEquations::new(10, 1).unwrap()),
+        Err(Error::FeatureLength { .. })
+    ));
+    assert!(matches!(
+        common.select_rhs(1..3),
+        Err(Error::TargetLength { found: 3, .. })
+    ));
+    assert!(matches!(
+        common.select_rhs(1..1),
+        Err(Error::EmptyDimension { .. })
+    ));
+    assert!(matches!(
+        Residuals::new(Vec::new()),
+        Err(Error::EmptyDimension { .. })
+    ));
+    let bad = Fit {
+        weights: vec![f64::NAN; n],
+        diagnostics: a.solve(&cfg).unwrap()[0].diagnostics.clone(),
+    };
+    assert!(matches!(
+        Residuals::new(vec![bad]),
+        Err(Error::NonFiniteWeights { rhs: 0 })
+    ));
+    let mut residuals = Residuals::new(a.solve(&cfg).unwrap()).unwrap();
+    assert!(matches!(
+        residuals.add_window(n, &psi, &[0.0]),
+        Err(Error::WindowStart { .. })
+    ));
+    assert!(matches!(
+        residuals.add_window(0, &psi, &[0.0, 1.0]),
+        Err(Error::TargetLength { .. })
+    ));
+}
+
+#[test]
+fn window_cache_limit_changes_no_bits() {
+    let basis = default_basis();
+    let n = basis.n_kernels();
+    let l = basis.window_len();
+    let limit = cyclic_regression::FEATURE_CACHE_BYTES / (8 * l);
+    // Just below the limit (windows kept) and just above (evaluated twice),
+    // against the same steps by hand.
+    for samples in [limit - 10, limit + 10] {
+        let xs = phases(samples, 120.0);
+        let f: Vec<f64> = xs
+            .iter()
+            .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
+            .collect();
+        let cfg = RegressionConfig::default();
+        let fitted = fit_windowed(&basis, &xs, &f, &cfg).unwrap();
+        let mut ne = NormalEquations::new(n, 1).unwrap();
+        let mut psi = vec![0.0; l];
+        for (&x, &t) in xs.iter().zip(&f) {
+            let first = basis.normalized_window_into(x, &mut psi).unwrap();
+            ne.add_window(first, &psi, &[t]).unwrap();
+        }
+        let mut residuals = Residuals::new(ne.solve(&cfg).unwrap()).unwrap();
+        for (&x, &t) in xs.iter().zip(&f) {
+            let first = basis.normalized_window_into(x, &mut psi).unwrap();
+            residuals.add_window(first, &psi, &[t]).unwrap();
+        }
+        let direct = residuals.finish().pop().unwrap();
+        assert_eq!(bits(&fitted), bits(&direct), "{samples} samples");
+        assert_eq!(fitted.diagnostics, direct.diagnostics, "{samples} samples");
+        assert!(fitted.diagnostics.residual_rms > 0.01);
     }
 }
 
