@@ -29,8 +29,9 @@ const COEFFICIENTS: [f64; 11] = [
     1.0,
 ];
 
-/// $e^x$ for $x \le 0$ (and for $x$ a few units in the last place above 0,
-/// from rounding), to a few units in the last place; arguments below
+/// $e^x$ for $x \le 0$, to a few units in the last place (also for
+/// $0 < x \le 700$, where $k + 1023 \le 2033$ is still a normal exponent:
+/// the pair factors $e^{\pm Q b_j}$ of the fast window use that); arguments below
 /// $-700$ give $e^{-700}$ (under $10^{-304}$, zero next to any kernel near
 /// its peak).
 ///
@@ -58,7 +59,7 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
     let tail = ((c2 + c3 * r) + (q1 + q2 * r4) * r2) * r2;
     let p = 1.0 + (r + tail);
     // The low bits of `shifted` hold k (two's complement); k + 1023 is in
-    // [13, 1023] here, a normal exponent.
+    // [13, 2033] for x <= 700, a normal exponent.
     let biased = shifted
         .to_bits()
         .wrapping_sub(ROUND.to_bits())
@@ -81,6 +82,13 @@ mod tests {
         // Fine grid near 0, where the kernels near their peak are evaluated.
         for i in 0..=100_000 {
             let x = -2.0 * f64::from(i) / 100_000.0;
+            let (fast, reference) = (exp_nonpositive(x), x.exp());
+            worst = worst.max(((fast - reference) / reference).abs());
+        }
+        // Positive arguments (the pair factors of the fast window, |x| < 40
+        // in practice).
+        for i in 0..=100_000 {
+            let x = 40.0 * f64::from(i) / 100_000.0;
             let (fast, reference) = (exp_nonpositive(x), x.exp());
             worst = worst.max(((fast - reference) / reference).abs());
         }

@@ -37,6 +37,8 @@ pub struct VonMisesBasis {
     sin_half: Vec<f64>,
     /// Kernels evaluated by [`VonMisesBasis::window_into`]: $L = 2m + 1 \le N$.
     window: usize,
+    /// The precomputed pair factors of [`VonMisesBasis::fast_window_into`].
+    pairs: Pairs,
 }
 
 /// Kernels whose value is below $e^{-B}$ times the largest one are left out
@@ -108,6 +110,11 @@ impl VonMisesBasis {
         let extended = || (0..n + window - 1).map(|i| 0.5 * centers[i % n]);
         let cos_half = extended().map(f64::cos).collect();
         let sin_half = extended().map(f64::sin).collect();
+        let pairs = if config.centers.is_none() && window < n {
+            Pairs::new(n, h, window / 2)
+        } else {
+            Pairs::default()
+        };
         Ok(Self {
             config,
             h,
@@ -115,6 +122,7 @@ impl VonMisesBasis {
             cos_half,
             sin_half,
             window,
+            pairs,
         })
     }
 
@@ -145,12 +153,12 @@ impl VonMisesBasis {
             return Err(Error::NonFinitePhase { phase: phi });
         }
         let n = self.n_kernels();
-        let half = self.window / 2;
         let first = if self.window == n {
             0
         } else {
-            (self.nearest_center(phi) + n - half) % n
+            self.window_start(self.nearest_center(phi).0)
         };
+        let half = self.window / 2;
         let (s, c) = (0.5 * phi).sin_cos();
         let ch = self.cos_half.get(first..first + self.window).unwrap_or(&[]);
         let sh = self.sin_half.get(first..first + self.window).unwrap_or(&[]);
@@ -176,6 +184,66 @@ impl VonMisesBasis {
         Ok(first)
     }
 
+    /// The same window as [`VonMisesBasis::window_into`] (same `first`, same
+    /// layout, the middle entry exactly 1) for the real-time step, with half
+    /// the full `exp` evaluations and no `sin_cos` call or integer division.
+    ///
+    /// Relative to the nearest center $c_k$, with $\theta = \phi - c_k$
+    /// ($|\theta| \le \Delta / 2$), the kernel $j$ places away has the
+    /// exponent (relative to kernel $k$)
+    ///
+    /// $$h(\cos(\theta - j\Delta) - \cos\theta) = -h a_j + u\, a_j + Q\, b_j, \quad
+    ///   a_j = 2\sin^2\tfrac{j\Delta}{2}, \ b_j = \sin j\Delta, \
+    ///   u = 2h\sin^2\tfrac{\theta}{2}, \ Q = h \sin\theta,$$
+    ///
+    /// so the kernels $k \pm j$ are $e^{-h a_j}\, e^{u a_j}\, e^{\pm Q b_j}$:
+    /// $e^{-h a_j}$ is precomputed, $e^{u a_j}$ has a small argument
+    /// ($0 \le u\, a_j \le 2h \sin^2(\Delta/4)\, a_j$) and is a Taylor
+    /// polynomial, and the pair shares one `exp` of $Q b_j$ and its reciprocal.
+    /// $\sin\frac\theta2$, $\cos\frac\theta2$ are short Taylor polynomials
+    /// (to rounding for $|\theta| \le 0.4$).
+    ///
+    /// Error bound: the Taylor degree is the smallest for which the
+    /// truncation of every $e^{u a_j}$ times the largest value its kernel can
+    /// have in the window is below $\varepsilon / 8$ (degree 6 for the
+    /// defaults and the preset of Gams et al.); the roundings are then a few units in the last place of
+    /// each entry's exponent, $h a_j$ and $Q b_j$, of the same size as those of
+    /// [`VonMisesBasis::window_into`]'s $2h(t_k^2 - t_i^2)$. For kernels not
+    /// much narrower than the spacing, $h \Delta^2 \le 4$, every normalised
+    /// feature is within $(4\sqrt h + 8)\,\varepsilon$ of
+    /// [`VonMisesBasis::window_into`]'s (measured $9.3\,\varepsilon$ for the
+    /// defaults, $25\,\varepsilon$ for the preset of Gams et al.), and a
+    /// forcing term from it within
+    /// $(2 (N - L) + 4\sqrt h + 16)\, \varepsilon\, A \max_i |w_i|$ of the
+    /// full sum ($2.2 \cdot 10^{-14} A \max_i |w_i|$ for the defaults).
+    /// Explicit centers, windows of all $N$ kernels and narrower kernels
+    /// ($h \Delta^2 > 4$) fall back to
+    /// [`VonMisesBasis::window_into`].
+    ///
+    /// # Errors
+    /// As [`VonMisesBasis::window_into`].
+    pub fn fast_window_into(&self, phi: f64, out: &mut [f64]) -> Result<usize> {
+        let pairs = &self.pairs;
+        let Some(kernel) = Taylor::for_degree(pairs.degree) else {
+            return self.window_into(phi, out);
+        };
+        check_len(out, self.window)?;
+        if !phi.is_finite() {
+            return Err(Error::NonFinitePhase { phase: phi });
+        }
+        let (k, theta) = self.nearest_center(phi);
+        let (s, c) = small_sin_cos(0.5 * theta);
+        let u = 2.0 * self.h * (s * s);
+        let q = 2.0 * self.h * (s * c);
+        let half = self.window / 2;
+        let (left, right) = out.split_at_mut(half);
+        if let Some((middle, right)) = right.split_first_mut() {
+            *middle = 1.0;
+            kernel(pairs, u, q, left, right);
+        }
+        Ok(self.window_start(k))
+    }
+
     /// Kernel centers $c_i$ in rad.
     #[must_use]
     pub fn centers(&self) -> &[f64] {
@@ -195,8 +263,10 @@ impl VonMisesBasis {
     }
 
     /// Index of the center nearest to `phi` (uniform centers), from the
-    /// phase by index arithmetic.
-    fn nearest_center(&self, phi: f64) -> usize {
+    /// phase by index arithmetic, and the phase relative to that center,
+    /// $\phi - k \Delta$ (with $k$ before the reduction modulo $N$, so
+    /// within $\Delta / 2$ of 0 up to rounding).
+    fn nearest_center(&self, phi: f64) -> (usize, f64) {
         let n = self.n_kernels();
         // Far from the first turns, reduce exactly first (the cast below
         // would saturate).
@@ -214,13 +284,31 @@ impl VonMisesBasis {
         if (k as f64) > x {
             k -= 1;
         }
+        // The center as `uniform_circle` computes it (for k < N).
+        #[allow(clippy::cast_precision_loss)]
+        let relative = phi - (std::f64::consts::TAU / n as f64) * k as f64;
         #[allow(
             clippy::cast_possible_wrap,
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss
         )]
-        let k = k.rem_euclid(n as i64) as usize; // in [0, n)
-        k
+        let k = if (0..n as i64).contains(&k) {
+            k as usize
+        } else if k == n as i64 {
+            // The common case of a phase just below 2 pi: no division.
+            0
+        } else {
+            k.rem_euclid(n as i64) as usize // in [0, n)
+        };
+        (k, relative)
+    }
+
+    /// The window's first kernel for the nearest center `k < N`:
+    /// $(k - m) \bmod N$, without a division.
+    fn window_start(&self, k: usize) -> usize {
+        let (n, half) = (self.n_kernels(), self.window / 2);
+        let first = k + n - half;
+        if first >= n { first - n } else { first }
     }
 
     /// Writes $-t_i^2 = (\cos(\phi - c_i) - 1) / 2$ into `out`, after the argument checks.
@@ -286,6 +374,155 @@ fn window_len(n: usize, h: f64) -> usize {
         .unwrap_or(n)
 }
 
+/// Factors of the kernel pairs $k \pm j$, $j = 1, \dots, m$, of
+/// [`VonMisesBasis::fast_window_into`] (see there): $a_j$, $b_j$,
+/// $e^{-h a_j}$, and the Taylor degree of $e^{u a_j}$ (0: not usable).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Pairs {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    e: Vec<f64>,
+    degree: usize,
+}
+
+/// Widest $h \Delta^2$ for [`VonMisesBasis::fast_window_into`] (defaults:
+/// 0.79; the preset of Gams et al.: 1.97).
+const NARROW: f64 = 4.0;
+
+/// Taylor degrees [`Pairs`] can use, each with its own monomorphised loop.
+const PAIR_DEGREES: [usize; 6] = [4, 6, 8, 10, 12, 14];
+
+impl Pairs {
+    /// The factors for `n` uniform kernels of width `h` and a window of
+    /// `2 half + 1 < n` kernels.
+    fn new(n: usize, h: f64, half: usize) -> Self {
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let spacing = std::f64::consts::TAU / n as f64;
+        #[allow(clippy::cast_precision_loss)]
+        let angle = |j: usize| j as f64 * spacing;
+        let sin2 = |x: f64| x.sin() * x.sin();
+        let a: Vec<f64> = (1..=half).map(|j| 2.0 * sin2(0.5 * angle(j))).collect();
+        let b: Vec<f64> = (1..=half).map(|j| angle(j).sin()).collect();
+        let e: Vec<f64> = a.iter().map(|&a| (-h * a).exp()).collect();
+        // Largest u (theta up to half a spacing, with the window's margin)
+        // and |Q|.
+        let theta = 0.5001 * spacing;
+        let u_max = 2.0 * h * sin2(0.5 * theta);
+        let q_max = h * theta.sin();
+        let nearest = sin2(0.5 * theta);
+        // The largest value kernel j can have: it is at least (j - 1/2)
+        // spacings from the phase.
+        #[allow(clippy::cast_precision_loss)]
+        let largest = |j: usize| {
+            (-2.0 * h * (sin2(0.5 * (j as f64 - 0.5) * spacing) - nearest))
+                .exp()
+                .min(1.0)
+        };
+        // Kernels much narrower than the spacing (h spacing^2 > 4) would add
+        // large cancelling exponents; they use `window_into`.
+        let in_range = h * spacing * spacing <= NARROW
+            && a.iter()
+                .zip(&b)
+                .all(|(&a, &b)| h * a + q_max * b.abs() <= 600.0 && (-h * a).exp() > 0.0);
+        let degree = PAIR_DEGREES
+            .into_iter()
+            .find(|&d| {
+                a.iter().enumerate().all(|(i, &a)| {
+                    let z = u_max * a;
+                    // z^(d+1) / (d+1)!, the Taylor remainder relative to e^z.
+                    #[allow(clippy::cast_precision_loss)]
+                    let remainder = (1..=d + 1).fold(1.0, |r, k| r * z / k as f64);
+                    remainder * largest(i + 1) <= f64::EPSILON / 8.0
+                })
+            })
+            .filter(|_| in_range && half > 0)
+            .unwrap_or(0);
+        Self { a, b, e, degree }
+    }
+}
+
+/// The pair loop of [`VonMisesBasis::fast_window_into`] for one Taylor degree.
+type PairKernel = fn(&Pairs, f64, f64, &mut [f64], &mut [f64]);
+
+/// Dispatch on the Taylor degree of [`Pairs`].
+struct Taylor;
+
+impl Taylor {
+    fn for_degree(degree: usize) -> Option<PairKernel> {
+        match degree {
+            4 => Some(pair_kernel::<4>),
+            6 => Some(pair_kernel::<6>),
+            8 => Some(pair_kernel::<8>),
+            10 => Some(pair_kernel::<10>),
+            12 => Some(pair_kernel::<12>),
+            14 => Some(pair_kernel::<14>),
+            _ => None,
+        }
+    }
+}
+
+/// $1 / k!$, $k = 0, \dots, 14$.
+const INV_FACTORIAL: [f64; 15] = {
+    let mut c = [1.0; 15];
+    let mut k = 1;
+    while k < 15 {
+        c[k] = c[k - 1] / k as f64;
+        k += 1;
+    }
+    c
+};
+
+/// Kernels $k + j$ into `right[j - 1]` and $k - j$ into `left[m - j]`,
+/// $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
+/// $e^{u a_j}$ to Taylor degree `D`.
+fn pair_kernel<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
+    let factors = pairs.a.iter().zip(&pairs.b).zip(&pairs.e);
+    for ((((&a, &b), &e), r), l) in factors.zip(right.iter_mut()).zip(left.iter_mut().rev()) {
+        let z = u * a;
+        // sum_{k <= D} z^k / k! as 1 + z (1 + z (1/2 + ...)).
+        let mut tail = INV_FACTORIAL[D];
+        for k in (1..D).rev() {
+            tail = tail * z + INV_FACTORIAL[k];
+        }
+        let scaled = e * (1.0 + z * tail);
+        let p = exp_nonpositive(q * b);
+        *r = scaled * p;
+        *l = scaled / p;
+    }
+}
+
+/// Largest angle for the Taylor polynomials of [`small_sin_cos`]: there the
+/// first term left out is below $0.2^{12} / 13! < 10^{-18}$ relative
+/// ($\theta / 2$ of [`VonMisesBasis::fast_window_into`] is below $\pi / (2N)$).
+const SMALL_ANGLE: f64 = 0.2;
+
+/// $(\sin x, \cos x)$: Taylor polynomials to degree 11 and 12 (in Horner
+/// form in $x^2$, to rounding) for $|x| \le$ [`SMALL_ANGLE`], `sin_cos` beyond.
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > SMALL_ANGLE {
+        return x.sin_cos();
+    }
+    const S: [f64; 5] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5_040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+    ];
+    const C: [f64; 6] = [
+        -0.5,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+    ];
+    let x2 = x * x;
+    let sin_tail = S.iter().rev().fold(0.0, |acc, &c| acc * x2 + c);
+    let cos_tail = C.iter().rev().fold(0.0, |acc, &c| acc * x2 + c);
+    (x + x * (x2 * sin_tail), 1.0 + x2 * cos_tail)
+}
+
 /// $c_i = 2\pi i / N$, $i = 0, \dots, N - 1$.
 fn uniform_circle(n: usize) -> Vec<f64> {
     #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
@@ -332,3 +569,43 @@ impl From<VonMisesBasis> for BasisConfig {
 }
 
 crate::impl_basis!(VonMisesBasis);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pair_degrees_of_the_presets() {
+        let degree = |n_kernels, width_factor| {
+            VonMisesBasis::new(BasisConfig {
+                n_kernels,
+                width_factor,
+                centers: None,
+            })
+            .unwrap()
+            .pairs
+            .degree
+        };
+        // The defaults (h = N = 50) and the preset of Gams et al. (h = 125).
+        assert_eq!(degree(50, 1.0), 6);
+        assert_eq!(degree(50, 2.5), 6);
+        // Too narrow (h spacing^2 = 79): the plain window.
+        assert_eq!(degree(50, 100.0), 0);
+        // Every kernel in the window: the plain window.
+        assert_eq!(degree(5, 1.0), 0);
+    }
+
+    #[test]
+    fn small_sin_cos_matches_std_to_an_ulp() {
+        for i in -1000..=1000 {
+            let x = SMALL_ANGLE * f64::from(i) / 1000.0;
+            let (s, c) = small_sin_cos(x);
+            assert!(
+                (s - x.sin()).abs() <= f64::EPSILON * x.abs().max(1e-300),
+                "{x}"
+            );
+            assert!((c - x.cos()).abs() <= f64::EPSILON, "{x}");
+        }
+        assert_eq!(small_sin_cos(0.7), 0.7_f64.sin_cos());
+    }
+}

@@ -13,11 +13,23 @@ fn basis(n: usize, width_factor: f64) -> VonMisesBasis {
     .expect("valid config")
 }
 
+/// A windowed evaluation: [`VonMisesBasis::window_into`] or
+/// [`VonMisesBasis::fast_window_into`].
+type Window = fn(&VonMisesBasis, f64, &mut [f64]) -> Result<usize, Error>;
+
+/// Both windowed evaluations.
+const WINDOWS: [Window; 2] = [VonMisesBasis::window_into, VonMisesBasis::fast_window_into];
+
 /// Normalised features from the window, scattered into all N entries.
 fn scattered(b: &VonMisesBasis, phi: f64) -> Vec<f64> {
+    scattered_by(VonMisesBasis::window_into, b, phi)
+}
+
+/// As [`scattered`], from the window `window`.
+fn scattered_by(window: Window, b: &VonMisesBasis, phi: f64) -> Vec<f64> {
     let n = b.n_kernels();
     let mut w = vec![0.0; b.window_len()];
-    let first = b.window_into(phi, &mut w).expect("valid input");
+    let first = window(b, phi, &mut w).expect("valid input");
     assert!(first < n);
     let sum: f64 = w.iter().sum();
     assert!(sum >= 1.0);
@@ -155,20 +167,23 @@ fn the_peak_kernel_is_one_and_the_window_is_centered() {
 #[test]
 fn window_bad_input_is_an_error() {
     let b = basis(50, 1.0);
-    let mut short = vec![0.0; 20];
-    assert!(matches!(
-        b.window_into(0.3, &mut short),
-        Err(Error::BufferLength {
-            found: 20,
-            expected: 21
-        })
-    ));
-    let mut w = vec![0.0; 21];
-    assert!(matches!(
-        b.window_into(f64::NAN, &mut w),
-        Err(Error::NonFinitePhase { .. })
-    ));
-    assert!(b.window_into(f64::INFINITY, &mut w).is_err());
+    for window in WINDOWS {
+        let mut short = vec![0.0; 20];
+        assert!(matches!(
+            window(&b, 0.3, &mut short),
+            Err(Error::BufferLength {
+                found: 20,
+                expected: 21
+            })
+        ));
+        let mut w = vec![0.0; 21];
+        assert!(matches!(
+            window(&b, f64::NAN, &mut w),
+            Err(Error::NonFinitePhase { .. })
+        ));
+        assert!(window(&b, f64::INFINITY, &mut w).is_err());
+        assert!(window(&b, f64::NEG_INFINITY, &mut w).is_err());
+    }
 }
 
 #[test]
@@ -252,4 +267,94 @@ fn gaussian_window_matches_the_full_evaluation_inside_and_outside() {
     assert!(b.window_into(1.0, &mut short).is_err());
     let mut w = vec![0.0; 19];
     assert!(b.window_into(f64::NAN, &mut w).is_err());
+}
+
+#[test]
+fn fast_window_matches_the_window_to_a_few_ulp() {
+    for (n, wf) in [
+        (50, 1.0),
+        (50, 2.5),
+        (20, 1.0),
+        (200, 1.0),
+        (200, 10.0),
+        (8, 4.0),
+        (7, 3.0),
+        (50, 0.1),
+        (50, 100.0),
+    ] {
+        let b = basis(n, wf);
+        let l = b.window_len();
+        let (mut slow, mut fast) = (vec![0.0; l], vec![0.0; l]);
+        let mut worst: f64 = 0.0;
+        for i in 0..4000 {
+            let phi = -TAU + 3.0 * TAU * f64::from(i) / 4000.0 + 1e-3;
+            let first = b.window_into(phi, &mut slow).unwrap();
+            assert_eq!(
+                b.fast_window_into(phi, &mut fast).unwrap(),
+                first,
+                "n {n} h {wf} phi {phi}"
+            );
+            // The middle kernel is exactly 1 (all kernels: the largest is near 1).
+            assert!(l == n || fast[l / 2].to_bits() == 1.0_f64.to_bits());
+            let (s_sum, f_sum): (f64, f64) = (slow.iter().sum(), fast.iter().sum());
+            for (a, b) in slow.iter().zip(&fast) {
+                worst = worst.max((a / s_sum - b / f_sum).abs());
+            }
+        }
+        // The documented bound on each normalised feature, (4 sqrt(h) + 8) eps.
+        let bound = (4.0 * b.width().sqrt() + 8.0) * f64::EPSILON;
+        assert!(worst <= bound, "n {n} h {wf}: {worst:e} > {bound:e}");
+        if (n, wf) == (50, 1.0) {
+            // Measured 2.05e-15 = 9.3 eps.
+            assert!(worst < 10.0 * f64::EPSILON, "{worst:e}");
+        }
+    }
+}
+
+#[test]
+fn both_windows_are_within_the_documented_bounds_of_the_full_sum() {
+    for window in WINDOWS {
+        for (n, wf) in [(50, 1.0), (50, 2.5), (20, 1.0), (200, 1.0)] {
+            let b = basis(n, wf);
+            let l = b.window_len();
+            let weights: Vec<f64> = (0..n)
+                .map(|i| (0.37 * i as f64).sin() * 3.0 + 0.5)
+                .collect();
+            let max_w = weights.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            let mut worst: f64 = 0.0;
+            for i in 0..3000 {
+                let phi = TAU * f64::from(i) / 3000.0 + 1e-4;
+                // Exact: every kernel, std exp, relative to the largest.
+                let rel = relative(&b, phi);
+                let sum: f64 = rel.iter().sum();
+                let exact: f64 = weights.iter().zip(&rel).map(|(w, p)| w * p).sum::<f64>() / sum;
+                let win: f64 = weights
+                    .iter()
+                    .zip(scattered_by(window, &b, phi))
+                    .map(|(w, p)| w * p)
+                    .sum();
+                worst = worst.max((win - exact).abs());
+            }
+            #[allow(clippy::cast_precision_loss)]
+            let bound =
+                (2.0 * (n - l) as f64 + 4.0 * b.width().sqrt() + 16.0) * f64::EPSILON * max_w;
+            assert!(worst <= bound, "n {n} h {wf}: {worst:e} > {bound:e}");
+        }
+    }
+}
+
+#[test]
+fn fast_window_with_explicit_centers_is_the_window() {
+    let explicit = VonMisesBasis::new(BasisConfig {
+        n_kernels: 3,
+        width_factor: 20.0,
+        centers: Some(vec![0.0, 2.0, 4.0]),
+    })
+    .unwrap();
+    let (mut a, mut b) = (vec![0.0; 3], vec![0.0; 3]);
+    assert_eq!(
+        explicit.fast_window_into(1.1, &mut a).unwrap(),
+        explicit.window_into(1.1, &mut b).unwrap()
+    );
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
 }

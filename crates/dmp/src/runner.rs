@@ -283,7 +283,7 @@ impl Features {
         amplitude: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        let first = self.basis.window_into(phi, &mut self.psi)?;
+        let first = self.basis.fast_window_into(phi, &mut self.psi)?;
         self.table.weighted_into(first, &self.psi, &mut self.dots)?;
         for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
             *f = scale * a * dot;

@@ -678,7 +678,7 @@ impl Supervisor {
     /// normalised weighted sum into `dots[k]`.
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
-        let first = self.basis.window_into(phi, psi)?;
+        let first = self.basis.fast_window_into(phi, psi)?;
         self.table.weighted_into(first, psi, &mut self.dots[k])?;
         Ok(())
     }
