@@ -41,7 +41,9 @@ impl FilterConfig {
 ///
 /// It is stepped with its exact discretisation
 /// `x += (1 - e^(-dt / T_f)) (x_target - x)`, so it never overshoots for any
-/// `dt`. The filtered value is continuous, so a transformation system driven by
+/// `dt`, and takes the target once a step no longer changes the value (the
+/// gap is then below `ulp(x) / (2 (1 - e^(-dt / T_f)))`), so it settles in
+/// finite time and [`ParameterFilter::is_settled`] becomes true. The filtered value is continuous, so a transformation system driven by
 /// it sees no jump in its goal, amplitude or period; its position and velocity
 /// stay continuous and the acceleration does not jump by
 /// `alpha beta Delta g / tau^2` as it would for a raw goal step.
@@ -116,7 +118,15 @@ impl ParameterFilter {
             self.gain = -(-dt / self.time_constant).exp_m1();
             self.cached_dt = dt.to_bits();
         }
-        self.value += self.gain * (self.target - self.value);
+        let next = self.value + self.gain * (self.target - self.value);
+        // Once the gap is below the rounding of a step (`gain` times it is
+        // under half an ulp of the value), the value would stay just short
+        // of the target for ever: take the target, so the filter settles.
+        self.value = if next.to_bits() == self.value.to_bits() {
+            self.target
+        } else {
+            next
+        };
         Ok(self.value)
     }
 

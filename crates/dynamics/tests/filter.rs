@@ -214,3 +214,24 @@ fn filters_validate() {
     assert_eq!(cfg, FilterConfig::default());
     assert!(serde_json::from_str::<FilterConfig>(r#"{"tau": 1}"#).is_err());
 }
+
+#[test]
+fn filter_settles_on_the_target_bits_in_finite_time() {
+    // A gain of 1e-3 leaves the value stuck up to 500 ulp short of the target
+    // without the final snap.
+    let mut f = ParameterFilter::new(1.0, 1.0).expect("valid test input");
+    f.set_target(1.8).expect("valid test input");
+    let mut steps = 0;
+    let mut previous = f.value();
+    while !f.is_settled() {
+        let v = f.step(1e-3).expect("valid test input");
+        // Monotone, never past the target.
+        assert!(v >= previous && v <= 1.8, "{v}");
+        previous = v;
+        steps += 1;
+        assert!(steps < 100_000, "not settled after {steps} steps: {v}");
+    }
+    assert_eq!(f.value().to_bits(), 1.8_f64.to_bits());
+    // e^-(t / 1 s) from 0.8 down to about 500 ulp of 1.8 (1e-13): t = 29 s.
+    assert!((25_000..35_000).contains(&steps), "{steps}");
+}

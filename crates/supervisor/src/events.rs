@@ -47,10 +47,23 @@ pub struct Event {
 
 /// A fixed-capacity event buffer: allocated once, never grows; events that do
 /// not fit are counted instead.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct EventLog {
     events: Vec<Event>,
     dropped: usize,
+}
+
+/// A clone keeps the capacity (a derived clone of the `Vec` would not, and
+/// the clone would drop every later event).
+impl Clone for EventLog {
+    fn clone(&self) -> Self {
+        let mut events = Vec::with_capacity(self.events.capacity());
+        events.extend_from_slice(&self.events);
+        Self {
+            events,
+            dropped: self.dropped,
+        }
+    }
 }
 
 impl EventLog {

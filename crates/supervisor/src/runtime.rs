@@ -412,6 +412,50 @@ pub struct Supervisor {
     /// Gaussian features (longest undamped basis).
     gauss: Vec<f64>,
     events: EventLog,
+    /// The constants of the steady state, when it holds.
+    steady: Steady,
+}
+
+/// The steady state: semi-implicit Euler, every DOF in the damped system
+/// with its hand-over fades finished, every filter settled, no ending yet.
+/// Then the period, `tau`, every goal (unless it translates), goal velocity
+/// and forcing gain are constant, and [`Supervisor::step`] only advances
+/// the state, evaluates the features and forms the accelerations from these
+/// constants, with the same operations as the general step (same bits),
+/// until the ending's start or the next transition.
+#[derive(Debug, Clone)]
+struct Steady {
+    /// Whether the steady state holds and the constants are current.
+    valid: bool,
+    /// The time (s) from which the ending begins (infinite without a duration).
+    ending_at: f64,
+    /// The smallest `at_phase` of the DOFs' next transitions (rad, unwrapped).
+    next_transition: f64,
+    /// Time constant `tau = T / (2 pi)` (s).
+    tau: f64,
+    /// Per DOF: `goal + (K - 1) A` of [`Dof::damped_goal`].
+    base: Vec<f64>,
+    /// Per DOF: the whole goal when it does not translate.
+    goal: Vec<f64>,
+    /// Per DOF: the goal velocity.
+    goal_vel: Vec<f64>,
+    /// Per DOF: the forcing gain `K A`.
+    gain: Vec<f64>,
+}
+
+impl Steady {
+    fn new(n: usize) -> Self {
+        Self {
+            valid: false,
+            ending_at: f64::INFINITY,
+            next_transition: f64::INFINITY,
+            tau: 1.0,
+            base: vec![0.0; n],
+            goal: vec![0.0; n],
+            goal_vel: vec![0.0; n],
+            gain: vec![0.0; n],
+        }
+    }
 }
 
 impl Supervisor {
@@ -566,6 +610,7 @@ impl Supervisor {
             gauss: vec![0.0; gauss_len],
             basis,
             events: EventLog::with_capacity(capacity),
+            steady: Steady::new(n),
         };
         supervisor.refresh()?;
         Ok(supervisor)
@@ -576,6 +621,7 @@ impl Supervisor {
     #[must_use]
     pub fn with_integrator(mut self, integrator: Integrator) -> Self {
         self.integrator = integrator;
+        self.steady.valid = false;
         self
     }
 
@@ -599,6 +645,9 @@ impl Supervisor {
     /// [`Error::NotPositive`] if `dt` is not positive and finite (nothing changes then).
     pub fn step(&mut self, dt: f64) -> Result<()> {
         let dt = positive(dt, "dt")?;
+        if self.steady.valid {
+            return self.steady_step(dt);
+        }
         let rk4 = self.integrator == Integrator::Rk4;
         let half = 0.5 * dt;
         if rk4 {
@@ -671,7 +720,99 @@ impl Supervisor {
             }
         }
         self.refresh()?;
-        self.supervise(dt)
+        self.supervise(dt)?;
+        self.update_steady();
+        Ok(())
+    }
+
+    /// [`Supervisor::step`] in the steady state ([`Steady`]): the same
+    /// operations on the same values as the general step, without the
+    /// filters, fades and schedule checks that cannot change anything.
+    fn steady_step(&mut self, dt: f64) -> Result<()> {
+        for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+            *v += a * dt;
+            *y += *v * dt;
+        }
+        let omega = self.oscillator.omega();
+        self.oscillator.step(dt)?;
+        self.clock += omega * dt;
+        self.t += dt;
+        self.features(0, self.oscillator.phase())?;
+        let phase = self.oscillator.unwrapped_phase();
+        let steady = &self.steady;
+        let (alpha, beta) = (self.system.alpha(), self.system.beta());
+        let tau = steady.tau;
+        let kind = Kind::Damped(self.system);
+        let per_dof = self.dofs.iter_mut().zip(&mut self.a).zip(&self.dots[0]);
+        for (d, ((dof, a), &dot)) in per_dof.enumerate() {
+            // `Dof::damped_goal` and `Dof::drive` with the constants.
+            let goal = if dof.goal_per_cycle == 0.0 {
+                steady.goal[d]
+            } else {
+                let translation = dof.goal_per_cycle * (phase - self.ctx.handover_phase) / TAU;
+                (steady.base[d] + translation) + dof.shift.value()
+            };
+            let goal_vel = steady.goal_vel[d];
+            let f = steady.gain[d] * dot;
+            dof.current = Some(Drive {
+                kind,
+                goal,
+                goal_vel,
+                f,
+            });
+            // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
+            let spring = alpha * (beta * ((goal + 0.0) - self.y[d]) - tau * (self.v[d] - goal_vel));
+            *a = (spring + f) / (tau * tau);
+        }
+        if self.t >= steady.ending_at || phase >= steady.next_transition {
+            // The ending or a transition is due: the general schedule.
+            self.steady.valid = false;
+            self.supervise(dt)?;
+            self.update_steady();
+        }
+        Ok(())
+    }
+
+    /// Checks whether the steady state ([`Steady`]) holds and, if so,
+    /// computes its constants as the general step would.
+    fn update_steady(&mut self) {
+        let settled = self.period.is_settled()
+            && self.scale.is_settled()
+            && self.oscillator.period().to_bits() == self.period.value().to_bits();
+        let damped = self.dofs.iter().all(|d| {
+            d.active == ActiveSystem::Damped
+                && d.offset == 0.0
+                && d.handover_excess == 0.0
+                && d.shift.is_settled()
+        });
+        let valid = self.integrator == Integrator::SemiImplicitEuler
+            && self.ctx.ending.is_none()
+            && settled
+            && damped;
+        self.steady.valid = valid;
+        if !valid {
+            return;
+        }
+        let at = self.instant(0.0);
+        self.steady.tau = at.tau;
+        self.steady.ending_at = self.duration.map_or(f64::INFINITY, |duration| {
+            let length = self.config.ending_periods * at.period;
+            let settle = SETTLE_TIME_CONSTANTS * 2.0 * (at.period / TAU) / self.system.alpha();
+            duration - length - settle
+        });
+        self.steady.next_transition = self
+            .dofs
+            .iter()
+            .filter_map(|d| d.transitions.get(d.next_transition))
+            .map(|tr| tr.at_phase)
+            .fold(f64::INFINITY, f64::min);
+        let steady = &mut self.steady;
+        for (d, dof) in self.dofs.iter().enumerate() {
+            steady.base[d] = dof.goal + (dof.damped_scale(&at, &self.ctx) - 1.0) * dof.amplitude;
+            steady.goal[d] = (steady.base[d] + 0.0) + dof.shift.value();
+            steady.goal_vel[d] = dof.goal_velocity(at.period);
+            steady.gain[d] = dof.damped_scale(&at, &self.ctx) * dof.amplitude;
+        }
     }
 
     /// The feature window at phase `phi` into `psi[k]` and every DOF's
@@ -848,6 +989,7 @@ impl Supervisor {
     pub fn set_period(&mut self, period: f64) -> Result<()> {
         let period = positive(period, "period")?;
         let tc = self.filter.time_constant(period)?;
+        self.steady.valid = false;
         self.period.set_target(period)?;
         self.period.set_time_constant(tc)?;
         self.scale.set_time_constant(tc)?;
@@ -863,6 +1005,7 @@ impl Supervisor {
     /// [`Error::NonFinite`] or [`Error::NegativeAmplitude`].
     pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
         let scale = amplitude(scale, "amplitude scale", None)?;
+        self.steady.valid = false;
         Ok(self.scale.set_target(scale)?)
     }
 
@@ -878,6 +1021,7 @@ impl Supervisor {
             .dofs
             .get_mut(dof)
             .ok_or(Error::UnknownDof { dof, dofs })?;
+        self.steady.valid = false;
         Ok(d.shift.set_target(shift)?)
     }
 
@@ -996,4 +1140,119 @@ fn validate_switching(config: &SwitchingConfig) -> Result<SwitchingConfig> {
     positive(config.blend_periods, "blend_periods")?;
     positive(config.ending_periods, "ending_periods")?;
     Ok(config.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use cyclic_basis::{BasisConfig, GaussianConfig};
+
+    use super::*;
+    use crate::plan::{DampedPlan, DofPlan, TransitionPlan};
+
+    fn undamped(goal: f64) -> UndampedPlan {
+        UndampedPlan {
+            basis: GaussianConfig {
+                n_kernels: 10,
+                width_factor: 1.0,
+            },
+            s_start: 0.0,
+            s_end: 2.0 * PI,
+            weights: vec![0.0; 10],
+            goal,
+            amplitude: 0.1,
+        }
+    }
+
+    /// Two DOFs: one with a transition at 5 turns, one translating.
+    fn plan() -> Plan {
+        let weights = |k: f64| -> Vec<f64> {
+            (0..50)
+                .map(|i| (k * TAU * f64::from(i) / 50.0).cos())
+                .collect()
+        };
+        let dof = |goal_per_cycle: f64, transitions: Vec<TransitionPlan>| DofPlan {
+            startup: undamped(0.0),
+            damped: DampedPlan {
+                weights: weights(1.0 + goal_per_cycle),
+                goal: 0.1,
+                goal_per_cycle,
+                amplitude: 0.1,
+            },
+            transitions,
+            final_position: 0.02,
+        };
+        let transition = TransitionPlan {
+            at_phase: 5.0 * TAU,
+            system: UndampedPlan {
+                s_start: 5.0 * TAU,
+                s_end: 5.0 * TAU + PI,
+                ..undamped(0.05)
+            },
+            new_goal: 0.2,
+            new_amplitude: 0.15,
+        };
+        Plan {
+            alpha: 10.0,
+            beta: 2.5,
+            basis: BasisConfig::default(),
+            reference: 0,
+            initial_phase: 0.0,
+            handover_phase: PI,
+            valley_phase: PI,
+            dofs: vec![dof(0.0, vec![transition]), dof(0.03, Vec::new())],
+            switching: SwitchingConfig::default(),
+        }
+    }
+
+    #[test]
+    fn the_steady_step_gives_the_bits_of_the_general_step() {
+        let start = [DofState::at_rest(0.1), DofState::at_rest(0.1)];
+        let mut fast = Supervisor::new(&plan(), 2.0, &start, Some(60.0)).unwrap();
+        let mut general = fast.clone();
+        let mut steady_steps = 0;
+        let dt = 0.002;
+        for i in 0..30_000 {
+            match i {
+                2_000 => {
+                    fast.set_period(1.8).unwrap();
+                    general.set_period(1.8).unwrap();
+                }
+                // The period filter has settled (to its target's bits): steady again.
+                13_000 => assert!(fast.steady.valid),
+                14_000 => {
+                    fast.perturb(1, 0.01, -0.02).unwrap();
+                    general.perturb(1, 0.01, -0.02).unwrap();
+                }
+                16_000 => {
+                    fast.set_goal_shift(0, 0.01).unwrap();
+                    general.set_goal_shift(0, 0.01).unwrap();
+                    fast.set_amplitude_scale(1.2).unwrap();
+                    general.set_amplitude_scale(1.2).unwrap();
+                }
+                _ => {}
+            }
+            steady_steps += usize::from(fast.steady.valid);
+            general.steady.valid = false;
+            fast.step(dt).unwrap();
+            general.step(dt).unwrap();
+            let bits = |s: &Supervisor| {
+                let all = s.y.iter().chain(&s.v).chain(&s.a);
+                all.chain([s.t, s.clock, s.unwrapped_phase()].iter())
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&fast), bits(&general), "step {i}");
+            assert_eq!(fast.events(), general.events(), "step {i}");
+        }
+        // Most steps were steady; the schedule still ran: hand-overs, the
+        // transition in and out, and the ending.
+        assert!(steady_steps > 12_000, "{steady_steps}"); // measured 14,574
+        assert!(!fast.steady.valid);
+        let to = |a: ActiveSystem| fast.events().iter().filter(|e| e.to == a).count();
+        assert_eq!(to(ActiveSystem::Transition(0)), 1);
+        assert_eq!(to(ActiveSystem::Ending), 2);
+        assert!(to(ActiveSystem::Damped) >= 3);
+    }
 }
