@@ -2,7 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BasisConfig, Error, Result, check_len, exp::exp_nonpositive};
+use crate::{
+    BasisConfig, Error, Result, check_len,
+    exp::{exp_nonpositive, exp_pair},
+};
 
 /// $N$ von Mises kernels $\psi_i(\phi) = e^{h(\cos(\phi - c_i) - 1)}$ on the phase
 /// circle (the paper's eq. 5, whose $h$ is twice ours).
@@ -194,14 +197,15 @@ impl VonMisesBasis {
     ///
     /// $$h(\cos(\theta - j\Delta) - \cos\theta) = -h a_j + u\, a_j + Q\, b_j, \quad
     ///   a_j = 2\sin^2\tfrac{j\Delta}{2}, \ b_j = \sin j\Delta, \
-    ///   u = 2h\sin^2\tfrac{\theta}{2}, \ Q = h \sin\theta,$$
+    ///   u = h (1 - \cos\theta), \ Q = h \sin\theta,$$
     ///
     /// so the kernels $k \pm j$ are $e^{-h a_j}\, e^{u a_j}\, e^{\pm Q b_j}$:
     /// $e^{-h a_j}$ is precomputed, $e^{u a_j}$ has a small argument
     /// ($0 \le u\, a_j \le 2h \sin^2(\Delta/4)\, a_j$) and is a Taylor
-    /// polynomial, and the pair shares one `exp` of $Q b_j$ and its reciprocal.
-    /// $\sin\frac\theta2$, $\cos\frac\theta2$ are short Taylor polynomials
-    /// (to rounding for $|\theta| \le 0.4$).
+    /// polynomial, and the pair shares one range reduction and polynomial for
+    /// $e^{\pm Q b_j}$ (its even and odd parts).
+    /// $\sin\theta$ and $1 - \cos\theta$ are short Taylor polynomials
+    /// (to rounding for $|\theta| \le 0.2$, i.e. $N \ge 16$).
     ///
     /// Error bound: the Taylor degree is the smallest for which the
     /// truncation of every $e^{u a_j}$ times the largest value its kernel can
@@ -232,9 +236,9 @@ impl VonMisesBasis {
             return Err(Error::NonFinitePhase { phase: phi });
         }
         let (k, theta) = self.nearest_center(phi);
-        let (s, c) = small_sin_cos(0.5 * theta);
-        let u = 2.0 * self.h * (s * s);
-        let q = 2.0 * self.h * (s * c);
+        let (sin, versine) = small_sin_versine(theta);
+        let u = self.h * versine;
+        let q = self.h * sin;
         let half = self.window / 2;
         let (left, right) = out.split_at_mut(half);
         if let Some((middle, right)) = right.split_first_mut() {
@@ -474,10 +478,12 @@ const INV_FACTORIAL: [f64; 15] = {
 
 /// Kernels $k + j$ into `right[j - 1]` and $k - j$ into `left[m - j]`,
 /// $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
-/// $e^{u a_j}$ to Taylor degree `D`.
+/// $e^{u a_j}$ to Taylor degree `D` and $e^{\pm Q b_j}$ from one [`exp_pair`].
 fn pair_kernel<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
     let factors = pairs.a.iter().zip(&pairs.b).zip(&pairs.e);
-    for ((((&a, &b), &e), r), l) in factors.zip(right.iter_mut()).zip(left.iter_mut().rev()) {
+    // `left` in order of j first (a forward loop the compiler vectorises),
+    // reversed below.
+    for ((((&a, &b), &e), r), l) in factors.zip(right.iter_mut()).zip(left.iter_mut()) {
         let z = u * a;
         // sum_{k <= D} z^k / k! as 1 + z (1 + z (1/2 + ...)).
         let mut tail = INV_FACTORIAL[D];
@@ -485,42 +491,50 @@ fn pair_kernel<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], 
             tail = tail * z + INV_FACTORIAL[k];
         }
         let scaled = e * (1.0 + z * tail);
-        let p = exp_nonpositive(q * b);
-        *r = scaled * p;
-        *l = scaled / p;
+        let (up, down) = exp_pair(q * b);
+        *r = scaled * up;
+        *l = scaled * down;
     }
+    left.reverse();
 }
 
-/// Largest angle for the Taylor polynomials of [`small_sin_cos`]: there the
-/// first term left out is below $0.2^{12} / 13! < 10^{-18}$ relative
-/// ($\theta / 2$ of [`VonMisesBasis::fast_window_into`] is below $\pi / (2N)$).
+/// Largest angle for the Taylor polynomials of [`small_sin_versine`]: there
+/// the first terms left out are below $10^{-18}$ relative ($|\theta|$ of
+/// [`VonMisesBasis::fast_window_into`] is at most $\pi / N$, so $N \ge 16$).
 const SMALL_ANGLE: f64 = 0.2;
 
-/// $(\sin x, \cos x)$: Taylor polynomials to degree 11 and 12 (in Horner
-/// form in $x^2$, to rounding) for $|x| \le$ [`SMALL_ANGLE`], `sin_cos` beyond.
-fn small_sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() > SMALL_ANGLE {
-        return x.sin_cos();
+/// $(\sin\theta, 1 - \cos\theta)$ without cancellation: Taylor polynomials
+/// in $z = \theta^2$ to $\theta^{13}$ and $\theta^{12}$ for
+/// $|\theta| \le$ [`SMALL_ANGLE`], evaluated by Estrin's scheme (a short
+/// dependency chain: the step waits on it), and
+/// $(2 \sin\frac\theta2 \cos\frac\theta2, 2 \sin^2\frac\theta2)$ from `sin_cos` beyond.
+fn small_sin_versine(theta: f64) -> (f64, f64) {
+    if theta.abs() > SMALL_ANGLE {
+        let (s, c) = (0.5 * theta).sin_cos();
+        return (2.0 * (s * c), 2.0 * (s * s));
     }
-    const S: [f64; 5] = [
+    // sin = theta (1 + z S(z)), versine = z / 2 + z^2 V(z).
+    const S: [f64; 6] = [
         -1.0 / 6.0,
         1.0 / 120.0,
         -1.0 / 5_040.0,
         1.0 / 362_880.0,
         -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
     ];
-    const C: [f64; 6] = [
-        -0.5,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
+    const V: [f64; 6] = [
+        -1.0 / 24.0,
+        1.0 / 720.0,
+        -1.0 / 40_320.0,
+        1.0 / 3_628_800.0,
+        -1.0 / 479_001_600.0,
+        1.0 / 87_178_291_200.0,
     ];
-    let x2 = x * x;
-    let sin_tail = S.iter().rev().fold(0.0, |acc, &c| acc * x2 + c);
-    let cos_tail = C.iter().rev().fold(0.0, |acc, &c| acc * x2 + c);
-    (x + x * (x2 * sin_tail), 1.0 + x2 * cos_tail)
+    let z = theta * theta;
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    let estrin =
+        |c: &[f64; 6]| ((c[0] + c[1] * z) + z2 * (c[2] + c[3] * z)) + z4 * (c[4] + c[5] * z);
+    (theta + theta * (z * estrin(&S)), 0.5 * z + z2 * estrin(&V))
 }
 
 /// $c_i = 2\pi i / N$, $i = 0, \dots, N - 1$.
@@ -596,16 +610,24 @@ mod tests {
     }
 
     #[test]
-    fn small_sin_cos_matches_std_to_an_ulp() {
-        for i in -1000..=1000 {
-            let x = SMALL_ANGLE * f64::from(i) / 1000.0;
-            let (s, c) = small_sin_cos(x);
+    fn small_sin_and_versine_match_std_to_an_ulp() {
+        for i in -2000..=2000 {
+            let theta = SMALL_ANGLE * f64::from(i) / 2000.0;
+            let (sin, versine) = small_sin_versine(theta);
+            let half = (0.5 * theta).sin();
+            let exact = 2.0 * half * half;
             assert!(
-                (s - x.sin()).abs() <= f64::EPSILON * x.abs().max(1e-300),
-                "{x}"
+                (sin - theta.sin()).abs() <= f64::EPSILON * theta.abs().max(1e-300),
+                "{theta}"
             );
-            assert!((c - x.cos()).abs() <= f64::EPSILON, "{x}");
+            assert!(
+                (versine - exact).abs() <= 2.0 * f64::EPSILON * exact.max(1e-300),
+                "{theta}"
+            );
         }
-        assert_eq!(small_sin_cos(0.7), 0.7_f64.sin_cos());
+        // Beyond the Taylor range: from sin_cos.
+        let (sin, versine) = small_sin_versine(0.7);
+        assert!((sin - 0.7_f64.sin()).abs() < 1e-16);
+        assert!((versine - (1.0 - 0.7_f64.cos())).abs() < 1e-16);
     }
 }

@@ -39,6 +39,20 @@ pub fn forcing_unchecked(weights: &[f64], psi_normalized: &[f64], amplitude: f64
 /// Columns per block of a [`ForcingTable`]: the lanes of one pass.
 const LANES: usize = 4;
 
+/// Partial sums per column of a [`ForcingTable`]: row `j` of the window is
+/// added to partial sum `j mod PARTIAL`, and the partial sums are added in
+/// order at the end. Three independent add chains of about $L / 3$ instead
+/// of one of $L$: the step waits on the latency of this sum.
+const PARTIAL: usize = 3;
+
+/// `acc[q] += row[q] * p` for every lane.
+#[inline]
+fn accumulate(acc: &mut [f64; LANES], row: &[f64], p: f64) {
+    for (a, &w) in acc.iter_mut().zip(row) {
+        *a += w * p;
+    }
+}
+
 /// The weights of several DOFs over one von Mises basis, laid out so that one
 /// pass over a window of relative kernel values (as
 /// `cyclic_basis::VonMisesBasis::window_into` writes them) gives the
@@ -50,9 +64,11 @@ const LANES: usize = 4;
 /// extended by $L - 1$ kernels ($L$ the window length), so a window that
 /// wraps past kernel $N - 1$ is still one contiguous run:
 /// `table[(b (N + L - 1) + i) 4 + q]` $= w_{4b + q,\, i \bmod N}$ (1 for the
-/// column of ones, 0 for padding). Each column's sum is formed sequentially
-/// in window order (deterministic, no parallel float sums); the four columns
-/// of a block are independent lanes, which the compiler vectorises.
+/// column of ones, 0 for padding). Each column's sum is formed in a fixed
+/// order (deterministic, no parallel float sums): three partial sums over
+/// the window rows $j \equiv 0, 1, 2 \pmod 3$, each in window order, then
+/// added in that order; the four columns of a block are independent lanes,
+/// which the compiler vectorises.
 /// Allocation-free after construction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForcingTable {
@@ -143,13 +159,21 @@ impl ForcingTable {
         let blocks = self.table.chunks_exact(rows * LANES);
         for (block, sums) in blocks.zip(self.sums.chunks_exact_mut(LANES)) {
             let run = &block[first * LANES..(first + self.window_len) * LANES];
-            let mut acc = [0.0; LANES];
-            for (row, &p) in run.chunks_exact(LANES).zip(psi) {
-                for (a, &w) in acc.iter_mut().zip(row) {
-                    *a += w * p;
+            // Row j of the window goes to partial sum j mod PARTIAL.
+            let mut acc = [[0.0; LANES]; PARTIAL];
+            let rows = run.chunks_exact(PARTIAL * LANES);
+            let (rest, psi_rest) = (rows.remainder(), psi.chunks_exact(PARTIAL).remainder());
+            for (rows, p) in rows.zip(psi.chunks_exact(PARTIAL)) {
+                for ((a, row), &p) in acc.iter_mut().zip(rows.chunks_exact(LANES)).zip(p) {
+                    accumulate(a, row, p);
                 }
             }
-            sums.copy_from_slice(&acc);
+            for ((a, row), &p) in acc.iter_mut().zip(rest.chunks_exact(LANES)).zip(psi_rest) {
+                accumulate(a, row, p);
+            }
+            for (q, sum) in sums.iter_mut().enumerate() {
+                *sum = acc.iter().fold(0.0, |s, a| s + a[q]);
+            }
         }
         let total = self.sums[self.n_dofs];
         for (o, &s) in out.iter_mut().zip(&self.sums) {

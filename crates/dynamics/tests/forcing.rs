@@ -95,16 +95,22 @@ fn forcing_table_matches_one_dot_product_per_dof() {
         let mut table = ForcingTable::new(&slices, n, len).unwrap();
         assert_eq!(table.n_dofs(), dofs);
         let psi = [0.1, 0.5, 1.0, 0.4, 0.05];
-        let sum: f64 = psi.iter().sum();
+        // The table's order: partial sums over the rows j = 0, 1, 2 (mod 3),
+        // each in window order, then added in that order.
+        let ordered = |term: &dyn Fn(usize) -> f64| {
+            let mut partial = [0.0; 3];
+            for j in 0..psi.len() {
+                partial[j % 3] += term(j);
+            }
+            (partial[0] + partial[1]) + partial[2]
+        };
+        let sum = ordered(&|j| 1.0 * psi[j]);
         let mut out = vec![f64::NAN; dofs];
         for first in 0..n {
             table.weighted_into(first, &psi, &mut out).unwrap();
             for (d, w) in weights.iter().enumerate() {
                 // The window wraps past kernel n - 1.
-                let mut dot = 0.0;
-                for (j, p) in psi.iter().enumerate() {
-                    dot += w[(first + j) % n] * p;
-                }
+                let dot = ordered(&|j| w[(first + j) % n] * psi[j]);
                 // Same order of summation: the same bits.
                 assert_eq!(
                     out[d].to_bits(),
