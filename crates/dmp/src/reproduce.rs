@@ -318,45 +318,44 @@ impl Model {
         };
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
+        let len = steps + 1;
         let switching = runner.active().is_some();
+        // Every column at its full length up front, written in place: no
+        // per-sample growth checks.
+        #[allow(clippy::cast_precision_loss)] // steps < 2^22
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),
-            t: Vec::with_capacity(steps + 1),
-            phase: Vec::with_capacity(steps + 1),
-            // Not `vec![Vec::with_capacity(..); n]`: its clones have no capacity.
-            position: columns(n, steps + 1),
-            velocity: columns(n, steps + 1),
-            acceleration: columns(n, steps + 1),
+            t: (0..len).map(|j| j as f64 * resolved.dt).collect(),
+            phase: vec![0.0; len],
+            position: vec![vec![0.0; len]; n],
+            velocity: vec![vec![0.0; len]; n],
+            acceleration: vec![vec![0.0; len]; n],
             period: resolved.period,
-            system: switching.then(|| columns(n, steps + 1)),
+            system: switching.then(|| vec![vec![ActiveSystem::Startup; len]; n]),
             events: Vec::new(),
         };
-        for j in 0..=steps {
+        for j in 0..len {
             if j > 0 {
                 runner.step(resolved.dt)?;
             }
             let s = runner.current();
-            out.t.push(j as f64 * resolved.dt);
-            out.phase.push(s.phase);
-            for d in 0..n {
-                out.position[d].push(s.position[d]);
-                out.velocity[d].push(s.velocity[d]);
-                out.acceleration[d].push(s.acceleration[d]);
+            out.phase[j] = s.phase;
+            let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+            let columns = out.position.iter_mut().zip(&mut out.velocity);
+            for (((y, v), a), ((py, pv), pa)) in state.zip(columns.zip(&mut out.acceleration)) {
+                py[j] = *y;
+                pv[j] = *v;
+                pa[j] = *a;
             }
             if let (Some(system), Some(active)) = (out.system.as_mut(), runner.active()) {
                 for (column, &a) in system.iter_mut().zip(active) {
-                    column.push(a);
+                    column[j] = a;
                 }
             }
         }
         out.events = runner.events().to_vec();
         Ok(out)
     }
-}
-
-/// `n` empty columns with room for `len` samples each.
-fn columns<T>(n: usize, len: usize) -> Vec<Vec<T>> {
-    (0..n).map(|_| Vec::with_capacity(len)).collect()
 }
 
 /// The CSV label of a driving system: the undamped start-up and transition

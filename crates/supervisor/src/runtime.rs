@@ -422,7 +422,8 @@ pub struct Supervisor {
 /// and forcing gain are constant, and [`Supervisor::step`] only advances
 /// the state, evaluates the features and forms the accelerations from these
 /// constants, with the same operations as the general step (same bits),
-/// until the ending's start or the next transition.
+/// until the ending's start or the next transition. It does not keep the
+/// drives (`Dof::current`) that only RK4 reuses.
 #[derive(Debug, Clone)]
 struct Steady {
     /// Whether the steady state holds and the constants are current.
@@ -433,14 +434,25 @@ struct Steady {
     next_transition: f64,
     /// Time constant `tau = T / (2 pi)` (s).
     tau: f64,
-    /// Per DOF: `goal + (K - 1) A` of [`Dof::damped_goal`].
-    base: Vec<f64>,
-    /// Per DOF: the whole goal when it does not translate.
-    goal: Vec<f64>,
-    /// Per DOF: the goal velocity.
-    goal_vel: Vec<f64>,
-    /// Per DOF: the forcing gain `K A`.
-    gain: Vec<f64>,
+    /// Per DOF.
+    dofs: Vec<SteadyDof>,
+}
+
+/// The constants of one DOF in the steady state.
+#[derive(Debug, Clone, Copy, Default)]
+struct SteadyDof {
+    /// `goal + (K - 1) A` of [`Dof::damped_goal`].
+    base: f64,
+    /// The whole goal when it does not translate.
+    goal: f64,
+    /// Goal advance per stroke (0: the goal does not translate).
+    goal_per_cycle: f64,
+    /// The goal shift `D`.
+    shift: f64,
+    /// The goal velocity.
+    goal_vel: f64,
+    /// The forcing gain `K A`.
+    gain: f64,
 }
 
 impl Steady {
@@ -450,10 +462,7 @@ impl Steady {
             ending_at: f64::INFINITY,
             next_transition: f64::INFINITY,
             tau: 1.0,
-            base: vec![0.0; n],
-            goal: vec![0.0; n],
-            goal_vel: vec![0.0; n],
-            gain: vec![0.0; n],
+            dofs: vec![SteadyDof::default(); n],
         }
     }
 }
@@ -621,7 +630,11 @@ impl Supervisor {
     #[must_use]
     pub fn with_integrator(mut self, integrator: Integrator) -> Self {
         self.integrator = integrator;
+        // The steady step does not keep the drives RK4 reuses.
         self.steady.valid = false;
+        for dof in &mut self.dofs {
+            dof.current = None;
+        }
         self
     }
 
@@ -742,26 +755,20 @@ impl Supervisor {
         let steady = &self.steady;
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let tau = steady.tau;
-        let kind = Kind::Damped(self.system);
-        let per_dof = self.dofs.iter_mut().zip(&mut self.a).zip(&self.dots[0]);
-        for (d, ((dof, a), &dot)) in per_dof.enumerate() {
+        let handover_phase = self.ctx.handover_phase;
+        let state = self.y.iter().zip(&self.v);
+        let per_dof = steady.dofs.iter().zip(&self.dots[0]).zip(state);
+        for (a, ((c, &dot), (&y, &v))) in self.a.iter_mut().zip(per_dof) {
             // `Dof::damped_goal` and `Dof::drive` with the constants.
-            let goal = if dof.goal_per_cycle == 0.0 {
-                steady.goal[d]
+            let goal = if c.goal_per_cycle == 0.0 {
+                c.goal
             } else {
-                let translation = dof.goal_per_cycle * (phase - self.ctx.handover_phase) / TAU;
-                (steady.base[d] + translation) + dof.shift.value()
+                let translation = c.goal_per_cycle * (phase - handover_phase) / TAU;
+                (c.base + translation) + c.shift
             };
-            let goal_vel = steady.goal_vel[d];
-            let f = steady.gain[d] * dot;
-            dof.current = Some(Drive {
-                kind,
-                goal,
-                goal_vel,
-                f,
-            });
+            let f = c.gain * dot;
             // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
-            let spring = alpha * (beta * ((goal + 0.0) - self.y[d]) - tau * (self.v[d] - goal_vel));
+            let spring = alpha * (beta * ((goal + 0.0) - y) - tau * (v - c.goal_vel));
             *a = (spring + f) / (tau * tau);
         }
         if self.t >= steady.ending_at || phase >= steady.next_transition {
@@ -806,12 +813,16 @@ impl Supervisor {
             .filter_map(|d| d.transitions.get(d.next_transition))
             .map(|tr| tr.at_phase)
             .fold(f64::INFINITY, f64::min);
-        let steady = &mut self.steady;
-        for (d, dof) in self.dofs.iter().enumerate() {
-            steady.base[d] = dof.goal + (dof.damped_scale(&at, &self.ctx) - 1.0) * dof.amplitude;
-            steady.goal[d] = (steady.base[d] + 0.0) + dof.shift.value();
-            steady.goal_vel[d] = dof.goal_velocity(at.period);
-            steady.gain[d] = dof.damped_scale(&at, &self.ctx) * dof.amplitude;
+        for (c, dof) in self.steady.dofs.iter_mut().zip(&self.dofs) {
+            let base = dof.goal + (dof.damped_scale(&at, &self.ctx) - 1.0) * dof.amplitude;
+            *c = SteadyDof {
+                base,
+                goal: (base + 0.0) + dof.shift.value(),
+                goal_per_cycle: dof.goal_per_cycle,
+                shift: dof.shift.value(),
+                goal_vel: dof.goal_velocity(at.period),
+                gain: dof.damped_scale(&at, &self.ctx) * dof.amplitude,
+            };
         }
     }
 
