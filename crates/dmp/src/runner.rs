@@ -259,6 +259,39 @@ struct DampedRunner {
     forcing_half: Vec<f64>,
     forcing_end: Vec<f64>,
     t: f64,
+    /// The constants of the steady state, when it holds.
+    steady: SteadyDamped,
+}
+
+/// The steady state of the damped runner: semi-implicit Euler, period,
+/// amplitude scale and goals settled, no goal that steps per cycle. Then
+/// `tau`, every goal (but for its translation), goal velocity and forcing
+/// gain are constant, and a step only advances the state and forms the
+/// accelerations from them, with the same operations as the general step
+/// (same bits), until the next demonstrated change.
+#[derive(Debug, Clone)]
+struct SteadyDamped {
+    /// Whether the steady state holds and the constants are current.
+    valid: bool,
+    /// Time constant `tau = T / (2 pi)` (s).
+    tau: f64,
+    /// The smallest `at_phase` of the DOFs' next changes (rad, unwrapped).
+    next_change: f64,
+    /// Per DOF.
+    dofs: Vec<SteadyDampedDof>,
+}
+
+/// The constants of one DOF in the steady state.
+#[derive(Debug, Clone, Copy, Default)]
+struct SteadyDampedDof {
+    /// The filtered goal.
+    goal: f64,
+    /// Goal advance per cycle (0: the goal does not translate).
+    per_cycle: f64,
+    /// Goal velocity `per_cycle / T`.
+    goal_vel: f64,
+    /// Forcing gain `K A`.
+    gain: f64,
 }
 
 /// The forcing terms of every DOF from one feature window (eq. 4).
@@ -337,8 +370,13 @@ impl DampedRunner {
             forcing: vec![0.0; n_dofs],
             forcing_half: vec![0.0; n_dofs],
             forcing_end: vec![0.0; n_dofs],
-
             t: 0.0,
+            steady: SteadyDamped {
+                valid: false,
+                tau: 1.0,
+                next_change: f64::INFINITY,
+                dofs: vec![SteadyDampedDof::default(); n_dofs],
+            },
         };
         runner.refresh()?;
         Ok(runner)
@@ -363,6 +401,10 @@ impl DampedRunner {
     /// Advances by `dt` seconds and returns the new sample. Never allocates.
     fn step(&mut self, dt: f64) -> Result<Sample<'_>> {
         let dt = positive_spec("dt", dt)?;
+        if self.steady.valid {
+            self.steady_step(dt)?;
+            return Ok(self.current());
+        }
         let tau = self.oscillator.tau();
         if self.integrator == Integrator::Rk4 {
             let phi = self.oscillator.phase();
@@ -410,12 +452,21 @@ impl DampedRunner {
             self.v[d] = state.v;
         }
         self.oscillator.step(dt)?;
+        let unwrapped = self.oscillator.unwrapped_phase();
+        self.finish_step(dt, unwrapped)?;
+        self.update_steady();
+        Ok(self.current())
+    }
+
+    /// The general step after the oscillator's: filters, demonstrated
+    /// changes, goals, time, forcing and accelerations (`unwrapped`: the
+    /// oscillator's unwrapped phase).
+    fn finish_step(&mut self, dt: f64, unwrapped: f64) -> Result<()> {
         let period = step_unless_settled(&mut self.period, dt)?;
         if period.to_bits() != self.oscillator.period().to_bits() {
             self.oscillator.set_period(period)?;
         }
         step_unless_settled(&mut self.scale, dt)?;
-        let unwrapped = self.oscillator.unwrapped_phase();
         let cycles = (unwrapped / std::f64::consts::TAU).floor();
         for d in 0..self.goal.len() {
             // A demonstrated baseline/amplitude change: the goal and the
@@ -437,12 +488,96 @@ impl DampedRunner {
         }
         self.t += dt;
         self.refresh()?;
-        Ok(self.current())
+        Ok(())
+    }
+
+    /// [`DampedRunner::step`] in the steady state ([`SteadyDamped`]): the
+    /// same operations on the same values as the general step, without the
+    /// filters and schedule checks that cannot change anything.
+    fn steady_step(&mut self, dt: f64) -> Result<()> {
+        for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
+            *v += a * dt;
+            *y += *v * dt;
+        }
+        self.oscillator.step(dt)?;
+        let unwrapped = self.oscillator.unwrapped_phase();
+        if unwrapped >= self.steady.next_change {
+            // A demonstrated change is due: the general schedule (the
+            // oscillator has stepped; the rest of the general step follows).
+            self.steady.valid = false;
+            return self.finish_step(dt, unwrapped);
+        }
+        self.t += dt;
+        let features = &mut self.features;
+        let first = features
+            .basis
+            .fast_window_into(self.oscillator.phase(), &mut features.psi)?;
+        features
+            .table
+            .weighted_into(first, &features.psi, &mut features.dots)?;
+        let tau = self.steady.tau;
+        let (alpha, beta) = (self.system.alpha(), self.system.beta());
+        let state = self.y.iter().zip(&self.v);
+        let per_dof = self.steady.dofs.iter().zip(&features.dots).zip(state);
+        let out = self.a.iter_mut().zip(&mut self.forcing);
+        for ((a, forcing), ((c, &dot), (&y, &v))) in out.zip(per_dof) {
+            // `Features::forcing_into` and `goal_at` with the constants.
+            let f = c.gain * dot;
+            *forcing = f;
+            let goal = if c.per_cycle == 0.0 {
+                c.goal
+            } else {
+                c.goal + c.per_cycle * (unwrapped / std::f64::consts::TAU)
+            };
+            // `DampedSystem::acceleration`.
+            let spring = alpha * (beta * (goal - y) - tau * (v - c.goal_vel));
+            *a = (spring + f) / (tau * tau);
+        }
+        Ok(())
+    }
+
+    /// Checks whether the steady state ([`SteadyDamped`]) holds and, if so,
+    /// computes its constants as the general step would.
+    fn update_steady(&mut self) {
+        let valid = self.integrator == Integrator::SemiImplicitEuler
+            && self.period.is_settled()
+            && self.scale.is_settled()
+            && self.oscillator.period().to_bits() == self.period.value().to_bits()
+            && self.goal.iter().all(ParameterFilter::is_settled)
+            && !self.steps.iter().any(|&s| s);
+        self.steady.valid = valid;
+        if !valid {
+            return;
+        }
+        self.steady.tau = self.oscillator.tau();
+        self.steady.next_change = self
+            .changes
+            .iter()
+            .zip(&self.next_change)
+            .filter_map(|(c, &next)| c.get(next))
+            .map(|c| c.at_phase)
+            .fold(f64::INFINITY, f64::min);
+        let scale = self.scale.value();
+        let period = self.oscillator.period();
+        let per_dof = self.goal.iter().zip(&self.per_cycle).zip(&self.amplitude);
+        for (c, ((goal, &per_cycle), &amplitude)) in self.steady.dofs.iter_mut().zip(per_dof) {
+            *c = SteadyDampedDof {
+                goal: goal.value(),
+                per_cycle,
+                goal_vel: if per_cycle == 0.0 {
+                    0.0
+                } else {
+                    per_cycle / period
+                },
+                gain: scale * amplitude,
+            };
+        }
     }
 
     /// Requests a new period (s); followed smoothly within about a period.
     fn set_period(&mut self, period: f64) -> Result<()> {
         let period = positive_spec("period", period)?;
+        self.steady.valid = false;
         self.period.set_target(period)?;
         let tc = self.filter.time_constant(period)?;
         self.period.set_time_constant(tc)?;
@@ -454,10 +589,12 @@ impl DampedRunner {
     }
 
     fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
+        self.steady.valid = false;
         Ok(self.scale.set_target(scale)?)
     }
 
     fn set_baseline_shift(&mut self, dof: usize, shift: f64) -> Result<()> {
+        self.steady.valid = false;
         self.shift[dof] = shift;
         Ok(self.goal[dof].set_target(self.base_goal[dof] + shift)?)
     }
@@ -513,5 +650,72 @@ fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
         Ok(filter.value())
     } else {
         Ok(filter.step(dt)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use cyclic_signal::{CsvOptions, Trajectory};
+
+    use super::*;
+    use crate::{Learner, LearnerConfig, ReproductionSpec};
+
+    fn painting() -> Model {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
+        let demos: Vec<Trajectory> = (1..=7)
+            .map(|k| {
+                let path = dir.join(format!("demo_{k:02}.csv"));
+                Trajectory::from_csv_path(path, &CsvOptions::default()).unwrap()
+            })
+            .collect();
+        Learner::new(LearnerConfig::default())
+            .unwrap()
+            .fit(&demos)
+            .unwrap()
+    }
+
+    #[test]
+    fn the_steady_damped_step_gives_the_bits_of_the_general_step() {
+        let model = painting();
+        let spec = ReproductionSpec {
+            scheme: Scheme::Damped,
+            ..ReproductionSpec::default()
+        };
+        let mut fast = model.runner(&spec).unwrap();
+        let mut general = fast.clone();
+        let dt = model.dt();
+        let mut steady_steps = 0;
+        for i in 0..20_000 {
+            for r in [&mut fast, &mut general] {
+                match i {
+                    2_000 => r.set_period(1.1 * model.period().mean).unwrap(),
+                    9_000 => r.perturb(1, 0.01, -0.02).unwrap(),
+                    11_000 => {
+                        r.set_baseline_shift(0, 0.01).unwrap();
+                        r.set_amplitude_scale(1.2).unwrap();
+                    }
+                    _ => {}
+                }
+            }
+            let Inner::Damped(g) = &mut general.inner else {
+                panic!("damped scheme")
+            };
+            g.steady.valid = false;
+            let Inner::Damped(f) = &fast.inner else {
+                panic!("damped scheme")
+            };
+            steady_steps += usize::from(f.steady.valid);
+            let bits = |s: Sample<'_>| {
+                let all = s.position.iter().chain(s.velocity).chain(s.acceleration);
+                all.chain([s.t, s.phase].iter())
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            let a = bits(fast.step(dt).unwrap());
+            let b = bits(general.step(dt).unwrap());
+            assert_eq!(a, b, "step {i}");
+        }
+        // Steady from the start, and again once the filters settled.
+        assert!(steady_steps > 10_000, "{steady_steps}");
     }
 }
