@@ -319,21 +319,31 @@ impl Model {
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
         let len = steps + 1;
-        let switching = runner.active().is_some();
-        // Every column at its full length up front, written in place: no
-        // per-sample growth checks.
-        #[allow(clippy::cast_precision_loss)] // steps < 2^22
+        // Every column at its full length up front (zeroed pages), written
+        // in place: no per-sample growth checks.
+        let zeros = || (0..n).map(|_| vec![0.0; len]).collect::<Vec<_>>();
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),
-            t: (0..len).map(|j| j as f64 * resolved.dt).collect(),
+            t: vec![0.0; len],
             phase: vec![0.0; len],
-            position: vec![vec![0.0; len]; n],
-            velocity: vec![vec![0.0; len]; n],
-            acceleration: vec![vec![0.0; len]; n],
+            position: zeros(),
+            velocity: zeros(),
+            acceleration: zeros(),
             period: resolved.period,
-            system: switching.then(|| vec![vec![ActiveSystem::Startup; len]; n]),
+            system: None,
             events: Vec::new(),
         };
+        #[allow(clippy::cast_precision_loss)] // steps < 2^22
+        for (j, t) in out.t.iter_mut().enumerate() {
+            *t = j as f64 * resolved.dt;
+        }
+        // The driving systems change a few times per run: each column is
+        // filled run by run when its system changes.
+        let mut system: Option<(Vec<Vec<ActiveSystem>>, Vec<ActiveSystem>)> =
+            runner.active().map(|active| {
+                let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
+                (columns, active.to_vec())
+            });
         for j in 0..len {
             if j > 0 {
                 runner.step(resolved.dt)?;
@@ -347,12 +357,21 @@ impl Model {
                 pv[j] = *v;
                 pa[j] = *a;
             }
-            if let (Some(system), Some(active)) = (out.system.as_mut(), runner.active()) {
-                for (column, &a) in system.iter_mut().zip(active) {
-                    column[j] = a;
+            if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
+                for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active) {
+                    if a != *last {
+                        column.resize(j, *last);
+                        *last = a;
+                    }
                 }
             }
         }
+        out.system = system.map(|(mut columns, last)| {
+            for (column, &last) in columns.iter_mut().zip(&last) {
+                column.resize(len, last);
+            }
+            columns
+        });
         out.events = runner.events().to_vec();
         Ok(out)
     }

@@ -155,10 +155,15 @@ impl ForcingTable {
                 n_kernels: self.n_kernels,
             });
         }
-        let rows = self.n_kernels + self.window_len - 1;
-        let blocks = self.table.chunks_exact(rows * LANES);
-        for (block, sums) in blocks.zip(self.sums.chunks_exact_mut(LANES)) {
-            let run = &block[first * LANES..(first + self.window_len) * LANES];
+        // Block b starts at b (N + L - 1) 4; indexed rather than chunked
+        // (a chunked table would divide its length on every call).
+        let stride = (self.n_kernels + self.window_len - 1) * LANES;
+        for (b, sums) in self.sums.chunks_exact_mut(LANES).enumerate() {
+            let start = b * stride + first * LANES;
+            let run = self
+                .table
+                .get(start..start + self.window_len * LANES)
+                .unwrap_or(&[]);
             // Row j of the window goes to partial sum j mod PARTIAL.
             let mut acc = [[0.0; LANES]; PARTIAL];
             let rows = run.chunks_exact(PARTIAL * LANES);
