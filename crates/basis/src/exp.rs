@@ -67,7 +67,8 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
     p * f64::from_bits(biased << 52)
 }
 
-/// $(e^x, e^{-x})$ for $|x| \le 700$, each to a few units in the last
+/// $(e^x, e^{-x})$ for $|x| \le 700$ (the caller guarantees it: the fast
+/// window's $|Q b_j|$ is at most 600 by construction), each to a few units in the last
 /// place, for about the cost of one [`exp_nonpositive`] and without a
 /// division: with $x = k \ln 2 + r$ as there, the polynomial's even and odd
 /// parts $E(r)$, $r O(r)$ give $e^{\pm r} = E(r) \pm r O(r)$ (the fit is on
@@ -75,7 +76,6 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
 /// $2^{\pm k}$ go into the exponent bits. Branch-free, vectorised; deterministic.
 #[inline]
 pub(crate) fn exp_pair(x: f64) -> (f64, f64) {
-    let x = x.clamp(-700.0, 700.0);
     let shifted = x * LOG2_E + ROUND;
     let k = shifted - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
@@ -144,7 +144,7 @@ mod tests {
                 worst = worst.max(((fast - reference) / reference).abs());
             }
         }
-        for x in [-700.0, -699.5, 699.5, 700.0] {
+        for x in [-700.0, -699.5, -600.0, 600.0, 699.5, 700.0] {
             let (up, down) = exp_pair(x);
             worst = worst.max(((up - x.exp()) / x.exp()).abs());
             worst = worst.max(((down - (-x).exp()) / (-x).exp()).abs());
