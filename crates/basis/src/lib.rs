@@ -15,7 +15,14 @@
 //! out has a normalised value below `f64::EPSILON`, so a forcing term from the
 //! window is within $2 (N - L)\,\varepsilon\, A \max_i |w_i|$
 //! ($1.3 \cdot 10^{-14} A \max_i |w_i|$ for the defaults) of the full sum
-//! ([`WINDOW_EXPONENT`]).
+//! ([`WINDOW_EXPONENT`]). The real-time step uses
+//! [`VonMisesBasis::fast_window_into`], the same window with the kernel
+//! pairs $k \pm j$ sharing one `exp` and no `sin_cos`: its normalised
+//! features are within $(4\sqrt h + 8)\,\varepsilon$ of those of
+//! [`VonMisesBasis::window_into`] (measured $9.3\,\varepsilon$), and a forcing
+//! term from it within $(2 (N - L) + 4\sqrt h + 16)\,\varepsilon\, A \max_i |w_i|$
+//! ($2.2 \cdot 10^{-14} A \max_i |w_i|$ for the defaults) of the full sum,
+//! both tested. Learning keeps [`VonMisesBasis::window_into`].
 //!
 //! ```
 //! use cyclic_basis::{BasisConfig, VonMisesBasis};

@@ -8,11 +8,13 @@
 //! $\tau^2 \ddot y = \alpha (\beta (g - y) - \tau \dot y) + f$
 //! is advanced by the configured integrator. The features are evaluated
 //! only over the window of kernels around the phase (the others are below
-//! `f64::EPSILON` of the normalised sum; `cyclic_basis::WINDOW_EXPONENT`
-//! gives the error bound) and weighted for all DOFs in one pass
+//! `f64::EPSILON` of the normalised sum; `cyclic_basis::VonMisesBasis::fast_window_into`
+//! gives the error bound, $2.2 \cdot 10^{-14} K A \max_i |w_i|$ for the
+//! defaults) and weighted for all DOFs in one pass
 //! (`cyclic_dynamics::ForcingTable`). Period, amplitude scale and
 //! goals requested while running are followed through first-order filters,
-//! so position and velocity never jump.
+//! so position and velocity never jump. Once the filters have settled, both
+//! schemes step from cached constants (same bits as the general step).
 
 use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{

@@ -2,13 +2,14 @@
 //! allocation-free.
 //!
 //! Per step the von Mises features are evaluated once, for all DOFs, over the
-//! window of kernels around the phase (`VonMisesBasis::window_into`: every
-//! kernel left out is below `f64::EPSILON` of the normalised sum, so the
-//! forcing terms are within $2 (N - L)\,\varepsilon\, K A \max_i |w_i|$ of the
-//! full sum), and one pass over a kernel-major [`ForcingTable`] gives every
+//! window of kernels around the phase (`VonMisesBasis::fast_window_into`:
+//! the forcing terms are within $(2 (N - L) + 4\sqrt h + 16)\,\varepsilon\, K A \max_i |w_i|$
+//! of the full sum), and one pass over a kernel-major [`ForcingTable`] gives every
 //! DOF's $\sum_i w_i \bar\psi_i$. Semi-implicit Euler reuses the
 //! acceleration computed at the end of the previous step; settled parameter
-//! filters are not stepped.
+//! filters are not stepped. In the steady state (every DOF damped, fades
+//! finished, filters settled) the step forms the accelerations from cached
+//! constants with the same operations as the general step (same bits).
 
 use std::f64::consts::TAU;
 
