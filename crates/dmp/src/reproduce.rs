@@ -318,45 +318,63 @@ impl Model {
         };
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
-        let switching = runner.active().is_some();
+        let len = steps + 1;
+        // Every column at its full length up front (zeroed pages), written
+        // in place: no per-sample growth checks.
+        let zeros = || (0..n).map(|_| vec![0.0; len]).collect::<Vec<_>>();
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),
-            t: Vec::with_capacity(steps + 1),
-            phase: Vec::with_capacity(steps + 1),
-            // Not `vec![Vec::with_capacity(..); n]`: its clones have no capacity.
-            position: columns(n, steps + 1),
-            velocity: columns(n, steps + 1),
-            acceleration: columns(n, steps + 1),
+            t: vec![0.0; len],
+            phase: vec![0.0; len],
+            position: zeros(),
+            velocity: zeros(),
+            acceleration: zeros(),
             period: resolved.period,
-            system: switching.then(|| columns(n, steps + 1)),
+            system: None,
             events: Vec::new(),
         };
-        for j in 0..=steps {
+        #[allow(clippy::cast_precision_loss)] // steps < 2^22
+        for (j, t) in out.t.iter_mut().enumerate() {
+            *t = j as f64 * resolved.dt;
+        }
+        // The driving systems change a few times per run: each column is
+        // filled run by run when its system changes.
+        let mut system: Option<(Vec<Vec<ActiveSystem>>, Vec<ActiveSystem>)> =
+            runner.active().map(|active| {
+                let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
+                (columns, active.to_vec())
+            });
+        for j in 0..len {
             if j > 0 {
                 runner.step(resolved.dt)?;
             }
             let s = runner.current();
-            out.t.push(j as f64 * resolved.dt);
-            out.phase.push(s.phase);
-            for d in 0..n {
-                out.position[d].push(s.position[d]);
-                out.velocity[d].push(s.velocity[d]);
-                out.acceleration[d].push(s.acceleration[d]);
+            out.phase[j] = s.phase;
+            let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+            let columns = out.position.iter_mut().zip(&mut out.velocity);
+            for (((y, v), a), ((py, pv), pa)) in state.zip(columns.zip(&mut out.acceleration)) {
+                py[j] = *y;
+                pv[j] = *v;
+                pa[j] = *a;
             }
-            if let (Some(system), Some(active)) = (out.system.as_mut(), runner.active()) {
-                for (column, &a) in system.iter_mut().zip(active) {
-                    column.push(a);
+            if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
+                for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active) {
+                    if a != *last {
+                        column.resize(j, *last);
+                        *last = a;
+                    }
                 }
             }
         }
+        out.system = system.map(|(mut columns, last)| {
+            for (column, &last) in columns.iter_mut().zip(&last) {
+                column.resize(len, last);
+            }
+            columns
+        });
         out.events = runner.events().to_vec();
         Ok(out)
     }
-}
-
-/// `n` empty columns with room for `len` samples each.
-fn columns<T>(n: usize, len: usize) -> Vec<Vec<T>> {
-    (0..n).map(|_| Vec::with_capacity(len)).collect()
 }
 
 /// The CSV label of a driving system: the undamped start-up and transition
