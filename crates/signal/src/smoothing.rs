@@ -10,7 +10,7 @@
 //! $t_j$; near the ends the window keeps its width and slides inwards (the fit
 //! is evaluated off-centre). The order is lowered to $2h$ when the window is
 //! that small (a 3-sample window interpolates a parabola). For a uniform grid
-//! the interior uses precomputed convolution coefficients.
+//! the interior uses sliding moments of the window (see `sliding_moments`).
 //!
 //! Values enter the fit relative to $x_i$, so an offset of the signal does not
 //! cost precision.
@@ -129,165 +129,153 @@ fn store(out: &mut Smoothed, i: usize, xi: f64, c: [f64; 3], ht: f64) {
     out.acceleration[i] = 2.0 * c[2] / (ht * ht);
 }
 
-/// Interior by convolution, the `half` samples at each end by direct fits.
+/// Interior by sliding moments, the `half` samples at each end by direct fits.
 fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out: &mut Smoothed) {
     let n = t.len();
-    let w = 2 * half + 1;
-    // Coefficients from the normal equations on the ideal offsets u_j = j dt / ht.
-    let dt = ht / (half as f64 + 0.5);
-    let offsets: Vec<f64> = (0..w).map(|j| (j as f64 - half as f64) * dt / ht).collect();
+    // Normal equations on the ideal offsets u_j = j dt / ht = j / (h + 1/2).
+    let scale = 1.0 / (half as f64 + 0.5);
+    let offsets: Vec<f64> = (0..2 * half + 1)
+        .map(|j| (j as f64 - half as f64) * scale)
+        .collect();
     let inv = normal_inverse(&offsets, order);
-    // Coefficient rows for c_0, c_1, c_2 (zero beyond the order).
-    let mut coef = [vec![0.0; w], vec![0.0; w], vec![0.0; w]];
-    for (j, &u) in offsets.iter().enumerate() {
-        for (k, row) in coef.iter_mut().enumerate().take(order.min(2) + 1) {
-            let mut s = 0.0;
-            let mut p = 1.0;
-            for inv_km in inv[k].iter().take(order + 1) {
-                s += inv_km * p;
-                p *= u;
-            }
-            row[j] = s;
+    // c_m = sum_k inv[m][k] scale^k sum_j j^k (x_{i+j} - x_i), m = 0, 1, 2.
+    let mut g = [[0.0; MAX_ORDER + 1]; 3];
+    for (row, inv_row) in g.iter_mut().zip(&inv) {
+        let mut p = 1.0;
+        for (gk, ik) in row.iter_mut().zip(inv_row).take(order + 1) {
+            *gk = ik * p;
+            p *= scale;
         }
     }
-    convolve_centred(&coef, x, half, ht, out);
-    for i in (0..half).chain(n - half..n) {
-        let (lo, hi) = window_at(t, i, ht, order);
-        let c = fit(t, x, lo, hi, i, ht, order);
-        store(out, i, x[i], c, ht);
+    match order {
+        2 => sliding_moments::<2>(x, half, &g, ht, out),
+        3 => sliding_moments::<3>(x, half, &g, ht, out),
+        4 => sliding_moments::<4>(x, half, &g, ht, out),
+        _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, out),
+    }
+    fit_end(t, x, 0..half, half, ht, order, out);
+    fit_end(t, x, n - half..n, n - 1 - half, ht, order, out);
+}
+
+/// The samples `ends` at one end of a uniform grid, whose windows are all
+/// the same `2 h + 1` samples (slid inwards): one fit centred on the
+/// window's middle sample `centre`, evaluated with its derivatives at each
+/// sample, $p(u) = x_c + \sum_k c_k u^k$ with $u = (t_i - t_c) / h_t$.
+fn fit_end(
+    t: &[f64],
+    x: &[f64],
+    ends: std::ops::Range<usize>,
+    centre: usize,
+    ht: f64,
+    order: usize,
+    out: &mut Smoothed,
+) {
+    let Some(first) = ends.clone().next() else {
+        return;
+    };
+    let c = fit_all(t, x, window_at(t, first, ht, order), centre, ht, order);
+    for i in ends {
+        let u = (t[i] - t[centre]) / ht;
+        // Horner for the value and the first two derivatives in u.
+        let (mut p0, mut p1, mut p2) = (c[order], 0.0, 0.0);
+        for &ck in c[..order].iter().rev() {
+            p2 = p2 * u + p1;
+            p1 = p1 * u + p0;
+            p0 = p0 * u + ck;
+        }
+        // `p2` is half the second derivative, as `c_2` is.
+        store(out, i, x[centre], [p0, p1, p2], ht);
     }
 }
 
-/// Samples per block of the convolution: the block's slices of `x` and of
-/// the three outputs stay in the first-level cache.
-const BLOCK: usize = 512;
+/// Samples per block of [`sliding_moments`]: the moments are summed afresh
+/// at the start of every block, so rounding in their updates cannot build up
+/// over a long signal.
+const BLOCK: usize = 64;
 
-/// Interior samples `half .. n - half`: `sum_j c_kj (x_{i+j} - x_i)` for the
-/// three coefficient rows, stored as position, velocity and acceleration.
-/// The rows of position and acceleration are even and the velocity row odd
-/// in `j`, so each pair `x_{i+j}, x_{i-j}` enters once as sum and once as
-/// difference. Every output has two partial sums, over the odd and over the
-/// even `j`, each in increasing `j` (a fixed order, so the result is the same
-/// on every run); the loop over the samples is innermost, so consecutive
-/// samples are computed side by side.
-fn convolve_centred(c: &[Vec<f64>; 3], x: &[f64], half: usize, ht: f64, out: &mut Smoothed) {
+/// Interior samples `half .. n - half` of a uniform grid. With the block's
+/// reference $r = x_b$ (its first sample) the moments
+/// $$S_k(i) = \sum_{j=-h}^{h} j^k (x_{i+j} - r), \quad k \le q,$$
+/// give $\sum_j j^k (x_{i+j} - x_i) = S_k(i) - (x_i - r) Z_k$ with
+/// $Z_k = \sum_j j^k$, and the fit's coefficients
+/// $c_m = \sum_k g_{mk} \left(S_k(i) - (x_i - r) Z_k\right)$. From one
+/// centre to the next the window drops $x_{i-h}$, takes $x_{i+h+1}$ and its
+/// offsets shift by one:
+/// $$S_k(i+1) = \sum_{l \le k} \binom{k}{l} (-1)^{k-l} S_l(i) +
+///   h^k (x_{i+h+1} - r) - (-h-1)^k (x_{i-h} - r),$$
+/// the binomial sum by Pascal's rule (repeated differences), so $O(q^2)$
+/// operations per sample whatever the window length. Values enter
+/// relative to the block's reference, so an offset of the signal does not
+/// cost precision.
+fn sliding_moments<const Q: usize>(
+    x: &[f64],
+    half: usize,
+    g: &[[f64; MAX_ORDER + 1]; 3],
+    ht: f64,
+    out: &mut Smoothed,
+) {
     let n = x.len();
-    // Taps `j` (odd) and `j + 1` (even) per pass; an odd last tap is paired
-    // with itself at zero weight (adding `0 * s` changes nothing).
-    let passes: Vec<Pass> = (1..=half)
-        .step_by(2)
-        .map(|j| {
-            let jb = if j < half { j + 1 } else { j };
-            let wb = if j < half { 1.0 } else { 0.0 };
-            Pass {
-                ja: j,
-                jb,
-                a: [c[0][half + j], c[1][half + j], c[2][half + j]],
-                b: [
-                    wb * c[0][half + jb],
-                    wb * c[1][half + jb],
-                    wb * c[2][half + jb],
-                ],
+    let h = half as f64;
+    // Powers of the dropped and of the taken offset, and `sum_k g_mk Z_k`.
+    let (mut p_out, mut p_in) = ([1.0; MAX_ORDER + 1], [1.0; MAX_ORDER + 1]);
+    for k in 1..=Q {
+        p_out[k] = p_out[k - 1] * (-h - 1.0);
+        p_in[k] = p_in[k - 1] * h;
+    }
+    let mut gz = [0.0; 3];
+    for (gzm, gm) in gz.iter_mut().zip(g) {
+        let mut z = [0.0; MAX_ORDER + 1];
+        for j in 0..2 * half + 1 {
+            let u = j as f64 - h;
+            let mut p = 1.0;
+            for zk in z.iter_mut().take(Q + 1) {
+                *zk += p;
+                p *= u;
             }
-        })
-        .collect();
-    // Partial sums over the even `j`; the odd ones accumulate in `out`.
-    let mut even = [vec![0.0; BLOCK], vec![0.0; BLOCK], vec![0.0; BLOCK]];
+        }
+        *gzm = gm.iter().zip(&z).take(Q + 1).map(|(a, b)| a * b).sum();
+    }
     let mut from = half;
     while from < n - half {
         let to = (from + BLOCK).min(n - half);
-        let m = to - from;
-        let pos = &mut out.position[from..to];
-        let vel = &mut out.velocity[from..to];
-        let acc = &mut out.acceleration[from..to];
-        let [pos_e, vel_e, acc_e] = &mut even;
-        let (pos_e, vel_e, acc_e) = (&mut pos_e[..m], &mut vel_e[..m], &mut acc_e[..m]);
-        for buf in [&mut *pos_e, &mut *vel_e, &mut *acc_e] {
-            buf.fill(0.0);
-        }
-        let mid = &x[from..to];
-        // `SWEEP` passes per sweep over the block (each output still adds
-        // its terms in increasing `j`), so the partial sums are loaded and
-        // stored once per sweep.
-        for group in passes.chunks(SWEEP) {
-            let sums = [
-                &mut *pos,
-                &mut *vel,
-                &mut *acc,
-                &mut *pos_e,
-                &mut *vel_e,
-                &mut *acc_e,
-            ];
-            match group.len() {
-                4 => sweep::<4>(group, x, from, to, sums),
-                3 => sweep::<3>(group, x, from, to, sums),
-                2 => sweep::<2>(group, x, from, to, sums),
-                _ => sweep::<1>(group, x, from, to, sums),
+        let r = x[from];
+        let mut s = [0.0; MAX_ORDER + 1];
+        for (j, xj) in x[from - half..=from + half].iter().enumerate() {
+            let u = j as f64 - h;
+            let y = xj - r;
+            let mut p = 1.0;
+            for sk in s.iter_mut().take(Q + 1) {
+                *sk += p * y;
+                p *= u;
             }
         }
-        for (k, (i, xc)) in (from..to).zip(mid).enumerate() {
-            let c = [
-                out.position[i] + even[0][k],
-                out.velocity[i] + even[1][k],
-                out.acceleration[i] + even[2][k],
-            ];
-            store(out, i, *xc, c, ht);
+        for i in from..to {
+            let yi = x[i] - r;
+            let mut c = [0.0; 3];
+            for ((cm, gm), gzm) in c.iter_mut().zip(g).zip(&gz) {
+                let mut acc = 0.0;
+                for k in 0..=Q {
+                    acc += gm[k] * s[k];
+                }
+                *cm = acc - yi * gzm;
+            }
+            store(out, i, x[i], c, ht);
+            if i + 1 < to {
+                let y_out = x[i - half] - r;
+                let y_in = x[i + half + 1] - r;
+                // Taylor shift by one: Pascal's rule, subtractions only.
+                for l in 0..Q {
+                    for k in (l + 1..=Q).rev() {
+                        s[k] -= s[k - 1];
+                    }
+                }
+                for k in 0..=Q {
+                    s[k] += p_in[k] * y_in - p_out[k] * y_out;
+                }
+            }
         }
         from = to;
     }
-}
-
-/// Passes per sweep of [`convolve_centred`] over a block.
-const SWEEP: usize = 4;
-
-/// `P` passes over the block `from..to`: each of the six partial sums (odd
-/// `j`: position, velocity, acceleration; then even `j`) adds its `P` terms
-/// in increasing `j`, as `P` separate passes would, but is loaded and
-/// stored once.
-fn sweep<const P: usize>(
-    passes: &[Pass],
-    x: &[f64],
-    from: usize,
-    to: usize,
-    sums: [&mut [f64]; 6],
-) {
-    let m = to - from;
-    let mid = &x[from..to];
-    let up_a: [&[f64]; P] = std::array::from_fn(|q| &x[from + passes[q].ja..][..m]);
-    let down_a: [&[f64]; P] = std::array::from_fn(|q| &x[from - passes[q].ja..][..m]);
-    let up_b: [&[f64]; P] = std::array::from_fn(|q| &x[from + passes[q].jb..][..m]);
-    let down_b: [&[f64]; P] = std::array::from_fn(|q| &x[from - passes[q].jb..][..m]);
-    let [p_o, v_o, a_o, p_e, v_e, a_e] = sums;
-    let (p_o, v_o, a_o) = (&mut p_o[..m], &mut v_o[..m], &mut a_o[..m]);
-    let (p_e, v_e, a_e) = (&mut p_e[..m], &mut v_e[..m], &mut a_e[..m]);
-    for i in 0..m {
-        let xc = mid[i];
-        let (mut po, mut vo, mut ao) = (p_o[i], v_o[i], a_o[i]);
-        let (mut pe, mut ve, mut ae) = (p_e[i], v_e[i], a_e[i]);
-        for q in 0..P {
-            let (a, b) = (passes[q].a, passes[q].b);
-            let (ua, da, ub, db) = (up_a[q][i], down_a[q][i], up_b[q][i], down_b[q][i]);
-            let sa = ua - xc + (da - xc);
-            let sb = ub - xc + (db - xc);
-            po += a[0] * sa;
-            vo += a[1] * (ua - da);
-            ao += a[2] * sa;
-            pe += b[0] * sb;
-            ve += b[1] * (ub - db);
-            ae += b[2] * sb;
-        }
-        (p_o[i], v_o[i], a_o[i]) = (po, vo, ao);
-        (p_e[i], v_e[i], a_e[i]) = (pe, ve, ae);
-    }
-}
-
-/// One pass of [`convolve_centred`]: the odd tap `ja`, the even tap `jb`
-/// and their coefficients for position, velocity and acceleration.
-struct Pass {
-    ja: usize,
-    jb: usize,
-    a: [f64; 3],
-    b: [f64; 3],
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
@@ -337,6 +325,20 @@ fn window_at(t: &[f64], i: usize, ht: f64, order: usize) -> (usize, usize) {
 /// Least-squares fit of order `order` to `x[lo..=hi] - x[i]` against
 /// `u = (t - t[i]) / ht`; returns `c_0, c_1, c_2`.
 fn fit(t: &[f64], x: &[f64], lo: usize, hi: usize, i: usize, ht: f64, order: usize) -> [f64; 3] {
+    let sol = fit_all(t, x, (lo, hi), i, ht, order);
+    [sol[0], sol[1], sol[2]]
+}
+
+/// As [`fit`], all coefficients `c_0 ..= c_order` (zero beyond).
+fn fit_all(
+    t: &[f64],
+    x: &[f64],
+    window: (usize, usize),
+    i: usize,
+    ht: f64,
+    order: usize,
+) -> [f64; MAX_ORDER + 1] {
+    let (lo, hi) = window;
     let m = order + 1;
     let (moments, rhs) = match order {
         2 => moments::<2>(t, x, lo, hi, i, ht),
@@ -350,12 +352,7 @@ fn fit(t: &[f64], x: &[f64], lo: usize, hi: usize, i: usize, ht: f64, order: usi
             *v = moments[r + c];
         }
     }
-    let sol = solve(a, rhs, m);
-    [
-        sol[0],
-        sol.get(1).copied().unwrap_or(0.0),
-        if order >= 2 { sol[2] } else { 0.0 },
-    ]
+    solve(a, rhs, m)
 }
 
 /// Power sums $\sum_j u_j^k$, $k \le 2q$, and right-hand sides
@@ -493,6 +490,84 @@ mod tests {
             assert!((fast.velocity[i] - c[1] / ht).abs() < 1e-10);
         }
         assert_eq!(fast.report.window_samples, 31);
+    }
+
+    /// Worst deviations of the fast path from the direct fit at the samples
+    /// `skip ..= n - 1 - skip`, relative to `a`, `a w` and `a w^2`.
+    fn deviation_from_direct(
+        t: &[f64],
+        x: &[f64],
+        (win, order): (f64, usize),
+        skip: usize,
+        (a, w): (f64, f64),
+    ) -> [f64; 3] {
+        let fast = smooth_validated(t, x, median_step(t), win, order);
+        let half = (fast.report.window_samples - 1) / 2;
+        let ht = (half as f64 + 0.5) * median_step(t);
+        let mut worst = [0.0f64; 3];
+        for i in skip..t.len() - skip {
+            let (lo, hi) = window_at(t, i, ht, fast.report.order);
+            let c = fit(t, x, lo, hi, i, ht, fast.report.order);
+            let d = [
+                (fast.position[i] - (x[i] + c[0])).abs() / a,
+                (fast.velocity[i] - c[1] / ht).abs() / (a * w),
+                (fast.acceleration[i] - 2.0 * c[2] / (ht * ht)).abs() / (a * w * w),
+            ];
+            for (m, dk) in worst.iter_mut().zip(d) {
+                *m = m.max(dk);
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn sliding_moments_match_direct_fits_on_a_long_offset_signal() {
+        // 10^5 samples, an offset of 1000 amplitudes: the moments restart
+        // every block, so the rounding of their updates does not build up.
+        let n = 100_000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+        let w = 2.0 * std::f64::consts::PI / 1.3;
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&s| 1000.0 + (w * s).sin() + 0.2 * (3.0 * w * s + 0.4).cos())
+            .collect();
+        for order in [2, 3] {
+            let d = deviation_from_direct(&t, &x, (0.77, order), 0, (1.0, w));
+            assert!(d.iter().all(|&v| v < 1e-10), "order {order}: {d:?}");
+        }
+        // Order 5: the interior (the direct fits at the ends, off-centre up
+        // to u = 2, are the less accurate ones; see the quintic test).
+        let d = deviation_from_direct(&t, &x, (0.77, 5), 38, (1.0, w));
+        assert!(d.iter().all(|&v| v < 1e-10), "order 5: {d:?}");
+        // A longer window and a shorter signal with a negative offset.
+        let x: Vec<f64> = t[..20_000]
+            .iter()
+            .map(|&s| -5e3 + 5.0 * (w * s).cos())
+            .collect();
+        let d = deviation_from_direct(&t[..20_000], &x, (2.51, 4), 0, (5.0, w));
+        assert!(d.iter().all(|&v| v < 1e-10), "{d:?}");
+    }
+
+    #[test]
+    fn quintic_is_reproduced_on_a_uniform_grid_ends_included() {
+        let t: Vec<f64> = (0..400).map(|i| 10.0 + i as f64 * 0.01).collect();
+        let f = |s: f64| {
+            let u = s - 12.0;
+            [
+                300.0 + u - 2.0 * u.powi(2) + 0.5 * u.powi(3) + 0.25 * u.powi(4) - 0.1 * u.powi(5),
+                1.0 - 4.0 * u + 1.5 * u.powi(2) + u.powi(3) - 0.5 * u.powi(4),
+                -4.0 + 3.0 * u + 3.0 * u.powi(2) - 2.0 * u.powi(3),
+            ]
+        };
+        let x: Vec<f64> = t.iter().map(|&s| f(s)[0]).collect();
+        let sm = smooth_validated(&t, &x, median_step(&t), 0.51, 5);
+        assert_eq!(sm.report.window_samples, 51);
+        for (i, &s) in t.iter().enumerate() {
+            let [p, v, a] = f(s);
+            assert!((sm.position[i] - p).abs() < 1e-10, "{i}");
+            assert!((sm.velocity[i] - v).abs() < 1e-8, "{i}");
+            assert!((sm.acceleration[i] - a).abs() < 1e-6, "{i}");
+        }
     }
 
     #[test]
