@@ -124,9 +124,13 @@ pub(crate) fn smooth_validated(
 }
 
 fn store(out: &mut Smoothed, i: usize, xi: f64, c: [f64; 3], ht: f64) {
-    out.position[i] = xi + c[0];
-    out.velocity[i] = c[1] / ht;
-    out.acceleration[i] = 2.0 * c[2] / (ht * ht);
+    (out.position[i], out.velocity[i], out.acceleration[i]) = stored(xi, c, ht);
+}
+
+/// Position, velocity and acceleration from the fit's `c_0, c_1, c_2`
+/// relative to `xi`.
+fn stored(xi: f64, c: [f64; 3], ht: f64) -> (f64, f64, f64) {
+    (xi + c[0], c[1] / ht, 2.0 * c[2] / (ht * ht))
 }
 
 /// Interior by sliding moments, the `half` samples at each end by direct fits.
@@ -139,11 +143,16 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
         .collect();
     let inv = normal_inverse(&offsets, order);
     // c_m = sum_k inv[m][k] scale^k sum_j j^k (x_{i+j} - x_i), m = 0, 1, 2.
+    // The offsets are symmetric, so c_0 and c_2 take only the even moments
+    // and c_1 only the odd ones: the other entries are zero (up to rounding
+    // in the inverse, dropped).
     let mut g = [[0.0; MAX_ORDER + 1]; 3];
-    for (row, inv_row) in g.iter_mut().zip(&inv) {
+    for (m, (row, inv_row)) in g.iter_mut().zip(&inv).enumerate() {
         let mut p = 1.0;
-        for (gk, ik) in row.iter_mut().zip(inv_row).take(order + 1) {
-            *gk = ik * p;
+        for (k, (gk, ik)) in row.iter_mut().zip(inv_row).enumerate().take(order + 1) {
+            if (m + k) % 2 == 0 {
+                *gk = ik * p;
+            }
             p *= scale;
         }
     }
@@ -218,7 +227,7 @@ fn sliding_moments<const Q: usize>(
     let h = half as f64;
     // Powers of the dropped and of the taken offset, and `sum_k g_mk Z_k`.
     let (mut p_out, mut p_in) = ([1.0; MAX_ORDER + 1], [1.0; MAX_ORDER + 1]);
-    for k in 1..=Q {
+    for k in 1..Q + 1 {
         p_out[k] = p_out[k - 1] * (-h - 1.0);
         p_in[k] = p_in[k - 1] * h;
     }
@@ -239,43 +248,73 @@ fn sliding_moments<const Q: usize>(
     while from < n - half {
         let to = (from + BLOCK).min(n - half);
         let r = x[from];
+        // Pairs `j, -j`: their sum enters the even moments, their
+        // difference the odd ones.
         let mut s = [0.0; MAX_ORDER + 1];
-        for (j, xj) in x[from - half..=from + half].iter().enumerate() {
-            let u = j as f64 - h;
-            let y = xj - r;
+        s[0] = x[from] - r;
+        let above = &x[from + 1..=from + half];
+        let below = x[from - half..from].iter().rev();
+        for (j, (xa, xb)) in above.iter().zip(below).enumerate() {
+            let u = (j + 1) as f64;
+            let (ya, yb) = (xa - r, xb - r);
+            let (sum, diff) = (ya + yb, ya - yb);
             let mut p = 1.0;
-            for sk in s.iter_mut().take(Q + 1) {
-                *sk += p * y;
+            for (k, sk) in s.iter_mut().enumerate().take(Q + 1) {
+                *sk += p * if k % 2 == 0 { sum } else { diff };
                 p *= u;
             }
         }
-        for i in from..to {
-            let yi = x[i] - r;
-            let mut c = [0.0; 3];
-            for ((cm, gm), gzm) in c.iter_mut().zip(g).zip(&gz) {
-                let mut acc = 0.0;
-                for k in 0..=Q {
-                    acc += gm[k] * s[k];
-                }
-                *cm = acc - yi * gzm;
+        let m = to - from;
+        let mid = &x[from..to];
+        // Dropped and taken samples of the steps `i -> i + 1`, `i < to - 1`.
+        let dropped = &x[from - half..to - half - 1];
+        let taken = &x[from + half + 1..to + half];
+        let mut outputs = out.position[from..to]
+            .iter_mut()
+            .zip(&mut out.velocity[from..to])
+            .zip(&mut out.acceleration[from..to]);
+        for ((&xi, &xo), &xn) in mid.iter().zip(dropped).zip(taken) {
+            if let Some(((p, v), a)) = outputs.next() {
+                let c = coefficients::<Q>(g, &gz, &s, xi - r);
+                (*p, *v, *a) = stored(xi, c, ht);
             }
-            store(out, i, x[i], c, ht);
-            if i + 1 < to {
-                let y_out = x[i - half] - r;
-                let y_in = x[i + half + 1] - r;
-                // Taylor shift by one: Pascal's rule, subtractions only.
-                for l in 0..Q {
-                    for k in (l + 1..=Q).rev() {
-                        s[k] -= s[k - 1];
-                    }
-                }
-                for k in 0..=Q {
-                    s[k] += p_in[k] * y_in - p_out[k] * y_out;
+            let (y_out, y_in) = (xo - r, xn - r);
+            // Taylor shift by one: Pascal's rule, subtractions only.
+            for l in 0..Q {
+                for k in (l + 1..Q + 1).rev() {
+                    s[k] -= s[k - 1];
                 }
             }
+            for k in 0..Q + 1 {
+                s[k] += p_in[k] * y_in - p_out[k] * y_out;
+            }
+        }
+        if let (Some(((p, v), a)), Some(&xi)) = (outputs.next(), mid.get(m - 1)) {
+            let c = coefficients::<Q>(g, &gz, &s, xi - r);
+            (*p, *v, *a) = stored(xi, c, ht);
         }
         from = to;
     }
+}
+
+/// `c_m = sum_k g_mk S_k - (x_i - r) sum_k g_mk Z_k`, `m = 0, 1, 2`, for
+/// [`sliding_moments`].
+fn coefficients<const Q: usize>(
+    g: &[[f64; MAX_ORDER + 1]; 3],
+    gz: &[f64; 3],
+    s: &[f64; MAX_ORDER + 1],
+    yi: f64,
+) -> [f64; 3] {
+    // Only the moments of `m`'s parity (the others' entries are zero).
+    std::array::from_fn(|m| {
+        let mut acc = 0.0;
+        let mut k = m % 2;
+        while k < Q + 1 {
+            acc += g[m][k] * s[k];
+            k += 2;
+        }
+        acc - yi * gz[m]
+    })
 }
 
 /// Index range `lo..=hi` of the window of width `2 ht` around `t[i]`, slid
