@@ -148,6 +148,8 @@ fn zigzag(
     // other side (for the insertion rule).
     let (mut cand, mut dip) = (start, start);
     let mut mode: Option<Kind> = None;
+    let (mut f_cand, mut f_dip, mut thr_cand) = (0.0, 0.0, 0.0);
+    let mut cached = false;
     for i in start..=end {
         match mode {
             None => {
@@ -175,9 +177,16 @@ fn zigzag(
             }
             Some(kind) => {
                 // Looking for a peak: maximise d; for a valley: maximise -d.
-                let f = |j: usize| kind.sign() * d[j];
-                if f(i) > f(cand) {
-                    if t[i] - t[cand] > merge && f(cand) - f(dip) >= 0.5 * thr(cand) {
+                // The candidate's and the dip's values (and the candidate's
+                // threshold) are kept while they stay.
+                let sign = kind.sign();
+                if !cached {
+                    (f_cand, f_dip, thr_cand) = (sign * d[cand], sign * d[dip], thr(cand));
+                    cached = true;
+                }
+                let fi = sign * d[i];
+                if fi > f_cand {
+                    if t[i] - t[cand] > merge && f_cand - f_dip >= 0.5 * thr_cand {
                         out.push(Raw { index: cand, kind });
                         out.push(Raw {
                             index: dip,
@@ -185,13 +194,16 @@ fn zigzag(
                         });
                     }
                     (cand, dip) = (i, i);
-                } else if f(i) < f(dip) {
+                    (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
+                } else if fi < f_dip {
                     dip = i;
+                    f_dip = fi;
                 }
-                if f(i) < f(cand) - thr(cand) {
+                if fi < f_cand - thr_cand {
                     out.push(Raw { index: cand, kind });
                     mode = Some(kind.other());
                     (cand, dip) = (i, i);
+                    cached = false;
                 }
             }
         }
