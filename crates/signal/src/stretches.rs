@@ -61,7 +61,13 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
         let [p0, p1, p2, p3] = &mut p;
-        let (p0, p1, p2, p3) = (&mut p0[1..], &mut p1[1..], &mut p2[1..], &mut p3[1..]);
+        // Every slice `len` long, so the loop needs no bounds checks.
+        let (p0, p1, p2, p3) = (
+            &mut p0[1..=len],
+            &mut p1[1..=len],
+            &mut p2[1..=len],
+            &mut p3[1..=len],
+        );
         let (d0, d1, d2, d3) = (
             &d[k[0]..k[0] + len],
             &d[k[1]..k[1] + len],
@@ -69,12 +75,18 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             &d[k[3]..k[3] + len],
         );
         let mut acc = [0.0; 4];
-        for (j, &a) in d[..len].iter().enumerate() {
-            acc[0] += a * d0[j];
-            acc[1] += a * d1[j];
-            acc[2] += a * d2[j];
-            acc[3] += a * d3[j];
-            (p0[j], p1[j], p2[j], p3[j]) = (acc[0], acc[1], acc[2], acc[3]);
+        let lanes = d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3);
+        let sums = p0
+            .iter_mut()
+            .zip(p1.iter_mut())
+            .zip(p2.iter_mut())
+            .zip(p3.iter_mut());
+        for (((((&a, b0), b1), b2), b3), (((s0, s1), s2), s3)) in lanes.zip(sums) {
+            acc[0] += a * b0;
+            acc[1] += a * b1;
+            acc[2] += a * b2;
+            acc[3] += a * b3;
+            (*s0, *s1, *s2, *s3) = (acc[0], acc[1], acc[2], acc[3]);
         }
         for (pk, &k) in p.iter().zip(&k).take(group.len()) {
             // Window pairs of every lag share the centre st + (w + L) / 2;
@@ -97,19 +109,17 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
         return;
     };
-    let mut seg = 0;
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = if i <= first {
-            best[first]
-        } else if i >= last {
-            best[last]
-        } else {
-            while known[seg + 1] < i {
-                seg += 1;
-            }
-            let (a, b) = (known[seg], known[seg + 1]);
-            best[a] + (best[b] - best[a]) * (i - a) as f64 / (b - a) as f64
-        };
+    out[..=first].fill(best[first]);
+    out[last..].fill(best[last]);
+    // Segment by segment: samples `a + 1 ..= b` from the segment `a, b`
+    // (the last one up to, not including, `last`).
+    for pair in known.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let end = if b == last { b } else { b + 1 };
+        let (ba, bb) = (best[a], best[b]);
+        for (i, o) in (a + 1..end).zip(&mut out[a + 1..end]) {
+            *o = ba + (bb - ba) * (i - a) as f64 / (b - a) as f64;
+        }
     }
 }
 
