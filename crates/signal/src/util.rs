@@ -157,11 +157,13 @@ pub(crate) fn interpolate_points(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Ve
         let (a, b) = (pt[k], pt[k + 1]);
         let span = b - a;
         let (v0, dv) = (pv[k], pv[k + 1] - pv[k]);
-        while i < end && t[i] <= b {
-            let u = (t[i] - a) / span;
-            out[i] = v0 + u * dv;
-            i += 1;
+        let ts = &t[i..end];
+        let count = ts.iter().position(|&ti| ti > b).unwrap_or(ts.len());
+        for (o, &ti) in out[i..i + count].iter_mut().zip(&ts[..count]) {
+            let u = (ti - a) / span;
+            *o = v0 + u * dv;
         }
+        i += count;
     }
 }
 
