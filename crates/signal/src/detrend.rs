@@ -23,22 +23,26 @@ pub(crate) struct Windows {
 impl Windows {
     /// The windows of `period` on the time stamps `t` (increasing).
     pub(crate) fn new(t: &[f64], period: f64) -> Self {
-        let n = t.len();
         let half = 0.5 * period;
-        let mut lo = Vec::with_capacity(n);
-        let mut hi = Vec::with_capacity(n);
         let (mut l, mut h) = (0usize, 0usize);
-        for &ti in t {
-            let (a, b) = (ti - half, ti + half);
-            while t[l] < a {
-                l += 1;
-            }
-            while h + 1 < n && t[h + 1] <= b {
-                h += 1;
-            }
-            lo.push(l);
-            hi.push(h);
-        }
+        // First sample with t_j >= t_i - T/2, last with t_j <= t_i + T/2
+        // (both move forward only).
+        let lo: Vec<usize> = t
+            .iter()
+            .map(|&ti| {
+                let a = ti - half;
+                l += t[l..].iter().take_while(|&&tj| tj < a).count();
+                l
+            })
+            .collect();
+        let hi: Vec<usize> = t
+            .iter()
+            .map(|&ti| {
+                let b = ti + half;
+                h += t[h + 1..].iter().take_while(|&&tj| tj <= b).count();
+                h
+            })
+            .collect();
         Self { lo, hi }
     }
 }
