@@ -248,22 +248,27 @@ fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<E
     for (k, r) in raw.iter().enumerate() {
         let lo_bound = prev.map_or(0, |p| p + 1);
         let hi_bound = raw.get(k + 1).map_or(n - 1, |q| q.index.saturating_sub(1));
-        let mut lo = r.index;
-        while lo > lo_bound && t[r.index] - t[lo - 1] <= reach {
-            lo -= 1;
-        }
-        let mut hi = r.index;
-        while hi < hi_bound && t[hi + 1] - t[r.index] <= reach {
-            hi += 1;
-        }
+        let ti = t[r.index];
+        let lo = r.index
+            - t[lo_bound.min(r.index)..r.index]
+                .iter()
+                .rev()
+                .take_while(|&&tj| ti - tj <= reach)
+                .count();
+        let hi = r.index
+            + t[r.index + 1..=hi_bound.max(r.index)]
+                .iter()
+                .take_while(|&&tj| tj - ti <= reach)
+                .count();
         let better = |a: f64, b: f64| match r.kind {
             Kind::Peak => a > b,
             Kind::Valley => a < b,
         };
         let mut best = r.index.clamp(lo, hi);
-        for j in lo..=hi {
-            if better(s[j], s[best]) {
-                best = j;
+        let mut best_v = s[best];
+        for (j, &v) in (lo..=hi).zip(&s[lo..=hi]) {
+            if better(v, best_v) {
+                (best, best_v) = (j, v);
             }
         }
         // An extreme at the edge of the search range is a slope, not a turn
