@@ -148,6 +148,8 @@ fn zigzag(
     // other side (for the insertion rule).
     let (mut cand, mut dip) = (start, start);
     let mut mode: Option<Kind> = None;
+    let (mut f_cand, mut f_dip, mut thr_cand) = (0.0, 0.0, 0.0);
+    let mut cached = false;
     for i in start..=end {
         match mode {
             None => {
@@ -175,9 +177,16 @@ fn zigzag(
             }
             Some(kind) => {
                 // Looking for a peak: maximise d; for a valley: maximise -d.
-                let f = |j: usize| kind.sign() * d[j];
-                if f(i) > f(cand) {
-                    if t[i] - t[cand] > merge && f(cand) - f(dip) >= 0.5 * thr(cand) {
+                // The candidate's and the dip's values (and the candidate's
+                // threshold) are kept while they stay.
+                let sign = kind.sign();
+                if !cached {
+                    (f_cand, f_dip, thr_cand) = (sign * d[cand], sign * d[dip], thr(cand));
+                    cached = true;
+                }
+                let fi = sign * d[i];
+                if fi > f_cand {
+                    if t[i] - t[cand] > merge && f_cand - f_dip >= 0.5 * thr_cand {
                         out.push(Raw { index: cand, kind });
                         out.push(Raw {
                             index: dip,
@@ -185,13 +194,16 @@ fn zigzag(
                         });
                     }
                     (cand, dip) = (i, i);
-                } else if f(i) < f(dip) {
+                    (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
+                } else if fi < f_dip {
                     dip = i;
+                    f_dip = fi;
                 }
-                if f(i) < f(cand) - thr(cand) {
+                if fi < f_cand - thr_cand {
                     out.push(Raw { index: cand, kind });
                     mode = Some(kind.other());
                     (cand, dip) = (i, i);
+                    cached = false;
                 }
             }
         }
@@ -236,22 +248,27 @@ fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<E
     for (k, r) in raw.iter().enumerate() {
         let lo_bound = prev.map_or(0, |p| p + 1);
         let hi_bound = raw.get(k + 1).map_or(n - 1, |q| q.index.saturating_sub(1));
-        let mut lo = r.index;
-        while lo > lo_bound && t[r.index] - t[lo - 1] <= reach {
-            lo -= 1;
-        }
-        let mut hi = r.index;
-        while hi < hi_bound && t[hi + 1] - t[r.index] <= reach {
-            hi += 1;
-        }
+        let ti = t[r.index];
+        let lo = r.index
+            - t[lo_bound.min(r.index)..r.index]
+                .iter()
+                .rev()
+                .take_while(|&&tj| ti - tj <= reach)
+                .count();
+        let hi = r.index
+            + t[r.index + 1..=hi_bound.max(r.index)]
+                .iter()
+                .take_while(|&&tj| tj - ti <= reach)
+                .count();
         let better = |a: f64, b: f64| match r.kind {
             Kind::Peak => a > b,
             Kind::Valley => a < b,
         };
         let mut best = r.index.clamp(lo, hi);
-        for j in lo..=hi {
-            if better(s[j], s[best]) {
-                best = j;
+        let mut best_v = s[best];
+        for (j, &v) in (lo..=hi).zip(&s[lo..=hi]) {
+            if better(v, best_v) {
+                (best, best_v) = (j, v);
             }
         }
         // An extreme at the edge of the search range is a slope, not a turn
