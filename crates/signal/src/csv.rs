@@ -66,7 +66,6 @@ impl Trajectory {
         let mut csv = ::csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
-            .trim(::csv::Trim::All)
             .from_reader(reader.take(limit.saturating_add(1)));
         let result = read_records(&mut csv, source_name, options);
         // `take` stops one byte past the limit: if it got there, the text
@@ -157,20 +156,35 @@ fn read_records<R: Read>(
     let mut t = Vec::new();
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let mut rows = Vec::new(); // file row of each sample, for time errors
-    while csv.read_record(&mut record).map_err(io)? {
-        let row = record.position().map_or(0, |p| p.line() as usize);
-        if record.len() == 1 && record[0].is_empty() {
+    // Rows are read as bytes and each cell trimmed where it is parsed: the
+    // reader's own trimming rebuilds every record, a third of the reading.
+    let mut bytes = ::csv::ByteRecord::new();
+    while csv.read_byte_record(&mut bytes).map_err(io)? {
+        let row = bytes.position().map_or(0, |p| p.line() as usize);
+        // Text first: a cell cut by a stray byte is an encoding error, not
+        // a short row.
+        if let Err(e) = std::str::from_utf8(bytes.as_slice()) {
+            return Err(Error::Io {
+                source_name: source_name.to_owned(),
+                message: format!("row {row}: {e}"),
+            });
+        }
+        if bytes.len() == 1 && bytes[0].trim_ascii().is_empty() {
             continue; // blank line
         }
-        if record.len() != header.len() {
+        if bytes.len() != header.len() {
             return Err(Error::RaggedRow {
                 source_name: source_name.to_owned(),
                 row,
                 expected: header.len(),
-                found: record.len(),
+                found: bytes.len(),
             });
         }
-        let cell = |c: usize| parse_cell(source_name, row, &header[c], &record[c]);
+        let cell = |c: usize| -> Result<f64> {
+            // Checked above: every cell of the record is text.
+            let text = std::str::from_utf8(&bytes[c]).unwrap_or_default();
+            parse_cell(source_name, row, &header[c], text.trim())
+        };
         t.push(cell(0)?);
         for (column, &c) in columns.iter_mut().zip(&picked) {
             column.push(cell(c)?);
