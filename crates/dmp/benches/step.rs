@@ -7,7 +7,7 @@ mod common;
 
 use std::hint::black_box;
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group};
 
 use cyclic_dmp::dynamics::Integrator;
 use cyclic_dmp::signal::Trajectory;
@@ -84,5 +84,60 @@ fn step(c: &mut Criterion) {
     }
 }
 
+/// Steps `runner` 1000 times (a named frame for instruction counts).
+#[inline(never)]
+fn count_steps(runner: &mut Runner, dt: f64) {
+    for _ in 0..1000 {
+        black_box(runner.step(black_box(dt)).expect("step").position[0]);
+    }
+}
+
+/// One batch reproduction (a named frame for instruction counts).
+#[inline(never)]
+fn count_reproduce(model: &Model, spec: &ReproductionSpec) {
+    black_box(model.reproduce(black_box(spec)).expect("reproduce"));
+}
+
+/// `STEP_COUNT=CASE` runs one case once, without criterion, for
+/// `valgrind --tool=callgrind`: the inclusive cost of `count_steps` is 1000
+/// steps, that of `count_reproduce` one reproduction. Cases: `1dof`,
+/// `3dof`, `7dof`, `damped_3dof`, `reproduce`, `reproduce_damped`.
+fn count(case: &str) {
+    let demos = painting();
+    let model = match case {
+        "1dof" => learn(
+            &demos
+                .iter()
+                .map(|d| d.select(&["y"]).expect("y"))
+                .collect::<Vec<_>>(),
+        ),
+        "7dof" => learn(&demos.iter().map(common::seven_columns).collect::<Vec<_>>()),
+        _ => learn(&demos),
+    };
+    let scheme = if case.contains("damped") {
+        Scheme::Damped
+    } else {
+        Scheme::Switching
+    };
+    if case.starts_with("reproduce") {
+        let spec = ReproductionSpec {
+            duration: Some(1e4 * model.dt()),
+            ..spec(scheme)
+        };
+        count_reproduce(&model, &spec);
+    } else {
+        let mut runner = steady_runner(&model, scheme);
+        count_steps(&mut runner, model.dt());
+    }
+}
+
 criterion_group!(benches, step);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(case) = std::env::var("STEP_COUNT") {
+        count(&case);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
