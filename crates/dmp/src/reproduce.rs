@@ -319,53 +319,47 @@ impl Model {
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
         let len = steps + 1;
-        // Every column at its full length up front (zeroed pages), written
-        // in place: no per-sample growth checks.
-        let zeros = || (0..n).map(|_| vec![0.0; len]).collect::<Vec<_>>();
-        let mut out = Reproduction {
-            names: self.names().map(str::to_owned).collect(),
-            t: vec![0.0; len],
-            phase: vec![0.0; len],
-            position: zeros(),
-            velocity: zeros(),
-            acceleration: zeros(),
-            period: resolved.period,
-            system: None,
-            events: Vec::new(),
-        };
         #[allow(clippy::cast_precision_loss)] // steps < 2^22
-        for (j, t) in out.t.iter_mut().enumerate() {
-            *t = j as f64 * resolved.dt;
-        }
-        // The driving systems change a few times per run: each column is
-        // filled run by run when its system changes.
+        let t = (0..len).map(|j| j as f64 * resolved.dt).collect();
+        let mut columns = Columns::with_capacity(n, len);
+        // The driving systems change a few times per run, always with a
+        // recorded (or dropped) switch: each column is filled run by run
+        // when its system changes.
         let mut system: Option<(Vec<Vec<ActiveSystem>>, Vec<ActiveSystem>)> =
             runner.active().map(|active| {
                 let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
                 (columns, active.to_vec())
             });
-        for j in 0..len {
-            if j > 0 {
-                runner.step(resolved.dt)?;
-            }
-            let s = runner.current();
-            out.phase[j] = s.phase;
-            let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
-            let columns = out.position.iter_mut().zip(&mut out.velocity);
-            for (((y, v), a), ((py, pv), pa)) in state.zip(columns.zip(&mut out.acceleration)) {
-                py[j] = *y;
-                pv[j] = *v;
-                pa[j] = *a;
-            }
-            if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
-                for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active) {
-                    if a != *last {
-                        column.resize(j, *last);
-                        *last = a;
+        let mut switches = runner.switch_count();
+        columns.push(&runner);
+        for j in 1..len {
+            runner.step(resolved.dt)?;
+            columns.push(&runner);
+            if runner.switch_count() != switches {
+                switches = runner.switch_count();
+                if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
+                    for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active)
+                    {
+                        if a != *last {
+                            column.resize(j, *last);
+                            *last = a;
+                        }
                     }
                 }
             }
         }
+        let (phase, position, velocity, acceleration) = columns.into_parts();
+        let mut out = Reproduction {
+            names: self.names().map(str::to_owned).collect(),
+            t,
+            phase,
+            position,
+            velocity,
+            acceleration,
+            period: resolved.period,
+            system: None,
+            events: Vec::new(),
+        };
         out.system = system.map(|(mut columns, last)| {
             for (column, &last) in columns.iter_mut().zip(&last) {
                 column.resize(len, last);
@@ -374,6 +368,54 @@ impl Model {
         });
         out.events = runner.events().to_vec();
         Ok(out)
+    }
+}
+
+/// The output columns of a batch reproduction, allocated once with their
+/// full capacity and filled sample by sample (no zeroing pass); per DOF its
+/// position, velocity and acceleration columns side by side.
+struct Columns {
+    phase: Vec<f64>,
+    dofs: Vec<[Vec<f64>; 3]>,
+}
+
+impl Columns {
+    fn with_capacity(n: usize, len: usize) -> Self {
+        let column = || Vec::with_capacity(len);
+        Self {
+            phase: column(),
+            dofs: (0..n).map(|_| [column(), column(), column()]).collect(),
+        }
+    }
+
+    /// Appends the runner's current sample.
+    #[inline]
+    fn push(&mut self, runner: &Runner) {
+        let s = runner.current();
+        self.phase.push(s.phase);
+        let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+        for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
+            py.push(y);
+            pv.push(v);
+            pa.push(a);
+        }
+    }
+
+    /// Phase, position, velocity and acceleration columns.
+    #[allow(clippy::type_complexity)]
+    fn into_parts(self) -> (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let n = self.dofs.len();
+        let (mut position, mut velocity, mut acceleration) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for [y, v, a] in self.dofs {
+            position.push(y);
+            velocity.push(v);
+            acceleration.push(a);
+        }
+        (self.phase, position, velocity, acceleration)
     }
 }
 

@@ -147,6 +147,15 @@ impl Runner {
         Ok(s)
     }
 
+    /// Switches so far, recorded or dropped (0 for [`Scheme::Damped`]):
+    /// the active systems change only when it grows.
+    pub(crate) fn switch_count(&self) -> usize {
+        match &self.inner {
+            Inner::Damped(_) => 0,
+            Inner::Switching(s) => s.events().len() + s.dropped_events(),
+        }
+    }
+
     /// The system driving each DOF now (`None` for [`Scheme::Damped`]).
     pub fn active(&self) -> Option<&[ActiveSystem]> {
         match &self.inner {
