@@ -410,6 +410,10 @@ pub struct Supervisor {
     psi: [Vec<f64>; 3],
     /// Per instant and DOF, `sum_i w_i psi_i / sum_j psi_j` of the damped weights.
     dots: [Vec<f64>; 3],
+    /// Whether `psi[0]` and `dots[0]` are those of the current phase: while
+    /// every DOF is in start-up, whose drives do not read them, they are
+    /// evaluated only for a switch.
+    current_features: bool,
     /// Gaussian features (longest undamped basis).
     gauss: Vec<f64>,
     events: EventLog,
@@ -617,6 +621,7 @@ impl Supervisor {
             table,
             psi: [vec![0.0; k], vec![0.0; k], vec![0.0; k]],
             dots: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            current_features: false,
             gauss: vec![0.0; gauss_len],
             basis,
             events: EventLog::with_capacity(capacity),
@@ -833,12 +838,19 @@ impl Supervisor {
         let psi = &mut self.psi[k];
         let first = self.basis.fast_window_into(phi, psi)?;
         self.table.weighted_into(first, psi, &mut self.dots[k])?;
+        if k == 0 {
+            self.current_features = true;
+        }
         Ok(())
     }
 
-    /// Recomputes the features at the current phase and every acceleration.
+    /// Recomputes the features at the current phase (unless every DOF is in
+    /// start-up) and every acceleration.
     fn refresh(&mut self) -> Result<()> {
-        self.features(0, self.oscillator.phase())?;
+        self.current_features = false;
+        if self.dofs.iter().any(|d| d.active != ActiveSystem::Startup) {
+            self.features(0, self.oscillator.phase())?;
+        }
         let at = self.instant(0.0);
         for (d, dof) in self.dofs.iter_mut().enumerate() {
             let state = DofState::new(self.y[d], self.v[d]);
@@ -945,6 +957,9 @@ impl Supervisor {
 
     /// Switches DOF `d` to `to` with acceleration continuity and records the event.
     fn switch(&mut self, d: usize, to: ActiveSystem, at_extremum: bool) -> Result<()> {
+        if !self.current_features {
+            self.features(0, self.oscillator.phase())?;
+        }
         let at = self.instant(0.0);
         let state = DofState::new(self.y[d], self.v[d]);
         let a_before = self.a[d];
@@ -1216,6 +1231,37 @@ mod tests {
             dofs: vec![dof(0.0, vec![transition]), dof(0.03, Vec::new())],
             switching: SwitchingConfig::default(),
         }
+    }
+
+    #[test]
+    fn features_left_out_in_start_up_give_the_bits_of_features_always_evaluated() {
+        let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
+        let mut lazy = Supervisor::new(&plan(), 2.0, &start, Some(20.0)).unwrap();
+        let mut eager = lazy.clone();
+        let mut skipped = 0;
+        for i in 0..10_000 {
+            skipped += usize::from(!lazy.current_features);
+            // The features at the current phase, as if `refresh` had not left them out.
+            eager.features(0, eager.oscillator.phase()).unwrap();
+            lazy.step(0.002).unwrap();
+            eager.step(0.002).unwrap();
+            let bits = |s: &Supervisor, dots: bool| {
+                let all = s.y.iter().chain(&s.v).chain(&s.a);
+                let dots = s.dots[0].iter().filter(|_| dots);
+                all.chain(dots).map(|x| x.to_bits()).collect::<Vec<_>>()
+            };
+            // The sums themselves agree whenever they are current.
+            let dots = lazy.current_features;
+            assert_eq!(bits(&lazy, dots), bits(&eager, dots), "step {i}");
+            assert_eq!(lazy.events(), eager.events(), "step {i}");
+        }
+        // Start-up ran for a while, then both DOFs handed over.
+        assert!(skipped > 50, "{skipped}");
+        let damped = lazy
+            .events()
+            .iter()
+            .filter(|e| e.to == ActiveSystem::Damped);
+        assert!(damped.count() >= 2);
     }
 
     #[test]
