@@ -9,7 +9,7 @@ use cyclic_supervisor::{ActiveSystem, Event};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
-use crate::runner::{Runner, Scheme};
+use crate::runner::{Runner, Sample, Scheme};
 
 /// Most samples one batch reproduction may hold (about 80 MB for 3 DOFs).
 pub const MAX_SAMPLES: usize = 1 << 22;
@@ -331,10 +331,9 @@ impl Model {
                 (columns, active.to_vec())
             });
         let mut switches = runner.switch_count();
-        columns.push(&runner);
+        columns.push(&runner.current());
         for j in 1..len {
-            runner.step(resolved.dt)?;
-            columns.push(&runner);
+            columns.push(&runner.step(resolved.dt)?);
             if runner.switch_count() != switches {
                 switches = runner.switch_count();
                 if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
@@ -388,10 +387,9 @@ impl Columns {
         }
     }
 
-    /// Appends the runner's current sample.
+    /// Appends a sample.
     #[inline]
-    fn push(&mut self, runner: &Runner) {
-        let s = runner.current();
+    fn push(&mut self, s: &Sample<'_>) {
         self.phase.push(s.phase);
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
         for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
