@@ -136,12 +136,16 @@ impl Runner {
             Inner::Switching(s) => s.step(dt)?,
         }
         let s = self.current();
-        let finite = |d: &usize| {
-            s.position[*d].is_finite()
-                && s.velocity[*d].is_finite()
-                && s.acceleration[*d].is_finite()
-        };
-        if let Some(dof) = (0..s.position.len()).find(|d| !finite(d)) {
+        let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+        // `0 x` is NaN exactly for an infinite or NaN `x` (else +-0), so the
+        // sum is NaN exactly when some value is not finite: one test per step.
+        let zeros = state.clone().fold(0.0, |sum, ((y, v), a)| {
+            sum + ((0.0 * y + 0.0 * v) + 0.0 * a)
+        });
+        if zeros.is_nan() {
+            let finite =
+                |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
+            let dof = state.take_while(|&x| finite(x)).count();
             return Err(Error::Diverged { t: s.t, dof });
         }
         Ok(s)
@@ -683,6 +687,28 @@ mod tests {
             .unwrap()
             .fit(&demos)
             .unwrap()
+    }
+
+    #[test]
+    fn a_state_that_overflows_is_diverged_naming_its_dof() {
+        let model = painting();
+        for scheme in [Scheme::Damped, Scheme::Switching] {
+            let spec = ReproductionSpec {
+                scheme,
+                ..Default::default()
+            };
+            for dof in 0..model.dofs().len() {
+                let mut runner = model.runner(&spec).unwrap();
+                runner.step(model.dt()).unwrap();
+                // The spring term alpha beta (g - y) overflows.
+                runner.perturb(dof, 1e308, 0.0).unwrap();
+                let err = runner.step(model.dt()).unwrap_err();
+                assert!(
+                    matches!(err, Error::Diverged { dof: d, .. } if d == dof),
+                    "{scheme:?} {dof}: {err:?}"
+                );
+            }
+        }
     }
 
     #[test]
