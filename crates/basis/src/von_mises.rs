@@ -42,6 +42,10 @@ pub struct VonMisesBasis {
     window: usize,
     /// The precomputed pair factors of [`VonMisesBasis::fast_window_into`].
     pairs: Pairs,
+    /// $N / 2\pi$ and the spacing $2\pi / N$ of uniform centers (no
+    /// division per evaluation; the same values as computed in place).
+    per_radian: f64,
+    spacing: f64,
 }
 
 /// Kernels whose value is below $e^{-B}$ times the largest one are left out
@@ -118,6 +122,11 @@ impl VonMisesBasis {
         } else {
             Pairs::default()
         };
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let (per_radian, spacing) = (
+            n as f64 / std::f64::consts::TAU,
+            std::f64::consts::TAU / n as f64,
+        );
         Ok(Self {
             config,
             h,
@@ -126,6 +135,8 @@ impl VonMisesBasis {
             sin_half,
             window,
             pairs,
+            per_radian,
+            spacing,
         })
     }
 
@@ -279,8 +290,7 @@ impl VonMisesBasis {
         } else {
             phi.rem_euclid(std::f64::consts::TAU)
         };
-        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
-        let x = phi * (n as f64 / std::f64::consts::TAU) + 0.5;
+        let x = phi * self.per_radian + 0.5;
         // floor(x) without a libm call: truncate, then step down for negative x.
         #[allow(clippy::cast_possible_truncation)] // |x| < 2^53 here
         let mut k = x as i64;
@@ -290,7 +300,7 @@ impl VonMisesBasis {
         }
         // The center as `uniform_circle` computes it (for k < N).
         #[allow(clippy::cast_precision_loss)]
-        let relative = phi - (std::f64::consts::TAU / n as f64) * k as f64;
+        let relative = phi - self.spacing * k as f64;
         #[allow(
             clippy::cast_possible_wrap,
             clippy::cast_possible_truncation,
