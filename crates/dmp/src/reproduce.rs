@@ -390,12 +390,12 @@ impl Columns {
     /// Appends a sample.
     #[inline]
     fn push(&mut self, s: &Sample<'_>) {
-        self.phase.push(s.phase);
+        push_within_capacity(&mut self.phase, s.phase);
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
         for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
-            py.push(y);
-            pv.push(v);
-            pa.push(a);
+            push_within_capacity(py, y);
+            push_within_capacity(pv, v);
+            push_within_capacity(pa, a);
         }
     }
 
@@ -415,6 +415,24 @@ impl Columns {
         }
         (self.phase, position, velocity, acceleration)
     }
+}
+
+/// `column.push(x)` with the capacity test first: the columns never grow
+/// (their capacity is the sample count), so the common path has no call to
+/// the allocator that would make the compiler spill the values around it.
+#[inline]
+fn push_within_capacity(column: &mut Vec<f64>, x: f64) {
+    if column.len() < column.capacity() {
+        column.push(x);
+    } else {
+        grow_and_push(column, x);
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn grow_and_push(column: &mut Vec<f64>, x: f64) {
+    column.push(x);
 }
 
 /// The CSV label of a driving system: the undamped start-up and transition
