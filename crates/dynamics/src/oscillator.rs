@@ -62,6 +62,7 @@ impl PhaseOscillator {
     ///
     /// Allocation-free. `Err` if `dt` is not positive and finite; the state is
     /// then unchanged.
+    #[inline]
     pub fn step(&mut self, dt: f64) -> Result<()> {
         let dt = error::time_step(dt)?;
         let mut increment = self.omega * dt;
