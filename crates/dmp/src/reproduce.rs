@@ -388,7 +388,7 @@ impl Columns {
     }
 
     /// Appends a sample.
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, s: &Sample<'_>) {
         push_within_capacity(&mut self.phase, s.phase);
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
