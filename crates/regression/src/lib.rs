@@ -37,6 +37,7 @@ mod lwr;
 mod normal;
 mod residuals;
 mod rls;
+mod run;
 mod window;
 
 // The whole public surface, in one place.

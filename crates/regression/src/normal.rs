@@ -9,10 +9,13 @@ use faer::{
     },
 };
 
+use std::borrow::Cow;
+
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
     dense::{cholesky_solve, eigen_range},
     fit::{TargetStats, check_dims, check_sample, check_weights},
+    run::Run,
 };
 
 /// The normal equations of a stacked least-squares problem with several
@@ -84,6 +87,8 @@ pub struct NormalEquations {
     wide_gram: Vec<f64>,
     /// $m \times E$ row-major: the windowed samples' right-hand sides.
     wide_rhs: Vec<f64>,
+    /// Windowed samples not yet added to `wide_gram` and `wide_rhs`.
+    run: Run,
     stats: Vec<TargetStats>,
     samples: usize,
 }
@@ -156,6 +161,7 @@ impl NormalEquations {
             wide: 0,
             wide_gram: Vec::new(),
             wide_rhs: Vec::new(),
+            run: Run::default(),
             stats: vec![TargetStats::default(); n_rhs],
             samples: 0,
         })
@@ -259,7 +265,10 @@ impl NormalEquations {
     /// sample by sample in a fixed order into accumulators indexed by the
     /// unrolled kernel index $\text{first} + a < N + L - 1$, which
     /// [`NormalEquations::solve`] folds onto $G$ (indices mod $N$) in a fixed
-    /// order: deterministic, and no product is formed twice. Windowed and
+    /// order: deterministic, and no product is formed twice. Consecutive
+    /// samples with the same `first` (a run, up to 16) are buffered and
+    /// added together, each entry summed in a register in sample order from
+    /// its value before the run: the bits of adding them one by one. Windowed and
     /// dense samples may be mixed. Allocation-free except when `psi` is
     /// longer than every window before it (the accumulators grow once).
     ///
@@ -279,23 +288,24 @@ impl NormalEquations {
     /// [`NormalEquations::add_window`] after the checks.
     pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
         let l = psi.len();
-        self.grow(self.n + l - 1);
-        let e = self.wide;
-        for (a, &pa) in psi.iter().enumerate() {
-            let at = (first + a) * e + first;
-            let row = &mut self.wide_gram[at + a..at + l];
-            for (g, &pb) in row.iter_mut().zip(&psi[a..]) {
-                *g += pa * pb;
-            }
+        if !self.run.accepts(first, l) {
+            self.flush_run();
         }
-        for (k, (s, &f)) in self.stats.iter_mut().zip(targets).enumerate() {
-            let row = &mut self.wide_rhs[k * e + first..k * e + first + l];
-            for (r, &p) in row.iter_mut().zip(psi) {
-                *r += p * f;
-            }
+        self.grow(crate::run::unrolled_side(self.n, l));
+        self.run.push(first, psi, targets);
+        for (s, &f) in self.stats.iter_mut().zip(targets) {
             s.add(f);
         }
         self.samples += 1;
+    }
+
+    /// Adds the buffered run to the windowed accumulators.
+    fn flush_run(&mut self) {
+        if self.run.count() > 0 {
+            self.run
+                .add_to(&mut self.wide_gram, &mut self.wide_rhs, self.wide, self.m);
+            self.run.clear();
+        }
     }
 
     /// Makes the windowed accumulators at least `side` wide, moving the
@@ -426,12 +436,23 @@ impl NormalEquations {
             &self.block_targets,
             self.pending,
         );
-        // The windowed samples, folded onto kernel indices mod N in a fixed
-        // order (row by row of the unrolled upper triangle).
+        // The windowed samples (with the buffered run), folded onto kernel
+        // indices mod N in a fixed order (row by row of the unrolled upper
+        // triangle).
         let (n, e) = (self.n, self.wide);
+        let (wide_gram, wide_rhs) = if self.run.count() > 0 {
+            let (mut g, mut r) = (self.wide_gram.clone(), self.wide_rhs.clone());
+            self.run.add_to(&mut g, &mut r, e, self.m);
+            (Cow::Owned(g), Cow::Owned(r))
+        } else {
+            (
+                Cow::Borrowed(&self.wide_gram),
+                Cow::Borrowed(&self.wide_rhs),
+            )
+        };
         for big_i in 0..e {
             for big_j in big_i..e {
-                let v = self.wide_gram[big_i * e + big_j];
+                let v = wide_gram[big_i * e + big_j];
                 if v != 0.0 {
                     let (i, j) = (big_i % n, big_j % n);
                     upper[(i.min(j), i.max(j))] += v;
@@ -440,7 +461,7 @@ impl NormalEquations {
         }
         for k in 0..self.m {
             for big_i in 0..e {
-                rhs[(big_i % n, k)] += self.wide_rhs[k * e + big_i];
+                rhs[(big_i % n, k)] += wide_rhs[k * e + big_i];
             }
         }
         let g = Mat::from_fn(self.n, self.n, |i, j| {

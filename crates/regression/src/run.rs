@@ -1,0 +1,188 @@
+//! Runs of consecutive windowed samples that share their first kernel,
+//! buffered so their products are summed in registers.
+//!
+//! At 100 Hz with 50 kernels over a period of ~380 samples, about 8
+//! consecutive samples start their window at the same kernel. Their
+//! contributions to an entry of the normal equations are summed in sample
+//! order starting from the entry itself, `((g + p_1) + p_2) + ...`, exactly
+//! as sample-by-sample accumulation does: the same bits, with each entry
+//! loaded and stored once per run instead of once per sample, and the inner
+//! loop over [`LANES`] contiguous entries.
+
+/// Samples a run holds at most.
+pub(crate) const RUN: usize = 16;
+
+/// Entries summed side by side in the inner loops.
+const LANES: usize = 8;
+
+/// Side $E$ of the unrolled accumulators that runs of windows of `l`
+/// features on `n` kernels add to: every window's row, padded to a whole
+/// number of [`LANES`], stays inside. The padding adds exact zeros, which
+/// change no entry's value (and an entry no window reaches stays 0).
+pub(crate) fn unrolled_side(n: usize, l: usize) -> usize {
+    n + l + LANES - 2
+}
+
+/// `len` rounded up to a whole number of [`LANES`].
+fn padded(len: usize) -> usize {
+    len.div_ceil(LANES) * LANES
+}
+
+/// Up to [`RUN`] buffered samples with the same window start and length.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct Run {
+    first: usize,
+    len: usize,
+    /// Row stride of `psi`: `len + LANES - 1`.
+    stride: usize,
+    count: usize,
+    /// `RUN x stride` row-major: the buffered windows, each followed by
+    /// zeros.
+    psi: Vec<f64>,
+    /// `RUN x m` row-major: the buffered targets.
+    targets: Vec<f64>,
+}
+
+impl Run {
+    /// Number of buffered samples.
+    pub(crate) fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Whether a window of `len` features from kernel `first` can join the run.
+    pub(crate) fn accepts(&self, first: usize, len: usize) -> bool {
+        self.count == 0 || (first == self.first && len == self.len && self.count < RUN)
+    }
+
+    /// Buffers a sample (the caller has checked [`Run::accepts`]); the
+    /// buffers grow only when the window or target count is larger than
+    /// every one before.
+    pub(crate) fn push(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
+        let (l, m) = (psi.len(), targets.len());
+        if self.count == 0 {
+            self.first = first;
+            if l != self.len {
+                // Zeros past every window of the new length.
+                self.len = l;
+                self.stride = l + LANES - 1;
+                self.psi.clear();
+                self.psi.resize(RUN * self.stride, 0.0);
+            }
+        }
+        if self.targets.len() < RUN * m {
+            self.targets.resize(RUN * m, 0.0);
+        }
+        let (c, stride) = (self.count, self.stride);
+        self.psi[c * stride..c * stride + l].copy_from_slice(psi);
+        self.targets[c * m..(c + 1) * m].copy_from_slice(targets);
+        self.count += 1;
+    }
+
+    /// Empties the run.
+    pub(crate) fn clear(&mut self) {
+        self.count = 0;
+    }
+
+    /// Adds the run to the unrolled accumulators of
+    /// [`NormalEquations`](crate::NormalEquations): `gram` ($E \times E$
+    /// row-major, upper triangle, $E$ at least [`unrolled_side`]) `+= psi_a
+    /// psi_b` and `rhs` ($m \times E$ row-major) `+= psi_a f_k` for each
+    /// sample in order.
+    pub(crate) fn add_to(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+        let (l, first, stride) = (self.len, self.first, self.stride);
+        let psi = &self.psi[..self.count * stride];
+        for a in 0..l {
+            let at = (first + a) * e + first + a;
+            let row = &mut gram[at..at + padded(l - a)];
+            // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
+            accumulate(row, psi.chunks_exact(stride).map(|s| (s[a], &s[a..])));
+        }
+        let targets = &self.targets[..self.count * m];
+        for k in 0..m {
+            let at = k * e + first;
+            let row = &mut rhs[at..at + padded(l)];
+            accumulate(
+                row,
+                psi.chunks_exact(stride)
+                    .zip(targets.chunks_exact(m))
+                    .map(|(s, f)| (f[k], s)),
+            );
+        }
+    }
+}
+
+/// `row[b] += c_s * v_s[b]` for each `(c_s, v_s)` of `samples` in order
+/// (`row` a whole number of [`LANES`] long, `v_s` at least as long), each
+/// entry summed in a register.
+fn accumulate<'a, I>(row: &mut [f64], samples: I)
+where
+    I: Iterator<Item = (f64, &'a [f64])> + Clone,
+{
+    for (b, chunk) in row.chunks_exact_mut(LANES).enumerate() {
+        let mut acc = [0.0; LANES];
+        acc.copy_from_slice(chunk);
+        let at = b * LANES;
+        for (c, v) in samples.clone() {
+            let v = &v[at..at + LANES];
+            for (t, &x) in acc.iter_mut().zip(v) {
+                *t += c * x;
+            }
+        }
+        chunk.copy_from_slice(&acc);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run gives the bits of sample-by-sample accumulation.
+    #[test]
+    fn run_matches_sample_by_sample_bits() {
+        let (l, m, first) = (7, 3, 2);
+        let e = unrolled_side(first + 1, l);
+        let mut reference_gram = vec![0.0; e * e];
+        let mut reference_rhs = vec![0.0; m * e];
+        // Non-trivial starting values, so the entry-first order matters.
+        for (i, g) in reference_gram.iter_mut().enumerate() {
+            *g = (i as f64 * 0.37).sin();
+        }
+        for (i, r) in reference_rhs.iter_mut().enumerate() {
+            *r = (i as f64 * 0.11).cos();
+        }
+        let (mut gram, mut rhs) = (reference_gram.clone(), reference_rhs.clone());
+        let mut run = Run::default();
+        for s in 0..RUN {
+            let psi: Vec<f64> = (0..l)
+                .map(|a| ((s * l + a) as f64 * 0.7).sin().abs())
+                .collect();
+            let f: Vec<f64> = (0..m)
+                .map(|k| ((s * m + k) as f64 * 1.3).cos() * 10.0)
+                .collect();
+            for a in 0..l {
+                for b in a..l {
+                    reference_gram[(first + a) * e + first + b] += psi[a] * psi[b];
+                }
+                for k in 0..m {
+                    reference_rhs[k * e + first + a] += psi[a] * f[k];
+                }
+            }
+            assert!(run.accepts(first, l));
+            run.push(first, &psi, &f);
+        }
+        assert!(!run.accepts(first, l), "a full run takes no more");
+        run.add_to(&mut gram, &mut rhs, e, m);
+        assert!(
+            gram.iter()
+                .zip(&reference_gram)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        assert!(
+            rhs.iter()
+                .zip(&reference_rhs)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        run.clear();
+        assert!(run.accepts(first + 1, l) && run.count() == 0);
+    }
+}
