@@ -110,14 +110,20 @@ pub(crate) fn check_sample(
             expected: m,
         });
     }
-    if let Some((index, &value)) = psi.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    // One branch-free scan (vectorised) on the common path; the offending
+    // value is looked for only when there is one.
+    if !all_finite(psi)
+        && let Some((index, &value)) = psi.iter().enumerate().find(|(_, v)| !v.is_finite())
+    {
         return Err(Error::NonFiniteFeature {
             sample,
             index,
             value,
         });
     }
-    if let Some((rhs, &value)) = f.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    if !all_finite(f)
+        && let Some((rhs, &value)) = f.iter().enumerate().find(|(_, v)| !v.is_finite())
+    {
         return Err(Error::NonFiniteTarget { sample, rhs, value });
     }
     Ok(())
@@ -144,4 +150,10 @@ pub(crate) fn check_weights<'a>(weights: impl IntoIterator<Item = &'a [f64]>) ->
         }
     }
     Ok(())
+}
+
+/// Whether every value is finite, without an early exit (so the scan
+/// vectorises): $0 \cdot v$ is 0 for a finite $v$ and NaN for an infinite or NaN one.
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    x.iter().fold(true, |ok, &v| ok & (v * 0.0 == 0.0))
 }
