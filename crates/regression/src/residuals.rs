@@ -14,7 +14,9 @@ use crate::{
 /// Samples come as windows of features, as in
 /// [`NormalEquations::add_window`](crate::NormalEquations::add_window) (a
 /// dense sample is the window of all $N$ kernels from kernel 0). Each
-/// prediction sums its window in order; nothing is allocated per sample.
+/// prediction sums its window in order; consecutive samples with the same
+/// window start are buffered (up to 16) and predicted side by side, with the
+/// same bits. Nothing is allocated per sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Residuals {
     fits: Vec<Fit>,
@@ -22,10 +24,32 @@ pub struct Residuals {
     /// Per right-hand side, the weights unrolled past $N$ ($w_{i \bmod N}$,
     /// $i < 2N - 1$), so a window indexes them without a modulo.
     unrolled: Vec<Vec<f64>>,
-    predictions: Vec<f64>,
+    /// Consecutive samples with the same window not yet predicted.
+    run: ResidualRun,
     stats: Vec<TargetStats>,
     sse: Vec<f64>,
 }
+
+/// Up to [`RUN`] samples with the same window start and length, stored
+/// kernel-major (`psi[a * RUN + s]`) so the predictions of [`LANES`]
+/// samples are summed side by side, each over its window in order as one
+/// sample alone would be (the same bits); lanes past the run's samples hold
+/// stale values whose predictions are dropped.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct ResidualRun {
+    first: usize,
+    len: usize,
+    count: usize,
+    psi: Vec<f64>,
+    /// `RUN x m` row-major: the targets.
+    targets: Vec<f64>,
+}
+
+/// Samples a residual run holds at most.
+const RUN: usize = 16;
+
+/// Samples predicted side by side.
+const LANES: usize = 8;
 
 impl Residuals {
     /// Starts the pass for `fits` (one per right-hand side, all with the same
@@ -54,7 +78,10 @@ impl Residuals {
             fits,
             n,
             unrolled,
-            predictions: vec![0.0; m],
+            run: ResidualRun {
+                targets: vec![0.0; RUN * m],
+                ..ResidualRun::default()
+            },
             stats: vec![TargetStats::default(); m],
             sse: vec![0.0; m],
         })
@@ -78,29 +105,63 @@ impl Residuals {
     /// [`Residuals::add_window`] after the checks.
     pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
         let l = psi.len();
-        for (p, w) in self.predictions.iter_mut().zip(&self.unrolled) {
-            let mut prediction = 0.0;
-            for (wi, x) in w[first..first + l].iter().zip(psi) {
-                prediction += wi * x;
-            }
-            *p = prediction;
+        let run = &mut self.run;
+        if run.count > 0 && (first != run.first || l != run.len || run.count == RUN) {
+            self.flush();
         }
-        for (((s, e), &p), &f) in self
-            .stats
-            .iter_mut()
-            .zip(&mut self.sse)
-            .zip(&self.predictions)
-            .zip(targets)
-        {
-            let r = f - p;
-            *e += r * r;
+        let run = &mut self.run;
+        if run.count == 0 {
+            run.first = first;
+            if l != run.len {
+                run.len = l;
+                run.psi.clear();
+                run.psi.resize(l * RUN, 0.0);
+            }
+        }
+        let c = run.count;
+        for (column, &x) in run.psi.chunks_exact_mut(RUN).zip(psi) {
+            column[c] = x;
+        }
+        let m = targets.len();
+        run.targets[c * m..(c + 1) * m].copy_from_slice(targets);
+        run.count += 1;
+        for (s, &f) in self.stats.iter_mut().zip(targets) {
             s.add(f);
         }
+    }
+
+    /// Predicts the buffered run and adds its squared residuals in sample order.
+    fn flush(&mut self) {
+        let run = &mut self.run;
+        let (count, first, l) = (run.count, run.first, run.len);
+        if count == 0 {
+            return;
+        }
+        let m = self.sse.len();
+        let lanes = count.div_ceil(LANES) * LANES;
+        for (k, (w, e)) in self.unrolled.iter().zip(&mut self.sse).enumerate() {
+            let w = &w[first..first + l];
+            for lane in (0..lanes).step_by(LANES) {
+                let mut prediction = [0.0; LANES];
+                for (&wa, column) in w.iter().zip(run.psi.chunks_exact(RUN)) {
+                    for (p, &x) in prediction.iter_mut().zip(&column[lane..lane + LANES]) {
+                        *p += wa * x;
+                    }
+                }
+                let samples = (count - lane).min(LANES);
+                for (s, &p) in prediction[..samples].iter().enumerate() {
+                    let r = run.targets[(lane + s) * m + k] - p;
+                    *e += r * r;
+                }
+            }
+        }
+        run.count = 0;
     }
 
     /// The fits with `residual_rms` and `r_squared` from the samples added.
     #[must_use]
     pub fn finish(mut self) -> Vec<Fit> {
+        self.flush();
         for ((fit, s), e) in self.fits.iter_mut().zip(&self.stats).zip(&self.sse) {
             let (residual_rms, r_squared) = s.quality(*e);
             fit.diagnostics.residual_rms = residual_rms;
