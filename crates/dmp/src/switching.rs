@@ -509,7 +509,7 @@ fn damped_fits(
     at_peaks: &DampedSamples<'_>,
     kept: impl Fn(usize, usize) -> bool,
 ) -> Result<(Vec<Fit>, Vec<Fit>)> {
-    use cyclic_regression::{NormalEquations, Residuals, WindowedBasis};
+    use cyclic_regression::{NormalEquations, Residuals};
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |s: &DampedSamples<'_>| {
             cyclic_regression::fit_multi_windowed(basis, s.phases, s.targets, regression)
@@ -550,9 +550,7 @@ fn damped_fits(
                     psi.copy_from_slice(&windows[sample * l..(sample + 1) * l]);
                     firsts[sample]
                 } else {
-                    let first = basis
-                        .normalized_window_into(phi, &mut psi)
-                        .map_err(cyclic_regression::Error::from)?;
+                    let first = fast_normalized_window(basis, phi, &mut psi)?;
                     if keep {
                         windows.extend_from_slice(&psi);
                         firsts.push(first);
@@ -619,6 +617,23 @@ fn damped_fits(
         true,
     )?;
     Ok((plain_res.finish(), peaks_res.finish()))
+}
+
+/// The window of `basis` at `phi` normalised by its sum, from the fast
+/// evaluation ([`VonMisesBasis::fast_window_into`]: each feature within a few
+/// ulp of the exact window's, bound in its docs); returns the first kernel.
+fn fast_normalized_window(basis: &VonMisesBasis, phi: f64, psi: &mut [f64]) -> Result<usize> {
+    let first = basis
+        .fast_window_into(phi, psi)
+        .map_err(cyclic_regression::Error::from)?;
+    let mut sum = 0.0;
+    for v in psi.iter() {
+        sum += v;
+    }
+    for v in psi.iter_mut() {
+        *v /= sum;
+    }
+    Ok(first)
 }
 
 /// The start-up fit is always a batch solve (LWR and RLS are options of the
