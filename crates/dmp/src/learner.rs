@@ -125,9 +125,22 @@ impl Learner {
         let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
             .map(|d| crate::changes::consistent_changes(set, d))
             .collect();
-        let modes: Vec<BaselineMode> = (0..n_dofs)
-            .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty()))
+        // The upper median of each coordinate's envelope over its window,
+        // found once for the baseline choice and the targets.
+        let medians: Vec<Vec<f64>> = (0..n_dofs)
+            .map(|d| {
+                set.demos
+                    .iter()
+                    .zip(&windows)
+                    .map(|(demo, w)| envelope_median(&demo.coordinates[d], w))
+                    .collect()
+            })
             .collect();
+        // The automatic choice's peak lines and their amplitudes, kept for
+        // the targets when it chooses them.
+        let (modes, mut chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
+            .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty(), &medians[d]))
+            .unzip();
         // Lines through the peaks of translating coordinates, for the switching plan.
         let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
         let mut amplitudes: Vec<Vec<f64>> = vec![vec![0.0; set.demos.len()]; n_dofs];
@@ -143,11 +156,17 @@ impl Learner {
             let phase = &demo.phase.phase;
             phases.extend_from_slice(&phase[w.start..w.end]);
             for (d, a) in demo.coordinates.iter().enumerate() {
-                let path = goal_path(set, m, d, w, modes[d]);
+                let (path, amplitude) = match chosen_lines[d].get_mut(m) {
+                    Some(kept) => std::mem::take(kept),
+                    None => {
+                        let path = goal_path(set, m, d, w, modes[d]);
+                        let amplitude = amplitude_of(a, phase, w, &path, medians[d][m]);
+                        (path, amplitude)
+                    }
+                };
                 if modes[d] == BaselineMode::Line {
                     lines[d][m] = Some((path.intercept, path.per_cycle));
                 }
-                let amplitude = amplitude_of(a, phase, w, &path);
                 goal_sum[d] += path.intercept;
                 per_cycle_sum[d] += path.per_cycle;
                 amplitudes[d][m] = mean(&amplitude);
@@ -260,33 +279,40 @@ impl Learner {
     /// [`BaselineMode::Auto`]: constant with segment steps where every
     /// demonstration shows the same baseline/amplitude changes, a line
     /// through the peaks where the peaks drift by more than a quarter
-    /// amplitude, else constant.
+    /// amplitude, else constant. `medians[m]`: the envelope medians of the
+    /// DOF ([`envelope_median`]). When it chooses the lines, they come back
+    /// with their amplitudes, one per demonstration (else none).
     fn baseline_mode(
         &self,
         set: &SetAnalysis,
         windows: &[Window],
         d: usize,
         changes: bool,
-    ) -> BaselineMode {
+        medians: &[f64],
+    ) -> (BaselineMode, Vec<LinePath>) {
         match self.cfg.baseline {
             // A baseline/amplitude change is not a translation.
-            BaselineMode::Auto if changes => BaselineMode::Constant,
+            BaselineMode::Auto if changes => (BaselineMode::Constant, Vec::new()),
             BaselineMode::Auto => {
+                let mut kept = Vec::with_capacity(set.demos.len());
                 let drifts = (0..set.demos.len()).all(|m| {
                     let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);
                     let a = &set.demos[m].coordinates[d];
                     let phase = &set.demos[m].phase.phase;
-                    let amplitude = mean(&amplitude_of(a, phase, &windows[m], &line));
+                    let amplitudes = amplitude_of(a, phase, &windows[m], &line, medians[m]);
+                    let amplitude = mean(&amplitudes);
                     let cycles = set.moving_periods(m).len().max(1) as f64;
-                    (line.per_cycle * cycles).abs() > 0.25 * amplitude
+                    let drifts = (line.per_cycle * cycles).abs() > 0.25 * amplitude;
+                    kept.push((line, amplitudes));
+                    drifts
                 });
                 if drifts {
-                    BaselineMode::Line
+                    (BaselineMode::Line, kept)
                 } else {
-                    BaselineMode::Constant
+                    (BaselineMode::Constant, Vec::new())
                 }
             }
-            mode => mode,
+            mode => (mode, Vec::new()),
         }
     }
 
@@ -336,9 +362,13 @@ impl Learner {
     }
 }
 
+/// A goal path and the per-sample amplitudes about it ([`amplitude_of`]).
+type LinePath = (GoalPath, Vec<f64>);
+
 /// How a coordinate's goal moves with the phase: `g(phi) = intercept +
 /// per_cycle * phi / (2 pi)`; for the per-cycle median, also the per-sample
 /// medians over the window.
+#[derive(Default)]
 struct GoalPath {
     intercept: f64,
     per_cycle: f64,
@@ -462,16 +492,9 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 /// (fewer than two peaks, or a median envelope below a tenth of the
 /// amplitude `sqrt(2) RMS(y - m)` about the goal path's mid-line `m`),
 /// that RMS amplitude is used instead, so targets stay finite and scaled.
-fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath) -> Vec<f64> {
+/// `median` is the envelope's [`envelope_median`].
+fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median: f64) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
-    let mut sorted = own.to_vec();
-    // The upper median, as a total-order sort would place it.
-    let median = if sorted.is_empty() {
-        0.0
-    } else {
-        let mid = sorted.len() / 2;
-        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
-    };
     let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
     let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
     if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
@@ -479,6 +502,18 @@ fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath) -> Vec
     }
     let floor = 1e-9 * path.intercept.abs().max(1.0);
     vec![spread.max(floor); w.end - w.start]
+}
+
+/// The upper median of the coordinate's envelope over the window, as a
+/// total-order sort would place it (0 for an empty window).
+fn envelope_median(a: &Analysis, w: &Window) -> f64 {
+    let mut sorted = a.amplitude[w.start..w.end].to_vec();
+    if sorted.is_empty() {
+        0.0
+    } else {
+        let mid = sorted.len() / 2;
+        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
+    }
 }
 
 fn mean(x: &[f64]) -> f64 {
