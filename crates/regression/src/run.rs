@@ -23,9 +23,15 @@ pub(crate) fn unrolled_side(n: usize, l: usize) -> usize {
     n + l + LANES - 2
 }
 
-/// `len` rounded up to a whole number of [`LANES`].
+/// `len` rounded up to whole chunks of [`LANES`] entries, the last one
+/// half as wide when that covers the rest.
 fn padded(len: usize) -> usize {
-    len.div_ceil(LANES) * LANES
+    let full = len / LANES * LANES;
+    match len - full {
+        0 => full,
+        rest if rest <= LANES / 2 => full + LANES / 2,
+        _ => full + LANES,
+    }
 }
 
 /// Up to [`RUN`] buffered samples with the same window start and length.
@@ -112,24 +118,36 @@ impl Run {
 }
 
 /// `row[b] += c_s * v_s[b]` for each `(c_s, v_s)` of `samples` in order
-/// (`row` a whole number of [`LANES`] long, `v_s` at least as long), each
-/// entry summed in a register.
+/// (`row` as long as [`padded`] gives, `v_s` at least as long), each entry
+/// summed in a register.
 fn accumulate<'a, I>(row: &mut [f64], samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])> + Clone,
 {
-    for (b, chunk) in row.chunks_exact_mut(LANES).enumerate() {
-        let mut acc = [0.0; LANES];
-        acc.copy_from_slice(chunk);
-        let at = b * LANES;
-        for (c, v) in samples.clone() {
-            let v = &v[at..at + LANES];
-            for (t, &x) in acc.iter_mut().zip(v) {
-                *t += c * x;
-            }
-        }
-        chunk.copy_from_slice(&acc);
+    let mut at = 0;
+    while at + LANES <= row.len() {
+        lanes::<LANES, _>(&mut row[at..at + LANES], at, samples.clone());
+        at += LANES;
     }
+    if at < row.len() {
+        lanes::<{ LANES / 2 }, _>(&mut row[at..], at, samples);
+    }
+}
+
+/// `chunk[t] += c_s * v_s[at + t]` for the `W` entries of `chunk`.
+fn lanes<'a, const W: usize, I>(chunk: &mut [f64], at: usize, samples: I)
+where
+    I: Iterator<Item = (f64, &'a [f64])>,
+{
+    let mut acc = [0.0; W];
+    acc.copy_from_slice(chunk);
+    for (c, v) in samples {
+        let v = &v[at..at + W];
+        for (t, &x) in acc.iter_mut().zip(v) {
+            *t += c * x;
+        }
+    }
+    chunk.copy_from_slice(&acc);
 }
 
 #[cfg(test)]
