@@ -528,8 +528,14 @@ fn damped_fits(
         .saturating_mul(l)
         .saturating_mul(8)
         <= cyclic_regression::FEATURE_CACHE_BYTES;
-    let mut windows: Vec<f64> = Vec::new();
-    let mut firsts: Vec<usize> = Vec::new();
+    // At least every sample of the larger problem (one growth at most).
+    let most = if keep {
+        plain.phases.len().max(at_peaks.phases.len())
+    } else {
+        0
+    };
+    let mut windows: Vec<f64> = Vec::with_capacity(most * l);
+    let mut firsts: Vec<usize> = Vec::with_capacity(most);
     let mut psi = vec![0.0; l];
     // Visits every sample of either problem in stack order:
     // `visit(first, psi, plain target row, at-peaks target row)`; evaluates
