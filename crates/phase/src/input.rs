@@ -83,8 +83,13 @@ pub(crate) fn check_len(name: &'static str, expected: usize, s: &[f64]) -> Resul
     }
 }
 
-/// `Err` on the first NaN or infinity.
+/// `Err` on the first NaN or infinity. One branch-free scan (vectorised:
+/// $0 \cdot v$ is 0 exactly for a finite $v$) on the common path; the
+/// offending value is looked for only when there is one.
 pub(crate) fn check_finite(name: &'static str, s: &[f64]) -> Result<()> {
+    if s.iter().fold(true, |ok, &v| ok & (v * 0.0 == 0.0)) {
+        return Ok(());
+    }
     match s.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         Some((index, &value)) => Err(Error::NonFinite { name, index, value }),
         None => Ok(()),
