@@ -203,6 +203,7 @@ fn with_reference(
                 .rough_period(d.t(), column(d, r))
                 .map_err(reference_error)?;
             (0..d.n_coordinates())
+                .into_par_iter()
                 .map(|i| {
                     if i == r {
                         analyzer

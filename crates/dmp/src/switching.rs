@@ -499,15 +499,16 @@ type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Resul
 /// over the common samples (with both problems' right-hand sides), one over
 /// the samples of only one of them, merged into each problem's; and one
 /// exact residual pass ([`cyclic_regression::Residuals`]) evaluates each
-/// window once for both. The samples are visited in stack order, so the
-/// sums are grouped the same way on every run. LWR and RLS fit each problem
-/// on its own ([`cyclic_regression::fit_multi_windowed`]).
+/// window once for both. Each demonstration is accumulated on its own, in
+/// parallel, and the demonstrations' sums are merged in input order, so the
+/// sums are grouped the same way whatever the number of threads. LWR and
+/// RLS fit each problem on its own ([`cyclic_regression::fit_multi_windowed`]).
 fn damped_fits(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,
     plain: &DampedSamples<'_>,
     at_peaks: &DampedSamples<'_>,
-    kept: impl Fn(usize, usize) -> bool,
+    kept: impl Fn(usize, usize) -> bool + Sync,
 ) -> Result<(Vec<Fit>, Vec<Fit>)> {
     use cyclic_regression::{NormalEquations, Residuals};
     if regression.mode != cyclic_regression::Mode::Batch {
@@ -519,7 +520,6 @@ fn damped_fits(
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
     let l = basis.window_len();
-    let mut f = vec![0.0; ma + mb];
     // The windows of the first pass, kept for the residual pass when they
     // take at most the regression's FEATURE_CACHE_BYTES (samples x L values:
     // 2.6 MB for the painting set's 15,500 samples), else evaluated again
@@ -528,21 +528,29 @@ fn damped_fits(
         .saturating_mul(l)
         .saturating_mul(8)
         <= cyclic_regression::FEATURE_CACHE_BYTES;
-    // At least every sample of the larger problem (one growth at most).
-    let most = if keep {
-        plain.phases.len().max(at_peaks.phases.len())
-    } else {
-        0
+    // Each demonstration's first rows in the two problems' stacks.
+    let n_demos = plain.ranges.len();
+    let mut offsets = Vec::with_capacity(n_demos);
+    let (mut ia, mut ib) = (0, 0);
+    for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
+        offsets.push((ia, ib));
+        ia += a1.saturating_sub(a0);
+        ib += (b0..b1).filter(|&j| kept(m, j)).count();
+    }
+    let row = |s: &DampedSamples<'_>, i: usize, out: &mut [f64]| {
+        for (o, t) in out.iter_mut().zip(s.targets) {
+            *o = t[i];
+        }
     };
-    let mut windows: Vec<f64> = Vec::with_capacity(most * l);
-    let mut firsts: Vec<usize> = Vec::with_capacity(most);
-    let mut psi = vec![0.0; l];
-    // Visits every sample of either problem in stack order:
-    // `visit(first, psi, plain target row, at-peaks target row)`; evaluates
-    // the windows, or with `replay` reads back the kept ones.
-    let mut pass = |visit: &mut Visit<'_>, replay: bool| -> Result<()> {
-        let (mut ia, mut ib, mut sample) = (0, 0, 0);
-        for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
+    // One demonstration's samples in stack order: `visit(first, psi, plain
+    // row, at-peaks row)`; evaluates the windows (kept in `cache` when
+    // `keep`), or with `replay` reads back the kept ones.
+    let pass =
+        |m: usize, cache: &mut DemoWindows, replay: bool, visit: &mut Visit<'_>| -> Result<()> {
+            let ((a0, a1), (b0, b1)) = (plain.ranges[m], at_peaks.ranges[m]);
+            let (mut ia, mut ib) = offsets[m];
+            let mut psi = vec![0.0; l];
+            let mut sample = 0;
             for j in a0.min(b0)..a1.max(b1) {
                 let in_a = (a0..a1).contains(&j);
                 let in_b = (b0..b1).contains(&j) && kept(m, j);
@@ -553,13 +561,13 @@ fn damped_fits(
                     (None, None) => continue,
                 };
                 let first = if replay && keep {
-                    psi.copy_from_slice(&windows[sample * l..(sample + 1) * l]);
-                    firsts[sample]
+                    psi.copy_from_slice(&cache.windows[sample * l..(sample + 1) * l]);
+                    cache.firsts[sample]
                 } else {
                     let first = fast_normalized_window(basis, phi, &mut psi)?;
                     if keep {
-                        windows.extend_from_slice(&psi);
-                        firsts.push(first);
+                        cache.windows.extend_from_slice(&psi);
+                        cache.firsts.push(first);
                     }
                     first
                 };
@@ -568,19 +576,17 @@ fn damped_fits(
                 ia += usize::from(in_a);
                 ib += usize::from(in_b);
             }
-        }
-        Ok(())
-    };
-    let row = |s: &DampedSamples<'_>, i: usize, out: &mut [f64]| {
-        for (o, t) in out.iter_mut().zip(s.targets) {
-            *o = t[i];
-        }
-    };
-    let mut common = NormalEquations::new(n, ma + mb)?;
-    let mut plain_only = NormalEquations::new(n, ma)?;
-    let mut peaks_only = NormalEquations::new(n, mb)?;
-    pass(
-        &mut |first, psi, row_a, row_b| {
+            Ok(())
+        };
+    // First pass: per demonstration, the common, plain-only and
+    // at-peaks-only normal equations.
+    let accumulate = |m: usize| -> Result<(DemoWindows, [NormalEquations; 3])> {
+        let mut cache = DemoWindows::default();
+        let mut f = vec![0.0; ma + mb];
+        let mut common = NormalEquations::new(n, ma + mb)?;
+        let mut plain_only = NormalEquations::new(n, ma)?;
+        let mut peaks_only = NormalEquations::new(n, mb)?;
+        pass(m, &mut cache, false, &mut |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
                     row(plain, i, &mut f[..ma]);
@@ -598,18 +604,37 @@ fn damped_fits(
                 (None, None) => {}
             }
             Ok(())
-        },
-        false,
-    )?;
+        })?;
+        Ok((cache, [common, plain_only, peaks_only]))
+    };
+    let per_demo: Vec<(DemoWindows, [NormalEquations; 3])> = (0..n_demos)
+        .into_par_iter()
+        .map(accumulate)
+        .collect::<Result<_>>()?;
+    let mut totals = [
+        NormalEquations::new(n, ma + mb)?,
+        NormalEquations::new(n, ma)?,
+        NormalEquations::new(n, mb)?,
+    ];
+    for (_, demo) in &per_demo {
+        for (total, part) in totals.iter_mut().zip(demo) {
+            total.merge(part)?;
+        }
+    }
+    let [common, plain_only, peaks_only] = totals;
     let solve = |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<Vec<Fit>> {
         let mut ne = common.select_rhs(range)?;
         ne.merge(own)?;
         Ok(ne.solve(regression)?)
     };
-    let mut plain_res = Residuals::new(solve(0..ma, &plain_only)?)?;
-    let mut peaks_res = Residuals::new(solve(ma..ma + mb, &peaks_only)?)?;
-    pass(
-        &mut |first, psi, row_a, row_b| {
+    let plain_fits = solve(0..ma, &plain_only)?;
+    let peak_fits = solve(ma..ma + mb, &peaks_only)?;
+    // Second pass: per demonstration, the exact residuals of both fits.
+    let residuals = |(m, (mut cache, _)): (usize, (DemoWindows, [NormalEquations; 3]))| -> Result<[Residuals; 2]> {
+        let mut f = vec![0.0; ma + mb];
+        let mut plain_res = Residuals::new(plain_fits.clone())?;
+        let mut peaks_res = Residuals::new(peak_fits.clone())?;
+        pass(m, &mut cache, true, &mut |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
                 row(plain, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
@@ -619,10 +644,30 @@ fn damped_fits(
                 peaks_res.add_window(first, psi, &f[ma..])?;
             }
             Ok(())
-        },
-        true,
-    )?;
+        })?;
+        Ok([plain_res, peaks_res])
+    };
+    let per_demo: Vec<[Residuals; 2]> = per_demo
+        .into_par_iter()
+        .enumerate()
+        .map(residuals)
+        .collect::<Result<_>>()?;
+    let mut plain_res = Residuals::new(plain_fits)?;
+    let mut peaks_res = Residuals::new(peak_fits)?;
+    for [a, b] in per_demo {
+        plain_res.merge(a)?;
+        peaks_res.merge(b)?;
+    }
     Ok((plain_res.finish(), peaks_res.finish()))
+}
+
+/// One demonstration's windows from the first pass of [`damped_fits`],
+/// kept for the residual pass: the normalised windows back to back and
+/// their first kernels.
+#[derive(Default)]
+struct DemoWindows {
+    windows: Vec<f64>,
+    firsts: Vec<usize>,
 }
 
 /// The window of `basis` at `phi` normalised by its sum, from the fast

@@ -100,6 +100,12 @@ pub enum Error {
         /// Number of kernels $N$.
         n_kernels: usize,
     },
+    /// Two residual passes of different fits were merged.
+    #[error("residual passes of different fits cannot be merged (right-hand side {rhs})")]
+    DifferentFits {
+        /// The first right-hand side whose weights differ.
+        rhs: usize,
+    },
     /// The symmetric eigenvalue solver did not converge.
     #[error("symmetric eigenvalue solver did not converge")]
     EigenNoConvergence,

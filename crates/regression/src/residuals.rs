@@ -158,6 +158,48 @@ impl Residuals {
         run.count = 0;
     }
 
+    /// Adds another pass of the same fits over other samples: its squared
+    /// residuals and target statistics (a pass split into parts, each part
+    /// accumulated on its own, and merged in a fixed order, so the result
+    /// does not depend on how the parts were scheduled).
+    ///
+    /// # Errors
+    /// [`Error::TargetLength`] for a different number of right-hand sides,
+    /// [`Error::DifferentFits`] if any weight differs (bit for bit); on
+    /// error nothing is merged.
+    pub fn merge(&mut self, mut other: Residuals) -> Result<()> {
+        if other.fits.len() != self.fits.len() {
+            return Err(Error::TargetLength {
+                found: other.fits.len(),
+                expected: self.fits.len(),
+            });
+        }
+        let same = |a: &Fit, b: &Fit| {
+            a.weights.len() == b.weights.len()
+                && a.weights
+                    .iter()
+                    .zip(&b.weights)
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if let Some(rhs) = self
+            .fits
+            .iter()
+            .zip(&other.fits)
+            .position(|(a, b)| !same(a, b))
+        {
+            return Err(Error::DifferentFits { rhs });
+        }
+        self.flush();
+        other.flush();
+        for (e, o) in self.sse.iter_mut().zip(&other.sse) {
+            *e += o;
+        }
+        for (s, o) in self.stats.iter_mut().zip(&other.stats) {
+            s.merge(o);
+        }
+        Ok(())
+    }
+
     /// The fits with `residual_rms` and `r_squared` from the samples added.
     #[must_use]
     pub fn finish(mut self) -> Vec<Fit> {

@@ -887,12 +887,28 @@ fn a_shared_gram_serves_two_problems() {
         assert!(err < 10.0 * cond * f64::EPSILON, "{err}");
         assert_eq!(shared.diagnostics.samples, own.diagnostics.samples);
         // The exact residual pass over the problem's own samples.
-        let mut residuals = Residuals::new(vec![shared]).unwrap();
+        let mut residuals = Residuals::new(vec![shared.clone()]).unwrap();
+        // The same pass in three parts, merged in order.
+        let mut parts: Vec<Residuals> = (0..3)
+            .map(|_| Residuals::new(vec![shared.clone()]).unwrap())
+            .collect();
         for j in range.clone() {
             let first = basis.normalized_window_into(xs[j], &mut psi).unwrap();
             residuals.add_window(first, &psi, &[f[j]]).unwrap();
+            parts[(j - range.start) * 3 / range.len()]
+                .add_window(first, &psi, &[f[j]])
+                .unwrap();
         }
+        let mut merged = parts.remove(0);
+        for part in parts {
+            merged.merge(part).unwrap();
+        }
+        let merged = merged.finish().pop().unwrap();
         let shared = residuals.finish().pop().unwrap();
+        let split_err = (merged.diagnostics.residual_rms - shared.diagnostics.residual_rms).abs()
+            / shared.diagnostics.residual_rms;
+        assert!(split_err < 1e-12, "{split_err}");
+        assert!((merged.diagnostics.r_squared - shared.diagnostics.r_squared).abs() < 1e-13);
         let rms_err = (shared.diagnostics.residual_rms - own.diagnostics.residual_rms).abs()
             / own.diagnostics.residual_rms;
         assert!(rms_err < 1e-9, "{rms_err}");
@@ -932,6 +948,20 @@ fn a_shared_gram_serves_two_problems() {
         Err(Error::NonFiniteWeights { rhs: 0 })
     ));
     let mut residuals = Residuals::new(a.solve(&cfg).unwrap()).unwrap();
+    // Passes of different fits, or of another number of them, do not merge.
+    let other = Residuals::new(b.solve(&cfg).unwrap()).unwrap();
+    assert!(matches!(
+        residuals.merge(other),
+        Err(Error::DifferentFits { rhs: 0 })
+    ));
+    let two = Residuals::new(common.solve(&cfg).unwrap()).unwrap();
+    assert!(matches!(
+        residuals.merge(two),
+        Err(Error::TargetLength {
+            found: 2,
+            expected: 1
+        })
+    ));
     assert!(matches!(
         residuals.add_window(n, &psi, &[0.0]),
         Err(Error::WindowStart { .. })
