@@ -498,8 +498,10 @@ type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Resul
 /// ([`cyclic_regression::NormalEquations::add_window`]): one Gram matrix
 /// over the common samples (with both problems' right-hand sides), one over
 /// the samples of only one of them, merged into each problem's; and one
-/// exact residual pass ([`cyclic_regression::Residuals`]) evaluates each
-/// window once for both. Each demonstration is accumulated on its own, in
+/// exact residual pass ([`cyclic_regression::Residuals`]), run only where
+/// the normal equations' own residuals would lose digits
+/// ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]),
+/// evaluates each window once for both. Each demonstration is accumulated on its own, in
 /// parallel, and the demonstrations' sums are merged in input order, so the
 /// sums are grouped the same way whatever the number of threads. LWR and
 /// RLS fit each problem on its own ([`cyclic_regression::fit_multi_windowed`]).
@@ -520,14 +522,6 @@ fn damped_fits(
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
     let l = basis.window_len();
-    // The windows of the first pass, kept for the residual pass when they
-    // take at most the regression's FEATURE_CACHE_BYTES (samples x L values:
-    // 2.6 MB for the painting set's 15,500 samples), else evaluated again
-    // (same bits); the bound counts the two problems' samples apart.
-    let keep = (plain.phases.len() + at_peaks.phases.len())
-        .saturating_mul(l)
-        .saturating_mul(8)
-        <= cyclic_regression::FEATURE_CACHE_BYTES;
     // Each demonstration's first rows in the two problems' stacks.
     let n_demos = plain.ranges.len();
     let mut offsets = Vec::with_capacity(n_demos);
@@ -542,51 +536,36 @@ fn damped_fits(
             *o = t[i];
         }
     };
-    // One demonstration's samples in stack order: `visit(first, psi, plain
-    // row, at-peaks row)`; evaluates the windows (kept in `cache` when
-    // `keep`), or with `replay` reads back the kept ones.
-    let pass =
-        |m: usize, cache: &mut DemoWindows, replay: bool, visit: &mut Visit<'_>| -> Result<()> {
-            let ((a0, a1), (b0, b1)) = (plain.ranges[m], at_peaks.ranges[m]);
-            let (mut ia, mut ib) = offsets[m];
-            let mut psi = vec![0.0; l];
-            let mut sample = 0;
-            for j in a0.min(b0)..a1.max(b1) {
-                let in_a = (a0..a1).contains(&j);
-                let in_b = (b0..b1).contains(&j) && kept(m, j);
-                let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
-                let phi = match (row_a, row_b) {
-                    (Some(i), _) => plain.phases[i],
-                    (None, Some(i)) => at_peaks.phases[i],
-                    (None, None) => continue,
-                };
-                let first = if replay && keep {
-                    psi.copy_from_slice(&cache.windows[sample * l..(sample + 1) * l]);
-                    cache.firsts[sample]
-                } else {
-                    let first = fast_normalized_window(basis, phi, &mut psi)?;
-                    if keep {
-                        cache.windows.extend_from_slice(&psi);
-                        cache.firsts.push(first);
-                    }
-                    first
-                };
-                visit(first, &psi, row_a, row_b)?;
-                sample += 1;
-                ia += usize::from(in_a);
-                ib += usize::from(in_b);
-            }
-            Ok(())
-        };
+    // One demonstration's samples in stack order, with their windows:
+    // `visit(first, psi, plain row, at-peaks row)`.
+    let pass = |m: usize, visit: &mut Visit<'_>| -> Result<()> {
+        let ((a0, a1), (b0, b1)) = (plain.ranges[m], at_peaks.ranges[m]);
+        let (mut ia, mut ib) = offsets[m];
+        let mut psi = vec![0.0; l];
+        for j in a0.min(b0)..a1.max(b1) {
+            let in_a = (a0..a1).contains(&j);
+            let in_b = (b0..b1).contains(&j) && kept(m, j);
+            let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
+            let phi = match (row_a, row_b) {
+                (Some(i), _) => plain.phases[i],
+                (None, Some(i)) => at_peaks.phases[i],
+                (None, None) => continue,
+            };
+            let first = fast_normalized_window(basis, phi, &mut psi)?;
+            visit(first, &psi, row_a, row_b)?;
+            ia += usize::from(in_a);
+            ib += usize::from(in_b);
+        }
+        Ok(())
+    };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
-    let accumulate = |m: usize| -> Result<(DemoWindows, [NormalEquations; 3])> {
-        let mut cache = DemoWindows::default();
+    let accumulate = |m: usize| -> Result<[NormalEquations; 3]> {
         let mut f = vec![0.0; ma + mb];
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
-        pass(m, &mut cache, false, &mut |first, psi, row_a, row_b| {
+        pass(m, &mut |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
                     row(plain, i, &mut f[..ma]);
@@ -605,9 +584,9 @@ fn damped_fits(
             }
             Ok(())
         })?;
-        Ok((cache, [common, plain_only, peaks_only]))
+        Ok([common, plain_only, peaks_only])
     };
-    let per_demo: Vec<(DemoWindows, [NormalEquations; 3])> = (0..n_demos)
+    let per_demo: Vec<[NormalEquations; 3]> = (0..n_demos)
         .into_par_iter()
         .map(accumulate)
         .collect::<Result<_>>()?;
@@ -616,25 +595,32 @@ fn damped_fits(
         NormalEquations::new(n, ma)?,
         NormalEquations::new(n, mb)?,
     ];
-    for (_, demo) in &per_demo {
+    for demo in &per_demo {
         for (total, part) in totals.iter_mut().zip(demo) {
             total.merge(part)?;
         }
     }
     let [common, plain_only, peaks_only] = totals;
-    let solve = |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<Vec<Fit>> {
-        let mut ne = common.select_rhs(range)?;
-        ne.merge(own)?;
-        Ok(ne.solve(regression)?)
-    };
-    let plain_fits = solve(0..ma, &plain_only)?;
-    let peak_fits = solve(ma..ma + mb, &peaks_only)?;
-    // Second pass: per demonstration, the exact residuals of both fits.
-    let residuals = |(m, (mut cache, _)): (usize, (DemoWindows, [NormalEquations; 3]))| -> Result<[Residuals; 2]> {
+    let solve =
+        |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<(Vec<Fit>, bool)> {
+            let mut ne = common.select_rhs(range)?;
+            ne.merge(own)?;
+            let fits = ne.solve(regression)?;
+            let accurate = ne.gram_residuals_accurate(&fits);
+            Ok((fits, accurate))
+        };
+    let (plain_fits, plain_accurate) = solve(0..ma, &plain_only)?;
+    let (peak_fits, peaks_accurate) = solve(ma..ma + mb, &peaks_only)?;
+    if plain_accurate && peaks_accurate {
+        return Ok((plain_fits, peak_fits));
+    }
+    // Second pass, where a fit is so close that the normal equations' own
+    // residuals lose digits: per demonstration, the exact residuals of both.
+    let residuals = |m: usize| -> Result<[Residuals; 2]> {
         let mut f = vec![0.0; ma + mb];
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
-        pass(m, &mut cache, true, &mut |first, psi, row_a, row_b| {
+        pass(m, &mut |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
                 row(plain, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
@@ -647,9 +633,8 @@ fn damped_fits(
         })?;
         Ok([plain_res, peaks_res])
     };
-    let per_demo: Vec<[Residuals; 2]> = per_demo
+    let per_demo: Vec<[Residuals; 2]> = (0..n_demos)
         .into_par_iter()
-        .enumerate()
         .map(residuals)
         .collect::<Result<_>>()?;
     let mut plain_res = Residuals::new(plain_fits)?;
@@ -659,15 +644,6 @@ fn damped_fits(
         peaks_res.merge(b)?;
     }
     Ok((plain_res.finish(), peaks_res.finish()))
-}
-
-/// One demonstration's windows from the first pass of [`damped_fits`],
-/// kept for the residual pass: the normalised windows back to back and
-/// their first kernels.
-#[derive(Default)]
-struct DemoWindows {
-    windows: Vec<f64>,
-    firsts: Vec<usize>,
 }
 
 /// The window of `basis` at `phi` normalised by its sum, from the fast

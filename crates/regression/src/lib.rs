@@ -47,7 +47,7 @@ pub use crate::{
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},
     lwr::Lwr,
-    normal::NormalEquations,
+    normal::{GRAM_RESIDUAL_FLOOR, NormalEquations},
     residuals::Residuals,
     rls::Rls,
     window::WindowedBasis,

@@ -140,6 +140,11 @@ fn fold<'a>(
     }
 }
 
+/// Smallest residual sum of squares, as a fraction of the targets' sum of
+/// squares, for which the normal equations' own residual diagnostics are
+/// trusted ([`NormalEquations::gram_residuals_accurate`]): `1e-6`.
+pub const GRAM_RESIDUAL_FLOOR: f64 = 1e-6;
+
 impl NormalEquations {
     /// Samples per block of the blocked accumulation (see the type's docs).
     pub const BLOCK: usize = 256;
@@ -183,6 +188,25 @@ impl NormalEquations {
     #[must_use]
     pub fn samples(&self) -> usize {
         self.samples
+    }
+
+    /// Whether the residual diagnostics that [`NormalEquations::solve`] gave
+    /// `fits` (solved from these equations, one per right-hand side) are
+    /// accurate: for every right-hand side the residual sum of squares
+    /// $\sum f^2 - 2 w^\top r + w^\top G w$ is at least
+    /// [`GRAM_RESIDUAL_FLOOR`] times $\sum f^2$. Its three terms are each of
+    /// the size of $\sum f^2$, so the rounding of their sums (a few hundred
+    /// ulp of $\sum f^2$ over $10^4$ samples) is amplified by at most
+    /// $1 / $ [`GRAM_RESIDUAL_FLOOR`], to about $10^{-8}$ relative. Where it
+    /// is `false`, [`Residuals`](crate::Residuals) recomputes them exactly.
+    #[must_use]
+    pub fn gram_residuals_accurate(&self, fits: &[Fit]) -> bool {
+        fits.len() == self.m
+            && fits.iter().zip(&self.stats).all(|(fit, s)| {
+                #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
+                let sse = fit.diagnostics.residual_rms.powi(2) * s.count as f64;
+                sse >= GRAM_RESIDUAL_FLOOR * s.sum_sq && sse.is_finite()
+            })
     }
 
     /// Adds one sample: features $\bar\psi_j$ (length $N$) and one target per

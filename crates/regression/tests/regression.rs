@@ -1080,3 +1080,58 @@ proptest::proptest! {
         proptest::prop_assert!(err < 1e-9 * scale, "{}", err);
     }
 }
+
+/// The normal equations' own residual diagnostics are trusted only where
+/// they keep their digits: on a noisy fit they agree with the exact pass to
+/// 1e-8, and an exact fit (residuals at rounding level) is left to it.
+#[test]
+fn gram_residuals_are_trusted_only_above_the_floor() {
+    let basis = default_basis();
+    let l = basis.window_len();
+    let xs: Vec<f64> = (0..5_000).map(|j| f64::from(j) * 0.0131).collect();
+    let noisy: Vec<f64> = xs
+        .iter()
+        .map(|x| 1.0 + x.sin() + 0.3 * (37.0 * x).sin())
+        .collect();
+    // A target the basis represents exactly: one kernel's normalised feature.
+    let mut psi_full = vec![0.0; basis.n_kernels()];
+    let exact: Vec<f64> = xs
+        .iter()
+        .map(|&x| {
+            basis.normalized_into(x, &mut psi_full).unwrap();
+            psi_full[7]
+        })
+        .collect();
+    let cfg = RegressionConfig::default();
+    let mut ne = NormalEquations::new(basis.n_kernels(), 2).unwrap();
+    let mut psi = vec![0.0; l];
+    for (j, &x) in xs.iter().enumerate() {
+        let first = basis.normalized_window_into(x, &mut psi).unwrap();
+        ne.add_window(first, &psi, &[noisy[j], exact[j]]).unwrap();
+    }
+    let fits = ne.solve(&cfg).unwrap();
+    let mut residuals = Residuals::new(fits.clone()).unwrap();
+    for (j, &x) in xs.iter().enumerate() {
+        let first = basis.normalized_window_into(x, &mut psi).unwrap();
+        residuals
+            .add_window(first, &psi, &[noisy[j], exact[j]])
+            .unwrap();
+    }
+    let exact_pass = residuals.finish();
+    let (gram, pass) = (&fits[0].diagnostics, &exact_pass[0].diagnostics);
+    let rel = (gram.residual_rms - pass.residual_rms).abs() / pass.residual_rms;
+    assert!(rel < 1e-8, "{rel}");
+    assert!((gram.r_squared - pass.r_squared).abs() < 1e-8);
+    // The noisy target alone passes the floor; with the exact one it fails.
+    let mut noisy_only = NormalEquations::new(basis.n_kernels(), 1).unwrap();
+    for (j, &x) in xs.iter().enumerate() {
+        let first = basis.normalized_window_into(x, &mut psi).unwrap();
+        noisy_only.add_window(first, &psi, &[noisy[j]]).unwrap();
+    }
+    let noisy_fit = noisy_only.solve(&cfg).unwrap();
+    assert!(noisy_only.gram_residuals_accurate(&noisy_fit));
+    assert!(!ne.gram_residuals_accurate(&fits));
+    assert!(exact_pass[1].diagnostics.residual_rms < 1e-9);
+    // Fits of another number of right-hand sides are never trusted.
+    assert!(!ne.gram_residuals_accurate(&noisy_fit));
+}
