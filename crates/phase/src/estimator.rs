@@ -1,5 +1,6 @@
 //! The phase of a set of demonstrations.
 
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
 use crate::{
@@ -102,10 +103,13 @@ impl PhaseEstimator {
             return Err(Error::NoDemos);
         }
         let cfg = &self.cfg;
+        // Each demonstration's phase on its own, in parallel; the first
+        // error in input order is reported, whatever the scheduling.
+        let per_demo: Vec<Result<_>> = demos.par_iter().map(|d| self.demo_phase(d)).collect();
         let mut phases = Vec::with_capacity(demos.len());
         let mut diagnostics = Vec::with_capacity(demos.len());
-        for (m, d) in demos.iter().enumerate() {
-            let (phase, diag) = self.demo_phase(d).map_err(|e| e.in_demo(m))?;
+        for (m, r) in per_demo.into_iter().enumerate() {
+            let (phase, diag) = r.map_err(|e| e.in_demo(m))?;
             phases.push(phase);
             diagnostics.push(diag);
         }
@@ -121,9 +125,9 @@ impl PhaseEstimator {
                 })
                 .collect();
             let map = PhaseMap::fit(&pairs, cfg.map_knots)?;
-            for th in &mut phases {
-                th.iter_mut().for_each(|p| *p = map.map(*p));
-            }
+            phases
+                .par_iter_mut()
+                .for_each(|th| th.iter_mut().for_each(|p| *p = map.map(*p)));
             map
         } else {
             PhaseMap::identity()
