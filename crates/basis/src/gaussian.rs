@@ -40,6 +40,12 @@ pub struct GaussianBasis {
     centers: Vec<f64>,
     /// Kernels evaluated by [`GaussianBasis::window_into`]: $L = \min(N, 2m + 1)$.
     window: usize,
+    /// $g_j = e^{-j^2 \Delta c^2 / (2\sigma^2)}$, $j = 0, \dots, L - 1$, for
+    /// [`GaussianBasis::fast_window_into`]; empty where its recurrence could
+    /// overflow (very narrow kernels), which then evaluates every kernel.
+    offsets: Vec<f64>,
+    /// $2 \Delta c / (2\sigma^2) = \Delta c / \sigma^2$.
+    ratio_scale: f64,
 }
 
 /// Serialised form of a [`GaussianBasis`]: its configuration and interval.
@@ -108,6 +114,20 @@ impl GaussianBasis {
             .find(|&m| (m * (m + 1)) as f64 >= needed)
             .unwrap_or(n);
         let window = (2 * half + 1).min(n);
+        // Inside the interval |s - c_k| <= spacing / 2, so the ratio exponent
+        // is at most spacing^2 / (2 sigma^2) and its (L - 1)-th power's exponent
+        // (L - 1) times that; the offsets' exponents are up to (L - 1)^2 times.
+        let unit = spacing * spacing * inv_two_sigma2;
+        #[allow(clippy::cast_precision_loss)] // kernel counts are far below 2^53
+        let reach = (window - 1) as f64;
+        let offsets = if reach * reach * unit <= 600.0 && n > 1 {
+            #[allow(clippy::cast_precision_loss)]
+            (0..window)
+                .map(|j| (-((j * j) as f64) * unit).exp())
+                .collect()
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             config,
             s0,
@@ -117,6 +137,8 @@ impl GaussianBasis {
             inv_two_sigma2,
             centers,
             window,
+            offsets,
+            ratio_scale: 2.0 * spacing * inv_two_sigma2,
         })
     }
 
@@ -230,6 +252,58 @@ impl GaussianBasis {
         for (o, &c) in out.iter_mut().zip(centers) {
             // As `normalized_into`, factored so that it cannot overflow.
             *o = exp_nonpositive(-((ck - c) * (2.0 * s - c - ck)) * self.inv_two_sigma2);
+        }
+        Ok(first)
+    }
+
+    /// The window of [`GaussianBasis::window_into`] from two `exp`s and a
+    /// recurrence, for the real-time path; the same `first`, and each value
+    /// $\psi$ within $48\,\varepsilon\,(1 + |\ln\psi|)$ relative of
+    /// `window_into`'s (about $10^{-14}$ near the peak; both round their
+    /// exponents their own way, and `exp` turns an exponent's rounding into
+    /// relative error; the test `fast_gaussian_window_matches_exact_window`
+    /// checks it over the interval for several widths, measured worst 40.5).
+    ///
+    /// With the nearest center $c_k$, $t = s - c_k$ and $c_{k+j} = c_k + j
+    /// \Delta c$, the exponent is $j \Delta c (2t - j \Delta c) / (2\sigma^2)$,
+    /// so `out` holds $r^{j} g_{|j|}$ with $r = e^{\pm t \Delta c / \sigma^2}$
+    /// (one `exp` per direction, powers by repeated multiplication) and the
+    /// precomputed $g_j = e^{-j^2 \Delta c^2 / (2\sigma^2)}$. Each power adds
+    /// at most one rounding and the ratio's own error (a few ulp) $|j| \le L - 1$
+    /// times; inside the interval $|t| \le \Delta c / 2$ bounds every power
+    /// well inside the `f64` range. Outside $[s_0, s_1]$, and for kernels too
+    /// narrow for that bound, it is [`GaussianBasis::window_into`].
+    ///
+    /// # Errors
+    /// As [`GaussianBasis::window_into`].
+    pub fn fast_window_into(&self, s: f64, out: &mut [f64]) -> Result<usize> {
+        if self.offsets.is_empty() || !(s >= self.s0 && s <= self.s1) {
+            return self.window_into(s, out);
+        }
+        check_len(out, self.window)?;
+        let n = self.n_kernels();
+        let k = self.nearest(s);
+        let first = k.saturating_sub(self.window / 2).min(n - self.window);
+        let x = self.ratio_scale * (s - self.centers[k]);
+        let up = exp_nonpositive(x);
+        let down = exp_nonpositive(-x);
+        let (left, right) = out.split_at_mut(k - first);
+        if let Some((middle, right)) = right.split_first_mut() {
+            *middle = 1.0;
+            let mut power = 1.0;
+            for (o, &g) in right.iter_mut().zip(self.offsets.get(1..).unwrap_or(&[])) {
+                power *= up;
+                *o = power * g;
+            }
+        }
+        let mut power = 1.0;
+        for (o, &g) in left
+            .iter_mut()
+            .rev()
+            .zip(self.offsets.get(1..).unwrap_or(&[]))
+        {
+            power *= down;
+            *o = power * g;
         }
         Ok(first)
     }

@@ -358,3 +358,53 @@ fn fast_window_with_explicit_centers_is_the_window() {
     );
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
 }
+
+/// The fast Gaussian window has the exact window's start and values within
+/// the documented relative bound, over the interval (including its ends and
+/// the edge windows) and for several widths; outside it is the exact window.
+#[test]
+fn fast_gaussian_window_matches_exact_window() {
+    use cyclic_basis::{GaussianBasis, GaussianConfig};
+    let mut worst: f64 = 0.0;
+    for (n, width_factor, s0, s1) in [
+        (50, 1.0, 0.0, 1.0),
+        (50, 1.1, -2.0, 3.0),
+        (30, 0.5, 0.0, 10.0),
+        (80, 2.0, 1.0, 2.0),
+        (7, 1.0, 0.0, 1.0),
+    ] {
+        let b = GaussianBasis::new(
+            GaussianConfig {
+                n_kernels: n,
+                width_factor,
+            },
+            s0,
+            s1,
+        )
+        .expect("valid basis");
+        let l = b.window_len();
+        let (mut exact, mut fast) = (vec![0.0; l], vec![0.0; l]);
+        for i in 0..=4001 {
+            let s = s0 + (s1 - s0) * (f64::from(i) / 4000.0 - 0.0001);
+            let first = b.window_into(s, &mut exact).expect("exact");
+            let first_fast = b.fast_window_into(s, &mut fast).expect("fast");
+            assert_eq!(first, first_fast, "s = {s}");
+            for (e, f) in exact.iter().zip(&fast) {
+                // exp turns an argument's rounding into that much relative
+                // error: the two evaluations round theirs differently.
+                let rel = (f - e).abs() / e / (f64::EPSILON * (1.0 - e.ln()));
+                worst = worst.max(rel);
+                assert!(rel <= 48.0, "s = {s}: {f} vs {e} (rel {rel:e})");
+            }
+        }
+        assert!(matches!(
+            b.fast_window_into(0.5, &mut vec![0.0; l + 1]),
+            Err(Error::BufferLength { .. })
+        ));
+        assert!(matches!(
+            b.fast_window_into(f64::NAN, &mut fast),
+            Err(Error::NonFinitePhase { .. })
+        ));
+    }
+    eprintln!("fast Gaussian window: worst difference {worst:.2} eps (1 + |ln psi|)");
+}

@@ -58,7 +58,7 @@ impl Undamped {
     }
 
     /// `f_hat = K A sum_i w_i psi_i(s) / sum_j psi_j(s)` (eq. 8) over the
-    /// basis' feature window (`GaussianBasis::window_into`), using the front
+    /// basis' feature window (`GaussianBasis::fast_window_into`), using the front
     /// of `scratch` for the features.
     fn forcing(&self, s: f64, scale: f64, scratch: &mut [f64]) -> Result<f64> {
         let n = self.basis.window_len();
@@ -66,7 +66,7 @@ impl Undamped {
         let psi = scratch
             .get_mut(..n)
             .ok_or(cyclic_basis::Error::BufferLength { found, expected: n })?;
-        let first = self.basis.window_into(s, psi)?;
+        let first = self.basis.fast_window_into(s, psi)?;
         let weights = self.weights.get(first..first + n).unwrap_or(&[]);
         let (mut dot, mut sum) = (0.0, 0.0);
         for (w, &p) in weights.iter().zip(psi.iter()) {
