@@ -110,7 +110,9 @@ pub(crate) fn finite(value: f64, name: &'static str) -> Result<f64> {
     }
 }
 
-/// Validates a time step.
+/// Validates a time step (inlined into the callers' steps, where the
+/// oscillator step is).
+#[inline]
 pub(crate) fn time_step(dt: f64) -> Result<f64> {
     positive(dt, |value| Error::InvalidTimeStep { value })
 }
