@@ -748,10 +748,9 @@ impl Supervisor {
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
     fn steady_step(&mut self, dt: f64) -> Result<()> {
-        for ((y, v), &a) in self.y.iter_mut().zip(&mut self.v).zip(&self.a) {
-            *v += a * dt;
-            *y += *v * dt;
-        }
+        // The features depend only on the phase, so each DOF's semi-implicit
+        // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
+        // new acceleration (same operations, same bits).
         let omega = self.oscillator.omega();
         self.oscillator.step(dt)?;
         self.clock += omega * dt;
@@ -762,9 +761,12 @@ impl Supervisor {
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let tau = steady.tau;
         let handover_phase = self.ctx.handover_phase;
-        let state = self.y.iter().zip(&self.v);
+        let state = self.y.iter_mut().zip(&mut self.v);
         let per_dof = steady.dofs.iter().zip(&self.dots[0]).zip(state);
-        for (a, ((c, &dot), (&y, &v))) in self.a.iter_mut().zip(per_dof) {
+        for (a, ((c, &dot), (y, v))) in self.a.iter_mut().zip(per_dof) {
+            *v += *a * dt;
+            *y += *v * dt;
+            let (y, v) = (*y, *v);
             // `Dof::damped_goal` and `Dof::drive` with the constants.
             let goal = if c.goal_per_cycle == 0.0 {
                 c.goal
