@@ -491,20 +491,21 @@ type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Resul
 
 /// The learner's damped fits (`plain`, goal at the baseline; every sample
 /// of its ranges) and the switching scheme's (`at_peaks`, goal at the peak
-/// level; the samples of its ranges for which `kept(m, j)`), in one pass.
+/// level; the samples of its ranges for which `kept(m, j)`), together.
 ///
 /// Their samples are nearly the same, so the normal equations are built
 /// once from the window of kernels around each phase
 /// ([`cyclic_regression::NormalEquations::add_window`]): one Gram matrix
 /// over the common samples (with both problems' right-hand sides), one over
-/// the samples of only one of them, merged into each problem's; and one
-/// exact residual pass ([`cyclic_regression::Residuals`]), run only where
-/// the normal equations' own residuals would lose digits
-/// ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]),
-/// evaluates each window once for both. Each demonstration is accumulated on its own, in
-/// parallel, and the demonstrations' sums are merged in input order, so the
-/// sums are grouped the same way whatever the number of threads. LWR and
-/// RLS fit each problem on its own ([`cyclic_regression::fit_multi_windowed`]).
+/// the samples of only one of them, merged into each problem's. Each
+/// demonstration is accumulated on its own, in parallel, and the
+/// demonstrations' sums are merged in input order, so the sums are grouped
+/// the same way whatever the number of threads. An exact residual pass
+/// ([`cyclic_regression::Residuals`], each window evaluated once for both
+/// problems) runs only where the normal equations' own residuals would lose
+/// digits ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]).
+/// LWR and RLS fit each problem on its own
+/// ([`cyclic_regression::fit_multi_windowed`]).
 fn damped_fits(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,

@@ -646,6 +646,13 @@ fn blocked_accumulation_equals_sample_by_sample() {
     }
 }
 
+/// A smooth target with a fast component: `sin 3x + 0.2 cos 29x`.
+fn two_tone(xs: &[f64]) -> Vec<f64> {
+    xs.iter()
+        .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
+        .collect()
+}
+
 #[test]
 fn feature_cache_limit_changes_no_bits() {
     let basis = default_basis();
@@ -654,10 +661,7 @@ fn feature_cache_limit_changes_no_bits() {
     // Just below the limit (features kept) and just above (evaluated twice).
     for samples in [limit - 10, limit + 10] {
         let xs = phases(samples, 60.0);
-        let f: Vec<f64> = xs
-            .iter()
-            .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
-            .collect();
+        let f = two_tone(&xs);
         let cfg = RegressionConfig::default();
         let fitted = fit(&basis, &xs, &f, &cfg).unwrap();
         let mut ne = NormalEquations::new(n, 1).unwrap();
@@ -982,10 +986,7 @@ fn window_cache_limit_changes_no_bits() {
     // against the same steps by hand.
     for samples in [limit - 10, limit + 10] {
         let xs = phases(samples, 120.0);
-        let f: Vec<f64> = xs
-            .iter()
-            .map(|x| (3.0 * x).sin() + 0.2 * (29.0 * x).cos())
-            .collect();
+        let f = two_tone(&xs);
         let cfg = RegressionConfig::default();
         let fitted = fit_windowed(&basis, &xs, &f, &cfg).unwrap();
         let mut ne = NormalEquations::new(n, 1).unwrap();
