@@ -93,8 +93,17 @@ impl Run {
     /// [`NormalEquations`](crate::NormalEquations): `gram` ($E \times E$
     /// row-major, upper triangle, $E$ at least [`unrolled_side`]) `+= psi_a
     /// psi_b` and `rhs` ($m \times E$ row-major) `+= psi_a f_k` for each
-    /// sample in order.
+    /// sample in order. The lanes are independent, so the wider vectors of
+    /// [`cyclic_simd::vectorized`] halve the instructions with the same bits.
     pub(crate) fn add_to(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.add_to_baseline(gram, rhs, e, m),
+        );
+    }
+
+    #[inline(always)]
+    fn add_to_baseline(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
         let (l, first, stride) = (self.len, self.first, self.stride);
         let psi = &self.psi[..self.count * stride];
         for a in 0..l {
@@ -120,6 +129,7 @@ impl Run {
 /// `row[b] += c_s * v_s[b]` for each `(c_s, v_s)` of `samples` in order
 /// (`row` as long as [`padded`] gives, `v_s` at least as long), each entry
 /// summed in a register.
+#[inline(always)]
 fn accumulate<'a, I>(row: &mut [f64], samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])> + Clone,
@@ -135,6 +145,7 @@ where
 }
 
 /// `chunk[t] += c_s * v_s[at + t]` for the `W` entries of `chunk`.
+#[inline(always)]
 fn lanes<'a, const W: usize, I>(chunk: &mut [f64], at: usize, samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])>,

@@ -1,0 +1,113 @@
+//! Runtime dispatch of numeric kernels to the widest vector instruction set
+//! the processor has, with the bits of the baseline build.
+//!
+//! The workspace builds for the default `x86-64` target, whose vectors hold
+//! two `f64` (SSE2). [`vectorized`] runs a closure compiled a second time with
+//! AVX2 enabled (x86-64-v3: four `f64` per vector) when the processor reports
+//! it at run time, and as built otherwise. The dispatch itself is
+//! [`pulp`]'s, so no crate of this workspace needs `unsafe` for it.
+//!
+//! **The result is bit-for-bit the same on every path.** Rust never
+//! contracts `a * b + c` into a fused multiply-add, and the compiler
+//! vectorises a loop only where that keeps each lane's operations and their
+//! order, so a wider vector computes the same IEEE 754 operations on more
+//! lanes at once. What changes is the instruction count: a loop of
+//! independent lanes (the entries of a Gram matrix, the lags of a running
+//! correlation) needs about half the instructions. A sequential reduction
+//! stays sequential and gains nothing.
+//!
+//! The closure is inlined into the dispatched copy, so keep it to the hot
+//! loop (every function it calls should be `#[inline]` or small), and mark it
+//! `#[inline(always)]`:
+//!
+//! ```
+//! let a = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
+//! let mut acc = [0.5; 8];
+//! cyclic_simd::vectorized(
+//!     #[inline(always)]
+//!     || {
+//!         for (s, x) in acc.iter_mut().zip(&a) {
+//!             *s += x * x;
+//!         }
+//!     },
+//! );
+//! assert_eq!(acc[7], 64.5);
+//! ```
+
+/// Runs `f` compiled for the widest vector instruction set available at
+/// run time (see the [crate docs](crate)); returns what `f` returns.
+#[inline(always)]
+pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
+    pulp::Arch::new().dispatch(Op(f))
+}
+
+/// Runs `f` as built, for the baseline instruction set: the reference a
+/// test compares [`vectorized`] with.
+#[inline(always)]
+pub fn baseline<R>(f: impl FnOnce() -> R) -> R {
+    pulp::Arch::Scalar.dispatch(Op(f))
+}
+
+/// The closure as a [`pulp::WithSimd`] operation.
+struct Op<F>(F);
+
+impl<R, F: FnOnce() -> R> pulp::WithSimd for Op<F> {
+    type Output = R;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> R {
+        (self.0)()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lanes of products and sums, then a sequential reduction: awkward
+    /// values (no exact products) so any reordering or fusing would show.
+    fn kernel(x: &[f64], y: &[f64], acc: &mut [f64; 8]) -> f64 {
+        for (xs, ys) in x.chunks_exact(8).zip(y.chunks_exact(8)) {
+            for ((a, &u), &v) in acc.iter_mut().zip(xs).zip(ys) {
+                *a += u * v - 0.1 * u;
+            }
+        }
+        let mut total = 0.0;
+        for (u, v) in x.iter().zip(y) {
+            total += u / (1.0 + v * v);
+        }
+        total + acc.iter().sum::<f64>()
+    }
+
+    #[test]
+    fn vectorized_and_baseline_give_the_same_bits() {
+        let x: Vec<f64> = (0..4096).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+        let y: Vec<f64> = (0..4096).map(|i| (i as f64 * 1.13).cos() / 7.0).collect();
+        let mut acc_v = [0.3; 8];
+        let mut acc_b = [0.3; 8];
+        let v = vectorized(
+            #[inline(always)]
+            || kernel(&x, &y, &mut acc_v),
+        );
+        let b = baseline(
+            #[inline(always)]
+            || kernel(&x, &y, &mut acc_b),
+        );
+        assert_eq!(v.to_bits(), b.to_bits());
+        assert!(
+            acc_v
+                .iter()
+                .zip(&acc_b)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        );
+        // And the direct call, compiled for the build's own target.
+        let mut acc_d = [0.3; 8];
+        assert_eq!(kernel(&x, &y, &mut acc_d).to_bits(), b.to_bits());
+    }
+
+    #[test]
+    fn the_closure_result_is_returned() {
+        assert_eq!(vectorized(|| 6 * 7), 42);
+        assert_eq!(baseline(|| "same"), "same");
+    }
+}
