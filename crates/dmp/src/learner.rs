@@ -16,6 +16,7 @@ use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_phase::PhaseMethod;
 use cyclic_signal::{Analysis, Trajectory, line_fit};
+use rayon::prelude::*;
 
 use crate::config::{BaselineMode, LearnerConfig};
 use crate::error::{Error, Result};
@@ -116,18 +117,19 @@ impl Learner {
 
         let total: usize = windows.iter().map(|w| w.end - w.start).sum();
         let mut phases = Vec::with_capacity(total);
-        let mut targets = vec![Vec::with_capacity(total); n_dofs];
-        let mut goal_sum = vec![0.0; n_dofs];
-        let mut per_cycle_sum = vec![0.0; n_dofs];
-        let mut amplitude_sum = vec![0.0; n_dofs];
+        for (demo, w) in set.demos.iter().zip(&windows) {
+            phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
+        }
         // Baseline/amplitude changes shared by every demonstration, per DOF,
         // found once for the damped model and the switching plan.
         let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+            .into_par_iter()
             .map(|d| crate::changes::consistent_changes(set, d))
             .collect();
         // The upper median of each coordinate's envelope over its window,
         // found once for the baseline choice and the targets.
         let medians: Vec<Vec<f64>> = (0..n_dofs)
+            .into_par_iter()
             .map(|d| {
                 set.demos
                     .iter()
@@ -138,12 +140,9 @@ impl Learner {
             .collect();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
-        let (modes, mut chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
+        let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
             .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty(), &medians[d]))
             .unzip();
-        // Lines through the peaks of translating coordinates, for the switching plan.
-        let mut lines: Vec<Vec<Option<(f64, f64)>>> = vec![vec![None; set.demos.len()]; n_dofs];
-        let mut amplitudes: Vec<Vec<f64>> = vec![vec![0.0; set.demos.len()]; n_dofs];
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
         let changes: Vec<&[Vec<crate::changes::DemoChange>]> = (0..n_dofs)
@@ -152,53 +151,32 @@ impl Learner {
                 _ => &[],
             })
             .collect();
-        for (m, (demo, w)) in set.demos.iter().zip(&windows).enumerate() {
-            let phase = &demo.phase.phase;
-            phases.extend_from_slice(&phase[w.start..w.end]);
-            for (d, a) in demo.coordinates.iter().enumerate() {
-                let (path, amplitude) = match chosen_lines[d].get_mut(m) {
-                    Some(kept) => std::mem::take(kept),
-                    None => {
-                        let path = goal_path(set, m, d, w, modes[d]);
-                        let amplitude = amplitude_of(a, phase, w, &path, medians[d][m]);
-                        (path, amplitude)
-                    }
+        // Each DOF's targets in parallel; inside, demonstrations in order, so
+        // the sums do not depend on the number of threads.
+        let per_dof: Vec<DofTargets> = chosen_lines
+            .into_par_iter()
+            .enumerate()
+            .map(|(d, chosen)| {
+                let job = DofJob {
+                    d,
+                    mode: modes[d],
+                    changes: changes[d],
+                    medians: &medians[d],
+                    total,
                 };
-                if modes[d] == BaselineMode::Line {
-                    lines[d][m] = Some((path.intercept, path.per_cycle));
-                }
-                goal_sum[d] += path.intercept;
-                per_cycle_sum[d] += path.per_cycle;
-                amplitudes[d][m] = mean(&amplitude);
-                amplitude_sum[d] += amplitudes[d][m];
-                let r = set.reference_of(m);
-                for (k, j) in (w.start..w.end).enumerate() {
-                    let tau = w.tau[k];
-                    let (g, gd) = match modes[d] {
-                        BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
-                        _ if !changes[d].is_empty() => (segment_baseline(changes[d], m, j), 0.0),
-                        _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
-                    };
-                    let f = self.system.target(
-                        a.position[j],
-                        a.velocity[j],
-                        a.acceleration[j],
-                        g,
-                        gd,
-                        tau,
-                    );
-                    targets[d].push(f / amplitude[k]);
-                }
-            }
-        }
-        let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+                self.dof_targets(set, &windows, &job, chosen)
+            })
+            .collect();
+        let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
+        let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof.iter().map(|t| t.lines.clone()).collect();
+        let amplitudes: Vec<Vec<f64>> = per_dof.iter().map(|t| t.amplitudes.clone()).collect();
         // The damped model is fitted with the switching plan's damped
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
         let plain = crate::switching::DampedSamples {
             ranges: &ranges,
             phases: &phases,
-            targets: &target_refs,
+            targets: &targets,
         };
         let (plan, fits) = crate::switching::learn_plan(
             set,
@@ -218,9 +196,9 @@ impl Learner {
                 weights: fit.weights,
                 goal: match changes[d].first() {
                     Some(first) => first.iter().map(|c| c.old_baseline).sum::<f64>() / m,
-                    None => goal_sum[d] / m,
+                    None => per_dof[d].goal_sum / m,
                 },
-                goal_per_cycle: per_cycle_sum[d] / m,
+                goal_per_cycle: per_dof[d].per_cycle_sum / m,
                 goal_steps: modes[d] == BaselineMode::CycleMedian,
                 changes: changes[d]
                     .iter()
@@ -237,7 +215,7 @@ impl Learner {
                     .collect(),
                 amplitude: match changes[d].first() {
                     Some(first) => first.iter().map(|c| c.old_amplitude).sum::<f64>() / m,
-                    None => amplitude_sum[d] / m,
+                    None => per_dof[d].amplitude_sum / m,
                 },
                 initial_position: set
                     .demos
@@ -273,6 +251,61 @@ impl Learner {
             plan,
             demos: demo_summaries(set),
         })
+    }
+
+    /// The damped targets of one DOF over every demonstration's window, in
+    /// stack order, with the sums over the demonstrations its model keeps.
+    /// `chosen`: the automatic choice's lines, one per demonstration, or none.
+    fn dof_targets(
+        &self,
+        set: &SetAnalysis,
+        windows: &[Window],
+        job: &DofJob<'_>,
+        mut chosen: Vec<LinePath>,
+    ) -> DofTargets {
+        let d = job.d;
+        let n_demos = set.demos.len();
+        let mut out = DofTargets {
+            targets: Vec::with_capacity(job.total),
+            lines: vec![None; n_demos],
+            amplitudes: vec![0.0; n_demos],
+            goal_sum: 0.0,
+            per_cycle_sum: 0.0,
+            amplitude_sum: 0.0,
+        };
+        for (m, (demo, w)) in set.demos.iter().zip(windows).enumerate() {
+            let phase = &demo.phase.phase;
+            let a = &demo.coordinates[d];
+            let (path, amplitude) = match chosen.get_mut(m) {
+                Some(kept) => std::mem::take(kept),
+                None => {
+                    let path = goal_path(set, m, d, w, job.mode);
+                    let amplitude = amplitude_of(a, phase, w, &path, job.medians[m]);
+                    (path, amplitude)
+                }
+            };
+            if job.mode == BaselineMode::Line {
+                out.lines[m] = Some((path.intercept, path.per_cycle));
+            }
+            out.goal_sum += path.intercept;
+            out.per_cycle_sum += path.per_cycle;
+            out.amplitudes[m] = mean(&amplitude);
+            out.amplitude_sum += out.amplitudes[m];
+            let r = set.reference_of(m);
+            for (k, j) in (w.start..w.end).enumerate() {
+                let tau = w.tau[k];
+                let (g, gd) = match job.mode {
+                    BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
+                    _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
+                    _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
+                };
+                let f =
+                    self.system
+                        .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
+                out.targets.push(f / amplitude[k]);
+            }
+        }
+        out
     }
 
     /// The baseline mode of DOF `d`: the configured one, or for
@@ -364,6 +397,30 @@ impl Learner {
 
 /// A goal path and the per-sample amplitudes about it ([`amplitude_of`]).
 type LinePath = (GoalPath, Vec<f64>);
+
+/// What one DOF's target pass needs besides the set and the windows.
+struct DofJob<'a> {
+    d: usize,
+    mode: BaselineMode,
+    /// The changes its goal follows (empty unless the mode is constant).
+    changes: &'a [Vec<crate::changes::DemoChange>],
+    /// Its envelope medians, one per demonstration.
+    medians: &'a [f64],
+    /// Samples over every window.
+    total: usize,
+}
+
+/// One DOF's damped targets and the per-demonstration values its model keeps.
+struct DofTargets {
+    targets: Vec<f64>,
+    /// Lines through the peaks (for [`BaselineMode::Line`]), per demonstration.
+    lines: Vec<Option<(f64, f64)>>,
+    /// Mean amplitude over the window, per demonstration.
+    amplitudes: Vec<f64>,
+    goal_sum: f64,
+    per_cycle_sum: f64,
+    amplitude_sum: f64,
+}
 
 /// How a coordinate's goal moves with the phase: `g(phi) = intercept +
 /// per_cycle * phi / (2 pi)`; for the per-cycle median, also the per-sample

@@ -274,6 +274,7 @@ pub(crate) fn learn_plan(
     let phi0 = set.mean_initial_phase;
     let n_demos = set.demos.len();
     let periods: Vec<f64> = (0..n_demos)
+        .into_par_iter()
         .map(|m| {
             let p = median(set.moving_periods(m));
             if p.is_finite() {
@@ -286,8 +287,10 @@ pub(crate) fn learn_plan(
     let onset = cfg.schedule.onset_fraction;
     let n_dofs = set.names.len();
     let per_dof: Vec<Vec<DofDemo<'_>>> = (0..n_dofs)
+        .into_par_iter()
         .map(|d| {
             (0..n_demos)
+                .into_par_iter()
                 .map(|m| {
                     let a = &set.demos[m].coordinates[d];
                     dof_demo(a, periods[m], onset, lines[d][m], amplitudes[d][m])
@@ -301,8 +304,6 @@ pub(crate) fn learn_plan(
     // transition half-cycle: one sample set, so one Gram matrix serves all
     // DOFs. For a translating coordinate the peak level is the line through
     // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
-    let mut phases = Vec::new();
-    let mut targets: Vec<Vec<f64>> = vec![Vec::new(); n_dofs];
     let ranges: Vec<(usize, usize)> = (0..n_demos)
         .map(|m| {
             let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
@@ -310,48 +311,62 @@ pub(crate) fn learn_plan(
         })
         .collect();
     let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
-    for (m, &(start, end)) in ranges.iter().enumerate() {
-        let demo = &set.demos[m];
-        let r = set.reference_of(m);
-        for j in (start..end).filter(|&j| outside(m, j)) {
-            let tau = r.period[j] / std::f64::consts::TAU;
-            phases.push(demo.phase.phase[j]);
-            for d in 0..n_dofs {
-                let dd = &per_dof[d][m];
-                // Around a change the envelopes interpolate across it; the
-                // segment's own amplitude is the right divisor there.
-                let amplitude =
-                    segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                let (g, gd) = match lines[d][m] {
-                    Some((a, s)) => (
-                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                        s / r.period[j],
-                    ),
-                    None => (
-                        segment_level(&changes[d], m, j, |c| {
-                            (
-                                c.old_baseline + c.old_amplitude,
-                                c.new_baseline + c.new_amplitude,
-                            )
-                        })
-                        .unwrap_or(dd.peak_level),
-                        0.0,
-                    ),
-                };
-                let f = system.target(
-                    dd.a.position[j],
-                    dd.a.velocity[j],
-                    dd.a.acceleration[j],
-                    g,
-                    gd,
-                    tau,
-                );
-                targets[d].push(f / amplitude);
-            }
-        }
+    let kept = |m: usize| {
+        let (start, end) = ranges[m];
+        (start..end).filter(move |&j| outside(m, j))
+    };
+    let mut phases = Vec::new();
+    for m in 0..n_demos {
+        let phase = &set.demos[m].phase.phase;
+        phases.extend(kept(m).map(|j| phase[j]));
     }
+    // Each DOF's targets in parallel, in stack order inside.
+    let targets: Vec<Vec<f64>> = (0..n_dofs)
+        .into_par_iter()
+        .map(|d| {
+            let mut out = Vec::with_capacity(phases.len());
+            for m in 0..n_demos {
+                let demo = &set.demos[m];
+                let r = set.reference_of(m);
+                let dd = &per_dof[d][m];
+                for j in kept(m) {
+                    let tau = r.period[j] / std::f64::consts::TAU;
+                    // Around a change the envelopes interpolate across it; the
+                    // segment's own amplitude is the right divisor there.
+                    let amplitude =
+                        segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
+                            .unwrap_or(dd.a.amplitude[j])
+                            .max(0.25 * dd.amplitude);
+                    let (g, gd) = match lines[d][m] {
+                        Some((a, s)) => (
+                            a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                            s / r.period[j],
+                        ),
+                        None => (
+                            segment_level(&changes[d], m, j, |c| {
+                                (
+                                    c.old_baseline + c.old_amplitude,
+                                    c.new_baseline + c.new_amplitude,
+                                )
+                            })
+                            .unwrap_or(dd.peak_level),
+                            0.0,
+                        ),
+                    };
+                    let f = system.target(
+                        dd.a.position[j],
+                        dd.a.velocity[j],
+                        dd.a.acceleration[j],
+                        g,
+                        gd,
+                        tau,
+                    );
+                    out.push(f / amplitude);
+                }
+            }
+            out
+        })
+        .collect();
     let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
     let at_peaks = DampedSamples {
         ranges: &ranges,
