@@ -141,6 +141,7 @@ impl Learner {
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
+            .into_par_iter()
             .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty(), &medians[d]))
             .unzip();
         // Baseline/amplitude changes of non-translating coordinates: the goal

@@ -606,17 +606,19 @@ fn damped_fits(
         .into_par_iter()
         .map(accumulate)
         .collect::<Result<_>>()?;
-    let mut totals = [
-        NormalEquations::new(n, ma + mb)?,
-        NormalEquations::new(n, ma)?,
-        NormalEquations::new(n, mb)?,
-    ];
-    for demo in &per_demo {
-        for (total, part) in totals.iter_mut().zip(demo) {
-            total.merge(part)?;
+    // The three kinds merged side by side, each in input order.
+    let total = |kind: usize, m: usize| -> Result<NormalEquations> {
+        let mut total = NormalEquations::new(n, m)?;
+        for demo in &per_demo {
+            total.merge(&demo[kind])?;
         }
-    }
-    let [common, plain_only, peaks_only] = totals;
+        Ok(total)
+    };
+    let (common, (plain_only, peaks_only)) = rayon::join(
+        || total(0, ma + mb),
+        || rayon::join(|| total(1, ma), || total(2, mb)),
+    );
+    let (common, plain_only, peaks_only) = (common?, plain_only?, peaks_only?);
     let solve =
         |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<(Vec<Fit>, bool)> {
             let mut ne = common.select_rhs(range)?;
@@ -625,8 +627,12 @@ fn damped_fits(
             let accurate = ne.gram_residuals_accurate(&fits);
             Ok((fits, accurate))
         };
-    let (plain_fits, plain_accurate) = solve(0..ma, &plain_only)?;
-    let (peak_fits, peaks_accurate) = solve(ma..ma + mb, &peaks_only)?;
+    let (plain_solved, peaks_solved) = rayon::join(
+        || solve(0..ma, &plain_only),
+        || solve(ma..ma + mb, &peaks_only),
+    );
+    let ((plain_fits, plain_accurate), (peak_fits, peaks_accurate)) =
+        (plain_solved?, peaks_solved?);
     if plain_accurate && peaks_accurate {
         return Ok((plain_fits, peak_fits));
     }
