@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use cyclic_dmp::signal::{CsvOptions, Trajectory, check_same_coordinates};
+use rayon::prelude::*;
 
 /// Reads every demonstration, keeping `columns` (all when empty).
 pub(crate) fn read_demos(files: &[PathBuf], columns: &[String]) -> Result<Vec<Trajectory>> {
@@ -11,9 +12,13 @@ pub(crate) fn read_demos(files: &[PathBuf], columns: &[String]) -> Result<Vec<Tr
         columns: (!columns.is_empty()).then(|| columns.to_vec()),
         ..CsvOptions::default()
     };
+    // Files are read side by side; the first failing file in argument order
+    // is the one reported, whatever the thread count.
     let demos: Vec<Trajectory> = files
-        .iter()
+        .par_iter()
         .map(|f| Trajectory::from_csv_path(f, &options))
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<_, _>>()?;
     check_same_coordinates(&demos)?;
     Ok(demos)
