@@ -332,11 +332,13 @@ impl Model {
             });
         let mut switches = runner.switch_count();
         columns.push(&runner.current());
-        for j in 1..len {
-            columns.push(&runner.step(resolved.dt)?);
-            if runner.switch_count() != switches {
-                switches = runner.switch_count();
-                if let (Some((columns, last)), Some(active)) = (system.as_mut(), runner.active()) {
+        let mut j = 0;
+        runner.run(resolved.dt, steps, |sample, count, active| {
+            j += 1;
+            columns.push(sample);
+            if count != switches {
+                switches = count;
+                if let (Some((columns, last)), Some(active)) = (system.as_mut(), active) {
                     for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active)
                     {
                         if a != *last {
@@ -346,7 +348,7 @@ impl Model {
                     }
                 }
             }
-        }
+        })?;
         let (phase, position, velocity, acceleration) = columns.into_parts();
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),

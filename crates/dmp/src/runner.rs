@@ -114,13 +114,7 @@ impl Runner {
     pub fn current(&self) -> Sample<'_> {
         match &self.inner {
             Inner::Damped(r) => r.current(),
-            Inner::Switching(s) => Sample {
-                t: s.t(),
-                phase: s.phase(),
-                position: s.position(),
-                velocity: s.velocity(),
-                acceleration: s.acceleration(),
-            },
+            Inner::Switching(s) => switching_sample(s),
         }
     }
 
@@ -136,19 +130,35 @@ impl Runner {
             Inner::Switching(s) => s.step(dt)?,
         }
         let s = self.current();
-        let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
-        // `0 x` is NaN exactly for an infinite or NaN `x` (else +-0), so the
-        // sum is NaN exactly when some value is not finite: one test per step.
-        let zeros = state.clone().fold(0.0, |sum, ((y, v), a)| {
-            sum + ((0.0 * y + 0.0 * v) + 0.0 * a)
-        });
-        if zeros.is_nan() {
-            let finite =
-                |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
-            let dof = state.take_while(|&x| finite(x)).count();
-            return Err(Error::Diverged { t: s.t, dof });
-        }
+        check_finite(&s)?;
         Ok(s)
+    }
+
+    /// Steps `steps` times by `dt` (a batch reproduction), handing each new
+    /// sample to `each` with the switches so far (as
+    /// [`Runner::switch_count`]) and the active systems (`None` for
+    /// [`Scheme::Damped`]). The same steps and checks as [`Runner::step`],
+    /// with the scheme dispatched once for the whole run.
+    pub(crate) fn run<F>(&mut self, dt: f64, steps: usize, mut each: F) -> Result<()>
+    where
+        F: FnMut(&Sample<'_>, usize, Option<&[ActiveSystem]>),
+    {
+        for _ in 0..steps {
+            let switches = match &mut self.inner {
+                Inner::Damped(r) => {
+                    r.step(dt)?;
+                    0
+                }
+                Inner::Switching(s) => {
+                    s.step(dt)?;
+                    switches(s)
+                }
+            };
+            let s = self.current();
+            check_finite(&s)?;
+            each(&s, switches, self.active());
+        }
+        Ok(())
     }
 
     /// Switches so far, recorded or dropped (0 for [`Scheme::Damped`]):
@@ -156,7 +166,7 @@ impl Runner {
     pub(crate) fn switch_count(&self) -> usize {
         match &self.inner {
             Inner::Damped(_) => 0,
-            Inner::Switching(s) => s.events().len() + s.dropped_events(),
+            Inner::Switching(s) => switches(s),
         }
     }
 
@@ -660,6 +670,42 @@ impl DampedRunner {
 
 /// Steps `filter` by `dt` (validated by the caller) unless it is settled
 /// (a step would not change it); returns its value.
+/// Switches so far, recorded or dropped.
+#[inline]
+fn switches(s: &Supervisor) -> usize {
+    s.events().len() + s.dropped_events()
+}
+
+/// The supervisor's current sample.
+#[inline]
+fn switching_sample(s: &Supervisor) -> Sample<'_> {
+    Sample {
+        t: s.t(),
+        phase: s.phase(),
+        position: s.position(),
+        velocity: s.velocity(),
+        acceleration: s.acceleration(),
+    }
+}
+
+/// [`Error::Diverged`] unless every value of `s` is finite.
+#[inline(always)]
+fn check_finite(s: &Sample<'_>) -> Result<()> {
+    let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+    // `0 x` is NaN exactly for an infinite or NaN `x` (else +-0), so the
+    // sum is NaN exactly when some value is not finite: one test per step.
+    let zeros = state.clone().fold(0.0, |sum, ((y, v), a)| {
+        sum + ((0.0 * y + 0.0 * v) + 0.0 * a)
+    });
+    if zeros.is_nan() {
+        let finite =
+            |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
+        let dof = state.take_while(|&x| finite(x)).count();
+        return Err(Error::Diverged { t: s.t, dof });
+    }
+    Ok(())
+}
+
 fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
     if filter.is_settled() {
         Ok(filter.value())
@@ -707,6 +753,51 @@ mod tests {
                     matches!(err, Error::Diverged { dof: d, .. } if d == dof),
                     "{scheme:?} {dof}: {err:?}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn a_run_gives_the_samples_of_single_steps_and_reports_divergence() {
+        let model = painting();
+        let dt = model.dt();
+        let bits = |s: &Sample<'_>| -> Vec<u64> {
+            let values = [s.t, s.phase].into_iter();
+            let state = s.position.iter().chain(s.velocity).chain(s.acceleration);
+            values.chain(state.copied()).map(f64::to_bits).collect()
+        };
+        for scheme in [Scheme::Damped, Scheme::Switching] {
+            let spec = ReproductionSpec {
+                scheme,
+                ..Default::default()
+            };
+            let mut single = model.runner(&spec).unwrap();
+            let mut batch = single.clone();
+            let mut expected = Vec::new();
+            for _ in 0..2_000 {
+                let s = single.step(dt).unwrap();
+                expected.push((bits(&s), single.switch_count()));
+            }
+            let mut found = Vec::new();
+            batch
+                .run(dt, 2_000, |s, switches, active| {
+                    assert_eq!(active.is_some(), scheme == Scheme::Switching);
+                    found.push((bits(s), switches));
+                })
+                .unwrap();
+            assert_eq!(found, expected, "{scheme:?}");
+            // Start-up and hand-overs happened within the run.
+            assert!(scheme == Scheme::Damped || batch.switch_count() >= 3);
+            for dof in 0..model.dofs().len() {
+                let mut runner = batch.clone();
+                runner.perturb(dof, 1e308, 0.0).unwrap();
+                let mut calls = 0;
+                let err = runner.run(dt, 10, |_, _, _| calls += 1).unwrap_err();
+                assert!(
+                    matches!(err, Error::Diverged { dof: d, .. } if d == dof),
+                    "{scheme:?} {dof}: {err:?}"
+                );
+                assert_eq!(calls, 0);
             }
         }
     }
