@@ -92,9 +92,20 @@ pub enum Error {
 /// `Result` with this crate's [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// Whether `value` is positive and finite (`value.is_finite() && value > 0.0`),
+/// by one integer comparison: the positive finite doubles are exactly those
+/// whose bits are in `[1, f64::MAX.to_bits()]` (zero, the negative values,
+/// infinity and NaN fall outside). The real-time steps test their `dt`
+/// with it (the compiler turns the float tests into several bit tests).
+#[inline]
+#[must_use]
+pub fn positive_finite(value: f64) -> bool {
+    value.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
+}
+
 /// `Ok(value)` if `value` is positive and finite, otherwise `Err(make(value))`.
 pub(crate) fn positive(value: f64, make: impl FnOnce(f64) -> Error) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
+    if positive_finite(value) {
         Ok(value)
     } else {
         Err(make(value))
@@ -120,4 +131,35 @@ pub(crate) fn time_step(dt: f64) -> Result<f64> {
 /// Validates a period.
 pub(crate) fn period(period: f64) -> Result<f64> {
     positive(period, |value| Error::InvalidPeriod { value })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positive_finite_is_the_float_test() {
+        let values = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            1.0,
+            -1.0,
+            1e300,
+            2e-308,
+        ];
+        for x in values {
+            assert_eq!(positive_finite(x), x.is_finite() && x > 0.0, "{x:e}");
+        }
+        assert!(positive_finite(f64::MAX) && !positive_finite(f64::INFINITY));
+    }
 }

@@ -60,7 +60,7 @@ mod system;
 
 // The whole public surface, in one place.
 pub use crate::{
-    error::{Error, Result},
+    error::{Error, Result, positive_finite},
     exact::ExactStep,
     filter::{FilterConfig, GoalFilter, ParameterFilter, smoothstep, smoothstep_derivative},
     forcing::{ForcingTable, forcing, forcing_unchecked},

@@ -118,7 +118,7 @@ pub(crate) fn finite(value: f64, name: &'static str, dof: Option<usize>) -> Resu
 
 /// `Ok(value)` if positive and finite, otherwise [`Error::NotPositive`].
 pub(crate) fn positive(value: f64, name: &'static str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
+    if cyclic_dynamics::positive_finite(value) {
         Ok(value)
     } else {
         Err(Error::NotPositive { name, value })
