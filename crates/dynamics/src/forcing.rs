@@ -75,6 +75,8 @@ pub struct ForcingTable {
     n_dofs: usize,
     n_kernels: usize,
     window_len: usize,
+    /// Entries per block of the table, `(N + L - 1) 4`.
+    stride: usize,
     table: Vec<f64>,
     /// Column sums of the last evaluation (DOFs, then the ones).
     sums: Vec<f64>,
@@ -116,6 +118,7 @@ impl ForcingTable {
             n_dofs: weights.len(),
             n_kernels,
             window_len,
+            stride: rows * LANES,
             table,
             sums: vec![0.0; blocks * LANES],
         })
@@ -155,20 +158,19 @@ impl ForcingTable {
                 n_kernels: self.n_kernels,
             });
         }
-        // Block b starts at b (N + L - 1) 4; indexed rather than chunked
-        // (a chunked table would divide its length on every call).
-        let stride = (self.n_kernels + self.window_len - 1) * LANES;
-        for (b, sums) in self.sums.chunks_exact_mut(LANES).enumerate() {
-            let start = b * stride + first * LANES;
-            let run = self
-                .table
-                .get(start..start + self.window_len * LANES)
-                .unwrap_or(&[]);
+        // Block b starts at b (N + L - 1) 4, its window `first` rows in.
+        let len = self.window_len * LANES;
+        let mut start = first * LANES;
+        let groups = psi.chunks_exact(PARTIAL);
+        let psi_rest = groups.remainder();
+        for sums in self.sums.chunks_exact_mut(LANES) {
+            let run = self.table.get(start..start + len).unwrap_or(&[]);
+            start += self.stride;
             // Row j of the window goes to partial sum j mod PARTIAL.
             let mut acc = [[0.0; LANES]; PARTIAL];
             let rows = run.chunks_exact(PARTIAL * LANES);
-            let (rest, psi_rest) = (rows.remainder(), psi.chunks_exact(PARTIAL).remainder());
-            for (rows, p) in rows.zip(psi.chunks_exact(PARTIAL)) {
+            let rest = rows.remainder();
+            for (rows, p) in rows.zip(groups.clone()) {
                 for ((a, row), &p) in acc.iter_mut().zip(rows.chunks_exact(LANES)).zip(p) {
                     accumulate(a, row, p);
                 }
