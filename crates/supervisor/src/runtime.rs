@@ -427,12 +427,19 @@ pub struct Supervisor {
 /// and forcing gain are constant, and [`Supervisor::step`] only advances
 /// the state, evaluates the features and forms the accelerations from these
 /// constants, with the same operations as the general step (same bits),
-/// until the ending's start or the next transition. It does not keep the
-/// drives (`Dof::current`) that only RK4 reuses.
+/// until the ending's start or the next transition. The same holds in the
+/// ending (`ending`: every DOF in [`ActiveSystem::Ending`], filters
+/// settled), where the step adds the ending's fade and each DOF's offset
+/// fade from the switch into it. It does not keep the drives
+/// (`Dof::current`) that only RK4 reuses.
 #[derive(Debug, Clone)]
 struct Steady {
     /// Whether the steady state holds and the constants are current.
     valid: bool,
+    /// Whether it is the ending's ([`Supervisor::ending_step`]).
+    ending: bool,
+    /// The offset fades' length `blend_periods T` (s).
+    blend: f64,
     /// The time (s) from which the ending begins (infinite without a duration).
     ending_at: f64,
     /// The smallest `at_phase` of the DOFs' next transitions (rad, unwrapped).
@@ -458,12 +465,29 @@ struct SteadyDof {
     goal_vel: f64,
     /// The forcing gain `K A`.
     gain: f64,
+    /// The ending's goal `final_position + D`.
+    final_goal: f64,
+}
+
+impl SteadyDof {
+    /// [`Dof::damped_goal`] at the unwrapped canonical phase `phase`.
+    #[inline]
+    fn damped_goal(&self, phase: f64, handover_phase: f64) -> f64 {
+        if self.goal_per_cycle == 0.0 {
+            self.goal
+        } else {
+            let translation = self.goal_per_cycle * (phase - handover_phase) / TAU;
+            (self.base + translation) + self.shift
+        }
+    }
 }
 
 impl Steady {
     fn new(n: usize) -> Self {
         Self {
             valid: false,
+            ending: false,
+            blend: 0.0,
             ending_at: f64::INFINITY,
             next_transition: f64::INFINITY,
             tau: 1.0,
@@ -665,7 +689,11 @@ impl Supervisor {
     pub fn step(&mut self, dt: f64) -> Result<()> {
         let dt = positive(dt, "dt")?;
         if self.steady.valid {
-            return self.steady_step(dt);
+            return if self.steady.ending {
+                self.ending_step(dt)
+            } else {
+                self.steady_step(dt)
+            };
         }
         let rk4 = self.integrator == Integrator::Rk4;
         let half = 0.5 * dt;
@@ -744,6 +772,17 @@ impl Supervisor {
         Ok(())
     }
 
+    /// Advances the phases and time by `dt` as the general step does and
+    /// evaluates the features at the new phase.
+    #[inline(always)]
+    fn advance_with_features(&mut self, dt: f64) -> Result<()> {
+        let omega = self.oscillator.omega();
+        self.oscillator.step(dt)?;
+        self.clock += omega * dt;
+        self.t += dt;
+        self.features(0, self.oscillator.phase())
+    }
+
     /// [`Supervisor::step`] in the steady state ([`Steady`]): the same
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
@@ -751,11 +790,7 @@ impl Supervisor {
         // The features depend only on the phase, so each DOF's semi-implicit
         // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
         // new acceleration (same operations, same bits).
-        let omega = self.oscillator.omega();
-        self.oscillator.step(dt)?;
-        self.clock += omega * dt;
-        self.t += dt;
-        self.features(0, self.oscillator.phase())?;
+        self.advance_with_features(dt)?;
         let phase = self.oscillator.unwrapped_phase();
         let steady = &self.steady;
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
@@ -768,12 +803,7 @@ impl Supervisor {
             *y += *v * dt;
             let (y, v) = (*y, *v);
             // `Dof::damped_goal` and `Dof::drive` with the constants.
-            let goal = if c.goal_per_cycle == 0.0 {
-                c.goal
-            } else {
-                let translation = c.goal_per_cycle * (phase - handover_phase) / TAU;
-                (c.base + translation) + c.shift
-            };
+            let goal = c.damped_goal(phase, handover_phase);
             let f = c.gain * dot;
             // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
             let spring = alpha * (beta * ((goal + 0.0) - y) - tau * (v - c.goal_vel));
@@ -788,27 +818,71 @@ impl Supervisor {
         Ok(())
     }
 
+    /// [`Supervisor::step`] in the ending with settled parameters
+    /// ([`Steady`] with `ending`): the general step's operations on the same
+    /// values, the ending's drive (`Dof::drive`) from the constants, each
+    /// DOF's offset fade (`Dof::offset_at`) as the general step has it; the
+    /// schedule has nothing left to decide.
+    fn ending_step(&mut self, dt: f64) -> Result<()> {
+        self.advance_with_features(dt)?;
+        let (t, phase) = (self.t, self.oscillator.unwrapped_phase());
+        let steady = &self.steady;
+        let (alpha, beta) = (self.system.alpha(), self.system.beta());
+        let (tau, blend) = (steady.tau, steady.blend);
+        let handover_phase = self.ctx.handover_phase;
+        let sigma = Ending::progress(self.ctx.ending, t);
+        let keep = 1.0 - sigma;
+        let state = self.y.iter_mut().zip(&mut self.v);
+        let constants = steady.dofs.iter().zip(&mut self.dofs);
+        let per_dof = constants.zip(&self.dots[0]).zip(state);
+        for (a, (((c, dof), &dot), (y, v))) in self.a.iter_mut().zip(per_dof) {
+            *v += *a * dt;
+            *y += *v * dt;
+            let (y, v) = (*y, *v);
+            // A finished fade stays finished.
+            if dof.offset != 0.0 && t - dof.offset_start >= blend {
+                dof.offset = 0.0;
+            }
+            let offset = if dof.offset == 0.0 {
+                0.0
+            } else {
+                dof.offset * (1.0 - smoothstep((t - dof.offset_start) / blend))
+            };
+            let goal = keep * c.damped_goal(phase, handover_phase) + sigma * c.final_goal;
+            let goal_vel = keep * c.goal_vel;
+            let f = keep * (c.gain * dot);
+            // `DampedSystem::acceleration` at the goal plus the offset.
+            let spring = alpha * (beta * ((goal + offset) - y) - tau * (v - goal_vel));
+            *a = (spring + f) / (tau * tau);
+        }
+        Ok(())
+    }
+
     /// Checks whether the steady state ([`Steady`]) holds and, if so,
     /// computes its constants as the general step would.
     fn update_steady(&mut self) {
         let settled = self.period.is_settled()
             && self.scale.is_settled()
             && self.oscillator.period().to_bits() == self.period.value().to_bits();
-        let damped = self.dofs.iter().all(|d| {
-            d.active == ActiveSystem::Damped
-                && d.offset == 0.0
-                && d.handover_excess == 0.0
-                && d.shift.is_settled()
+        let ending = self.ctx.ending.is_some();
+        // Before the ending every DOF is damped with its fades finished; in
+        // it, every DOF has switched to the ending (the offset fades run on).
+        let dofs = self.dofs.iter().all(|d| {
+            let fades = d.handover_excess == 0.0 && d.shift.is_settled();
+            if ending {
+                d.active == ActiveSystem::Ending && fades
+            } else {
+                d.active == ActiveSystem::Damped && d.offset == 0.0 && fades
+            }
         });
-        let valid = self.integrator == Integrator::SemiImplicitEuler
-            && self.ctx.ending.is_none()
-            && settled
-            && damped;
+        let valid = self.integrator == Integrator::SemiImplicitEuler && settled && dofs;
         self.steady.valid = valid;
         if !valid {
             return;
         }
         let at = self.instant(0.0);
+        self.steady.ending = ending;
+        self.steady.blend = self.ctx.blend_periods * at.period;
         self.steady.tau = at.tau;
         self.steady.ending_at = self.duration.map_or(f64::INFINITY, |duration| {
             let length = self.config.ending_periods * at.period;
@@ -830,6 +904,7 @@ impl Supervisor {
                 shift: dof.shift.value(),
                 goal_vel: dof.goal_velocity(at.period),
                 gain: dof.damped_scale(&at, &self.ctx) * dof.amplitude,
+                final_goal: dof.final_position + dof.shift.value(),
             };
         }
     }
@@ -1271,7 +1346,7 @@ mod tests {
         let start = [DofState::at_rest(0.1), DofState::at_rest(0.1)];
         let mut fast = Supervisor::new(&plan(), 2.0, &start, Some(60.0)).unwrap();
         let mut general = fast.clone();
-        let mut steady_steps = 0;
+        let (mut steady_steps, mut ending_steps, mut fading) = (0, 0, 0);
         let dt = 0.002;
         for i in 0..30_000 {
             match i {
@@ -1293,7 +1368,18 @@ mod tests {
                 }
                 _ => {}
             }
+            let ending = fast.steady.valid && fast.steady.ending;
             steady_steps += usize::from(fast.steady.valid);
+            ending_steps += usize::from(ending);
+            if ending_steps == 20 && fading == 0 {
+                // The switches into the ending matched with offset 0 here:
+                // an offset fade as a switch may leave one.
+                for s in [&mut fast, &mut general] {
+                    s.dofs[1].offset = 0.002;
+                    s.dofs[1].offset_start = s.t;
+                }
+            }
+            fading += usize::from(ending && fast.dofs.iter().any(|d| d.offset != 0.0));
             general.steady.valid = false;
             fast.step(dt).unwrap();
             general.step(dt).unwrap();
@@ -1309,7 +1395,13 @@ mod tests {
         // Most steps were steady; the schedule still ran: hand-overs, the
         // transition in and out, and the ending.
         assert!(steady_steps > 12_000, "{steady_steps}"); // measured 14,574
-        assert!(!fast.steady.valid);
+        // The ending ran from the constants, its offset fades included.
+        assert!(fast.steady.valid && fast.steady.ending);
+        assert!(ending_steps > 500, "{ending_steps}");
+        assert!(
+            fading > 50 && fading < ending_steps,
+            "{fading} {ending_steps}"
+        );
         let to = |a: ActiveSystem| fast.events().iter().filter(|e| e.to == a).count();
         assert_eq!(to(ActiveSystem::Transition(0)), 1);
         assert_eq!(to(ActiveSystem::Ending), 2);
