@@ -321,34 +321,12 @@ impl Model {
         let len = steps + 1;
         #[allow(clippy::cast_precision_loss)] // steps < 2^22
         let t = (0..len).map(|j| j as f64 * resolved.dt).collect();
-        let mut columns = Columns::with_capacity(n, len);
-        // The driving systems change a few times per run, always with a
-        // recorded (or dropped) switch: each column is filled run by run
-        // when its system changes.
-        let mut system: Option<(Vec<Vec<ActiveSystem>>, Vec<ActiveSystem>)> =
-            runner.active().map(|active| {
-                let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
-                (columns, active.to_vec())
-            });
-        let mut switches = runner.switch_count();
-        columns.push(&runner.current());
-        let mut j = 0;
-        runner.run(resolved.dt, steps, |sample, count, active| {
-            j += 1;
-            columns.push(sample);
-            if count != switches {
-                switches = count;
-                if let (Some((columns, last)), Some(active)) = (system.as_mut(), active) {
-                    for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active)
-                    {
-                        if a != *last {
-                            column.resize(j, *last);
-                            *last = a;
-                        }
-                    }
-                }
-            }
-        })?;
+        let mut recorder = Recorder::new(n, len, runner.active(), runner.switch_count());
+        recorder.record(&runner.current(), runner.switch_count(), runner.active());
+        runner.run(resolved.dt, steps, &mut recorder)?;
+        let Recorder {
+            columns, system, ..
+        } = recorder;
         let (phase, position, velocity, acceleration) = columns.into_parts();
         let mut out = Reproduction {
             names: self.names().map(str::to_owned).collect(),
@@ -372,32 +350,105 @@ impl Model {
     }
 }
 
-/// The output columns of a batch reproduction, allocated once with their
-/// full capacity and filled sample by sample (no zeroing pass); per DOF its
-/// position, velocity and acceleration columns side by side.
+/// A batch reproduction's output while it runs: the sample columns and,
+/// for the switching scheme, each DOF's driving system. [`Runner::run`]
+/// hands it every sample.
+pub(crate) struct Recorder {
+    columns: Columns,
+    /// Index of the next sample.
+    next: usize,
+    /// The driving systems change a few times per run, always with a
+    /// recorded (or dropped) switch: each column is filled run by run when
+    /// its system changes (the columns and each one's current system).
+    system: Option<(Vec<Vec<ActiveSystem>>, Vec<ActiveSystem>)>,
+    /// The switch count at the last sample.
+    switches: usize,
+}
+
+impl Recorder {
+    /// A recorder for `len` samples of `n` DOFs; `active` and `switches` as
+    /// the runner has them now.
+    fn new(n: usize, len: usize, active: Option<&[ActiveSystem]>, switches: usize) -> Self {
+        Self {
+            columns: Columns::new(n, len),
+            next: 0,
+            system: active.map(|active| {
+                let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
+                (columns, active.to_vec())
+            }),
+            switches,
+        }
+    }
+
+    /// Writes the next sample; `switches` and `active` as
+    /// [`Runner::switch_count`] and [`Runner::active`] have them after it.
+    #[inline(always)]
+    pub(crate) fn record(
+        &mut self,
+        s: &Sample<'_>,
+        switches: usize,
+        active: Option<&[ActiveSystem]>,
+    ) {
+        self.columns.write(self.next, s);
+        self.next += 1;
+        if switches != self.switches {
+            self.switched(switches, active);
+        }
+    }
+
+    /// A switch before the last sample: the columns of the DOFs whose
+    /// system changed are filled with the old one up to that sample.
+    #[cold]
+    #[inline(never)]
+    fn switched(&mut self, switches: usize, active: Option<&[ActiveSystem]>) {
+        self.switches = switches;
+        let j = self.next - 1;
+        if let (Some((columns, last)), Some(active)) = (self.system.as_mut(), active) {
+            for ((column, last), &a) in columns.iter_mut().zip(last.iter_mut()).zip(active) {
+                if a != *last {
+                    column.resize(j, *last);
+                    *last = a;
+                }
+            }
+        }
+    }
+}
+
+/// The output columns of a batch reproduction, allocated once at their full
+/// length and written sample by sample by index; per DOF its position,
+/// velocity and acceleration columns side by side.
 struct Columns {
     phase: Vec<f64>,
     dofs: Vec<[Vec<f64>; 3]>,
 }
 
 impl Columns {
-    fn with_capacity(n: usize, len: usize) -> Self {
-        let column = || Vec::with_capacity(len);
+    fn new(n: usize, len: usize) -> Self {
+        // NaN until written: a fill loop (a zero fill is a `memset`, whose
+        // string store costs an instruction per byte), and a sample left
+        // out would show.
+        let column = || vec![f64::NAN; len];
         Self {
             phase: column(),
             dofs: (0..n).map(|_| [column(), column(), column()]).collect(),
         }
     }
 
-    /// Appends a sample.
+    /// Writes sample `j` (`j` is below the length: the recorder writes
+    /// exactly that many samples).
     #[inline(always)]
-    fn push(&mut self, s: &Sample<'_>) {
-        push_within_capacity(&mut self.phase, s.phase);
+    fn write(&mut self, j: usize, s: &Sample<'_>) {
+        let put = |column: &mut Vec<f64>, x: f64| {
+            if let Some(slot) = column.get_mut(j) {
+                *slot = x;
+            }
+        };
+        put(&mut self.phase, s.phase);
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
         for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
-            push_within_capacity(py, y);
-            push_within_capacity(pv, v);
-            push_within_capacity(pa, a);
+            put(py, y);
+            put(pv, v);
+            put(pa, a);
         }
     }
 
@@ -419,24 +470,6 @@ impl Columns {
     }
 }
 
-/// `column.push(x)` with the capacity test first: the columns never grow
-/// (their capacity is the sample count), so the common path has no call to
-/// the allocator that would make the compiler spill the values around it.
-#[inline]
-fn push_within_capacity(column: &mut Vec<f64>, x: f64) {
-    if column.len() < column.capacity() {
-        column.push(x);
-    } else {
-        grow_and_push(column, x);
-    }
-}
-
-#[cold]
-#[inline(never)]
-fn grow_and_push(column: &mut Vec<f64>, x: f64) {
-    column.push(x);
-}
-
 /// The CSV label of a driving system: the undamped start-up and transition
 /// systems are `undamped`; the damped system and its ending are `damped`.
 pub fn system_label(a: ActiveSystem) -> &'static str {
@@ -449,7 +482,71 @@ pub fn system_label(a: ActiveSystem) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::runner::tests::painting;
     use cyclic_dynamics::{DampedSystem, DofState, TransformationSystem};
+
+    #[test]
+    fn a_batch_reproduction_has_the_bits_of_single_steps_and_reports_divergence() {
+        let model = painting();
+        let dt = model.dt();
+        for scheme in [Scheme::Damped, Scheme::Switching] {
+            let spec = ReproductionSpec {
+                scheme,
+                duration: Some(3_000.0 * dt),
+                ..Default::default()
+            };
+            let batch = model.reproduce(&spec).unwrap();
+            let resolved = ResolvedSpec {
+                end_at: Some(3_000.0 * dt),
+                ..spec.resolve(&model).unwrap()
+            };
+            let mut runner = Runner::new(&model, &resolved).unwrap();
+            let mut systems = Vec::new();
+            for j in 0..=3_000 {
+                let s = if j == 0 {
+                    runner.current()
+                } else {
+                    runner.step(dt).unwrap()
+                };
+                let bits = |column: &[Vec<f64>], x: &[f64]| {
+                    column
+                        .iter()
+                        .zip(x)
+                        .all(|(c, x)| c[j].to_bits() == x.to_bits())
+                };
+                assert_eq!(batch.phase[j].to_bits(), s.phase.to_bits(), "{j}");
+                assert!(bits(&batch.position, s.position), "{scheme:?} {j}");
+                assert!(bits(&batch.velocity, s.velocity), "{scheme:?} {j}");
+                assert!(bits(&batch.acceleration, s.acceleration), "{scheme:?} {j}");
+                systems.push(runner.active().map(<[ActiveSystem]>::to_vec));
+            }
+            // The driving systems, sample by sample, through the hand-overs
+            // and into the ending.
+            if let Some(columns) = &batch.system {
+                for (j, active) in systems.iter().enumerate() {
+                    let found: Vec<_> = columns.iter().map(|c| c[j]).collect();
+                    assert_eq!(Some(found), active.clone(), "{j}");
+                }
+                assert!(batch.events.len() >= 6, "{:?}", batch.events);
+            } else {
+                assert_eq!(scheme, Scheme::Damped);
+            }
+            assert_eq!(batch.events, runner.events());
+            // A state that overflows within a run is diverged, naming its DOF.
+            for dof in 0..model.dofs().len() {
+                let mut diverging = runner.clone();
+                diverging.perturb(dof, 1e308, 0.0).unwrap();
+                let n = model.dofs().len();
+                let mut out = Recorder::new(n, 10, diverging.active(), diverging.switch_count());
+                let err = diverging.run(dt, 10, &mut out).unwrap_err();
+                assert!(
+                    matches!(err, Error::Diverged { dof: d, .. } if d == dof),
+                    "{scheme:?} {dof}: {err:?}"
+                );
+                assert_eq!(out.next, 0);
+            }
+        }
+    }
 
     /// Largest |y| after `steps` steps of the unforced damped system from y = 1.
     fn excursion(integrator: Integrator, alpha: f64, beta: f64, period: f64, dt: f64) -> f64 {

@@ -26,7 +26,7 @@ use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
-use crate::reproduce::ResolvedSpec;
+use crate::reproduce::{Recorder, ResolvedSpec};
 
 /// One sample of the runner's output, borrowed from the runner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,28 +135,27 @@ impl Runner {
     }
 
     /// Steps `steps` times by `dt` (a batch reproduction), handing each new
-    /// sample to `each` with the switches so far (as
-    /// [`Runner::switch_count`]) and the active systems (`None` for
-    /// [`Scheme::Damped`]). The same steps and checks as [`Runner::step`],
+    /// sample to `out` with the switches so far (as
+    /// [`Runner::switch_count`]) and the active systems (as
+    /// [`Runner::active`]). The same steps and checks as [`Runner::step`],
     /// with the scheme dispatched once for the whole run.
-    pub(crate) fn run<F>(&mut self, dt: f64, steps: usize, mut each: F) -> Result<()>
-    where
-        F: FnMut(&Sample<'_>, usize, Option<&[ActiveSystem]>),
-    {
-        for _ in 0..steps {
-            let switches = match &mut self.inner {
-                Inner::Damped(r) => {
-                    r.step(dt)?;
-                    0
+    pub(crate) fn run(&mut self, dt: f64, steps: usize, out: &mut Recorder) -> Result<()> {
+        match &mut self.inner {
+            Inner::Damped(r) => {
+                for _ in 0..steps {
+                    let s = r.step(dt)?;
+                    check_finite(&s)?;
+                    out.record(&s, 0, None);
                 }
-                Inner::Switching(s) => {
+            }
+            Inner::Switching(s) => {
+                for _ in 0..steps {
                     s.step(dt)?;
-                    switches(s)
+                    let sample = switching_sample(s);
+                    check_finite(&sample)?;
+                    out.record(&sample, switches(s), Some(s.active()));
                 }
-            };
-            let s = self.current();
-            check_finite(&s)?;
-            each(&s, switches, self.active());
+            }
         }
         Ok(())
     }
@@ -715,13 +714,14 @@ fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use cyclic_signal::{CsvOptions, Trajectory};
 
     use super::*;
     use crate::{Learner, LearnerConfig, ReproductionSpec};
 
-    fn painting() -> Model {
+    /// The model of the painting demonstrations (default configuration).
+    pub(crate) fn painting() -> Model {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
         let demos: Vec<Trajectory> = (1..=7)
             .map(|k| {
@@ -753,51 +753,6 @@ mod tests {
                     matches!(err, Error::Diverged { dof: d, .. } if d == dof),
                     "{scheme:?} {dof}: {err:?}"
                 );
-            }
-        }
-    }
-
-    #[test]
-    fn a_run_gives_the_samples_of_single_steps_and_reports_divergence() {
-        let model = painting();
-        let dt = model.dt();
-        let bits = |s: &Sample<'_>| -> Vec<u64> {
-            let values = [s.t, s.phase].into_iter();
-            let state = s.position.iter().chain(s.velocity).chain(s.acceleration);
-            values.chain(state.copied()).map(f64::to_bits).collect()
-        };
-        for scheme in [Scheme::Damped, Scheme::Switching] {
-            let spec = ReproductionSpec {
-                scheme,
-                ..Default::default()
-            };
-            let mut single = model.runner(&spec).unwrap();
-            let mut batch = single.clone();
-            let mut expected = Vec::new();
-            for _ in 0..2_000 {
-                let s = single.step(dt).unwrap();
-                expected.push((bits(&s), single.switch_count()));
-            }
-            let mut found = Vec::new();
-            batch
-                .run(dt, 2_000, |s, switches, active| {
-                    assert_eq!(active.is_some(), scheme == Scheme::Switching);
-                    found.push((bits(s), switches));
-                })
-                .unwrap();
-            assert_eq!(found, expected, "{scheme:?}");
-            // Start-up and hand-overs happened within the run.
-            assert!(scheme == Scheme::Damped || batch.switch_count() >= 3);
-            for dof in 0..model.dofs().len() {
-                let mut runner = batch.clone();
-                runner.perturb(dof, 1e308, 0.0).unwrap();
-                let mut calls = 0;
-                let err = runner.run(dt, 10, |_, _, _| calls += 1).unwrap_err();
-                assert!(
-                    matches!(err, Error::Diverged { dof: d, .. } if d == dof),
-                    "{scheme:?} {dof}: {err:?}"
-                );
-                assert_eq!(calls, 0);
             }
         }
     }
