@@ -691,16 +691,17 @@ fn switching_sample(s: &Supervisor) -> Sample<'_> {
 #[inline(always)]
 fn check_finite(s: &Sample<'_>) -> Result<()> {
     let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
-    // `0 x` is NaN exactly for an infinite or NaN `x` (else +-0), so the
-    // sum is NaN exactly when some value is not finite: one test per step.
-    let zeros = state.clone().fold(0.0, |sum, ((y, v), a)| {
-        sum + ((0.0 * y + 0.0 * v) + 0.0 * a)
-    });
-    if zeros.is_nan() {
+    // A sum with a value that is not finite is not finite (an infinity
+    // stays one or meets its opposite: NaN): one test per step. A sum of
+    // finite values can overflow; the values themselves decide then.
+    let sum = state.clone().fold(0.0, |sum, ((y, v), a)| sum + y + v + a);
+    if !sum.is_finite() {
         let finite =
             |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
         let dof = state.take_while(|&x| finite(x)).count();
-        return Err(Error::Diverged { t: s.t, dof });
+        if dof < s.position.len() {
+            return Err(Error::Diverged { t: s.t, dof });
+        }
     }
     Ok(())
 }
@@ -733,6 +734,32 @@ pub(crate) mod tests {
             .unwrap()
             .fit(&demos)
             .unwrap()
+    }
+
+    #[test]
+    fn finite_values_whose_sum_overflows_are_not_diverged() {
+        let sample = |position: &'static [f64], velocity: &'static [f64]| Sample {
+            t: 1.5,
+            phase: 0.0,
+            position,
+            velocity,
+            acceleration: &[1.0, 2.0, 3.0],
+        };
+        assert!(check_finite(&sample(&[1e308, 0.0, 1e308], &[1e308, 1.0, 0.0])).is_ok());
+        assert!(check_finite(&sample(&[f64::MAX, -f64::MAX, 0.0], &[0.0; 3])).is_ok());
+        let cases: [(&[f64], &[f64], usize); 4] = [
+            (&[1e308, 0.0, 1e308], &[1e308, f64::NAN, 0.0], 1),
+            (&[0.0, 0.0, f64::INFINITY], &[0.0; 3], 2),
+            (&[f64::INFINITY, f64::NEG_INFINITY, 0.0], &[0.0; 3], 0),
+            (&[0.0; 3], &[0.0, f64::NEG_INFINITY, f64::NAN], 1),
+        ];
+        for (position, velocity, dof) in cases {
+            let err = check_finite(&sample(position, velocity)).unwrap_err();
+            assert!(
+                matches!(err, Error::Diverged { t, dof: d } if d == dof && t.to_bits() == 1.5_f64.to_bits()),
+                "{err:?}"
+            );
+        }
     }
 
     #[test]
