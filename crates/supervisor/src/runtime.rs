@@ -430,14 +430,17 @@ pub struct Supervisor {
 /// until the ending's start or the next transition. The same holds in the
 /// ending (`ending`: every DOF in [`ActiveSystem::Ending`], filters
 /// settled), where the step adds the ending's fade and each DOF's offset
-/// fade from the switch into it. It does not keep the drives
-/// (`Dof::current`) that only RK4 reuses.
+/// fade from the switch into it, and in the start-up (every DOF in
+/// [`ActiveSystem::Startup`], filters settled, no ending), where each DOF's
+/// start-up forcing is evaluated as the general step does and the schedule
+/// is checked every step. It does not keep the drives (`Dof::current`) that
+/// only RK4 reuses.
 #[derive(Debug, Clone)]
 struct Steady {
     /// Whether the steady state holds and the constants are current.
     valid: bool,
-    /// Whether it is the ending's ([`Supervisor::ending_step`]).
-    ending: bool,
+    /// Which one.
+    mode: Mode,
     /// The offset fades' length `blend_periods T` (s).
     blend: f64,
     /// The time (s) from which the ending begins (infinite without a duration).
@@ -448,6 +451,17 @@ struct Steady {
     tau: f64,
     /// Per DOF.
     dofs: Vec<SteadyDof>,
+}
+
+/// The systems of a [`Steady`] state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// Every DOF damped ([`Supervisor::steady_step`]).
+    Damped,
+    /// Every DOF in the ending ([`Supervisor::ending_step`]).
+    Ending,
+    /// Every DOF in start-up ([`Supervisor::startup_step`]).
+    Startup,
 }
 
 /// The constants of one DOF in the steady state.
@@ -467,6 +481,8 @@ struct SteadyDof {
     gain: f64,
     /// The ending's goal `final_position + D`.
     final_goal: f64,
+    /// The start-up system's goal plus `D`.
+    startup_goal: f64,
 }
 
 impl SteadyDof {
@@ -486,7 +502,7 @@ impl Steady {
     fn new(n: usize) -> Self {
         Self {
             valid: false,
-            ending: false,
+            mode: Mode::Damped,
             blend: 0.0,
             ending_at: f64::INFINITY,
             next_transition: f64::INFINITY,
@@ -652,6 +668,7 @@ impl Supervisor {
             steady: Steady::new(n),
         };
         supervisor.refresh()?;
+        supervisor.update_steady();
         Ok(supervisor)
     }
 
@@ -689,10 +706,10 @@ impl Supervisor {
     pub fn step(&mut self, dt: f64) -> Result<()> {
         let dt = positive(dt, "dt")?;
         if self.steady.valid {
-            return if self.steady.ending {
-                self.ending_step(dt)
-            } else {
-                self.steady_step(dt)
+            return match self.steady.mode {
+                Mode::Damped => self.steady_step(dt),
+                Mode::Ending => self.ending_step(dt),
+                Mode::Startup => self.startup_step(dt),
             };
         }
         let rk4 = self.integrator == Integrator::Rk4;
@@ -772,14 +789,20 @@ impl Supervisor {
         Ok(())
     }
 
-    /// Advances the phases and time by `dt` as the general step does and
-    /// evaluates the features at the new phase.
+    /// Advances the phases and time by `dt` as the general step does.
     #[inline(always)]
-    fn advance_with_features(&mut self, dt: f64) -> Result<()> {
+    fn advance(&mut self, dt: f64) -> Result<()> {
         let omega = self.oscillator.omega();
         self.oscillator.step(dt)?;
         self.clock += omega * dt;
         self.t += dt;
+        Ok(())
+    }
+
+    /// [`Supervisor::advance`], then the features at the new phase.
+    #[inline(always)]
+    fn advance_with_features(&mut self, dt: f64) -> Result<()> {
+        self.advance(dt)?;
         self.features(0, self.oscillator.phase())
     }
 
@@ -858,21 +881,54 @@ impl Supervisor {
         Ok(())
     }
 
+    /// [`Supervisor::step`] in the start-up with settled parameters
+    /// ([`Steady`] in [`Mode::Startup`]): the general step's operations on
+    /// the same values, each DOF's start-up drive (`Dof::drive`) with its
+    /// constant goal (no offset before a switch; the damped features are not
+    /// needed, as in `Supervisor::refresh`), then the schedule's checks.
+    fn startup_step(&mut self, dt: f64) -> Result<()> {
+        self.advance(dt)?;
+        self.current_features = false;
+        let (clock, scale, tau) = (self.clock, self.scale.value(), self.steady.tau);
+        let state = self.y.iter_mut().zip(&mut self.v);
+        let constants = self.steady.dofs.iter().zip(&self.dofs);
+        for (a, ((c, dof), (y, v))) in self.a.iter_mut().zip(constants.zip(state)) {
+            *v += *a * dt;
+            *y += *v * dt;
+            let f = dof.startup.forcing(clock, scale, &mut self.gauss)?;
+            // `UndampedSystem::acceleration` at the goal plus the offset 0.
+            *a = (((c.startup_goal + 0.0) - *y) + f) / (tau * tau);
+        }
+        let switches = self.events.events().len() + self.events.dropped();
+        self.supervise(dt)?;
+        if self.ctx.ending.is_some()
+            || self.events.events().len() + self.events.dropped() != switches
+        {
+            self.update_steady();
+        }
+        Ok(())
+    }
+
     /// Checks whether the steady state ([`Steady`]) holds and, if so,
     /// computes its constants as the general step would.
     fn update_steady(&mut self) {
         let settled = self.period.is_settled()
             && self.scale.is_settled()
             && self.oscillator.period().to_bits() == self.period.value().to_bits();
-        let ending = self.ctx.ending.is_some();
-        // Before the ending every DOF is damped with its fades finished; in
-        // it, every DOF has switched to the ending (the offset fades run on).
+        // Before the ending every DOF is damped with its fades finished (or
+        // in start-up, before any switch); in the ending, every DOF has
+        // switched to it (the offset fades run on).
+        let mode = match (self.ctx.ending, self.dofs.first().map(|d| d.active)) {
+            (Some(_), _) => Mode::Ending,
+            (None, Some(ActiveSystem::Startup)) => Mode::Startup,
+            _ => Mode::Damped,
+        };
         let dofs = self.dofs.iter().all(|d| {
             let fades = d.handover_excess == 0.0 && d.shift.is_settled();
-            if ending {
-                d.active == ActiveSystem::Ending && fades
-            } else {
-                d.active == ActiveSystem::Damped && d.offset == 0.0 && fades
+            match mode {
+                Mode::Ending => d.active == ActiveSystem::Ending && fades,
+                Mode::Startup => d.active == ActiveSystem::Startup && d.offset == 0.0 && fades,
+                Mode::Damped => d.active == ActiveSystem::Damped && d.offset == 0.0 && fades,
             }
         });
         let valid = self.integrator == Integrator::SemiImplicitEuler && settled && dofs;
@@ -881,7 +937,7 @@ impl Supervisor {
             return;
         }
         let at = self.instant(0.0);
-        self.steady.ending = ending;
+        self.steady.mode = mode;
         self.steady.blend = self.ctx.blend_periods * at.period;
         self.steady.tau = at.tau;
         self.steady.ending_at = self.duration.map_or(f64::INFINITY, |duration| {
@@ -905,6 +961,7 @@ impl Supervisor {
                 goal_vel: dof.goal_velocity(at.period),
                 gain: dof.damped_scale(&at, &self.ctx) * dof.amplitude,
                 final_goal: dof.final_position + dof.shift.value(),
+                startup_goal: dof.startup.goal + dof.shift.value(),
             };
         }
     }
@@ -1347,9 +1404,16 @@ mod tests {
         let mut fast = Supervisor::new(&plan(), 2.0, &start, Some(60.0)).unwrap();
         let mut general = fast.clone();
         let (mut steady_steps, mut ending_steps, mut fading) = (0, 0, 0);
+        let mut startup_steps = 0;
         let dt = 0.002;
         for i in 0..30_000 {
             match i {
+                // In start-up: its goal moves (the general step until the
+                // filter settles).
+                300 => {
+                    fast.set_goal_shift(1, 0.005).unwrap();
+                    general.set_goal_shift(1, 0.005).unwrap();
+                }
                 2_000 => {
                     fast.set_period(1.8).unwrap();
                     general.set_period(1.8).unwrap();
@@ -1368,9 +1432,10 @@ mod tests {
                 }
                 _ => {}
             }
-            let ending = fast.steady.valid && fast.steady.ending;
+            let ending = fast.steady.valid && fast.steady.mode == Mode::Ending;
             steady_steps += usize::from(fast.steady.valid);
             ending_steps += usize::from(ending);
+            startup_steps += usize::from(fast.steady.valid && fast.steady.mode == Mode::Startup);
             if ending_steps == 20 && fading == 0 {
                 // The switches into the ending matched with offset 0 here:
                 // an offset fade as a switch may leave one.
@@ -1395,8 +1460,10 @@ mod tests {
         // Most steps were steady; the schedule still ran: hand-overs, the
         // transition in and out, and the ending.
         assert!(steady_steps > 12_000, "{steady_steps}"); // measured 14,574
+        // The start-up ran from the constants until the goal shift.
+        assert_eq!(startup_steps, 300);
         // The ending ran from the constants, its offset fades included.
-        assert!(fast.steady.valid && fast.steady.ending);
+        assert!(fast.steady.valid && fast.steady.mode == Mode::Ending);
         assert!(ending_steps > 500, "{ending_steps}");
         assert!(
             fading > 50 && fading < ending_steps,
