@@ -322,6 +322,7 @@ impl Model {
         #[allow(clippy::cast_precision_loss)] // steps < 2^22
         let t = (0..len).map(|j| j as f64 * resolved.dt).collect();
         let mut recorder = Recorder::new(n, len, runner.active(), runner.switch_count());
+        // The start is finite (validated).
         recorder.record(&runner.current(), runner.switch_count(), runner.active());
         runner.run(resolved.dt, steps, &mut recorder)?;
         let Recorder {
@@ -382,18 +383,22 @@ impl Recorder {
 
     /// Writes the next sample; `switches` and `active` as
     /// [`Runner::switch_count`] and [`Runner::active`] have them after it.
+    /// Returns the sum of the sample's positions, velocities and
+    /// accelerations (not finite if one of them is not: the runner's
+    /// finiteness test).
     #[inline(always)]
     pub(crate) fn record(
         &mut self,
         s: &Sample<'_>,
         switches: usize,
         active: Option<&[ActiveSystem]>,
-    ) {
-        self.columns.write(self.next, s);
+    ) -> f64 {
+        let sum = self.columns.write(self.next, s);
         self.next += 1;
         if switches != self.switches {
             self.switched(switches, active);
         }
+        sum
     }
 
     /// A switch before the last sample: the columns of the DOFs whose
@@ -435,9 +440,9 @@ impl Columns {
     }
 
     /// Writes sample `j` (`j` is below the length: the recorder writes
-    /// exactly that many samples).
+    /// exactly that many samples); returns the sum of its state values.
     #[inline(always)]
-    fn write(&mut self, j: usize, s: &Sample<'_>) {
+    fn write(&mut self, j: usize, s: &Sample<'_>) -> f64 {
         let put = |column: &mut Vec<f64>, x: f64| {
             if let Some(slot) = column.get_mut(j) {
                 *slot = x;
@@ -445,11 +450,14 @@ impl Columns {
         };
         put(&mut self.phase, s.phase);
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+        let mut sum = 0.0;
         for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
             put(py, y);
             put(pv, v);
             put(pa, a);
+            sum = sum + y + v + a;
         }
+        sum
     }
 
     /// Phase, position, velocity and acceleration columns.
@@ -543,7 +551,8 @@ mod tests {
                     matches!(err, Error::Diverged { dof: d, .. } if d == dof),
                     "{scheme:?} {dof}: {err:?}"
                 );
-                assert_eq!(out.next, 0);
+                // The diverged sample is the first one recorded.
+                assert_eq!(out.next, 1);
             }
         }
     }

@@ -137,23 +137,28 @@ impl Runner {
     /// Steps `steps` times by `dt` (a batch reproduction), handing each new
     /// sample to `out` with the switches so far (as
     /// [`Runner::switch_count`]) and the active systems (as
-    /// [`Runner::active`]). The same steps and checks as [`Runner::step`],
-    /// with the scheme dispatched once for the whole run.
+    /// [`Runner::active`]). The same steps and checks as [`Runner::step`]
+    /// (a sample found diverged is recorded before the error), with the
+    /// scheme dispatched once for the whole run.
     pub(crate) fn run(&mut self, dt: f64, steps: usize, out: &mut Recorder) -> Result<()> {
         match &mut self.inner {
             Inner::Damped(r) => {
                 for _ in 0..steps {
                     let s = r.step(dt)?;
-                    check_finite(&s)?;
-                    out.record(&s, 0, None);
+                    if !out.record(&s, 0, None).is_finite() {
+                        diverged(&s)?;
+                    }
                 }
             }
             Inner::Switching(s) => {
                 for _ in 0..steps {
                     s.step(dt)?;
                     let sample = switching_sample(s);
-                    check_finite(&sample)?;
-                    out.record(&sample, switches(s), Some(s.active()));
+                    // The recorder sums the values it writes (`check_finite`).
+                    let sum = out.record(&sample, switches(s), Some(s.active()));
+                    if !sum.is_finite() {
+                        diverged(&sample)?;
+                    }
                 }
             }
         }
@@ -691,17 +696,24 @@ fn switching_sample(s: &Supervisor) -> Sample<'_> {
 #[inline(always)]
 fn check_finite(s: &Sample<'_>) -> Result<()> {
     let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
-    // A sum with a value that is not finite is not finite (an infinity
-    // stays one or meets its opposite: NaN): one test per step. A sum of
-    // finite values can overflow; the values themselves decide then.
-    let sum = state.clone().fold(0.0, |sum, ((y, v), a)| sum + y + v + a);
-    if !sum.is_finite() {
-        let finite =
-            |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
-        let dof = state.take_while(|&x| finite(x)).count();
-        if dof < s.position.len() {
-            return Err(Error::Diverged { t: s.t, dof });
-        }
+    let sum = state.fold(0.0, |sum, ((y, v), a)| sum + y + v + a);
+    if sum.is_finite() { Ok(()) } else { diverged(s) }
+}
+
+/// For a sample whose sum of position, velocity and acceleration values
+/// (in any order) is not finite: [`Error::Diverged`] naming the first DOF
+/// with a value that is not finite. A sum with such a value is not finite
+/// (an infinity stays one or meets its opposite: NaN), so one test of the
+/// sum per step finds every divergence; a sum of finite values can
+/// overflow, and then the values themselves decide (`Ok`).
+#[inline(always)]
+fn diverged(s: &Sample<'_>) -> Result<()> {
+    let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+    let finite =
+        |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
+    let dof = state.take_while(|&x| finite(x)).count();
+    if dof < s.position.len() {
+        return Err(Error::Diverged { t: s.t, dof });
     }
     Ok(())
 }
