@@ -26,7 +26,7 @@ use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
-use crate::reproduce::ResolvedSpec;
+use crate::reproduce::{Recorder, ResolvedSpec};
 
 /// One sample of the runner's output, borrowed from the runner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,13 +114,7 @@ impl Runner {
     pub fn current(&self) -> Sample<'_> {
         match &self.inner {
             Inner::Damped(r) => r.current(),
-            Inner::Switching(s) => Sample {
-                t: s.t(),
-                phase: s.phase(),
-                position: s.position(),
-                velocity: s.velocity(),
-                acceleration: s.acceleration(),
-            },
+            Inner::Switching(s) => switching_sample(s),
         }
     }
 
@@ -136,19 +130,39 @@ impl Runner {
             Inner::Switching(s) => s.step(dt)?,
         }
         let s = self.current();
-        let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
-        // `0 x` is NaN exactly for an infinite or NaN `x` (else +-0), so the
-        // sum is NaN exactly when some value is not finite: one test per step.
-        let zeros = state.clone().fold(0.0, |sum, ((y, v), a)| {
-            sum + ((0.0 * y + 0.0 * v) + 0.0 * a)
-        });
-        if zeros.is_nan() {
-            let finite =
-                |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
-            let dof = state.take_while(|&x| finite(x)).count();
-            return Err(Error::Diverged { t: s.t, dof });
-        }
+        check_finite(&s)?;
         Ok(s)
+    }
+
+    /// Steps `steps` times by `dt` (a batch reproduction), handing each new
+    /// sample to `out` with the switches so far (as
+    /// [`Runner::switch_count`]) and the active systems (as
+    /// [`Runner::active`]). The same steps and checks as [`Runner::step`]
+    /// (a sample found diverged is recorded before the error), with the
+    /// scheme dispatched once for the whole run.
+    pub(crate) fn run(&mut self, dt: f64, steps: usize, out: &mut Recorder) -> Result<()> {
+        match &mut self.inner {
+            Inner::Damped(r) => {
+                for _ in 0..steps {
+                    let s = r.step(dt)?;
+                    if !out.record(&s, 0, None).is_finite() {
+                        diverged(&s)?;
+                    }
+                }
+            }
+            Inner::Switching(s) => {
+                for _ in 0..steps {
+                    s.step(dt)?;
+                    let sample = switching_sample(s);
+                    // The recorder sums the values it writes (`check_finite`).
+                    let sum = out.record(&sample, switches(s), Some(s.active()));
+                    if !sum.is_finite() {
+                        diverged(&sample)?;
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Switches so far, recorded or dropped (0 for [`Scheme::Damped`]):
@@ -156,7 +170,7 @@ impl Runner {
     pub(crate) fn switch_count(&self) -> usize {
         match &self.inner {
             Inner::Damped(_) => 0,
-            Inner::Switching(s) => s.events().len() + s.dropped_events(),
+            Inner::Switching(s) => switches(s),
         }
     }
 
@@ -660,6 +674,50 @@ impl DampedRunner {
 
 /// Steps `filter` by `dt` (validated by the caller) unless it is settled
 /// (a step would not change it); returns its value.
+/// Switches so far, recorded or dropped.
+#[inline]
+fn switches(s: &Supervisor) -> usize {
+    s.events().len() + s.dropped_events()
+}
+
+/// The supervisor's current sample.
+#[inline]
+fn switching_sample(s: &Supervisor) -> Sample<'_> {
+    Sample {
+        t: s.t(),
+        phase: s.phase(),
+        position: s.position(),
+        velocity: s.velocity(),
+        acceleration: s.acceleration(),
+    }
+}
+
+/// [`Error::Diverged`] unless every value of `s` is finite.
+#[inline(always)]
+fn check_finite(s: &Sample<'_>) -> Result<()> {
+    let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+    let sum = state.fold(0.0, |sum, ((y, v), a)| sum + y + v + a);
+    if sum.is_finite() { Ok(()) } else { diverged(s) }
+}
+
+/// For a sample whose sum of position, velocity and acceleration values
+/// (in any order) is not finite: [`Error::Diverged`] naming the first DOF
+/// with a value that is not finite. A sum with such a value is not finite
+/// (an infinity stays one or meets its opposite: NaN), so one test of the
+/// sum per step finds every divergence; a sum of finite values can
+/// overflow, and then the values themselves decide (`Ok`).
+#[inline(always)]
+fn diverged(s: &Sample<'_>) -> Result<()> {
+    let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
+    let finite =
+        |((y, v), a): ((&f64, &f64), &f64)| y.is_finite() && v.is_finite() && a.is_finite();
+    let dof = state.take_while(|&x| finite(x)).count();
+    if dof < s.position.len() {
+        return Err(Error::Diverged { t: s.t, dof });
+    }
+    Ok(())
+}
+
 fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
     if filter.is_settled() {
         Ok(filter.value())
@@ -669,13 +727,14 @@ fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use cyclic_signal::{CsvOptions, Trajectory};
 
     use super::*;
     use crate::{Learner, LearnerConfig, ReproductionSpec};
 
-    fn painting() -> Model {
+    /// The model of the painting demonstrations (default configuration).
+    pub(crate) fn painting() -> Model {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
         let demos: Vec<Trajectory> = (1..=7)
             .map(|k| {
@@ -687,6 +746,32 @@ mod tests {
             .unwrap()
             .fit(&demos)
             .unwrap()
+    }
+
+    #[test]
+    fn finite_values_whose_sum_overflows_are_not_diverged() {
+        let sample = |position: &'static [f64], velocity: &'static [f64]| Sample {
+            t: 1.5,
+            phase: 0.0,
+            position,
+            velocity,
+            acceleration: &[1.0, 2.0, 3.0],
+        };
+        assert!(check_finite(&sample(&[1e308, 0.0, 1e308], &[1e308, 1.0, 0.0])).is_ok());
+        assert!(check_finite(&sample(&[f64::MAX, -f64::MAX, 0.0], &[0.0; 3])).is_ok());
+        let cases: [(&[f64], &[f64], usize); 4] = [
+            (&[1e308, 0.0, 1e308], &[1e308, f64::NAN, 0.0], 1),
+            (&[0.0, 0.0, f64::INFINITY], &[0.0; 3], 2),
+            (&[f64::INFINITY, f64::NEG_INFINITY, 0.0], &[0.0; 3], 0),
+            (&[0.0; 3], &[0.0, f64::NEG_INFINITY, f64::NAN], 1),
+        ];
+        for (position, velocity, dof) in cases {
+            let err = check_finite(&sample(position, velocity)).unwrap_err();
+            assert!(
+                matches!(err, Error::Diverged { t, dof: d } if d == dof && t.to_bits() == 1.5_f64.to_bits()),
+                "{err:?}"
+            );
+        }
     }
 
     #[test]
