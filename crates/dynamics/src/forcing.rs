@@ -46,10 +46,45 @@ const LANES: usize = 4;
 const PARTIAL: usize = 3;
 
 /// `acc[q] += row[q] * p` for every lane.
-#[inline]
+#[inline(always)]
 fn accumulate(acc: &mut [f64; LANES], row: &[f64], p: f64) {
     for (a, &w) in acc.iter_mut().zip(row) {
         *a += w * p;
+    }
+}
+
+/// The column sums of [`ForcingTable::weighted_into`]: block `b`'s window
+/// of `len` entries starts at `start + b stride`.
+#[inline(always)]
+fn column_sums(
+    table: &[f64],
+    stride: usize,
+    start: usize,
+    len: usize,
+    psi: &[f64],
+    sums: &mut [f64],
+) {
+    let mut start = start;
+    let groups = psi.chunks_exact(PARTIAL);
+    let psi_rest = groups.remainder();
+    for sums in sums.chunks_exact_mut(LANES) {
+        let run = table.get(start..start + len).unwrap_or(&[]);
+        start += stride;
+        // Row j of the window goes to partial sum j mod PARTIAL.
+        let mut acc = [[0.0; LANES]; PARTIAL];
+        let rows = run.chunks_exact(PARTIAL * LANES);
+        let rest = rows.remainder();
+        for (rows, p) in rows.zip(groups.clone()) {
+            for ((a, row), &p) in acc.iter_mut().zip(rows.chunks_exact(LANES)).zip(p) {
+                accumulate(a, row, p);
+            }
+        }
+        for ((a, row), &p) in acc.iter_mut().zip(rest.chunks_exact(LANES)).zip(psi_rest) {
+            accumulate(a, row, p);
+        }
+        for (q, sum) in sums.iter_mut().enumerate() {
+            *sum = acc.iter().fold(0.0, |s, a| s + a[q]);
+        }
     }
 }
 
@@ -80,6 +115,9 @@ pub struct ForcingTable {
     table: Vec<f64>,
     /// Column sums of the last evaluation (DOFs, then the ones).
     sums: Vec<f64>,
+    /// A block's four lanes are one AVX2 vector where the processor has it
+    /// (same bits).
+    simd: cyclic_simd::Dispatch,
 }
 
 impl ForcingTable {
@@ -121,6 +159,7 @@ impl ForcingTable {
             stride: rows * LANES,
             table,
             sums: vec![0.0; blocks * LANES],
+            simd: cyclic_simd::Dispatch::detect(),
         })
     }
 
@@ -158,30 +197,12 @@ impl ForcingTable {
                 n_kernels: self.n_kernels,
             });
         }
-        // Block b starts at b (N + L - 1) 4, its window `first` rows in.
-        let len = self.window_len * LANES;
-        let mut start = first * LANES;
-        let groups = psi.chunks_exact(PARTIAL);
-        let psi_rest = groups.remainder();
-        for sums in self.sums.chunks_exact_mut(LANES) {
-            let run = self.table.get(start..start + len).unwrap_or(&[]);
-            start += self.stride;
-            // Row j of the window goes to partial sum j mod PARTIAL.
-            let mut acc = [[0.0; LANES]; PARTIAL];
-            let rows = run.chunks_exact(PARTIAL * LANES);
-            let rest = rows.remainder();
-            for (rows, p) in rows.zip(groups.clone()) {
-                for ((a, row), &p) in acc.iter_mut().zip(rows.chunks_exact(LANES)).zip(p) {
-                    accumulate(a, row, p);
-                }
-            }
-            for ((a, row), &p) in acc.iter_mut().zip(rest.chunks_exact(LANES)).zip(psi_rest) {
-                accumulate(a, row, p);
-            }
-            for (q, sum) in sums.iter_mut().enumerate() {
-                *sum = acc.iter().fold(0.0, |s, a| s + a[q]);
-            }
-        }
+        let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
+        let sums = &mut self.sums;
+        self.simd.run(
+            #[inline(always)]
+            || column_sums(table, stride, first * LANES, len, psi, sums),
+        );
         let total = self.sums[self.n_dofs];
         for (o, &s) in out.iter_mut().zip(&self.sums) {
             *o = s / total;

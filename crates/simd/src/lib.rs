@@ -35,10 +35,52 @@
 //! ```
 
 /// Runs `f` compiled for the widest vector instruction set available at
-/// run time (see the [crate docs](crate)); returns what `f` returns.
+/// run time (see the [crate docs](crate)); returns what `f` returns. It
+/// asks the processor's features each call (a few dozen instructions);
+/// a kernel called millions of times keeps a [`Dispatch`] instead.
 #[inline(always)]
 pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(Op(f))
+}
+
+/// The instruction set [`vectorized`] would choose, detected once: a real-time
+/// kernel keeps one beside its tables, so each call costs one branch.
+/// All values compare equal (the choice never changes a result).
+#[derive(Debug, Clone, Copy)]
+pub struct Dispatch(pulp::Arch);
+
+impl Dispatch {
+    /// Detects the widest instruction set this processor has.
+    #[must_use]
+    pub fn detect() -> Self {
+        Self(pulp::Arch::new())
+    }
+
+    /// The baseline instruction set, whatever the processor has.
+    #[must_use]
+    pub fn baseline() -> Self {
+        Self(pulp::Arch::Scalar)
+    }
+
+    /// Runs `f` compiled for the detected instruction set, as [`vectorized`].
+    #[inline(always)]
+    pub fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        self.0.dispatch(Op(f))
+    }
+}
+
+impl Default for Dispatch {
+    /// [`Dispatch::detect`].
+    fn default() -> Self {
+        Self::detect()
+    }
+}
+
+impl PartialEq for Dispatch {
+    /// Always `true`: every choice gives the same bits.
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
 }
 
 /// Runs `f` as built, for the baseline instruction set: the reference a
@@ -103,6 +145,29 @@ mod tests {
         // And the direct call, compiled for the build's own target.
         let mut acc_d = [0.3; 8];
         assert_eq!(kernel(&x, &y, &mut acc_d).to_bits(), b.to_bits());
+    }
+
+    #[test]
+    fn a_kept_dispatch_gives_the_same_bits() {
+        let x: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.21).cos() * 3.7).collect();
+        let y: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.05).sin() + 1.1).collect();
+        let (mut acc_d, mut acc_b) = ([0.1; 8], [0.1; 8]);
+        let d = Dispatch::detect().run(
+            #[inline(always)]
+            || kernel(&x, &y, &mut acc_d),
+        );
+        let b = Dispatch::baseline().run(
+            #[inline(always)]
+            || kernel(&x, &y, &mut acc_b),
+        );
+        assert_eq!(d.to_bits(), b.to_bits());
+        assert!(
+            acc_d
+                .iter()
+                .zip(&acc_b)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        );
+        assert_eq!(Dispatch::detect(), Dispatch::baseline());
     }
 
     #[test]
