@@ -40,7 +40,7 @@ const COEFFICIENTS: [f64; 11] = [
 /// within $1.7 \cdot 10^{-17}$ relative), and $2^k$ is put into the exponent
 /// bits. Only adds, multiplies and bit operations,
 /// without branches, so a loop over a buffer is vectorised; deterministic.
-#[inline]
+#[inline(always)]
 pub(crate) fn exp_nonpositive(x: f64) -> f64 {
     let x = if x < FLOOR { FLOOR } else { x };
     let shifted = x * LOG2_E + ROUND;

@@ -46,6 +46,9 @@ pub struct GaussianBasis {
     offsets: Vec<f64>,
     /// $2 \Delta c / (2\sigma^2) = \Delta c / \sigma^2$.
     ratio_scale: f64,
+    /// The window's `exp`s are AVX2 vectors where the processor has them
+    /// (same bits).
+    simd: cyclic_simd::Dispatch,
 }
 
 /// Serialised form of a [`GaussianBasis`]: its configuration and interval.
@@ -139,6 +142,7 @@ impl GaussianBasis {
             window,
             offsets,
             ratio_scale: 2.0 * spacing * inv_two_sigma2,
+            simd: cyclic_simd::Dispatch::detect(),
         })
     }
 
@@ -249,10 +253,16 @@ impl GaussianBasis {
         let first = k.saturating_sub(self.window / 2).min(n - self.window);
         let ck = self.centers[k];
         let centers = self.centers.get(first..first + self.window).unwrap_or(&[]);
-        for (o, &c) in out.iter_mut().zip(centers) {
-            // As `normalized_into`, factored so that it cannot overflow.
-            *o = exp_nonpositive(-((ck - c) * (2.0 * s - c - ck)) * self.inv_two_sigma2);
-        }
+        let scale = self.inv_two_sigma2;
+        self.simd.run(
+            #[inline(always)]
+            || {
+                for (o, &c) in out.iter_mut().zip(centers) {
+                    // As `normalized_into`, factored so that it cannot overflow.
+                    *o = exp_nonpositive(-((ck - c) * (2.0 * s - c - ck)) * scale);
+                }
+            },
+        );
         Ok(first)
     }
 
