@@ -198,8 +198,18 @@ impl Autocorrelation {
         self.stages(n, inverse);
     }
 
-    /// The stages of lengths `4 ..= n` on bit-reversed input.
+    /// The stages of lengths `4 ..= n` on bit-reversed input. The
+    /// butterflies of a stage are independent lanes, so the wider vectors of
+    /// [`cyclic_simd::vectorized`] take fewer instructions for the same bits.
     fn stages(&mut self, n: usize, inverse: bool) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.stages_baseline(n, inverse),
+        );
+    }
+
+    #[inline(always)]
+    fn stages_baseline(&mut self, n: usize, inverse: bool) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
@@ -221,6 +231,7 @@ impl Autocorrelation {
 /// One stage's butterflies on the halves `a`, `b` with twiddles
 /// `exp(-i angle) = wr - i wi` (all slices of one length, so the loop
 /// vectorises).
+#[inline(always)]
 fn butterflies(
     ar: &mut [f64],
     br: &mut [f64],
