@@ -19,10 +19,11 @@
 /// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
 /// and shared by the running means and the running range.
 pub(crate) struct Windows {
+    /// `lo[i]`, `hi[i]` for windows not of one width (empty otherwise).
     lo: Vec<usize>,
     hi: Vec<usize>,
     /// `(a, b)` when every window is `i - a ..= i + b` cut to the samples
-    /// (one width throughout, as on a uniform grid).
+    /// (one width throughout, as on a uniform grid) and `n > a + b`.
     fixed: Option<(usize, usize)>,
 }
 
@@ -30,52 +31,98 @@ impl Windows {
     /// The windows of `period` on the time stamps `t` (increasing).
     pub(crate) fn new(t: &[f64], period: f64) -> Self {
         let half = 0.5 * period;
-        let (mut l, mut h) = (0usize, 0usize);
-        // First sample with t_j >= t_i - T/2, last with t_j <= t_i + T/2
-        // (both move forward only).
-        let lo: Vec<usize> = t
-            .iter()
-            .map(|&ti| {
-                let a = ti - half;
-                l += t[l..].iter().take_while(|&&tj| tj < a).count();
-                l
-            })
-            .collect();
-        let hi: Vec<usize> = t
-            .iter()
-            .map(|&ti| {
-                let b = ti + half;
-                h += t[h + 1..].iter().take_while(|&&tj| tj <= b).count();
-                h
-            })
-            .collect();
-        let fixed = fixed_reach(&lo, &hi);
-        Self { lo, hi, fixed }
+        if let Some(reach) = fixed_reach(t, half) {
+            return Self {
+                lo: Vec::new(),
+                hi: Vec::new(),
+                fixed: Some(reach),
+            };
+        }
+        let (lo, hi) = bounds(t, half);
+        Self {
+            lo,
+            hi,
+            fixed: None,
+        }
     }
 }
 
-/// `(a, b)` if `lo[i] = max(i - a, 0)` and `hi[i] = min(i + b, n - 1)` for
-/// every sample, `a` read off the last sample and `b` off the first.
-fn fixed_reach(lo: &[usize], hi: &[usize]) -> Option<(usize, usize)> {
-    let n = lo.len();
-    let (last, b) = (*lo.last()?, *hi.first()?);
-    let a = (n - 1).checked_sub(last)?;
-    let lo_ok = lo
+/// `lo[i]`, the first sample with `t_j >= t_i - half`, and `hi[i]`, the
+/// last with `t_j <= t_i + half` (both move forward only).
+fn bounds(t: &[f64], half: f64) -> (Vec<usize>, Vec<usize>) {
+    let (mut l, mut h) = (0usize, 0usize);
+    let lo: Vec<usize> = t
         .iter()
-        .enumerate()
-        .all(|(i, &l)| l == i.saturating_sub(a));
-    let hi_ok = hi.iter().enumerate().all(|(i, &h)| h == (i + b).min(n - 1));
-    (lo_ok && hi_ok).then_some((a, b))
+        .map(|&ti| {
+            let a = ti - half;
+            l += t[l..].iter().take_while(|&&tj| tj < a).count();
+            l
+        })
+        .collect();
+    let hi: Vec<usize> = t
+        .iter()
+        .map(|&ti| {
+            let b = ti + half;
+            h += t[h + 1..].iter().take_while(|&&tj| tj <= b).count();
+            h
+        })
+        .collect();
+    (lo, hi)
+}
+
+/// `(a, b)` if the window of every sample is `max(i - a, 0) ..= min(i + b,
+/// n - 1)` and `n > a + b`: `b` read off the first sample and `a` off the
+/// last, then every bound checked by its two neighbours (the same
+/// comparisons that find it: `t_lo >= t_i - T/2 > t_{lo - 1}` and
+/// `t_hi <= t_i + T/2 < t_{hi + 1}`), branch-free.
+fn fixed_reach(t: &[f64], half: f64) -> Option<(usize, usize)> {
+    let n = t.len();
+    let (&first, &last) = (t.first()?, t.last()?);
+    let b = t[1..].iter().take_while(|&&tj| tj <= first + half).count();
+    let a = n - 1 - t.partition_point(|&tj| tj < last - half);
+    if n <= a + b {
+        return None;
+    }
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut ok = true;
+            // Low bounds: 0 for `i <= a`, `i - a` after.
+            for &ti in &t[..=a] {
+                ok &= first >= ti - half;
+            }
+            for ((&ti, &tl), &tb) in t[a + 1..].iter().zip(&t[1..]).zip(t) {
+                let lim = ti - half;
+                ok &= (tl >= lim) & (tb < lim);
+            }
+            // High bounds: `i + b` while `i + b < n - 1`, then `n - 1`.
+            let inner = n - 1 - b;
+            for ((&ti, &th), &tn) in t[..inner].iter().zip(&t[b..]).zip(&t[b + 1..]) {
+                let lim = ti + half;
+                ok &= (th <= lim) & (tn > lim);
+            }
+            for &ti in &t[inner..] {
+                ok &= last <= ti + half;
+            }
+            ok.then_some((a, b))
+        },
+    )
 }
 
 /// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
 pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
-    let mut once = Vec::with_capacity(x.len());
-    let mut prefix = Vec::with_capacity(x.len() + 1);
-    running_mean(w, x, &mut prefix, &mut once);
-    running_mean(w, &once, &mut prefix, out);
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut once = Vec::with_capacity(x.len());
+            let mut prefix = Vec::with_capacity(x.len() + 1);
+            running_mean(w, x, &mut prefix, &mut once);
+            running_mean(w, &once, &mut prefix, out);
+        },
+    );
 }
 
+#[inline(always)]
 fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64>) {
     let x0 = x[0];
     // prefix[k] = sum of (x_j - x0) for j < k
@@ -87,16 +134,42 @@ fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64
         s
     }));
     out.clear();
-    out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
-        let count = (hi + 1 - lo) as f64;
-        x0 + (prefix[hi + 1] - prefix[lo]) / count
-    }));
+    let Some((a, b)) = w.fixed else {
+        out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
+            let count = (hi + 1 - lo) as f64;
+            x0 + (prefix[hi + 1] - prefix[lo]) / count
+        }));
+        return;
+    };
+    // The same sums and counts for the windows `max(i - a, 0) ..= min(i +
+    // b, n - 1)`: cut at the start, full (`k` samples), cut at the end.
+    let n = x.len();
+    let k = a + b + 1;
+    out.reserve(n);
+    out.extend(
+        (b + 1..a + b + 1)
+            .zip(&prefix[b + 1..a + b + 1])
+            .map(|(count, &p)| x0 + (p - prefix[0]) / count as f64),
+    );
+    let kf = k as f64;
+    out.extend(
+        prefix[k..]
+            .iter()
+            .zip(&prefix[..=n - k])
+            .map(|(&hi, &lo)| x0 + (hi - lo) / kf),
+    );
+    let total = prefix[n];
+    out.extend(
+        (n + 1 - k..n - a)
+            .zip(&prefix[n + 1 - k..n - a])
+            .map(|(lo, &p)| x0 + (total - p) / (n - lo) as f64),
+    );
 }
 
 /// Half the running range of `d` over the windows `w` (of one period).
 pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
     match w.fixed {
-        Some((a, b)) if d.len() > a + b => cyclic_simd::vectorized(
+        Some((a, b)) => cyclic_simd::vectorized(
             #[inline(always)]
             || block_range(d, a, b, out),
         ),
@@ -232,39 +305,84 @@ fn queue_range(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
 mod tests {
     use super::*;
 
-    /// Windows `i - a ..= i + b` cut to `n` samples.
-    fn fixed_windows(n: usize, a: usize, b: usize) -> Windows {
+    /// Windows `i - a ..= i + b` cut to `n` samples, as bounds and as
+    /// one width.
+    fn fixed_windows(n: usize, a: usize, b: usize) -> (Windows, Windows) {
         let lo: Vec<usize> = (0..n).map(|i| i.saturating_sub(a)).collect();
         let hi: Vec<usize> = (0..n).map(|i| (i + b).min(n - 1)).collect();
-        let fixed = fixed_reach(&lo, &hi);
-        Windows { lo, hi, fixed }
+        let fixed = Windows {
+            lo: Vec::new(),
+            hi: Vec::new(),
+            fixed: Some((a, b)),
+        };
+        (
+            Windows {
+                lo,
+                hi,
+                fixed: None,
+            },
+            fixed,
+        )
     }
 
     #[test]
-    fn block_range_gives_the_queues_bits() {
+    fn one_width_gives_the_bounds_bits() {
         // Few distinct values (many ties), signed zeros among them.
         let levels = [-0.0, 0.0, 1.5, -2.25, 0.0, -0.0, 3.0, 1.5];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for n in [7, 8, 30, 31, 97] {
             let d: Vec<f64> = (0..n).map(|i| levels[(i * i + 3 * i) % 8]).collect();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
             for (a, b) in [(0, 0), (1, 1), (2, 3), (3, 2), (5, 5), (0, 4), (4, 0)] {
                 if n <= a + b {
                     continue;
                 }
-                let w = fixed_windows(n, a, b);
-                assert_eq!(w.fixed, Some((a, b)));
+                let (general, fixed) = fixed_windows(n, a, b);
                 let (mut fast, mut slow) = (Vec::new(), Vec::new());
-                local_amplitude(&w, &d, &mut fast);
-                queue_range(&w, &d, &mut slow);
+                local_amplitude(&fixed, &d, &mut fast);
+                local_amplitude(&general, &d, &mut slow);
                 assert_eq!(fast.len(), n);
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fast), bits(&slow), "n {n} a {a} b {b}");
+                assert_eq!(bits(&fast), bits(&slow), "range n {n} a {a} b {b}");
+                trend(&fixed, &x, &mut fast);
+                trend(&general, &x, &mut slow);
+                assert_eq!(fast.len(), n);
+                assert_eq!(bits(&fast), bits(&slow), "trend n {n} a {a} b {b}");
             }
         }
-        // Irregular windows are not taken for fixed ones.
-        let t = [0.0, 1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0];
-        assert_eq!(Windows::new(&t, 2.0).fixed, None);
-        let u: Vec<f64> = (0..20).map(f64::from).collect();
-        assert_eq!(Windows::new(&u, 4.0).fixed, Some((2, 2)));
+    }
+
+    #[test]
+    fn one_width_is_found_exactly_where_the_bounds_have_it() {
+        // A decimal grid (steps off by rounding), an exact one, a jittered
+        // one, and periods putting `T/2` on or next to a sample.
+        let grids: [Vec<f64>; 3] = [
+            (0..400).map(|i| f64::from(i) * 0.01).collect(),
+            (0..400).map(f64::from).collect(),
+            (0..400)
+                .map(|i| f64::from(i) + 0.3 * f64::from((i * 7) % 3))
+                .collect(),
+        ];
+        let (mut found, mut general) = (0, 0);
+        for t in &grids {
+            let n = t.len();
+            let dt = t[1] - t[0];
+            for period in [0.5, 2.0, 3.0, 7.5, 20.0, 21.0, 100.0, 350.0, 900.0] {
+                let period = period * dt;
+                let (lo, hi) = bounds(t, 0.5 * period);
+                let (a, b) = (n - 1 - lo[n - 1], hi[0]);
+                let fits = n > a + b
+                    && (0..n).all(|i| lo[i] == i.saturating_sub(a) && hi[i] == (i + b).min(n - 1));
+                let fixed = Windows::new(t, period).fixed;
+                assert_eq!(fixed, fits.then_some((a, b)), "{period}");
+                if fits {
+                    found += 1;
+                } else {
+                    general += 1;
+                }
+            }
+        }
+        assert!(general >= 9, "{general}");
+        assert!(found >= 12, "{found}");
     }
 
     #[test]
