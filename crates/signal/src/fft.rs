@@ -214,7 +214,19 @@ impl Autocorrelation {
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
         let (re, im) = if inverse { (im, re) } else { (re, im) };
-        let mut len = 4;
+        // The three shortest stages with their lengths known when compiled
+        // (unrolled, no loop over two, four or eight butterflies); the same
+        // operations as the general loop.
+        if n >= 4 {
+            short_stage::<4, 2>(re, im, &self.cos[2..4], &self.sin[2..4]);
+        }
+        if n >= 8 {
+            short_stage::<8, 4>(re, im, &self.cos[4..8], &self.sin[4..8]);
+        }
+        if n >= 16 {
+            short_stage::<16, 8>(re, im, &self.cos[8..16], &self.sin[8..16]);
+        }
+        let mut len = 32;
         while len <= n {
             let half = len / 2;
             let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
@@ -225,6 +237,33 @@ impl Autocorrelation {
             }
             len <<= 1;
         }
+    }
+}
+
+/// The stage of length `L = 2 H` over all of `re`, `im` (a multiple of
+/// `L` long), twiddles `tw_r`, `tw_i` (`H` long), as [`butterflies`] does it.
+#[inline(always)]
+fn short_stage<const L: usize, const H: usize>(
+    re: &mut [f64],
+    im: &mut [f64],
+    tw_r: &[f64],
+    tw_i: &[f64],
+) {
+    let (Ok(tw_r), Ok(tw_i)) = (<&[f64; H]>::try_from(tw_r), <&[f64; H]>::try_from(tw_i)) else {
+        return;
+    };
+    for (cr, ci) in re.chunks_exact_mut(L).zip(im.chunks_exact_mut(L)) {
+        let (ar, br) = cr.split_at_mut(H);
+        let (ai, bi) = ci.split_at_mut(H);
+        let (Ok(ar), Ok(br), Ok(ai), Ok(bi)) = (
+            <&mut [f64; H]>::try_from(ar),
+            <&mut [f64; H]>::try_from(br),
+            <&mut [f64; H]>::try_from(ai),
+            <&mut [f64; H]>::try_from(bi),
+        ) else {
+            return;
+        };
+        butterflies(ar, br, ai, bi, tw_r, tw_i);
     }
 }
 
