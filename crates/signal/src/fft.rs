@@ -85,12 +85,12 @@ impl Autocorrelation {
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
         let n = self.use_size(y.len());
         self.load_reversed(n, y, &[]);
-        self.stages(n, false);
+        self.stages(n, false, n);
         for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
             *r = *r * *r + *i * *i;
             *i = 0.0;
         }
-        self.transform(n, true);
+        self.transform(n, true, out.len());
         let scale = 1.0 / n as f64;
         for (o, r) in out.iter_mut().zip(&self.re) {
             *o = r * scale;
@@ -105,7 +105,7 @@ impl Autocorrelation {
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
         let n = self.use_size(a.len().max(b.len()));
         self.load_reversed(n, a, b);
-        self.stages(n, false);
+        self.stages(n, false, n);
         // Bins `k` and `n - k` read each other, so they are done together.
         let power = |zr: f64, zi: f64, wr: f64, wi: f64| {
             // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
@@ -121,7 +121,7 @@ impl Autocorrelation {
             (re[k], im[k]) = (pa_k, pb_k);
             (re[m], im[m]) = (pa_m, pb_m);
         }
-        self.transform(n, true);
+        self.transform(n, true, out_a.len().max(out_b.len()));
         let scale = 1.0 / n as f64;
         for (o, r) in out_a.iter_mut().zip(&self.re) {
             *o = r * scale;
@@ -162,7 +162,9 @@ impl Autocorrelation {
         }
     }
 
-    fn transform(&mut self, n: usize, inverse: bool) {
+    /// The transform of `re`, `im` (`n` long) in place, its first `needed`
+    /// entries (the others are left as they come).
+    fn transform(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // Bit-reversal permutation: the swaps `i < j` of the shared table
         // (reversal over SHARED_SIZE bits, shifted down to this length).
@@ -195,21 +197,21 @@ impl Autocorrelation {
             ci[0] = ai + bi;
             ci[1] = ai - bi;
         }
-        self.stages(n, inverse);
+        self.stages(n, inverse, needed);
     }
 
     /// The stages of lengths `4 ..= n` on bit-reversed input. The
     /// butterflies of a stage are independent lanes, so the wider vectors of
     /// [`cyclic_simd::vectorized`] take fewer instructions for the same bits.
-    fn stages(&mut self, n: usize, inverse: bool) {
+    fn stages(&mut self, n: usize, inverse: bool, needed: usize) {
         cyclic_simd::vectorized(
             #[inline(always)]
-            || self.stages_baseline(n, inverse),
+            || self.stages_baseline(n, inverse, needed),
         );
     }
 
     #[inline(always)]
-    fn stages_baseline(&mut self, n: usize, inverse: bool) {
+    fn stages_baseline(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
@@ -230,10 +232,25 @@ impl Autocorrelation {
         while len <= n {
             let half = len / 2;
             let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
+            // Only the first `needed` entries of each block feed the first
+            // `needed` of the result: butterfly `k` gives entries `k` and
+            // `half + k`, the first alone when only it is needed.
+            let both = needed.saturating_sub(half).min(half);
+            let first = needed.min(half);
             for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
                 let (ar, br) = cr.split_at_mut(half);
                 let (ai, bi) = ci.split_at_mut(half);
-                butterflies(ar, br, ai, bi, tw_r, tw_i);
+                butterflies(ar, br, ai, bi, tw_r, tw_i, both);
+                if first > both {
+                    first_halves(
+                        &mut ar[both..first],
+                        &br[both..first],
+                        &mut ai[both..first],
+                        &bi[both..first],
+                        &tw_r[both..first],
+                        &tw_i[both..first],
+                    );
+                }
             }
             len <<= 1;
         }
@@ -263,13 +280,34 @@ fn short_stage<const L: usize, const H: usize>(
         ) else {
             return;
         };
-        butterflies(ar, br, ai, bi, tw_r, tw_i);
+        butterflies(ar, br, ai, bi, tw_r, tw_i, H);
+    }
+}
+
+/// The first outputs `a + w b` of [`butterflies`] alone (the same
+/// operations; `b` is left as it is).
+#[inline(always)]
+fn first_halves(
+    ar: &mut [f64],
+    br: &[f64],
+    ai: &mut [f64],
+    bi: &[f64],
+    tw_r: &[f64],
+    tw_i: &[f64],
+) {
+    let half = ar.len();
+    let (br, ai, bi) = (&br[..half], &mut ai[..half], &bi[..half]);
+    let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
+    for k in 0..half {
+        let (wr, wi) = (tw_r[k], -tw_i[k]);
+        ar[k] += br[k] * wr - bi[k] * wi;
+        ai[k] += br[k] * wi + bi[k] * wr;
     }
 }
 
 /// One stage's butterflies on the halves `a`, `b` with twiddles
-/// `exp(-i angle) = wr - i wi` (all slices of one length, so the loop
-/// vectorises).
+/// `exp(-i angle) = wr - i wi`, the first `count` of them (all slices cut
+/// to one length, so the loop vectorises).
 #[inline(always)]
 fn butterflies(
     ar: &mut [f64],
@@ -278,8 +316,10 @@ fn butterflies(
     bi: &mut [f64],
     tw_r: &[f64],
     tw_i: &[f64],
+    count: usize,
 ) {
-    let half = ar.len();
+    let half = count.min(ar.len());
+    let ar = &mut ar[..half];
     let (br, ai, bi) = (&mut br[..half], &mut ai[..half], &mut bi[..half]);
     let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
     for k in 0..half {

@@ -28,9 +28,18 @@ pub struct Stretch {
 
 /// Per-sample local periodicity `rho` in `[-1, 1]`.
 pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || periodicity_baseline(d, lag, out),
+    );
+}
+
+/// [`periodicity`] as built; the lags' running sums and window ratios are
+/// independent lanes.
+#[inline(always)]
+fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let n = d.len();
     out.clear();
-    out.resize(n, 0.0);
     let l = lag.max(2.0);
     let k_lo = ((0.8 * l).floor() as usize).max(1);
     let k_hi = (1.25 * l).ceil() as usize;
@@ -38,36 +47,33 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let step = (k_lo / 20).max(1);
     let k_mid = l.round() as usize;
     let stride = (k_lo / 32).max(1);
-    let mut e = vec![0.0; n + 1]; // prefix sums of d^2
+    // Prefix sums of d^2.
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(0.0);
     let mut s = 0.0;
-    for (ej, &v) in e[1..].iter_mut().zip(d) {
+    e.extend(d.iter().map(|&v| {
         s += v * v;
-        *ej = s;
-    }
-    let mut best: Vec<f64> = vec![f64::NEG_INFINITY; n];
+        s
+    }));
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
-    let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
+    // Window pairs start at `st = j * stride`, `st < n - k_top - w`; all
+    // lags share the centre `st + (w + k_mid) / 2`, the best over the lags
+    // kept per start (those with a centre inside).
+    let starts = n.saturating_sub(k_top + w);
+    let offset = (w + k_mid) / 2;
+    let evaluated = starts.div_ceil(stride);
+    let centred = evaluated.min(n.saturating_sub(offset).div_ceil(stride));
+    let mut best = vec![f64::NEG_INFINITY; centred];
     // Window sums read the prefix sums up to index `n - k_top - 1` only.
     let len = n.saturating_sub(k_top);
-    let mut p = [
-        vec![0.0; len + 1],
-        vec![0.0; len + 1],
-        vec![0.0; len + 1],
-        vec![0.0; len + 1],
-    ];
-    // Four lags at a time: four independent running sums (each in the same
-    // order as alone); a short last group repeats its last lag.
+    // Four lags at a time: four independent running sums side by side
+    // (each in the same order as alone); a short last group repeats its
+    // last lag. `p[j][q]` is the sum of `d_i d_{i + k_q}` for `i < j`.
+    let mut p: Vec<[f64; 4]> = Vec::with_capacity(len + 1);
+    let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
-        let [p0, p1, p2, p3] = &mut p;
-        // Every slice `len` long, so the loop needs no bounds checks.
-        let (p0, p1, p2, p3) = (
-            &mut p0[1..=len],
-            &mut p1[1..=len],
-            &mut p2[1..=len],
-            &mut p3[1..=len],
-        );
         let (d0, d1, d2, d3) = (
             &d[k[0]..k[0] + len],
             &d[k[1]..k[1] + len],
@@ -75,52 +81,61 @@ pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             &d[k[3]..k[3] + len],
         );
         let mut acc = [0.0; 4];
-        let lanes = d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3);
-        let sums = p0
-            .iter_mut()
-            .zip(p1.iter_mut())
-            .zip(p2.iter_mut())
-            .zip(p3.iter_mut());
-        for (((((&a, b0), b1), b2), b3), (((s0, s1), s2), s3)) in lanes.zip(sums) {
-            acc[0] += a * b0;
-            acc[1] += a * b1;
-            acc[2] += a * b2;
-            acc[3] += a * b3;
-            (*s0, *s1, *s2, *s3) = (acc[0], acc[1], acc[2], acc[3]);
-        }
-        for (pk, &k) in p.iter().zip(&k).take(group.len()) {
-            // Window pairs of every lag share the centre st + (w + L) / 2;
-            // evaluated every `stride` samples and filled linearly below.
-            for st in (0..n - k_top - w).step_by(stride) {
-                let num = pk[st + w] - pk[st];
-                let e1 = e[st + w] - e[st];
-                let e2 = e[st + k + w] - e[st + k];
+        p.clear();
+        p.push(acc);
+        p.extend(d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3).map(
+            |((((&a, b0), b1), b2), b3)| {
+                acc[0] += a * b0;
+                acc[1] += a * b1;
+                acc[2] += a * b2;
+                acc[3] += a * b3;
+                acc
+            },
+        ));
+        // Per start, the lags in order (as lag by lag: each centre sees
+        // the lags in the same order).
+        let used = group.len();
+        for (j, bj) in best.iter_mut().enumerate() {
+            let st = j * stride;
+            let (p0, p1) = (&p[st], &p[st + w]);
+            let e1 = e[st + w] - e[st];
+            let r: [f64; 4] = std::array::from_fn(|q| {
+                let num = p1[q] - p0[q];
+                let e2 = e[st + k[q] + w] - e[st + k[q]];
                 let den = (e1 * e2).sqrt();
-                let r = if den > 0.0 { num / den } else { 0.0 };
-                let c = st + (w + k_mid) / 2;
-                if c < n && r > best[c] {
-                    best[c] = r;
+                if den > 0.0 { num / den } else { 0.0 }
+            });
+            for &rq in &r[..used] {
+                if rq > *bj {
+                    *bj = rq;
                 }
             }
         }
     }
     // Linear between the evaluated centres, held towards the ends.
-    let known: Vec<usize> = (0..n).filter(|&i| best[i].is_finite()).collect();
-    let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
+    let centre = |j: usize| j * stride + offset;
+    let mut known = best
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.is_finite())
+        .map(|(j, &b)| (centre(j), b));
+    let Some((first, b_first)) = known.next() else {
+        out.resize(n, 0.0);
         return;
     };
-    out[..=first].fill(best[first]);
-    out[last..].fill(best[last]);
+    out.reserve(n);
+    out.extend(std::iter::repeat_n(b_first, first + 1));
     // Segment by segment: samples `a + 1 ..= b` from the segment `a, b`
-    // (the last one up to, not including, `last`).
-    for pair in known.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let end = if b == last { b } else { b + 1 };
-        let (ba, bb) = (best[a], best[b]);
-        for (i, o) in (a + 1..end).zip(&mut out[a + 1..end]) {
-            *o = ba + (bb - ba) * (i - a) as f64 / (b - a) as f64;
-        }
+    // (the last one up to, not including, the last centre).
+    let (mut a, mut ba) = (first, b_first);
+    let mut pending: Option<(usize, f64)> = known.next();
+    while let Some((b, bb)) = pending {
+        pending = known.next();
+        let end = if pending.is_none() { b } else { b + 1 };
+        out.extend((a + 1..end).map(|i| ba + (bb - ba) * (i - a) as f64 / (b - a) as f64));
+        (a, ba) = (b, bb);
     }
+    out.extend(std::iter::repeat_n(ba, n - out.len()));
 }
 
 /// Stretches where `rho` enters above `enter` and stays above `stay`, at
