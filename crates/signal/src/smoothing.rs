@@ -104,10 +104,11 @@ pub(crate) fn smooth_validated(
         window_seconds: (2 * half + 1) as f64 * dt,
         order,
     };
+    // Filled in sample order, each value written once.
     let mut out = Smoothed {
-        position: vec![0.0; n],
-        velocity: vec![0.0; n],
-        acceleration: vec![0.0; n],
+        position: Vec::with_capacity(n),
+        velocity: Vec::with_capacity(n),
+        acceleration: Vec::with_capacity(n),
         report,
     };
     let ht = (half as f64 + 0.5) * dt;
@@ -117,18 +118,24 @@ pub(crate) fn smooth_validated(
         for i in 0..n {
             let (lo, hi) = window_at(t, i, ht, order);
             let c = fit(t, x, lo, hi, i, ht, order);
-            store(&mut out, i, x[i], c, ht);
+            store(&mut out, x[i], c, ht);
         }
     }
     out
 }
 
-fn store(out: &mut Smoothed, i: usize, xi: f64, c: [f64; 3], ht: f64) {
-    (out.position[i], out.velocity[i], out.acceleration[i]) = stored(xi, c, ht);
+/// Appends the next sample's position, velocity and acceleration.
+#[inline(always)]
+fn store(out: &mut Smoothed, xi: f64, c: [f64; 3], ht: f64) {
+    let (p, v, a) = stored(xi, c, ht);
+    out.position.push(p);
+    out.velocity.push(v);
+    out.acceleration.push(a);
 }
 
 /// Position, velocity and acceleration from the fit's `c_0, c_1, c_2`
 /// relative to `xi`.
+#[inline(always)]
 fn stored(xi: f64, c: [f64; 3], ht: f64) -> (f64, f64, f64) {
     (xi + c[0], c[1] / ht, 2.0 * c[2] / (ht * ht))
 }
@@ -156,13 +163,18 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
             p *= scale;
         }
     }
-    match order {
-        2 => sliding_moments::<2>(x, half, &g, ht, out),
-        3 => sliding_moments::<3>(x, half, &g, ht, out),
-        4 => sliding_moments::<4>(x, half, &g, ht, out),
-        _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, out),
-    }
+    // In sample order: the start, the interior, the end.
     fit_end(t, x, 0..half, half, ht, order, out);
+    // The moments' updates are short independent lanes (one per power).
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || match order {
+            2 => sliding_moments::<2>(x, half, &g, ht, out),
+            3 => sliding_moments::<3>(x, half, &g, ht, out),
+            4 => sliding_moments::<4>(x, half, &g, ht, out),
+            _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, out),
+        },
+    );
     fit_end(t, x, n - half..n, n - 1 - half, ht, order, out);
 }
 
@@ -193,7 +205,7 @@ fn fit_end(
             p0 = p0 * u + ck;
         }
         // `p2` is half the second derivative, as `c_2` is.
-        store(out, i, x[centre], [p0, p1, p2], ht);
+        store(out, x[centre], [p0, p1, p2], ht);
     }
 }
 
@@ -216,6 +228,7 @@ const BLOCK: usize = 64;
 /// operations per sample whatever the window length. Values enter
 /// relative to the block's reference, so an offset of the signal does not
 /// cost precision.
+#[inline(always)]
 fn sliding_moments<const Q: usize>(
     x: &[f64],
     half: usize,
@@ -244,10 +257,37 @@ fn sliding_moments<const Q: usize>(
         }
         *gzm = gm.iter().zip(&z).take(Q + 1).map(|(a, b)| a * b).sum();
     }
+    let sm = Sliding::<Q> {
+        g,
+        gz,
+        p_in,
+        p_out,
+        half,
+        ht,
+    };
     let mut from = half;
     while from < n - half {
         let to = (from + BLOCK).min(n - half);
-        let r = x[from];
+        sm.block(x, from, to, out);
+        from = to;
+    }
+}
+
+/// The fixed quantities of [`sliding_moments`].
+struct Sliding<'a, const Q: usize> {
+    g: &'a [[f64; MAX_ORDER + 1]; 3],
+    gz: [f64; 3],
+    p_in: [f64; MAX_ORDER + 1],
+    p_out: [f64; MAX_ORDER + 1],
+    half: usize,
+    ht: f64,
+}
+
+impl<const Q: usize> Sliding<'_, Q> {
+    /// The moments of the window centred on `from`, relative to `r = x[from]`.
+    #[inline(always)]
+    fn start(&self, x: &[f64], from: usize) -> [f64; MAX_ORDER + 1] {
+        let (half, r) = (self.half, x[from]);
         // Pairs `j, -j`: their sum enters the even moments, their
         // difference the odd ones.
         let mut s = [0.0; MAX_ORDER + 1];
@@ -264,41 +304,51 @@ fn sliding_moments<const Q: usize>(
                 p *= u;
             }
         }
+        s
+    }
+
+    /// The moments moved from centre `i` to `i + 1`: Taylor shift by one
+    /// (Pascal's rule, subtractions only), `y_out = x_{i-h} - r` dropped and
+    /// `y_in = x_{i+h+1} - r` taken.
+    #[inline(always)]
+    fn shift(&self, s: &mut [f64; MAX_ORDER + 1], y_out: f64, y_in: f64) {
+        for l in 0..Q {
+            for k in (l + 1..Q + 1).rev() {
+                s[k] -= s[k - 1];
+            }
+        }
+        let powers = self.p_in.iter().zip(&self.p_out);
+        for (sk, (pi, po)) in s.iter_mut().zip(powers).take(Q + 1) {
+            *sk += pi * y_in - po * y_out;
+        }
+    }
+
+    /// The samples `from .. to` (one block) appended to `out`.
+    #[inline(always)]
+    fn block(&self, x: &[f64], from: usize, to: usize, out: &mut Smoothed) {
+        let half = self.half;
+        let r = x[from];
+        let mut s = self.start(x, from);
         let m = to - from;
         let mid = &x[from..to];
         // Dropped and taken samples of the steps `i -> i + 1`, `i < to - 1`.
         let dropped = &x[from - half..to - half - 1];
         let taken = &x[from + half + 1..to + half];
-        let mut outputs = out.position[from..to]
-            .iter_mut()
-            .zip(&mut out.velocity[from..to])
-            .zip(&mut out.acceleration[from..to]);
         for ((&xi, &xo), &xn) in mid.iter().zip(dropped).zip(taken) {
-            if let Some(((p, v), a)) = outputs.next() {
-                let c = coefficients::<Q>(g, &gz, &s, xi - r);
-                (*p, *v, *a) = stored(xi, c, ht);
-            }
-            let (y_out, y_in) = (xo - r, xn - r);
-            // Taylor shift by one: Pascal's rule, subtractions only.
-            for l in 0..Q {
-                for k in (l + 1..Q + 1).rev() {
-                    s[k] -= s[k - 1];
-                }
-            }
-            for k in 0..Q + 1 {
-                s[k] += p_in[k] * y_in - p_out[k] * y_out;
-            }
+            let c = coefficients::<Q>(self.g, &self.gz, &s, xi - r);
+            store(out, xi, c, self.ht);
+            self.shift(&mut s, xo - r, xn - r);
         }
-        if let (Some(((p, v), a)), Some(&xi)) = (outputs.next(), mid.get(m - 1)) {
-            let c = coefficients::<Q>(g, &gz, &s, xi - r);
-            (*p, *v, *a) = stored(xi, c, ht);
+        if let Some(&xi) = mid.get(m - 1) {
+            let c = coefficients::<Q>(self.g, &self.gz, &s, xi - r);
+            store(out, xi, c, self.ht);
         }
-        from = to;
     }
 }
 
 /// `c_m = sum_k g_mk S_k - (x_i - r) sum_k g_mk Z_k`, `m = 0, 1, 2`, for
 /// [`sliding_moments`].
+#[inline(always)]
 fn coefficients<const Q: usize>(
     g: &[[f64; MAX_ORDER + 1]; 3],
     gz: &[f64; 3],
