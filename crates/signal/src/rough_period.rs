@@ -43,6 +43,23 @@ pub(crate) fn rough_period(
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
+    // The windows' maps and the averaging of their correlations are
+    // independent lanes.
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || rough_period_baseline(t, x, dt, threshold, levels),
+    )
+}
+
+/// [`rough_period`] as built.
+#[inline(always)]
+fn rough_period_baseline(
+    t: &[f64],
+    x: &[f64],
+    dt: f64,
+    threshold: f64,
+    levels: usize,
+) -> Result<f64> {
     let uniform: Cow<'_, [f64]> = if is_uniform(t, dt) {
         Cow::Borrowed(x)
     } else {
@@ -166,6 +183,7 @@ struct Window {
 impl Window {
     /// Adds the window's normalised, unbiased autocorrelation (from the sums
     /// `s_k`) to `acc`; `n` the length of level 0.
+    #[inline(always)]
     fn add(&self, acc: &mut [f64], sums: &[f64], n: usize) {
         let w = n >> self.level;
         for (k, (acc_k, sa)) in acc.iter_mut().zip(sums).enumerate() {
@@ -176,6 +194,7 @@ impl Window {
 
 /// Copies `y` into `buf` with its least-squares line removed and clipped to
 /// three robust standard deviations.
+#[inline(always)]
 fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
@@ -216,6 +235,7 @@ const CLIP: f64 = 3.0 * 1.4826;
 /// `c` with `CLIP * c >= max |v|`, the limit is at least the largest value.
 /// (A cycle's values stay far below three robust deviations; only spikes
 /// need the median.)
+#[inline(always)]
 fn clip_is_idle(buf: &[f64]) -> bool {
     let max_abs = buf.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     if !(max_abs > 0.0 && max_abs.is_finite()) {
