@@ -82,7 +82,17 @@ impl Autocorrelation {
     }
 
     /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
+    /// Butterflies, power spectrum and scaling are independent lanes: all
+    /// compiled for AVX2 where available (see [`cyclic_simd::vectorized`]).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.sums_baseline(y, out),
+        );
+    }
+
+    #[inline(always)]
+    fn sums_baseline(&mut self, y: &[f64], out: &mut [f64]) {
         let n = self.use_size(y.len());
         self.load_reversed(n, y, &[]);
         self.stages(n, false, n);
@@ -103,6 +113,14 @@ impl Autocorrelation {
     /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.sums_pair_baseline(a, b, out_a, out_b),
+        );
+    }
+
+    #[inline(always)]
+    fn sums_pair_baseline(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
         let n = self.use_size(a.len().max(b.len()));
         self.load_reversed(n, a, b);
         self.stages(n, false, n);
@@ -133,6 +151,7 @@ impl Autocorrelation {
 
     /// Transform length for a signal of `len` samples (at most the `len`
     /// given to [`Autocorrelation::new`]).
+    #[inline(always)]
     fn use_size(&self, len: usize) -> usize {
         (2 * len).next_power_of_two().clamp(2, self.size)
     }
@@ -141,6 +160,7 @@ impl Autocorrelation {
     /// least twice their lengths), in bit-reversed order with the first
     /// stage applied: the partner of every pair is a padding zero, so both
     /// entries of a pair are the one sample.
+    #[inline(always)]
     fn load_reversed(&mut self, n: usize, a: &[f64], b: &[f64]) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         let table = (n <= SHARED_SIZE).then(shared_reversal);
@@ -164,6 +184,7 @@ impl Autocorrelation {
 
     /// The transform of `re`, `im` (`n` long) in place, its first `needed`
     /// entries (the others are left as they come).
+    #[inline(always)]
     fn transform(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // Bit-reversal permutation: the swaps `i < j` of the shared table
@@ -203,15 +224,8 @@ impl Autocorrelation {
     /// The stages of lengths `4 ..= n` on bit-reversed input. The
     /// butterflies of a stage are independent lanes, so the wider vectors of
     /// [`cyclic_simd::vectorized`] take fewer instructions for the same bits.
-    fn stages(&mut self, n: usize, inverse: bool, needed: usize) {
-        cyclic_simd::vectorized(
-            #[inline(always)]
-            || self.stages_baseline(n, inverse, needed),
-        );
-    }
-
     #[inline(always)]
-    fn stages_baseline(&mut self, n: usize, inverse: bool, needed: usize) {
+    fn stages(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
