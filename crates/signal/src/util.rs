@@ -19,6 +19,24 @@ pub(crate) fn validate(t: &[f64], x: &[f64], required: usize) -> Result<()> {
             required,
         });
     }
+    // One branch-free pass decides; the offending sample is looked for
+    // only on failure.
+    let fine = cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut ok = true;
+            for (&ti, &xi) in t.iter().zip(x) {
+                ok &= ti.is_finite() & xi.is_finite();
+            }
+            for (a, b) in t.iter().zip(&t[1..]) {
+                ok &= b > a;
+            }
+            ok
+        },
+    );
+    if fine {
+        return Ok(());
+    }
     for (index, (&ti, &xi)) in t.iter().zip(x).enumerate() {
         if !ti.is_finite() {
             return Err(Error::NonFiniteSample {
