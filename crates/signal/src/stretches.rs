@@ -70,7 +70,7 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     // Four lags at a time: four independent running sums side by side
     // (each in the same order as alone); a short last group repeats its
     // last lag. `p[j][q]` is the sum of `d_i d_{i + k_q}` for `i < j`.
-    let mut p: Vec<[f64; 4]> = Vec::with_capacity(len + 1);
+    let mut p: Vec<[f64; 4]> = vec![[0.0; 4]; len + 1];
     let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
@@ -81,17 +81,14 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             &d[k[3]..k[3] + len],
         );
         let mut acc = [0.0; 4];
-        p.clear();
-        p.push(acc);
-        p.extend(d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3).map(
-            |((((&a, b0), b1), b2), b3)| {
-                acc[0] += a * b0;
-                acc[1] += a * b1;
-                acc[2] += a * b2;
-                acc[3] += a * b3;
-                acc
-            },
-        ));
+        let lanes = d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3);
+        for (pj, ((((&a, b0), b1), b2), b3)) in p[1..].iter_mut().zip(lanes) {
+            acc[0] += a * b0;
+            acc[1] += a * b1;
+            acc[2] += a * b2;
+            acc[3] += a * b3;
+            *pj = acc;
+        }
         // Per start, the lags in order (as lag by lag: each centre sees
         // the lags in the same order).
         let used = group.len();
