@@ -63,14 +63,34 @@ pub(crate) fn validate(t: &[f64], x: &[f64], required: usize) -> Result<()> {
     Ok(())
 }
 
-/// Median of `v` (reordered in place, linear time); the mean of the two middle values for an
-/// even length; `NaN` for an empty slice.
+/// Median of `v` (possibly reordered, linear time); the mean of the two middle values for an
+/// even length; `NaN` for an empty slice. The middle values are order
+/// statistics under [`f64::total_cmp`], selected on integer keys of that
+/// order for a long slice.
 pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
     let m = v.len() / 2;
     let odd = v.len() % 2 == 1;
+    if v.len() >= KEYED_MIN {
+        // Integer keys in the same order: cheaper comparisons.
+        let mut keys: Vec<u64> = cyclic_simd::vectorized(
+            #[inline(always)]
+            || v.iter().map(|&x| order_key(x)).collect(),
+        );
+        let (lower, mid, _) = keys.select_nth_unstable(m);
+        let mid = from_key(*mid);
+        return if odd {
+            mid
+        } else {
+            let below = lower
+                .iter()
+                .map(|&k| from_key(k))
+                .fold(f64::NEG_INFINITY, f64::max);
+            0.5 * (below + mid)
+        };
+    }
     let (lower, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
     let mid = *mid;
     if odd {
@@ -79,6 +99,25 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
         let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         0.5 * (below + mid)
     }
+}
+
+/// Slices at least this long are selected by their [`order_key`]s.
+const KEYED_MIN: usize = 64;
+
+/// Integer key ordered as [`f64::total_cmp`] orders the values.
+#[inline(always)]
+fn order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    // total_cmp flips the magnitude bits of negative values (as i64); the
+    // sign bit flipped as well gives the unsigned order.
+    (b ^ ((((b as i64) >> 63) as u64) >> 1)) ^ (1 << 63)
+}
+
+/// The value of an [`order_key`].
+#[inline(always)]
+fn from_key(k: u64) -> f64 {
+    let b = k ^ (1 << 63);
+    f64::from_bits(b ^ ((((b as i64) >> 63) as u64) >> 1))
 }
 
 /// Median of the time steps of a strictly increasing `t` (at least 2 samples).
@@ -218,6 +257,31 @@ mod tests {
         assert!((median_in_place(&mut [3.0, 1.0, 2.0]) - 2.0).abs() < 1e-15);
         assert!((median_in_place(&mut [4.0, 1.0, 3.0, 2.0]) - 2.5).abs() < 1e-15);
         assert!(median_in_place(&mut []).is_nan());
+    }
+
+    #[test]
+    fn keyed_median_is_the_sorted_median() {
+        // Signs, duplicates, infinities and subnormals, odd and even counts
+        // either side of the keyed length.
+        let levels = [-3.5, 0.0, 2.25, 1e-310, -1e-310, 7.0, f64::INFINITY, -0.5];
+        for n in [63, 64, 65, 200, 201, 1001] {
+            let v: Vec<f64> = (0..n)
+                .map(|i| levels[(i * 7 + i / 3) % 8] * (1.0 + (i % 5) as f64))
+                .collect();
+            let mut sorted = v.clone();
+            sorted.sort_by(f64::total_cmp);
+            let m = n / 2;
+            let want = if n % 2 == 1 {
+                sorted[m]
+            } else {
+                0.5 * (sorted[m - 1] + sorted[m])
+            };
+            let got = median_in_place(&mut v.clone());
+            assert_eq!(got.to_bits(), want.to_bits(), "{n}");
+        }
+        for x in [-0.0, 0.0, -1.5, 3.0, f64::MIN_POSITIVE, f64::NEG_INFINITY] {
+            assert_eq!(from_key(order_key(x)).to_bits(), x.to_bits());
+        }
     }
 
     #[test]
