@@ -291,12 +291,11 @@ impl Analyzer {
         let windows = Windows::new(t, rough);
         let mut trend_v = Vec::new();
         trend(&windows, &sm.position, &mut trend_v);
-        let detrended: Vec<f64> = sm
-            .position
-            .iter()
-            .zip(&trend_v)
-            .map(|(a, b)| a - b)
-            .collect();
+        let mut detrended = Vec::with_capacity(t.len());
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || detrended.extend(sm.position.iter().zip(&trend_v).map(|(a, b)| a - b)),
+        );
         let mut amp_local = Vec::new();
         local_amplitude(&windows, &detrended, &mut amp_local);
         let mut rho = Vec::new();
@@ -304,24 +303,25 @@ impl Analyzer {
         let min_len = (rough / dt).ceil() as usize;
         // Samples whose local amplitude is below `amplitude_floor` times the
         // median over the clearly periodic samples are not cyclic (rest).
-        let mut periodic_amp: Vec<f64> = amp_local
-            .iter()
-            .zip(&rho)
-            .filter(|(_, r)| **r > c.periodicity_enter)
-            .map(|(a, _)| *a)
-            .collect();
+        let mut periodic_amp: Vec<f64> = Vec::with_capacity(t.len());
+        for (&a, &r) in amp_local.iter().zip(&rho) {
+            if r > c.periodicity_enter {
+                periodic_amp.push(a);
+            }
+        }
         let a_ref = median_in_place(&mut periodic_amp);
-        let gated: Vec<f64> = rho
-            .iter()
-            .zip(&amp_local)
-            .map(|(&r, &a)| {
-                if a >= c.amplitude_floor * a_ref {
-                    r
-                } else {
-                    -1.0
-                }
-            })
-            .collect();
+        let gate = c.amplitude_floor * a_ref;
+        let mut gated = Vec::with_capacity(t.len());
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                gated.extend(
+                    rho.iter()
+                        .zip(&amp_local)
+                        .map(|(&r, &a)| if a >= gate { r } else { -1.0 }),
+                );
+            },
+        );
         let stretches = find_stretches(t, &gated, c.periodicity_enter, c.periodicity_stay, min_len);
         let params = ExtremaParams {
             min_prominence: c.min_prominence,

@@ -92,10 +92,11 @@ pub(crate) fn find_extrema(
     stretches: &[Stretch],
     p: &ExtremaParams,
 ) -> (Vec<Extremum>, Vec<Extremum>) {
-    let mut inside: Vec<f64> = stretches
-        .iter()
-        .flat_map(|s| sig.local_amplitude[s.start..=s.end].iter().copied())
-        .collect();
+    let mut inside: Vec<f64> =
+        Vec::with_capacity(stretches.iter().map(|s| s.end + 1 - s.start).sum());
+    for s in stretches {
+        inside.extend_from_slice(&sig.local_amplitude[s.start..=s.end]);
+    }
     let a_med = median_in_place(&mut inside);
     let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
     let thr = |i: usize| p.min_prominence * 2.0 * sig.local_amplitude[i].max(floor);
