@@ -198,6 +198,15 @@ pub(crate) fn resample_uniform(t: &[f64], x: &[f64], dt: f64) -> Vec<f64> {
 /// every time stamp of `t`, held constant before the first and after the
 /// last point. `pt` must not be empty.
 pub(crate) fn interpolate_points(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
+    // The segments' samples are independent lanes.
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || interpolate_baseline(pt, pv, t, out),
+    );
+}
+
+#[inline(always)]
+fn interpolate_baseline(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
     let last = pt.len() - 1;
     // Held before the first point and from the last on; in between, each
     // sample on the first segment `(pt[k], pt[k + 1]]` that holds it.
