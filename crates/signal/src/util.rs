@@ -174,7 +174,17 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
 /// Whether every time step is within `1e-6` (relative) of `dt`.
 pub(crate) fn is_uniform(t: &[f64], dt: f64) -> bool {
     let tol = 1e-6 * dt;
-    t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= tol)
+    // Branch-free over all steps (the same comparisons).
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut ok = true;
+            for (a, b) in t.iter().zip(t.iter().skip(1)) {
+                ok &= ((b - a) - dt).abs() <= tol;
+            }
+            ok
+        },
+    )
 }
 
 /// Linear resampling of `(t, x)` onto `t[0] + k dt`, `k = 0 .. floor((t_end - t_0) / dt)`.
