@@ -99,7 +99,19 @@ pub(crate) fn find_extrema(
     }
     let a_med = median_in_place(&mut inside);
     let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
-    let thr = |i: usize| p.min_prominence * 2.0 * sig.local_amplitude[i].max(floor);
+    // The local thresholds of every sample, mapped once.
+    let mut thresholds = Vec::with_capacity(sig.local_amplitude.len());
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            thresholds.extend(
+                sig.local_amplitude
+                    .iter()
+                    .map(|a| p.min_prominence * 2.0 * a.max(floor)),
+            );
+        },
+    );
+    let thr = |i: usize| thresholds[i];
     let omega = 2.0 * std::f64::consts::PI / period;
     let mut all: Vec<Raw> = Vec::new();
     for s in stretches {
