@@ -132,12 +132,23 @@ impl Autocorrelation {
             (ar * ar + ai * ai, br * br + bi * bi)
         };
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        for k in 0..=n / 2 {
-            let m = if k == 0 { 0 } else { n - k };
-            let (pa_k, pb_k) = power(re[k], im[k], re[m], -im[m]);
-            let (pa_m, pb_m) = power(re[m], im[m], re[k], -im[k]);
-            (re[k], im[k]) = (pa_k, pb_k);
-            (re[m], im[m]) = (pa_m, pb_m);
+        // Bins 0 and n / 2 are their own partners.
+        for k in [0, n / 2] {
+            (re[k], im[k]) = power(re[k], im[k], re[k], -im[k]);
+        }
+        // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
+        // against the upper half backwards (independent lanes).
+        let (re_lo, re_hi) = re.split_at_mut(n / 2);
+        let (im_lo, im_hi) = im.split_at_mut(n / 2);
+        let pairs = re_lo[1..]
+            .iter_mut()
+            .zip(im_lo[1..].iter_mut())
+            .zip(re_hi[1..].iter_mut().rev().zip(im_hi[1..].iter_mut().rev()));
+        for ((rk, ik), (rm, im_m)) in pairs {
+            let (pa_k, pb_k) = power(*rk, *ik, *rm, -*im_m);
+            let (pa_m, pb_m) = power(*rm, *im_m, *rk, -*ik);
+            (*rk, *ik) = (pa_k, pb_k);
+            (*rm, *im_m) = (pa_m, pb_m);
         }
         self.transform(n, true, out_a.len().max(out_b.len()));
         let scale = 1.0 / n as f64;
