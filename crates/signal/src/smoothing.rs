@@ -266,9 +266,14 @@ fn sliding_moments<const Q: usize>(
         ht,
     };
     let mut from = half;
+    let mut buf = [[0.0; BLOCK]; 3];
     while from < n - half {
         let to = (from + BLOCK).min(n - half);
-        sm.block(x, from, to, out);
+        sm.block(x, from, to, &mut buf);
+        let m = to - from;
+        out.position.extend_from_slice(&buf[0][..m]);
+        out.velocity.extend_from_slice(&buf[1][..m]);
+        out.acceleration.extend_from_slice(&buf[2][..m]);
         from = to;
     }
 }
@@ -323,9 +328,10 @@ impl<const Q: usize> Sliding<'_, Q> {
         }
     }
 
-    /// The samples `from .. to` (one block) appended to `out`.
+    /// The samples `from .. to` (one block, at most [`BLOCK`]): position,
+    /// velocity and acceleration into the leading entries of `buf`.
     #[inline(always)]
-    fn block(&self, x: &[f64], from: usize, to: usize, out: &mut Smoothed) {
+    fn block(&self, x: &[f64], from: usize, to: usize, buf: &mut [[f64; BLOCK]; 3]) {
         let half = self.half;
         let r = x[from];
         let mut s = self.start(x, from);
@@ -334,14 +340,18 @@ impl<const Q: usize> Sliding<'_, Q> {
         // Dropped and taken samples of the steps `i -> i + 1`, `i < to - 1`.
         let dropped = &x[from - half..to - half - 1];
         let taken = &x[from + half + 1..to + half];
+        let [pos, vel, acc] = buf;
+        let mut slots = pos.iter_mut().zip(vel.iter_mut()).zip(acc.iter_mut());
         for ((&xi, &xo), &xn) in mid.iter().zip(dropped).zip(taken) {
-            let c = coefficients::<Q>(self.g, &self.gz, &s, xi - r);
-            store(out, xi, c, self.ht);
+            if let Some(((p, v), a)) = slots.next() {
+                let c = coefficients::<Q>(self.g, &self.gz, &s, xi - r);
+                (*p, *v, *a) = stored(xi, c, self.ht);
+            }
             self.shift(&mut s, xo - r, xn - r);
         }
-        if let Some(&xi) = mid.get(m - 1) {
+        if let (Some(&xi), Some(((p, v), a))) = (mid.get(m - 1), slots.next()) {
             let c = coefficients::<Q>(self.g, &self.gz, &s, xi - r);
-            store(out, xi, c, self.ht);
+            (*p, *v, *a) = stored(xi, c, self.ht);
         }
     }
 }
