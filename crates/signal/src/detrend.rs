@@ -10,51 +10,119 @@
 //!
 //! The local amplitude is half the running range over one period,
 //! $a_i = \tfrac12(\max_{|t_j - t_i| \le T/2} d_j - \min_{|t_j - t_i| \le T/2} d_j)$,
-//! computed with monotone queues in linear time.
+//! computed in linear time: for windows of one width throughout (a uniform
+//! grid) by the van Herk / Gil-Werman block maxima and minima, otherwise with
+//! monotone queues. Both take the same values (a maximum or minimum rounds
+//! nothing), so they give the same bits.
 
 /// The centred windows of one period: sample `i` averages (or ranges over)
 /// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
 /// and shared by the running means and the running range.
 pub(crate) struct Windows {
+    /// `lo[i]`, `hi[i]` for windows not of one width (empty otherwise).
     lo: Vec<usize>,
     hi: Vec<usize>,
+    /// `(a, b)` when every window is `i - a ..= i + b` cut to the samples
+    /// (one width throughout, as on a uniform grid) and `n > a + b`.
+    fixed: Option<(usize, usize)>,
 }
 
 impl Windows {
     /// The windows of `period` on the time stamps `t` (increasing).
     pub(crate) fn new(t: &[f64], period: f64) -> Self {
         let half = 0.5 * period;
-        let (mut l, mut h) = (0usize, 0usize);
-        // First sample with t_j >= t_i - T/2, last with t_j <= t_i + T/2
-        // (both move forward only).
-        let lo: Vec<usize> = t
-            .iter()
-            .map(|&ti| {
-                let a = ti - half;
-                l += t[l..].iter().take_while(|&&tj| tj < a).count();
-                l
-            })
-            .collect();
-        let hi: Vec<usize> = t
-            .iter()
-            .map(|&ti| {
-                let b = ti + half;
-                h += t[h + 1..].iter().take_while(|&&tj| tj <= b).count();
-                h
-            })
-            .collect();
-        Self { lo, hi }
+        if let Some(reach) = fixed_reach(t, half) {
+            return Self {
+                lo: Vec::new(),
+                hi: Vec::new(),
+                fixed: Some(reach),
+            };
+        }
+        let (lo, hi) = bounds(t, half);
+        Self {
+            lo,
+            hi,
+            fixed: None,
+        }
     }
+}
+
+/// `lo[i]`, the first sample with `t_j >= t_i - half`, and `hi[i]`, the
+/// last with `t_j <= t_i + half` (both move forward only).
+fn bounds(t: &[f64], half: f64) -> (Vec<usize>, Vec<usize>) {
+    let (mut l, mut h) = (0usize, 0usize);
+    let lo: Vec<usize> = t
+        .iter()
+        .map(|&ti| {
+            let a = ti - half;
+            l += t[l..].iter().take_while(|&&tj| tj < a).count();
+            l
+        })
+        .collect();
+    let hi: Vec<usize> = t
+        .iter()
+        .map(|&ti| {
+            let b = ti + half;
+            h += t[h + 1..].iter().take_while(|&&tj| tj <= b).count();
+            h
+        })
+        .collect();
+    (lo, hi)
+}
+
+/// `(a, b)` if the window of every sample is `max(i - a, 0) ..= min(i + b,
+/// n - 1)` and `n > a + b`: `b` read off the first sample and `a` off the
+/// last, then every bound checked by its two neighbours (the same
+/// comparisons that find it: `t_lo >= t_i - T/2 > t_{lo - 1}` and
+/// `t_hi <= t_i + T/2 < t_{hi + 1}`), branch-free.
+fn fixed_reach(t: &[f64], half: f64) -> Option<(usize, usize)> {
+    let n = t.len();
+    let (&first, &last) = (t.first()?, t.last()?);
+    let b = t[1..].iter().take_while(|&&tj| tj <= first + half).count();
+    let a = n - 1 - t.partition_point(|&tj| tj < last - half);
+    if n <= a + b {
+        return None;
+    }
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut ok = true;
+            // Low bounds: 0 for `i <= a`, `i - a` after.
+            for &ti in &t[..=a] {
+                ok &= first >= ti - half;
+            }
+            for ((&ti, &tl), &tb) in t[a + 1..].iter().zip(&t[1..]).zip(t) {
+                let lim = ti - half;
+                ok &= (tl >= lim) & (tb < lim);
+            }
+            // High bounds: `i + b` while `i + b < n - 1`, then `n - 1`.
+            let inner = n - 1 - b;
+            for ((&ti, &th), &tn) in t[..inner].iter().zip(&t[b..]).zip(&t[b + 1..]) {
+                let lim = ti + half;
+                ok &= (th <= lim) & (tn > lim);
+            }
+            for &ti in &t[inner..] {
+                ok &= last <= ti + half;
+            }
+            ok.then_some((a, b))
+        },
+    )
 }
 
 /// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
 pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
-    let mut once = Vec::with_capacity(x.len());
-    let mut prefix = Vec::with_capacity(x.len() + 1);
-    running_mean(w, x, &mut prefix, &mut once);
-    running_mean(w, &once, &mut prefix, out);
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut once = Vec::with_capacity(x.len());
+            let mut prefix = Vec::with_capacity(x.len() + 1);
+            running_mean(w, x, &mut prefix, &mut once);
+            running_mean(w, &once, &mut prefix, out);
+        },
+    );
 }
 
+#[inline(always)]
 fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64>) {
     let x0 = x[0];
     // prefix[k] = sum of (x_j - x0) for j < k
@@ -66,14 +134,138 @@ fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64
         s
     }));
     out.clear();
-    out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
-        let count = (hi + 1 - lo) as f64;
-        x0 + (prefix[hi + 1] - prefix[lo]) / count
-    }));
+    let Some((a, b)) = w.fixed else {
+        out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
+            let count = (hi + 1 - lo) as f64;
+            x0 + (prefix[hi + 1] - prefix[lo]) / count
+        }));
+        return;
+    };
+    // The same sums and counts for the windows `max(i - a, 0) ..= min(i +
+    // b, n - 1)`: cut at the start, full (`k` samples), cut at the end.
+    let n = x.len();
+    let k = a + b + 1;
+    out.reserve(n);
+    out.extend(
+        (b + 1..a + b + 1)
+            .zip(&prefix[b + 1..a + b + 1])
+            .map(|(count, &p)| x0 + (p - prefix[0]) / count as f64),
+    );
+    let kf = k as f64;
+    out.extend(
+        prefix[k..]
+            .iter()
+            .zip(&prefix[..=n - k])
+            .map(|(&hi, &lo)| x0 + (hi - lo) / kf),
+    );
+    let total = prefix[n];
+    out.extend(
+        (n + 1 - k..n - a)
+            .zip(&prefix[n + 1 - k..n - a])
+            .map(|(lo, &p)| x0 + (total - p) / (n - lo) as f64),
+    );
 }
 
 /// Half the running range of `d` over the windows `w` (of one period).
 pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
+    match w.fixed {
+        Some((a, b)) => cyclic_simd::vectorized(
+            #[inline(always)]
+            || block_range(d, a, b, out),
+        ),
+        _ => queue_range(w, d, out),
+    }
+}
+
+/// Larger of `p` (the later samples') and `s` (the earlier ones'), the
+/// later on a tie, as the monotone queue keeps it.
+#[inline(always)]
+fn later_max(p: f64, s: f64) -> f64 {
+    if p >= s { p } else { s }
+}
+
+/// Smaller of `p` (the later samples') and `s` (the earlier ones'), the
+/// later on a tie.
+#[inline(always)]
+fn later_min(p: f64, s: f64) -> f64 {
+    if p <= s { p } else { s }
+}
+
+/// [`local_amplitude`] for the windows `i - a ..= i + b` (cut to the
+/// samples, `n > a + b`) by the van Herk / Gil-Werman scheme: with blocks of
+/// the window width `k = a + b + 1`, a full window spans at most two blocks,
+/// so its maximum is that of the suffix maximum (to its block's end) at its
+/// first sample and the prefix maximum (from its block's start) at its
+/// last; a window cut at the start is a prefix of the first block, one cut
+/// at the end ends on the last sample. On ties the later sample's value is
+/// taken (the queues' choice; it matters only for the sign of a zero).
+#[inline(always)]
+fn block_range(d: &[f64], a: usize, b: usize, out: &mut Vec<f64>) {
+    let n = d.len();
+    let k = a + b + 1;
+    // Each written once (no zeroing pass): prefix maxima and minima in
+    // sample order, suffix ones in reverse order (`rev[n - 1 - j]` for
+    // sample `j`).
+    let mut pre_max = Vec::with_capacity(n);
+    let mut pre_min = Vec::with_capacity(n);
+    for blk in d.chunks(k) {
+        let (mut hi, mut lo) = (blk[0], blk[0]);
+        pre_max.extend(blk.iter().map(|&v| {
+            hi = later_max(v, hi);
+            hi
+        }));
+        pre_min.extend(blk.iter().map(|&v| {
+            lo = later_min(v, lo);
+            lo
+        }));
+    }
+    let mut rev_max = Vec::with_capacity(n);
+    let mut rev_min = Vec::with_capacity(n);
+    for blk in d.chunks(k).rev() {
+        let last = blk[blk.len() - 1];
+        let (mut hi, mut lo) = (last, last);
+        // Backwards, the running value is the later sample's.
+        rev_max.extend(blk.iter().rev().map(|&v| {
+            hi = later_max(hi, v);
+            hi
+        }));
+        rev_min.extend(blk.iter().rev().map(|&v| {
+            lo = later_min(lo, v);
+            lo
+        }));
+    }
+    out.clear();
+    out.reserve(n);
+    // Cut at the start: `0 ..= i + b`, within the first block.
+    out.extend(
+        pre_max[b..a + b]
+            .iter()
+            .zip(&pre_min[b..a + b])
+            .map(|(x, m)| 0.5 * (x - m)),
+    );
+    // Full windows `i - a ..= i + b`.
+    let full = n - k + 1;
+    let (suf_max, suf_min) = (&rev_max[n - full..], &rev_min[n - full..]);
+    out.extend(
+        (suf_max.iter().rev().zip(suf_min.iter().rev()))
+            .zip(pre_max[k - 1..].iter().zip(&pre_min[k - 1..]))
+            .map(|((&sx, &sn), (&px, &pn))| 0.5 * (later_max(px, sx) - later_min(pn, sn))),
+    );
+    // Cut at the end: `i - a ..= n - 1`.
+    let last_start = (n - 1) / k * k;
+    let (px, pn) = (pre_max[n - 1], pre_min[n - 1]);
+    out.extend((full..n - a).map(|first| {
+        let (sx, sn) = (rev_max[n - 1 - first], rev_min[n - 1 - first]);
+        if first >= last_start {
+            0.5 * (sx - sn)
+        } else {
+            0.5 * (later_max(px, sx) - later_min(pn, sn))
+        }
+    }));
+}
+
+/// [`local_amplitude`] for any windows, by monotone queues.
+fn queue_range(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
     let n = d.len();
     // Monotone queues of sample indices: `q[head..]` is the queue, pushed at
     // the back and popped at both ends (every index enters once, so a buffer
@@ -112,6 +304,86 @@ pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Windows `i - a ..= i + b` cut to `n` samples, as bounds and as
+    /// one width.
+    fn fixed_windows(n: usize, a: usize, b: usize) -> (Windows, Windows) {
+        let lo: Vec<usize> = (0..n).map(|i| i.saturating_sub(a)).collect();
+        let hi: Vec<usize> = (0..n).map(|i| (i + b).min(n - 1)).collect();
+        let fixed = Windows {
+            lo: Vec::new(),
+            hi: Vec::new(),
+            fixed: Some((a, b)),
+        };
+        (
+            Windows {
+                lo,
+                hi,
+                fixed: None,
+            },
+            fixed,
+        )
+    }
+
+    #[test]
+    fn one_width_gives_the_bounds_bits() {
+        // Few distinct values (many ties), signed zeros among them.
+        let levels = [-0.0, 0.0, 1.5, -2.25, 0.0, -0.0, 3.0, 1.5];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for n in [7, 8, 30, 31, 97] {
+            let d: Vec<f64> = (0..n).map(|i| levels[(i * i + 3 * i) % 8]).collect();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+            for (a, b) in [(0, 0), (1, 1), (2, 3), (3, 2), (5, 5), (0, 4), (4, 0)] {
+                if n <= a + b {
+                    continue;
+                }
+                let (general, fixed) = fixed_windows(n, a, b);
+                let (mut fast, mut slow) = (Vec::new(), Vec::new());
+                local_amplitude(&fixed, &d, &mut fast);
+                local_amplitude(&general, &d, &mut slow);
+                assert_eq!(fast.len(), n);
+                assert_eq!(bits(&fast), bits(&slow), "range n {n} a {a} b {b}");
+                trend(&fixed, &x, &mut fast);
+                trend(&general, &x, &mut slow);
+                assert_eq!(fast.len(), n);
+                assert_eq!(bits(&fast), bits(&slow), "trend n {n} a {a} b {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn one_width_is_found_exactly_where_the_bounds_have_it() {
+        // A decimal grid (steps off by rounding), an exact one, a jittered
+        // one, and periods putting `T/2` on or next to a sample.
+        let grids: [Vec<f64>; 3] = [
+            (0..400).map(|i| f64::from(i) * 0.01).collect(),
+            (0..400).map(f64::from).collect(),
+            (0..400)
+                .map(|i| f64::from(i) + 0.3 * f64::from((i * 7) % 3))
+                .collect(),
+        ];
+        let (mut found, mut general) = (0, 0);
+        for t in &grids {
+            let n = t.len();
+            let dt = t[1] - t[0];
+            for period in [0.5, 2.0, 3.0, 7.5, 20.0, 21.0, 100.0, 350.0, 900.0] {
+                let period = period * dt;
+                let (lo, hi) = bounds(t, 0.5 * period);
+                let (a, b) = (n - 1 - lo[n - 1], hi[0]);
+                let fits = n > a + b
+                    && (0..n).all(|i| lo[i] == i.saturating_sub(a) && hi[i] == (i + b).min(n - 1));
+                let fixed = Windows::new(t, period).fixed;
+                assert_eq!(fixed, fits.then_some((a, b)), "{period}");
+                if fits {
+                    found += 1;
+                } else {
+                    general += 1;
+                }
+            }
+        }
+        assert!(general >= 9, "{general}");
+        assert!(found >= 12, "{found}");
+    }
 
     #[test]
     fn line_plus_cosine_keeps_the_line_in_the_interior() {

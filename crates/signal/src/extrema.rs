@@ -92,13 +92,26 @@ pub(crate) fn find_extrema(
     stretches: &[Stretch],
     p: &ExtremaParams,
 ) -> (Vec<Extremum>, Vec<Extremum>) {
-    let mut inside: Vec<f64> = stretches
-        .iter()
-        .flat_map(|s| sig.local_amplitude[s.start..=s.end].iter().copied())
-        .collect();
+    let mut inside: Vec<f64> =
+        Vec::with_capacity(stretches.iter().map(|s| s.end + 1 - s.start).sum());
+    for s in stretches {
+        inside.extend_from_slice(&sig.local_amplitude[s.start..=s.end]);
+    }
     let a_med = median_in_place(&mut inside);
     let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
-    let thr = |i: usize| p.min_prominence * 2.0 * sig.local_amplitude[i].max(floor);
+    // The local thresholds of every sample, mapped once.
+    let mut thresholds = Vec::with_capacity(sig.local_amplitude.len());
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            thresholds.extend(
+                sig.local_amplitude
+                    .iter()
+                    .map(|a| p.min_prominence * 2.0 * a.max(floor)),
+            );
+        },
+    );
+    let thr = |i: usize| thresholds[i];
     let omega = 2.0 * std::f64::consts::PI / period;
     let mut all: Vec<Raw> = Vec::new();
     for s in stretches {

@@ -82,15 +82,25 @@ impl Autocorrelation {
     }
 
     /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
+    /// Butterflies, power spectrum and scaling are independent lanes: all
+    /// compiled for AVX2 where available (see [`cyclic_simd::vectorized`]).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.sums_baseline(y, out),
+        );
+    }
+
+    #[inline(always)]
+    fn sums_baseline(&mut self, y: &[f64], out: &mut [f64]) {
         let n = self.use_size(y.len());
         self.load_reversed(n, y, &[]);
-        self.stages(n, false);
+        self.stages(n, false, n);
         for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
             *r = *r * *r + *i * *i;
             *i = 0.0;
         }
-        self.transform(n, true);
+        self.transform(n, true, out.len());
         let scale = 1.0 / n as f64;
         for (o, r) in out.iter_mut().zip(&self.re) {
             *o = r * scale;
@@ -103,9 +113,17 @@ impl Autocorrelation {
     /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || self.sums_pair_baseline(a, b, out_a, out_b),
+        );
+    }
+
+    #[inline(always)]
+    fn sums_pair_baseline(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
         let n = self.use_size(a.len().max(b.len()));
         self.load_reversed(n, a, b);
-        self.stages(n, false);
+        self.stages(n, false, n);
         // Bins `k` and `n - k` read each other, so they are done together.
         let power = |zr: f64, zi: f64, wr: f64, wi: f64| {
             // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
@@ -114,14 +132,25 @@ impl Autocorrelation {
             (ar * ar + ai * ai, br * br + bi * bi)
         };
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        for k in 0..=n / 2 {
-            let m = if k == 0 { 0 } else { n - k };
-            let (pa_k, pb_k) = power(re[k], im[k], re[m], -im[m]);
-            let (pa_m, pb_m) = power(re[m], im[m], re[k], -im[k]);
-            (re[k], im[k]) = (pa_k, pb_k);
-            (re[m], im[m]) = (pa_m, pb_m);
+        // Bins 0 and n / 2 are their own partners.
+        for k in [0, n / 2] {
+            (re[k], im[k]) = power(re[k], im[k], re[k], -im[k]);
         }
-        self.transform(n, true);
+        // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
+        // against the upper half backwards (independent lanes).
+        let (re_lo, re_hi) = re.split_at_mut(n / 2);
+        let (im_lo, im_hi) = im.split_at_mut(n / 2);
+        let pairs = re_lo[1..]
+            .iter_mut()
+            .zip(im_lo[1..].iter_mut())
+            .zip(re_hi[1..].iter_mut().rev().zip(im_hi[1..].iter_mut().rev()));
+        for ((rk, ik), (rm, im_m)) in pairs {
+            let (pa_k, pb_k) = power(*rk, *ik, *rm, -*im_m);
+            let (pa_m, pb_m) = power(*rm, *im_m, *rk, -*ik);
+            (*rk, *ik) = (pa_k, pb_k);
+            (*rm, *im_m) = (pa_m, pb_m);
+        }
+        self.transform(n, true, out_a.len().max(out_b.len()));
         let scale = 1.0 / n as f64;
         for (o, r) in out_a.iter_mut().zip(&self.re) {
             *o = r * scale;
@@ -133,6 +162,7 @@ impl Autocorrelation {
 
     /// Transform length for a signal of `len` samples (at most the `len`
     /// given to [`Autocorrelation::new`]).
+    #[inline(always)]
     fn use_size(&self, len: usize) -> usize {
         (2 * len).next_power_of_two().clamp(2, self.size)
     }
@@ -141,6 +171,7 @@ impl Autocorrelation {
     /// least twice their lengths), in bit-reversed order with the first
     /// stage applied: the partner of every pair is a padding zero, so both
     /// entries of a pair are the one sample.
+    #[inline(always)]
     fn load_reversed(&mut self, n: usize, a: &[f64], b: &[f64]) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         let table = (n <= SHARED_SIZE).then(shared_reversal);
@@ -162,7 +193,10 @@ impl Autocorrelation {
         }
     }
 
-    fn transform(&mut self, n: usize, inverse: bool) {
+    /// The transform of `re`, `im` (`n` long) in place, its first `needed`
+    /// entries (the others are left as they come).
+    #[inline(always)]
+    fn transform(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // Bit-reversal permutation: the swaps `i < j` of the shared table
         // (reversal over SHARED_SIZE bits, shifted down to this length).
@@ -195,32 +229,111 @@ impl Autocorrelation {
             ci[0] = ai + bi;
             ci[1] = ai - bi;
         }
-        self.stages(n, inverse);
+        self.stages(n, inverse, needed);
     }
 
-    /// The stages of lengths `4 ..= n` on bit-reversed input.
-    fn stages(&mut self, n: usize, inverse: bool) {
+    /// The stages of lengths `4 ..= n` on bit-reversed input. The
+    /// butterflies of a stage are independent lanes, so the wider vectors of
+    /// [`cyclic_simd::vectorized`] take fewer instructions for the same bits.
+    #[inline(always)]
+    fn stages(&mut self, n: usize, inverse: bool, needed: usize) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         // The inverse transform is the forward one with real and imaginary
         // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
         let (re, im) = if inverse { (im, re) } else { (re, im) };
-        let mut len = 4;
+        // The three shortest stages with their lengths known when compiled
+        // (unrolled, no loop over two, four or eight butterflies); the same
+        // operations as the general loop.
+        if n >= 4 {
+            short_stage::<4, 2>(re, im, &self.cos[2..4], &self.sin[2..4]);
+        }
+        if n >= 8 {
+            short_stage::<8, 4>(re, im, &self.cos[4..8], &self.sin[4..8]);
+        }
+        if n >= 16 {
+            short_stage::<16, 8>(re, im, &self.cos[8..16], &self.sin[8..16]);
+        }
+        let mut len = 32;
         while len <= n {
             let half = len / 2;
             let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
+            // Only the first `needed` entries of each block feed the first
+            // `needed` of the result: butterfly `k` gives entries `k` and
+            // `half + k`, the first alone when only it is needed.
+            let both = needed.saturating_sub(half).min(half);
+            let first = needed.min(half);
             for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
                 let (ar, br) = cr.split_at_mut(half);
                 let (ai, bi) = ci.split_at_mut(half);
-                butterflies(ar, br, ai, bi, tw_r, tw_i);
+                butterflies(ar, br, ai, bi, tw_r, tw_i, both);
+                if first > both {
+                    first_halves(
+                        &mut ar[both..first],
+                        &br[both..first],
+                        &mut ai[both..first],
+                        &bi[both..first],
+                        &tw_r[both..first],
+                        &tw_i[both..first],
+                    );
+                }
             }
             len <<= 1;
         }
     }
 }
 
+/// The stage of length `L = 2 H` over all of `re`, `im` (a multiple of
+/// `L` long), twiddles `tw_r`, `tw_i` (`H` long), as [`butterflies`] does it.
+#[inline(always)]
+fn short_stage<const L: usize, const H: usize>(
+    re: &mut [f64],
+    im: &mut [f64],
+    tw_r: &[f64],
+    tw_i: &[f64],
+) {
+    let (Ok(tw_r), Ok(tw_i)) = (<&[f64; H]>::try_from(tw_r), <&[f64; H]>::try_from(tw_i)) else {
+        return;
+    };
+    for (cr, ci) in re.chunks_exact_mut(L).zip(im.chunks_exact_mut(L)) {
+        let (ar, br) = cr.split_at_mut(H);
+        let (ai, bi) = ci.split_at_mut(H);
+        let (Ok(ar), Ok(br), Ok(ai), Ok(bi)) = (
+            <&mut [f64; H]>::try_from(ar),
+            <&mut [f64; H]>::try_from(br),
+            <&mut [f64; H]>::try_from(ai),
+            <&mut [f64; H]>::try_from(bi),
+        ) else {
+            return;
+        };
+        butterflies(ar, br, ai, bi, tw_r, tw_i, H);
+    }
+}
+
+/// The first outputs `a + w b` of [`butterflies`] alone (the same
+/// operations; `b` is left as it is).
+#[inline(always)]
+fn first_halves(
+    ar: &mut [f64],
+    br: &[f64],
+    ai: &mut [f64],
+    bi: &[f64],
+    tw_r: &[f64],
+    tw_i: &[f64],
+) {
+    let half = ar.len();
+    let (br, ai, bi) = (&br[..half], &mut ai[..half], &bi[..half]);
+    let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
+    for k in 0..half {
+        let (wr, wi) = (tw_r[k], -tw_i[k]);
+        ar[k] += br[k] * wr - bi[k] * wi;
+        ai[k] += br[k] * wi + bi[k] * wr;
+    }
+}
+
 /// One stage's butterflies on the halves `a`, `b` with twiddles
-/// `exp(-i angle) = wr - i wi` (all slices of one length, so the loop
-/// vectorises).
+/// `exp(-i angle) = wr - i wi`, the first `count` of them (all slices cut
+/// to one length, so the loop vectorises).
+#[inline(always)]
 fn butterflies(
     ar: &mut [f64],
     br: &mut [f64],
@@ -228,8 +341,10 @@ fn butterflies(
     bi: &mut [f64],
     tw_r: &[f64],
     tw_i: &[f64],
+    count: usize,
 ) {
-    let half = ar.len();
+    let half = count.min(ar.len());
+    let ar = &mut ar[..half];
     let (br, ai, bi) = (&mut br[..half], &mut ai[..half], &mut bi[..half]);
     let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
     for k in 0..half {
