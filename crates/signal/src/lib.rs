@@ -37,7 +37,8 @@
 //!    and [`segments`] (piecewise constant, split at jumps of more than
 //!    $0.25 A$ between consecutive extrema of one kind).
 //!
-//! Deterministic: the same input gives the same bits.
+//! Deterministic: the same input gives the same bits. [`Analyzer::analyze_all`]
+//! analyses several recordings in parallel, each with the bits of its own analysis.
 //!
 //! ```
 //! use cyclic_signal::{AnalysisConfig, Analyzer};
@@ -60,6 +61,7 @@ mod extrema;
 mod fft;
 mod instantaneous;
 mod rough_period;
+mod set;
 mod smoothing;
 mod stretches;
 mod trajectory;
@@ -73,6 +75,7 @@ pub use crate::{
     csv::CsvOptions,
     error::{Error, Result},
     extrema::Extremum,
+    set::Series,
     smoothing::{MAX_ORDER, Smoothed, SmoothingReport, smooth_with_derivatives},
     stretches::Stretch,
     trajectory::{MIN_TRAJECTORY_SAMPLES, SamplingReport, Trajectory, check_same_coordinates},
