@@ -121,6 +121,11 @@ mod tests {
         total + acc.iter().sum::<f64>()
     }
 
+    fn assert_same_bits(a: (f64, &[f64; 8]), b: (f64, &[f64; 8])) {
+        assert_eq!(a.0.to_bits(), b.0.to_bits());
+        assert!(a.1.iter().zip(b.1).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+
     #[test]
     fn vectorized_and_baseline_give_the_same_bits() {
         let x: Vec<f64> = (0..4096).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
@@ -135,13 +140,7 @@ mod tests {
             #[inline(always)]
             || kernel(&x, &y, &mut acc_b),
         );
-        assert_eq!(v.to_bits(), b.to_bits());
-        assert!(
-            acc_v
-                .iter()
-                .zip(&acc_b)
-                .all(|(p, q)| p.to_bits() == q.to_bits())
-        );
+        assert_same_bits((v, &acc_v), (b, &acc_b));
         // And the direct call, compiled for the build's own target.
         let mut acc_d = [0.3; 8];
         assert_eq!(kernel(&x, &y, &mut acc_d).to_bits(), b.to_bits());
@@ -160,13 +159,7 @@ mod tests {
             #[inline(always)]
             || kernel(&x, &y, &mut acc_b),
         );
-        assert_eq!(d.to_bits(), b.to_bits());
-        assert!(
-            acc_d
-                .iter()
-                .zip(&acc_b)
-                .all(|(p, q)| p.to_bits() == q.to_bits())
-        );
+        assert_same_bits((d, &acc_d), (b, &acc_b));
         assert_eq!(Dispatch::detect(), Dispatch::baseline());
     }
 
