@@ -74,7 +74,7 @@ pub(crate) fn exp_nonpositive(x: f64) -> f64 {
 /// parts $E(r)$, $r O(r)$ give $e^{\pm r} = E(r) \pm r O(r)$ (the fit is on
 /// an interval symmetric about 0, so $e^{-r}$ is as accurate as $e^r$), and
 /// $2^{\pm k}$ go into the exponent bits. Branch-free, vectorised; deterministic.
-#[inline]
+#[inline(always)]
 pub(crate) fn exp_pair(x: f64) -> (f64, f64) {
     let shifted = x * LOG2_E + ROUND;
     let k = shifted - ROUND;

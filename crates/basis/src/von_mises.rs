@@ -393,10 +393,14 @@ fn window_len(n: usize, h: f64) -> usize {
 /// $e^{-h a_j}$, and the Taylor degree of $e^{u a_j}$ (0: not usable).
 #[derive(Debug, Clone, Default, PartialEq)]
 struct Pairs {
+    /// Padded with zeros to whole groups of [`PAIR_GROUP`].
     a: Vec<f64>,
     b: Vec<f64>,
     e: Vec<f64>,
     degree: usize,
+    /// The pair loop's lanes are AVX2 vectors where the processor has them
+    /// (same bits).
+    simd: cyclic_simd::Dispatch,
 }
 
 /// Widest $h \Delta^2$ for [`VonMisesBasis::fast_window_into`] (defaults:
@@ -451,7 +455,19 @@ impl Pairs {
             })
             .filter(|_| in_range && half > 0)
             .unwrap_or(0);
-        Self { a, b, e, degree }
+        // Zeros up to whole groups of the pair loop.
+        let (mut a, mut b, mut e) = (a, b, e);
+        let padded = a.len().next_multiple_of(PAIR_GROUP);
+        a.resize(padded, 0.0);
+        b.resize(padded, 0.0);
+        e.resize(padded, 0.0);
+        Self {
+            a,
+            b,
+            e,
+            degree,
+            simd: cyclic_simd::Dispatch::detect(),
+        }
     }
 }
 
@@ -488,24 +504,63 @@ const INV_FACTORIAL: [f64; 15] = {
 
 /// Kernels $k + j$ into `right[j - 1]` and $k - j$ into `left[m - j]`,
 /// $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
-/// $e^{u a_j}$ to Taylor degree `D` and $e^{\pm Q b_j}$ from one [`exp_pair`].
+/// $e^{u a_j}$ to Taylor degree `D` and $e^{\pm Q b_j}$ from one [`exp_pair`],
+/// compiled for AVX2 where the processor has it (the same operations on
+/// four lanes instead of two: the same bits).
 fn pair_kernel<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
-    let factors = pairs.a.iter().zip(&pairs.b).zip(&pairs.e);
-    // `left` in order of j first (a forward loop the compiler vectorises),
-    // reversed below.
-    for ((((&a, &b), &e), r), l) in factors.zip(right.iter_mut()).zip(left.iter_mut()) {
-        let z = u * a;
-        // sum_{k <= D} z^k / k! as 1 + z (1 + z (1/2 + ...)).
-        let mut tail = INV_FACTORIAL[D];
-        for k in (1..D).rev() {
-            tail = tail * z + INV_FACTORIAL[k];
+    pairs.simd.run(
+        #[inline(always)]
+        || pair_loop::<D>(pairs, u, q, left, right),
+    );
+}
+
+/// Pairs per vector group: the loop runs over whole groups, so the
+/// compiler's vectors leave no scalar remainder (the factors are padded with
+/// zeros, whose kernels are 0 and dropped).
+const PAIR_GROUP: usize = 4;
+
+/// Most pairs computed through the stack buffers of [`pair_loop`] (windows
+/// up to 33 kernels; wider ones are written in place).
+const MAX_PAIRS: usize = 16;
+
+/// The loop of [`pair_kernel`].
+#[inline(always)]
+fn pair_loop<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
+    let m = right.len().min(left.len());
+    let padded = m.next_multiple_of(PAIR_GROUP);
+    if padded <= MAX_PAIRS && pairs.a.len() >= padded {
+        let mut up = [0.0; MAX_PAIRS];
+        let mut down = [0.0; MAX_PAIRS];
+        let (a, b, e) = (&pairs.a[..padded], &pairs.b[..padded], &pairs.e[..padded]);
+        for j in 0..padded {
+            (up[j], down[j]) = pair::<D>(a[j], b[j], e[j], u, q);
         }
-        let scaled = e * (1.0 + z * tail);
-        let (up, down) = exp_pair(q * b);
-        *r = scaled * up;
-        *l = scaled * down;
+        for j in 0..m {
+            right[j] = up[j];
+            left[m - 1 - j] = down[j];
+        }
+        return;
+    }
+    let factors = pairs.a.iter().zip(&pairs.b).zip(&pairs.e);
+    // `left` in order of j first, reversed below.
+    for ((((&a, &b), &e), r), l) in factors.zip(right.iter_mut()).zip(left.iter_mut()) {
+        (*r, *l) = pair::<D>(a, b, e, u, q);
     }
     left.reverse();
+}
+
+/// Kernels $k + j$ and $k - j$ from $a_j$, $b_j$ and $e^{-h a_j}$.
+#[inline(always)]
+fn pair<const D: usize>(a: f64, b: f64, e: f64, u: f64, q: f64) -> (f64, f64) {
+    let z = u * a;
+    // sum_{k <= D} z^k / k! as 1 + z (1 + z (1/2 + ...)).
+    let mut tail = INV_FACTORIAL[D];
+    for k in (1..D).rev() {
+        tail = tail * z + INV_FACTORIAL[k];
+    }
+    let scaled = e * (1.0 + z * tail);
+    let (up, down) = exp_pair(q * b);
+    (scaled * up, scaled * down)
 }
 
 /// Largest angle for the Taylor polynomials of [`small_sin_versine`]: there
