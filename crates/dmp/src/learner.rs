@@ -74,18 +74,22 @@ impl Learner {
 
     /// Analyses the demonstrations (smoothing, extrema, phase) without learning.
     pub fn analyze(&self, demos: &[Trajectory]) -> Result<SetAnalysis> {
-        analyze_set(
-            demos,
-            &self.cfg.analysis,
-            &self.cfg.phase,
-            self.cfg.reference.as_deref(),
-        )
+        on_pool(|| {
+            analyze_set(
+                demos,
+                &self.cfg.analysis,
+                &self.cfg.phase,
+                self.cfg.reference.as_deref(),
+            )
+        })
     }
 
     /// Learns a model from demonstrations of different lengths.
     pub fn fit(&self, demos: &[Trajectory]) -> Result<Model> {
-        let set = self.analyze(demos)?;
-        self.fit_analyzed(&set)
+        on_pool(|| {
+            let set = self.analyze(demos)?;
+            self.fit_analyzed(&set)
+        })
     }
 
     /// Learns one model per demonstration set (several skills at once), in
@@ -100,6 +104,11 @@ impl Learner {
 
     /// Learns a model from an analysis made by [`Learner::analyze`].
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
+        on_pool(|| self.fit_analyzed_on_pool(set))
+    }
+
+    /// [`Learner::fit_analyzed`] on a thread of the rayon pool.
+    fn fit_analyzed_on_pool(&self, set: &SetAnalysis) -> Result<Model> {
         let period = period_stats(set);
         let dt = median_dt(set);
         if period.mean.is_nan() || period.mean < MIN_SAMPLES_PER_CYCLE * dt {
@@ -443,6 +452,15 @@ impl GoalPath {
 }
 
 /// The baseline of the segment sample `j` of demonstration `m` lies in.
+/// Runs `f` on a thread of the current rayon pool (on this thread if it is
+/// one). The learning passes fork a dozen times; from a thread outside the
+/// pool each fork would be handed to the pool and waited for (a wake-up and
+/// a sleep every time), from inside it is a local job the other threads
+/// steal. Same work, same bits.
+fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| f())
+}
+
 fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: usize) -> f64 {
     let mut level = changes[0][m].old_baseline;
     for c in changes {
