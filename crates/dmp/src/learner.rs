@@ -161,21 +161,33 @@ impl Learner {
                 _ => &[],
             })
             .collect();
-        // Each DOF's targets in parallel; inside, demonstrations in order, so
-        // the sums do not depend on the number of threads.
-        let per_dof: Vec<DofTargets> = chosen_lines
-            .into_par_iter()
+        // One task per DOF and demonstration; each DOF's pieces are joined
+        // and summed in demonstration order, so the bits do not depend on
+        // the number of threads.
+        let n_demos = set.demos.len();
+        let jobs: Vec<(usize, usize, Option<LinePath>)> = chosen_lines
+            .into_iter()
             .enumerate()
-            .map(|(d, chosen)| {
+            .flat_map(|(d, chosen)| {
+                let mut chosen = chosen.into_iter();
+                (0..n_demos).map(move |m| (d, m, chosen.next()))
+            })
+            .collect();
+        let pieces: Vec<DemoTargets> = jobs
+            .into_par_iter()
+            .map(|(d, m, chosen)| {
                 let job = DofJob {
                     d,
                     mode: modes[d],
                     changes: changes[d],
-                    medians: &medians[d],
-                    total,
+                    median: medians[d][m],
                 };
-                self.dof_targets(set, &windows, &job, chosen)
+                self.demo_targets(set, m, &windows[m], &job, chosen)
             })
+            .collect();
+        let per_dof: Vec<DofTargets> = pieces
+            .chunks(n_demos.max(1))
+            .map(|pieces| DofTargets::join(pieces, total))
             .collect();
         let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
         let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof.iter().map(|t| t.lines.clone()).collect();
@@ -263,59 +275,47 @@ impl Learner {
         })
     }
 
-    /// The damped targets of one DOF over every demonstration's window, in
-    /// stack order, with the sums over the demonstrations its model keeps.
-    /// `chosen`: the automatic choice's lines, one per demonstration, or none.
-    fn dof_targets(
+    /// The damped targets of one DOF over demonstration `m`'s window `w`,
+    /// with the values its model keeps. `chosen`: the automatic choice's
+    /// line for it, if it chose lines.
+    fn demo_targets(
         &self,
         set: &SetAnalysis,
-        windows: &[Window],
+        m: usize,
+        w: &Window,
         job: &DofJob<'_>,
-        mut chosen: Vec<LinePath>,
-    ) -> DofTargets {
+        chosen: Option<LinePath>,
+    ) -> DemoTargets {
         let d = job.d;
-        let n_demos = set.demos.len();
-        let mut out = DofTargets {
-            targets: Vec::with_capacity(job.total),
-            lines: vec![None; n_demos],
-            amplitudes: vec![0.0; n_demos],
-            goal_sum: 0.0,
-            per_cycle_sum: 0.0,
-            amplitude_sum: 0.0,
-        };
-        for (m, (demo, w)) in set.demos.iter().zip(windows).enumerate() {
-            let phase = &demo.phase.phase;
-            let a = &demo.coordinates[d];
-            let (path, amplitude) = match chosen.get_mut(m) {
-                Some(kept) => std::mem::take(kept),
-                None => {
-                    let path = goal_path(set, m, d, w, job.mode);
-                    let amplitude = amplitude_of(a, phase, w, &path, job.medians[m]);
-                    (path, amplitude)
-                }
+        let demo = &set.demos[m];
+        let phase = &demo.phase.phase;
+        let a = &demo.coordinates[d];
+        let (path, amplitude) = chosen.unwrap_or_else(|| {
+            let path = goal_path(set, m, d, w, job.mode);
+            let amplitude = amplitude_of(a, phase, w, &path, job.median);
+            (path, amplitude)
+        });
+        let r = set.reference_of(m);
+        let mut targets = Vec::with_capacity(w.end - w.start);
+        for (k, j) in (w.start..w.end).enumerate() {
+            let tau = w.tau[k];
+            let (g, gd) = match job.mode {
+                BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
+                _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
+                _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
             };
-            if job.mode == BaselineMode::Line {
-                out.lines[m] = Some((path.intercept, path.per_cycle));
-            }
-            out.goal_sum += path.intercept;
-            out.per_cycle_sum += path.per_cycle;
-            out.amplitudes[m] = mean(&amplitude);
-            out.amplitude_sum += out.amplitudes[m];
-            let r = set.reference_of(m);
-            for (k, j) in (w.start..w.end).enumerate() {
-                let tau = w.tau[k];
-                let (g, gd) = match job.mode {
-                    BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
-                    _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
-                    _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
-                };
-                let f =
-                    self.system
-                        .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
-                out.targets.push(f / amplitude[k]);
-            }
+            let f = self
+                .system
+                .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
+            targets.push(f / amplitude[k]);
         }
-        out
+        DemoTargets {
+            targets,
+            line: (job.mode == BaselineMode::Line).then_some((path.intercept, path.per_cycle)),
+            intercept: path.intercept,
+            per_cycle: path.per_cycle,
+            amplitude: mean(&amplitude),
+        }
     }
 
     /// The baseline mode of DOF `d`: the configured one, or for
@@ -408,19 +408,31 @@ impl Learner {
 /// A goal path and the per-sample amplitudes about it ([`amplitude_of`]).
 type LinePath = (GoalPath, Vec<f64>);
 
-/// What one DOF's target pass needs besides the set and the windows.
+/// What one DOF's target pass over a demonstration needs besides the set
+/// and the window.
 struct DofJob<'a> {
     d: usize,
     mode: BaselineMode,
     /// The changes its goal follows (empty unless the mode is constant).
     changes: &'a [Vec<crate::changes::DemoChange>],
-    /// Its envelope medians, one per demonstration.
-    medians: &'a [f64],
-    /// Samples over every window.
-    total: usize,
+    /// Its envelope median in the demonstration.
+    median: f64,
 }
 
-/// One DOF's damped targets and the per-demonstration values its model keeps.
+/// One DOF's damped targets over one demonstration's window, and the values
+/// its model keeps.
+struct DemoTargets {
+    targets: Vec<f64>,
+    /// The line through the peaks (for [`BaselineMode::Line`]).
+    line: Option<(f64, f64)>,
+    intercept: f64,
+    per_cycle: f64,
+    /// Mean amplitude over the window.
+    amplitude: f64,
+}
+
+/// One DOF's damped targets over every demonstration, in stack order, and
+/// the per-demonstration values its model keeps.
 struct DofTargets {
     targets: Vec<f64>,
     /// Lines through the peaks (for [`BaselineMode::Line`]), per demonstration.
@@ -430,6 +442,29 @@ struct DofTargets {
     goal_sum: f64,
     per_cycle_sum: f64,
     amplitude_sum: f64,
+}
+
+impl DofTargets {
+    /// The pieces of one DOF, in demonstration order; `total` samples in all.
+    fn join(pieces: &[DemoTargets], total: usize) -> Self {
+        let mut out = Self {
+            targets: Vec::with_capacity(total),
+            lines: Vec::with_capacity(pieces.len()),
+            amplitudes: Vec::with_capacity(pieces.len()),
+            goal_sum: 0.0,
+            per_cycle_sum: 0.0,
+            amplitude_sum: 0.0,
+        };
+        for p in pieces {
+            out.targets.extend_from_slice(&p.targets);
+            out.lines.push(p.line);
+            out.amplitudes.push(p.amplitude);
+            out.goal_sum += p.intercept;
+            out.per_cycle_sum += p.per_cycle;
+            out.amplitude_sum += p.amplitude;
+        }
+        out
+    }
 }
 
 /// How a coordinate's goal moves with the phase: `g(phi) = intercept +
