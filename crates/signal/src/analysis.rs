@@ -311,7 +311,9 @@ impl Analyzer {
         }
         let a_ref = median_in_place(&mut periodic_amp);
         let gate = c.amplitude_floor * a_ref;
-        let mut gated = Vec::with_capacity(t.len());
+        // The gated periodicity over the emptied buffer of the amplitudes.
+        let mut gated = periodic_amp;
+        gated.clear();
         cyclic_simd::vectorized(
             #[inline(always)]
             || {
@@ -323,6 +325,7 @@ impl Analyzer {
             },
         );
         let stretches = find_stretches(t, &gated, c.periodicity_enter, c.periodicity_stay, min_len);
+        drop(gated);
         let params = ExtremaParams {
             min_prominence: c.min_prominence,
             amplitude_floor: c.amplitude_floor,
@@ -351,24 +354,19 @@ impl Analyzer {
         // A lenient analysis without cycles keeps its smoothed signals; its
         // extrema, envelopes and stretches are empty, its period the rough one.
         let (peaks, valleys, period, amplitude, midline, stretches) = if cyclic {
-            let mut upper = Vec::new();
-            let mut lower = Vec::new();
+            // The envelopes over the buffers of the detrended signal and the
+            // local amplitude (no longer read), then turned in place into
+            // the amplitude and the midline.
+            let (mut upper, mut lower) = (detrended, amp_local);
             envelope(t, &peaks, &mut upper);
             envelope(t, &valleys, &mut lower);
             // Envelopes extrapolated past the first or last extremum of a
             // translating coordinate can cross; an amplitude is never negative.
             let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
-            let amplitude: Vec<f64> = upper
-                .iter()
-                .zip(&lower)
-                .map(|(p, v)| (0.5 * (p - v)).max(floor))
-                .collect();
-            let midline: Vec<f64> = upper
-                .iter()
-                .zip(&lower)
-                .map(|(p, v)| 0.5 * (p + v))
-                .collect();
-            (peaks, valleys, period_v, amplitude, midline, stretches)
+            for (p, v) in upper.iter_mut().zip(lower.iter_mut()) {
+                (*p, *v) = ((0.5 * (*p - *v)).max(floor), 0.5 * (*p + *v));
+            }
+            (peaks, valleys, period_v, upper, lower, stretches)
         } else {
             let midline = trend_v.clone();
             (
