@@ -69,8 +69,14 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let len = n.saturating_sub(k_top);
     // Four lags at a time: four independent running sums side by side
     // (each in the same order as alone); a short last group repeats its
-    // last lag. `p[j][q]` is the sum of `d_i d_{i + k_q}` for `i < j`.
-    let mut p: Vec<[f64; 4]> = vec![[0.0; 4]; len + 1];
+    // last lag. The sum of `d_i d_{i + k_q}` for `i < m` is kept only where
+    // a window reads it: at the starts `m = j * stride` (`at_start[j]`) and
+    // the ends `m = j * stride + w` (`at_end[j - w / stride]`, the same
+    // residue `w % stride`).
+    let phase_end = w % stride;
+    let checkpoints = len / stride + 2;
+    let mut at_start: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
+    let mut at_end: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
     let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
@@ -80,21 +86,35 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
             &d[k[2]..k[2] + len],
             &d[k[3]..k[3] + len],
         );
+        at_start.clear();
+        at_end.clear();
         let mut acc = [0.0; 4];
+        at_start.push(acc);
+        if phase_end == 0 {
+            at_end.push(acc);
+        }
+        let mut phase = 0;
         let lanes = d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3);
-        for (pj, ((((&a, b0), b1), b2), b3)) in p[1..].iter_mut().zip(lanes) {
+        for ((((&a, b0), b1), b2), b3) in lanes {
             acc[0] += a * b0;
             acc[1] += a * b1;
             acc[2] += a * b2;
             acc[3] += a * b3;
-            *pj = acc;
+            phase += 1;
+            if phase == stride {
+                phase = 0;
+                at_start.push(acc);
+            }
+            if phase == phase_end {
+                at_end.push(acc);
+            }
         }
         // Per start, the lags in order (as lag by lag: each centre sees
         // the lags in the same order).
         let used = group.len();
-        for (j, bj) in best.iter_mut().enumerate() {
+        let ends = at_end.get(w / stride..).unwrap_or(&[]);
+        for (j, ((bj, p0), p1)) in best.iter_mut().zip(&at_start).zip(ends).enumerate() {
             let st = j * stride;
-            let (p0, p1) = (&p[st], &p[st + w]);
             let e1 = e[st + w] - e[st];
             let r: [f64; 4] = std::array::from_fn(|q| {
                 let num = p1[q] - p0[q];
@@ -199,5 +219,51 @@ mod tests {
         assert_eq!(s.len(), 2);
         assert!(s[0].end > 950 && s[0].end < 1250, "{s:?}");
         assert!(s[1].start > 1750 && s[1].start < 2050, "{s:?}");
+    }
+
+    /// Each evaluated centre holds the best window correlation over the
+    /// lags, summed directly: checks the running sums kept only at the
+    /// windows' starts and ends, for strides of 1 and 8 with the window's
+    /// end on a start (`w % stride == 0`) and off it.
+    #[test]
+    fn centres_hold_the_direct_correlations() {
+        let n = 2500;
+        let d: Vec<f64> = (0..n)
+            .map(|i| {
+                let x = i as f64;
+                (x * 0.021).sin() + 0.3 * (x * 0.0537).cos() + 0.05 * ((i * i) % 7) as f64
+            })
+            .collect();
+        for lag in [10.0, 300.0, 320.0] {
+            let mut rho = Vec::new();
+            periodicity(&d, lag, &mut rho);
+            let l: f64 = lag;
+            let k_lo = (0.8 * l).floor() as usize;
+            let k_top = ((1.25 * l).ceil() as usize).min(n - (1.5 * l).ceil() as usize - 1);
+            let w = (1.5 * l).ceil() as usize;
+            let (step, stride) = ((k_lo / 20).max(1), (k_lo / 32).max(1));
+            assert_eq!(w.is_multiple_of(stride), (lag - 300.0).abs() > 1.0, "{lag}");
+            let offset = (w + l.round() as usize) / 2;
+            let dot = |a: usize, b: usize, len: usize| -> f64 {
+                (0..len).map(|i| d[a + i] * d[b + i]).sum()
+            };
+            let mut checked = 0;
+            let mut st = 0;
+            while st + k_top + w < n && st + offset + 2 * stride < n {
+                let e1 = dot(st, st, w);
+                let best = (k_lo..=k_top)
+                    .step_by(step)
+                    .map(|k| dot(st, st + k, w) / (e1 * dot(st + k, st + k, w)).sqrt())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let got = rho[st + offset];
+                assert!(
+                    (got - best).abs() < 1e-9,
+                    "lag {lag} start {st}: {got} vs {best}"
+                );
+                checked += 1;
+                st += stride;
+            }
+            assert!(checked > 100, "{checked}");
+        }
     }
 }
