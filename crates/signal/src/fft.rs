@@ -256,6 +256,15 @@ impl Autocorrelation {
         let mut len = 32;
         while len <= n {
             let half = len / 2;
+            // Two stages in one pass where both are whole (all their
+            // outputs needed).
+            if 2 * len <= n && needed >= 2 * len {
+                let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
+                let (tw2_r, tw2_i) = (&self.cos[len..2 * len], &self.sin[len..2 * len]);
+                two_stages(re, im, [tw_r, tw_i], [tw2_r, tw2_i]);
+                len <<= 2;
+                continue;
+            }
             let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
             // Only the first `needed` entries of each block feed the first
             // `needed` of the result: butterfly `k` gives entries `k` and
@@ -306,6 +315,81 @@ fn short_stage<const L: usize, const H: usize>(
             return;
         };
         butterflies(ar, br, ai, bi, tw_r, tw_i, H);
+    }
+}
+
+/// One butterfly of [`butterflies`]: `(a + w b, a - w b)` with `w = wr - i wi`
+/// given as `(wr, -wi)`.
+#[inline(always)]
+fn butterfly(a: (f64, f64), b: (f64, f64), w: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let (wr, wi) = w;
+    let tr = b.0 * wr - b.1 * wi;
+    let ti = b.0 * wi + b.1 * wr;
+    ((a.0 + tr, a.1 + ti), (a.0 - tr, a.1 - ti))
+}
+
+/// The stages of lengths `L = 2 H` and `2 L` (twiddles `tw` of `H`,
+/// `tw2` of `L` entries) in one pass over the quarters of each block of
+/// `2 L`: the same butterflies as stage after stage ([`butterflies`]).
+#[inline(always)]
+fn two_stages(re: &mut [f64], im: &mut [f64], tw: [&[f64]; 2], tw2: [&[f64]; 2]) {
+    let half = tw[0].len();
+    let (t2a_r, t2b_r) = tw2[0].split_at(half);
+    let (t2a_i, t2b_i) = tw2[1].split_at(half);
+    let twiddles = [tw[0], tw[1], t2a_r, t2a_i, t2b_r, t2b_i];
+    for (cr, ci) in re
+        .chunks_exact_mut(4 * half)
+        .zip(im.chunks_exact_mut(4 * half))
+    {
+        let (r01, r23) = cr.split_at_mut(2 * half);
+        let (r0, r1) = r01.split_at_mut(half);
+        let (r2, r3) = r23.split_at_mut(half);
+        let (i01, i23) = ci.split_at_mut(2 * half);
+        let (i0, i1) = i01.split_at_mut(half);
+        let (i2, i3) = i23.split_at_mut(half);
+        quarters(r0, i0, r1, i1, r2, i2, r3, i3, twiddles);
+    }
+}
+
+/// The butterflies of [`two_stages`] on one block's quarters `q0 ..= q3`
+/// (real and imaginary parts, `H` long). Each quarter is an argument of its
+/// own, so the compiler knows they do not overlap and the loop vectorises.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn quarters(
+    r0: &mut [f64],
+    i0: &mut [f64],
+    r1: &mut [f64],
+    i1: &mut [f64],
+    r2: &mut [f64],
+    i2: &mut [f64],
+    r3: &mut [f64],
+    i3: &mut [f64],
+    tw: [&[f64]; 6],
+) {
+    let half = r0.len();
+    let (i0, r1, i1) = (&mut i0[..half], &mut r1[..half], &mut i1[..half]);
+    let (r2, i2, r3, i3) = (
+        &mut r2[..half],
+        &mut i2[..half],
+        &mut r3[..half],
+        &mut i3[..half],
+    );
+    let (t_r, t_i, ta_r, ta_i) = (
+        &tw[0][..half],
+        &tw[1][..half],
+        &tw[2][..half],
+        &tw[3][..half],
+    );
+    let (tb_r, tb_i) = (&tw[4][..half], &tw[5][..half]);
+    for k in 0..half {
+        let w = (t_r[k], -t_i[k]);
+        let (a0, a1) = butterfly((r0[k], i0[k]), (r1[k], i1[k]), w);
+        let (a2, a3) = butterfly((r2[k], i2[k]), (r3[k], i3[k]), w);
+        let (b0, b2) = butterfly(a0, a2, (ta_r[k], -ta_i[k]));
+        let (b1, b3) = butterfly(a1, a3, (tb_r[k], -tb_i[k]));
+        (r0[k], i0[k], r1[k], i1[k]) = (b0.0, b0.1, b1.0, b1.1);
+        (r2[k], i2[k], r3[k], i3[k]) = (b2.0, b2.1, b3.0, b3.1);
     }
 }
 
