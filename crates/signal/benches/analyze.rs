@@ -1,10 +1,12 @@
 //! `analyze/painting`: analysis of the 7 painting demonstrations, 3
-//! coordinates each (and with the reference's rough period shared).
+//! coordinates each, one after another (`painting_parallel`: the same through
+//! `Analyzer::analyze_all` on every core; `painting_shared_period`: with the
+//! reference's rough period shared, as learning does).
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use cyclic_signal::{AnalysisConfig, Analyzer};
+use cyclic_signal::{AnalysisConfig, Analyzer, Series};
 
 /// `(t, [x, y, z])` of every painting demonstration.
 fn load() -> Vec<(Vec<f64>, [Vec<f64>; 3])> {
@@ -40,6 +42,18 @@ fn bench(c: &mut Criterion) {
                 for x in xyz {
                     black_box(an.analyze(black_box(t), black_box(x)).expect("analysis"));
                 }
+            }
+        });
+    });
+    // The same 21 analyses through `Analyzer::analyze_all`, on every core.
+    let series: Vec<Series<'_>> = demos
+        .iter()
+        .flat_map(|(t, xyz)| xyz.iter().map(move |x| Series { t, x }))
+        .collect();
+    group.bench_function(BenchmarkId::from_parameter("painting_parallel"), |b| {
+        b.iter(|| {
+            for a in an.analyze_all(black_box(&series)) {
+                black_box(a.expect("analysis"));
             }
         });
     });
