@@ -98,7 +98,6 @@ impl Learner {
     /// on each set, whatever the number of threads (every float reduction
     /// stays inside one set's sequential fit).
     pub fn fit_many(&self, sets: &[Vec<Trajectory>]) -> Vec<Result<Model>> {
-        use rayon::prelude::*;
         sets.par_iter().map(|demos| self.fit(demos)).collect()
     }
 

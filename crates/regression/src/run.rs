@@ -47,6 +47,9 @@ pub(crate) struct Run {
     psi: Vec<f64>,
     /// `RUN x m` row-major: the buffered targets.
     targets: Vec<f64>,
+    /// The instruction set [`Run::add_to`] runs on, detected once (a fit
+    /// adds a run every few samples).
+    simd: cyclic_simd::Dispatch,
 }
 
 impl Run {
@@ -94,9 +97,9 @@ impl Run {
     /// row-major, upper triangle, $E$ at least [`unrolled_side`]) `+= psi_a
     /// psi_b` and `rhs` ($m \times E$ row-major) `+= psi_a f_k` for each
     /// sample in order. The lanes are independent, so the wider vectors of
-    /// [`cyclic_simd::vectorized`] halve the instructions with the same bits.
+    /// [`cyclic_simd::Dispatch::run`] halve the instructions with the same bits.
     pub(crate) fn add_to(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
-        cyclic_simd::vectorized(
+        self.simd.run(
             #[inline(always)]
             || self.add_to_baseline(gram, rhs, e, m),
         );
