@@ -163,7 +163,8 @@ fn zigzag(
     let mut mode: Option<Kind> = None;
     let (mut f_cand, mut f_dip, mut thr_cand) = (0.0, 0.0, 0.0);
     let mut cached = false;
-    for i in start..=end {
+    // An exclusive range: no end-of-range flag tested per sample.
+    for i in start..end + 1 {
         match mode {
             None => {
                 if d[i] > d[mx] {
@@ -199,7 +200,10 @@ fn zigzag(
                 }
                 let fi = sign * d[i];
                 if fi > f_cand {
-                    if t[i] - t[cand] > merge && f_cand - f_dip >= 0.5 * thr_cand {
+                    // While the signal keeps rising the dip is the
+                    // candidate and the swing test fails before the times
+                    // are read.
+                    if f_cand - f_dip >= 0.5 * thr_cand && t[i] - t[cand] > merge {
                         out.push(Raw { index: cand, kind });
                         out.push(Raw {
                             index: dip,
@@ -262,17 +266,13 @@ fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<E
         let lo_bound = prev.map_or(0, |p| p + 1);
         let hi_bound = raw.get(k + 1).map_or(n - 1, |q| q.index.saturating_sub(1));
         let ti = t[r.index];
-        let lo = r.index
-            - t[lo_bound.min(r.index)..r.index]
-                .iter()
-                .rev()
-                .take_while(|&&tj| ti - tj <= reach)
-                .count();
+        // The distances from `ti` grow monotonically away from it (`t`
+        // increases, rounding is monotone): the samples within reach are
+        // found by bisection.
+        let lo = lo_bound.min(r.index)
+            + t[lo_bound.min(r.index)..r.index].partition_point(|&tj| ti - tj > reach);
         let hi = r.index
-            + t[r.index + 1..=hi_bound.max(r.index)]
-                .iter()
-                .take_while(|&&tj| tj - ti <= reach)
-                .count();
+            + t[r.index + 1..=hi_bound.max(r.index)].partition_point(|&tj| tj - ti <= reach);
         let better = |a: f64, b: f64| match r.kind {
             Kind::Peak => a > b,
             Kind::Valley => a < b,
