@@ -64,13 +64,6 @@ enum Kind {
 }
 
 impl Kind {
-    fn sign(self) -> f64 {
-        match self {
-            Kind::Peak => 1.0,
-            Kind::Valley => -1.0,
-        }
-    }
-
     fn other(self) -> Self {
         match self {
             Kind::Peak => Kind::Valley,
@@ -153,82 +146,110 @@ fn zigzag(
     thr: &impl Fn(usize) -> f64,
 ) -> Vec<Raw> {
     let d = sig.detrended;
-    let t = sig.t;
-    let merge = p.merge_fraction * period;
     let mut out = Vec::new();
     let (mut mx, mut mn) = (start, start);
-    // Candidate of the kind looked for, and the deepest point since it on the
-    // other side (for the insertion rule).
-    let (mut cand, mut dip) = (start, start);
-    let mut mode: Option<Kind> = None;
-    let (mut f_cand, mut f_dip, mut thr_cand) = (0.0, 0.0, 0.0);
-    let mut cached = false;
-    // An exclusive range: no end-of-range flag tested per sample.
+    // Until the first swing: the running maximum and minimum.
+    let mut first: Option<(Kind, usize)> = None;
     for i in start..end + 1 {
-        match mode {
-            None => {
-                if d[i] > d[mx] {
-                    mx = i;
-                }
-                if d[i] < d[mn] {
-                    mn = i;
-                }
-                if d[i] < d[mx] - thr(mx) {
-                    out.push(Raw {
-                        index: mx,
-                        kind: Kind::Peak,
-                    });
-                    mode = Some(Kind::Valley);
-                    (cand, dip) = (i, i);
-                } else if d[i] > d[mn] + thr(mn) {
-                    out.push(Raw {
-                        index: mn,
-                        kind: Kind::Valley,
-                    });
-                    mode = Some(Kind::Peak);
-                    (cand, dip) = (i, i);
-                }
-            }
-            Some(kind) => {
-                // Looking for a peak: maximise d; for a valley: maximise -d.
-                // The candidate's and the dip's values (and the candidate's
-                // threshold) are kept while they stay.
-                let sign = kind.sign();
-                if !cached {
-                    (f_cand, f_dip, thr_cand) = (sign * d[cand], sign * d[dip], thr(cand));
-                    cached = true;
-                }
-                let fi = sign * d[i];
-                if fi > f_cand {
-                    // While the signal keeps rising the dip is the
-                    // candidate and the swing test fails before the times
-                    // are read.
-                    if f_cand - f_dip >= 0.5 * thr_cand && t[i] - t[cand] > merge {
-                        out.push(Raw { index: cand, kind });
-                        out.push(Raw {
-                            index: dip,
-                            kind: kind.other(),
-                        });
-                    }
-                    (cand, dip) = (i, i);
-                    (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
-                } else if fi < f_dip {
-                    dip = i;
-                    f_dip = fi;
-                }
-                if fi < f_cand - thr_cand {
-                    out.push(Raw { index: cand, kind });
-                    mode = Some(kind.other());
-                    (cand, dip) = (i, i);
-                    cached = false;
-                }
-            }
+        if d[i] > d[mx] {
+            mx = i;
+        }
+        if d[i] < d[mn] {
+            mn = i;
+        }
+        if d[i] < d[mx] - thr(mx) {
+            out.push(Raw {
+                index: mx,
+                kind: Kind::Peak,
+            });
+            first = Some((Kind::Valley, i));
+            break;
+        } else if d[i] > d[mn] + thr(mn) {
+            out.push(Raw {
+                index: mn,
+                kind: Kind::Valley,
+            });
+            first = Some((Kind::Peak, i));
+            break;
         }
     }
-    if let Some(kind) = mode {
-        out.push(Raw { index: cand, kind });
+    let Some((mut kind, mut at)) = first else {
+        return out;
+    };
+    let run = Run {
+        d,
+        t: sig.t,
+        merge: p.merge_fraction * period,
+        end,
+    };
+    // One kind looked for at a time, each search with its comparisons
+    // fixed.
+    loop {
+        let next = match kind {
+            Kind::Peak => run.follow::<true>(at, thr, &mut out),
+            Kind::Valley => run.follow::<false>(at, thr, &mut out),
+        };
+        match next {
+            Some(i) => (kind, at) = (kind.other(), i),
+            None => return out,
+        }
     }
-    out
+}
+
+/// The signals and limits of one stretch's hysteresis search.
+struct Run<'a> {
+    d: &'a [f64],
+    t: &'a [f64],
+    merge: f64,
+    end: usize,
+}
+
+impl Run<'_> {
+    /// Looks for a peak (`PEAK`, maximising `d`) or a valley (maximising
+    /// `-d`) from the candidate `at` on; returns the sample where `d` has
+    /// turned back by the candidate's threshold (the candidate emitted, the
+    /// other kind looked for from there), or `None` at the end of the
+    /// stretch (the pending candidate emitted).
+    #[inline(always)]
+    fn follow<const PEAK: bool>(
+        &self,
+        at: usize,
+        thr: &impl Fn(usize) -> f64,
+        out: &mut Vec<Raw>,
+    ) -> Option<usize> {
+        let (d, t) = (self.d, self.t);
+        let kind = if PEAK { Kind::Peak } else { Kind::Valley };
+        let f = |v: f64| if PEAK { v } else { -v };
+        // The candidate, the deepest point since it on the other side (for
+        // the insertion rule), their values and the candidate's threshold.
+        let (mut cand, mut dip) = (at, at);
+        let (mut f_cand, mut f_dip, mut thr_cand) = (f(d[at]), f(d[at]), thr(at));
+        for i in at + 1..self.end + 1 {
+            let fi = f(d[i]);
+            if fi > f_cand {
+                // While the signal keeps rising the dip is the candidate and
+                // the swing test fails before the times are read.
+                if f_cand - f_dip >= 0.5 * thr_cand && t[i] - t[cand] > self.merge {
+                    out.push(Raw { index: cand, kind });
+                    out.push(Raw {
+                        index: dip,
+                        kind: kind.other(),
+                    });
+                }
+                (cand, dip) = (i, i);
+                (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
+            } else if fi < f_dip {
+                dip = i;
+                f_dip = fi;
+            }
+            if fi < f_cand - thr_cand {
+                out.push(Raw { index: cand, kind });
+                return Some(i);
+            }
+        }
+        out.push(Raw { index: cand, kind });
+        None
+    }
 }
 
 /// Removes pairs of consecutive extrema closer than `min_gap` in time,
@@ -273,31 +294,10 @@ fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<E
             + t[lo_bound.min(r.index)..r.index].partition_point(|&tj| ti - tj > reach);
         let hi = r.index
             + t[r.index + 1..=hi_bound.max(r.index)].partition_point(|&tj| tj - ti <= reach);
-        let better = |a: f64, b: f64| match r.kind {
-            Kind::Peak => a > b,
-            Kind::Valley => a < b,
+        let best = match r.kind {
+            Kind::Peak => extreme_in(s, lo, hi, r.index, |a, b| a > b),
+            Kind::Valley => extreme_in(s, lo, hi, r.index, |a, b| a < b),
         };
-        let mut best = r.index.clamp(lo, hi);
-        let mut best_v = s[best];
-        for (j, &v) in (lo..=hi).zip(&s[lo..=hi]) {
-            if better(v, best_v) {
-                (best, best_v) = (j, v);
-            }
-        }
-        // An extreme at the edge of the search range is a slope, not a turn
-        // (a translating coordinate): take the most extreme local turn inside
-        // the range, or keep the detrended location if there is none.
-        if (best == lo && lo > 0) || (best == hi && hi + 1 < n) {
-            let turn =
-                |j: usize| j > 0 && j + 1 < n && !better(s[j - 1], s[j]) && !better(s[j + 1], s[j]);
-            let mut found: Option<usize> = None;
-            for j in lo + 1..hi {
-                if turn(j) && found.is_none_or(|f| better(s[j], s[f])) {
-                    found = Some(j);
-                }
-            }
-            best = found.unwrap_or(r.index);
-        }
         if prev.is_some_and(|p| best <= p) {
             continue;
         }
@@ -321,4 +321,38 @@ fn relocate(sig: &Signals<'_>, raw: &[Raw], reach: f64) -> (Vec<Extremum>, Vec<E
         }
     }
     (peaks, valleys)
+}
+
+/// The sample of `s[lo..=hi]` that is `better` than all before it, starting
+/// from `index`; at an edge of the range that is a slope, not a turn (a
+/// translating coordinate): the most extreme local turn inside the range,
+/// or `index` if there is none.
+#[inline(always)]
+fn extreme_in(
+    s: &[f64],
+    lo: usize,
+    hi: usize,
+    index: usize,
+    better: impl Fn(f64, f64) -> bool,
+) -> usize {
+    let n = s.len();
+    let mut best = index.clamp(lo, hi);
+    let mut best_v = s[best];
+    for (j, &v) in (lo..hi + 1).zip(&s[lo..hi + 1]) {
+        if better(v, best_v) {
+            (best, best_v) = (j, v);
+        }
+    }
+    if (best == lo && lo > 0) || (best == hi && hi + 1 < n) {
+        let turn =
+            |j: usize| j > 0 && j + 1 < n && !better(s[j - 1], s[j]) && !better(s[j + 1], s[j]);
+        let mut found: Option<usize> = None;
+        for j in lo + 1..hi {
+            if turn(j) && found.is_none_or(|f| better(s[j], s[f])) {
+                found = Some(j);
+            }
+        }
+        best = found.unwrap_or(index);
+    }
+    best
 }
