@@ -234,7 +234,8 @@ fn interpolate_baseline(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
         let span = b - a;
         let (v0, dv) = (pv[k], pv[k + 1] - pv[k]);
         let ts = &t[i..end];
-        let count = ts.iter().position(|&ti| ti > b).unwrap_or(ts.len());
+        // `t` increases: the samples up to `b` found by bisection.
+        let count = ts.partition_point(|&ti| ti <= b);
         for (o, &ti) in out[i..i + count].iter_mut().zip(&ts[..count]) {
             let u = (ti - a) / span;
             *o = v0 + u * dv;
