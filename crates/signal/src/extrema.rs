@@ -344,11 +344,12 @@ fn extreme_in(
         }
     }
     if (best == lo && lo > 0) || (best == hi && hi + 1 < n) {
-        let turn =
-            |j: usize| j > 0 && j + 1 < n && !better(s[j - 1], s[j]) && !better(s[j + 1], s[j]);
+        // The samples `lo + 1 .. hi` with both neighbours (inside the
+        // recording), each as the middle of three.
         let mut found: Option<usize> = None;
-        for j in lo + 1..hi {
-            if turn(j) && found.is_none_or(|f| better(s[j], s[f])) {
+        for (j, w) in (lo + 1..).zip(s[lo..hi + 1].windows(3)) {
+            let turn = !better(w[0], w[1]) && !better(w[2], w[1]);
+            if turn && found.is_none_or(|f| better(w[1], s[f])) {
                 found = Some(j);
             }
         }
