@@ -363,9 +363,14 @@ impl Analyzer {
             // Envelopes extrapolated past the first or last extremum of a
             // translating coordinate can cross; an amplitude is never negative.
             let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
-            for (p, v) in upper.iter_mut().zip(lower.iter_mut()) {
-                (*p, *v) = ((0.5 * (*p - *v)).max(floor), 0.5 * (*p + *v));
-            }
+            cyclic_simd::vectorized(
+                #[inline(always)]
+                || {
+                    for (p, v) in upper.iter_mut().zip(lower.iter_mut()) {
+                        (*p, *v) = ((0.5 * (*p - *v)).max(floor), 0.5 * (*p + *v));
+                    }
+                },
+            );
             (peaks, valleys, period_v, upper, lower, stretches)
         } else {
             let midline = trend_v.clone();
