@@ -129,28 +129,50 @@ pub(crate) fn median_step(t: &[f64]) -> f64 {
 }
 
 /// Distinct steps counted by [`few_valued_median`].
-const FEW_STEPS: usize = 4;
+const FEW_STEPS: usize = 16;
+
+/// Slots of the table that counts the distinct steps (a power of two, at
+/// least twice [`FEW_STEPS`]).
+const STEP_SLOTS: usize = 32;
+
+/// Marks an empty slot: the bits of a `NaN` that no subtraction gives.
+const EMPTY: u64 = u64::MAX;
 
 /// The median step when the steps of `t` take at most [`FEW_STEPS`]
 /// distinct values (a uniform grid up to rounding), from their counts: the
-/// same order statistics as [`median_in_place`] without sorting.
+/// same order statistics as [`median_in_place`] without sorting. The steps
+/// are counted in a small open-addressing table keyed by their bits.
 fn few_valued_median(t: &[f64]) -> Option<f64> {
-    let mut values = [0.0_f64; FEW_STEPS];
-    let mut counts = [0usize; FEW_STEPS];
+    let mut slots = [EMPTY; STEP_SLOTS];
+    let mut counts = [0usize; STEP_SLOTS];
     let mut k = 0;
-    for w in t.windows(2) {
-        let s = w[1] - w[0];
-        match values[..k].iter().position(|v| v.to_bits() == s.to_bits()) {
-            Some(p) => counts[p] += 1,
-            None if k < FEW_STEPS => {
-                values[k] = s;
-                counts[k] = 1;
-                k += 1;
+    for (a, b) in t.iter().zip(&t[1..]) {
+        let s = (b - a).to_bits();
+        // Rounded grids' steps differ in their low mantissa bits.
+        let mut h = ((s ^ (s >> 5) ^ (s >> 11)) as usize) & (STEP_SLOTS - 1);
+        loop {
+            if slots[h] == s {
+                counts[h] += 1;
+                break;
             }
-            None => return None,
+            if slots[h] == EMPTY {
+                if k == FEW_STEPS {
+                    return None;
+                }
+                (slots[h], counts[h]) = (s, 1);
+                k += 1;
+                break;
+            }
+            h = (h + 1) & (STEP_SLOTS - 1);
         }
     }
-    let mut pairs: Vec<(f64, usize)> = values[..k].iter().copied().zip(counts).collect();
+    let values: Vec<f64> = slots
+        .iter()
+        .filter(|&&b| b != EMPTY)
+        .map(|&b| f64::from_bits(b))
+        .collect();
+    let counts = counts.iter().copied().filter(|&c| c > 0);
+    let mut pairs: Vec<(f64, usize)> = values.into_iter().zip(counts).collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let len = t.len() - 1;
     let rank = |r: usize| {
@@ -336,6 +358,23 @@ mod tests {
         for n in [200, 201] {
             let t: Vec<f64> = (0..n).map(|i| 3.0 + i as f64 * 0.01).collect();
             let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let fast = few_valued_median(&t).unwrap();
+            assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
+        }
+        // Time stamps read as two decimals: a dozen distinct steps.
+        for n in [2900, 2901] {
+            let t: Vec<f64> = (0..n)
+                .map(|i| format!("{}.{:02}", i / 100, i % 100).parse().unwrap())
+                .collect();
+            let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let mut distinct: Vec<u64> = steps.iter().map(|s| s.to_bits()).collect();
+            distinct.sort_unstable();
+            distinct.dedup();
+            assert!(
+                (5..=FEW_STEPS).contains(&distinct.len()),
+                "{}",
+                distinct.len()
+            );
             let fast = few_valued_median(&t).unwrap();
             assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
         }
