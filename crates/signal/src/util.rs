@@ -79,6 +79,9 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
             #[inline(always)]
             || v.iter().map(|&x| order_key(x)).collect(),
         );
+        if let Some(med) = band_median(&keys) {
+            return med;
+        }
         let (lower, mid, _) = keys.select_nth_unstable(m);
         let mid = from_key(*mid);
         return if odd {
@@ -99,6 +102,63 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
         let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         0.5 * (below + mid)
     }
+}
+
+/// Keys at least this many are first narrowed to a band by a sample.
+const BAND_MIN: usize = 512;
+
+/// Evenly spread keys whose order statistics bracket the band.
+const BAND_SAMPLE: usize = 128;
+
+/// Sample ranks either side of the median's expected rank in the sample
+/// (the band's share of the keys is about twice this over the sample's
+/// size; a band that misses the middle ranks costs one more selection).
+const BAND_MARGIN: usize = 10;
+
+/// [`median_in_place`]'s median of the values of `keys` when a band of
+/// keys found from an evenly spread sample holds the middle order
+/// statistics: one pass counts the keys below the band and gathers those
+/// in it, then the band alone is selected. `None` when the band misses
+/// them, for fewer than [`BAND_MIN`] keys, or when the lower middle value
+/// of an even count is a zero or `NaN` (where `f64::max` over the lower
+/// half, which [`median_in_place`] takes, need not be that order
+/// statistic).
+fn band_median(keys: &[u64]) -> Option<f64> {
+    let n = keys.len();
+    if n < BAND_MIN {
+        return None;
+    }
+    let m = n / 2;
+    let odd = n % 2 == 1;
+    // Ranks `first ..= m` are wanted.
+    let first = if odd { m } else { m - 1 };
+    let stride = n / BAND_SAMPLE;
+    let mut sample: Vec<u64> = keys[stride / 2..].iter().step_by(stride).copied().collect();
+    let s = sample.len();
+    let r_lo = (first * s / n).saturating_sub(BAND_MARGIN);
+    let r_hi = (m * s / n + BAND_MARGIN).min(s - 1);
+    let lo = *sample.select_nth_unstable(r_lo).1;
+    let hi = *sample[r_lo..].select_nth_unstable(r_hi - r_lo).1;
+    let width = hi - lo;
+    let mut below = 0usize;
+    let mut band: Vec<u64> = Vec::with_capacity(n / 4);
+    for &k in keys {
+        below += usize::from(k < lo);
+        if k.wrapping_sub(lo) <= width {
+            band.push(k);
+        }
+    }
+    if below > first || below + band.len() <= m {
+        return None;
+    }
+    let (lower, mid, _) = band.select_nth_unstable(m - below);
+    let mid = from_key(*mid);
+    if odd {
+        return Some(mid);
+    }
+    // `lower` holds rank `m - 1` (`below <= m - 1`).
+    let next = lower.iter().copied().max().map(from_key)?;
+    (next != 0.0 && !next.is_nan()).then_some(0.5 * (next + mid))
 }
 
 /// Slices at least this long are selected by their [`order_key`]s.
@@ -324,6 +384,59 @@ mod tests {
         for x in [-0.0, 0.0, -1.5, 3.0, f64::MIN_POSITIVE, f64::NEG_INFINITY] {
             assert_eq!(from_key(order_key(x)).to_bits(), x.to_bits());
         }
+    }
+
+    #[test]
+    fn band_median_is_the_sorted_median() {
+        // The middle pair of the sorted values (one value twice for an odd
+        // count).
+        let sorted_median = |v: &[f64]| {
+            let mut s = v.to_vec();
+            s.sort_by(f64::total_cmp);
+            let (a, b) = (s[(s.len() - 1) / 2], s[s.len() / 2]);
+            if s.len() % 2 == 1 { b } else { 0.5 * (a + b) }
+        };
+        let n_max = 4097;
+        type Pattern = (&'static str, Box<dyn Fn(usize) -> f64>);
+        let patterns: [Pattern; 6] = [
+            ("smooth", Box::new(|i| 1.5 + (i as f64 * 0.01).sin())),
+            ("ascending", Box::new(|i| i as f64 - 700.0)),
+            ("descending", Box::new(move |i| (n_max - i) as f64 * 1e-3)),
+            (
+                "two values",
+                Box::new(|i| if i % 3 == 0 { -2.0 } else { 5.0 }),
+            ),
+            // A period of the sample's stride.
+            (
+                "aliased",
+                Box::new(|i| ((i % 8) as f64) * 0.5 + (i / 8) as f64 * 1e-9),
+            ),
+            ("runs", Box::new(|i| ((i / 37) % 11) as f64)),
+        ];
+        for n in [512, 513, 1000, 2001, 4096, 4097] {
+            for (name, f) in &patterns {
+                let v: Vec<f64> = (0..n).map(f).collect();
+                let want = sorted_median(&v);
+                let got = median_in_place(&mut v.clone());
+                assert_eq!(got.to_bits(), want.to_bits(), "{name} {n}");
+            }
+        }
+        // The band path itself answers a smooth signal.
+        let v: Vec<f64> = (0..2000).map(|i| (i as f64 * 0.013).cos()).collect();
+        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        let got = band_median(&keys).unwrap();
+        assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
+        // An even count whose lower middle value is a zero is left to the
+        // full selection.
+        let v: Vec<f64> = (0..1000)
+            .map(|i| if i < 500 { 0.0 } else { 1.0 + i as f64 })
+            .collect();
+        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        assert!(band_median(&keys).is_none());
+        assert_eq!(
+            median_in_place(&mut v.clone()).to_bits(),
+            250.5_f64.to_bits()
+        );
     }
 
     #[test]
