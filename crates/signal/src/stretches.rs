@@ -93,21 +93,41 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         if phase_end == 0 {
             at_end.push(acc);
         }
-        let mut phase = 0;
-        let lanes = d[..len].iter().zip(d0).zip(d1).zip(d2).zip(d3);
-        for ((((&a, b0), b1), b2), b3) in lanes {
-            acc[0] += a * b0;
-            acc[1] += a * b1;
-            acc[2] += a * b2;
-            acc[3] += a * b3;
-            phase += 1;
-            if phase == stride {
-                phase = 0;
-                at_start.push(acc);
+        // The samples `r` added to the four sums, in order.
+        let add = |acc: &mut [f64; 4], r: std::ops::Range<usize>| {
+            let lanes = d[r.clone()]
+                .iter()
+                .zip(&d0[r.clone()])
+                .zip(&d1[r.clone()])
+                .zip(&d2[r.clone()])
+                .zip(&d3[r]);
+            for ((((&a, b0), b1), b2), b3) in lanes {
+                acc[0] += a * b0;
+                acc[1] += a * b1;
+                acc[2] += a * b2;
+                acc[3] += a * b3;
             }
-            if phase == phase_end {
+        };
+        // Block by block of `stride` samples, the sums kept after
+        // `phase_end` samples of a block (a window's end) and after the
+        // whole block (a window's start).
+        let mut pos = 0;
+        while pos < len {
+            let block = (len - pos).min(stride);
+            if phase_end > 0 && block >= phase_end {
+                add(&mut acc, pos..pos + phase_end);
                 at_end.push(acc);
+                add(&mut acc, pos + phase_end..pos + block);
+            } else {
+                add(&mut acc, pos..pos + block);
             }
+            if block == stride {
+                at_start.push(acc);
+                if phase_end == 0 {
+                    at_end.push(acc);
+                }
+            }
+            pos += block;
         }
         // Per start, the lags in order (as lag by lag: each centre sees
         // the lags in the same order).
