@@ -267,7 +267,20 @@ fn sliding_moments<const Q: usize>(
     };
     let mut from = half;
     let mut buf = [[0.0; BLOCK]; 3];
+    let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
+    let mut scratch = LaneScratch::default();
     while from < n - half {
+        if from + LANES * BLOCK <= n - half {
+            // Whole blocks side by side, one per lane.
+            sm.blocks(x, from, &mut scratch, &mut lanes);
+            for [p, v, a] in &lanes {
+                out.position.extend_from_slice(p);
+                out.velocity.extend_from_slice(v);
+                out.acceleration.extend_from_slice(a);
+            }
+            from += LANES * BLOCK;
+            continue;
+        }
         let to = (from + BLOCK).min(n - half);
         sm.block(x, from, to, &mut buf);
         let m = to - from;
@@ -355,6 +368,126 @@ impl<const Q: usize> Sliding<'_, Q> {
         }
     }
 }
+
+impl<const Q: usize> Sliding<'_, Q> {
+    /// [`LANES`] whole blocks from `from` on, block `l` starting at `from +
+    /// l BLOCK`, side by side: each lane takes the operations of
+    /// [`Sliding::block`] in the same order (so the same bits), the lanes
+    /// together in one vector.
+    #[inline(always)]
+    fn blocks(
+        &self,
+        x: &[f64],
+        from: usize,
+        scratch: &mut LaneScratch,
+        out: &mut [[[f64; BLOCK]; 3]; LANES],
+    ) {
+        let half = self.half;
+        let LaneScratch {
+            xi,
+            y_out,
+            y_in,
+            res,
+        } = scratch;
+        let mut r = [0.0; LANES];
+        let mut s = [[0.0; LANES]; MAX_ORDER + 1];
+        for l in 0..LANES {
+            let f = from + l * BLOCK;
+            r[l] = x[f];
+            let start = self.start(x, f);
+            for k in 0..MAX_ORDER + 1 {
+                s[k][l] = start[k];
+            }
+            let centres = &x[f..f + BLOCK];
+            let dropped = &x[f - half..f - half + BLOCK];
+            let taken = &x[f + half + 1..f + half + 1 + BLOCK];
+            for i in 0..BLOCK {
+                xi[i][l] = centres[i];
+                y_out[i][l] = dropped[i] - r[l];
+                y_in[i][l] = taken[i] - r[l];
+            }
+        }
+        for i in 0..BLOCK {
+            let yi = sub4(xi[i], r);
+            // `coefficients`, lane by lane.
+            for (m, cm) in res[i].iter_mut().enumerate() {
+                let mut acc = [0.0; LANES];
+                let mut k = m % 2;
+                while k < Q + 1 {
+                    acc = add4(acc, scale4(self.g[m][k], s[k]));
+                    k += 2;
+                }
+                *cm = sub4(acc, scale4(self.gz[m], yi));
+            }
+            if i + 1 == BLOCK {
+                break;
+            }
+            // `shift`, lane by lane.
+            for l in 0..Q {
+                for k in (l + 1..Q + 1).rev() {
+                    s[k] = sub4(s[k], s[k - 1]);
+                }
+            }
+            let powers = self.p_in.iter().zip(&self.p_out);
+            for (sk, (&pi, &po)) in s.iter_mut().zip(powers).take(Q + 1) {
+                let step = sub4(scale4(pi, y_in[i]), scale4(po, y_out[i]));
+                *sk = add4(*sk, step);
+            }
+        }
+        for (l, [p, v, a]) in out.iter_mut().enumerate() {
+            for i in 0..BLOCK {
+                let c = [res[i][0][l], res[i][1][l], res[i][2][l]];
+                (p[i], v[i], a[i]) = stored(xi[i][l], c, self.ht);
+            }
+        }
+    }
+}
+
+/// [`Sliding::blocks`]' inputs and coefficients as `[step][lane]`, kept
+/// from block to block (written before they are read).
+struct LaneScratch {
+    /// The centres.
+    xi: [[f64; LANES]; BLOCK],
+    /// The dropped samples relative to the lane's reference.
+    y_out: [[f64; LANES]; BLOCK],
+    /// The taken samples relative to the lane's reference.
+    y_in: [[f64; LANES]; BLOCK],
+    /// The coefficients `c_0, c_1, c_2`.
+    res: [[[f64; LANES]; 3]; BLOCK],
+}
+
+impl Default for LaneScratch {
+    /// All zeros.
+    fn default() -> Self {
+        Self {
+            xi: [[0.0; LANES]; BLOCK],
+            y_out: [[0.0; LANES]; BLOCK],
+            y_in: [[0.0; LANES]; BLOCK],
+            res: [[[0.0; LANES]; 3]; BLOCK],
+        }
+    }
+}
+
+/// Lane by lane `a + b`.
+#[inline(always)]
+fn add4(a: [f64; LANES], b: [f64; LANES]) -> [f64; LANES] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+}
+
+/// Lane by lane `a - b`.
+#[inline(always)]
+fn sub4(a: [f64; LANES], b: [f64; LANES]) -> [f64; LANES] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+}
+
+/// Lane by lane `c b`.
+#[inline(always)]
+fn scale4(c: f64, b: [f64; LANES]) -> [f64; LANES] {
+    [c * b[0], c * b[1], c * b[2], c * b[3]]
+}
+
+/// Blocks of [`sliding_moments`] run side by side (one per vector lane).
+const LANES: usize = 4;
 
 /// `c_m = sum_k g_mk S_k - (x_i - r) sum_k g_mk Z_k`, `m = 0, 1, 2`, for
 /// [`sliding_moments`].
@@ -617,6 +750,47 @@ mod tests {
             }
         }
         worst
+    }
+
+    #[test]
+    fn side_by_side_blocks_have_each_blocks_bits() {
+        fn check<const Q: usize>(x: &[f64], half: usize) {
+            let g: [[f64; MAX_ORDER + 1]; 3] =
+                std::array::from_fn(|m| std::array::from_fn(|k| 0.3 + 0.1 * (m * 7 + k) as f64));
+            let h = half as f64;
+            let (mut p_out, mut p_in) = ([1.0; MAX_ORDER + 1], [1.0; MAX_ORDER + 1]);
+            for k in 1..Q + 1 {
+                p_out[k] = p_out[k - 1] * (-h - 1.0);
+                p_in[k] = p_in[k - 1] * h;
+            }
+            let sm = Sliding::<Q> {
+                g: &g,
+                gz: [0.7, -0.2, 1.1],
+                p_in,
+                p_out,
+                half,
+                ht: 0.37,
+            };
+            let from = half + 5;
+            let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
+            let mut scratch = LaneScratch::default();
+            sm.blocks(x, from, &mut scratch, &mut lanes);
+            let mut one = [[0.0; BLOCK]; 3];
+            for (l, lane) in lanes.iter().enumerate() {
+                let f = from + l * BLOCK;
+                sm.block(x, f, f + BLOCK, &mut one);
+                for (a, b) in lane.iter().flatten().zip(one.iter().flatten()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "Q {Q} lane {l}");
+                }
+            }
+        }
+        let x: Vec<f64> = (0..700)
+            .map(|i| 3.0 + (i as f64 * 0.05).sin() + 0.01 * ((i * i) % 13) as f64)
+            .collect();
+        check::<2>(&x, 7);
+        check::<3>(&x, 20);
+        check::<4>(&x, 3);
+        check::<MAX_ORDER>(&x, 31);
     }
 
     #[test]
