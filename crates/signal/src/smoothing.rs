@@ -370,6 +370,33 @@ impl<const Q: usize> Sliding<'_, Q> {
 }
 
 impl<const Q: usize> Sliding<'_, Q> {
+    /// [`Sliding::start`] for the lanes' blocks starting at `first`, with
+    /// the references `r` (the offsets' powers are the lanes' own).
+    #[inline(always)]
+    fn starts(
+        &self,
+        x: &[f64],
+        first: [usize; LANES],
+        r: [f64; LANES],
+    ) -> [[f64; LANES]; MAX_ORDER + 1] {
+        let half = self.half;
+        let windows = first.map(|f| &x[f - half..f + half + 1]);
+        let mut s = [[0.0; LANES]; MAX_ORDER + 1];
+        s[0] = std::array::from_fn(|l| windows[l][half] - r[l]);
+        for j in 0..half {
+            let u = (j + 1) as f64;
+            let ya = std::array::from_fn(|l| windows[l][half + 1 + j] - r[l]);
+            let yb = std::array::from_fn(|l| windows[l][half - 1 - j] - r[l]);
+            let (sum, diff) = (add4(ya, yb), sub4(ya, yb));
+            let mut p = 1.0;
+            for (k, sk) in s.iter_mut().enumerate().take(Q + 1) {
+                *sk = add4(*sk, scale4(p, if k % 2 == 0 { sum } else { diff }));
+                p *= u;
+            }
+        }
+        s
+    }
+
     /// [`LANES`] whole blocks from `from` on, block `l` starting at `from +
     /// l BLOCK`, side by side: each lane takes the operations of
     /// [`Sliding::block`] in the same order (so the same bits), the lanes
@@ -389,15 +416,11 @@ impl<const Q: usize> Sliding<'_, Q> {
             y_in,
             res,
         } = scratch;
-        let mut r = [0.0; LANES];
-        let mut s = [[0.0; LANES]; MAX_ORDER + 1];
+        let first: [usize; LANES] = std::array::from_fn(|l| from + l * BLOCK);
+        let r = first.map(|f| x[f]);
+        let mut s = self.starts(x, first, r);
         for l in 0..LANES {
-            let f = from + l * BLOCK;
-            r[l] = x[f];
-            let start = self.start(x, f);
-            for k in 0..MAX_ORDER + 1 {
-                s[k][l] = start[k];
-            }
+            let f = first[l];
             let centres = &x[f..f + BLOCK];
             let dropped = &x[f - half..f - half + BLOCK];
             let taken = &x[f + half + 1..f + half + 1 + BLOCK];
