@@ -24,7 +24,7 @@
 //! three samples.
 
 use crate::stretches::Stretch;
-use crate::util::{median_in_place, parabola_vertex};
+use crate::util::{median_in_place, median_of_slice, parabola_vertex};
 
 /// A peak or valley at sub-sample precision.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,12 +85,17 @@ pub(crate) fn find_extrema(
     stretches: &[Stretch],
     p: &ExtremaParams,
 ) -> (Vec<Extremum>, Vec<Extremum>) {
-    let mut inside: Vec<f64> =
-        Vec::with_capacity(stretches.iter().map(|s| s.end + 1 - s.start).sum());
-    for s in stretches {
-        inside.extend_from_slice(&sig.local_amplitude[s.start..=s.end]);
-    }
-    let a_med = median_in_place(&mut inside);
+    let a_med = if let [s] = stretches {
+        // One stretch: its amplitudes read in place.
+        median_of_slice(&sig.local_amplitude[s.start..=s.end])
+    } else {
+        let mut inside: Vec<f64> =
+            Vec::with_capacity(stretches.iter().map(|s| s.end + 1 - s.start).sum());
+        for s in stretches {
+            inside.extend_from_slice(&sig.local_amplitude[s.start..=s.end]);
+        }
+        median_in_place(&mut inside)
+    };
     let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
     // The local thresholds of every sample, mapped once.
     let mut thresholds = Vec::with_capacity(sig.local_amplitude.len());

@@ -71,35 +71,52 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
+    if v.len() >= KEYED_MIN {
+        return keyed_median(v);
+    }
     let m = v.len() / 2;
     let odd = v.len() % 2 == 1;
-    if v.len() >= KEYED_MIN {
-        // Integer keys in the same order: cheaper comparisons.
-        let mut keys: Vec<u64> = cyclic_simd::vectorized(
-            #[inline(always)]
-            || v.iter().map(|&x| order_key(x)).collect(),
-        );
-        if let Some(med) = band_median(&keys) {
-            return med;
-        }
-        let (lower, mid, _) = keys.select_nth_unstable(m);
-        let mid = from_key(*mid);
-        return if odd {
-            mid
-        } else {
-            let below = lower
-                .iter()
-                .map(|&k| from_key(k))
-                .fold(f64::NEG_INFINITY, f64::max);
-            0.5 * (below + mid)
-        };
-    }
     let (lower, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
     let mid = *mid;
     if odd {
         mid
     } else {
         let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + mid)
+    }
+}
+
+/// [`median_in_place`] of `v` without reordering it: a long slice is
+/// only read (for its keys), a short one copied.
+pub(crate) fn median_of_slice(v: &[f64]) -> f64 {
+    if v.len() >= KEYED_MIN {
+        keyed_median(v)
+    } else {
+        median_in_place(&mut v.to_vec())
+    }
+}
+
+/// [`median_in_place`]'s median of at least [`KEYED_MIN`] values, selected
+/// on integer keys in the same order (cheaper comparisons).
+fn keyed_median(v: &[f64]) -> f64 {
+    let mut keys: Vec<u64> = cyclic_simd::vectorized(
+        #[inline(always)]
+        || v.iter().map(|&x| order_key(x)).collect(),
+    );
+    if let Some(med) = band_median(&keys) {
+        return med;
+    }
+    let m = keys.len() / 2;
+    let odd = keys.len() % 2 == 1;
+    let (lower, mid, _) = keys.select_nth_unstable(m);
+    let mid = from_key(*mid);
+    if odd {
+        mid
+    } else {
+        let below = lower
+            .iter()
+            .map(|&k| from_key(k))
+            .fold(f64::NEG_INFINITY, f64::max);
         0.5 * (below + mid)
     }
 }
