@@ -19,12 +19,11 @@
 
 use crate::error::{Error, Result};
 use crate::extrema::Extremum;
-use crate::util::median_in_place;
+use crate::util::median_of_slice;
 
 /// The median of `x` (`NaN` for an empty slice).
 pub fn constant_baseline(x: &[f64]) -> f64 {
-    let mut v = x.to_vec();
-    median_in_place(&mut v)
+    median_of_slice(x)
 }
 
 /// Per-sample median of `x` over each peak-to-peak cycle (see the module doc);
@@ -36,13 +35,10 @@ pub fn per_cycle_median(x: &[f64], peaks: &[Extremum]) -> Vec<f64> {
         return vec![constant_baseline(x); n];
     }
     let mut out = vec![0.0; n];
-    let mut scratch = Vec::new();
     let last = peaks.len() - 2;
     for (k, w) in peaks.windows(2).enumerate() {
         let (a, b) = (w[0].index.min(n), w[1].index.min(n));
-        scratch.clear();
-        scratch.extend_from_slice(&x[a..b.max(a + 1).min(n)]);
-        let m = median_in_place(&mut scratch);
+        let m = median_of_slice(&x[a..b.max(a + 1).min(n)]);
         let from = if k == 0 { 0 } else { a };
         let to = if k == last { n } else { b };
         if from < to {
