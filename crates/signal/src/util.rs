@@ -71,26 +71,11 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
+    if v.len() >= KEYED_MIN {
+        return keyed_median(v);
+    }
     let m = v.len() / 2;
     let odd = v.len() % 2 == 1;
-    if v.len() >= KEYED_MIN {
-        // Integer keys in the same order: cheaper comparisons.
-        let mut keys: Vec<u64> = cyclic_simd::vectorized(
-            #[inline(always)]
-            || v.iter().map(|&x| order_key(x)).collect(),
-        );
-        let (lower, mid, _) = keys.select_nth_unstable(m);
-        let mid = from_key(*mid);
-        return if odd {
-            mid
-        } else {
-            let below = lower
-                .iter()
-                .map(|&k| from_key(k))
-                .fold(f64::NEG_INFINITY, f64::max);
-            0.5 * (below + mid)
-        };
-    }
     let (lower, mid, _) = v.select_nth_unstable_by(m, f64::total_cmp);
     let mid = *mid;
     if odd {
@@ -99,6 +84,98 @@ pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
         let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         0.5 * (below + mid)
     }
+}
+
+/// [`median_in_place`] of `v` without reordering it: a long slice is
+/// only read (for its keys), a short one copied.
+pub(crate) fn median_of_slice(v: &[f64]) -> f64 {
+    if v.len() >= KEYED_MIN {
+        keyed_median(v)
+    } else {
+        median_in_place(&mut v.to_vec())
+    }
+}
+
+/// [`median_in_place`]'s median of at least [`KEYED_MIN`] values, selected
+/// on integer keys in the same order (cheaper comparisons).
+fn keyed_median(v: &[f64]) -> f64 {
+    let mut keys: Vec<u64> = cyclic_simd::vectorized(
+        #[inline(always)]
+        || v.iter().map(|&x| order_key(x)).collect(),
+    );
+    if let Some(med) = band_median(&keys) {
+        return med;
+    }
+    let m = keys.len() / 2;
+    let odd = keys.len() % 2 == 1;
+    let (lower, mid, _) = keys.select_nth_unstable(m);
+    let mid = from_key(*mid);
+    if odd {
+        mid
+    } else {
+        let below = lower
+            .iter()
+            .map(|&k| from_key(k))
+            .fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + mid)
+    }
+}
+
+/// Keys at least this many are first narrowed to a band by a sample.
+const BAND_MIN: usize = 512;
+
+/// Evenly spread keys whose order statistics bracket the band.
+const BAND_SAMPLE: usize = 128;
+
+/// Sample ranks either side of the median's expected rank in the sample
+/// (the band's share of the keys is about twice this over the sample's
+/// size; a band that misses the middle ranks costs one more selection).
+const BAND_MARGIN: usize = 10;
+
+/// [`median_in_place`]'s median of the values of `keys` when a band of
+/// keys found from an evenly spread sample holds the middle order
+/// statistics: one pass counts the keys below the band and gathers those
+/// in it, then the band alone is selected. `None` when the band misses
+/// them, for fewer than [`BAND_MIN`] keys, or when the lower middle value
+/// of an even count is a zero or `NaN` (where `f64::max` over the lower
+/// half, which [`median_in_place`] takes, need not be that order
+/// statistic).
+fn band_median(keys: &[u64]) -> Option<f64> {
+    let n = keys.len();
+    if n < BAND_MIN {
+        return None;
+    }
+    let m = n / 2;
+    let odd = n % 2 == 1;
+    // Ranks `first ..= m` are wanted.
+    let first = if odd { m } else { m - 1 };
+    let stride = n / BAND_SAMPLE;
+    let mut sample: Vec<u64> = keys[stride / 2..].iter().step_by(stride).copied().collect();
+    let s = sample.len();
+    let r_lo = (first * s / n).saturating_sub(BAND_MARGIN);
+    let r_hi = (m * s / n + BAND_MARGIN).min(s - 1);
+    let lo = *sample.select_nth_unstable(r_lo).1;
+    let hi = *sample[r_lo..].select_nth_unstable(r_hi - r_lo).1;
+    let width = hi - lo;
+    let mut below = 0usize;
+    let mut band: Vec<u64> = Vec::with_capacity(n / 4);
+    for &k in keys {
+        below += usize::from(k < lo);
+        if k.wrapping_sub(lo) <= width {
+            band.push(k);
+        }
+    }
+    if below > first || below + band.len() <= m {
+        return None;
+    }
+    let (lower, mid, _) = band.select_nth_unstable(m - below);
+    let mid = from_key(*mid);
+    if odd {
+        return Some(mid);
+    }
+    // `lower` holds rank `m - 1` (`below <= m - 1`).
+    let next = lower.iter().copied().max().map(from_key)?;
+    (next != 0.0 && !next.is_nan()).then_some(0.5 * (next + mid))
 }
 
 /// Slices at least this long are selected by their [`order_key`]s.
@@ -129,28 +206,50 @@ pub(crate) fn median_step(t: &[f64]) -> f64 {
 }
 
 /// Distinct steps counted by [`few_valued_median`].
-const FEW_STEPS: usize = 4;
+const FEW_STEPS: usize = 16;
+
+/// Slots of the table that counts the distinct steps (a power of two, at
+/// least twice [`FEW_STEPS`]).
+const STEP_SLOTS: usize = 32;
+
+/// Marks an empty slot: the bits of a `NaN` that no subtraction gives.
+const EMPTY: u64 = u64::MAX;
 
 /// The median step when the steps of `t` take at most [`FEW_STEPS`]
 /// distinct values (a uniform grid up to rounding), from their counts: the
-/// same order statistics as [`median_in_place`] without sorting.
+/// same order statistics as [`median_in_place`] without sorting. The steps
+/// are counted in a small open-addressing table keyed by their bits.
 fn few_valued_median(t: &[f64]) -> Option<f64> {
-    let mut values = [0.0_f64; FEW_STEPS];
-    let mut counts = [0usize; FEW_STEPS];
+    let mut slots = [EMPTY; STEP_SLOTS];
+    let mut counts = [0usize; STEP_SLOTS];
     let mut k = 0;
-    for w in t.windows(2) {
-        let s = w[1] - w[0];
-        match values[..k].iter().position(|v| v.to_bits() == s.to_bits()) {
-            Some(p) => counts[p] += 1,
-            None if k < FEW_STEPS => {
-                values[k] = s;
-                counts[k] = 1;
-                k += 1;
+    for (a, b) in t.iter().zip(&t[1..]) {
+        let s = (b - a).to_bits();
+        // Rounded grids' steps differ in their low mantissa bits.
+        let mut h = ((s ^ (s >> 5) ^ (s >> 11)) as usize) & (STEP_SLOTS - 1);
+        loop {
+            if slots[h] == s {
+                counts[h] += 1;
+                break;
             }
-            None => return None,
+            if slots[h] == EMPTY {
+                if k == FEW_STEPS {
+                    return None;
+                }
+                (slots[h], counts[h]) = (s, 1);
+                k += 1;
+                break;
+            }
+            h = (h + 1) & (STEP_SLOTS - 1);
         }
     }
-    let mut pairs: Vec<(f64, usize)> = values[..k].iter().copied().zip(counts).collect();
+    let values: Vec<f64> = slots
+        .iter()
+        .filter(|&&b| b != EMPTY)
+        .map(|&b| f64::from_bits(b))
+        .collect();
+    let counts = counts.iter().copied().filter(|&c| c > 0);
+    let mut pairs: Vec<(f64, usize)> = values.into_iter().zip(counts).collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let len = t.len() - 1;
     let rank = |r: usize| {
@@ -234,7 +333,8 @@ fn interpolate_baseline(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
         let span = b - a;
         let (v0, dv) = (pv[k], pv[k + 1] - pv[k]);
         let ts = &t[i..end];
-        let count = ts.iter().position(|&ti| ti > b).unwrap_or(ts.len());
+        // `t` increases: the samples up to `b` found by bisection.
+        let count = ts.partition_point(|&ti| ti <= b);
         for (o, &ti) in out[i..i + count].iter_mut().zip(&ts[..count]) {
             let u = (ti - a) / span;
             *o = v0 + u * dv;
@@ -304,6 +404,59 @@ mod tests {
     }
 
     #[test]
+    fn band_median_is_the_sorted_median() {
+        // The middle pair of the sorted values (one value twice for an odd
+        // count).
+        let sorted_median = |v: &[f64]| {
+            let mut s = v.to_vec();
+            s.sort_by(f64::total_cmp);
+            let (a, b) = (s[(s.len() - 1) / 2], s[s.len() / 2]);
+            if s.len() % 2 == 1 { b } else { 0.5 * (a + b) }
+        };
+        let n_max = 4097;
+        type Pattern = (&'static str, Box<dyn Fn(usize) -> f64>);
+        let patterns: [Pattern; 6] = [
+            ("smooth", Box::new(|i| 1.5 + (i as f64 * 0.01).sin())),
+            ("ascending", Box::new(|i| i as f64 - 700.0)),
+            ("descending", Box::new(move |i| (n_max - i) as f64 * 1e-3)),
+            (
+                "two values",
+                Box::new(|i| if i % 3 == 0 { -2.0 } else { 5.0 }),
+            ),
+            // A period of the sample's stride.
+            (
+                "aliased",
+                Box::new(|i| ((i % 8) as f64) * 0.5 + (i / 8) as f64 * 1e-9),
+            ),
+            ("runs", Box::new(|i| ((i / 37) % 11) as f64)),
+        ];
+        for n in [512, 513, 1000, 2001, 4096, 4097] {
+            for (name, f) in &patterns {
+                let v: Vec<f64> = (0..n).map(f).collect();
+                let want = sorted_median(&v);
+                let got = median_in_place(&mut v.clone());
+                assert_eq!(got.to_bits(), want.to_bits(), "{name} {n}");
+            }
+        }
+        // The band path itself answers a smooth signal.
+        let v: Vec<f64> = (0..2000).map(|i| (i as f64 * 0.013).cos()).collect();
+        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        let got = band_median(&keys).unwrap();
+        assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
+        // An even count whose lower middle value is a zero is left to the
+        // full selection.
+        let v: Vec<f64> = (0..1000)
+            .map(|i| if i < 500 { 0.0 } else { 1.0 + i as f64 })
+            .collect();
+        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        assert!(band_median(&keys).is_none());
+        assert_eq!(
+            median_in_place(&mut v.clone()).to_bits(),
+            250.5_f64.to_bits()
+        );
+    }
+
+    #[test]
     fn validation_errors() {
         assert!(matches!(
             validate(&[0.0, 1.0], &[0.0], 1),
@@ -335,6 +488,23 @@ mod tests {
         for n in [200, 201] {
             let t: Vec<f64> = (0..n).map(|i| 3.0 + i as f64 * 0.01).collect();
             let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let fast = few_valued_median(&t).unwrap();
+            assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
+        }
+        // Time stamps read as two decimals: a dozen distinct steps.
+        for n in [2900, 2901] {
+            let t: Vec<f64> = (0..n)
+                .map(|i| format!("{}.{:02}", i / 100, i % 100).parse().unwrap())
+                .collect();
+            let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            let mut distinct: Vec<u64> = steps.iter().map(|s| s.to_bits()).collect();
+            distinct.sort_unstable();
+            distinct.dedup();
+            assert!(
+                (5..=FEW_STEPS).contains(&distinct.len()),
+                "{}",
+                distinct.len()
+            );
             let fast = few_valued_median(&t).unwrap();
             assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
         }
