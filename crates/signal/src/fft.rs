@@ -1,17 +1,23 @@
 //! A small radix-2 complex FFT, used for autocorrelations.
 //!
-//! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$ are the inverse
-//! transform of $|Y|^2$ with $Y$ the transform of $y$ zero-padded to a power of
-//! two $\ge 2W$ (so the circular correlation equals the linear one).
-//! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`.
+//! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$, $k \le K$,
+//! come from the circular ones of $y$ zero-padded to the power of two
+//! $n \ge W$: the inverse transform of $|Y|^2$ is
+//! $c_k = \sum_i y_i\\,y_{(i+k) \bmod n} = s_k + s_{n-k}$, and the wrapped
+//! part $s_{n-k} = \sum_{j < W + k - n} y_j\\,y_{j+n-k}$ (no term at all when
+//! $W + k \le n$) is summed directly and taken off. For the rough period's
+//! lags $K \le W/3$ that is a short sum, and the transform is half the
+//! length a linear correlation by padding to $2W$ would need.
+//! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`, the
+//! wrapped terms summed in index order.
 
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 /// Transform length whose twiddles are computed once per process and shared
-/// (the rough period transforms at most `2 * MAX_ACF_SAMPLES` samples).
-const SHARED_SIZE: usize = 2048;
+/// (the rough period transforms at most `MAX_ACF_SAMPLES` samples).
+const SHARED_SIZE: usize = crate::rough_period::MAX_ACF_SAMPLES;
 
 /// Twiddles of every stage up to length `size` (a power of two): the stage of
 /// length `len` holds `exp(-2 pi i k / len)`, `k = 0 .. len/2`, at
@@ -57,6 +63,8 @@ pub(crate) struct Autocorrelation {
     size: usize,
     re: Vec<f64>,
     im: Vec<f64>,
+    /// A signal backwards, for [`subtract_wrapped`].
+    back: Vec<f64>,
     cos: Cow<'static, [f64]>,
     sin: Cow<'static, [f64]>,
 }
@@ -64,7 +72,7 @@ pub(crate) struct Autocorrelation {
 impl Autocorrelation {
     /// Buffers for signals of up to `len` samples.
     pub(crate) fn new(len: usize) -> Self {
-        let size = (2 * len).next_power_of_two().max(2);
+        let size = len.next_power_of_two().max(2);
         let (cos, sin) = if size <= SHARED_SIZE {
             let (c, s) = shared_twiddles();
             (Cow::Borrowed(&c[..size]), Cow::Borrowed(&s[..size]))
@@ -76,6 +84,7 @@ impl Autocorrelation {
             size,
             re: vec![0.0; size],
             im: vec![0.0; size],
+            back: Vec::with_capacity(size),
             cos,
             sin,
         }
@@ -105,6 +114,7 @@ impl Autocorrelation {
         for (o, r) in out.iter_mut().zip(&self.re) {
             *o = r * scale;
         }
+        subtract_wrapped(&mut self.back, y, n, out);
     }
 
     /// Sums of two signals at once: `a` in the real and `b` in the imaginary
@@ -158,25 +168,29 @@ impl Autocorrelation {
         for (o, r) in out_b.iter_mut().zip(&self.im) {
             *o = r * scale;
         }
+        subtract_wrapped(&mut self.back, a, n, out_a);
+        subtract_wrapped(&mut self.back, b, n, out_b);
     }
 
     /// Transform length for a signal of `len` samples (at most the `len`
     /// given to [`Autocorrelation::new`]).
     #[inline(always)]
     fn use_size(&self, len: usize) -> usize {
-        (2 * len).next_power_of_two().clamp(2, self.size)
+        len.next_power_of_two().clamp(2, self.size)
     }
 
     /// `a` (real part) and `b` (imaginary part), zero-padded to `n` (at
-    /// least twice their lengths), in bit-reversed order with the first
-    /// stage applied: the partner of every pair is a padding zero, so both
-    /// entries of a pair are the one sample.
+    /// least their lengths), in bit-reversed order with the first stage
+    /// applied: the pair at `2q, 2q + 1` holds the samples `r` and
+    /// `r + n / 2` (`r` the reversal of `2q`), as their sum and difference.
     #[inline(always)]
     fn load_reversed(&mut self, n: usize, a: &[f64], b: &[f64]) {
         let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
         let table = (n <= SHARED_SIZE).then(shared_reversal);
         let shift_table = (SHARED_SIZE / n.min(SHARED_SIZE)).trailing_zeros();
         let shift = usize::BITS - n.trailing_zeros();
+        let half = n / 2;
+        let at = |s: &[f64], i: usize| s.get(i).copied().unwrap_or(0.0);
         for (q, (cr, ci)) in re
             .chunks_exact_mut(2)
             .zip(im.chunks_exact_mut(2))
@@ -186,10 +200,10 @@ impl Autocorrelation {
                 Some(t) => (t[2 * q] >> shift_table) as usize,
                 None => (2 * q).reverse_bits() >> shift,
             };
-            let va = a.get(r).copied().unwrap_or(0.0);
-            let vb = b.get(r).copied().unwrap_or(0.0);
-            (cr[0], cr[1]) = (va, va);
-            (ci[0], ci[1]) = (vb, vb);
+            let (a0, a1) = (at(a, r), at(a, r + half));
+            let (b0, b1) = (at(b, r), at(b, r + half));
+            (cr[0], cr[1]) = (a0 + a1, a0 - a1);
+            (ci[0], ci[1]) = (b0 + b1, b0 - b1);
         }
     }
 
@@ -287,6 +301,32 @@ impl Autocorrelation {
                 }
             }
             len <<= 1;
+        }
+    }
+}
+
+/// Takes the wrapped part of the circular sums off `out` (`out[k]` holding
+/// $c_k$ for `y` zero-padded to `n`, `out` at most `y.len()` long):
+/// $s_k = c_k - \sum_{j < W + k - n} y_j\\,y_{j+n-k}$, the terms taken off
+/// one by one in order of `j`. For each `j` the lags concerned are
+/// consecutive and read `y` backwards from its end, so with `y` reversed
+/// into `back` each `j` is one pass of independent lanes.
+#[inline(always)]
+fn subtract_wrapped(back: &mut Vec<f64>, y: &[f64], n: usize, out: &mut [f64]) {
+    let (w, lags) = (y.len(), out.len());
+    // Lag `k` wraps when `w + k > n`, i.e. from `n + 1 - w` on.
+    let Some(wrapped) = (w + lags).checked_sub(n + 1) else {
+        return;
+    };
+    back.clear();
+    back.extend(y.iter().rev().take(wrapped));
+    for (j, &yj) in y.iter().enumerate().take(wrapped) {
+        // Lags `n + 1 - w + j ..` against `y[w - 1], y[w - 2], ..`.
+        let Some(dst) = out.get_mut(n + 1 - w + j..) else {
+            return;
+        };
+        for (o, v) in dst.iter_mut().zip(back.iter()) {
+            *o -= yj * v;
         }
     }
 }
@@ -446,6 +486,31 @@ fn butterflies(
 mod tests {
     use super::*;
 
+    /// `s_k` summed directly, `k < lags`.
+    fn direct(y: &[f64], lags: usize) -> Vec<f64> {
+        (0..lags)
+            .map(|k| (0..y.len() - k).map(|i| y[i] * y[i + k]).sum())
+            .collect()
+    }
+
+    /// Every sum within `1e-12` of `s_0` (the largest) of the direct one.
+    fn assert_close(got: &[f64], y: &[f64]) {
+        let want = direct(y, got.len());
+        for (k, (g, d)) in got.iter().zip(&want).enumerate() {
+            assert!((g - d).abs() <= 1e-12 * want[0], "lag {k}: {g} vs {d}");
+        }
+    }
+
+    /// A deterministic rough signal: a cycle, a harmonic and a wobble.
+    fn signal(len: usize, phase: f64) -> Vec<f64> {
+        (0..len)
+            .map(|i| {
+                let s = i as f64;
+                (s * 0.11 + phase).sin() + 0.3 * (s * 0.37).cos() + ((i * 7) % 5) as f64 * 0.05
+            })
+            .collect()
+    }
+
     #[test]
     fn pair_matches_single() {
         let a: Vec<f64> = (0..30).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
@@ -458,10 +523,12 @@ mod tests {
         ac.sums_pair(&a, &b, &mut pa, &mut pb);
         for k in 0..30 {
             assert!(
-                (sa[k] - pa[k]).abs() < 1e-9 && (sb[k] - pb[k]).abs() < 1e-9,
+                (sa[k] - pa[k]).abs() < 1e-12 * sa[0] && (sb[k] - pb[k]).abs() < 1e-12 * sb[0],
                 "{k}"
             );
         }
+        assert_close(&pa, &a);
+        assert_close(&pb, &b);
     }
 
     #[test]
@@ -470,9 +537,26 @@ mod tests {
         let mut ac = Autocorrelation::new(300); // a shorter signal uses part of it
         let mut out = vec![0.0; 37];
         ac.sums(&y, &mut out);
-        for (k, o) in out.iter().enumerate() {
-            let direct: f64 = (0..37 - k).map(|i| y[i] * y[i + k]).sum();
-            assert!((o - direct).abs() < 1e-9 * (1.0 + direct.abs()), "{k}");
+        assert_close(&out, &y);
+    }
+
+    /// The rough period's shapes: windows just below, at and above a power
+    /// of two (lags up to a third, so most lags wrap or none do), alone and
+    /// paired with a window of another length.
+    #[test]
+    fn wrapped_lags_match_direct_sums() {
+        let mut ac = Autocorrelation::new(1024);
+        for len in [32, 33, 63, 64, 65, 120, 241, 483, 512, 513, 935, 967, 1024] {
+            let a = signal(len, 0.2);
+            let b = signal(len / 2, 1.3);
+            let (la, lb) = (len / 3 + 1, len / 2 / 3 + 1);
+            let (mut sa, mut sb) = (vec![0.0; la], vec![0.0; lb]);
+            ac.sums_pair(&a, &b, &mut sa, &mut sb);
+            assert_close(&sa, &a);
+            assert_close(&sb, &b);
+            let mut single = vec![0.0; la];
+            ac.sums(&a, &mut single);
+            assert_close(&single, &a);
         }
     }
 }
