@@ -1,4 +1,4 @@
-//! A small radix-2 complex FFT, used for autocorrelations.
+//! Autocorrelation sums by FFT.
 //!
 //! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$, $k \le K$,
 //! come from the circular ones of $y$ zero-padded to the power of two
@@ -7,114 +7,91 @@
 //! part $s_{n-k} = \sum_{j < W + k - n} y_j\\,y_{j+n-k}$ (no term at all when
 //! $W + k \le n$) is summed directly and taken off. For the rough period's
 //! lags $K \le W/3$ that is a short sum, and the transform is half the
-//! length a linear correlation by padding to $2W$ would need.
-//! Deterministic: fixed butterfly order, twiddles from `sin`/`cos`, the
-//! wrapped terms summed in index order.
+//! length a linear correlation by padding to $2W$ would need. Two real
+//! windows share one complex transform (real and imaginary part).
+//!
+//! The transforms are [`rustfft`]'s: its radix-4 and split kernels, with AVX
+//! where the processor has it, take about a third of the instructions of a
+//! plain radix-2 transform (a power of two of 1024 points: about 20 k
+//! instructions forwards). Its plan for a length is fixed (the same
+//! algorithms, in the same order, on one machine), so the same input gives
+//! the same bits; the wrapped terms are summed in index order.
 
-use std::borrow::Cow;
-use std::f64::consts::PI;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
-/// Transform length whose twiddles are computed once per process and shared
-/// (the rough period transforms at most `MAX_ACF_SAMPLES` samples).
+use rustfft::{Fft, FftPlanner, num_complex::Complex};
+
+/// Largest transform length whose plans are made once per process and
+/// shared (the rough period transforms at most `MAX_ACF_SAMPLES` samples);
+/// a longer one is planned per [`Autocorrelation`].
 const SHARED_SIZE: usize = crate::rough_period::MAX_ACF_SAMPLES;
 
-/// Twiddles of every stage up to length `size` (a power of two): the stage of
-/// length `len` holds `exp(-2 pi i k / len)`, `k = 0 .. len/2`, at
-/// `len/2 .. len`. A stage's values do not depend on `size`, so the table of
-/// a larger size serves every smaller one.
-fn twiddles(size: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut cos = vec![0.0; size];
-    let mut sin = vec![0.0; size];
-    let mut len = 2;
-    while len <= size {
-        for k in 0..len / 2 {
-            let angle = 2.0 * PI * k as f64 / len as f64;
-            cos[len / 2 + k] = angle.cos();
-            sin[len / 2 + k] = angle.sin();
+/// Number of shared plans: lengths `1, 2, 4, ..., SHARED_SIZE`.
+const SHARED_PLANS: usize = SHARED_SIZE.trailing_zeros() as usize + 1;
+
+/// A forward and an inverse (unscaled) transform of one length.
+#[derive(Clone)]
+struct Plan {
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+}
+
+impl Plan {
+    /// Plans both directions of length `n`.
+    fn new(n: usize) -> Self {
+        let mut planner = FftPlanner::new();
+        Self {
+            forward: planner.plan_fft_forward(n),
+            inverse: planner.plan_fft_inverse(n),
         }
-        len <<= 1;
     }
-    (cos, sin)
+
+    /// Scratch both directions need at most.
+    fn scratch_len(&self) -> usize {
+        self.forward
+            .get_inplace_scratch_len()
+            .max(self.inverse.get_inplace_scratch_len())
+    }
 }
 
-/// Bit reversal of `0 .. SHARED_SIZE` over its `log2(SHARED_SIZE)` bits,
-/// computed on first use.
-fn shared_reversal() -> &'static [u32] {
-    static TABLE: OnceLock<Vec<u32>> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let shift = usize::BITS - SHARED_SIZE.trailing_zeros();
-        (0..SHARED_SIZE)
-            .map(|i| (i.reverse_bits() >> shift) as u32)
-            .collect()
-    })
+/// The plan of length `n` (a power of two): shared up to [`SHARED_SIZE`],
+/// made on first use.
+fn plan(n: usize) -> Plan {
+    static PLANS: [OnceLock<Plan>; SHARED_PLANS] = [const { OnceLock::new() }; SHARED_PLANS];
+    match PLANS.get(n.trailing_zeros() as usize) {
+        Some(cell) if n <= SHARED_SIZE => cell.get_or_init(|| Plan::new(n)).clone(),
+        _ => Plan::new(n),
+    }
 }
 
-/// The twiddles of [`SHARED_SIZE`], computed on first use.
-fn shared_twiddles() -> &'static (Vec<f64>, Vec<f64>) {
-    static TABLE: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
-    TABLE.get_or_init(|| twiddles(SHARED_SIZE))
-}
-
-/// Reusable buffers and twiddles for autocorrelations of up to `len`
-/// samples; a shorter signal uses the leading part (the twiddles of a stage
-/// do not depend on the transform length).
+/// Reusable buffers for autocorrelations of up to `len` samples; a shorter
+/// signal uses the leading part.
 pub(crate) struct Autocorrelation {
     size: usize,
-    re: Vec<f64>,
-    im: Vec<f64>,
+    /// The transform's data.
+    buf: Vec<Complex<f64>>,
+    /// The transforms' scratch.
+    scratch: Vec<Complex<f64>>,
     /// A signal backwards, for [`subtract_wrapped`].
     back: Vec<f64>,
-    cos: Cow<'static, [f64]>,
-    sin: Cow<'static, [f64]>,
 }
 
 impl Autocorrelation {
     /// Buffers for signals of up to `len` samples.
     pub(crate) fn new(len: usize) -> Self {
         let size = len.next_power_of_two().max(2);
-        let (cos, sin) = if size <= SHARED_SIZE {
-            let (c, s) = shared_twiddles();
-            (Cow::Borrowed(&c[..size]), Cow::Borrowed(&s[..size]))
-        } else {
-            let (c, s) = twiddles(size);
-            (Cow::Owned(c), Cow::Owned(s))
-        };
         Self {
             size,
-            re: vec![0.0; size],
-            im: vec![0.0; size],
+            buf: vec![Complex::new(0.0, 0.0); size],
+            scratch: Vec::new(),
             back: Vec::with_capacity(size),
-            cos,
-            sin,
         }
     }
 
-    /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`).
-    /// Butterflies, power spectrum and scaling are independent lanes: all
-    /// compiled for AVX2 where available (see [`cyclic_simd::vectorized`]).
+    /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`,
+    /// `out.len()` at most `y.len()`).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
-        cyclic_simd::vectorized(
-            #[inline(always)]
-            || self.sums_baseline(y, out),
-        );
-    }
-
-    #[inline(always)]
-    fn sums_baseline(&mut self, y: &[f64], out: &mut [f64]) {
-        let n = self.use_size(y.len());
-        self.load_reversed(n, y, &[]);
-        self.stages(n, false, n);
-        for (r, i) in self.re[..n].iter_mut().zip(self.im[..n].iter_mut()) {
-            *r = *r * *r + *i * *i;
-            *i = 0.0;
-        }
-        self.transform(n, true, out.len());
-        let scale = 1.0 / n as f64;
-        for (o, r) in out.iter_mut().zip(&self.re) {
-            *o = r * scale;
-        }
-        subtract_wrapped(&mut self.back, y, n, out);
+        self.sums_pair(y, &[], out, &mut []);
     }
 
     /// Sums of two signals at once: `a` in the real and `b` in the imaginary
@@ -123,185 +100,98 @@ impl Autocorrelation {
     /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        let n = self.use_size(a.len().max(b.len()));
+        let Some(plan) = self.load(n, a, b) else {
+            return;
+        };
+        let buf = &mut self.buf[..n];
         cyclic_simd::vectorized(
             #[inline(always)]
-            || self.sums_pair_baseline(a, b, out_a, out_b),
+            || pair_power(buf),
         );
-    }
-
-    #[inline(always)]
-    fn sums_pair_baseline(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
-        let n = self.use_size(a.len().max(b.len()));
-        self.load_reversed(n, a, b);
-        self.stages(n, false, n);
-        // Bins `k` and `n - k` read each other, so they are done together.
-        let power = |zr: f64, zi: f64, wr: f64, wi: f64| {
-            // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
-            let (ar, ai) = (0.5 * (zr + wr), 0.5 * (zi + wi));
-            let (br, bi) = (0.5 * (zi - wi), -0.5 * (zr - wr));
-            (ar * ar + ai * ai, br * br + bi * bi)
-        };
-        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        // Bins 0 and n / 2 are their own partners.
-        for k in [0, n / 2] {
-            (re[k], im[k]) = power(re[k], im[k], re[k], -im[k]);
-        }
-        // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
-        // against the upper half backwards (independent lanes).
-        let (re_lo, re_hi) = re.split_at_mut(n / 2);
-        let (im_lo, im_hi) = im.split_at_mut(n / 2);
-        let pairs = re_lo[1..]
-            .iter_mut()
-            .zip(im_lo[1..].iter_mut())
-            .zip(re_hi[1..].iter_mut().rev().zip(im_hi[1..].iter_mut().rev()));
-        for ((rk, ik), (rm, im_m)) in pairs {
-            let (pa_k, pb_k) = power(*rk, *ik, *rm, -*im_m);
-            let (pa_m, pb_m) = power(*rm, *im_m, *rk, -*ik);
-            (*rk, *ik) = (pa_k, pb_k);
-            (*rm, *im_m) = (pa_m, pb_m);
-        }
-        self.transform(n, true, out_a.len().max(out_b.len()));
-        let scale = 1.0 / n as f64;
-        for (o, r) in out_a.iter_mut().zip(&self.re) {
-            *o = r * scale;
-        }
-        for (o, r) in out_b.iter_mut().zip(&self.im) {
-            *o = r * scale;
-        }
-        subtract_wrapped(&mut self.back, a, n, out_a);
-        subtract_wrapped(&mut self.back, b, n, out_b);
+        plan.inverse.process_with_scratch(buf, &mut self.scratch);
+        let back = &mut self.back;
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                let scale = 1.0 / n as f64;
+                for (o, z) in out_a.iter_mut().zip(buf.iter()) {
+                    *o = z.re * scale;
+                }
+                for (o, z) in out_b.iter_mut().zip(buf.iter()) {
+                    *o = z.im * scale;
+                }
+                subtract_wrapped(back, a, n, out_a);
+                subtract_wrapped(back, b, n, out_b);
+            },
+        );
     }
 
     /// Transform length for a signal of `len` samples (at most the `len`
     /// given to [`Autocorrelation::new`]).
-    #[inline(always)]
     fn use_size(&self, len: usize) -> usize {
         len.next_power_of_two().clamp(2, self.size)
     }
 
-    /// `a` (real part) and `b` (imaginary part), zero-padded to `n` (at
-    /// least their lengths), in bit-reversed order with the first stage
-    /// applied: the pair at `2q, 2q + 1` holds the samples `r` and
-    /// `r + n / 2` (`r` the reversal of `2q`), as their sum and difference.
-    #[inline(always)]
-    fn load_reversed(&mut self, n: usize, a: &[f64], b: &[f64]) {
-        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        let table = (n <= SHARED_SIZE).then(shared_reversal);
-        let shift_table = (SHARED_SIZE / n.min(SHARED_SIZE)).trailing_zeros();
-        let shift = usize::BITS - n.trailing_zeros();
-        let half = n / 2;
-        let at = |s: &[f64], i: usize| s.get(i).copied().unwrap_or(0.0);
-        for (q, (cr, ci)) in re
-            .chunks_exact_mut(2)
-            .zip(im.chunks_exact_mut(2))
-            .enumerate()
-        {
-            let r = match table {
-                Some(t) => (t[2 * q] >> shift_table) as usize,
-                None => (2 * q).reverse_bits() >> shift,
-            };
-            let (a0, a1) = (at(a, r), at(a, r + half));
-            let (b0, b1) = (at(b, r), at(b, r + half));
-            (cr[0], cr[1]) = (a0 + a1, a0 - a1);
-            (ci[0], ci[1]) = (b0 + b1, b0 - b1);
+    /// `a` (real part) and `b` (imaginary part) zero-padded to `n`,
+    /// transformed forwards; the plan of length `n`, or `None` when `n`
+    /// exceeds the buffers.
+    fn load(&mut self, n: usize, a: &[f64], b: &[f64]) -> Option<Plan> {
+        let plan = plan(n);
+        let buf = self.buf.get_mut(..n)?;
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                let zero = Complex::new(0.0, 0.0);
+                let (a, b) = (&a[..a.len().min(n)], &b[..b.len().min(n)]);
+                let (both, rest) = buf.split_at_mut(a.len().min(b.len()));
+                for ((z, &va), &vb) in both.iter_mut().zip(a).zip(b) {
+                    *z = Complex::new(va, vb);
+                }
+                // One of `a`, `b` goes on, then zeros.
+                let longer = if a.len() > b.len() { a } else { b };
+                let tail = longer.get(both.len()..).unwrap_or(&[]);
+                let (some, zeros) = rest.split_at_mut(tail.len());
+                for (z, &v) in some.iter_mut().zip(tail) {
+                    *z = if a.len() > b.len() {
+                        Complex::new(v, 0.0)
+                    } else {
+                        Complex::new(0.0, v)
+                    };
+                }
+                zeros.fill(zero);
+            },
+        );
+        let need = plan.scratch_len();
+        if self.scratch.len() < need {
+            self.scratch.resize(need, Complex::new(0.0, 0.0));
         }
+        plan.forward.process_with_scratch(buf, &mut self.scratch);
+        Some(plan)
     }
+}
 
-    /// The transform of `re`, `im` (`n` long) in place, its first `needed`
-    /// entries (the others are left as they come).
-    #[inline(always)]
-    fn transform(&mut self, n: usize, inverse: bool, needed: usize) {
-        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        // Bit-reversal permutation: the swaps `i < j` of the shared table
-        // (reversal over SHARED_SIZE bits, shifted down to this length).
-        if n <= SHARED_SIZE {
-            let shift = (SHARED_SIZE / n).trailing_zeros();
-            let rev = shared_reversal();
-            for (i, &r) in rev[..n].iter().enumerate() {
-                let j = (r >> shift) as usize;
-                if i < j {
-                    re.swap(i, j);
-                    im.swap(i, j);
-                }
-            }
-        } else {
-            let shift = usize::BITS - n.trailing_zeros();
-            for i in 1..n {
-                let j = i.reverse_bits() >> shift;
-                if i < j {
-                    re.swap(i, j);
-                    im.swap(i, j);
-                }
-            }
-        }
-        // The first stage's twiddle is 1: sums and differences of pairs.
-        for (cr, ci) in re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)) {
-            let (ar, br) = (cr[0], cr[1]);
-            let (ai, bi) = (ci[0], ci[1]);
-            cr[0] = ar + br;
-            cr[1] = ar - br;
-            ci[0] = ai + bi;
-            ci[1] = ai - bi;
-        }
-        self.stages(n, inverse, needed);
+/// The two power spectra of [`Autocorrelation::sums_pair`] from the
+/// transform `buf` of `a + i b`, in place as `|A|^2 + i |B|^2`.
+#[inline(always)]
+fn pair_power(buf: &mut [Complex<f64>]) {
+    let n = buf.len();
+    // Bins `k` and `n - k` read each other, so they are done together.
+    let power = |z: Complex<f64>, w: Complex<f64>| {
+        // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
+        let (ar, ai) = (0.5 * (z.re + w.re), 0.5 * (z.im - w.im));
+        let (br, bi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
+        Complex::new(ar * ar + ai * ai, br * br + bi * bi)
+    };
+    // Bins 0 and n / 2 are their own partners.
+    for k in [0, n / 2] {
+        buf[k] = power(buf[k], buf[k]);
     }
-
-    /// The stages of lengths `4 ..= n` on bit-reversed input. The
-    /// butterflies of a stage are independent lanes, so the wider vectors of
-    /// [`cyclic_simd::vectorized`] take fewer instructions for the same bits.
-    #[inline(always)]
-    fn stages(&mut self, n: usize, inverse: bool, needed: usize) {
-        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
-        // The inverse transform is the forward one with real and imaginary
-        // parts swapped (`ifft(z) = swap(fft(swap(z)))`, no rounding involved).
-        let (re, im) = if inverse { (im, re) } else { (re, im) };
-        // The three shortest stages with their lengths known when compiled
-        // (unrolled, no loop over two, four or eight butterflies); the same
-        // operations as the general loop.
-        if n >= 4 {
-            short_stage::<4, 2>(re, im, &self.cos[2..4], &self.sin[2..4]);
-        }
-        if n >= 8 {
-            short_stage::<8, 4>(re, im, &self.cos[4..8], &self.sin[4..8]);
-        }
-        if n >= 16 {
-            short_stage::<16, 8>(re, im, &self.cos[8..16], &self.sin[8..16]);
-        }
-        let mut len = 32;
-        while len <= n {
-            let half = len / 2;
-            // Two stages in one pass where both are whole (all their
-            // outputs needed).
-            if 2 * len <= n && needed >= 2 * len {
-                let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
-                let (tw2_r, tw2_i) = (&self.cos[len..2 * len], &self.sin[len..2 * len]);
-                two_stages(re, im, [tw_r, tw_i], [tw2_r, tw2_i]);
-                len <<= 2;
-                continue;
-            }
-            let (tw_r, tw_i) = (&self.cos[half..len], &self.sin[half..len]);
-            // Only the first `needed` entries of each block feed the first
-            // `needed` of the result: butterfly `k` gives entries `k` and
-            // `half + k`, the first alone when only it is needed.
-            let both = needed.saturating_sub(half).min(half);
-            let first = needed.min(half);
-            for (cr, ci) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
-                let (ar, br) = cr.split_at_mut(half);
-                let (ai, bi) = ci.split_at_mut(half);
-                butterflies(ar, br, ai, bi, tw_r, tw_i, both);
-                if first > both {
-                    first_halves(
-                        &mut ar[both..first],
-                        &br[both..first],
-                        &mut ai[both..first],
-                        &bi[both..first],
-                        &tw_r[both..first],
-                        &tw_i[both..first],
-                    );
-                }
-            }
-            len <<= 1;
-        }
+    // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
+    // against the upper half backwards.
+    let (lo, hi) = buf.split_at_mut(n / 2);
+    for (zk, zm) in lo[1..].iter_mut().zip(hi[1..].iter_mut().rev()) {
+        (*zk, *zm) = (power(*zk, *zm), power(*zm, *zk));
     }
 }
 
@@ -328,157 +218,6 @@ fn subtract_wrapped(back: &mut Vec<f64>, y: &[f64], n: usize, out: &mut [f64]) {
         for (o, v) in dst.iter_mut().zip(back.iter()) {
             *o -= yj * v;
         }
-    }
-}
-
-/// The stage of length `L = 2 H` over all of `re`, `im` (a multiple of
-/// `L` long), twiddles `tw_r`, `tw_i` (`H` long), as [`butterflies`] does it.
-#[inline(always)]
-fn short_stage<const L: usize, const H: usize>(
-    re: &mut [f64],
-    im: &mut [f64],
-    tw_r: &[f64],
-    tw_i: &[f64],
-) {
-    let (Ok(tw_r), Ok(tw_i)) = (<&[f64; H]>::try_from(tw_r), <&[f64; H]>::try_from(tw_i)) else {
-        return;
-    };
-    for (cr, ci) in re.chunks_exact_mut(L).zip(im.chunks_exact_mut(L)) {
-        let (ar, br) = cr.split_at_mut(H);
-        let (ai, bi) = ci.split_at_mut(H);
-        let (Ok(ar), Ok(br), Ok(ai), Ok(bi)) = (
-            <&mut [f64; H]>::try_from(ar),
-            <&mut [f64; H]>::try_from(br),
-            <&mut [f64; H]>::try_from(ai),
-            <&mut [f64; H]>::try_from(bi),
-        ) else {
-            return;
-        };
-        butterflies(ar, br, ai, bi, tw_r, tw_i, H);
-    }
-}
-
-/// One butterfly of [`butterflies`]: `(a + w b, a - w b)` with `w = wr - i wi`
-/// given as `(wr, -wi)`.
-#[inline(always)]
-fn butterfly(a: (f64, f64), b: (f64, f64), w: (f64, f64)) -> ((f64, f64), (f64, f64)) {
-    let (wr, wi) = w;
-    let tr = b.0 * wr - b.1 * wi;
-    let ti = b.0 * wi + b.1 * wr;
-    ((a.0 + tr, a.1 + ti), (a.0 - tr, a.1 - ti))
-}
-
-/// The stages of lengths `L = 2 H` and `2 L` (twiddles `tw` of `H`,
-/// `tw2` of `L` entries) in one pass over the quarters of each block of
-/// `2 L`: the same butterflies as stage after stage ([`butterflies`]).
-#[inline(always)]
-fn two_stages(re: &mut [f64], im: &mut [f64], tw: [&[f64]; 2], tw2: [&[f64]; 2]) {
-    let half = tw[0].len();
-    let (t2a_r, t2b_r) = tw2[0].split_at(half);
-    let (t2a_i, t2b_i) = tw2[1].split_at(half);
-    let twiddles = [tw[0], tw[1], t2a_r, t2a_i, t2b_r, t2b_i];
-    for (cr, ci) in re
-        .chunks_exact_mut(4 * half)
-        .zip(im.chunks_exact_mut(4 * half))
-    {
-        let (r01, r23) = cr.split_at_mut(2 * half);
-        let (r0, r1) = r01.split_at_mut(half);
-        let (r2, r3) = r23.split_at_mut(half);
-        let (i01, i23) = ci.split_at_mut(2 * half);
-        let (i0, i1) = i01.split_at_mut(half);
-        let (i2, i3) = i23.split_at_mut(half);
-        quarters(r0, i0, r1, i1, r2, i2, r3, i3, twiddles);
-    }
-}
-
-/// The butterflies of [`two_stages`] on one block's quarters `q0 ..= q3`
-/// (real and imaginary parts, `H` long). Each quarter is an argument of its
-/// own, so the compiler knows they do not overlap and the loop vectorises.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn quarters(
-    r0: &mut [f64],
-    i0: &mut [f64],
-    r1: &mut [f64],
-    i1: &mut [f64],
-    r2: &mut [f64],
-    i2: &mut [f64],
-    r3: &mut [f64],
-    i3: &mut [f64],
-    tw: [&[f64]; 6],
-) {
-    let half = r0.len();
-    let (i0, r1, i1) = (&mut i0[..half], &mut r1[..half], &mut i1[..half]);
-    let (r2, i2, r3, i3) = (
-        &mut r2[..half],
-        &mut i2[..half],
-        &mut r3[..half],
-        &mut i3[..half],
-    );
-    let (t_r, t_i, ta_r, ta_i) = (
-        &tw[0][..half],
-        &tw[1][..half],
-        &tw[2][..half],
-        &tw[3][..half],
-    );
-    let (tb_r, tb_i) = (&tw[4][..half], &tw[5][..half]);
-    for k in 0..half {
-        let w = (t_r[k], -t_i[k]);
-        let (a0, a1) = butterfly((r0[k], i0[k]), (r1[k], i1[k]), w);
-        let (a2, a3) = butterfly((r2[k], i2[k]), (r3[k], i3[k]), w);
-        let (b0, b2) = butterfly(a0, a2, (ta_r[k], -ta_i[k]));
-        let (b1, b3) = butterfly(a1, a3, (tb_r[k], -tb_i[k]));
-        (r0[k], i0[k], r1[k], i1[k]) = (b0.0, b0.1, b1.0, b1.1);
-        (r2[k], i2[k], r3[k], i3[k]) = (b2.0, b2.1, b3.0, b3.1);
-    }
-}
-
-/// The first outputs `a + w b` of [`butterflies`] alone (the same
-/// operations; `b` is left as it is).
-#[inline(always)]
-fn first_halves(
-    ar: &mut [f64],
-    br: &[f64],
-    ai: &mut [f64],
-    bi: &[f64],
-    tw_r: &[f64],
-    tw_i: &[f64],
-) {
-    let half = ar.len();
-    let (br, ai, bi) = (&br[..half], &mut ai[..half], &bi[..half]);
-    let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
-    for k in 0..half {
-        let (wr, wi) = (tw_r[k], -tw_i[k]);
-        ar[k] += br[k] * wr - bi[k] * wi;
-        ai[k] += br[k] * wi + bi[k] * wr;
-    }
-}
-
-/// One stage's butterflies on the halves `a`, `b` with twiddles
-/// `exp(-i angle) = wr - i wi`, the first `count` of them (all slices cut
-/// to one length, so the loop vectorises).
-#[inline(always)]
-fn butterflies(
-    ar: &mut [f64],
-    br: &mut [f64],
-    ai: &mut [f64],
-    bi: &mut [f64],
-    tw_r: &[f64],
-    tw_i: &[f64],
-    count: usize,
-) {
-    let half = count.min(ar.len());
-    let ar = &mut ar[..half];
-    let (br, ai, bi) = (&mut br[..half], &mut ai[..half], &mut bi[..half]);
-    let (tw_r, tw_i) = (&tw_r[..half], &tw_i[..half]);
-    for k in 0..half {
-        let (wr, wi) = (tw_r[k], -tw_i[k]);
-        let tr = br[k] * wr - bi[k] * wi;
-        let ti = br[k] * wi + bi[k] * wr;
-        br[k] = ar[k] - tr;
-        bi[k] = ai[k] - ti;
-        ar[k] += tr;
-        ai[k] += ti;
     }
 }
 
