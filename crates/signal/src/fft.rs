@@ -17,6 +17,7 @@
 //! algorithms, in the same order, on one machine), so the same input gives
 //! the same bits; the wrapped terms are summed in index order.
 
+use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
 use rustfft::{Fft, FftPlanner, num_complex::Complex};
@@ -62,6 +63,22 @@ fn plan(n: usize) -> Plan {
         Some(cell) if n <= SHARED_SIZE => cell.get_or_init(|| Plan::new(n)).clone(),
         _ => Plan::new(n),
     }
+}
+
+/// Runs `f` with this thread's [`Autocorrelation`] for signals of up to
+/// `len` samples (its buffers kept from call to call, grown when too short).
+pub(crate) fn with_autocorrelation<R>(len: usize, f: impl FnOnce(&mut Autocorrelation) -> R) -> R {
+    thread_local! {
+        static CACHED: RefCell<Option<Autocorrelation>> = const { RefCell::new(None) };
+    }
+    CACHED.with_borrow_mut(|cached| {
+        let fits = cached.as_ref().is_some_and(|a| a.size >= len);
+        let acf = match cached {
+            Some(acf) if fits => acf,
+            _ => cached.insert(Autocorrelation::new(len)),
+        };
+        f(acf)
+    })
 }
 
 /// Reusable buffers for autocorrelations of up to `len` samples; a shorter

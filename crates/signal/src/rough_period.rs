@@ -23,7 +23,7 @@
 use std::borrow::Cow;
 
 use crate::error::{Error, Result};
-use crate::fft::Autocorrelation;
+use crate::fft::with_autocorrelation;
 use crate::util::{is_uniform, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
@@ -123,37 +123,38 @@ fn rough_period_baseline(
     let mut count = vec![0usize; n_levels];
     let mut sums = vec![0.0; n / 3 + 1];
     let mut sums_b = vec![0.0; n / 3 + 1];
-    let mut fft = Autocorrelation::new(n);
-    let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
-    for pair in windows.chunks(2) {
-        match pair {
-            [a, b] => {
-                let (la, lb) = (acc[a.level].len(), acc[b.level].len());
-                fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
-                if a.level == b.level {
-                    let w = n >> a.level;
-                    let (ea, eb) = (a.energy, b.energy);
-                    for (k, ((acc_k, sa), sb)) in
-                        acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
-                    {
-                        *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+    with_autocorrelation(n, |fft| {
+        let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
+        for pair in windows.chunks(2) {
+            match pair {
+                [a, b] => {
+                    let (la, lb) = (acc[a.level].len(), acc[b.level].len());
+                    fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
+                    if a.level == b.level {
+                        let w = n >> a.level;
+                        let (ea, eb) = (a.energy, b.energy);
+                        for (k, ((acc_k, sa), sb)) in
+                            acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
+                        {
+                            *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+                        }
+                    } else {
+                        a.add(&mut acc[a.level], &sums, n);
+                        b.add(&mut acc[b.level], &sums_b, n);
                     }
-                } else {
-                    a.add(&mut acc[a.level], &sums, n);
-                    b.add(&mut acc[b.level], &sums_b, n);
+                    count[a.level] += 1;
+                    count[b.level] += 1;
                 }
-                count[a.level] += 1;
-                count[b.level] += 1;
+                [a] => {
+                    let la = acc[a.level].len();
+                    fft.sums(slice(a), &mut sums[..la]);
+                    a.add(&mut acc[a.level], &sums, n);
+                    count[a.level] += 1;
+                }
+                _ => {}
             }
-            [a] => {
-                let la = acc[a.level].len();
-                fft.sums(slice(a), &mut sums[..la]);
-                a.add(&mut acc[a.level], &sums, n);
-                count[a.level] += 1;
-            }
-            _ => {}
         }
-    }
+    });
     let mut estimates = Vec::with_capacity(n_levels);
     for (acc, &count) in acc.iter_mut().zip(&count) {
         if count == 0 {
