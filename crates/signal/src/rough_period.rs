@@ -200,20 +200,23 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
+    // The offsets `i - mean_i` are whole or half numbers, kept as a running
+    // value (exact), and their squares sum exactly to `w (w^2 - 1) / 12`.
     let mut sxy = 0.0;
-    let mut sxx = 0.0;
-    for (i, &v) in y.iter().enumerate() {
-        let di = i as f64 - mean_i;
+    let mut di = -mean_i;
+    for &v in y {
         sxy += di * (v - mean_y);
-        sxx += di * di;
+        di += 1.0;
     }
+    let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
     buf.clear();
-    buf.extend(
-        y.iter()
-            .enumerate()
-            .map(|(i, &v)| v - mean_y - slope * (i as f64 - mean_i)),
-    );
+    let mut di = -mean_i;
+    buf.extend(y.iter().map(|&v| {
+        let r = v - mean_y - slope * di;
+        di += 1.0;
+        r
+    }));
     if clip_is_idle(buf) {
         return;
     }
@@ -238,7 +241,18 @@ const CLIP: f64 = 3.0 * 1.4826;
 /// need the median.)
 #[inline(always)]
 fn clip_is_idle(buf: &[f64]) -> bool {
-    let max_abs = buf.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    // The maximum in lanes (exact, so in any order).
+    let (chunks, rest) = buf.as_chunks::<4>();
+    let lanes = chunks.iter().fold([0.0_f64; 4], |mut m, c| {
+        for (m, v) in m.iter_mut().zip(c) {
+            *m = m.max(v.abs());
+        }
+        m
+    });
+    let max_abs = rest
+        .iter()
+        .chain(&lanes)
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
     if !(max_abs > 0.0 && max_abs.is_finite()) {
         return false;
     }
