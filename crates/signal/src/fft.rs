@@ -1,24 +1,26 @@
 //! Autocorrelation sums by FFT.
 //!
 //! The autocorrelation sums $s_k = \sum_{i < W - k} y_i\\,y_{i+k}$, $k \le K$,
-//! come from the circular ones of $y$ zero-padded to the power of two
-//! $n \ge W$: the inverse transform of $|Y|^2$ is
+//! come from the circular ones of $y$ zero-padded to a length $n \ge W$:
+//! the inverse transform of $|Y|^2$ is
 //! $c_k = \sum_i y_i\\,y_{(i+k) \bmod n} = s_k + s_{n-k}$, and the wrapped
 //! part $s_{n-k} = \sum_{j < W + k - n} y_j\\,y_{j+n-k}$ (no term at all when
-//! $W + k \le n$) is summed directly and taken off. For the rough period's
-//! lags $K \le W/3$ that is a short sum, and the transform is half the
-//! length a linear correlation by padding to $2W$ would need. Two real
-//! windows share one complex transform (real and imaginary part).
+//! $W + k \le n$) is summed directly and taken off. The length is the power
+//! of two at least $W$ or five times a power of two, whichever the estimated
+//! instructions of the transforms and the wrapped terms favour: for the
+//! rough period's lags $K \le W/3$ at most two thirds of the length a
+//! linear correlation by padding to $2W$ would need. Two real windows share
+//! one complex transform (real and imaginary part).
 //!
-//! The transforms are [`rustfft`]'s: its radix-4 and split kernels, with AVX
-//! where the processor has it, take about a third of the instructions of a
-//! plain radix-2 transform (a power of two of 1024 points: about 20 k
+//! The transforms are [`rustfft`]'s: its radix-4, radix-5 and split kernels,
+//! with AVX where the processor has it, take about a third of the
+//! instructions of a plain radix-2 transform (1024 points: about 20 k
 //! instructions forwards). Its plan for a length is fixed (the same
 //! algorithms, in the same order, on one machine), so the same input gives
 //! the same bits; the wrapped terms are summed in index order.
 
 use std::cell::RefCell;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use rustfft::{Fft, FftPlanner, num_complex::Complex};
 
@@ -38,9 +40,14 @@ struct Plan {
 }
 
 impl Plan {
-    /// Plans both directions of length `n`.
+    /// Plans both directions of length `n`, through one planner per process
+    /// (so the lengths share their inner transforms and twiddles).
     fn new(n: usize) -> Self {
-        let mut planner = FftPlanner::new();
+        static PLANNER: OnceLock<Mutex<FftPlanner<f64>>> = OnceLock::new();
+        let mut planner = PLANNER
+            .get_or_init(|| Mutex::new(FftPlanner::new()))
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
         Self {
             forward: planner.plan_fft_forward(n),
             inverse: planner.plan_fft_inverse(n),
@@ -55,36 +62,74 @@ impl Plan {
     }
 }
 
-/// The plan of length `n` (a power of two): shared up to [`SHARED_SIZE`],
-/// made on first use.
+/// The plan of length `n` (a power of two or five times one): shared up to
+/// [`SHARED_SIZE`] (five times: up to `5 / 4` of it), made on first use.
 fn plan(n: usize) -> Plan {
-    static PLANS: [OnceLock<Plan>; SHARED_PLANS] = [const { OnceLock::new() }; SHARED_PLANS];
-    match PLANS.get(n.trailing_zeros() as usize) {
-        Some(cell) if n <= SHARED_SIZE => cell.get_or_init(|| Plan::new(n)).clone(),
+    static POWERS: [OnceLock<Plan>; SHARED_PLANS] = [const { OnceLock::new() }; SHARED_PLANS];
+    static FIVES: [OnceLock<Plan>; SHARED_PLANS] = [const { OnceLock::new() }; SHARED_PLANS];
+    let table = if n.is_power_of_two() {
+        &POWERS
+    } else if n.is_multiple_of(5) && (n / 5).is_power_of_two() {
+        &FIVES
+    } else {
+        return Plan::new(n);
+    };
+    match table.get(n.trailing_zeros() as usize) {
+        Some(cell) if n <= 2 * SHARED_SIZE => cell.get_or_init(|| Plan::new(n)).clone(),
         _ => Plan::new(n),
     }
 }
 
-/// Runs `f` with this thread's [`Autocorrelation`] for signals of up to
-/// `len` samples (its buffers kept from call to call, grown when too short).
+/// Transform length for two signals of lengths `len` with `lags` sums
+/// each: the power of two at least the longer, or five times a power of
+/// two at least it (`5/8` or `5/4` of that power), whichever costs the
+/// fewest instructions by [`cost`].
+fn transform_length(signals: [(usize, usize); 2]) -> usize {
+    let longest = signals[0].0.max(signals[1].0);
+    let power = longest.next_power_of_two().max(2);
+    let mut best = (cost(power, signals), power);
+    for five in [5 * power / 8, 5 * power / 4] {
+        if five >= longest && five >= 2 && five.is_multiple_of(5) {
+            best = best.min((cost(five, signals), five));
+        }
+    }
+    best.1
+}
+
+/// Estimated instructions (times 100) of one pair's sums at transform
+/// length `n` (a power of two or five times one): two transforms of about
+/// `2 n log2 n` (`2.2 n log2 n` at five times a power of two; measured for
+/// the AVX kernels) and one for each wrapped term of [`subtract_wrapped`].
+/// Integers only, so the choice is the same on every machine.
+fn cost(n: usize, signals: [(usize, usize); 2]) -> usize {
+    let (per, log2) = if n.is_power_of_two() {
+        (200, 100 * n.trailing_zeros() as usize)
+    } else {
+        (220, 100 * (n / 5).trailing_zeros() as usize + 232)
+    };
+    let transforms = 2 * per * n * log2 / 100;
+    let wrapped: usize = signals
+        .iter()
+        .map(|&(len, lags)| {
+            let h = (len + lags).saturating_sub(n + 1);
+            h * (h + 1) / 2
+        })
+        .sum();
+    transforms + 100 * wrapped
+}
+
+/// Runs `f` with this thread's [`Autocorrelation`], made for signals of up
+/// to `len` samples (its buffers kept from call to call, grown when short).
 pub(crate) fn with_autocorrelation<R>(len: usize, f: impl FnOnce(&mut Autocorrelation) -> R) -> R {
     thread_local! {
         static CACHED: RefCell<Option<Autocorrelation>> = const { RefCell::new(None) };
     }
-    CACHED.with_borrow_mut(|cached| {
-        let fits = cached.as_ref().is_some_and(|a| a.size >= len);
-        let acf = match cached {
-            Some(acf) if fits => acf,
-            _ => cached.insert(Autocorrelation::new(len)),
-        };
-        f(acf)
-    })
+    CACHED.with_borrow_mut(|cached| f(cached.get_or_insert_with(|| Autocorrelation::new(len))))
 }
 
 /// Reusable buffers for autocorrelations of up to `len` samples; a shorter
 /// signal uses the leading part.
 pub(crate) struct Autocorrelation {
-    size: usize,
     /// The transform's data.
     buf: Vec<Complex<f64>>,
     /// The transforms' scratch.
@@ -98,7 +143,6 @@ impl Autocorrelation {
     pub(crate) fn new(len: usize) -> Self {
         let size = len.next_power_of_two().max(2);
         Self {
-            size,
             buf: vec![Complex::new(0.0, 0.0); size],
             scratch: Vec::new(),
             back: Vec::with_capacity(size),
@@ -117,10 +161,8 @@ impl Autocorrelation {
     /// $|A_k|^2 + |B_k|^2 = \tfrac12(|Z_k|^2 + |Z_{N-k}|^2)$ split as
     /// $|A_k|^2 = \tfrac14|Z_k + \bar Z_{N-k}|^2$, $|B_k|^2 = \tfrac14|Z_k - \bar Z_{N-k}|^2$.
     pub(crate) fn sums_pair(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
-        let n = self.use_size(a.len().max(b.len()));
-        let Some(plan) = self.load(n, a, b) else {
-            return;
-        };
+        let n = transform_length([(a.len(), out_a.len()), (b.len(), out_b.len())]);
+        let plan = self.load(n, a, b);
         let buf = &mut self.buf[..n];
         cyclic_simd::vectorized(
             #[inline(always)]
@@ -144,18 +186,15 @@ impl Autocorrelation {
         );
     }
 
-    /// Transform length for a signal of `len` samples (at most the `len`
-    /// given to [`Autocorrelation::new`]).
-    fn use_size(&self, len: usize) -> usize {
-        len.next_power_of_two().clamp(2, self.size)
-    }
-
     /// `a` (real part) and `b` (imaginary part) zero-padded to `n`,
-    /// transformed forwards; the plan of length `n`, or `None` when `n`
-    /// exceeds the buffers.
-    fn load(&mut self, n: usize, a: &[f64], b: &[f64]) -> Option<Plan> {
+    /// transformed forwards (the buffers grown to `n` if shorter); the plan
+    /// of length `n`.
+    fn load(&mut self, n: usize, a: &[f64], b: &[f64]) -> Plan {
         let plan = plan(n);
-        let buf = self.buf.get_mut(..n)?;
+        if self.buf.len() < n {
+            self.buf.resize(n, Complex::new(0.0, 0.0));
+        }
+        let buf = &mut self.buf[..n];
         cyclic_simd::vectorized(
             #[inline(always)]
             || {
@@ -184,7 +223,7 @@ impl Autocorrelation {
             self.scratch.resize(need, Complex::new(0.0, 0.0));
         }
         plan.forward.process_with_scratch(buf, &mut self.scratch);
-        Some(plan)
+        plan
     }
 }
 
@@ -314,5 +353,17 @@ mod tests {
             ac.sums(&a, &mut single);
             assert_close(&single, &a);
         }
+    }
+
+    /// The costs choose five times a power of two where a power of two
+    /// would leave many wrapped terms, and the power of two where none.
+    #[test]
+    fn lengths_follow_the_costs() {
+        assert_eq!(transform_length([(967, 323), (483, 162)]), 1280);
+        assert_eq!(transform_length([(475, 159), (475, 159)]), 640);
+        assert_eq!(transform_length([(237, 80), (237, 80)]), 320);
+        assert_eq!(transform_length([(118, 40), (118, 40)]), 128);
+        assert_eq!(transform_length([(512, 1), (0, 0)]), 512);
+        assert_eq!(transform_length([(1, 1), (0, 0)]), 2);
     }
 }
