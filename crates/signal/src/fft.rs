@@ -246,8 +246,12 @@ fn pair_power(buf: &mut [Complex<f64>]) {
     // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
     // against the upper half backwards.
     let (lo, hi) = buf.split_at_mut(n / 2);
+    // Bin `n - k` gets the same sums of the same squares as bin `k`
+    // (the sums' terms in the other order, the squares' bases negated), so
+    // the same bits: the spectra are exactly even.
     for (zk, zm) in lo[1..].iter_mut().zip(hi[1..].iter_mut().rev()) {
-        (*zk, *zm) = (power(*zk, *zm), power(*zm, *zk));
+        let p = power(*zk, *zm);
+        (*zk, *zm) = (p, p);
     }
 }
 
