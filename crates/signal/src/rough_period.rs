@@ -23,7 +23,7 @@
 use std::borrow::Cow;
 
 use crate::error::{Error, Result};
-use crate::fft::Autocorrelation;
+use crate::fft::with_autocorrelation;
 use crate::util::{is_uniform, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
@@ -123,37 +123,38 @@ fn rough_period_baseline(
     let mut count = vec![0usize; n_levels];
     let mut sums = vec![0.0; n / 3 + 1];
     let mut sums_b = vec![0.0; n / 3 + 1];
-    let mut fft = Autocorrelation::new(n);
-    let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
-    for pair in windows.chunks(2) {
-        match pair {
-            [a, b] => {
-                let (la, lb) = (acc[a.level].len(), acc[b.level].len());
-                fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
-                if a.level == b.level {
-                    let w = n >> a.level;
-                    let (ea, eb) = (a.energy, b.energy);
-                    for (k, ((acc_k, sa), sb)) in
-                        acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
-                    {
-                        *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+    with_autocorrelation(n, |fft| {
+        let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
+        for pair in windows.chunks(2) {
+            match pair {
+                [a, b] => {
+                    let (la, lb) = (acc[a.level].len(), acc[b.level].len());
+                    fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
+                    if a.level == b.level {
+                        let w = n >> a.level;
+                        let (ea, eb) = (a.energy, b.energy);
+                        for (k, ((acc_k, sa), sb)) in
+                            acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
+                        {
+                            *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+                        }
+                    } else {
+                        a.add(&mut acc[a.level], &sums, n);
+                        b.add(&mut acc[b.level], &sums_b, n);
                     }
-                } else {
-                    a.add(&mut acc[a.level], &sums, n);
-                    b.add(&mut acc[b.level], &sums_b, n);
+                    count[a.level] += 1;
+                    count[b.level] += 1;
                 }
-                count[a.level] += 1;
-                count[b.level] += 1;
+                [a] => {
+                    let la = acc[a.level].len();
+                    fft.sums(slice(a), &mut sums[..la]);
+                    a.add(&mut acc[a.level], &sums, n);
+                    count[a.level] += 1;
+                }
+                _ => {}
             }
-            [a] => {
-                let la = acc[a.level].len();
-                fft.sums(slice(a), &mut sums[..la]);
-                a.add(&mut acc[a.level], &sums, n);
-                count[a.level] += 1;
-            }
-            _ => {}
         }
-    }
+    });
     let mut estimates = Vec::with_capacity(n_levels);
     for (acc, &count) in acc.iter_mut().zip(&count) {
         if count == 0 {
@@ -199,20 +200,23 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
+    // The offsets `i - mean_i` are whole or half numbers, kept as a running
+    // value (exact), and their squares sum exactly to `w (w^2 - 1) / 12`.
     let mut sxy = 0.0;
-    let mut sxx = 0.0;
-    for (i, &v) in y.iter().enumerate() {
-        let di = i as f64 - mean_i;
+    let mut di = -mean_i;
+    for &v in y {
         sxy += di * (v - mean_y);
-        sxx += di * di;
+        di += 1.0;
     }
+    let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
     buf.clear();
-    buf.extend(
-        y.iter()
-            .enumerate()
-            .map(|(i, &v)| v - mean_y - slope * (i as f64 - mean_i)),
-    );
+    let mut di = -mean_i;
+    buf.extend(y.iter().map(|&v| {
+        let r = v - mean_y - slope * di;
+        di += 1.0;
+        r
+    }));
     if clip_is_idle(buf) {
         return;
     }
@@ -237,7 +241,18 @@ const CLIP: f64 = 3.0 * 1.4826;
 /// need the median.)
 #[inline(always)]
 fn clip_is_idle(buf: &[f64]) -> bool {
-    let max_abs = buf.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    // The maximum in lanes (exact, so in any order).
+    let (chunks, rest) = buf.as_chunks::<4>();
+    let lanes = chunks.iter().fold([0.0_f64; 4], |mut m, c| {
+        for (m, v) in m.iter_mut().zip(c) {
+            *m = m.max(v.abs());
+        }
+        m
+    });
+    let max_abs = rest
+        .iter()
+        .chain(&lanes)
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
     if !(max_abs > 0.0 && max_abs.is_finite()) {
         return false;
     }
