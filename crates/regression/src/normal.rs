@@ -29,7 +29,7 @@ use crate::{
 /// differs.
 ///
 /// **Blocked accumulation.** Samples are buffered in a block of [`Self::BLOCK`]
-/// feature columns $\Psi_b$ (allocated once, in [`NormalEquations::new`]; memory
+/// feature columns $\Psi_b$ (allocated once, at the first dense sample; memory
 /// $O(\text{BLOCK} \cdot N)$, never $O(\text{samples} \cdot N)$); a full block
 /// is folded in as $G \mathrel{+}= \Psi_b \Psi_b^\top$ (upper triangle) and
 /// $r_k \mathrel{+}= \Psi_b f_{b,k}$ by faer's sequential matrix products, one
@@ -160,8 +160,10 @@ impl NormalEquations {
             m: n_rhs,
             gram: Mat::zeros(n_kernels, n_kernels),
             rhs: Mat::zeros(n_kernels, n_rhs),
-            block: Mat::zeros(n_kernels, Self::BLOCK),
-            block_targets: Mat::zeros(Self::BLOCK, n_rhs),
+            // Allocated at the first dense sample: windowed equations never
+            // touch them.
+            block: Mat::zeros(0, 0),
+            block_targets: Mat::zeros(0, 0),
             pending: 0,
             wide: 0,
             wide_gram: Vec::new(),
@@ -210,13 +212,18 @@ impl NormalEquations {
     }
 
     /// Adds one sample: features $\bar\psi_j$ (length $N$) and one target per
-    /// right-hand side. Allocation-free; on error nothing is added.
+    /// right-hand side. Allocation-free after the first (which allocates
+    /// the block buffer); on error nothing is added.
     ///
     /// # Errors
     /// [`Error::FeatureLength`], [`Error::TargetLength`], [`Error::NonFiniteFeature`],
     /// [`Error::NonFiniteTarget`] (naming the sample's index in the stack).
     pub fn add_sample(&mut self, psi: &[f64], targets: &[f64]) -> Result<()> {
         check_sample(psi, self.n, targets, self.m, self.samples)?;
+        if self.block.ncols() == 0 {
+            self.block = Mat::zeros(self.n, Self::BLOCK);
+            self.block_targets = Mat::zeros(Self::BLOCK, self.m);
+        }
         let p = self.pending;
         match self.block.col_mut(p).try_as_col_major_mut() {
             Some(column) => column.as_slice_mut().copy_from_slice(psi),
@@ -370,7 +377,7 @@ impl NormalEquations {
             });
         }
         let mut out = Self::new(self.n, rhs.len())?;
-        let (g, r) = self.totals();
+        let (g, r) = self.upper_totals();
         out.gram = g;
         for (k, from) in rhs.clone().enumerate() {
             for i in 0..self.n {
@@ -401,7 +408,7 @@ impl NormalEquations {
                 expected: self.m,
             });
         }
-        let (g, r) = other.totals();
+        let (g, r) = other.upper_totals();
         for j in 0..self.n {
             for i in 0..=j {
                 self.gram[(i, j)] += g[(i, j)];
@@ -451,6 +458,17 @@ impl NormalEquations {
     /// The full symmetric Gram matrix $G$ and the right-hand sides $r$, with
     /// the buffered samples folded in.
     fn totals(&self) -> (Mat<f64>, Mat<f64>) {
+        let (upper, rhs) = self.upper_totals();
+        let g = Mat::from_fn(self.n, self.n, |i, j| {
+            if i <= j { upper[(i, j)] } else { upper[(j, i)] }
+        });
+        (g, rhs)
+    }
+
+    /// [`NormalEquations::totals`] with only the upper triangle of $G$ set
+    /// (what [`NormalEquations::merge`] and [`NormalEquations::select_rhs`]
+    /// read; the lower one is left as accumulated).
+    fn upper_totals(&self) -> (Mat<f64>, Mat<f64>) {
         let mut upper = self.gram.clone();
         let mut rhs = self.rhs.clone();
         fold_block(
@@ -464,6 +482,9 @@ impl NormalEquations {
         // indices mod N in a fixed order (row by row of the unrolled upper
         // triangle).
         let (n, e) = (self.n, self.wide);
+        if e == 0 {
+            return (upper, rhs);
+        }
         let (wide_gram, wide_rhs) = if self.run.count() > 0 {
             let (mut g, mut r) = (self.wide_gram.clone(), self.wide_rhs.clone());
             self.run.add_to(&mut g, &mut r, e, self.m);
@@ -474,24 +495,21 @@ impl NormalEquations {
                 Cow::Borrowed(&self.wide_rhs),
             )
         };
-        for big_i in 0..e {
-            for big_j in big_i..e {
-                let v = wide_gram[big_i * e + big_j];
+        let kernel: Vec<usize> = (0..e).map(|big| big % n).collect();
+        for (big_i, row) in wide_gram.chunks_exact(e).enumerate() {
+            let i = kernel[big_i];
+            for (&v, &j) in row[big_i..].iter().zip(&kernel[big_i..]) {
                 if v != 0.0 {
-                    let (i, j) = (big_i % n, big_j % n);
                     upper[(i.min(j), i.max(j))] += v;
                 }
             }
         }
-        for k in 0..self.m {
-            for big_i in 0..e {
-                rhs[(big_i % n, k)] += wide_rhs[k * e + big_i];
+        for (k, row) in wide_rhs.chunks_exact(e).enumerate() {
+            for (&v, &i) in row.iter().zip(&kernel) {
+                rhs[(i, k)] += v;
             }
         }
-        let g = Mat::from_fn(self.n, self.n, |i, j| {
-            if i <= j { upper[(i, j)] } else { upper[(j, i)] }
-        });
-        (g, rhs)
+        (upper, rhs)
     }
 
     /// Solves for every right-hand side (see the type's docs for the method).
