@@ -7,7 +7,7 @@
 //! order starting from the entry itself, `((g + p_1) + p_2) + ...`, exactly
 //! as sample-by-sample accumulation does: the same bits, with each entry
 //! loaded and stored once per run instead of once per sample, and the inner
-//! loop over [`LANES`] contiguous entries.
+//! loop over [`LANES`] contiguous entries, or twice as many where they fit.
 
 /// Samples a run holds at most.
 pub(crate) const RUN: usize = 16;
@@ -137,8 +137,14 @@ fn accumulate<'a, I>(row: &mut [f64], samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])> + Clone,
 {
+    // Two chunks of LANES side by side while they fit: each sample's
+    // coefficient and loop step serve twice the entries.
     let mut at = 0;
-    while at + LANES <= row.len() {
+    while at + 2 * LANES <= row.len() {
+        lanes::<{ 2 * LANES }, _>(&mut row[at..at + 2 * LANES], at, samples.clone());
+        at += 2 * LANES;
+    }
+    if at + LANES <= row.len() {
         lanes::<LANES, _>(&mut row[at..at + LANES], at, samples.clone());
         at += LANES;
     }
@@ -168,10 +174,17 @@ where
 mod tests {
     use super::*;
 
-    /// A run gives the bits of sample-by-sample accumulation.
+    /// A run gives the bits of sample-by-sample accumulation, for windows
+    /// whose rows take every chunk width (4, 8 and 16 entries).
     #[test]
     fn run_matches_sample_by_sample_bits() {
-        let (l, m, first) = (7, 3, 2);
+        for l in [7, 21, 40] {
+            run_matches_sample_by_sample_bits_for(l);
+        }
+    }
+
+    fn run_matches_sample_by_sample_bits_for(l: usize) {
+        let (m, first) = (3, 2);
         let e = unrolled_side(first + 1, l);
         let mut reference_gram = vec![0.0; e * e];
         let mut reference_rhs = vec![0.0; m * e];
