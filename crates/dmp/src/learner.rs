@@ -617,13 +617,7 @@ fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median
 /// The upper median of the coordinate's envelope over the window, as a
 /// total-order sort would place it (0 for an empty window).
 fn envelope_median(a: &Analysis, w: &Window) -> f64 {
-    let mut sorted = a.amplitude[w.start..w.end].to_vec();
-    if sorted.is_empty() {
-        0.0
-    } else {
-        let mid = sorted.len() / 2;
-        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
-    }
+    crate::prepare::upper_median(&a.amplitude[w.start..w.end]).unwrap_or(0.0)
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -651,15 +645,14 @@ fn period_stats(set: &SetAnalysis) -> PeriodStats {
 }
 
 fn median_dt(set: &SetAnalysis) -> f64 {
-    let mut dt: Vec<f64> = set
+    let dt: Vec<f64> = set
         .demos
         .iter()
         .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
         .collect();
     // Time stamps written with a few decimals give steps like
     // 0.009999999999999787; keep 12 significant digits.
-    let mid = dt.len() / 2;
-    let raw = *dt.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let raw = crate::prepare::upper_median(&dt).unwrap_or(f64::NAN);
     let scale = 10f64.powi(11 - raw.log10().floor() as i32);
     (raw * scale).round() / scale
 }

@@ -324,3 +324,115 @@ fn largest_amplitude<T>(analyses: &[Vec<T>], analysis: impl Fn(&T) -> Option<&An
         |best, i| if score(i) > score(best) { i } else { best },
     )
 }
+
+/// An integer whose unsigned order is the order [`f64::total_cmp`] gives
+/// the values: a negative value's bits all flipped, a positive value's
+/// sign bit set.
+#[inline]
+fn total_order_key(x: f64) -> u64 {
+    let bits = x.to_bits();
+    bits ^ (((bits as i64 >> 63) as u64) | (1 << 63))
+}
+
+/// The value of a [`total_order_key`].
+#[inline]
+fn from_total_order_key(key: u64) -> f64 {
+    let flip = if key >> 63 == 1 { 1 << 63 } else { u64::MAX };
+    f64::from_bits(key ^ flip)
+}
+
+/// Keys of `values` with the one at `mid` (`< values.len()`) the value at
+/// that position of a total-order sort, those before it not above it.
+fn select_keys(values: &[f64], mid: usize) -> Vec<u64> {
+    let mut keys: Vec<u64> = values.iter().map(|&x| total_order_key(x)).collect();
+    keys.select_nth_unstable(mid);
+    keys
+}
+
+/// The median of `values`, the mean of the two middle values for an even
+/// length (the values a total-order sort puts there), `NaN` for none; by
+/// selection in linear time on integer keys of that order.
+pub(crate) fn median(values: &[f64]) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let keys = select_keys(values, n / 2);
+    let mid = from_total_order_key(keys[n / 2]);
+    if n % 2 == 1 {
+        mid
+    } else {
+        let below = keys[..n / 2]
+            .iter()
+            .copied()
+            .max()
+            .map_or(mid, from_total_order_key);
+        0.5 * (below + mid)
+    }
+}
+
+/// The upper median of `values` (the value a total-order sort puts at
+/// `len / 2`), `None` for none; as [`median`].
+pub(crate) fn upper_median(values: &[f64]) -> Option<f64> {
+    let mid = values.len() / 2;
+    (!values.is_empty()).then(|| from_total_order_key(select_keys(values, mid)[mid]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The keys order as `total_cmp` and give the values back; the medians
+    /// are the middle values of a sorted copy.
+    #[test]
+    fn medians_are_the_total_order_middle_values() {
+        let special = [
+            -f64::NAN,
+            f64::NEG_INFINITY,
+            -1.5,
+            -f64::MIN_POSITIVE,
+            -0.0,
+            0.0,
+            5e-324,
+            2.25,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for (a, b) in special.iter().zip(&special[1..]) {
+            assert!(total_order_key(*a) < total_order_key(*b), "{a} {b}");
+        }
+        for &x in &special {
+            assert_eq!(
+                from_total_order_key(total_order_key(x)).to_bits(),
+                x.to_bits()
+            );
+        }
+        let mut state = 12345u64;
+        for n in [1usize, 2, 3, 10, 11, 200, 201] {
+            let values: Vec<f64> = (0..n)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    // Repeated values and both signs.
+                    ((state >> 40) % 17) as f64 - 8.0 + ((state >> 20) % 3) as f64 * 0.25
+                })
+                .collect();
+            let mut sorted = values.clone();
+            sorted.sort_by(f64::total_cmp);
+            let expected = if n % 2 == 1 {
+                sorted[n / 2]
+            } else {
+                0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+            };
+            assert_eq!(median(&values).to_bits(), expected.to_bits(), "n = {n}");
+            assert_eq!(
+                upper_median(&values).map(f64::to_bits),
+                Some(sorted[n / 2].to_bits())
+            );
+        }
+        assert!(median(&[]).is_nan());
+        assert_eq!(upper_median(&[]), None);
+    }
+}

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 use crate::changes::{DemoChange, in_transition};
 use crate::config::LearnerConfig;
 use crate::error::Result;
-use crate::prepare::SetAnalysis;
+use crate::prepare::{SetAnalysis, median};
 
 /// Settings of the switching scheme's learning.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -164,22 +164,6 @@ pub(crate) fn first_handover(v: &[f64], gd: f64, threshold: f64) -> Option<(usiz
     Some((j, if sign > 0.0 { Kind::Peak } else { Kind::Valley }))
 }
 
-/// The median, the mean of the two middle values for an even length (the
-/// values a total-order sort puts there), by selection in linear time.
-fn median(mut x: Vec<f64>) -> f64 {
-    let n = x.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let (lower, &mut mid, _) = x.select_nth_unstable_by(n / 2, f64::total_cmp);
-    if n % 2 == 1 {
-        mid
-    } else {
-        let below = lower.iter().copied().max_by(f64::total_cmp).unwrap_or(mid);
-        0.5 * (below + mid)
-    }
-}
-
 fn mean(x: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { f64::NAN } else { s / n as f64 }
@@ -208,9 +192,9 @@ fn dof_demo<'a>(
     line: Option<(f64, f64)>,
     fallback: f64,
 ) -> DofDemo<'a> {
-    let baseline = median(a.midline.clone());
+    let baseline = median(&a.midline);
     let amplitude = {
-        let m = median(a.amplitude.clone());
+        let m = median(&a.amplitude);
         if m.is_finite() && m > 0.1 * fallback {
             m
         } else if fallback > 0.0 {
@@ -276,11 +260,11 @@ pub(crate) fn learn_plan(
     let periods: Vec<f64> = (0..n_demos)
         .into_par_iter()
         .map(|m| {
-            let p = median(set.moving_periods(m));
+            let p = median(&set.moving_periods(m));
             if p.is_finite() {
                 p
             } else {
-                median(set.reference_of(m).period.clone())
+                median(&set.reference_of(m).period)
             }
         })
         .collect();
