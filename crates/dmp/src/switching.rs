@@ -121,8 +121,8 @@ fn transitions(
         let Ok(gaussian) = GaussianBasis::new(basis.clone(), s0, s1) else {
             continue;
         };
-        let Ok(fit) =
-            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))
+        let Ok(weights) =
+            cyclic_regression::fit_windowed_weights(&gaussian, &s_all, &f_all, &batch(regression))
         else {
             continue;
         };
@@ -132,7 +132,7 @@ fn transitions(
                 basis: basis.clone(),
                 s_start: s0,
                 s_end: s1,
-                weights: fit.weights,
+                weights,
                 goal: mean(
                     change
                         .iter()
@@ -388,13 +388,14 @@ pub(crate) fn learn_plan(
         }
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
-        let startup_fit: Fit =
-            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))?;
+        // Only the weights are kept: no exact residual pass.
+        let startup_weights =
+            cyclic_regression::fit_windowed_weights(&gaussian, &s_all, &f_all, &batch(regression))?;
         let startup = UndampedPlan {
             basis: cfg.startup_basis.clone(),
             s_start: phi0,
             s_end: gaussian.interval().1,
-            weights: startup_fit.weights,
+            weights: startup_weights,
             goal: mean(per_demo.iter().map(|p| p.baseline)),
             amplitude: mean(per_demo.iter().map(|p| p.amplitude)),
         };

@@ -169,6 +169,54 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
     if cfg.mode != Mode::Batch {
         return fit_multi(basis, phases, targets, cfg);
     }
+    let l = basis.window_len();
+    // The windows are kept for the residual pass when they take at most
+    // FEATURE_CACHE_BYTES, else evaluated again; both give the same bits.
+    let keep = phases.len().saturating_mul(l).saturating_mul(8) <= FEATURE_CACHE_BYTES;
+    let (fits, kept) = windowed_solve(basis, phases, targets, cfg, keep)?;
+    finish_windows(fits, targets, phases.len(), l, |j, psi| match &kept {
+        Some((windows, firsts)) => {
+            psi.copy_from_slice(&windows[j * l..(j + 1) * l]);
+            Ok(firsts[j])
+        }
+        None => normalized_window(basis, phases[j], psi),
+    })
+}
+
+/// The weights of [`fit_windowed`] alone, for a fit whose diagnostics are
+/// not wanted: in [`Mode::Batch`] the same accumulation and solve (the same
+/// bits and errors) without the second pass over the samples that makes
+/// the residual diagnostics exact; the other modes as [`fit_windowed`].
+///
+/// # Errors
+/// As [`fit_windowed`].
+pub fn fit_windowed_weights<B: WindowedBasis + ?Sized>(
+    basis: &B,
+    phases: &[f64],
+    targets: &[f64],
+    cfg: &RegressionConfig,
+) -> Result<Vec<f64>> {
+    if cfg.mode != Mode::Batch {
+        return fit_windowed(basis, phases, targets, cfg).map(|fit| fit.weights);
+    }
+    // The residual pass adds no error of its own: the solve has checked
+    // the weights it would check.
+    let (fits, _) = windowed_solve(basis, phases, &[targets], cfg, false)?;
+    Ok(only(fits)?.weights)
+}
+
+/// The windows of a batch fit's samples, row-major, and their first kernels.
+type KeptWindows = (Vec<f64>, Vec<usize>);
+
+/// The checks and the batch solve of [`fit_multi_windowed`], with the
+/// normal equations' own diagnostics; the windows come back when `keep`.
+fn windowed_solve<B: WindowedBasis + ?Sized>(
+    basis: &B,
+    phases: &[f64],
+    targets: &[&[f64]],
+    cfg: &RegressionConfig,
+    keep: bool,
+) -> Result<(Vec<Fit>, Option<KeptWindows>)> {
     let (n, m) = check_inputs(basis, phases, targets, cfg)?;
     let l = basis.window_len();
     if l == 0 || l > n {
@@ -177,9 +225,6 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
             expected: n,
         });
     }
-    // The windows are kept for the residual pass when they take at most
-    // FEATURE_CACHE_BYTES, else evaluated again; both give the same bits.
-    let keep = phases.len().saturating_mul(l).saturating_mul(8) <= FEATURE_CACHE_BYTES;
     let mut kept: Vec<f64> = Vec::with_capacity(if keep { phases.len() * l } else { 0 });
     let mut firsts: Vec<usize> = Vec::with_capacity(if keep { phases.len() } else { 0 });
     let mut psi = vec![0.0; l];
@@ -203,14 +248,7 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
         }
     }
     let fits = ne.solve(cfg)?;
-    finish_windows(fits, targets, phases.len(), l, |j, psi| {
-        if keep {
-            psi.copy_from_slice(&kept[j * l..(j + 1) * l]);
-            Ok(firsts[j])
-        } else {
-            normalized_window(basis, phases[j], psi)
-        }
-    })
+    Ok((fits, keep.then_some((kept, firsts))))
 }
 
 /// Fits several target sequences from normalised features the caller has
@@ -375,5 +413,51 @@ fn diagnostics(condition_estimate: f64, samples: usize, ridge_used: f64) -> FitD
         condition_estimate,
         samples,
         ridge_used,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cyclic_basis::{GaussianBasis, GaussianConfig};
+
+    /// The weights alone have the bits of the full fit's weights, and its
+    /// errors.
+    #[test]
+    fn windowed_weights_are_the_full_fits() {
+        let basis = GaussianBasis::new(GaussianConfig::default(), 0.5, 7.0).unwrap();
+        let phases: Vec<f64> = (0..3000).map(|j| 0.5 + 6.5 * j as f64 / 2999.0).collect();
+        let targets: Vec<f64> = phases
+            .iter()
+            .map(|&s| (1.7 * s).sin() + 0.3 * (5.1 * s).cos())
+            .collect();
+        let cfg = RegressionConfig::default();
+        let full = fit_windowed(&basis, &phases, &targets, &cfg).unwrap();
+        let weights = fit_windowed_weights(&basis, &phases, &targets, &cfg).unwrap();
+        assert_eq!(weights.len(), 50);
+        assert!(full.diagnostics.r_squared > 0.999, "{:?}", full.diagnostics);
+        assert!(
+            weights
+                .iter()
+                .zip(&full.weights)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        let mut bad = targets.clone();
+        bad[17] = f64::INFINITY;
+        let err = |r: Result<Vec<f64>>| r.err().map(|e| e.to_string());
+        assert_eq!(
+            err(fit_windowed_weights(&basis, &phases, &bad, &cfg)),
+            err(fit_windowed(&basis, &phases, &bad, &cfg).map(|f| f.weights))
+        );
+        assert!(err(fit_windowed_weights(&basis, &phases, &bad, &cfg)).is_some());
+        assert_eq!(
+            err(fit_windowed_weights(
+                &basis,
+                &phases[..10],
+                &targets[..10],
+                &cfg
+            )),
+            err(fit_windowed(&basis, &phases[..10], &targets[..10], &cfg).map(|f| f.weights))
+        );
     }
 }

@@ -15,7 +15,8 @@
 //! [`fit_multi_rows`] from normalised features evaluated once by the caller
 //! (shared by several fits over overlapping samples); [`fit_windowed`] and
 //! [`fit_multi_windowed`] from only the kernels near each sample
-//! ([`WindowedBasis`]), without a design matrix or feature rows.
+//! ([`WindowedBasis`]), without a design matrix or feature rows;
+//! [`fit_windowed_weights`] the weights alone, without the exact residual pass.
 //!
 //! ```
 //! use cyclic_basis::{Basis, BasisConfig, VonMisesBasis};
@@ -42,7 +43,10 @@ mod window;
 
 // The whole public surface, in one place.
 pub use crate::{
-    api::{FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed},
+    api::{
+        FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed,
+        fit_windowed_weights,
+    },
     config::{Mode, RegressionConfig},
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},
