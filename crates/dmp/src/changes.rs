@@ -26,20 +26,28 @@ pub(crate) struct DemoChange {
 /// Changes of DOF `d`, as `[k][m]` (change, demonstration); empty when the
 /// demonstrations disagree on their number or show none.
 pub(crate) fn consistent_changes(set: &SetAnalysis, d: usize) -> Vec<Vec<DemoChange>> {
-    let per_demo: Vec<Vec<DemoChange>> = set
-        .demos
-        .iter()
-        .enumerate()
-        .map(|(m, demo)| {
-            // A change needs one steady cycle before it: the amplitude ramp of
-            // a start from rest is the start-up system's job, not a change.
-            let settled = set.moving_peaks(m).get(1).map_or(usize::MAX, |p| p.index);
-            demo_changes(
-                &demo.coordinates[d],
-                settled.max(demo.phase.diagnostics.onset),
-            )
-        })
+    let per_demo: Vec<Vec<DemoChange>> = (0..set.demos.len())
+        .map(|m| changes_of(set, d, m))
         .collect();
+    consistent(&per_demo)
+}
+
+/// The changes of DOF `d` in demonstration `m`, before the demonstrations
+/// are compared ([`consistent`]).
+pub(crate) fn changes_of(set: &SetAnalysis, d: usize, m: usize) -> Vec<DemoChange> {
+    // A change needs one steady cycle before it: the amplitude ramp of
+    // a start from rest is the start-up system's job, not a change.
+    let settled = set.moving_peaks(m).get(1).map_or(usize::MAX, |p| p.index);
+    let demo = &set.demos[m];
+    demo_changes(
+        &demo.coordinates[d],
+        settled.max(demo.phase.diagnostics.onset),
+    )
+}
+
+/// One DOF's changes per demonstration ([`changes_of`]) as `[k][m]`, or
+/// none when the demonstrations disagree on their number.
+pub(crate) fn consistent(per_demo: &[Vec<DemoChange>]) -> Vec<Vec<DemoChange>> {
     let k = per_demo.first().map_or(0, Vec::len);
     if k == 0 || per_demo.iter().any(|c| c.len() != k) {
         return Vec::new();

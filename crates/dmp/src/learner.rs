@@ -129,23 +129,32 @@ impl Learner {
             phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
         }
         // Baseline/amplitude changes shared by every demonstration, per DOF,
-        // found once for the damped model and the switching plan.
-        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+        // found once for the damped model and the switching plan; and the
+        // upper median of each coordinate's envelope over its window, found
+        // once for the baseline choice and the targets. One task per DOF
+        // and demonstration.
+        let n_demos = set.demos.len();
+        let per_demo: Vec<(Vec<crate::changes::DemoChange>, f64)> = (0..n_dofs * n_demos)
             .into_par_iter()
-            .map(|d| crate::changes::consistent_changes(set, d))
-            .collect();
-        // The upper median of each coordinate's envelope over its window,
-        // found once for the baseline choice and the targets.
-        let medians: Vec<Vec<f64>> = (0..n_dofs)
-            .into_par_iter()
-            .map(|d| {
-                set.demos
-                    .iter()
-                    .zip(&windows)
-                    .map(|(demo, w)| envelope_median(&demo.coordinates[d], w))
-                    .collect()
+            .map(|i| {
+                let (d, m) = (i / n_demos, i % n_demos);
+                (
+                    crate::changes::changes_of(set, d, m),
+                    envelope_median(&set.demos[m].coordinates[d], &windows[m]),
+                )
             })
             .collect();
+        let (all_changes, medians): (Vec<Vec<Vec<crate::changes::DemoChange>>>, Vec<Vec<f64>>) =
+            per_demo
+                .chunks(n_demos.max(1))
+                .map(|dof| {
+                    let changes: Vec<_> = dof.iter().map(|(c, _)| c.clone()).collect();
+                    (
+                        crate::changes::consistent(&changes),
+                        dof.iter().map(|&(_, median)| median).collect(),
+                    )
+                })
+                .unzip();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
@@ -163,7 +172,6 @@ impl Learner {
         // One task per DOF and demonstration; each DOF's pieces are joined
         // and summed in demonstration order, so the bits do not depend on
         // the number of threads.
-        let n_demos = set.demos.len();
         let jobs: Vec<(usize, usize, Option<LinePath>)> = chosen_lines
             .into_iter()
             .enumerate()

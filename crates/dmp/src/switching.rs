@@ -299,7 +299,12 @@ pub(crate) fn learn_plan(
         let (start, end) = ranges[m];
         (start..end).filter(move |&j| outside(m, j))
     };
-    let mut phases = Vec::new();
+    let mut phases = Vec::with_capacity(
+        ranges
+            .iter()
+            .map(|&(a, b)| b.saturating_sub(a))
+            .sum::<usize>(),
+    );
     for m in 0..n_demos {
         let phase = &set.demos[m].phase.phase;
         phases.extend(kept(m).map(|j| phase[j]));
@@ -312,7 +317,7 @@ pub(crate) fn learn_plan(
             let demo = &set.demos[m];
             let r = set.reference_of(m);
             let dd = &per_dof[d][m];
-            let mut out = Vec::new();
+            let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
             for j in kept(m) {
                 let tau = r.period[j] / std::f64::consts::TAU;
                 // Around a change the envelopes interpolate across it; the
