@@ -169,14 +169,16 @@ impl PhaseMap {
     fn f_of(&self, r: f64) -> f64 {
         let segments = self.f.len() - 1;
         let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
-        let i = (u.floor() as usize).min(segments - 1);
+        // `u` is at least 0 (or NaN, which casts to 0 either way): the cast
+        // truncates as `floor` would.
+        let i = (u as usize).min(segments - 1);
         let s = u - i as f64;
         self.f[i] + s * (self.f[i + 1] - self.f[i])
     }
 
     /// Phase of a protophase, `phi = 2 pi (k + F(theta mod 2 pi))`. NaN maps to NaN.
     pub fn map(&self, theta: f64) -> f64 {
-        let k = (theta / TAU).floor();
+        let k = floor(theta / TAU);
         let r = theta - TAU * k;
         TAU * (k + self.f_of(r))
     }
@@ -203,6 +205,22 @@ impl PhaseMap {
     /// Phase of the valleys, `phi_v = 2 pi F(pi)` (`pi` for the identity).
     pub fn valley_phase(&self) -> f64 {
         TAU * self.f_of(PI)
+    }
+}
+
+/// `x.floor()` without the library call that the baseline x86-64 build
+/// makes for it (it has no rounding instruction): the same value, and the
+/// same sign of a zero, for every input. Below $2^{52}$ in magnitude the
+/// truncation through `i64` is exact; from there on every value is an
+/// integer already (or infinite or NaN).
+#[inline]
+fn floor(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        let f = if t > x { t - 1.0 } else { t };
+        if f == 0.0 { 0.0f64.copysign(x) } else { f }
+    } else {
+        x.floor()
     }
 }
 
@@ -262,6 +280,42 @@ fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The inline floor has the bits of `f64::floor`, zeros' signs, the
+    /// ends of the exact range, infinities and NaN included.
+    #[test]
+    fn floor_is_the_library_floor() {
+        let two52 = 4_503_599_627_370_496.0_f64;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            0.999_999_999_999_999_9,
+            -0.999_999_999_999_999_9,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            two52,
+            -two52,
+            two52 - 0.5,
+            -(two52 - 0.5),
+            two52 * 2.0 + 2.0,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        values.extend((-2000..2000).map(|k| k as f64 * 0.37 + 0.001));
+        values.extend((-60..60).map(|k| 3.0 * k as f64 * TAU));
+        for x in values {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
+        }
+    }
 
     #[test]
     fn identity_maps_and_unmaps_exactly() {
