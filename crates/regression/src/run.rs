@@ -7,7 +7,8 @@
 //! order starting from the entry itself, `((g + p_1) + p_2) + ...`, exactly
 //! as sample-by-sample accumulation does: the same bits, with each entry
 //! loaded and stored once per run instead of once per sample, and the inner
-//! loop over [`LANES`] contiguous entries, or twice as many where they fit.
+//! loop over a whole row of up to three [`LANES`] chunks in one pass
+//! (longer rows in passes of two).
 
 /// Samples a run holds at most.
 pub(crate) const RUN: usize = 16;
@@ -137,8 +138,19 @@ fn accumulate<'a, I>(row: &mut [f64], samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])> + Clone,
 {
-    // Two chunks of LANES side by side while they fit: each sample's
-    // coefficient and loop step serve twice the entries.
+    // A row of up to three chunks of LANES in one pass over the samples
+    // (its entries side by side in registers), longer ones in passes of two
+    // chunks while they fit: each sample's coefficient and loop step serve
+    // the whole pass.
+    match row.len() {
+        4 => return lanes::<4, _>(row, 0, samples),
+        8 => return lanes::<8, _>(row, 0, samples),
+        12 => return lanes::<12, _>(row, 0, samples),
+        16 => return lanes::<16, _>(row, 0, samples),
+        20 => return lanes::<20, _>(row, 0, samples),
+        24 => return lanes::<24, _>(row, 0, samples),
+        _ => {}
+    }
     let mut at = 0;
     while at + 2 * LANES <= row.len() {
         lanes::<{ 2 * LANES }, _>(&mut row[at..at + 2 * LANES], at, samples.clone());
@@ -175,10 +187,11 @@ mod tests {
     use super::*;
 
     /// A run gives the bits of sample-by-sample accumulation, for windows
-    /// whose rows take every chunk width (4, 8 and 16 entries).
+    /// whose rows take every pass width (4 to 24 entries in one pass, and
+    /// longer rows in passes of 16, 8 and 4).
     #[test]
     fn run_matches_sample_by_sample_bits() {
-        for l in [7, 21, 40] {
+        for l in [7, 13, 21, 24, 40] {
             run_matches_sample_by_sample_bits_for(l);
         }
     }
