@@ -129,23 +129,32 @@ impl Learner {
             phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
         }
         // Baseline/amplitude changes shared by every demonstration, per DOF,
-        // found once for the damped model and the switching plan.
-        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = (0..n_dofs)
+        // found once for the damped model and the switching plan; and the
+        // upper median of each coordinate's envelope over its window, found
+        // once for the baseline choice and the targets. One task per DOF
+        // and demonstration.
+        let n_demos = set.demos.len();
+        let per_demo: Vec<(Vec<crate::changes::DemoChange>, f64)> = (0..n_dofs * n_demos)
             .into_par_iter()
-            .map(|d| crate::changes::consistent_changes(set, d))
-            .collect();
-        // The upper median of each coordinate's envelope over its window,
-        // found once for the baseline choice and the targets.
-        let medians: Vec<Vec<f64>> = (0..n_dofs)
-            .into_par_iter()
-            .map(|d| {
-                set.demos
-                    .iter()
-                    .zip(&windows)
-                    .map(|(demo, w)| envelope_median(&demo.coordinates[d], w))
-                    .collect()
+            .map(|i| {
+                let (d, m) = (i / n_demos, i % n_demos);
+                (
+                    crate::changes::changes_of(set, d, m),
+                    envelope_median(&set.demos[m].coordinates[d], &windows[m]),
+                )
             })
             .collect();
+        let (all_changes, medians): (Vec<Vec<Vec<crate::changes::DemoChange>>>, Vec<Vec<f64>>) =
+            per_demo
+                .chunks(n_demos.max(1))
+                .map(|dof| {
+                    let changes: Vec<_> = dof.iter().map(|(c, _)| c.clone()).collect();
+                    (
+                        crate::changes::consistent(&changes),
+                        dof.iter().map(|&(_, median)| median).collect(),
+                    )
+                })
+                .unzip();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
@@ -163,7 +172,6 @@ impl Learner {
         // One task per DOF and demonstration; each DOF's pieces are joined
         // and summed in demonstration order, so the bits do not depend on
         // the number of threads.
-        let n_demos = set.demos.len();
         let jobs: Vec<(usize, usize, Option<LinePath>)> = chosen_lines
             .into_iter()
             .enumerate()
@@ -617,13 +625,7 @@ fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median
 /// The upper median of the coordinate's envelope over the window, as a
 /// total-order sort would place it (0 for an empty window).
 fn envelope_median(a: &Analysis, w: &Window) -> f64 {
-    let mut sorted = a.amplitude[w.start..w.end].to_vec();
-    if sorted.is_empty() {
-        0.0
-    } else {
-        let mid = sorted.len() / 2;
-        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
-    }
+    crate::prepare::upper_median(&a.amplitude[w.start..w.end]).unwrap_or(0.0)
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -651,15 +653,14 @@ fn period_stats(set: &SetAnalysis) -> PeriodStats {
 }
 
 fn median_dt(set: &SetAnalysis) -> f64 {
-    let mut dt: Vec<f64> = set
+    let dt: Vec<f64> = set
         .demos
         .iter()
         .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
         .collect();
     // Time stamps written with a few decimals give steps like
     // 0.009999999999999787; keep 12 significant digits.
-    let mid = dt.len() / 2;
-    let raw = *dt.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let raw = crate::prepare::upper_median(&dt).unwrap_or(f64::NAN);
     let scale = 10f64.powi(11 - raw.log10().floor() as i32);
     (raw * scale).round() / scale
 }

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 use crate::changes::{DemoChange, in_transition};
 use crate::config::LearnerConfig;
 use crate::error::Result;
-use crate::prepare::SetAnalysis;
+use crate::prepare::{SetAnalysis, median};
 
 /// Settings of the switching scheme's learning.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -121,8 +121,8 @@ fn transitions(
         let Ok(gaussian) = GaussianBasis::new(basis.clone(), s0, s1) else {
             continue;
         };
-        let Ok(fit) =
-            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))
+        let Ok(weights) =
+            cyclic_regression::fit_windowed_weights(&gaussian, &s_all, &f_all, &batch(regression))
         else {
             continue;
         };
@@ -132,7 +132,7 @@ fn transitions(
                 basis: basis.clone(),
                 s_start: s0,
                 s_end: s1,
-                weights: fit.weights,
+                weights,
                 goal: mean(
                     change
                         .iter()
@@ -164,22 +164,6 @@ pub(crate) fn first_handover(v: &[f64], gd: f64, threshold: f64) -> Option<(usiz
     Some((j, if sign > 0.0 { Kind::Peak } else { Kind::Valley }))
 }
 
-/// The median, the mean of the two middle values for an even length (the
-/// values a total-order sort puts there), by selection in linear time.
-fn median(mut x: Vec<f64>) -> f64 {
-    let n = x.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let (lower, &mut mid, _) = x.select_nth_unstable_by(n / 2, f64::total_cmp);
-    if n % 2 == 1 {
-        mid
-    } else {
-        let below = lower.iter().copied().max_by(f64::total_cmp).unwrap_or(mid);
-        0.5 * (below + mid)
-    }
-}
-
 fn mean(x: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { f64::NAN } else { s / n as f64 }
@@ -208,9 +192,9 @@ fn dof_demo<'a>(
     line: Option<(f64, f64)>,
     fallback: f64,
 ) -> DofDemo<'a> {
-    let baseline = median(a.midline.clone());
+    let baseline = median(&a.midline);
     let amplitude = {
-        let m = median(a.amplitude.clone());
+        let m = median(&a.amplitude);
         if m.is_finite() && m > 0.1 * fallback {
             m
         } else if fallback > 0.0 {
@@ -276,11 +260,11 @@ pub(crate) fn learn_plan(
     let periods: Vec<f64> = (0..n_demos)
         .into_par_iter()
         .map(|m| {
-            let p = median(set.moving_periods(m));
+            let p = median(&set.moving_periods(m));
             if p.is_finite() {
                 p
             } else {
-                median(set.reference_of(m).period.clone())
+                median(&set.reference_of(m).period)
             }
         })
         .collect();
@@ -315,7 +299,12 @@ pub(crate) fn learn_plan(
         let (start, end) = ranges[m];
         (start..end).filter(move |&j| outside(m, j))
     };
-    let mut phases = Vec::new();
+    let mut phases = Vec::with_capacity(
+        ranges
+            .iter()
+            .map(|&(a, b)| b.saturating_sub(a))
+            .sum::<usize>(),
+    );
     for m in 0..n_demos {
         let phase = &set.demos[m].phase.phase;
         phases.extend(kept(m).map(|j| phase[j]));
@@ -328,7 +317,7 @@ pub(crate) fn learn_plan(
             let demo = &set.demos[m];
             let r = set.reference_of(m);
             let dd = &per_dof[d][m];
-            let mut out = Vec::new();
+            let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
             for j in kept(m) {
                 let tau = r.period[j] / std::f64::consts::TAU;
                 // Around a change the envelopes interpolate across it; the
@@ -404,13 +393,14 @@ pub(crate) fn learn_plan(
         }
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
-        let startup_fit: Fit =
-            cyclic_regression::fit_windowed(&gaussian, &s_all, &f_all, &batch(regression))?;
+        // Only the weights are kept: no exact residual pass.
+        let startup_weights =
+            cyclic_regression::fit_windowed_weights(&gaussian, &s_all, &f_all, &batch(regression))?;
         let startup = UndampedPlan {
             basis: cfg.startup_basis.clone(),
             s_start: phi0,
             s_end: gaussian.interval().1,
-            weights: startup_fit.weights,
+            weights: startup_weights,
             goal: mean(per_demo.iter().map(|p| p.baseline)),
             amplitude: mean(per_demo.iter().map(|p| p.amplitude)),
         };

@@ -7,7 +7,8 @@
 //! order starting from the entry itself, `((g + p_1) + p_2) + ...`, exactly
 //! as sample-by-sample accumulation does: the same bits, with each entry
 //! loaded and stored once per run instead of once per sample, and the inner
-//! loop over [`LANES`] contiguous entries.
+//! loop over a whole row of up to three [`LANES`] chunks in one pass
+//! (longer rows in passes of two).
 
 /// Samples a run holds at most.
 pub(crate) const RUN: usize = 16;
@@ -137,8 +138,25 @@ fn accumulate<'a, I>(row: &mut [f64], samples: I)
 where
     I: Iterator<Item = (f64, &'a [f64])> + Clone,
 {
+    // A row of up to three chunks of LANES in one pass over the samples
+    // (its entries side by side in registers), longer ones in passes of two
+    // chunks while they fit: each sample's coefficient and loop step serve
+    // the whole pass.
+    match row.len() {
+        4 => return lanes::<4, _>(row, 0, samples),
+        8 => return lanes::<8, _>(row, 0, samples),
+        12 => return lanes::<12, _>(row, 0, samples),
+        16 => return lanes::<16, _>(row, 0, samples),
+        20 => return lanes::<20, _>(row, 0, samples),
+        24 => return lanes::<24, _>(row, 0, samples),
+        _ => {}
+    }
     let mut at = 0;
-    while at + LANES <= row.len() {
+    while at + 2 * LANES <= row.len() {
+        lanes::<{ 2 * LANES }, _>(&mut row[at..at + 2 * LANES], at, samples.clone());
+        at += 2 * LANES;
+    }
+    if at + LANES <= row.len() {
         lanes::<LANES, _>(&mut row[at..at + LANES], at, samples.clone());
         at += LANES;
     }
@@ -168,10 +186,18 @@ where
 mod tests {
     use super::*;
 
-    /// A run gives the bits of sample-by-sample accumulation.
+    /// A run gives the bits of sample-by-sample accumulation, for windows
+    /// whose rows take every pass width (4 to 24 entries in one pass, and
+    /// longer rows in passes of 16, 8 and 4).
     #[test]
     fn run_matches_sample_by_sample_bits() {
-        let (l, m, first) = (7, 3, 2);
+        for l in [7, 13, 21, 24, 40] {
+            run_matches_sample_by_sample_bits_for(l);
+        }
+    }
+
+    fn run_matches_sample_by_sample_bits_for(l: usize) {
+        let (m, first) = (3, 2);
         let e = unrolled_side(first + 1, l);
         let mut reference_gram = vec![0.0; e * e];
         let mut reference_rhs = vec![0.0; m * e];
