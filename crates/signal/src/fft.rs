@@ -17,7 +17,14 @@
 //! instructions of a plain radix-2 transform (1024 points: about 20 k
 //! instructions forwards). Its plan for a length is fixed (the same
 //! algorithms, in the same order, on one machine), so the same input gives
-//! the same bits; the wrapped terms are summed in index order.
+//! the same bits; the wrapped terms are summed in index order. Its AVX
+//! kernels are chosen at run time and may fuse multiplies and adds, so a
+//! processor without AVX can give other last bits of the sums (about
+//! $10^{-16}$ of $s_0$), and so the rough period may differ in its last
+//! bits between machines (it sets window lengths, rounded to whole samples,
+//! and relative thresholds; `cyclic analyze` reports it). Same machine, same
+//! bits still holds. Why a dependency: a transform of comparable speed is
+//! several hundred lines of hand-written kernels.
 
 use std::cell::RefCell;
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};

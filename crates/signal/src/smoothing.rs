@@ -421,11 +421,16 @@ impl<const Q: usize> Sliding<'_, Q> {
         let mut s = self.starts(x, first, r);
         for l in 0..LANES {
             let f = first[l];
+            // A block's last sample takes no step, so the window never
+            // reads past its last centre plus `half` (the end of `x` for the
+            // last block).
             let centres = &x[f..f + BLOCK];
-            let dropped = &x[f - half..f - half + BLOCK];
-            let taken = &x[f + half + 1..f + half + 1 + BLOCK];
+            let dropped = &x[f - half..f - half + BLOCK - 1];
+            let taken = &x[f + half + 1..f + half + BLOCK];
             for i in 0..BLOCK {
                 xi[i][l] = centres[i];
+            }
+            for i in 0..BLOCK - 1 {
                 y_out[i][l] = dropped[i] - r[l];
                 y_in[i][l] = taken[i] - r[l];
             }
@@ -795,15 +800,18 @@ mod tests {
                 ht: 0.37,
             };
             let from = half + 5;
-            let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
-            let mut scratch = LaneScratch::default();
-            sm.blocks(x, from, &mut scratch, &mut lanes);
-            let mut one = [[0.0; BLOCK]; 3];
-            for (l, lane) in lanes.iter().enumerate() {
-                let f = from + l * BLOCK;
-                sm.block(x, f, f + BLOCK, &mut one);
-                for (a, b) in lane.iter().flatten().zip(one.iter().flatten()) {
-                    assert_eq!(a.to_bits(), b.to_bits(), "Q {Q} lane {l}");
+            // Also with the last lane's window ending on the last sample.
+            for x in [x, &x[..from + LANES * BLOCK + half]] {
+                let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
+                let mut scratch = LaneScratch::default();
+                sm.blocks(x, from, &mut scratch, &mut lanes);
+                let mut one = [[0.0; BLOCK]; 3];
+                for (l, lane) in lanes.iter().enumerate() {
+                    let f = from + l * BLOCK;
+                    sm.block(x, f, f + BLOCK, &mut one);
+                    for (a, b) in lane.iter().flatten().zip(one.iter().flatten()) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "Q {Q} lane {l}");
+                    }
                 }
             }
         }

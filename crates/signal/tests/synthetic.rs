@@ -498,3 +498,35 @@ fn baseline_helpers_tolerate_odd_peaks() {
     assert!((line.at_time(5.0) - 5.0).abs() < 1e-12 && (line.at_cycle(1.0) - 13.0).abs() < 1e-12);
     assert!(cyclic_signal::segments(&x, &[p(3)], &[], 0.25).is_err());
 }
+
+/// Savitzky-Golay smoothing of order 3 reproduces a cubic, and its
+/// derivatives, at every sample, whatever the length: every length from 5
+/// to 700 samples with windows of 5 to 41 samples (a 3-sample window lowers
+/// the order to 2), which includes each
+/// length where the last block of samples ends exactly on the window's last
+/// sample.
+#[test]
+fn smoothing_reproduces_a_cubic_at_every_length() {
+    let cubic = |s: f64| 0.5 + s * (0.3 + s * (-0.2 + 0.05 * s));
+    let slope = |s: f64| 0.3 + s * (-0.4 + 0.15 * s);
+    for n in 5..=700 {
+        let t = uniform_time(n, 0.01);
+        let x: Vec<f64> = t.iter().map(|&s| cubic(s)).collect();
+        for half in [2usize, 5, 20] {
+            let window = (2 * half + 1) as f64 * 0.01;
+            let sm =
+                cyclic_signal::smooth_with_derivatives(&t, &x, window, 3).expect("a valid cubic");
+            assert_eq!(sm.position.len(), n);
+            for (i, &s) in t.iter().enumerate() {
+                assert!(
+                    (sm.position[i] - cubic(s)).abs() < 1e-9,
+                    "n {n} half {half} i {i}"
+                );
+                assert!(
+                    (sm.velocity[i] - slope(s)).abs() < 1e-6,
+                    "n {n} half {half} i {i}"
+                );
+            }
+        }
+    }
+}
