@@ -246,17 +246,21 @@ fn pair_power(buf: &mut [Complex<f64>]) {
         let (br, bi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
         Complex::new(ar * ar + ai * ai, br * br + bi * bi)
     };
-    // Bins 0 and n / 2 are their own partners.
-    for k in [0, n / 2] {
-        buf[k] = power(buf[k], buf[k]);
+    // Bin 0 is its own partner, and so is bin n / 2 of an even length
+    // (an odd one, 5 points, pairs every other bin).
+    buf[0] = power(buf[0], buf[0]);
+    let half = n.div_ceil(2);
+    if n.is_multiple_of(2) {
+        buf[half] = power(buf[half], buf[half]);
     }
     // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
     // against the upper half backwards.
-    let (lo, hi) = buf.split_at_mut(n / 2);
+    let (lo, hi) = buf.split_at_mut(half);
+    let hi = &mut hi[1 - n % 2..];
     // Bin `n - k` gets the same sums of the same squares as bin `k`
     // (the sums' terms in the other order, the squares' bases negated), so
     // the same bits: the spectra are exactly even.
-    for (zk, zm) in lo[1..].iter_mut().zip(hi[1..].iter_mut().rev()) {
+    for (zk, zm) in lo[1..].iter_mut().zip(hi.iter_mut().rev()) {
         let p = power(*zk, *zm);
         (*zk, *zm) = (p, p);
     }
@@ -363,6 +367,32 @@ mod tests {
             let mut single = vec![0.0; la];
             ac.sums(&a, &mut single);
             assert_close(&single, &a);
+        }
+    }
+
+    /// Every short length (the shortest transforms, 5 points among them,
+    /// odd) and every length around the power-of-two and five-times
+    /// boundaries, with every lag and with a third of them, alone and paired.
+    #[test]
+    fn every_short_length_matches_direct_sums() {
+        let mut ac = Autocorrelation::new(4);
+        let lengths = (1..=70).chain([79, 80, 81, 127, 128, 129, 159, 160, 161, 319, 320, 321]);
+        for len in lengths {
+            let a = signal(len, 0.4);
+            let b = signal(len.div_ceil(2), 2.1);
+            for la in [len, len / 3 + 1] {
+                let lb = la.min(b.len());
+                let mut single = vec![0.0; la];
+                ac.sums(&a, &mut single);
+                assert_close(&single, &a);
+                let (mut sa, mut sb) = (vec![0.0; la], vec![0.0; lb]);
+                ac.sums_pair(&a, &b, &mut sa, &mut sb);
+                assert_close(&sa, &a);
+                assert_close(&sb, &b);
+                ac.sums_pair(&b, &a, &mut sb, &mut sa);
+                assert_close(&sa, &a);
+                assert_close(&sb, &b);
+            }
         }
     }
 
