@@ -215,6 +215,13 @@ const STEP_SLOTS: usize = 32;
 /// Marks an empty slot: the bits of a `NaN` that no subtraction gives.
 const EMPTY: u64 = u64::MAX;
 
+/// The first slot a step's bits `s` are looked for in (rounded grids'
+/// steps differ in their low mantissa bits).
+#[inline(always)]
+fn step_slot(s: u64) -> usize {
+    ((s ^ (s >> 5) ^ (s >> 11)) as usize) & (STEP_SLOTS - 1)
+}
+
 /// The median step when the steps of `t` take at most [`FEW_STEPS`]
 /// distinct values (a uniform grid up to rounding), from their counts: the
 /// same order statistics as [`median_in_place`] without sorting. The steps
@@ -225,8 +232,7 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
     let mut k = 0;
     for (a, b) in t.iter().zip(&t[1..]) {
         let s = (b - a).to_bits();
-        // Rounded grids' steps differ in their low mantissa bits.
-        let mut h = ((s ^ (s >> 5) ^ (s >> 11)) as usize) & (STEP_SLOTS - 1);
+        let mut h = step_slot(s);
         loop {
             if slots[h] == s {
                 counts[h] += 1;
@@ -524,6 +530,90 @@ mod tests {
             3.0 * a + 3.0 * b,
         ];
         assert!((median_step(&t) - 0.5 * (a + b)).abs() < 1e-15);
+    }
+
+    /// The step table at its limits: 1 to 20 distinct steps (16 counted,
+    /// 17 on left to the full median), steps whose table slots collide, and
+    /// collide on the last slots and wrap past them, subnormal steps, a single step, a lone
+    /// step among equal ones, odd and even counts: always the sorted
+    /// median of the steps.
+    #[test]
+    fn median_step_at_the_step_tables_limits() {
+        let sorted_median = |t: &[f64]| {
+            let mut s: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            s.sort_by(f64::total_cmp);
+            let (a, b) = (s[(s.len() - 1) / 2], s[s.len() / 2]);
+            if s.len() % 2 == 1 { b } else { 0.5 * (a + b) }
+        };
+        let distinct_steps = |t: &[f64]| {
+            let mut d: Vec<u64> = t.windows(2).map(|w| (w[1] - w[0]).to_bits()).collect();
+            d.sort_unstable();
+            d.dedup();
+            d.len()
+        };
+        // Dyadic steps (exact sums, exact differences) in a scrambled order.
+        let grid = |k: usize, n: usize, unit: f64| {
+            let mut t = vec![0.0];
+            for i in 0..n - 1 {
+                let j = (i * 7 + i * i / 3) % k;
+                t.push(t[i] + (j + 1) as f64 * unit);
+            }
+            t
+        };
+        for unit in [0.0625, 2.0_f64.powi(-30), 5e-324] {
+            for k in 1..=20 {
+                for n in [2, 3, k + 1, k + 2, 64, 65, 200, 201] {
+                    let t = grid(k, n, unit);
+                    let want = sorted_median(&t);
+                    assert_eq!(median_step(&t).to_bits(), want.to_bits(), "{unit} {k} {n}");
+                    let fast = few_valued_median(&t);
+                    if distinct_steps(&t) <= FEW_STEPS {
+                        assert_eq!(fast.map(f64::to_bits), Some(want.to_bits()), "{k} {n}");
+                    } else {
+                        assert!(fast.is_none(), "{k} {n}");
+                    }
+                }
+            }
+        }
+        // Steps that differ in their 12 top bits only land in the same slot.
+        let steps: Vec<f64> = (0..16).map(|j| 2.0_f64.powi(j - 8)).collect();
+        assert!(steps.iter().all(|v| step_slot(v.to_bits()) == 0));
+        let mut t = vec![1.0];
+        for i in 0..99 {
+            t.push(t[i] + steps[i * 5 % 16]);
+        }
+        assert_eq!(distinct_steps(&t), 16);
+        assert_eq!(
+            few_valued_median(&t).map(f64::to_bits),
+            Some(sorted_median(&t).to_bits())
+        );
+        // Steps whose slots are the last two, probing on past the end of
+        // the table to its first slots (which a step of their own holds).
+        let m: Vec<f64> = [59, 63, 122, 51, 55, 0, 4]
+            .iter()
+            .map(|&o| (2.0_f64.powi(44) + f64::from(o)) * 2.0_f64.powi(-52))
+            .collect();
+        let slots: Vec<usize> = m.iter().map(|v| step_slot(v.to_bits())).collect();
+        assert_eq!(slots, [31, 31, 31, 30, 30, 0, 0]);
+        for n in [100, 101] {
+            let mut t = vec![1.0];
+            for i in 0..n - 1 {
+                t.push(t[i] + m[(i * 3) % m.len()]);
+            }
+            assert_eq!(distinct_steps(&t), m.len());
+            assert_eq!(
+                few_valued_median(&t).map(f64::to_bits),
+                Some(sorted_median(&t).to_bits()),
+                "{n}"
+            );
+        }
+        // One step unlike the others, at the start and at the end.
+        for at in [0, 98] {
+            let t: Vec<f64> = (0..100)
+                .map(|i| i as f64 * 0.25 + if i > at { 1000.0 } else { 0.0 })
+                .collect();
+            assert_eq!(median_step(&t).to_bits(), 0.25_f64.to_bits());
+        }
     }
 
     #[test]
