@@ -245,6 +245,28 @@ mod tests {
     /// lags, summed directly: checks the running sums kept only at the
     /// windows' starts and ends, for strides of 1 and 8 with the window's
     /// end on a start (`w % stride == 0`) and off it.
+    /// Signals shorter than, as long as and a little longer than the
+    /// windows and lags (down to none and one sample), with strides of 1
+    /// to 4 and windows on and off the stride: one value per sample, each
+    /// a correlation.
+    #[test]
+    fn short_signals_give_one_value_per_sample() {
+        for lag in [2.0, 3.3, 25.0, 40.0, 64.0, 100.0, 130.0] {
+            for n in 0..400 {
+                let d: Vec<f64> = (0..n)
+                    .map(|i| (i as f64 * 0.7).sin() + 0.1 * ((i * 5) % 3) as f64)
+                    .collect();
+                let mut rho = vec![7.0; 3];
+                periodicity(&d, lag, &mut rho);
+                assert_eq!(rho.len(), n, "lag {lag} n {n}");
+                assert!(
+                    rho.iter().all(|r| (-1.0 - 1e-12..=1.0 + 1e-12).contains(r)),
+                    "lag {lag} n {n}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn centres_hold_the_direct_correlations() {
         let n = 2500;
