@@ -188,10 +188,11 @@ mod tests {
 
     /// A run gives the bits of sample-by-sample accumulation, for windows
     /// whose rows take every pass width (4 to 24 entries in one pass, and
-    /// longer rows in passes of 16, 8 and 4).
+    /// longer rows in passes of 16, 8 and 4), down to one kernel (a row of
+    /// 4) and at each width's ends (4, 5, 8, 9, 24, 25 kernels).
     #[test]
     fn run_matches_sample_by_sample_bits() {
-        for l in [7, 13, 21, 24, 40] {
+        for l in [1, 2, 4, 5, 7, 8, 9, 13, 21, 24, 25, 40] {
             run_matches_sample_by_sample_bits_for(l);
         }
     }
