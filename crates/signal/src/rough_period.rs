@@ -376,6 +376,33 @@ mod tests {
         assert!((peak_offset(f(-1.0), f(0.0), f(1.0)) - delta).abs() < 1e-12);
     }
 
+    /// Recordings at the window and averaging boundaries: the shortest
+    /// (32 samples, one window), one level more at 64, the longest
+    /// correlated as is (1024) and one sample more (averaged in pairs down
+    /// to 512), levels whose windows take transforms of five times a power
+    /// of two: the period of a cosine of 8 samples found within 1 %, or
+    /// none below the shortest.
+    #[test]
+    fn recordings_at_the_window_boundaries() {
+        let period = 8.0;
+        for n in [
+            31, 32, 33, 63, 64, 65, 100, 241, 483, 967, 1023, 1024, 1025, 2048, 2049,
+        ] {
+            let t: Vec<f64> = (0..n).map(|i| i as f64).collect();
+            let x: Vec<f64> = t
+                .iter()
+                .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos() + 0.01 * s)
+                .collect();
+            match rough_period(&t, &x, 1.0, 0.7, 4) {
+                Ok(p) => assert!((p - period).abs() < 0.01 * period, "{n}: {p}"),
+                Err(e) => {
+                    assert!(n < MIN_WINDOW, "{n}: {e}");
+                    assert!(matches!(e, Error::NoPeriod { .. }));
+                }
+            }
+        }
+    }
+
     #[test]
     fn flat_signal_has_no_period() {
         let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
