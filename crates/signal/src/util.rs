@@ -449,6 +449,26 @@ mod tests {
         let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
         let got = band_median(&keys).unwrap();
         assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
+        // A sample that sees only the largest or only the smallest values
+        // brackets a band that misses the middle ranks, above or below:
+        // the full selection answers.
+        for (n, sign) in [(1024, 1.0), (1024, -1.0), (1031, 1.0), (1031, -1.0)] {
+            let stride = n / BAND_SAMPLE;
+            let v: Vec<f64> = (0..n)
+                .map(|i| {
+                    let base = i as f64 * 0.5;
+                    if i % stride == stride / 2 {
+                        base + sign * 1e6
+                    } else {
+                        base
+                    }
+                })
+                .collect();
+            let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+            assert!(band_median(&keys).is_none(), "{n} {sign}");
+            let got = median_in_place(&mut v.clone());
+            assert_eq!(got.to_bits(), sorted_median(&v).to_bits(), "{n} {sign}");
+        }
         // An even count whose lower middle value is a zero is left to the
         // full selection.
         let v: Vec<f64> = (0..1000)
