@@ -8,6 +8,7 @@ use cyclic_phase::{
 };
 use cyclic_signal::{
     Analysis, AnalysisConfig, Analyzer, Extremum, Trajectory, check_same_coordinates,
+    from_total_order_key, total_order_key,
 };
 
 use crate::error::{Error, Result};
@@ -323,22 +324,6 @@ fn largest_amplitude<T>(analyses: &[Vec<T>], analysis: impl Fn(&T) -> Option<&An
         candidates[0],
         |best, i| if score(i) > score(best) { i } else { best },
     )
-}
-
-/// An integer whose unsigned order is the order [`f64::total_cmp`] gives
-/// the values: a negative value's bits all flipped, a positive value's
-/// sign bit set.
-#[inline]
-fn total_order_key(x: f64) -> u64 {
-    let bits = x.to_bits();
-    bits ^ (((bits as i64 >> 63) as u64) | (1 << 63))
-}
-
-/// The value of a [`total_order_key`].
-#[inline]
-fn from_total_order_key(key: u64) -> f64 {
-    let flip = if key >> 63 == 1 { 1 << 63 } else { u64::MAX };
-    f64::from_bits(key ^ flip)
 }
 
 /// Keys of `values` with the one at `mid` (`< values.len()`) the value at

@@ -101,7 +101,7 @@ pub(crate) fn median_of_slice(v: &[f64]) -> f64 {
 fn keyed_median(v: &[f64]) -> f64 {
     let mut keys: Vec<u64> = cyclic_simd::vectorized(
         #[inline(always)]
-        || v.iter().map(|&x| order_key(x)).collect(),
+        || v.iter().map(|&x| total_order_key(x)).collect(),
     );
     if let Some(med) = band_median(&keys) {
         return med;
@@ -109,13 +109,13 @@ fn keyed_median(v: &[f64]) -> f64 {
     let m = keys.len() / 2;
     let odd = keys.len() % 2 == 1;
     let (lower, mid, _) = keys.select_nth_unstable(m);
-    let mid = from_key(*mid);
+    let mid = from_total_order_key(*mid);
     if odd {
         mid
     } else {
         let below = lower
             .iter()
-            .map(|&k| from_key(k))
+            .map(|&k| from_total_order_key(k))
             .fold(f64::NEG_INFINITY, f64::max);
         0.5 * (below + mid)
     }
@@ -169,30 +169,32 @@ fn band_median(keys: &[u64]) -> Option<f64> {
         return None;
     }
     let (lower, mid, _) = band.select_nth_unstable(m - below);
-    let mid = from_key(*mid);
+    let mid = from_total_order_key(*mid);
     if odd {
         return Some(mid);
     }
     // `lower` holds rank `m - 1` (`below <= m - 1`).
-    let next = lower.iter().copied().max().map(from_key)?;
+    let next = lower.iter().copied().max().map(from_total_order_key)?;
     (next != 0.0 && !next.is_nan()).then_some(0.5 * (next + mid))
 }
 
-/// Slices at least this long are selected by their [`order_key`]s.
+/// Slices at least this long are selected by their [`total_order_key`]s.
 const KEYED_MIN: usize = 64;
 
-/// Integer key ordered as [`f64::total_cmp`] orders the values.
+/// An integer whose unsigned order is the order [`f64::total_cmp`] gives
+/// the values (a negative value's bits all flipped, a positive value's sign
+/// bit set), for selecting order statistics with integer comparisons.
 #[inline(always)]
-fn order_key(x: f64) -> u64 {
+pub fn total_order_key(x: f64) -> u64 {
     let b = x.to_bits();
     // total_cmp flips the magnitude bits of negative values (as i64); the
     // sign bit flipped as well gives the unsigned order.
     (b ^ ((((b as i64) >> 63) as u64) >> 1)) ^ (1 << 63)
 }
 
-/// The value of an [`order_key`].
+/// The value of a [`total_order_key`].
 #[inline(always)]
-fn from_key(k: u64) -> f64 {
+pub fn from_total_order_key(k: u64) -> f64 {
     let b = k ^ (1 << 63);
     f64::from_bits(b ^ ((((b as i64) >> 63) as u64) >> 1))
 }
@@ -405,7 +407,10 @@ mod tests {
             assert_eq!(got.to_bits(), want.to_bits(), "{n}");
         }
         for x in [-0.0, 0.0, -1.5, 3.0, f64::MIN_POSITIVE, f64::NEG_INFINITY] {
-            assert_eq!(from_key(order_key(x)).to_bits(), x.to_bits());
+            assert_eq!(
+                from_total_order_key(total_order_key(x)).to_bits(),
+                x.to_bits()
+            );
         }
     }
 
@@ -446,7 +451,7 @@ mod tests {
         }
         // The band path itself answers a smooth signal.
         let v: Vec<f64> = (0..2000).map(|i| (i as f64 * 0.013).cos()).collect();
-        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
         let got = band_median(&keys).unwrap();
         assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
         // A sample that sees only the largest or only the smallest values
@@ -464,7 +469,7 @@ mod tests {
                     }
                 })
                 .collect();
-            let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+            let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
             assert!(band_median(&keys).is_none(), "{n} {sign}");
             let got = median_in_place(&mut v.clone());
             assert_eq!(got.to_bits(), sorted_median(&v).to_bits(), "{n} {sign}");
@@ -474,7 +479,7 @@ mod tests {
         let v: Vec<f64> = (0..1000)
             .map(|i| if i < 500 { 0.0 } else { 1.0 + i as f64 })
             .collect();
-        let keys: Vec<u64> = v.iter().map(|&x| order_key(x)).collect();
+        let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
         assert!(band_median(&keys).is_none());
         assert_eq!(
             median_in_place(&mut v.clone()).to_bits(),
