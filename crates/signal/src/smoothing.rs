@@ -273,22 +273,26 @@ fn sliding_moments<const Q: usize>(
         if from + LANES * BLOCK <= n - half {
             // Whole blocks side by side, one per lane.
             sm.blocks(x, from, &mut scratch, &mut lanes);
-            for [p, v, a] in &lanes {
-                out.position.extend_from_slice(p);
-                out.velocity.extend_from_slice(v);
-                out.acceleration.extend_from_slice(a);
+            for lane in &lanes {
+                append(out, lane, BLOCK);
             }
             from += LANES * BLOCK;
             continue;
         }
         let to = (from + BLOCK).min(n - half);
         sm.block(x, from, to, &mut buf);
-        let m = to - from;
-        out.position.extend_from_slice(&buf[0][..m]);
-        out.velocity.extend_from_slice(&buf[1][..m]);
-        out.acceleration.extend_from_slice(&buf[2][..m]);
+        append(out, &buf, to - from);
         from = to;
     }
+}
+
+/// Appends the first `m` positions, velocities and accelerations of a
+/// block's `rows`.
+#[inline(always)]
+fn append(out: &mut Smoothed, [p, v, a]: &[[f64; BLOCK]; 3], m: usize) {
+    out.position.extend_from_slice(&p[..m]);
+    out.velocity.extend_from_slice(&v[..m]);
+    out.acceleration.extend_from_slice(&a[..m]);
 }
 
 /// The fixed quantities of [`sliding_moments`].
