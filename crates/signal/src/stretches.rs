@@ -241,10 +241,6 @@ mod tests {
         assert!(s[1].start > 1750 && s[1].start < 2050, "{s:?}");
     }
 
-    /// Each evaluated centre holds the best window correlation over the
-    /// lags, summed directly: checks the running sums kept only at the
-    /// windows' starts and ends, for strides of 1 and 8 with the window's
-    /// end on a start (`w % stride == 0`) and off it.
     /// Signals shorter than, as long as and a little longer than the
     /// windows and lags (down to none and one sample), with strides of 1
     /// to 4 and windows on and off the stride: one value per sample, each
@@ -267,6 +263,10 @@ mod tests {
         }
     }
 
+    /// Each evaluated centre holds the best window correlation over the
+    /// lags, summed directly: checks the running sums kept only at the
+    /// windows' starts and ends, for strides of 1, 7 and 8 with the window's
+    /// end on a start (`w % stride == 0`) and off it.
     #[test]
     fn centres_hold_the_direct_correlations() {
         let n = 2500;

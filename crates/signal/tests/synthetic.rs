@@ -501,8 +501,7 @@ fn baseline_helpers_tolerate_odd_peaks() {
 
 /// Savitzky-Golay smoothing of order 3 reproduces a cubic, and its
 /// derivatives, at every sample, whatever the length: every length from 5
-/// to 700 samples with windows of 5 to 41 samples (a 3-sample window lowers
-/// the order to 2), which includes each
+/// to 700 samples with windows of 5, 11 and 41 samples, which includes each
 /// length where the last block of samples ends exactly on the window's last
 /// sample.
 #[test]
