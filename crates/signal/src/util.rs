@@ -251,13 +251,12 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
             h = (h + 1) & (STEP_SLOTS - 1);
         }
     }
-    let values: Vec<f64> = slots
+    let mut pairs: Vec<(f64, usize)> = slots
         .iter()
-        .filter(|&&b| b != EMPTY)
-        .map(|&b| f64::from_bits(b))
+        .zip(&counts)
+        .filter(|&(&b, _)| b != EMPTY)
+        .map(|(&b, &c)| (f64::from_bits(b), c))
         .collect();
-    let counts = counts.iter().copied().filter(|&c| c > 0);
-    let mut pairs: Vec<(f64, usize)> = values.into_iter().zip(counts).collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let len = t.len() - 1;
     let rank = |r: usize| {
