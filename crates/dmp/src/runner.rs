@@ -672,8 +672,6 @@ impl DampedRunner {
     }
 }
 
-/// Steps `filter` by `dt` (validated by the caller) unless it is settled
-/// (a step would not change it); returns its value.
 /// Switches so far, recorded or dropped.
 #[inline]
 fn switches(s: &Supervisor) -> usize {
@@ -718,6 +716,8 @@ fn diverged(s: &Sample<'_>) -> Result<()> {
     Ok(())
 }
 
+/// Steps `filter` by `dt` (validated by the caller) unless it is settled
+/// (a step would not change it); returns its value.
 fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
     if filter.is_settled() {
         Ok(filter.value())
