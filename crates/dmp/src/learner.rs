@@ -134,27 +134,25 @@ impl Learner {
         // once for the baseline choice and the targets. One task per DOF
         // and demonstration.
         let n_demos = set.demos.len();
-        let per_demo: Vec<(Vec<crate::changes::DemoChange>, f64)> = (0..n_dofs * n_demos)
-            .into_par_iter()
-            .map(|i| {
-                let (d, m) = (i / n_demos, i % n_demos);
-                (
-                    crate::changes::changes_of(set, d, m),
-                    envelope_median(&set.demos[m].coordinates[d], &windows[m]),
-                )
-            })
-            .collect();
-        let (all_changes, medians): (Vec<Vec<Vec<crate::changes::DemoChange>>>, Vec<Vec<f64>>) =
-            per_demo
-                .chunks(n_demos.max(1))
-                .map(|dof| {
-                    let changes: Vec<_> = dof.iter().map(|(c, _)| c.clone()).collect();
+        let (per_demo_changes, per_demo_medians): (Vec<Vec<crate::changes::DemoChange>>, Vec<f64>) =
+            (0..n_dofs * n_demos)
+                .into_par_iter()
+                .map(|i| {
+                    let (d, m) = (i / n_demos, i % n_demos);
                     (
-                        crate::changes::consistent(&changes),
-                        dof.iter().map(|&(_, median)| median).collect(),
+                        crate::changes::changes_of(set, d, m),
+                        envelope_median(&set.demos[m].coordinates[d], &windows[m]),
                     )
                 })
                 .unzip();
+        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = per_demo_changes
+            .chunks(n_demos.max(1))
+            .map(crate::changes::consistent)
+            .collect();
+        let medians: Vec<Vec<f64>> = per_demo_medians
+            .chunks(n_demos.max(1))
+            .map(<[f64]>::to_vec)
+            .collect();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
@@ -493,7 +491,6 @@ impl GoalPath {
     }
 }
 
-/// The baseline of the segment sample `j` of demonstration `m` lies in.
 /// Runs `f` on a thread of the current rayon pool (on this thread if it is
 /// one). The learning passes fork a dozen times; from a thread outside the
 /// pool each fork would be handed to the pool and waited for (a wake-up and
@@ -503,6 +500,7 @@ fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| f())
 }
 
+/// The baseline of the segment sample `j` of demonstration `m` lies in.
 fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: usize) -> f64 {
     let mut level = changes[0][m].old_baseline;
     for c in changes {
