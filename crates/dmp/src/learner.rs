@@ -190,13 +190,19 @@ impl Learner {
                 self.demo_targets(set, m, &windows[m], &job, chosen)
             })
             .collect();
-        let per_dof: Vec<DofTargets> = pieces
+        let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
             .map(|pieces| DofTargets::join(pieces, total))
             .collect();
+        let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
+            .iter_mut()
+            .map(|t| std::mem::take(&mut t.lines))
+            .collect();
+        let amplitudes: Vec<Vec<f64>> = per_dof
+            .iter_mut()
+            .map(|t| std::mem::take(&mut t.amplitudes))
+            .collect();
         let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
-        let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof.iter().map(|t| t.lines.clone()).collect();
-        let amplitudes: Vec<Vec<f64>> = per_dof.iter().map(|t| t.amplitudes.clone()).collect();
         // The damped model is fitted with the switching plan's damped
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
