@@ -93,4 +93,9 @@ impl EventLog {
     pub(crate) fn dropped(&self) -> usize {
         self.dropped
     }
+
+    /// Switches so far, recorded or dropped.
+    pub(crate) fn switches(&self) -> usize {
+        self.events.len().saturating_add(self.dropped)
+    }
 }

@@ -899,11 +899,9 @@ impl Supervisor {
             // `UndampedSystem::acceleration` at the goal plus the offset 0.
             *a = (((c.startup_goal + 0.0) - *y) + f) / (tau * tau);
         }
-        let switches = self.events.events().len() + self.events.dropped();
+        let switches = self.events.switches();
         self.supervise(dt)?;
-        if self.ctx.ending.is_some()
-            || self.events.events().len() + self.events.dropped() != switches
-        {
+        if self.ctx.ending.is_some() || self.events.switches() != switches {
             self.update_steady();
         }
         Ok(())
