@@ -192,7 +192,8 @@ impl Learner {
             .collect();
         let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
-            .map(|pieces| DofTargets::join(pieces, total))
+            .zip(&modes)
+            .map(|(pieces, &mode)| DofTargets::join(pieces, total, mode == BaselineMode::Line))
             .collect();
         let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
             .iter_mut()
@@ -322,7 +323,6 @@ impl Learner {
         }
         DemoTargets {
             targets,
-            line: (job.mode == BaselineMode::Line).then_some((path.intercept, path.per_cycle)),
             intercept: path.intercept,
             per_cycle: path.per_cycle,
             amplitude: mean(&amplitude),
@@ -434,8 +434,6 @@ struct DofJob<'a> {
 /// its model keeps.
 struct DemoTargets {
     targets: Vec<f64>,
-    /// The line through the peaks (for [`BaselineMode::Line`]).
-    line: Option<(f64, f64)>,
     intercept: f64,
     per_cycle: f64,
     /// Mean amplitude over the window.
@@ -456,8 +454,10 @@ struct DofTargets {
 }
 
 impl DofTargets {
-    /// The pieces of one DOF, in demonstration order; `total` samples in all.
-    fn join(pieces: &[DemoTargets], total: usize) -> Self {
+    /// The pieces of one DOF, in demonstration order; `total` samples in all;
+    /// `line`: whether its goal is the line through the peaks
+    /// ([`BaselineMode::Line`]).
+    fn join(pieces: &[DemoTargets], total: usize, line: bool) -> Self {
         let mut out = Self {
             targets: Vec::with_capacity(total),
             lines: Vec::with_capacity(pieces.len()),
@@ -468,7 +468,7 @@ impl DofTargets {
         };
         for p in pieces {
             out.targets.extend_from_slice(&p.targets);
-            out.lines.push(p.line);
+            out.lines.push(line.then_some((p.intercept, p.per_cycle)));
             out.amplitudes.push(p.amplitude);
             out.goal_sum += p.intercept;
             out.per_cycle_sum += p.per_cycle;
