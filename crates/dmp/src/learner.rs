@@ -134,27 +134,25 @@ impl Learner {
         // once for the baseline choice and the targets. One task per DOF
         // and demonstration.
         let n_demos = set.demos.len();
-        let per_demo: Vec<(Vec<crate::changes::DemoChange>, f64)> = (0..n_dofs * n_demos)
-            .into_par_iter()
-            .map(|i| {
-                let (d, m) = (i / n_demos, i % n_demos);
-                (
-                    crate::changes::changes_of(set, d, m),
-                    envelope_median(&set.demos[m].coordinates[d], &windows[m]),
-                )
-            })
-            .collect();
-        let (all_changes, medians): (Vec<Vec<Vec<crate::changes::DemoChange>>>, Vec<Vec<f64>>) =
-            per_demo
-                .chunks(n_demos.max(1))
-                .map(|dof| {
-                    let changes: Vec<_> = dof.iter().map(|(c, _)| c.clone()).collect();
+        let (per_demo_changes, per_demo_medians): (Vec<Vec<crate::changes::DemoChange>>, Vec<f64>) =
+            (0..n_dofs * n_demos)
+                .into_par_iter()
+                .map(|i| {
+                    let (d, m) = (i / n_demos, i % n_demos);
                     (
-                        crate::changes::consistent(&changes),
-                        dof.iter().map(|&(_, median)| median).collect(),
+                        crate::changes::changes_of(set, d, m),
+                        envelope_median(&set.demos[m].coordinates[d], &windows[m]),
                     )
                 })
                 .unzip();
+        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = per_demo_changes
+            .chunks(n_demos.max(1))
+            .map(crate::changes::consistent)
+            .collect();
+        let medians: Vec<Vec<f64>> = per_demo_medians
+            .chunks(n_demos.max(1))
+            .map(<[f64]>::to_vec)
+            .collect();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
@@ -192,13 +190,20 @@ impl Learner {
                 self.demo_targets(set, m, &windows[m], &job, chosen)
             })
             .collect();
-        let per_dof: Vec<DofTargets> = pieces
+        let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
-            .map(|pieces| DofTargets::join(pieces, total))
+            .zip(&modes)
+            .map(|(pieces, &mode)| DofTargets::join(pieces, total, mode == BaselineMode::Line))
+            .collect();
+        let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
+            .iter_mut()
+            .map(|t| std::mem::take(&mut t.lines))
+            .collect();
+        let amplitudes: Vec<Vec<f64>> = per_dof
+            .iter_mut()
+            .map(|t| std::mem::take(&mut t.amplitudes))
             .collect();
         let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
-        let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof.iter().map(|t| t.lines.clone()).collect();
-        let amplitudes: Vec<Vec<f64>> = per_dof.iter().map(|t| t.amplitudes.clone()).collect();
         // The damped model is fitted with the switching plan's damped
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
@@ -318,7 +323,6 @@ impl Learner {
         }
         DemoTargets {
             targets,
-            line: (job.mode == BaselineMode::Line).then_some((path.intercept, path.per_cycle)),
             intercept: path.intercept,
             per_cycle: path.per_cycle,
             amplitude: mean(&amplitude),
@@ -430,8 +434,6 @@ struct DofJob<'a> {
 /// its model keeps.
 struct DemoTargets {
     targets: Vec<f64>,
-    /// The line through the peaks (for [`BaselineMode::Line`]).
-    line: Option<(f64, f64)>,
     intercept: f64,
     per_cycle: f64,
     /// Mean amplitude over the window.
@@ -452,8 +454,10 @@ struct DofTargets {
 }
 
 impl DofTargets {
-    /// The pieces of one DOF, in demonstration order; `total` samples in all.
-    fn join(pieces: &[DemoTargets], total: usize) -> Self {
+    /// The pieces of one DOF, in demonstration order; `total` samples in all;
+    /// `line`: whether its goal is the line through the peaks
+    /// ([`BaselineMode::Line`]).
+    fn join(pieces: &[DemoTargets], total: usize, line: bool) -> Self {
         let mut out = Self {
             targets: Vec::with_capacity(total),
             lines: Vec::with_capacity(pieces.len()),
@@ -464,7 +468,7 @@ impl DofTargets {
         };
         for p in pieces {
             out.targets.extend_from_slice(&p.targets);
-            out.lines.push(p.line);
+            out.lines.push(line.then_some((p.intercept, p.per_cycle)));
             out.amplitudes.push(p.amplitude);
             out.goal_sum += p.intercept;
             out.per_cycle_sum += p.per_cycle;
@@ -493,7 +497,6 @@ impl GoalPath {
     }
 }
 
-/// The baseline of the segment sample `j` of demonstration `m` lies in.
 /// Runs `f` on a thread of the current rayon pool (on this thread if it is
 /// one). The learning passes fork a dozen times; from a thread outside the
 /// pool each fork would be handed to the pool and waited for (a wake-up and
@@ -503,6 +506,7 @@ fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| f())
 }
 
+/// The baseline of the segment sample `j` of demonstration `m` lies in.
 fn segment_baseline(changes: &[Vec<crate::changes::DemoChange>], m: usize, j: usize) -> f64 {
     let mut level = changes[0][m].old_baseline;
     for c in changes {
