@@ -43,8 +43,8 @@ fn check_inputs<B: Basis + ?Sized>(
     Ok((n, m))
 }
 
-/// The one fit of a single right-hand side.
-fn only(mut fits: Vec<Fit>) -> Result<Fit> {
+/// The one fit (or weights) of a single right-hand side.
+fn only<T>(mut fits: Vec<T>) -> Result<T> {
     fits.pop().ok_or(Error::EmptyDimension {
         what: "right-hand side",
     })
@@ -173,7 +173,8 @@ pub fn fit_multi_windowed<B: WindowedBasis + ?Sized>(
     // The windows are kept for the residual pass when they take at most
     // FEATURE_CACHE_BYTES, else evaluated again; both give the same bits.
     let keep = phases.len().saturating_mul(l).saturating_mul(8) <= FEATURE_CACHE_BYTES;
-    let (fits, kept) = windowed_solve(basis, phases, targets, cfg, keep)?;
+    let (ne, kept) = windowed_equations(basis, phases, targets, cfg, keep)?;
+    let fits = ne.solve(cfg)?;
     finish_windows(fits, targets, phases.len(), l, |j, psi| match &kept {
         Some((windows, firsts)) => {
             psi.copy_from_slice(&windows[j * l..(j + 1) * l]);
@@ -201,22 +202,22 @@ pub fn fit_windowed_weights<B: WindowedBasis + ?Sized>(
     }
     // The residual pass adds no error of its own: the solve has checked
     // the weights it would check.
-    let (fits, _) = windowed_solve(basis, phases, &[targets], cfg, false)?;
-    Ok(only(fits)?.weights)
+    let (ne, _) = windowed_equations(basis, phases, &[targets], cfg, false)?;
+    only(ne.solve_weights(cfg)?)
 }
 
 /// The windows of a batch fit's samples, row-major, and their first kernels.
 type KeptWindows = (Vec<f64>, Vec<usize>);
 
-/// The checks and the batch solve of [`fit_multi_windowed`], with the
-/// normal equations' own diagnostics; the windows come back when `keep`.
-fn windowed_solve<B: WindowedBasis + ?Sized>(
+/// The checks and the batch accumulation of [`fit_multi_windowed`]; the
+/// windows come back when `keep`.
+fn windowed_equations<B: WindowedBasis + ?Sized>(
     basis: &B,
     phases: &[f64],
     targets: &[&[f64]],
     cfg: &RegressionConfig,
     keep: bool,
-) -> Result<(Vec<Fit>, Option<KeptWindows>)> {
+) -> Result<(NormalEquations, Option<KeptWindows>)> {
     let (n, m) = check_inputs(basis, phases, targets, cfg)?;
     let l = basis.window_len();
     if l == 0 || l > n {
@@ -247,8 +248,7 @@ fn windowed_solve<B: WindowedBasis + ?Sized>(
             firsts.push(first);
         }
     }
-    let fits = ne.solve(cfg)?;
-    Ok((fits, keep.then_some((kept, firsts))))
+    Ok((ne, keep.then_some((kept, firsts))))
 }
 
 /// Fits several target sequences from normalised features the caller has

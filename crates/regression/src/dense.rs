@@ -35,6 +35,31 @@ pub(crate) fn eigen_range(a: &Mat<f64>) -> Result<(f64, f64)> {
     Ok((min, max))
 }
 
+/// An upper bound on $\lVert A^{-1} \rVert_2$ from the Cholesky factor of
+/// $A = L L^\top$ in the lower triangle of `l` (as [`cholesky_solve`]
+/// leaves it): the Frobenius norm
+/// $\lVert A^{-1} \rVert_F = (\sum_i \mu_i^{-2})^{1/2} \in
+/// [\mu_{min}^{-1}, \sqrt{N} \mu_{min}^{-1}]$, with $A^{-1} = L^{-\top}
+/// L^{-1}$ formed by faer ($N^3 / 3$ multiply-adds, a third of a symmetric
+/// eigenvalue solve's). Its computed value is within about
+/// $N \kappa_2(A)\,\varepsilon$ relative of the exact norm.
+pub(crate) fn inverse_frobenius(l: &Mat<f64>) -> f64 {
+    let n = l.nrows();
+    let mut inv = Mat::<f64>::zeros(n, n);
+    let mut buf = MemBuffer::new(llt::inverse::inverse_scratch::<f64>(n, Par::Seq));
+    llt::inverse::inverse(inv.as_mut(), l.as_ref(), Par::Seq, MemStack::new(&mut buf));
+    // The lower triangle holds A^{-1}; each off-diagonal entry counts twice.
+    let mut sum = 0.0;
+    for j in 0..n {
+        let column = inv.col(j);
+        sum += column[j] * column[j];
+        for i in j + 1..n {
+            sum += 2.0 * (column[i] * column[i]);
+        }
+    }
+    sum.sqrt()
+}
+
 /// Solves `a x = b` in place of `b` by Cholesky, $a = L L^\top$, one factorisation
 /// for all columns. Each column is solved on its own, so a column's result has the
 /// same bits as a solve with that column alone (blocked multi-column solves round

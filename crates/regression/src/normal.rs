@@ -13,7 +13,7 @@ use std::borrow::Cow;
 
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
-    dense::{cholesky_solve, eigen_range},
+    dense::{cholesky_solve, eigen_range, inverse_frobenius},
     fit::{TargetStats, check_dims, check_sample, check_weights},
     run::Run,
 };
@@ -512,6 +512,89 @@ impl NormalEquations {
         (upper, rhs)
     }
 
+    /// The checks [`NormalEquations::solve`] starts with, then
+    /// [`NormalEquations::totals`].
+    fn checked_totals(&self, cfg: &RegressionConfig) -> Result<(Mat<f64>, Mat<f64>)> {
+        cfg.validate()?;
+        if self.samples == 0 {
+            return Err(Error::NoSamples);
+        }
+        if self.samples < self.n {
+            return Err(Error::TooFewSamples {
+                found: self.samples,
+                required: self.n,
+            });
+        }
+        let (g, rhs) = self.totals();
+        if !(0..self.n).all(|j| g.col(j).iter().all(|v| v.is_finite())) {
+            return Err(Error::Singular {
+                largest_eigenvalue: f64::INFINITY,
+            });
+        }
+        Ok((g, rhs))
+    }
+
+    /// The weights of [`NormalEquations::solve`] alone, one vector per
+    /// right-hand side: the same bits and the same errors, for a fit whose
+    /// diagnostics are not wanted.
+    ///
+    /// The eigenvalue solve only decides whether the ridge is raised, so it
+    /// is skipped when a cheaper bound already decides it: with the Cholesky
+    /// factor of $A = G + \lambda I$ (the unraised $\lambda$; the one the
+    /// weights are solved with when no raise is due),
+    /// $\kappa_2(A) \le (\lVert G \rVert_\infty + \lambda)\,\lVert A^{-1}
+    /// \rVert_F$ ($\mu_{max}(G) \le \lVert G \rVert_\infty$ and
+    /// $\mu_{min}(A)^{-1} \le \lVert A^{-1} \rVert_F \le \sqrt{N}\,
+    /// \mu_{min}(A)^{-1}$). When that bound is at most half of
+    /// [`RegressionConfig::max_condition`] no raise is due: the rounding of
+    /// the bound (about $N \kappa\,\varepsilon$ relative) and of the
+    /// eigenvalues `solve` compares (about $N \varepsilon\,\mu_{max}$
+    /// absolute, below $10^{-6}$ of $\mu_{min} + \lambda$ at that
+    /// condition) are far inside the factor 2, so `solve` would keep
+    /// $\lambda$ and factor the same matrix: the same weights. Otherwise
+    /// (a condition above about $\kappa / (2 \sqrt{N})$, or a failed
+    /// factorisation) it is `solve`'s own path. Costs $N^3 / 3$
+    /// multiply-adds for the bound instead of the eigenvalue solve.
+    ///
+    /// # Errors
+    /// As [`NormalEquations::solve`] (except that an eigenvalue solve that
+    /// would not converge is not run where the bound decides).
+    pub fn solve_weights(&self, cfg: &RegressionConfig) -> Result<Vec<Vec<f64>>> {
+        if let Some(columns) = self.bounded_weights(cfg)? {
+            return Ok(columns);
+        }
+        Ok(self
+            .solve(cfg)?
+            .into_iter()
+            .map(|fit| fit.weights)
+            .collect())
+    }
+
+    /// [`NormalEquations::solve_weights`] where the condition bound decides
+    /// that no raise is due; `None` where `solve` must decide.
+    fn bounded_weights(&self, cfg: &RegressionConfig) -> Result<Option<Vec<Vec<f64>>>> {
+        let (g, rhs) = self.checked_totals(cfg)?;
+        let lambda = base_ridge(&g, cfg);
+        let Some((factor, columns)) = ridge_solve(&g, &rhs, lambda) else {
+            return Ok(None);
+        };
+        let mut norm_inf = 0.0_f64;
+        for i in 0..self.n {
+            let mut row = 0.0;
+            for j in 0..self.n {
+                row += g[(i, j)].abs();
+            }
+            norm_inf = norm_inf.max(row);
+        }
+        let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
+        if bound <= 0.5 * cfg.max_condition {
+            check_weights(columns.iter().map(Vec::as_slice))?;
+            Ok(Some(columns))
+        } else {
+            Ok(None)
+        }
+    }
+
     /// Solves for every right-hand side (see the type's docs for the method).
     ///
     /// The diagnostics' `residual_rms` and `r_squared` come from the accumulated
@@ -525,23 +608,8 @@ impl NormalEquations {
     /// intended use); [`Error::Singular`] if $G = 0$, overflowed, or the factorisation fails;
     /// [`Error::NonFiniteWeights`] on overflow.
     pub fn solve(&self, cfg: &RegressionConfig) -> Result<Vec<Fit>> {
-        cfg.validate()?;
-        if self.samples == 0 {
-            return Err(Error::NoSamples);
-        }
-        if self.samples < self.n {
-            return Err(Error::TooFewSamples {
-                found: self.samples,
-                required: self.n,
-            });
-        }
+        let (g, rhs) = self.checked_totals(cfg)?;
         let n = self.n;
-        let (g, rhs) = self.totals();
-        if !(0..n).all(|j| g.col(j).iter().all(|v| v.is_finite())) {
-            return Err(Error::Singular {
-                largest_eigenvalue: f64::INFINITY,
-            });
-        }
         let (mu_min, mu_max) = eigen_range(&g)?;
         if !(mu_max > 0.0 && mu_max.is_finite()) {
             return Err(Error::Singular {
@@ -549,28 +617,18 @@ impl NormalEquations {
             });
         }
         let mu_min = mu_min.max(0.0);
-        #[allow(clippy::cast_precision_loss)]
-        let trace_mean = (0..n).map(|i| g[(i, i)]).sum::<f64>() / n as f64;
-        let mut lambda = cfg.ridge * trace_mean;
+        let mut lambda = base_ridge(&g, cfg);
         let kappa = cfg.max_condition;
         if mu_max + lambda > kappa * (mu_min + lambda) {
             lambda = (mu_max - kappa * mu_min) / (kappa - 1.0);
         }
         let condition = (mu_max + lambda) / (mu_min + lambda);
 
-        let mut a = g.clone();
-        for i in 0..n {
-            a[(i, i)] += lambda;
-        }
-        let mut w = rhs.clone();
-        if !cholesky_solve(&mut a, &mut w) {
+        let Some((_, columns)) = ridge_solve(&g, &rhs, lambda) else {
             return Err(Error::Singular {
                 largest_eigenvalue: mu_max,
             });
-        }
-        let columns: Vec<Vec<f64>> = (0..self.m)
-            .map(|k| (0..n).map(|i| w[(i, k)]).collect())
-            .collect();
+        };
         check_weights(columns.iter().map(Vec::as_slice))?;
         let fits = columns
             .into_iter()
@@ -603,6 +661,33 @@ impl NormalEquations {
             .collect();
         Ok(fits)
     }
+}
+
+/// $\lambda = \text{ridge} \cdot \operatorname{tr}(G) / N$, before any raise.
+fn base_ridge(g: &Mat<f64>, cfg: &RegressionConfig) -> f64 {
+    let n = g.nrows();
+    #[allow(clippy::cast_precision_loss)]
+    let trace_mean = (0..n).map(|i| g[(i, i)]).sum::<f64>() / n as f64;
+    cfg.ridge * trace_mean
+}
+
+/// The Cholesky solve of $(G + \lambda I) w_k = r_k$ for every column of
+/// `rhs`: the factor (in the lower triangle) and the weights, one vector
+/// per right-hand side; `None` if the factorisation met a non-positive pivot.
+fn ridge_solve(g: &Mat<f64>, rhs: &Mat<f64>, lambda: f64) -> Option<(Mat<f64>, Vec<Vec<f64>>)> {
+    let n = g.nrows();
+    let mut a = g.clone();
+    for i in 0..n {
+        a[(i, i)] += lambda;
+    }
+    let mut w = rhs.clone();
+    if !cholesky_solve(&mut a, &mut w) {
+        return None;
+    }
+    let columns = (0..rhs.ncols())
+        .map(|k| (0..n).map(|i| w[(i, k)]).collect())
+        .collect();
+    Some((a, columns))
 }
 
 /// Checks a demonstration's shapes and values before any of it is used;
@@ -646,4 +731,126 @@ pub(crate) fn validate_demo<B: Basis + ?Sized>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cyclic_basis::{GaussianBasis, GaussianConfig};
+
+    /// Normal equations of a Gaussian basis of `width` on `[0, 1]`, from
+    /// `samples` uniform phases and two right-hand sides.
+    fn equations(width: f64, samples: usize) -> NormalEquations {
+        let cfg = GaussianConfig {
+            width_factor: width,
+            ..GaussianConfig::default()
+        };
+        let basis = GaussianBasis::new(cfg, 0.0, 1.0).unwrap();
+        let phases: Vec<f64> = (0..samples)
+            .map(|j| j as f64 / (samples.max(2) - 1) as f64)
+            .collect();
+        let a: Vec<f64> = phases.iter().map(|&s| (7.0 * s).sin()).collect();
+        let b: Vec<f64> = phases.iter().map(|&s| (3.0 * s).cos() + s).collect();
+        let mut ne = NormalEquations::new(basis.n_kernels(), 2).unwrap();
+        ne.add_demo(&basis, &phases, &[&a, &b]).unwrap();
+        ne
+    }
+
+    fn bits(w: &[Vec<f64>]) -> Vec<u64> {
+        w.iter().flatten().map(|v| v.to_bits()).collect()
+    }
+
+    /// The weights alone have `solve`'s bits: through the bound where the
+    /// condition is low (the bound is within a factor of sqrt(N) of the
+    /// condition, so it decides there), through `solve` where the ridge is
+    /// raised (wide kernels); the bound never decides when `solve` raises.
+    #[test]
+    fn weights_alone_are_the_solves() {
+        let cfg = RegressionConfig::default();
+        for (width, bounded) in [(0.5, true), (1.0, true), (3.0, false)] {
+            let ne = equations(width, 2000);
+            let fits = ne.solve(&cfg).unwrap();
+            let full: Vec<Vec<f64>> = fits.iter().map(|f| f.weights.clone()).collect();
+            let condition = fits[0].diagnostics.condition_estimate;
+            let decided = ne.bounded_weights(&cfg).unwrap();
+            assert_eq!(
+                decided.is_some(),
+                bounded,
+                "width {width}: condition {condition}"
+            );
+            if let Some(w) = &decided {
+                assert_eq!(bits(w), bits(&full));
+                // No raise: the ridge is the configured one.
+                let lambda = fits[0].diagnostics.ridge_used;
+                let g = ne.totals().0;
+                assert_eq!(lambda.to_bits(), base_ridge(&g, &cfg).to_bits());
+            } else {
+                assert!(condition >= cfg.max_condition / (2.0 * 50.0_f64.sqrt()));
+            }
+            assert_eq!(bits(&ne.solve_weights(&cfg).unwrap()), bits(&full));
+        }
+    }
+
+    /// The bound is an upper bound on the condition `solve` reports, and
+    /// within the factor its docs give.
+    #[test]
+    fn condition_bound_brackets_the_condition() {
+        let cfg = RegressionConfig::default();
+        for width in [0.3, 0.5, 0.8, 1.0, 1.2, 1.5] {
+            let ne = equations(width, 3000);
+            let diagnostics = ne.solve(&cfg).unwrap()[0].diagnostics.clone();
+            let condition = diagnostics.condition_estimate;
+            let (g, rhs) = ne.totals();
+            let lambda = base_ridge(&g, &cfg);
+            let (factor, _) = ridge_solve(&g, &rhs, lambda).unwrap();
+            let mut norm_inf = 0.0_f64;
+            for i in 0..50 {
+                norm_inf = norm_inf.max((0..50).map(|j| g[(i, j)].abs()).sum::<f64>());
+            }
+            let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
+            if diagnostics.ridge_used.to_bits() != lambda.to_bits() {
+                // Raised: the unraised matrix's condition exceeds the limit.
+                assert!(bound > cfg.max_condition, "width {width}: {bound}");
+                continue;
+            }
+            assert!(
+                bound >= condition * (1.0 - 1e-9),
+                "width {width}: {bound} < {condition}"
+            );
+            // ||G||_inf <= sqrt(N) mu_max, ||A^-1||_F <= sqrt(N) / mu_min.
+            assert!(
+                bound <= 50.0 * condition,
+                "width {width}: {bound} vs {condition}"
+            );
+        }
+    }
+
+    /// The weights alone fail as `solve` does.
+    #[test]
+    fn weights_alone_fail_as_the_solve() {
+        let cfg = RegressionConfig::default();
+        let err = |ne: &NormalEquations| {
+            (
+                ne.solve(&cfg).err().map(|e| e.to_string()),
+                ne.solve_weights(&cfg).err().map(|e| e.to_string()),
+            )
+        };
+        let empty = NormalEquations::new(50, 2).unwrap();
+        let few = equations(1.0, 20);
+        for ne in [&empty, &few] {
+            let (a, b) = err(ne);
+            assert!(a.is_some());
+            assert_eq!(a, b);
+        }
+        let bad = RegressionConfig {
+            max_condition: 0.5,
+            ..RegressionConfig::default()
+        };
+        let ne = equations(1.0, 500);
+        assert_eq!(
+            ne.solve(&bad).err().map(|e| e.to_string()),
+            ne.solve_weights(&bad).err().map(|e| e.to_string())
+        );
+        assert!(ne.solve_weights(&bad).is_err());
+    }
 }
