@@ -410,11 +410,19 @@ impl NormalEquations {
         }
         let (g, r) = other.upper_totals();
         for j in 0..self.n {
-            for i in 0..=j {
-                self.gram[(i, j)] += g[(i, j)];
+            let column = &mut self.gram.col_as_slice_mut(j)[..=j];
+            for (a, &b) in column.iter_mut().zip(&g.col_as_slice(j)[..=j]) {
+                *a += b;
             }
-            for k in 0..self.m {
-                self.rhs[(j, k)] += r[(j, k)];
+        }
+        for k in 0..self.m {
+            for (a, &b) in self
+                .rhs
+                .col_as_slice_mut(k)
+                .iter_mut()
+                .zip(r.col_as_slice(k))
+            {
+                *a += b;
             }
         }
         for (s, o) in self.stats.iter_mut().zip(&other.stats) {
@@ -485,28 +493,53 @@ impl NormalEquations {
         if e == 0 {
             return (upper, rhs);
         }
-        let (wide_gram, wide_rhs) = if self.run.count() > 0 {
-            let (mut g, mut r) = (self.wide_gram.clone(), self.wide_rhs.clone());
-            self.run.add_to(&mut g, &mut r, e, self.m);
-            (Cow::Owned(g), Cow::Owned(r))
+        // The buffered run is added to a copy of only the rows it reaches.
+        let (band, band_gram, wide_rhs) = if self.run.count() > 0 {
+            let rows = self.run.rows();
+            let mut g = self.wide_gram[rows.start * e..rows.end * e].to_vec();
+            let mut r = self.wide_rhs.clone();
+            self.run.add_to_rows(&mut g, &mut r, e, self.m);
+            (rows, g, Cow::Owned(r))
         } else {
-            (
-                Cow::Borrowed(&self.wide_gram),
-                Cow::Borrowed(&self.wide_rhs),
-            )
+            (0..0, Vec::new(), Cow::Borrowed(&self.wide_rhs))
         };
-        let kernel: Vec<usize> = (0..e).map(|big| big % n).collect();
-        for (big_i, row) in wide_gram.chunks_exact(e).enumerate() {
-            let i = kernel[big_i];
-            for (&v, &j) in row[big_i..].iter().zip(&kernel[big_i..]) {
+        // Entries past a row's reach (`padded` of the widest window from
+        // its diagonal) were never written and are 0, which the fold skips
+        // anyway.
+        let reach = crate::run::padded(crate::run::widest(n, e));
+        let mut columns: Vec<&mut [f64]> = upper
+            .as_mut()
+            .col_iter_mut()
+            .filter_map(|c| c.try_as_col_major_mut().map(|c| c.as_slice_mut()))
+            .collect();
+        for big_i in 0..e {
+            let row = if band.contains(&big_i) {
+                &band_gram[(big_i - band.start) * e..(big_i - band.start + 1) * e]
+            } else {
+                &self.wide_gram[big_i * e..(big_i + 1) * e]
+            };
+            let i = big_i % n;
+            let end = e.min(big_i + reach);
+            let mut j = i;
+            for &v in &row[big_i..end] {
                 if v != 0.0 {
-                    upper[(i.min(j), i.max(j))] += v;
+                    columns[i.max(j)][i.min(j)] += v;
+                }
+                j += 1;
+                if j == n {
+                    j = 0;
                 }
             }
         }
         for (k, row) in wide_rhs.chunks_exact(e).enumerate() {
-            for (&v, &i) in row.iter().zip(&kernel) {
-                rhs[(i, k)] += v;
+            let column = rhs.col_as_slice_mut(k);
+            let mut i = 0;
+            for &v in row {
+                column[i] += v;
+                i += 1;
+                if i == n {
+                    i = 0;
+                }
             }
         }
         (upper, rhs)
@@ -852,5 +885,62 @@ mod tests {
             ne.solve_weights(&bad).err().map(|e| e.to_string())
         );
         assert!(ne.solve_weights(&bad).is_err());
+    }
+
+    /// The folded totals have the bits of a plain fold of the whole
+    /// unrolled accumulators (every entry, through a kernel table, the
+    /// buffered run added to a full copy), for windows that grow the
+    /// accumulators, wrap past the last kernel, and a run left buffered.
+    #[test]
+    fn folded_totals_are_the_plain_folds() {
+        let n = 12;
+        for pending in [false, true] {
+            let mut ne = NormalEquations::new(n, 2).unwrap();
+            for j in 0..97_usize {
+                let l = if j < 40 { 5 } else { 9 };
+                let first = (j / 3) % n;
+                let psi: Vec<f64> = (0..l)
+                    .map(|a| ((j * l + a) as f64 * 0.61).sin().abs() + 0.01)
+                    .collect();
+                let f = [(j as f64 * 0.3).cos(), -(j as f64 * 0.7).sin()];
+                ne.add_window(first, &psi, &f).unwrap();
+            }
+            if !pending {
+                ne.flush_run();
+            }
+            assert_eq!(ne.run.count() > 0, pending);
+            let e = ne.wide;
+            let (mut g, mut r) = (ne.wide_gram.clone(), ne.wide_rhs.clone());
+            ne.run.add_to(&mut g, &mut r, e, 2);
+            let kernel: Vec<usize> = (0..e).map(|big| big % n).collect();
+            let mut upper = ne.gram.clone();
+            let mut rhs = ne.rhs.clone();
+            for (big_i, row) in g.chunks_exact(e).enumerate() {
+                let i = kernel[big_i];
+                for (&v, &j) in row[big_i..].iter().zip(&kernel[big_i..]) {
+                    if v != 0.0 {
+                        upper[(i.min(j), i.max(j))] += v;
+                    }
+                }
+            }
+            for (k, row) in r.chunks_exact(e).enumerate() {
+                for (&v, &i) in row.iter().zip(&kernel) {
+                    rhs[(i, k)] += v;
+                }
+            }
+            let (got_upper, got_rhs) = ne.upper_totals();
+            for j in 0..n {
+                for i in 0..=j {
+                    assert_eq!(got_upper[(i, j)].to_bits(), upper[(i, j)].to_bits());
+                }
+                for k in 0..2 {
+                    assert_eq!(got_rhs[(j, k)].to_bits(), rhs[(j, k)].to_bits());
+                }
+            }
+            assert!(
+                upper[(0, n - 1)] != 0.0,
+                "a window wraps past the last kernel"
+            );
+        }
     }
 }

@@ -24,9 +24,16 @@ pub(crate) fn unrolled_side(n: usize, l: usize) -> usize {
     n + l + LANES - 2
 }
 
+/// The window length whose [`unrolled_side`] on `n` kernels is `e` (the
+/// widest window accumulators of side `e` have taken).
+pub(crate) fn widest(n: usize, e: usize) -> usize {
+    (e + 2).saturating_sub(n + LANES)
+}
+
 /// `len` rounded up to whole chunks of [`LANES`] entries, the last one
-/// half as wide when that covers the rest.
-fn padded(len: usize) -> usize {
+/// half as wide when that covers the rest: the entries of a row that a
+/// run of windows of `len` features writes.
+pub(crate) fn padded(len: usize) -> usize {
     let full = len / LANES * LANES;
     match len - full {
         0 => full,
@@ -102,16 +109,32 @@ impl Run {
     pub(crate) fn add_to(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
         self.simd.run(
             #[inline(always)]
-            || self.add_to_baseline(gram, rhs, e, m),
+            || self.add_to_baseline(gram, 0, rhs, e, m),
         );
     }
 
+    /// The rows of the unrolled Gram matrix the run adds to.
+    pub(crate) fn rows(&self) -> std::ops::Range<usize> {
+        self.first..self.first + self.len
+    }
+
+    /// [`Run::add_to`] with only [`Run::rows`] of the Gram matrix in `band`
+    /// (`len x E` row-major, from row `first`): the same sums.
+    pub(crate) fn add_to_rows(&self, band: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+        self.simd.run(
+            #[inline(always)]
+            || self.add_to_baseline(band, self.first, rhs, e, m),
+        );
+    }
+
+    /// Adds the run to `gram`, whose first row is row `row0` of the
+    /// unrolled matrix.
     #[inline(always)]
-    fn add_to_baseline(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+    fn add_to_baseline(&self, gram: &mut [f64], row0: usize, rhs: &mut [f64], e: usize, m: usize) {
         let (l, first, stride) = (self.len, self.first, self.stride);
         let psi = &self.psi[..self.count * stride];
         for a in 0..l {
-            let at = (first + a) * e + first + a;
+            let at = (first + a - row0) * e + first + a;
             let row = &mut gram[at..at + padded(l - a)];
             // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
             accumulate(row, psi.chunks_exact(stride).map(|s| (s[a], &s[a..])));
