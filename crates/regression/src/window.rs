@@ -62,13 +62,23 @@ impl WindowedBasis for VonMisesBasis {
     }
 }
 
+/// The window is [`GaussianBasis::fast_window_into`]'s, the one the
+/// real-time start-up and transition systems evaluate: two `exp`s and a
+/// recurrence instead of an `exp` per kernel, each value $\psi$ within
+/// $48\,\varepsilon\,(1 + |\ln\psi|)$ relative of
+/// [`GaussianBasis::window_into`]'s (the bound and its test are there;
+/// about $10^{-14}$ near the peak, the same order as the exact window's own
+/// rounding of its exponents). The weights it gives differ from the exact
+/// window's by about $\kappa_2(G)$ times that (measured: at most
+/// $1.4 \cdot 10^{-12}$ of the largest weight on the bundled demonstration
+/// sets).
 impl WindowedBasis for GaussianBasis {
     fn window_len(&self) -> usize {
         GaussianBasis::window_len(self)
     }
 
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
-        GaussianBasis::window_into(self, x, out)
+        GaussianBasis::fast_window_into(self, x, out)
     }
 }
 
@@ -79,4 +89,72 @@ pub(crate) fn normalized_window<B: WindowedBasis + ?Sized>(
     out: &mut [f64],
 ) -> crate::Result<usize> {
     Ok(basis.normalized_window_into(x, out)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{RegressionConfig, fit_windowed};
+    use cyclic_basis::GaussianConfig;
+
+    /// A Gaussian basis windowed through the exact `exp` per kernel.
+    struct Exact(GaussianBasis);
+
+    impl Basis for Exact {
+        fn n_kernels(&self) -> usize {
+            self.0.n_kernels()
+        }
+        fn evaluate_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<()> {
+            self.0.evaluate_into(x, out)
+        }
+        fn normalized_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<()> {
+            self.0.normalized_into(x, out)
+        }
+    }
+
+    impl WindowedBasis for Exact {
+        fn window_len(&self) -> usize {
+            self.0.window_len()
+        }
+        fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
+            self.0.window_into(x, out)
+        }
+    }
+
+    /// The fast Gaussian window's weights are the exact window's to about
+    /// the condition number times the window's few-ulp error, for bases
+    /// of several widths and phases inside and past the interval (where
+    /// the fast window is the exact one).
+    #[test]
+    fn fast_gaussian_window_fits_as_the_exact_window() {
+        let cfg = RegressionConfig::default();
+        for (width, s0, s1) in [(1.0, 0.0, 6.3), (0.7, -1.0, 2.0), (1.3, 2.0, 9.0)] {
+            let config = GaussianConfig {
+                width_factor: width,
+                ..GaussianConfig::default()
+            };
+            let basis = GaussianBasis::new(config, s0, s1).unwrap();
+            let phases: Vec<f64> = (0..2700)
+                .map(|j| s0 - 0.05 + (s1 - s0 + 0.1) * j as f64 / 2699.0)
+                .collect();
+            let targets: Vec<f64> = phases
+                .iter()
+                .map(|&s| (1.3 * s).sin() + 0.4 * (4.2 * s).cos())
+                .collect();
+            let fast = fit_windowed(&basis, &phases, &targets, &cfg).unwrap();
+            let exact = fit_windowed(&Exact(basis), &phases, &targets, &cfg).unwrap();
+            let scale = exact.weights.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            let worst = fast
+                .weights
+                .iter()
+                .zip(&exact.weights)
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            let condition = exact.diagnostics.condition_estimate;
+            assert!(
+                worst <= 1e-14 * condition * scale,
+                "width {width}: {worst:e} of {scale:e} at condition {condition:e}"
+            );
+            assert!(fast.diagnostics.r_squared > 0.999);
+        }
+    }
 }
