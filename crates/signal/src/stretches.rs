@@ -26,6 +26,10 @@ pub struct Stretch {
     pub t_end: f64,
 }
 
+/// Samples whose products are formed before they are summed (a multiple
+/// of the stride near this many; a few kB per lag, kept in the L1 cache).
+const PRODUCT_CHUNK: usize = 256;
+
 /// Per-sample local periodicity `rho` in `[-1, 1]`.
 pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     cyclic_simd::vectorized(
@@ -55,6 +59,15 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         s += v * v;
         s
     }));
+    // Window energies `energy[s] = e[s + w] - e[s]` (a window's sum of
+    // squares at its start `s`).
+    let energy: Vec<f64> = e
+        .get(w..)
+        .unwrap_or(&[])
+        .iter()
+        .zip(&e)
+        .map(|(a, b)| a - b)
+        .collect();
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
     // Window pairs start at `st = j * stride`, `st < n - k_top - w`; all
@@ -78,71 +91,76 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     let mut at_start: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
     let mut at_end: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
     let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
+    // The products `d_i d_{i + k_q}` of a chunk of whole blocks, the four
+    // lags side by side, then summed in order into the four sums.
+    let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
+    let mut prod = vec![[0.0; 4]; chunk.min(len)];
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
-        let (d0, d1, d2, d3) = (
-            &d[k[0]..k[0] + len],
-            &d[k[1]..k[1] + len],
-            &d[k[2]..k[2] + len],
-            &d[k[3]..k[3] + len],
-        );
         at_start.clear();
         at_end.clear();
         let mut acc = [0.0; 4];
         at_start.push(acc);
-        if phase_end == 0 {
-            at_end.push(acc);
-        }
-        // The samples `r` added to the four sums, in order.
-        let add = |acc: &mut [f64; 4], r: std::ops::Range<usize>| {
-            let lanes = d[r.clone()]
-                .iter()
-                .zip(&d0[r.clone()])
-                .zip(&d1[r.clone()])
-                .zip(&d2[r.clone()])
-                .zip(&d3[r]);
-            for ((((&a, b0), b1), b2), b3) in lanes {
-                acc[0] += a * b0;
-                acc[1] += a * b1;
-                acc[2] += a * b2;
-                acc[3] += a * b3;
-            }
-        };
-        // Block by block of `stride` samples, the sums kept after
-        // `phase_end` samples of a block (a window's end) and after the
-        // whole block (a window's start).
         let mut pos = 0;
         while pos < len {
-            let block = (len - pos).min(stride);
-            if phase_end > 0 && block >= phase_end {
-                add(&mut acc, pos..pos + phase_end);
-                at_end.push(acc);
-                add(&mut acc, pos + phase_end..pos + block);
-            } else {
-                add(&mut acc, pos..pos + block);
+            let c_len = (len - pos).min(chunk);
+            let r = pos..pos + c_len;
+            let lanes = d[r.clone()]
+                .iter()
+                .zip(&d[k[0]..][r.clone()])
+                .zip(&d[k[1]..][r.clone()])
+                .zip(&d[k[2]..][r.clone()])
+                .zip(&d[k[3]..][r]);
+            for (p, ((((&a, b0), b1), b2), b3)) in prod.iter_mut().zip(lanes) {
+                *p = [a * b0, a * b1, a * b2, a * b3];
             }
-            if block == stride {
-                at_start.push(acc);
-                if phase_end == 0 {
+            // The products of a block's samples added to the four sums, in
+            // order.
+            let add = |acc: &mut [f64; 4], block: &[[f64; 4]]| {
+                for p in block {
+                    acc[0] += p[0];
+                    acc[1] += p[1];
+                    acc[2] += p[2];
+                    acc[3] += p[3];
+                }
+            };
+            // Block by block of `stride` samples (a chunk starts a block),
+            // the sums kept after `phase_end` samples of a block (a
+            // window's end) and after the whole block (a window's start,
+            // and a window's end when `phase_end` is 0).
+            for block in prod[..c_len].chunks(stride) {
+                if phase_end > 0 && block.len() >= phase_end {
+                    let (head, tail) = block.split_at(phase_end);
+                    add(&mut acc, head);
                     at_end.push(acc);
+                    add(&mut acc, tail);
+                } else {
+                    add(&mut acc, block);
+                }
+                if block.len() == stride {
+                    at_start.push(acc);
                 }
             }
-            pos += block;
+            pos += c_len;
         }
         // Per start, the lags in order (as lag by lag: each centre sees
         // the lags in the same order).
-        let used = group.len();
-        let ends = at_end.get(w / stride..).unwrap_or(&[]);
+        let ends = if phase_end == 0 { &at_start } else { &at_end };
+        let ends = ends.get(w / stride..).unwrap_or(&[]);
         for (j, ((bj, p0), p1)) in best.iter_mut().zip(&at_start).zip(ends).enumerate() {
             let st = j * stride;
-            let e1 = e[st + w] - e[st];
+            let e1 = energy[st];
+            let e2: [f64; 4] = std::array::from_fn(|q| energy[st + k[q]]);
+            // Every lane divided, the zero energies' lanes then replaced
+            // (branch-free); a short group's repeated last lag compares
+            // as its first copy did, so all four lanes are taken.
+            let den: [f64; 4] = std::array::from_fn(|q| (e1 * e2[q]).sqrt());
             let r: [f64; 4] = std::array::from_fn(|q| {
-                let num = p1[q] - p0[q];
-                let e2 = e[st + k[q] + w] - e[st + k[q]];
-                let den = (e1 * e2).sqrt();
-                if den > 0.0 { num / den } else { 0.0 }
+                let ratio = (p1[q] - p0[q]) / den[q];
+                let keep = u64::from(den[q] > 0.0).wrapping_neg();
+                f64::from_bits(ratio.to_bits() & keep)
             });
-            for &rq in &r[..used] {
+            for rq in r {
                 if rq > *bj {
                     *bj = rq;
                 }
@@ -263,6 +281,16 @@ mod tests {
         }
     }
 
+    /// Two incommensurate waves and a small repeating ramp.
+    fn mixed_signal(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let x = i as f64;
+                (x * 0.021).sin() + 0.3 * (x * 0.0537).cos() + 0.05 * ((i * i) % 7) as f64
+            })
+            .collect()
+    }
+
     /// Each evaluated centre holds the best window correlation over the
     /// lags, summed directly: checks the running sums kept only at the
     /// windows' starts and ends, for strides of 1, 7 and 8 with the window's
@@ -270,12 +298,7 @@ mod tests {
     #[test]
     fn centres_hold_the_direct_correlations() {
         let n = 2500;
-        let d: Vec<f64> = (0..n)
-            .map(|i| {
-                let x = i as f64;
-                (x * 0.021).sin() + 0.3 * (x * 0.0537).cos() + 0.05 * ((i * i) % 7) as f64
-            })
-            .collect();
+        let d = mixed_signal(n);
         for lag in [10.0, 300.0, 320.0] {
             let mut rho = Vec::new();
             periodicity(&d, lag, &mut rho);
@@ -306,6 +329,69 @@ mod tests {
                 st += stride;
             }
             assert!(checked > 100, "{checked}");
+        }
+    }
+
+    /// Each evaluated centre holds, to the bit, the best over the lags of
+    /// the running sums' differences `P(s + W) - P(s)` (each `P` summed
+    /// sample by sample in order) over the root of the prefix-summed
+    /// energies, as the end of the interpolation from the previous centre:
+    /// the products formed chunk by chunk and summed block by block keep
+    /// that order, across chunk ends (strides 1, 7 and 8).
+    #[test]
+    fn centres_have_the_running_sums_bits() {
+        let n = 1900;
+        let d = mixed_signal(n);
+        let mut e = vec![0.0];
+        for v in &d {
+            e.push(e[e.len() - 1] + v * v);
+        }
+        for lag in [10.0, 290.0, 320.0] {
+            let mut rho = Vec::new();
+            periodicity(&d, lag, &mut rho);
+            let l: f64 = lag;
+            let k_lo = (0.8 * l).floor() as usize;
+            let w = (1.5 * l).ceil() as usize;
+            let k_top = ((1.25 * l).ceil() as usize).min(n - w - 1);
+            let (step, stride) = ((k_lo / 20).max(1), (k_lo / 32).max(1));
+            let offset = (w + l.round() as usize) / 2;
+            let running = |k: usize| -> Vec<f64> {
+                let mut p = vec![0.0];
+                for i in 0..n - k {
+                    p.push(p[i] + d[i] * d[i + k]);
+                }
+                p
+            };
+            let sums: Vec<(usize, Vec<f64>)> = (k_lo..=k_top)
+                .step_by(step)
+                .map(|k| (k, running(k)))
+                .collect();
+            let mut checked = 0;
+            let mut prev: Option<f64> = None;
+            let mut st = 0;
+            while st + k_top + w < n && st + offset + 2 * stride < n {
+                let e1 = e[st + w] - e[st];
+                let mut best = f64::NEG_INFINITY;
+                for (k, p) in &sums {
+                    let den = (e1 * (e[st + k + w] - e[st + k])).sqrt();
+                    let r = if den > 0.0 {
+                        (p[st + w] - p[st]) / den
+                    } else {
+                        0.0
+                    };
+                    if r > best {
+                        best = r;
+                    }
+                }
+                // The interpolation's end: `a + (b - a) * stride / stride`.
+                let want = prev.map_or(best, |a| a + (best - a) * stride as f64 / stride as f64);
+                let got = rho[st + offset];
+                assert_eq!(got.to_bits(), want.to_bits(), "lag {lag} start {st}");
+                prev = Some(best);
+                checked += 1;
+                st += stride;
+            }
+            assert!(checked > 30, "{checked}");
         }
     }
 }
