@@ -232,8 +232,21 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
     let mut slots = [EMPTY; STEP_SLOTS];
     let mut counts = [0usize; STEP_SLOTS];
     let mut k = 0;
+    // The last two distinct steps looked up and their slots, tried before
+    // the table (a rounded grid's steps repeat in short patterns); the
+    // `EMPTY` bits match no step.
+    let mut recent = [(EMPTY, 0usize); 2];
     for (a, b) in t.iter().zip(&t[1..]) {
         let s = (b - a).to_bits();
+        if s == recent[0].0 {
+            counts[recent[0].1] += 1;
+            continue;
+        }
+        if s == recent[1].0 {
+            counts[recent[1].1] += 1;
+            recent.swap(0, 1);
+            continue;
+        }
         let mut h = step_slot(s);
         loop {
             if slots[h] == s {
@@ -250,6 +263,7 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
             }
             h = (h + 1) & (STEP_SLOTS - 1);
         }
+        recent = [(s, h), recent[0]];
     }
     let mut pairs: Vec<(f64, usize)> = slots
         .iter()
@@ -510,6 +524,46 @@ mod tests {
                 required: 3
             })
         ));
+    }
+
+    /// Steps repeating in patterns of one to five values (the last two
+    /// steps' shortcut hit, swapped and missed in turn), a 17th distinct
+    /// step right after a run of repeats, and dyadic steps whose counts
+    /// decide the median: the counted median is the selected one.
+    #[test]
+    fn repeated_step_patterns_count_as_the_table() {
+        let values = [0.25, 0.5, 0.125, 0.375, 0.0625];
+        let patterns: [&[usize]; 7] = [
+            &[0],
+            &[0, 1],
+            &[0, 0, 1],
+            &[0, 1, 2],
+            &[0, 1, 0, 2],
+            &[0, 1, 2, 3, 4],
+            &[4, 4, 4, 3, 2, 1, 0, 1],
+        ];
+        for pattern in patterns {
+            for n in [2, 3, 10, 41, 100] {
+                let mut t = vec![1.0];
+                for i in 0..n - 1 {
+                    t.push(t[i] + values[pattern[i % pattern.len()]]);
+                }
+                let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+                let fast = few_valued_median(&t).unwrap();
+                let want = median_in_place(&mut steps);
+                assert_eq!(fast.to_bits(), want.to_bits(), "{pattern:?} {n}");
+            }
+        }
+        // Sixteen distinct steps, each repeated, then a seventeenth.
+        let mut t = vec![0.0];
+        for d in 1..=16 {
+            for _ in 0..3 {
+                t.push(t[t.len() - 1] + d as f64);
+            }
+        }
+        assert!(few_valued_median(&t).is_some());
+        t.push(t[t.len() - 1] + 17.0);
+        assert!(few_valued_median(&t).is_none());
     }
 
     #[test]
