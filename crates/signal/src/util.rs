@@ -124,6 +124,11 @@ fn keyed_median(v: &[f64]) -> f64 {
 /// Keys at least this many are first narrowed to a band by a sample.
 const BAND_MIN: usize = 512;
 
+/// Keys gathered into the band per pass over a small buffer (a power of
+/// two, so a mask keeps an index inside it).
+const BAND_CHUNK: usize = 256;
+const _: () = assert!(BAND_CHUNK.is_power_of_two());
+
 /// Evenly spread keys whose order statistics bracket the band.
 const BAND_SAMPLE: usize = 128;
 
@@ -159,11 +164,19 @@ fn band_median(keys: &[u64]) -> Option<f64> {
     let width = hi - lo;
     let mut below = 0usize;
     let mut band: Vec<u64> = Vec::with_capacity(n / 4);
-    for &k in keys {
-        below += usize::from(k < lo);
-        if k.wrapping_sub(lo) <= width {
-            band.push(k);
+    // Branch-free gathering, a chunk at a time: every key written to the
+    // next free entry of a small buffer, which advances only past a key in
+    // the band (the band's keys in their order).
+    let mut buf = [0u64; BAND_CHUNK];
+    for chunk in keys.chunks(BAND_CHUNK) {
+        let mut m = 0;
+        for &k in chunk {
+            below += usize::from(k < lo);
+            // `m` is below the chunk's length; the mask only shows it.
+            buf[m & (BAND_CHUNK - 1)] = k;
+            m += usize::from(k.wrapping_sub(lo) <= width);
         }
+        band.extend_from_slice(&buf[..m]);
     }
     if below > first || below + band.len() <= m {
         return None;
