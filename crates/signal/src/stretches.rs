@@ -60,14 +60,20 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
         s
     }));
     // Window energies `energy[s] = e[s + w] - e[s]` (a window's sum of
-    // squares at its start `s`).
-    let energy: Vec<f64> = e
-        .get(w..)
-        .unwrap_or(&[])
-        .iter()
-        .zip(&e)
-        .map(|(a, b)| a - b)
-        .collect();
+    // squares at its start `s`), in place of the prefix sums, `w` at a
+    // time: each `e[s + w]` is read before it is overwritten.
+    let mut energy = e;
+    let windows = energy.len().saturating_sub(w);
+    let mut s = 0;
+    while s < windows {
+        let m = (windows - s).min(w);
+        let (head, ahead) = energy[s..].split_at_mut(w);
+        for (x, y) in head[..m].iter_mut().zip(&ahead[..m]) {
+            *x = y - *x;
+        }
+        s += m;
+    }
+    energy.truncate(windows);
     // Largest lag that fits; window pairs start where every lag fits.
     let k_top = k_hi.min(n.saturating_sub(w + 1));
     // Window pairs start at `st = j * stride`, `st < n - k_top - w`; all
