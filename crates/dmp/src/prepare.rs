@@ -257,21 +257,24 @@ fn choose_reference(
 /// that needs no analysis.
 fn provisional_reference(demos: &[Trajectory]) -> usize {
     let n = demos.first().map_or(0, Trajectory::n_coordinates);
-    let spread = |i: usize| -> f64 {
-        demos
-            .iter()
-            .map(|d| {
-                let t = d.t();
-                let x = column(d, i);
-                let points = t.iter().copied().zip(x.iter().copied());
-                let (a, s) = cyclic_signal::line_fit(points);
-                let residual = t.iter().zip(x).map(|(&t, &x)| x - (a + s * t));
-                let (sum, count) = residual.fold((0.0, 0usize), |(q, c), r| (q + r * r, c + 1));
-                (sum / count.max(1) as f64).sqrt()
-            })
-            .sum()
-    };
-    (0..n).fold(0, |best, i| if spread(i) > spread(best) { i } else { best })
+    let n_demos = demos.len();
+    // One task per coordinate and demonstration; each coordinate's RMS
+    // values summed in demonstration order, whatever the schedule.
+    let rms: Vec<f64> = (0..n * n_demos)
+        .into_par_iter()
+        .map(|k| {
+            let (i, d) = (k / n_demos, &demos[k % n_demos]);
+            let t = d.t();
+            let x = column(d, i);
+            let points = t.iter().copied().zip(x.iter().copied());
+            let (a, s) = cyclic_signal::line_fit(points);
+            let residual = t.iter().zip(x).map(|(&t, &x)| x - (a + s * t));
+            let (sum, count) = residual.fold((0.0, 0usize), |(q, c), r| (q + r * r, c + 1));
+            (sum / count.max(1) as f64).sqrt()
+        })
+        .collect();
+    let spread: Vec<f64> = rms.chunks(n_demos.max(1)).map(|c| c.iter().sum()).collect();
+    (0..n).fold(0, |best, i| if spread[i] > spread[best] { i } else { best })
 }
 
 /// Samples more than half a smoothing window from either end of the
