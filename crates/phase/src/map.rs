@@ -1,5 +1,6 @@
 //! The protophase-to-phase transform.
 
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
@@ -119,10 +120,20 @@ impl PhaseMap {
         if demos.is_empty() {
             return Err(Error::NoDemos);
         }
+        // Each demonstration's cycles on its own, in parallel, joined in
+        // input order; the first error in input order is reported.
+        let per_demo: Vec<Result<Vec<Vec<f64>>>> = demos
+            .par_iter()
+            .map(|&(t, theta)| {
+                check_fit_input(t, theta)?;
+                let mut cycles = Vec::new();
+                collect_cycles(t, theta, knots, &mut cycles);
+                Ok(cycles)
+            })
+            .collect();
         let mut fractions: Vec<Vec<f64>> = Vec::new();
-        for (m, &(t, theta)) in demos.iter().enumerate() {
-            check_fit_input(t, theta).map_err(|e| e.in_demo(m))?;
-            collect_cycles(t, theta, knots, &mut fractions);
+        for (m, cycles) in per_demo.into_iter().enumerate() {
+            fractions.extend(cycles.map_err(|e| e.in_demo(m))?);
         }
         let cycles = fractions.len();
         if cycles == 0 {
