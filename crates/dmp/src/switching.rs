@@ -283,88 +283,6 @@ pub(crate) fn learn_plan(
         })
         .collect();
 
-    // Damped systems at the peak level, after each demo's hand-over (the
-    // latest of its DOFs, so every DOF has handed over) and outside every
-    // transition half-cycle: one sample set, so one Gram matrix serves all
-    // DOFs. For a translating coordinate the peak level is the line through
-    // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
-    let ranges: Vec<(usize, usize)> = (0..n_demos)
-        .map(|m| {
-            let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
-            (start, crate::prepare::trusted_range(set.reference_of(m)).1)
-        })
-        .collect();
-    let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
-    let kept = |m: usize| {
-        let (start, end) = ranges[m];
-        (start..end).filter(move |&j| outside(m, j))
-    };
-    let mut phases = Vec::with_capacity(
-        ranges
-            .iter()
-            .map(|&(a, b)| b.saturating_sub(a))
-            .sum::<usize>(),
-    );
-    for m in 0..n_demos {
-        let phase = &set.demos[m].phase.phase;
-        phases.extend(kept(m).map(|j| phase[j]));
-    }
-    // One task per DOF and demonstration, joined per DOF in stack order.
-    let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
-        .into_par_iter()
-        .map(|i| {
-            let (d, m) = (i / n_demos, i % n_demos);
-            let demo = &set.demos[m];
-            let r = set.reference_of(m);
-            let dd = &per_dof[d][m];
-            let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
-            for j in kept(m) {
-                let tau = r.period[j] / std::f64::consts::TAU;
-                // Around a change the envelopes interpolate across it; the
-                // segment's own amplitude is the right divisor there.
-                let amplitude =
-                    segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                let (g, gd) = match lines[d][m] {
-                    Some((a, s)) => (
-                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                        s / r.period[j],
-                    ),
-                    None => (
-                        segment_level(&changes[d], m, j, |c| {
-                            (
-                                c.old_baseline + c.old_amplitude,
-                                c.new_baseline + c.new_amplitude,
-                            )
-                        })
-                        .unwrap_or(dd.peak_level),
-                        0.0,
-                    ),
-                };
-                let f = system.target(
-                    dd.a.position[j],
-                    dd.a.velocity[j],
-                    dd.a.acceleration[j],
-                    g,
-                    gd,
-                    tau,
-                );
-                out.push(f / amplitude);
-            }
-            out
-        })
-        .collect();
-    let targets: Vec<Vec<f64>> = pieces
-        .chunks(n_demos.max(1))
-        .map(|pieces| pieces.concat())
-        .collect();
-    let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-    let at_peaks = DampedSamples {
-        ranges: &ranges,
-        phases: &phases,
-        targets: &target_refs,
-    };
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
@@ -407,14 +325,101 @@ pub(crate) fn learn_plan(
         let transitions = transitions(set, &changes[d], d, &cfg.transition_basis, regression);
         Ok((startup, transitions))
     };
-    let (startups, damped) = rayon::join(
+    // The damped side on this thread (its serial set-up first), the
+    // start-up fits for the other threads to take.
+    let (damped, startups) = rayon::join(
+        || {
+            // Damped systems at the peak level, after each demo's hand-over (the
+            // latest of its DOFs, so every DOF has handed over) and outside every
+            // transition half-cycle: one sample set, so one Gram matrix serves all
+            // DOFs. For a translating coordinate the peak level is the line through
+            // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
+            let ranges: Vec<(usize, usize)> = (0..n_demos)
+                .map(|m| {
+                    let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
+                    (start, crate::prepare::trusted_range(set.reference_of(m)).1)
+                })
+                .collect();
+            let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
+            let kept = |m: usize| {
+                let (start, end) = ranges[m];
+                (start..end).filter(move |&j| outside(m, j))
+            };
+            let mut phases = Vec::with_capacity(
+                ranges
+                    .iter()
+                    .map(|&(a, b)| b.saturating_sub(a))
+                    .sum::<usize>(),
+            );
+            for m in 0..n_demos {
+                let phase = &set.demos[m].phase.phase;
+                phases.extend(kept(m).map(|j| phase[j]));
+            }
+            // One task per DOF and demonstration, joined per DOF in stack order.
+            let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
+                .into_par_iter()
+                .map(|i| {
+                    let (d, m) = (i / n_demos, i % n_demos);
+                    let demo = &set.demos[m];
+                    let r = set.reference_of(m);
+                    let dd = &per_dof[d][m];
+                    let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
+                    for j in kept(m) {
+                        let tau = r.period[j] / std::f64::consts::TAU;
+                        // Around a change the envelopes interpolate across it; the
+                        // segment's own amplitude is the right divisor there.
+                        let amplitude = segment_level(&changes[d], m, j, |c| {
+                            (c.old_amplitude, c.new_amplitude)
+                        })
+                        .unwrap_or(dd.a.amplitude[j])
+                        .max(0.25 * dd.amplitude);
+                        let (g, gd) = match lines[d][m] {
+                            Some((a, s)) => (
+                                a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                                s / r.period[j],
+                            ),
+                            None => (
+                                segment_level(&changes[d], m, j, |c| {
+                                    (
+                                        c.old_baseline + c.old_amplitude,
+                                        c.new_baseline + c.new_amplitude,
+                                    )
+                                })
+                                .unwrap_or(dd.peak_level),
+                                0.0,
+                            ),
+                        };
+                        let f = system.target(
+                            dd.a.position[j],
+                            dd.a.velocity[j],
+                            dd.a.acceleration[j],
+                            g,
+                            gd,
+                            tau,
+                        );
+                        out.push(f / amplitude);
+                    }
+                    out
+                })
+                .collect();
+            let targets: Vec<Vec<f64>> = pieces
+                .chunks(n_demos.max(1))
+                .map(|pieces| pieces.concat())
+                .collect();
+            let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+            let at_peaks = DampedSamples {
+                ranges: &ranges,
+                phases: &phases,
+                targets: &target_refs,
+            };
+            damped_fits(&von_mises, regression, plain, &at_peaks, outside)
+        },
         || {
             (0..n_dofs)
                 .into_par_iter()
                 .map(startup_plan)
                 .collect::<Vec<_>>()
         },
-        || damped_fits(&von_mises, regression, plain, &at_peaks, outside),
     );
     let (plain_fits, peak_fits) = damped?;
     let startups = startups.into_iter().collect::<Result<Vec<_>>>()?;
