@@ -108,8 +108,17 @@ impl Learner {
 
     /// [`Learner::fit_analyzed`] on a thread of the rayon pool.
     fn fit_analyzed_on_pool(&self, set: &SetAnalysis) -> Result<Model> {
-        let period = period_stats(set);
-        let dt = median_dt(set);
+        // The period statistics, the time step and the windows side by side;
+        // the errors in the order the checks were written.
+        let ((period, dt), windows) = rayon::join(
+            || rayon::join(|| period_stats(set), || median_dt(set)),
+            || {
+                (0..set.demos.len())
+                    .into_par_iter()
+                    .map(|m| self.window(set, m))
+                    .collect::<Vec<_>>()
+            },
+        );
         if period.mean.is_nan() || period.mean < MIN_SAMPLES_PER_CYCLE * dt {
             return Err(Error::UnresolvedPeriod {
                 period: period.mean,
@@ -119,32 +128,45 @@ impl Learner {
             });
         }
         let n_dofs = set.names.len();
-        let windows: Vec<Window> = (0..set.demos.len())
-            .map(|m| self.window(set, m))
-            .collect::<Result<_>>()?;
+        let windows: Vec<Window> = windows.into_iter().collect::<Result<_>>()?;
 
         let total: usize = windows.iter().map(|w| w.end - w.start).sum();
-        let mut phases = Vec::with_capacity(total);
-        for (demo, w) in set.demos.iter().zip(&windows) {
-            phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
-        }
         // Baseline/amplitude changes shared by every demonstration, per DOF,
-        // found once for the damped model and the switching plan; and the
-        // upper median of each coordinate's envelope over its window, found
-        // once for the baseline choice and the targets. One task per DOF
-        // and demonstration.
+        // found once for the damped model and the switching plan; the upper
+        // median of each coordinate's envelope over its window, found once
+        // for the baseline choice and the targets; and for the automatic
+        // choice each demonstration's line through the peaks. One task per
+        // DOF and demonstration, beside the stacked phases.
         let n_demos = set.demos.len();
-        let (per_demo_changes, per_demo_medians): (Vec<Vec<crate::changes::DemoChange>>, Vec<f64>) =
-            (0..n_dofs * n_demos)
-                .into_par_iter()
-                .map(|i| {
-                    let (d, m) = (i / n_demos, i % n_demos);
-                    (
-                        crate::changes::changes_of(set, d, m),
-                        envelope_median(&set.demos[m].coordinates[d], &windows[m]),
-                    )
-                })
-                .unzip();
+        let (phases, per_demo) = rayon::join(
+            || {
+                let mut phases = Vec::with_capacity(total);
+                for (demo, w) in set.demos.iter().zip(&windows) {
+                    phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
+                }
+                phases
+            },
+            || {
+                (0..n_dofs * n_demos)
+                    .into_par_iter()
+                    .map(|i| {
+                        let (d, m) = (i / n_demos, i % n_demos);
+                        let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
+                        let line = (self.cfg.baseline == BaselineMode::Auto)
+                            .then(|| drifting_line(set, &windows[m], d, m, median));
+                        (crate::changes::changes_of(set, d, m), median, line)
+                    })
+                    .collect::<Vec<_>>()
+            },
+        );
+        let mut per_demo_changes = Vec::with_capacity(per_demo.len());
+        let mut per_demo_medians = Vec::with_capacity(per_demo.len());
+        let mut per_demo_lines = Vec::with_capacity(per_demo.len());
+        for (changes, median, line) in per_demo {
+            per_demo_changes.push(changes);
+            per_demo_medians.push(median);
+            per_demo_lines.push(line);
+        }
         let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = per_demo_changes
             .chunks(n_demos.max(1))
             .map(crate::changes::consistent)
@@ -155,9 +177,12 @@ impl Learner {
             .collect();
         // The automatic choice's peak lines and their amplitudes, kept for
         // the targets when it chooses them.
+        let mut per_demo_lines = per_demo_lines.into_iter();
         let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
-            .into_par_iter()
-            .map(|d| self.baseline_mode(set, &windows, d, !all_changes[d].is_empty(), &medians[d]))
+            .map(|d| {
+                let lines = per_demo_lines.by_ref().take(n_demos).flatten().collect();
+                self.baseline_mode(!all_changes[d].is_empty(), lines)
+            })
             .unzip();
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
@@ -329,43 +354,27 @@ impl Learner {
         }
     }
 
-    /// The baseline mode of DOF `d`: the configured one, or for
+    /// The baseline mode of a DOF: the configured one, or for
     /// [`BaselineMode::Auto`]: constant with segment steps where every
-    /// demonstration shows the same baseline/amplitude changes, a line
-    /// through the peaks where the peaks drift by more than a quarter
-    /// amplitude, else constant. `medians[m]`: the envelope medians of the
-    /// DOF ([`envelope_median`]). When it chooses the lines, they come back
-    /// with their amplitudes, one per demonstration (else none).
+    /// demonstration shows the same baseline/amplitude changes (`changes`),
+    /// a line through the peaks where the peaks drift by more than a quarter
+    /// amplitude in every demonstration, else constant. `lines`: for
+    /// [`BaselineMode::Auto`], each demonstration's line through the peaks,
+    /// its amplitudes and whether it drifts ([`drifting_line`]). When it
+    /// chooses the lines, they come back, one per demonstration (else none).
     fn baseline_mode(
         &self,
-        set: &SetAnalysis,
-        windows: &[Window],
-        d: usize,
         changes: bool,
-        medians: &[f64],
+        lines: Vec<(LinePath, bool)>,
     ) -> (BaselineMode, Vec<LinePath>) {
         match self.cfg.baseline {
             // A baseline/amplitude change is not a translation.
             BaselineMode::Auto if changes => (BaselineMode::Constant, Vec::new()),
-            BaselineMode::Auto => {
-                let mut kept = Vec::with_capacity(set.demos.len());
-                let drifts = (0..set.demos.len()).all(|m| {
-                    let line = goal_path(set, m, d, &windows[m], BaselineMode::Line);
-                    let a = &set.demos[m].coordinates[d];
-                    let phase = &set.demos[m].phase.phase;
-                    let amplitudes = amplitude_of(a, phase, &windows[m], &line, medians[m]);
-                    let amplitude = mean(&amplitudes);
-                    let cycles = set.moving_periods(m).len().max(1) as f64;
-                    let drifts = (line.per_cycle * cycles).abs() > 0.25 * amplitude;
-                    kept.push((line, amplitudes));
-                    drifts
-                });
-                if drifts {
-                    (BaselineMode::Line, kept)
-                } else {
-                    (BaselineMode::Constant, Vec::new())
-                }
-            }
+            BaselineMode::Auto if lines.iter().all(|(_, drifts)| *drifts) => (
+                BaselineMode::Line,
+                lines.into_iter().map(|(line, _)| line).collect(),
+            ),
+            BaselineMode::Auto => (BaselineMode::Constant, Vec::new()),
             mode => (mode, Vec::new()),
         }
     }
@@ -418,6 +427,27 @@ impl Learner {
 
 /// A goal path and the per-sample amplitudes about it ([`amplitude_of`]).
 type LinePath = (GoalPath, Vec<f64>);
+
+/// The line through the peaks of DOF `d` in demonstration `m` (window
+/// `w`, envelope median `median`: [`envelope_median`]), its amplitudes,
+/// and whether it drifts: its rise over the demonstration's cycles
+/// exceeds a quarter of its mean amplitude.
+fn drifting_line(
+    set: &SetAnalysis,
+    w: &Window,
+    d: usize,
+    m: usize,
+    median: f64,
+) -> (LinePath, bool) {
+    let line = goal_path(set, m, d, w, BaselineMode::Line);
+    let a = &set.demos[m].coordinates[d];
+    let phase = &set.demos[m].phase.phase;
+    let amplitudes = amplitude_of(a, phase, w, &line, median);
+    let amplitude = mean(&amplitudes);
+    let cycles = set.moving_periods(m).len().max(1) as f64;
+    let drifts = (line.per_cycle * cycles).abs() > 0.25 * amplitude;
+    ((line, amplitudes), drifts)
+}
 
 /// What one DOF's target pass over a demonstration needs besides the set
 /// and the window.
