@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use cyclic_phase::{
     DemoPhase, DemoPhaseInput, PhaseConfig, PhaseEstimator, PhaseInput, PhaseMap, PhaseMethod,
+    UnalignedPhase,
 };
 use cyclic_signal::{
     Analysis, AnalysisConfig, Analyzer, Extremum, Trajectory, check_same_coordinates,
@@ -115,7 +116,7 @@ pub fn analyze_set(
     let analyzer = Analyzer::new(analysis.clone())?;
     let estimator = PhaseEstimator::new(phase.clone())?;
     let names = demos[0].names().to_vec();
-    let (reference, coordinates) =
+    let (reference, analysed) =
         match reference {
             Some(name) => {
                 let r = names.iter().position(|n| n == name).ok_or_else(|| {
@@ -124,40 +125,24 @@ pub fn analyze_set(
                         available: names.join(","),
                     }
                 })?;
-                (r, with_reference(demos, &analyzer, r, &names)?)
+                (r, with_reference(demos, &analyzer, &estimator, r, &names)?)
             }
-            None => choose_reference(demos, &analyzer, &names)?,
+            None => choose_reference(demos, &analyzer, &estimator, &names)?,
         };
-
-    let peak_times: Vec<Vec<f64>> = coordinates
+    let (coordinates, phases): (Vec<Vec<Analysis>>, Vec<_>) = analysed
+        .into_iter()
+        .map(|d| (d.coordinates, d.phase))
+        .unzip();
+    let times: Vec<ExtremumTimes> = coordinates
         .iter()
-        .map(|c| c[reference].peaks.iter().map(|e| e.t).collect())
-        .collect();
-    let valley_times: Vec<Vec<f64>> = coordinates
-        .iter()
-        .map(|c| c[reference].valleys.iter().map(|e| e.t).collect())
+        .map(|c| ExtremumTimes::of(&c[reference]))
         .collect();
     let inputs: Vec<DemoPhaseInput<'_>> = coordinates
         .iter()
-        .enumerate()
-        .map(|(m, c)| {
-            let a = &c[reference];
-            DemoPhaseInput {
-                signal: PhaseInput {
-                    t: &a.t,
-                    x: &a.position,
-                    v: &a.velocity,
-                    midline: &a.midline,
-                    period: &a.period,
-                    amplitude: &a.amplitude,
-                },
-                peak_times: &peak_times[m],
-                valley_times: &valley_times[m],
-                trusted: Some(trusted_range(a)),
-            }
-        })
+        .zip(&times)
+        .map(|(c, times)| phase_input(&c[reference], times))
         .collect();
-    let set = estimator.estimate_set(&inputs)?;
+    let set = estimator.finish_set(&inputs, phases)?;
     let demos_out = demos
         .iter()
         .zip(coordinates)
@@ -180,17 +165,66 @@ pub fn analyze_set(
     })
 }
 
+/// The times of a reference analysis' peaks and valleys.
+struct ExtremumTimes {
+    peaks: Vec<f64>,
+    valleys: Vec<f64>,
+}
+
+impl ExtremumTimes {
+    fn of(a: &Analysis) -> Self {
+        Self {
+            peaks: a.peaks.iter().map(|e| e.t).collect(),
+            valleys: a.valleys.iter().map(|e| e.t).collect(),
+        }
+    }
+}
+
+/// The phase estimator's view of a reference analysis `a`.
+fn phase_input<'a>(a: &'a Analysis, times: &'a ExtremumTimes) -> DemoPhaseInput<'a> {
+    DemoPhaseInput {
+        signal: PhaseInput {
+            t: &a.t,
+            x: &a.position,
+            v: &a.velocity,
+            midline: &a.midline,
+            period: &a.period,
+            amplitude: &a.amplitude,
+        },
+        peak_times: &times.peaks,
+        valley_times: &times.valleys,
+        trusted: Some(trusted_range(a)),
+    }
+}
+
+/// One demonstration analysed with one reference coordinate: every
+/// coordinate, and the phase of the reference
+/// ([`PhaseEstimator::demo_phase`]; its error is the set's to report).
+struct WithReference {
+    coordinates: Vec<Analysis>,
+    phase: cyclic_phase::Result<UnalignedPhase>,
+}
+
+impl AsRef<[Analysis]> for WithReference {
+    fn as_ref(&self) -> &[Analysis] {
+        &self.coordinates
+    }
+}
+
 /// Every coordinate of every demonstration analysed with the rough period
 /// of coordinate `r` in that demonstration: `r` itself in full (no cycles is
 /// an [`Error::Reference`]), the others as secondary coordinates (no cycles
-/// is not an error).
+/// is not an error); and the phase of `r`, estimated as soon as its
+/// analysis is done, beside the secondary coordinates. The first error in
+/// demonstration and coordinate order is reported, whatever the schedule.
 fn with_reference(
     demos: &[Trajectory],
     analyzer: &Analyzer,
+    estimator: &PhaseEstimator,
     r: usize,
     names: &[String],
-) -> Result<Vec<Vec<Analysis>>> {
-    demos
+) -> Result<Vec<WithReference>> {
+    let per_demo: Vec<Result<WithReference>> = demos
         .par_iter()
         .enumerate()
         .map(|(m, d)| {
@@ -203,20 +237,37 @@ fn with_reference(
             let rough = analyzer
                 .rough_period(d.t(), column(d, r))
                 .map_err(reference_error)?;
-            (0..d.n_coordinates())
-                .into_par_iter()
-                .map(|i| {
-                    if i == r {
-                        analyzer
-                            .analyze_with_period(d.t(), column(d, i), rough)
-                            .map_err(reference_error)
-                    } else {
-                        Ok(analyzer.analyze_secondary(d.t(), column(d, i), rough)?)
-                    }
-                })
-                .collect()
+            let (reference, secondaries) = rayon::join(
+                || -> Result<_> {
+                    let a = analyzer
+                        .analyze_with_period(d.t(), column(d, r), rough)
+                        .map_err(reference_error)?;
+                    let phase = estimator.demo_phase(&phase_input(&a, &ExtremumTimes::of(&a)));
+                    Ok((a, phase))
+                },
+                || {
+                    (0..d.n_coordinates())
+                        .into_par_iter()
+                        .filter(|&i| i != r)
+                        .map(|i| analyzer.analyze_secondary(d.t(), column(d, i), rough))
+                        .collect::<Vec<_>>()
+                },
+            );
+            // In coordinate order: those before `r`, `r`, those after.
+            let mut secondaries = secondaries.into_iter();
+            let mut coordinates = Vec::with_capacity(d.n_coordinates());
+            for a in secondaries.by_ref().take(r) {
+                coordinates.push(a?);
+            }
+            let (a, phase) = reference?;
+            coordinates.push(a);
+            for a in secondaries {
+                coordinates.push(a?);
+            }
+            Ok(WithReference { coordinates, phase })
         })
-        .collect()
+        .collect();
+    per_demo.into_iter().collect()
 }
 
 /// The reference of `largest_amplitude` and every coordinate analysed with
@@ -224,11 +275,12 @@ fn with_reference(
 fn choose_reference(
     demos: &[Trajectory],
     analyzer: &Analyzer,
+    estimator: &PhaseEstimator,
     names: &[String],
-) -> Result<(usize, Vec<Vec<Analysis>>)> {
+) -> Result<(usize, Vec<WithReference>)> {
     let mut guess = provisional_reference(demos);
     for _ in 0..2 {
-        let Ok(coordinates) = with_reference(demos, analyzer, guess, names) else {
+        let Ok(coordinates) = with_reference(demos, analyzer, estimator, guess, names) else {
             break;
         };
         let chosen = largest_amplitude(&coordinates, |a| Some(a));
@@ -248,7 +300,10 @@ fn choose_reference(
         })
         .collect();
     let chosen = largest_amplitude(&own, |a| a.as_ref().ok());
-    Ok((chosen, with_reference(demos, analyzer, chosen, names)?))
+    Ok((
+        chosen,
+        with_reference(demos, analyzer, estimator, chosen, names)?,
+    ))
 }
 
 /// The coordinate whose positions vary most about their least-squares line
@@ -298,12 +353,15 @@ fn column(d: &Trajectory, i: usize) -> &[f64] {
 /// reference. When every coordinate translates, all are candidates.
 /// `analysis(c)` is the analysis of a coordinate, or `None` where it failed
 /// (not a candidate: it scores 0).
-fn largest_amplitude<T>(analyses: &[Vec<T>], analysis: impl Fn(&T) -> Option<&Analysis>) -> usize {
-    let n = analyses.first().map_or(0, Vec::len);
+fn largest_amplitude<R: AsRef<[T]>, T>(
+    analyses: &[R],
+    analysis: impl Fn(&T) -> Option<&Analysis>,
+) -> usize {
+    let n = analyses.first().map_or(0, |c| c.as_ref().len());
     let score = |i: usize| -> f64 {
         analyses
             .iter()
-            .map(|c| match analysis(&c[i]) {
+            .map(|c| match analysis(&c.as_ref()[i]) {
                 Some(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
                 _ => 0.0,
             })
@@ -311,7 +369,7 @@ fn largest_amplitude<T>(analyses: &[Vec<T>], analysis: impl Fn(&T) -> Option<&An
     };
     let translates = |i: usize| -> bool {
         analyses.iter().any(|c| {
-            analysis(&c[i]).is_some_and(|a| {
+            analysis(&c.as_ref()[i]).is_some_and(|a| {
                 a.peak_line()
                     .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude())
             })

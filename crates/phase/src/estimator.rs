@@ -52,6 +52,18 @@ pub struct PhaseSet {
     pub valley_phase: f64,
 }
 
+/// One demonstration's phase before the set's map and start alignment
+/// ([`PhaseEstimator::demo_phase`]), to be joined with the others' by
+/// [`PhaseEstimator::finish_set`].
+#[derive(Debug)]
+pub struct UnalignedPhase {
+    phase: Vec<f64>,
+    diagnostics: PhaseDiagnostics,
+    /// For the instantaneous method with the map on, the time fractions of
+    /// the cycles in the trusted range, or why that range cannot be mapped.
+    cycles: Option<Result<Vec<Vec<f64>>>>,
+}
+
 /// Estimates the phase of demonstration sets with a validated [`PhaseConfig`].
 ///
 /// ```
@@ -102,29 +114,77 @@ impl PhaseEstimator {
         if demos.is_empty() {
             return Err(Error::NoDemos);
         }
+        // Each demonstration's phase on its own, in parallel.
+        let per_demo: Vec<Result<UnalignedPhase>> =
+            demos.par_iter().map(|d| self.demo_phase(d)).collect();
+        self.finish_set(demos, per_demo)
+    }
+
+    /// Step 1 of [`PhaseEstimator::estimate_set`] for one demonstration: its
+    /// protophase, diagnostics and phase of the chosen method, and for the
+    /// instantaneous method with the map on the cycles [`PhaseMap::fit`]
+    /// reads from its trusted range. Each demonstration can be estimated as
+    /// soon as its input is ready, in any order.
+    pub fn demo_phase(&self, d: &DemoPhaseInput<'_>) -> Result<UnalignedPhase> {
+        let (phase, diagnostics) = self.method_phase(d)?;
         let cfg = &self.cfg;
-        // Each demonstration's phase on its own, in parallel; the first
-        // error in input order is reported, whatever the scheduling.
-        let per_demo: Vec<Result<_>> = demos.par_iter().map(|d| self.demo_phase(d)).collect();
+        let cycles = (cfg.method == PhaseMethod::Instantaneous && cfg.protophase_map).then(|| {
+            let (lo, hi) = d.trusted.unwrap_or((0, phase.len()));
+            let hi = hi.min(phase.len());
+            let lo = lo.min(hi.saturating_sub(1));
+            crate::map::cycles_of(&d.signal.t[lo..hi], &phase[lo..hi], cfg.map_knots)
+        });
+        Ok(UnalignedPhase {
+            phase,
+            diagnostics,
+            cycles,
+        })
+    }
+
+    /// Steps 2 and 3 of [`PhaseEstimator::estimate_set`]: the set of
+    /// `demos` from their [`PhaseEstimator::demo_phase`]s `per_demo`, in
+    /// the same order; the same result and the same first error in input
+    /// order as [`PhaseEstimator::estimate_set`].
+    ///
+    /// Errors: those of [`PhaseEstimator::estimate_set`], and
+    /// [`Error::LengthMismatch`] when `per_demo` does not hold one phase per
+    /// demonstration.
+    pub fn finish_set(
+        &self,
+        demos: &[DemoPhaseInput<'_>],
+        per_demo: Vec<Result<UnalignedPhase>>,
+    ) -> Result<PhaseSet> {
+        if demos.is_empty() {
+            return Err(Error::NoDemos);
+        }
+        if per_demo.len() != demos.len() {
+            return Err(Error::LengthMismatch {
+                name: "per_demo",
+                expected: demos.len(),
+                found: per_demo.len(),
+            });
+        }
+        let cfg = &self.cfg;
+        // The first error in input order is reported, whatever the
+        // scheduling.
         let mut phases = Vec::with_capacity(demos.len());
         let mut diagnostics = Vec::with_capacity(demos.len());
+        let mut cycles = Vec::with_capacity(demos.len());
         for (m, r) in per_demo.into_iter().enumerate() {
-            let (phase, diag) = r.map_err(|e| e.in_demo(m))?;
-            phases.push(phase);
-            diagnostics.push(diag);
+            let u = r.map_err(|e| e.in_demo(m))?;
+            phases.push(u.phase);
+            diagnostics.push(u.diagnostics);
+            cycles.push(u.cycles);
         }
         let map = if cfg.method == PhaseMethod::Instantaneous && cfg.protophase_map {
-            let pairs: Vec<(&[f64], &[f64])> = demos
-                .iter()
-                .zip(&phases)
-                .map(|(d, th)| {
-                    let (lo, hi) = d.trusted.unwrap_or((0, th.len()));
-                    let hi = hi.min(th.len());
-                    let lo = lo.min(hi.saturating_sub(1));
-                    (&d.signal.t[lo..hi], &th[lo..hi])
-                })
-                .collect();
-            let map = PhaseMap::fit(&pairs, cfg.map_knots)?;
+            crate::map::check_knots(cfg.map_knots)?;
+            let mut fractions: Vec<Vec<f64>> = Vec::new();
+            for (m, c) in cycles.into_iter().enumerate() {
+                // Every demonstration's phase was made for this method.
+                let c = c.unwrap_or_else(|| Ok(Vec::new()));
+                fractions.extend(c.map_err(|e| e.in_demo(m))?);
+            }
+            let map = PhaseMap::from_cycles(&fractions, cfg.map_knots, demos.len())?;
             phases
                 .par_iter_mut()
                 .for_each(|th| th.iter_mut().for_each(|p| *p = map.map(*p)));
@@ -169,7 +229,7 @@ impl PhaseEstimator {
     }
 
     /// The unmapped, unaligned phase of one demonstration and its diagnostics.
-    fn demo_phase(&self, d: &DemoPhaseInput<'_>) -> Result<(Vec<f64>, PhaseDiagnostics)> {
+    fn method_phase(&self, d: &DemoPhaseInput<'_>) -> Result<(Vec<f64>, PhaseDiagnostics)> {
         let proto = protophase(&d.signal, &self.cfg)?;
         check_times("valley_times", d.valley_times)?;
         let mut diag = PhaseDiagnostics {
@@ -209,5 +269,82 @@ fn valley_phase_at_times(demos: &[DemoPhaseInput<'_>], phases: &[Vec<f64>]) -> f
         PI
     } else {
         sin.atan2(cos).rem_euclid(TAU)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PhaseInput;
+
+    /// Two cosines of different periods and starts, their phase by
+    /// demonstration then joined, equal the set estimated at once; a
+    /// missing or surplus phase is a length mismatch; a demonstration's
+    /// error is reported with its index.
+    /// `t, x, v, midline, period, amplitude`.
+    type Series = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+    fn input(s: &Series) -> DemoPhaseInput<'_> {
+        let signal = PhaseInput {
+            t: &s.0,
+            x: &s.1,
+            v: &s.2,
+            midline: &s.3,
+            period: &s.4,
+            amplitude: &s.5,
+        };
+        DemoPhaseInput {
+            signal,
+            peak_times: &[],
+            valley_times: &[],
+            trusted: Some((20, s.0.len() - 20)),
+        }
+    }
+
+    #[test]
+    fn demo_phases_joined_are_the_set() {
+        let series = |period: f64, start: f64, n: usize| -> Series {
+            let w = TAU / period;
+            let t: Vec<f64> = (0..n).map(|j| 0.01 * j as f64).collect();
+            let x: Vec<f64> = t.iter().map(|t| (w * t + start).cos()).collect();
+            let v: Vec<f64> = t.iter().map(|t| -w * (w * t + start).sin()).collect();
+            (t, x, v, vec![0.0; n], vec![period; n], vec![1.0; n])
+        };
+        let a = series(2.0, 0.5, 1000);
+        let b = series(1.5, 2.0, 1300);
+        let demos = [input(&a), input(&b)];
+        for method in [PhaseMethod::Instantaneous, PhaseMethod::Constant] {
+            let est = PhaseEstimator::new(PhaseConfig {
+                method,
+                ..PhaseConfig::default()
+            })
+            .unwrap();
+            let whole = est.estimate_set(&demos).unwrap();
+            assert_eq!(whole.demos.len(), 2);
+            // In reverse order, then joined in input order.
+            let mut per_demo: Vec<_> = demos.iter().rev().map(|d| est.demo_phase(d)).collect();
+            per_demo.reverse();
+            assert_eq!(est.finish_set(&demos, per_demo).unwrap(), whole);
+            let short = vec![est.demo_phase(&demos[0])];
+            assert!(matches!(
+                est.finish_set(&demos, short),
+                Err(Error::LengthMismatch {
+                    name: "per_demo",
+                    expected: 2,
+                    found: 1
+                })
+            ));
+        }
+        let est = PhaseEstimator::new(PhaseConfig::default()).unwrap();
+        let still = series(2.0, 0.0, 1000);
+        let mut still_input = input(&still);
+        let zero = vec![0.0; 1000];
+        still_input.signal.v = &zero;
+        let per_demo = vec![est.demo_phase(&demos[0]), est.demo_phase(&still_input)];
+        let err = est
+            .finish_set(&[demos[0], still_input], per_demo)
+            .unwrap_err();
+        assert_eq!(err, est.estimate_set(&[demos[0], still_input]).unwrap_err());
+        assert!(matches!(err, Error::Demo { index: 1, .. }), "{err}");
     }
 }

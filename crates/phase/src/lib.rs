@@ -47,7 +47,7 @@ pub use crate::{
     config::{PhaseConfig, PhaseMethod},
     constant::{ConstantPhase, constant_frequency_phase},
     error::{Error, Result},
-    estimator::{DemoPhase, PhaseDiagnostics, PhaseEstimator, PhaseSet},
+    estimator::{DemoPhase, PhaseDiagnostics, PhaseEstimator, PhaseSet, UnalignedPhase},
     input::{DemoPhaseInput, PhaseInput},
     map::PhaseMap,
     peaks::{peak_interpolated_phase, select_reference},

@@ -110,13 +110,7 @@ impl PhaseMap {
     /// tagged with its demonstration, and [`Error::NoSteadyCycle`] when no
     /// demonstration holds a complete cycle.
     pub fn fit(demos: &[(&[f64], &[f64])], knots: usize) -> Result<Self> {
-        if !(2..=1 << 16).contains(&knots) {
-            return Err(Error::InvalidConfig {
-                field: "map_knots",
-                value: knots as f64,
-                reason: "must lie in [2, 65536]",
-            });
-        }
+        check_knots(knots)?;
         if demos.is_empty() {
             return Err(Error::NoDemos);
         }
@@ -124,20 +118,22 @@ impl PhaseMap {
         // input order; the first error in input order is reported.
         let per_demo: Vec<Result<Vec<Vec<f64>>>> = demos
             .par_iter()
-            .map(|&(t, theta)| {
-                check_fit_input(t, theta)?;
-                let mut cycles = Vec::new();
-                collect_cycles(t, theta, knots, &mut cycles);
-                Ok(cycles)
-            })
+            .map(|&(t, theta)| cycles_of(t, theta, knots))
             .collect();
         let mut fractions: Vec<Vec<f64>> = Vec::new();
         for (m, cycles) in per_demo.into_iter().enumerate() {
             fractions.extend(cycles.map_err(|e| e.in_demo(m))?);
         }
+        Self::from_cycles(&fractions, knots, demos.len())
+    }
+
+    /// The map of the cycles' time fractions ([`cycles_of`]) of `demos`
+    /// demonstrations, `knots` per cycle: their mean at each knot, made
+    /// non-decreasing from 0 to 1.
+    pub(crate) fn from_cycles(fractions: &[Vec<f64>], knots: usize, demos: usize) -> Result<Self> {
         let cycles = fractions.len();
         if cycles == 0 {
-            return Err(Error::NoSteadyCycle { demos: demos.len() });
+            return Err(Error::NoSteadyCycle { demos });
         }
         // The mean over cycles at each knot. (A trimmed mean was tried: it
         // resists one transition cycle but sharpens the map of irregular
@@ -233,6 +229,29 @@ fn floor(x: f64) -> f64 {
     } else {
         x.floor()
     }
+}
+
+/// The knot count of [`PhaseMap::fit`] in `[2, 65536]`.
+pub(crate) fn check_knots(knots: usize) -> Result<()> {
+    if (2..=1 << 16).contains(&knots) {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field: "map_knots",
+            value: knots as f64,
+            reason: "must lie in [2, 65536]",
+        })
+    }
+}
+
+/// The time fractions of every complete cycle of one `(t, theta)` pair of
+/// [`PhaseMap::fit`] (one vector of `knots` fractions per cycle), after
+/// checking it.
+pub(crate) fn cycles_of(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Vec<f64>>> {
+    check_fit_input(t, theta)?;
+    let mut cycles = Vec::new();
+    collect_cycles(t, theta, knots, &mut cycles);
+    Ok(cycles)
 }
 
 /// Checks one `(t, theta)` pair for [`PhaseMap::fit`].
