@@ -108,15 +108,16 @@ impl Learner {
 
     /// [`Learner::fit_analyzed`] on a thread of the rayon pool.
     fn fit_analyzed_on_pool(&self, set: &SetAnalysis) -> Result<Model> {
-        // The period statistics, the time step and the windows side by side;
-        // the errors in the order the checks were written.
-        let ((period, dt), windows) = rayon::join(
+        // The period statistics, the time step, the windows and the
+        // switching scheme's periods side by side; the errors in the order
+        // the checks were written.
+        let ((period, dt), (windows, periods)) = rayon::join(
             || rayon::join(|| period_stats(set), || median_dt(set)),
             || {
                 (0..set.demos.len())
                     .into_par_iter()
-                    .map(|m| self.window(set, m))
-                    .collect::<Vec<_>>()
+                    .map(|m| (self.window(set, m), crate::switching::median_period(set, m)))
+                    .unzip::<_, _, Vec<_>, Vec<_>>()
             },
         );
         if period.mean.is_nan() || period.mean < MIN_SAMPLES_PER_CYCLE * dt {
@@ -192,9 +193,11 @@ impl Learner {
                 _ => &[],
             })
             .collect();
-        // One task per DOF and demonstration; each DOF's pieces are joined
+        // One task per DOF and demonstration, its targets and the DOF
+        // prepared for the switching scheme; each DOF's pieces are joined
         // and summed in demonstration order, so the bits do not depend on
         // the number of threads.
+        let onset = self.cfg.switching.schedule.onset_fraction;
         let jobs: Vec<(usize, usize, Option<LinePath>)> = chosen_lines
             .into_iter()
             .enumerate()
@@ -203,7 +206,7 @@ impl Learner {
                 (0..n_demos).map(move |m| (d, m, chosen.next()))
             })
             .collect();
-        let pieces: Vec<DemoTargets> = jobs
+        let (pieces, dof_demos): (Vec<DemoTargets>, Vec<crate::switching::DofDemo<'_>>) = jobs
             .into_par_iter()
             .map(|(d, m, chosen)| {
                 let job = DofJob {
@@ -212,8 +215,16 @@ impl Learner {
                     changes: changes[d],
                     median: medians[d][m],
                 };
-                self.demo_targets(set, m, &windows[m], &job, chosen)
+                let p = self.demo_targets(set, m, &windows[m], &job, chosen);
+                let line = (modes[d] == BaselineMode::Line).then_some((p.intercept, p.per_cycle));
+                let a = &set.demos[m].coordinates[d];
+                let dd = crate::switching::dof_demo(a, periods[m], onset, line, p.amplitude);
+                (p, dd)
             })
+            .unzip();
+        let mut dof_demos = dof_demos.into_iter();
+        let per_dof_demos: Vec<Vec<crate::switching::DofDemo<'_>>> = (0..n_dofs)
+            .map(|_| dof_demos.by_ref().take(n_demos).collect())
             .collect();
         let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
@@ -223,10 +234,6 @@ impl Learner {
         let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
             .iter_mut()
             .map(|t| std::mem::take(&mut t.lines))
-            .collect();
-        let amplitudes: Vec<Vec<f64>> = per_dof
-            .iter_mut()
-            .map(|t| std::mem::take(&mut t.amplitudes))
             .collect();
         let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
         // The damped model is fitted with the switching plan's damped
@@ -241,9 +248,10 @@ impl Learner {
             set,
             &self.cfg,
             &lines,
-            &amplitudes,
             &all_changes,
             &plain,
+            &periods,
+            &per_dof_demos,
         )?;
 
         let m = set.demos.len() as f64;
@@ -476,8 +484,6 @@ struct DofTargets {
     targets: Vec<f64>,
     /// Lines through the peaks (for [`BaselineMode::Line`]), per demonstration.
     lines: Vec<Option<(f64, f64)>>,
-    /// Mean amplitude over the window, per demonstration.
-    amplitudes: Vec<f64>,
     goal_sum: f64,
     per_cycle_sum: f64,
     amplitude_sum: f64,
@@ -491,7 +497,6 @@ impl DofTargets {
         let mut out = Self {
             targets: Vec::with_capacity(total),
             lines: Vec::with_capacity(pieces.len()),
-            amplitudes: Vec::with_capacity(pieces.len()),
             goal_sum: 0.0,
             per_cycle_sum: 0.0,
             amplitude_sum: 0.0,
@@ -499,7 +504,6 @@ impl DofTargets {
         for p in pieces {
             out.targets.extend_from_slice(&p.targets);
             out.lines.push(line.then_some((p.intercept, p.per_cycle)));
-            out.amplitudes.push(p.amplitude);
             out.goal_sum += p.intercept;
             out.per_cycle_sum += p.per_cycle;
             out.amplitude_sum += p.amplitude;

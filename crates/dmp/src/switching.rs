@@ -169,8 +169,9 @@ fn mean(x: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
-/// One demonstration's DOF, prepared for the switching scheme.
-struct DofDemo<'a> {
+/// One demonstration's DOF, prepared for the switching scheme
+/// ([`dof_demo`]).
+pub(crate) struct DofDemo<'a> {
     a: &'a Analysis,
     /// Hand-over sample.
     handover: usize,
@@ -185,7 +186,7 @@ struct DofDemo<'a> {
 /// used where the DOF's own envelope does not describe it (below a tenth
 /// of it: a coordinate that translates faster than it oscillates); `line`
 /// its line through the peaks, whose slope detrends the velocity.
-fn dof_demo<'a>(
+pub(crate) fn dof_demo<'a>(
     a: &'a Analysis,
     period: f64,
     onset_fraction: f64,
@@ -229,9 +230,22 @@ fn dof_demo<'a>(
     }
 }
 
+/// The median moving period of demonstration `m` (the median of its
+/// reference's instantaneous period without one), as the switching scheme
+/// reads it: its start-up clock and [`dof_demo`]'s `period`.
+pub(crate) fn median_period(set: &SetAnalysis, m: usize) -> f64 {
+    let p = median(&set.moving_periods(m));
+    if p.is_finite() {
+        p
+    } else {
+        median(&set.reference_of(m).period)
+    }
+}
+
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
-/// through the peaks of translating DOFs, `amplitudes[d][m]` the learner's
-/// amplitudes, `changes[d]` the DOFs' baseline/amplitude changes
+/// through the peaks of translating DOFs, `periods[m]` the demonstrations'
+/// [`median_period`]s, `per_dof[d][m]` the DOFs' [`dof_demo`]s (with the
+/// learner's amplitudes), `changes[d]` the DOFs' baseline/amplitude changes
 /// ([`crate::changes::consistent_changes`]); `plain`, the samples of the
 /// learner's damped model (goal at the baseline), whose fits come back with
 /// the plan: both damped fits share one pass over their samples
@@ -240,9 +254,10 @@ pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
-    amplitudes: &[Vec<f64>],
     changes: &[Vec<Vec<DemoChange>>],
     plain: &DampedSamples<'_>,
+    periods: &[f64],
+    per_dof: &[Vec<DofDemo<'_>>],
 ) -> Result<(Plan, Vec<Fit>)> {
     let LearnerConfig {
         alpha,
@@ -257,32 +272,7 @@ pub(crate) fn learn_plan(
     let von_mises = VonMisesBasis::new(basis.clone())?;
     let phi0 = set.mean_initial_phase;
     let n_demos = set.demos.len();
-    let periods: Vec<f64> = (0..n_demos)
-        .into_par_iter()
-        .map(|m| {
-            let p = median(&set.moving_periods(m));
-            if p.is_finite() {
-                p
-            } else {
-                median(&set.reference_of(m).period)
-            }
-        })
-        .collect();
-    let onset = cfg.schedule.onset_fraction;
     let n_dofs = set.names.len();
-    let per_dof: Vec<Vec<DofDemo<'_>>> = (0..n_dofs)
-        .into_par_iter()
-        .map(|d| {
-            (0..n_demos)
-                .into_par_iter()
-                .map(|m| {
-                    let a = &set.demos[m].coordinates[d];
-                    dof_demo(a, periods[m], onset, lines[d][m], amplitudes[d][m])
-                })
-                .collect()
-        })
-        .collect();
-
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
