@@ -62,14 +62,17 @@ pub fn circularity(input: &PhaseInput<'_>, from: usize) -> f64 {
         let wx = (TAU / input.period[j]) * (input.x[j] - input.midline[j]);
         (wx * wx + input.v[j] * input.v[j]).sqrt()
     };
+    // Each radius computed once, read by both passes.
+    let radii: Vec<f64> = (from..n).map(radius).collect();
     let count = (n - from) as f64;
-    let mean = (from..n).map(radius).sum::<f64>() / count;
+    let mean = radii.iter().sum::<f64>() / count;
     if mean <= 0.0 {
         return 0.0;
     }
-    let var = (from..n)
-        .map(|j| {
-            let d = radius(j) - mean;
+    let var = radii
+        .iter()
+        .map(|r| {
+            let d = r - mean;
             d * d
         })
         .sum::<f64>()
