@@ -590,23 +590,32 @@ fn damped_fits(
         })?;
         Ok([common, plain_only, peaks_only])
     };
-    let per_demo: Vec<[NormalEquations; 3]> = (0..n_demos)
-        .into_par_iter()
-        .map(accumulate)
-        .collect::<Result<_>>()?;
-    // The three kinds merged side by side, each in input order.
-    let total = |kind: usize, m: usize| -> Result<NormalEquations> {
-        let mut total = NormalEquations::new(n, m)?;
-        for demo in &per_demo {
-            total.merge(&demo[kind])?;
-        }
-        Ok(total)
-    };
-    let (common, (plain_only, peaks_only)) = rayon::join(
-        || total(0, ma + mb),
-        || rayon::join(|| total(1, ma), || total(2, mb)),
-    );
-    let (common, plain_only, peaks_only) = (common?, plain_only?, peaks_only?);
+    // The three kinds' totals: each demonstration's sums merged in input
+    // order as soon as it and those before it are done, beside the later
+    // demonstrations' accumulations (the same merges in the same order,
+    // whatever the schedule); the first error in input order.
+    let totals = [
+        NormalEquations::new(n, ma + mb)?,
+        NormalEquations::new(n, ma)?,
+        NormalEquations::new(n, mb)?,
+    ];
+    let in_order = std::sync::Mutex::new(InOrder {
+        next: 0,
+        done: (0..n_demos).map(|_| None).collect(),
+        totals: Ok(totals),
+    });
+    (0..n_demos).into_par_iter().for_each(|m| {
+        let sums = accumulate(m);
+        let mut state = in_order
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        state.done[m] = Some(sums);
+        state.merge_ready();
+    });
+    let [common, plain_only, peaks_only] = in_order
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .totals?;
     let solve =
         |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<(Vec<Fit>, bool)> {
             let mut ne = common.select_rhs(range)?;
@@ -654,6 +663,39 @@ fn damped_fits(
         peaks_res.merge(b)?;
     }
     Ok((plain_res.finish(), peaks_res.finish()))
+}
+
+/// Per-demonstration sums of [`damped_fits`] merged into their totals in
+/// demonstration order as they are done.
+struct InOrder {
+    /// The next demonstration to merge.
+    next: usize,
+    /// Done and not yet merged, per demonstration.
+    done: Vec<Option<Result<[cyclic_regression::NormalEquations; 3]>>>,
+    /// The totals so far, or the first error in demonstration order.
+    totals: Result<[cyclic_regression::NormalEquations; 3]>,
+}
+
+impl InOrder {
+    /// Merges every done demonstration from `next` on, up to the first
+    /// not done.
+    fn merge_ready(&mut self) {
+        while let Some(sums) = self.done.get_mut(self.next).and_then(Option::take) {
+            self.next += 1;
+            let Ok(totals) = &mut self.totals else {
+                continue;
+            };
+            let merged = sums.and_then(|sums| {
+                for (total, s) in totals.iter_mut().zip(&sums) {
+                    total.merge(s)?;
+                }
+                Ok(())
+            });
+            if let Err(e) = merged {
+                self.totals = Err(e);
+            }
+        }
+    }
 }
 
 /// The window of `basis` at `phi` normalised by its sum, from the fast
