@@ -169,8 +169,9 @@ fn mean(x: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
-/// One demonstration's DOF, prepared for the switching scheme.
-struct DofDemo<'a> {
+/// One demonstration's DOF, prepared for the switching scheme
+/// ([`dof_demo`]).
+pub(crate) struct DofDemo<'a> {
     a: &'a Analysis,
     /// Hand-over sample.
     handover: usize,
@@ -185,7 +186,7 @@ struct DofDemo<'a> {
 /// used where the DOF's own envelope does not describe it (below a tenth
 /// of it: a coordinate that translates faster than it oscillates); `line`
 /// its line through the peaks, whose slope detrends the velocity.
-fn dof_demo<'a>(
+pub(crate) fn dof_demo<'a>(
     a: &'a Analysis,
     period: f64,
     onset_fraction: f64,
@@ -229,9 +230,22 @@ fn dof_demo<'a>(
     }
 }
 
+/// The median moving period of demonstration `m` (the median of its
+/// reference's instantaneous period without one), as the switching scheme
+/// reads it: its start-up clock and [`dof_demo`]'s `period`.
+pub(crate) fn median_period(set: &SetAnalysis, m: usize) -> f64 {
+    let p = median(&set.moving_periods(m));
+    if p.is_finite() {
+        p
+    } else {
+        median(&set.reference_of(m).period)
+    }
+}
+
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
-/// through the peaks of translating DOFs, `amplitudes[d][m]` the learner's
-/// amplitudes, `changes[d]` the DOFs' baseline/amplitude changes
+/// through the peaks of translating DOFs, `periods[m]` the demonstrations'
+/// [`median_period`]s, `per_dof[d][m]` the DOFs' [`dof_demo`]s (with the
+/// learner's amplitudes), `changes[d]` the DOFs' baseline/amplitude changes
 /// ([`crate::changes::consistent_changes`]); `plain`, the samples of the
 /// learner's damped model (goal at the baseline), whose fits come back with
 /// the plan: both damped fits share one pass over their samples
@@ -240,9 +254,10 @@ pub(crate) fn learn_plan(
     set: &SetAnalysis,
     learner: &LearnerConfig,
     lines: &[Vec<Option<(f64, f64)>>],
-    amplitudes: &[Vec<f64>],
     changes: &[Vec<Vec<DemoChange>>],
     plain: &DampedSamples<'_>,
+    periods: &[f64],
+    per_dof: &[Vec<DofDemo<'_>>],
 ) -> Result<(Plan, Vec<Fit>)> {
     let LearnerConfig {
         alpha,
@@ -257,114 +272,7 @@ pub(crate) fn learn_plan(
     let von_mises = VonMisesBasis::new(basis.clone())?;
     let phi0 = set.mean_initial_phase;
     let n_demos = set.demos.len();
-    let periods: Vec<f64> = (0..n_demos)
-        .into_par_iter()
-        .map(|m| {
-            let p = median(&set.moving_periods(m));
-            if p.is_finite() {
-                p
-            } else {
-                median(&set.reference_of(m).period)
-            }
-        })
-        .collect();
-    let onset = cfg.schedule.onset_fraction;
     let n_dofs = set.names.len();
-    let per_dof: Vec<Vec<DofDemo<'_>>> = (0..n_dofs)
-        .into_par_iter()
-        .map(|d| {
-            (0..n_demos)
-                .into_par_iter()
-                .map(|m| {
-                    let a = &set.demos[m].coordinates[d];
-                    dof_demo(a, periods[m], onset, lines[d][m], amplitudes[d][m])
-                })
-                .collect()
-        })
-        .collect();
-
-    // Damped systems at the peak level, after each demo's hand-over (the
-    // latest of its DOFs, so every DOF has handed over) and outside every
-    // transition half-cycle: one sample set, so one Gram matrix serves all
-    // DOFs. For a translating coordinate the peak level is the line through
-    // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
-    let ranges: Vec<(usize, usize)> = (0..n_demos)
-        .map(|m| {
-            let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
-            (start, crate::prepare::trusted_range(set.reference_of(m)).1)
-        })
-        .collect();
-    let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
-    let kept = |m: usize| {
-        let (start, end) = ranges[m];
-        (start..end).filter(move |&j| outside(m, j))
-    };
-    let mut phases = Vec::with_capacity(
-        ranges
-            .iter()
-            .map(|&(a, b)| b.saturating_sub(a))
-            .sum::<usize>(),
-    );
-    for m in 0..n_demos {
-        let phase = &set.demos[m].phase.phase;
-        phases.extend(kept(m).map(|j| phase[j]));
-    }
-    // One task per DOF and demonstration, joined per DOF in stack order.
-    let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
-        .into_par_iter()
-        .map(|i| {
-            let (d, m) = (i / n_demos, i % n_demos);
-            let demo = &set.demos[m];
-            let r = set.reference_of(m);
-            let dd = &per_dof[d][m];
-            let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
-            for j in kept(m) {
-                let tau = r.period[j] / std::f64::consts::TAU;
-                // Around a change the envelopes interpolate across it; the
-                // segment's own amplitude is the right divisor there.
-                let amplitude =
-                    segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                let (g, gd) = match lines[d][m] {
-                    Some((a, s)) => (
-                        a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                        s / r.period[j],
-                    ),
-                    None => (
-                        segment_level(&changes[d], m, j, |c| {
-                            (
-                                c.old_baseline + c.old_amplitude,
-                                c.new_baseline + c.new_amplitude,
-                            )
-                        })
-                        .unwrap_or(dd.peak_level),
-                        0.0,
-                    ),
-                };
-                let f = system.target(
-                    dd.a.position[j],
-                    dd.a.velocity[j],
-                    dd.a.acceleration[j],
-                    g,
-                    gd,
-                    tau,
-                );
-                out.push(f / amplitude);
-            }
-            out
-        })
-        .collect();
-    let targets: Vec<Vec<f64>> = pieces
-        .chunks(n_demos.max(1))
-        .map(|pieces| pieces.concat())
-        .collect();
-    let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-    let at_peaks = DampedSamples {
-        ranges: &ranges,
-        phases: &phases,
-        targets: &target_refs,
-    };
     let handover_phases: Vec<f64> = (0..n_demos)
         .map(|m| {
             let phase = &set.demos[m].phase.phase;
@@ -407,14 +315,101 @@ pub(crate) fn learn_plan(
         let transitions = transitions(set, &changes[d], d, &cfg.transition_basis, regression);
         Ok((startup, transitions))
     };
-    let (startups, damped) = rayon::join(
+    // The damped side on this thread (its serial set-up first), the
+    // start-up fits for the other threads to take.
+    let (damped, startups) = rayon::join(
+        || {
+            // Damped systems at the peak level, after each demo's hand-over (the
+            // latest of its DOFs, so every DOF has handed over) and outside every
+            // transition half-cycle: one sample set, so one Gram matrix serves all
+            // DOFs. For a translating coordinate the peak level is the line through
+            // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
+            let ranges: Vec<(usize, usize)> = (0..n_demos)
+                .map(|m| {
+                    let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
+                    (start, crate::prepare::trusted_range(set.reference_of(m)).1)
+                })
+                .collect();
+            let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
+            let kept = |m: usize| {
+                let (start, end) = ranges[m];
+                (start..end).filter(move |&j| outside(m, j))
+            };
+            let mut phases = Vec::with_capacity(
+                ranges
+                    .iter()
+                    .map(|&(a, b)| b.saturating_sub(a))
+                    .sum::<usize>(),
+            );
+            for m in 0..n_demos {
+                let phase = &set.demos[m].phase.phase;
+                phases.extend(kept(m).map(|j| phase[j]));
+            }
+            // One task per DOF and demonstration, joined per DOF in stack order.
+            let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
+                .into_par_iter()
+                .map(|i| {
+                    let (d, m) = (i / n_demos, i % n_demos);
+                    let demo = &set.demos[m];
+                    let r = set.reference_of(m);
+                    let dd = &per_dof[d][m];
+                    let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
+                    for j in kept(m) {
+                        let tau = r.period[j] / std::f64::consts::TAU;
+                        // Around a change the envelopes interpolate across it; the
+                        // segment's own amplitude is the right divisor there.
+                        let amplitude = segment_level(&changes[d], m, j, |c| {
+                            (c.old_amplitude, c.new_amplitude)
+                        })
+                        .unwrap_or(dd.a.amplitude[j])
+                        .max(0.25 * dd.amplitude);
+                        let (g, gd) = match lines[d][m] {
+                            Some((a, s)) => (
+                                a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                                s / r.period[j],
+                            ),
+                            None => (
+                                segment_level(&changes[d], m, j, |c| {
+                                    (
+                                        c.old_baseline + c.old_amplitude,
+                                        c.new_baseline + c.new_amplitude,
+                                    )
+                                })
+                                .unwrap_or(dd.peak_level),
+                                0.0,
+                            ),
+                        };
+                        let f = system.target(
+                            dd.a.position[j],
+                            dd.a.velocity[j],
+                            dd.a.acceleration[j],
+                            g,
+                            gd,
+                            tau,
+                        );
+                        out.push(f / amplitude);
+                    }
+                    out
+                })
+                .collect();
+            let targets: Vec<Vec<f64>> = pieces
+                .chunks(n_demos.max(1))
+                .map(|pieces| pieces.concat())
+                .collect();
+            let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+            let at_peaks = DampedSamples {
+                ranges: &ranges,
+                phases: &phases,
+                targets: &target_refs,
+            };
+            damped_fits(&von_mises, regression, plain, &at_peaks, outside)
+        },
         || {
             (0..n_dofs)
                 .into_par_iter()
                 .map(startup_plan)
                 .collect::<Vec<_>>()
         },
-        || damped_fits(&von_mises, regression, plain, &at_peaks, outside),
     );
     let (plain_fits, peak_fits) = damped?;
     let startups = startups.into_iter().collect::<Result<Vec<_>>>()?;
@@ -595,23 +590,32 @@ fn damped_fits(
         })?;
         Ok([common, plain_only, peaks_only])
     };
-    let per_demo: Vec<[NormalEquations; 3]> = (0..n_demos)
-        .into_par_iter()
-        .map(accumulate)
-        .collect::<Result<_>>()?;
-    // The three kinds merged side by side, each in input order.
-    let total = |kind: usize, m: usize| -> Result<NormalEquations> {
-        let mut total = NormalEquations::new(n, m)?;
-        for demo in &per_demo {
-            total.merge(&demo[kind])?;
-        }
-        Ok(total)
-    };
-    let (common, (plain_only, peaks_only)) = rayon::join(
-        || total(0, ma + mb),
-        || rayon::join(|| total(1, ma), || total(2, mb)),
-    );
-    let (common, plain_only, peaks_only) = (common?, plain_only?, peaks_only?);
+    // The three kinds' totals: each demonstration's sums merged in input
+    // order as soon as it and those before it are done, beside the later
+    // demonstrations' accumulations (the same merges in the same order,
+    // whatever the schedule); the first error in input order.
+    let totals = [
+        NormalEquations::new(n, ma + mb)?,
+        NormalEquations::new(n, ma)?,
+        NormalEquations::new(n, mb)?,
+    ];
+    let in_order = std::sync::Mutex::new(InOrder {
+        next: 0,
+        done: (0..n_demos).map(|_| None).collect(),
+        totals: Ok(totals),
+    });
+    (0..n_demos).into_par_iter().for_each(|m| {
+        let sums = accumulate(m);
+        let mut state = in_order
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        state.done[m] = Some(sums);
+        state.merge_ready();
+    });
+    let [common, plain_only, peaks_only] = in_order
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .totals?;
     let solve =
         |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<(Vec<Fit>, bool)> {
             let mut ne = common.select_rhs(range)?;
@@ -659,6 +663,39 @@ fn damped_fits(
         peaks_res.merge(b)?;
     }
     Ok((plain_res.finish(), peaks_res.finish()))
+}
+
+/// Per-demonstration sums of [`damped_fits`] merged into their totals in
+/// demonstration order as they are done.
+struct InOrder {
+    /// The next demonstration to merge.
+    next: usize,
+    /// Done and not yet merged, per demonstration.
+    done: Vec<Option<Result<[cyclic_regression::NormalEquations; 3]>>>,
+    /// The totals so far, or the first error in demonstration order.
+    totals: Result<[cyclic_regression::NormalEquations; 3]>,
+}
+
+impl InOrder {
+    /// Merges every done demonstration from `next` on, up to the first
+    /// not done.
+    fn merge_ready(&mut self) {
+        while let Some(sums) = self.done.get_mut(self.next).and_then(Option::take) {
+            self.next += 1;
+            let Ok(totals) = &mut self.totals else {
+                continue;
+            };
+            let merged = sums.and_then(|sums| {
+                for (total, s) in totals.iter_mut().zip(&sums) {
+                    total.merge(s)?;
+                }
+                Ok(())
+            });
+            if let Err(e) = merged {
+                self.totals = Err(e);
+            }
+        }
+    }
 }
 
 /// The window of `basis` at `phi` normalised by its sum, from the fast
