@@ -40,8 +40,8 @@ pub struct FitDiagnostics {
 pub(crate) struct TargetStats {
     pub(crate) count: usize,
     pub(crate) sum_sq: f64,
-    mean: f64,
-    m2: f64,
+    pub(crate) mean: f64,
+    pub(crate) m2: f64,
 }
 
 impl TargetStats {
@@ -53,6 +53,63 @@ impl TargetStats {
         let n = self.count as f64;
         self.mean += delta / n;
         self.m2 += delta * (f - self.mean);
+    }
+
+    /// [`TargetStats::add`] for each row of `rows` (row-major, one target
+    /// per entry of `stats`) in order, the targets side by side in chunks
+    /// of four, two and one: each target's sums get the bits of adding its
+    /// values one by one (the count enters as a float stepped by 1, exact
+    /// below $2^{53}$).
+    #[inline(always)]
+    pub(crate) fn add_rows(stats: &mut [Self], rows: &[f64]) {
+        let m = stats.len();
+        if m == 0 {
+            return;
+        }
+        let mut k0 = 0;
+        while k0 < m {
+            let w = match m - k0 {
+                1 => 1,
+                2 | 3 => 2,
+                _ => 4,
+            };
+            let chunk = &mut stats[k0..k0 + w];
+            match w {
+                1 => Self::add_lanes::<1>(chunk, k0, m, rows),
+                2 => Self::add_lanes::<2>(chunk, k0, m, rows),
+                _ => Self::add_lanes::<4>(chunk, k0, m, rows),
+            }
+            k0 += w;
+        }
+    }
+
+    /// [`TargetStats::add_rows`] for the `W` targets `k0..k0 + W` of rows of `m`.
+    #[inline(always)]
+    fn add_lanes<const W: usize>(chunk: &mut [Self], k0: usize, m: usize, rows: &[f64]) {
+        let (mut n, mut sum_sq, mut mean, mut m2) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
+        for (t, s) in chunk.iter().enumerate().take(W) {
+            #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
+            let count = s.count as f64;
+            (n[t], sum_sq[t], mean[t], m2[t]) = (count, s.sum_sq, s.mean, s.m2);
+        }
+        let mut samples = 0;
+        for row in rows.chunks_exact(m) {
+            let Some(f) = row.get(k0..k0 + W) else {
+                return;
+            };
+            for t in 0..W {
+                n[t] += 1.0;
+                sum_sq[t] += f[t] * f[t];
+                let delta = f[t] - mean[t];
+                mean[t] += delta / n[t];
+                m2[t] += delta * (f[t] - mean[t]);
+            }
+            samples += 1;
+        }
+        for (t, s) in chunk.iter_mut().enumerate().take(W) {
+            s.count += samples;
+            (s.sum_sq, s.mean, s.m2) = (sum_sq[t], mean[t], m2[t]);
+        }
     }
 
     /// Adds the statistics of another group of samples (Chan et al.'s

@@ -89,7 +89,11 @@ pub struct NormalEquations {
     wide_rhs: Vec<f64>,
     /// Windowed samples not yet added to `wide_gram` and `wide_rhs`.
     run: Run,
+    /// The targets' statistics, without the buffered run's samples from
+    /// `run_stats` on ([`NormalEquations::stats`] adds them).
     stats: Vec<TargetStats>,
+    /// Buffered run samples whose targets are already in `stats`.
+    run_stats: usize,
     samples: usize,
 }
 
@@ -170,6 +174,7 @@ impl NormalEquations {
             wide_rhs: Vec::new(),
             run: Run::default(),
             stats: vec![TargetStats::default(); n_rhs],
+            run_stats: 0,
             samples: 0,
         })
     }
@@ -204,7 +209,7 @@ impl NormalEquations {
     #[must_use]
     pub fn gram_residuals_accurate(&self, fits: &[Fit]) -> bool {
         fits.len() == self.m
-            && fits.iter().zip(&self.stats).all(|(fit, s)| {
+            && fits.iter().zip(self.stats().iter()).all(|(fit, s)| {
                 #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
                 let sse = fit.diagnostics.residual_rms.powi(2) * s.count as f64;
                 sse >= GRAM_RESIDUAL_FLOOR * s.sum_sq && sse.is_finite()
@@ -220,6 +225,7 @@ impl NormalEquations {
     /// [`Error::NonFiniteTarget`] (naming the sample's index in the stack).
     pub fn add_sample(&mut self, psi: &[f64], targets: &[f64]) -> Result<()> {
         check_sample(psi, self.n, targets, self.m, self.samples)?;
+        self.sync_run_stats();
         if self.block.ncols() == 0 {
             self.block = Mat::zeros(self.n, Self::BLOCK);
             self.block_targets = Mat::zeros(Self::BLOCK, self.m);
@@ -260,6 +266,7 @@ impl NormalEquations {
     pub(crate) fn add_rows_checked(&mut self, rows: &[f64], targets: &[&[f64]]) -> Result<()> {
         let n = self.n;
         let samples = rows.len() / n;
+        self.sync_run_stats();
         let mut start = 0;
         while self.pending == 0 && start + Self::BLOCK <= samples {
             let end = start + Self::BLOCK;
@@ -324,15 +331,33 @@ impl NormalEquations {
         }
         self.grow(crate::run::unrolled_side(self.n, l));
         self.run.push(first, psi, targets);
-        for (s, &f) in self.stats.iter_mut().zip(targets) {
-            s.add(f);
-        }
         self.samples += 1;
     }
 
-    /// Adds the buffered run to the windowed accumulators.
+    /// The targets' statistics over every sample added, the buffered run's
+    /// included.
+    fn stats(&self) -> Cow<'_, [TargetStats]> {
+        if self.run_stats >= self.run.count() {
+            return Cow::Borrowed(&self.stats);
+        }
+        let mut stats = self.stats.clone();
+        self.run.add_stats(self.run_stats, &mut stats);
+        Cow::Owned(stats)
+    }
+
+    /// Adds the buffered run's targets not yet in the statistics to them
+    /// (before samples that come after the run's are added to them).
+    fn sync_run_stats(&mut self) {
+        self.run.add_stats(self.run_stats, &mut self.stats);
+        self.run_stats = self.run.count();
+    }
+
+    /// Adds the buffered run to the windowed accumulators (its targets to
+    /// the statistics once per run).
     fn flush_run(&mut self) {
         if self.run.count() > 0 {
+            self.run.add_stats(self.run_stats, &mut self.stats);
+            self.run_stats = 0;
             self.run
                 .add_to(&mut self.wide_gram, &mut self.wide_rhs, self.wide, self.m);
             self.run.clear();
@@ -384,7 +409,7 @@ impl NormalEquations {
                 out.rhs[(i, k)] = r[(i, from)];
             }
         }
-        out.stats = self.stats[rhs].to_vec();
+        out.stats = self.stats()[rhs].to_vec();
         out.samples = self.samples;
         Ok(out)
     }
@@ -425,7 +450,8 @@ impl NormalEquations {
                 *a += b;
             }
         }
-        for (s, o) in self.stats.iter_mut().zip(&other.stats) {
+        self.sync_run_stats();
+        for (s, o) in self.stats.iter_mut().zip(other.stats().iter()) {
             s.merge(o);
         }
         self.samples += other.samples;
@@ -663,6 +689,7 @@ impl NormalEquations {
             });
         };
         check_weights(columns.iter().map(Vec::as_slice))?;
+        let stats = self.stats();
         let fits = columns
             .into_iter()
             .enumerate()
@@ -678,8 +705,8 @@ impl NormalEquations {
                     }
                     wgw += weights[i] * gw;
                 }
-                let sse = self.stats[k].sum_sq - 2.0 * wr + wgw;
-                let (residual_rms, r_squared) = self.stats[k].quality(sse);
+                let sse = stats[k].sum_sq - 2.0 * wr + wgw;
+                let (residual_rms, r_squared) = stats[k].quality(sse);
                 Fit {
                     weights,
                     diagnostics: FitDiagnostics {
@@ -770,6 +797,55 @@ pub(crate) fn validate_demo<B: Basis + ?Sized>(
 mod tests {
     use super::*;
     use cyclic_basis::{GaussianBasis, GaussianConfig};
+
+    /// The targets' statistics added once per run (chunks of 4, 2 and 1
+    /// targets) have the bits of adding each sample's targets in order, with
+    /// runs pending, dense samples between runs, merges and selections.
+    #[test]
+    fn run_statistics_have_sample_by_sample_bits() {
+        let n = 10;
+        for m in 1..=9 {
+            let mut ne = NormalEquations::new(n, m).unwrap();
+            let mut other = NormalEquations::new(n, m).unwrap();
+            let mut reference = vec![TargetStats::default(); m];
+            let target = |j: usize, k: usize| ((j * m + k) as f64 * 0.73).sin() * 3.0 + 1.0;
+            for j in 0..83_usize {
+                let f: Vec<f64> = (0..m).map(|k| target(j, k)).collect();
+                let first = (j / 5) % n;
+                if j % 29 == 17 {
+                    ne.add_sample(&[0.1; 10], &f).unwrap();
+                } else {
+                    ne.add_window(first, &[0.25, 0.5, 0.25], &f).unwrap();
+                }
+                for (s, &v) in reference.iter_mut().zip(&f) {
+                    s.add(v);
+                }
+                let same = |a: &[TargetStats], b: &[TargetStats]| {
+                    a.iter().zip(b).all(|(a, b)| {
+                        a.count == b.count
+                            && [a.sum_sq, a.mean, a.m2]
+                                .iter()
+                                .zip([b.sum_sq, b.mean, b.m2])
+                                .all(|(x, y)| x.to_bits() == y.to_bits())
+                    })
+                };
+                assert!(same(&ne.stats(), &reference), "m {m} sample {j}");
+                if j % 13 == 6 {
+                    let g: Vec<f64> = (0..m).map(|k| target(j + 1000, k)).collect();
+                    other.add_window(2, &[1.0], &g).unwrap();
+                    let theirs = other.stats();
+                    assert!(theirs.iter().all(|s| s.count > 0));
+                    for (s, o) in reference.iter_mut().zip(theirs.iter()) {
+                        s.merge(o);
+                    }
+                    ne.merge(&other).unwrap();
+                    assert!(same(&ne.stats(), &reference), "m {m} merge at {j}");
+                    let selected = ne.select_rhs(m - 1..m).unwrap();
+                    assert!(same(&selected.stats(), &reference[m - 1..]));
+                }
+            }
+        }
+    }
 
     /// Normal equations of a Gaussian basis of `width` on `[0, 1]`, from
     /// `samples` uniform phases and two right-hand sides.

@@ -95,6 +95,21 @@ impl Run {
         self.count += 1;
     }
 
+    /// Adds the targets of the buffered samples from `from` on to `stats`
+    /// (one per target), in sample order: the bits of
+    /// [`TargetStats::add`](crate::fit::TargetStats) sample by sample.
+    pub(crate) fn add_stats(&self, from: usize, stats: &mut [crate::fit::TargetStats]) {
+        let m = stats.len();
+        if from >= self.count || self.targets.len() < self.count * m {
+            return;
+        }
+        let rows = &self.targets[from * m..self.count * m];
+        self.simd.run(
+            #[inline(always)]
+            || crate::fit::TargetStats::add_rows(stats, rows),
+        );
+    }
+
     /// Empties the run.
     pub(crate) fn clear(&mut self) {
         self.count = 0;
