@@ -323,7 +323,10 @@ impl NormalEquations {
         Ok(())
     }
 
-    /// [`NormalEquations::add_window`] after the checks.
+    /// [`NormalEquations::add_window`] after the checks (inlined into the
+    /// callers' per-sample loops: the call's own cost is a good part of a
+    /// sample's bookkeeping).
+    #[inline(always)]
     pub(crate) fn add_window_checked(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
         let l = psi.len();
         if !self.run.accepts(first, l) {

@@ -74,6 +74,7 @@ impl Run {
     /// Buffers a sample (the caller has checked [`Run::accepts`]); the
     /// buffers grow only when the window or target count is larger than
     /// every one before.
+    #[inline(always)]
     pub(crate) fn push(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
         let (l, m) = (psi.len(), targets.len());
         if self.count == 0 {
