@@ -148,22 +148,21 @@ impl Run {
     #[inline(always)]
     fn add_to_baseline(&self, gram: &mut [f64], row0: usize, rhs: &mut [f64], e: usize, m: usize) {
         let (l, first, stride) = (self.len, self.first, self.stride);
-        let psi = &self.psi[..self.count * stride];
+        // The samples' rows, split once for every row of the run.
+        let samples = self.psi[..self.count * stride].chunks_exact(stride);
         for a in 0..l {
             let at = (first + a - row0) * e + first + a;
             let row = &mut gram[at..at + padded(l - a)];
             // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
-            accumulate(row, psi.chunks_exact(stride).map(|s| (s[a], &s[a..])));
+            accumulate(row, samples.clone().map(|s| (s[a], &s[a..])));
         }
-        let targets = &self.targets[..self.count * m];
+        let targets = self.targets[..self.count * m].chunks_exact(m);
         for k in 0..m {
             let at = k * e + first;
             let row = &mut rhs[at..at + padded(l)];
             accumulate(
                 row,
-                psi.chunks_exact(stride)
-                    .zip(targets.chunks_exact(m))
-                    .map(|(s, f)| (f[k], s)),
+                samples.clone().zip(targets.clone()).map(|(s, f)| (f[k], s)),
             );
         }
     }
