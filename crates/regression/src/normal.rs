@@ -368,11 +368,19 @@ impl NormalEquations {
     }
 
     /// Makes the windowed accumulators at least `side` wide, moving the
-    /// entries (exactly) to the same unrolled indices.
+    /// entries (exactly) to the same unrolled indices (the check inline in
+    /// the per-sample loops, the move out of line).
+    #[inline(always)]
     fn grow(&mut self, side: usize) {
-        if side <= self.wide {
-            return;
+        if side > self.wide {
+            self.widen(side);
         }
+    }
+
+    /// [`NormalEquations::grow`] to a `side` wider than the accumulators.
+    #[cold]
+    #[inline(never)]
+    fn widen(&mut self, side: usize) {
         let old = self.wide;
         let mut gram = vec![0.0; side * side];
         for i in 0..old {
