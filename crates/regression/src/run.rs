@@ -74,6 +74,7 @@ impl Run {
     /// Buffers a sample (the caller has checked [`Run::accepts`]); the
     /// buffers grow only when the window or target count is larger than
     /// every one before.
+    #[inline(always)]
     pub(crate) fn push(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
         let (l, m) = (psi.len(), targets.len());
         if self.count == 0 {
@@ -93,6 +94,21 @@ impl Run {
         self.psi[c * stride..c * stride + l].copy_from_slice(psi);
         self.targets[c * m..(c + 1) * m].copy_from_slice(targets);
         self.count += 1;
+    }
+
+    /// Adds the targets of the buffered samples from `from` on to `stats`
+    /// (one per target), in sample order: the bits of
+    /// [`TargetStats::add`](crate::fit::TargetStats) sample by sample.
+    pub(crate) fn add_stats(&self, from: usize, stats: &mut [crate::fit::TargetStats]) {
+        let m = stats.len();
+        if from >= self.count || self.targets.len() < self.count * m {
+            return;
+        }
+        let rows = &self.targets[from * m..self.count * m];
+        self.simd.run(
+            #[inline(always)]
+            || crate::fit::TargetStats::add_rows(stats, rows),
+        );
     }
 
     /// Empties the run.
@@ -132,22 +148,21 @@ impl Run {
     #[inline(always)]
     fn add_to_baseline(&self, gram: &mut [f64], row0: usize, rhs: &mut [f64], e: usize, m: usize) {
         let (l, first, stride) = (self.len, self.first, self.stride);
-        let psi = &self.psi[..self.count * stride];
+        // The samples' rows, split once for every row of the run.
+        let samples = self.psi[..self.count * stride].chunks_exact(stride);
         for a in 0..l {
             let at = (first + a - row0) * e + first + a;
             let row = &mut gram[at..at + padded(l - a)];
             // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
-            accumulate(row, psi.chunks_exact(stride).map(|s| (s[a], &s[a..])));
+            accumulate(row, samples.clone().map(|s| (s[a], &s[a..])));
         }
-        let targets = &self.targets[..self.count * m];
+        let targets = self.targets[..self.count * m].chunks_exact(m);
         for k in 0..m {
             let at = k * e + first;
             let row = &mut rhs[at..at + padded(l)];
             accumulate(
                 row,
-                psi.chunks_exact(stride)
-                    .zip(targets.chunks_exact(m))
-                    .map(|(s, f)| (f[k], s)),
+                samples.clone().zip(targets.clone()).map(|(s, f)| (f[k], s)),
             );
         }
     }
