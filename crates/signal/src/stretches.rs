@@ -199,6 +199,18 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     out.extend(std::iter::repeat_n(ba, n - out.len()));
 }
 
+/// Number of leading values of `rho` above `stay`: whole chunks of four
+/// tested together (no branch per sample), then one at a time.
+fn staying_run(rho: &[f64], stay: f64) -> usize {
+    let (chunks, _) = rho.as_chunks::<4>();
+    let whole = chunks
+        .iter()
+        .position(|c| !((c[0] > stay) & (c[1] > stay) & (c[2] > stay) & (c[3] > stay)))
+        .unwrap_or(chunks.len());
+    let rest = &rho[4 * whole..];
+    4 * whole + rest.iter().take_while(|&&r| r > stay).count()
+}
+
 /// Stretches where `rho` enters above `enter` and stays above `stay`, at
 /// least `min_len` samples long.
 pub(crate) fn find_stretches(
@@ -218,10 +230,7 @@ pub(crate) fn find_stretches(
             while start > 0 && rho[start - 1] > stay {
                 start -= 1;
             }
-            let mut end = i;
-            while end + 1 < n && rho[end + 1] > stay {
-                end += 1;
-            }
+            let end = i + staying_run(&rho[i + 1..], stay);
             if end + 1 - start >= min_len {
                 out.push(Stretch {
                     start,
@@ -398,6 +407,30 @@ mod tests {
                 st += stride;
             }
             assert!(checked > 30, "{checked}");
+        }
+    }
+
+    /// The run above `stay` ends where a one-at-a-time scan ends: a first
+    /// low value (or NaN) at every place of a chunk and of the tail, for
+    /// lengths around the chunk width, and runs to the end.
+    #[test]
+    fn staying_run_is_the_scans_length() {
+        let stay = 0.25;
+        let scan = |rho: &[f64]| rho.iter().take_while(|&&r| r > stay).count();
+        for len in 0..=13 {
+            let high = vec![0.9; len];
+            assert_eq!(staying_run(&high, stay), len);
+            for low_at in 0..len {
+                for low in [stay, -1.0, f64::NAN] {
+                    let mut rho = high.clone();
+                    rho[low_at] = low;
+                    if low_at + 2 < len {
+                        rho[low_at + 2] = -0.5;
+                    }
+                    assert_eq!(staying_run(&rho, stay), scan(&rho), "{len} {low_at} {low}");
+                    assert_eq!(staying_run(&rho, stay), low_at);
+                }
+            }
         }
     }
 }
