@@ -211,10 +211,20 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
     buf.clear();
-    let mut di = -mean_i;
-    buf.extend(y.iter().map(|&v| {
-        let r = v - mean_y - slope * di;
-        di += 1.0;
+    // Four running offsets side by side, each `i - mean_i` exactly (whole
+    // or half numbers), so the residuals are the one-at-a-time ones.
+    buf.reserve(y.len());
+    let (chunks, rest) = y.as_chunks::<4>();
+    let mut di: [f64; 4] = std::array::from_fn(|q| q as f64 - mean_i);
+    for c in chunks {
+        let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
+        buf.extend_from_slice(&r);
+        di = di.map(|d| d + 4.0);
+    }
+    let mut d = di[0];
+    buf.extend(rest.iter().map(|&v| {
+        let r = v - mean_y - slope * d;
+        d += 1.0;
         r
     }));
     if clip_is_idle(buf) {
@@ -367,6 +377,11 @@ mod tests {
         let clipped = reference_window(&spiky);
         assert!(clipped.iter().all(|v| v.abs() < 5.0));
         reference_window(&spiky[..300]);
+        // Every remainder of the four side-by-side offsets.
+        for len in 29..=36 {
+            reference_window(&wave[..len]);
+            reference_window(&spiky[..len + 12]);
+        }
     }
 
     #[test]
