@@ -200,22 +200,29 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
-    // The offsets `i - mean_i` are whole or half numbers, kept as a running
-    // value (exact), and their squares sum exactly to `w (w^2 - 1) / 12`.
+    // The offsets `i - mean_i` are whole or half numbers, kept as running
+    // values four side by side (exact), and their squares sum exactly to
+    // `w (w^2 - 1) / 12`. The products four at a time, summed one by one in
+    // sample order.
+    let (chunks, rest) = y.as_chunks::<4>();
     let mut sxy = 0.0;
-    let mut di = -mean_i;
-    for &v in y {
-        sxy += di * (v - mean_y);
-        di += 1.0;
+    let mut di = first_offsets(mean_i);
+    for c in chunks {
+        let p: [f64; 4] = std::array::from_fn(|q| di[q] * (c[q] - mean_y));
+        sxy = sxy + p[0] + p[1] + p[2] + p[3];
+        di = di.map(|d| d + 4.0);
+    }
+    let mut d = di[0];
+    for &v in rest {
+        sxy += d * (v - mean_y);
+        d += 1.0;
     }
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
     buf.clear();
-    // Four running offsets side by side, each `i - mean_i` exactly (whole
-    // or half numbers), so the residuals are the one-at-a-time ones.
+    // The residuals four at a time with the same exact offsets.
     buf.reserve(y.len());
-    let (chunks, rest) = y.as_chunks::<4>();
-    let mut di: [f64; 4] = std::array::from_fn(|q| q as f64 - mean_i);
+    let mut di = first_offsets(mean_i);
     for c in chunks {
         let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
         buf.extend_from_slice(&r);
@@ -239,6 +246,13 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
             *v = v.clamp(-limit, limit);
         }
     }
+}
+
+/// The offsets `i - mean_i` of samples 0 to 3, exact (whole or half
+/// numbers), stepped by 4 (exactly) for each later chunk of four.
+#[inline(always)]
+fn first_offsets(mean_i: f64) -> [f64; 4] {
+    std::array::from_fn(|q| q as f64 - mean_i)
 }
 
 /// Clipping limit in robust standard deviations times the MAD's scale, `3 * 1.4826`.
