@@ -15,6 +15,8 @@
 //! Values enter the fit relative to $x_i$, so an offset of the signal does not
 //! cost precision.
 
+use std::cell::Cell;
+
 use crate::error::{Error, Result};
 use crate::util::{is_uniform, median_step, validate};
 
@@ -165,16 +167,23 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     }
     // In sample order: the start, the interior, the end.
     fit_end(t, x, 0..half, half, ht, order, out);
+    // The block buffers kept per thread from call to call (every entry
+    // read is written first in the same call), so not zeroed per call.
+    thread_local! {
+        static BUFFERS: Cell<Option<Box<BlockBuffers>>> = const { Cell::new(None) };
+    }
+    let mut bufs = BUFFERS.take().unwrap_or_default();
     // The moments' updates are short independent lanes (one per power).
     cyclic_simd::vectorized(
         #[inline(always)]
         || match order {
-            2 => sliding_moments::<2>(x, half, &g, ht, out),
-            3 => sliding_moments::<3>(x, half, &g, ht, out),
-            4 => sliding_moments::<4>(x, half, &g, ht, out),
-            _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, out),
+            2 => sliding_moments::<2>(x, half, &g, ht, &mut bufs, out),
+            3 => sliding_moments::<3>(x, half, &g, ht, &mut bufs, out),
+            4 => sliding_moments::<4>(x, half, &g, ht, &mut bufs, out),
+            _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, &mut bufs, out),
         },
     );
+    BUFFERS.set(Some(bufs));
     fit_end(t, x, n - half..n, n - 1 - half, ht, order, out);
 }
 
@@ -234,6 +243,7 @@ fn sliding_moments<const Q: usize>(
     half: usize,
     g: &[[f64; MAX_ORDER + 1]; 3],
     ht: f64,
+    buffers: &mut BlockBuffers,
     out: &mut Smoothed,
 ) {
     let n = x.len();
@@ -265,24 +275,45 @@ fn sliding_moments<const Q: usize>(
         half,
         ht,
     };
+    let BlockBuffers {
+        buf,
+        lanes,
+        scratch,
+    } = buffers;
     let mut from = half;
-    let mut buf = [[0.0; BLOCK]; 3];
-    let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
-    let mut scratch = LaneScratch::default();
     while from < n - half {
         if from + LANES * BLOCK <= n - half {
             // Whole blocks side by side, one per lane.
-            sm.blocks(x, from, &mut scratch, &mut lanes);
-            for lane in &lanes {
+            sm.blocks(x, from, scratch, lanes);
+            for lane in lanes.iter() {
                 append(out, lane, BLOCK);
             }
             from += LANES * BLOCK;
             continue;
         }
         let to = (from + BLOCK).min(n - half);
-        sm.block(x, from, to, &mut buf);
-        append(out, &buf, to - from);
+        sm.block(x, from, to, buf);
+        append(out, buf, to - from);
         from = to;
+    }
+}
+
+/// [`sliding_moments`]' buffers: a lone block's rows, the side-by-side
+/// blocks' rows and their scratch.
+struct BlockBuffers {
+    buf: [[f64; BLOCK]; 3],
+    lanes: [[[f64; BLOCK]; 3]; LANES],
+    scratch: LaneScratch,
+}
+
+impl Default for BlockBuffers {
+    /// All zeros.
+    fn default() -> Self {
+        Self {
+            buf: [[0.0; BLOCK]; 3],
+            lanes: [[[0.0; BLOCK]; 3]; LANES],
+            scratch: LaneScratch::default(),
+        }
     }
 }
 
@@ -897,5 +928,31 @@ mod tests {
         assert!(smooth_with_derivatives(&t, &x, 0.0, 3).is_err());
         assert!(smooth_with_derivatives(&t, &x, 1.0, 6).is_err());
         assert!(smooth_with_derivatives(&t, &x[..3], 1.0, 3).is_err());
+    }
+
+    /// The block buffers kept from call to call carry nothing over: a
+    /// signal smoothed after others (longer, shorter, other orders) on this
+    /// thread has the bits it has on a fresh thread.
+    #[test]
+    fn reused_block_buffers_give_a_fresh_threads_bits() {
+        let signal = |n: usize, f: f64| -> (Vec<f64>, Vec<f64>) {
+            let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+            let x = t.iter().map(|&s| (f * s).sin() + 0.1 * s).collect();
+            (t, x)
+        };
+        let (t, x) = signal(777, 5.0);
+        let fresh = std::thread::scope(|sc| {
+            sc.spawn(|| smooth_with_derivatives(&t, &x, 0.11, 3).unwrap())
+                .join()
+                .unwrap()
+        });
+        for (n, f, order) in [(2000, 9.0, 5), (300, 2.0, 2), (1500, 3.0, 4)] {
+            let (to, xo) = signal(n, f);
+            smooth_with_derivatives(&to, &xo, 0.23, order).unwrap();
+            let again = smooth_with_derivatives(&t, &x, 0.11, 3).unwrap();
+            assert_eq!(again.position, fresh.position);
+            assert_eq!(again.velocity, fresh.velocity);
+            assert_eq!(again.acceleration, fresh.acceleration);
+        }
     }
 }
