@@ -13,6 +13,8 @@
 //! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
 //! period are dropped.
 
+use std::cell::Cell;
+
 /// A cyclic stretch of the recording, sample indices `start ..= end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stretch {
@@ -32,16 +34,23 @@ const PRODUCT_CHUNK: usize = 256;
 
 /// Per-sample local periodicity `rho` in `[-1, 1]`.
 pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+    // The products' buffer kept per thread from call to call (every entry
+    // read is written first in the same call), so not zeroed per call.
+    thread_local! {
+        static PRODUCTS: Cell<Vec<[f64; 4]>> = const { Cell::new(Vec::new()) };
+    }
+    let mut prod = PRODUCTS.take();
     cyclic_simd::vectorized(
         #[inline(always)]
-        || periodicity_baseline(d, lag, out),
+        || periodicity_baseline(d, lag, &mut prod, out),
     );
+    PRODUCTS.set(prod);
 }
 
 /// [`periodicity`] as built; the lags' running sums and window ratios are
 /// independent lanes.
 #[inline(always)]
-fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut Vec<f64>) {
     let n = d.len();
     out.clear();
     let l = lag.max(2.0);
@@ -100,7 +109,11 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     // The products `d_i d_{i + k_q}` of a chunk of whole blocks, the four
     // lags side by side, then summed in order into the four sums.
     let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
-    let mut prod = vec![[0.0; 4]; chunk.min(len)];
+    let need = chunk.min(len);
+    if prod.len() < need {
+        prod.resize(need, [0.0; 4]);
+    }
+    let prod = &mut prod[..need];
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
         at_start.clear();
@@ -431,6 +444,30 @@ mod tests {
                     assert_eq!(staying_run(&rho, stay), low_at);
                 }
             }
+        }
+    }
+
+    /// The products' buffer kept from call to call carries nothing over: a
+    /// signal's periodicity after longer and shorter ones on this thread
+    /// has the bits it has on a fresh thread.
+    #[test]
+    fn reused_products_give_a_fresh_threads_bits() {
+        let d = mixed_signal(900);
+        let fresh = std::thread::scope(|sc| {
+            sc.spawn(|| {
+                let mut out = Vec::new();
+                periodicity(&d, 37.0, &mut out);
+                out
+            })
+            .join()
+            .unwrap()
+        });
+        for (n, lag) in [(3000, 130.0), (200, 9.0), (1200, 60.0)] {
+            let mut other = Vec::new();
+            periodicity(&mixed_signal(n), lag, &mut other);
+            let mut again = Vec::new();
+            periodicity(&d, 37.0, &mut again);
+            assert_eq!(again, fresh);
         }
     }
 }
