@@ -104,7 +104,7 @@ fn rough_period_baseline(
             .chain((full * w < n).then_some(n - w));
         for s in starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
-            let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
+            let energy = sum_of_squares(&buf) / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
                 windows.push(Window {
@@ -246,6 +246,19 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
             *v = v.clamp(-limit, limit);
         }
     }
+}
+
+/// The sum of the squares of `v`, added one by one in order (the squares
+/// formed four at a time), from `-0.0` as the library's sum.
+#[inline(always)]
+fn sum_of_squares(v: &[f64]) -> f64 {
+    let (chunks, rest) = v.as_chunks::<4>();
+    let mut s = -0.0;
+    for c in chunks {
+        let p = c.map(|x| x * x);
+        s = s + p[0] + p[1] + p[2] + p[3];
+    }
+    rest.iter().fold(s, |s, x| s + x * x)
 }
 
 /// The offsets `i - mean_i` of samples 0 to 3, exact (whole or half
@@ -395,6 +408,23 @@ mod tests {
         for len in 29..=36 {
             reference_window(&wave[..len]);
             reference_window(&spiky[..len + 12]);
+        }
+    }
+
+    /// The squares' sum is the plain in-order sum's, every remainder of
+    /// four.
+    #[test]
+    fn sum_of_squares_is_the_plain_sums_bits() {
+        let v: Vec<f64> = (0..41)
+            .map(|i| (i as f64 * 0.37).sin() * 1e3 + 0.1)
+            .collect();
+        for len in 0..=v.len() {
+            let plain: f64 = v[..len].iter().map(|x| x * x).sum();
+            assert_eq!(
+                sum_of_squares(&v[..len]).to_bits(),
+                plain.to_bits(),
+                "{len}"
+            );
         }
     }
 
