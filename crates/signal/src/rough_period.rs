@@ -104,7 +104,7 @@ fn rough_period_baseline(
             .chain((full * w < n).then_some(n - w));
         for s in starts {
             prepare_window(&y[s..s + w], &mut buf, &mut scratch);
-            let energy: f64 = buf.iter().map(|v| v * v).sum::<f64>() / w as f64;
+            let energy = sum_of_squares(&buf) / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
                 windows.push(Window {
@@ -200,21 +200,38 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
-    // The offsets `i - mean_i` are whole or half numbers, kept as a running
-    // value (exact), and their squares sum exactly to `w (w^2 - 1) / 12`.
+    // The offsets `i - mean_i` are whole or half numbers, kept as running
+    // values four side by side (exact), and their squares sum exactly to
+    // `w (w^2 - 1) / 12`. The products four at a time, summed one by one in
+    // sample order.
+    let (chunks, rest) = y.as_chunks::<4>();
     let mut sxy = 0.0;
-    let mut di = -mean_i;
-    for &v in y {
-        sxy += di * (v - mean_y);
-        di += 1.0;
+    let mut di = first_offsets(mean_i);
+    for c in chunks {
+        let p: [f64; 4] = std::array::from_fn(|q| di[q] * (c[q] - mean_y));
+        sxy = sxy + p[0] + p[1] + p[2] + p[3];
+        di = di.map(|d| d + 4.0);
+    }
+    let mut d = di[0];
+    for &v in rest {
+        sxy += d * (v - mean_y);
+        d += 1.0;
     }
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
     buf.clear();
-    let mut di = -mean_i;
-    buf.extend(y.iter().map(|&v| {
-        let r = v - mean_y - slope * di;
-        di += 1.0;
+    // The residuals four at a time with the same exact offsets.
+    buf.reserve(y.len());
+    let mut di = first_offsets(mean_i);
+    for c in chunks {
+        let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
+        buf.extend_from_slice(&r);
+        di = di.map(|d| d + 4.0);
+    }
+    let mut d = di[0];
+    buf.extend(rest.iter().map(|&v| {
+        let r = v - mean_y - slope * d;
+        d += 1.0;
         r
     }));
     if clip_is_idle(buf) {
@@ -229,6 +246,26 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
             *v = v.clamp(-limit, limit);
         }
     }
+}
+
+/// The sum of the squares of `v`, added one by one in order (the squares
+/// formed four at a time), from `-0.0` as the library's sum.
+#[inline(always)]
+fn sum_of_squares(v: &[f64]) -> f64 {
+    let (chunks, rest) = v.as_chunks::<4>();
+    let mut s = -0.0;
+    for c in chunks {
+        let p = c.map(|x| x * x);
+        s = s + p[0] + p[1] + p[2] + p[3];
+    }
+    rest.iter().fold(s, |s, x| s + x * x)
+}
+
+/// The offsets `i - mean_i` of samples 0 to 3, exact (whole or half
+/// numbers), stepped by 4 (exactly) for each later chunk of four.
+#[inline(always)]
+fn first_offsets(mean_i: f64) -> [f64; 4] {
+    std::array::from_fn(|q| q as f64 - mean_i)
 }
 
 /// Clipping limit in robust standard deviations times the MAD's scale, `3 * 1.4826`.
@@ -367,6 +404,28 @@ mod tests {
         let clipped = reference_window(&spiky);
         assert!(clipped.iter().all(|v| v.abs() < 5.0));
         reference_window(&spiky[..300]);
+        // Every remainder of the four side-by-side offsets.
+        for len in 29..=36 {
+            reference_window(&wave[..len]);
+            reference_window(&spiky[..len + 12]);
+        }
+    }
+
+    /// The squares' sum is the plain in-order sum's, every remainder of
+    /// four.
+    #[test]
+    fn sum_of_squares_is_the_plain_sums_bits() {
+        let v: Vec<f64> = (0..41)
+            .map(|i| (i as f64 * 0.37).sin() * 1e3 + 0.1)
+            .collect();
+        for len in 0..=v.len() {
+            let plain: f64 = v[..len].iter().map(|x| x * x).sum();
+            assert_eq!(
+                sum_of_squares(&v[..len]).to_bits(),
+                plain.to_bits(),
+                "{len}"
+            );
+        }
     }
 
     #[test]

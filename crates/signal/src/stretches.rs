@@ -13,6 +13,8 @@
 //! (hysteresis, so a weak stretch is not cut out); stretches shorter than one
 //! period are dropped.
 
+use std::cell::Cell;
+
 /// A cyclic stretch of the recording, sample indices `start ..= end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stretch {
@@ -32,16 +34,23 @@ const PRODUCT_CHUNK: usize = 256;
 
 /// Per-sample local periodicity `rho` in `[-1, 1]`.
 pub(crate) fn periodicity(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+    // The products' buffer kept per thread from call to call (every entry
+    // read is written first in the same call), so not zeroed per call.
+    thread_local! {
+        static PRODUCTS: Cell<Vec<[f64; 4]>> = const { Cell::new(Vec::new()) };
+    }
+    let mut prod = PRODUCTS.take();
     cyclic_simd::vectorized(
         #[inline(always)]
-        || periodicity_baseline(d, lag, out),
+        || periodicity_baseline(d, lag, &mut prod, out),
     );
+    PRODUCTS.set(prod);
 }
 
 /// [`periodicity`] as built; the lags' running sums and window ratios are
 /// independent lanes.
 #[inline(always)]
-fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
+fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut Vec<f64>) {
     let n = d.len();
     out.clear();
     let l = lag.max(2.0);
@@ -100,7 +109,11 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     // The products `d_i d_{i + k_q}` of a chunk of whole blocks, the four
     // lags side by side, then summed in order into the four sums.
     let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
-    let mut prod = vec![[0.0; 4]; chunk.min(len)];
+    let need = chunk.min(len);
+    if prod.len() < need {
+        prod.resize(need, [0.0; 4]);
+    }
+    let prod = &mut prod[..need];
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
         at_start.clear();
@@ -199,6 +212,18 @@ fn periodicity_baseline(d: &[f64], lag: f64, out: &mut Vec<f64>) {
     out.extend(std::iter::repeat_n(ba, n - out.len()));
 }
 
+/// Number of leading values of `rho` above `stay`: whole chunks of four
+/// tested together (no branch per sample), then one at a time.
+fn staying_run(rho: &[f64], stay: f64) -> usize {
+    let (chunks, _) = rho.as_chunks::<4>();
+    let whole = chunks
+        .iter()
+        .position(|c| !((c[0] > stay) & (c[1] > stay) & (c[2] > stay) & (c[3] > stay)))
+        .unwrap_or(chunks.len());
+    let rest = &rho[4 * whole..];
+    4 * whole + rest.iter().take_while(|&&r| r > stay).count()
+}
+
 /// Stretches where `rho` enters above `enter` and stays above `stay`, at
 /// least `min_len` samples long.
 pub(crate) fn find_stretches(
@@ -218,10 +243,7 @@ pub(crate) fn find_stretches(
             while start > 0 && rho[start - 1] > stay {
                 start -= 1;
             }
-            let mut end = i;
-            while end + 1 < n && rho[end + 1] > stay {
-                end += 1;
-            }
+            let end = i + staying_run(&rho[i + 1..], stay);
             if end + 1 - start >= min_len {
                 out.push(Stretch {
                     start,
@@ -398,6 +420,54 @@ mod tests {
                 st += stride;
             }
             assert!(checked > 30, "{checked}");
+        }
+    }
+
+    /// The run above `stay` ends where a one-at-a-time scan ends: a first
+    /// low value (or NaN) at every place of a chunk and of the tail, for
+    /// lengths around the chunk width, and runs to the end.
+    #[test]
+    fn staying_run_is_the_scans_length() {
+        let stay = 0.25;
+        let scan = |rho: &[f64]| rho.iter().take_while(|&&r| r > stay).count();
+        for len in 0..=13 {
+            let high = vec![0.9; len];
+            assert_eq!(staying_run(&high, stay), len);
+            for low_at in 0..len {
+                for low in [stay, -1.0, f64::NAN] {
+                    let mut rho = high.clone();
+                    rho[low_at] = low;
+                    if low_at + 2 < len {
+                        rho[low_at + 2] = -0.5;
+                    }
+                    assert_eq!(staying_run(&rho, stay), scan(&rho), "{len} {low_at} {low}");
+                    assert_eq!(staying_run(&rho, stay), low_at);
+                }
+            }
+        }
+    }
+
+    /// The products' buffer kept from call to call carries nothing over: a
+    /// signal's periodicity after longer and shorter ones on this thread
+    /// has the bits it has on a fresh thread.
+    #[test]
+    fn reused_products_give_a_fresh_threads_bits() {
+        let d = mixed_signal(900);
+        let fresh = std::thread::scope(|sc| {
+            sc.spawn(|| {
+                let mut out = Vec::new();
+                periodicity(&d, 37.0, &mut out);
+                out
+            })
+            .join()
+            .unwrap()
+        });
+        for (n, lag) in [(3000, 130.0), (200, 9.0), (1200, 60.0)] {
+            let mut other = Vec::new();
+            periodicity(&mixed_signal(n), lag, &mut other);
+            let mut again = Vec::new();
+            periodicity(&d, 37.0, &mut again);
+            assert_eq!(again, fresh);
         }
     }
 }
