@@ -12,7 +12,9 @@
 //! ([`protophase`]), re-mapped to a phase that advances uniformly in time on
 //! average ([`PhaseMap`]) and aligned across demonstrations
 //! ([`align_starts`]); [`PhaseEstimator::estimate_set`] runs the whole chain
-//! on a set. The constant-frequency phase of the paper's eq. 3
+//! on a set, and its two steps, [`PhaseEstimator::demo_phase`] per
+//! demonstration and [`PhaseEstimator::finish_set`] over all of them, let a
+//! caller start each demonstration as soon as its input is ready. The constant-frequency phase of the paper's eq. 3
 //! ([`constant_frequency_phase`]) and a phase linear between peaks
 //! ([`peak_interpolated_phase`]) are the alternatives.
 //!
