@@ -145,26 +145,81 @@ impl Run {
 
     /// Adds the run to `gram`, whose first row is row `row0` of the
     /// unrolled matrix.
+    ///
+    /// Row `a` of the run writes [`padded`]`(len - a)` entries, a width that
+    /// falls by `LANES / 2` every `LANES / 2` rows: the rows are taken from
+    /// the widest in groups of one width, each group with the width fixed
+    /// (one test per row, no dispatch on its length).
     #[inline(always)]
     fn add_to_baseline(&self, gram: &mut [f64], row0: usize, rhs: &mut [f64], e: usize, m: usize) {
         let (l, first, stride) = (self.len, self.first, self.stride);
         // The samples' rows, split once for every row of the run.
         let samples = self.psi[..self.count * stride].chunks_exact(stride);
-        for a in 0..l {
-            let at = (first + a - row0) * e + first + a;
-            let row = &mut gram[at..at + padded(l - a)];
+        let rows = Rows {
+            gram,
+            at: (first - row0) * e + first,
+            step: e + 1,
+            len: l,
+            samples,
+        };
+        let (mut rows, mut a) = (rows, 0);
+        // Rows longer than one pass, in passes of two chunks.
+        while a < l && padded(l - a) > 3 * LANES {
+            let at = rows.at + a * rows.step;
+            let row = &mut rows.gram[at..at + padded(l - a)];
             // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
-            accumulate(row, samples.clone().map(|s| (s[a], &s[a..])));
+            accumulate(row, rows.samples.clone().map(|s| (s[a], &s[a..])));
+            a += 1;
         }
+        a = rows.of_width::<24>(a);
+        a = rows.of_width::<20>(a);
+        a = rows.of_width::<16>(a);
+        a = rows.of_width::<12>(a);
+        a = rows.of_width::<8>(a);
+        rows.of_width::<4>(a);
         let targets = self.targets[..self.count * m].chunks_exact(m);
+        let width = padded(l);
         for k in 0..m {
             let at = k * e + first;
-            let row = &mut rhs[at..at + padded(l)];
+            let row = &mut rhs[at..at + width];
             accumulate(
                 row,
-                samples.clone().zip(targets.clone()).map(|(s, f)| (f[k], s)),
+                rows.samples
+                    .clone()
+                    .zip(targets.clone())
+                    .map(|(s, f)| (f[k], s)),
             );
         }
+    }
+}
+
+/// The Gram rows of a run: row `a` starts at `at + a * step` of `gram`.
+struct Rows<'g, 'p> {
+    gram: &'g mut [f64],
+    at: usize,
+    step: usize,
+    /// The run's window length.
+    len: usize,
+    samples: std::slice::ChunksExact<'p, f64>,
+}
+
+impl Rows<'_, '_> {
+    /// Adds the samples to rows `a..` while their [`padded`] width is `W`
+    /// (the caller has taken every wider row); returns the first row left.
+    #[inline(always)]
+    fn of_width<const W: usize>(&mut self, mut a: usize) -> usize {
+        // padded(len - a) == W for len - a in (W - LANES / 2, W].
+        while a < self.len && self.len - a > W - LANES / 2 {
+            let at = self.at + a * self.step;
+            // Sample s contributes psi[s][a] * psi[s][a + b] to row[b].
+            lanes::<W, _>(
+                &mut self.gram[at..at + W],
+                0,
+                self.samples.clone().map(|s| (s[a], &s[a..])),
+            );
+            a += 1;
+        }
+        a
     }
 }
 
