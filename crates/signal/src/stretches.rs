@@ -319,6 +319,41 @@ mod tests {
             .collect()
     }
 
+    /// The lag grid [`periodicity`] evaluates for `lag` on `n` samples,
+    /// derived here from its definition: lags `k_lo..=k_top` by `step`,
+    /// window `w`, starts every `stride`, centres `offset` after a start.
+    struct LagGrid {
+        k_lo: usize,
+        k_top: usize,
+        w: usize,
+        step: usize,
+        stride: usize,
+        offset: usize,
+    }
+
+    impl LagGrid {
+        fn of(lag: f64, n: usize) -> Self {
+            let k_lo = (0.8 * lag).floor() as usize;
+            let w = (1.5 * lag).ceil() as usize;
+            Self {
+                k_lo,
+                k_top: ((1.25 * lag).ceil() as usize).min(n - w - 1),
+                w,
+                step: (k_lo / 20).max(1),
+                stride: (k_lo / 32).max(1),
+                offset: (w + lag.round() as usize) / 2,
+            }
+        }
+
+        /// The window starts whose centre is evaluated and interpolated
+        /// from the next one.
+        fn starts(&self, n: usize) -> impl Iterator<Item = usize> + '_ {
+            (0..).step_by(self.stride).take_while(move |&st| {
+                st + self.k_top + self.w < n && st + self.offset + 2 * self.stride < n
+            })
+        }
+    }
+
     /// Each evaluated centre holds the best window correlation over the
     /// lags, summed directly: checks the running sums kept only at the
     /// windows' starts and ends, for strides of 1, 7 and 8 with the window's
@@ -330,19 +365,18 @@ mod tests {
         for lag in [10.0, 300.0, 320.0] {
             let mut rho = Vec::new();
             periodicity(&d, lag, &mut rho);
-            let l: f64 = lag;
-            let k_lo = (0.8 * l).floor() as usize;
-            let k_top = ((1.25 * l).ceil() as usize).min(n - (1.5 * l).ceil() as usize - 1);
-            let w = (1.5 * l).ceil() as usize;
-            let (step, stride) = ((k_lo / 20).max(1), (k_lo / 32).max(1));
-            assert_eq!(w.is_multiple_of(stride), (lag - 300.0).abs() > 1.0, "{lag}");
-            let offset = (w + l.round() as usize) / 2;
+            let g = LagGrid::of(lag, n);
+            let (k_lo, k_top, w, step, offset) = (g.k_lo, g.k_top, g.w, g.step, g.offset);
+            assert_eq!(
+                w.is_multiple_of(g.stride),
+                (lag - 300.0).abs() > 1.0,
+                "{lag}"
+            );
             let dot = |a: usize, b: usize, len: usize| -> f64 {
                 (0..len).map(|i| d[a + i] * d[b + i]).sum()
             };
             let mut checked = 0;
-            let mut st = 0;
-            while st + k_top + w < n && st + offset + 2 * stride < n {
+            for st in g.starts(n) {
                 let e1 = dot(st, st, w);
                 let best = (k_lo..=k_top)
                     .step_by(step)
@@ -354,7 +388,6 @@ mod tests {
                     "lag {lag} start {st}: {got} vs {best}"
                 );
                 checked += 1;
-                st += stride;
             }
             assert!(checked > 100, "{checked}");
         }
@@ -377,12 +410,9 @@ mod tests {
         for lag in [10.0, 290.0, 320.0] {
             let mut rho = Vec::new();
             periodicity(&d, lag, &mut rho);
-            let l: f64 = lag;
-            let k_lo = (0.8 * l).floor() as usize;
-            let w = (1.5 * l).ceil() as usize;
-            let k_top = ((1.25 * l).ceil() as usize).min(n - w - 1);
-            let (step, stride) = ((k_lo / 20).max(1), (k_lo / 32).max(1));
-            let offset = (w + l.round() as usize) / 2;
+            let g = LagGrid::of(lag, n);
+            let (k_lo, k_top, w, step, stride, offset) =
+                (g.k_lo, g.k_top, g.w, g.step, g.stride, g.offset);
             let running = |k: usize| -> Vec<f64> {
                 let mut p = vec![0.0];
                 for i in 0..n - k {
@@ -396,8 +426,7 @@ mod tests {
                 .collect();
             let mut checked = 0;
             let mut prev: Option<f64> = None;
-            let mut st = 0;
-            while st + k_top + w < n && st + offset + 2 * stride < n {
+            for st in g.starts(n) {
                 let e1 = e[st + w] - e[st];
                 let mut best = f64::NEG_INFINITY;
                 for (k, p) in &sums {
@@ -417,7 +446,6 @@ mod tests {
                 assert_eq!(got.to_bits(), want.to_bits(), "lag {lag} start {st}");
                 prev = Some(best);
                 checked += 1;
-                st += stride;
             }
             assert!(checked > 30, "{checked}");
         }
