@@ -630,39 +630,15 @@ impl NormalEquations {
     /// As [`NormalEquations::solve`] (except that an eigenvalue solve that
     /// would not converge is not run where the bound decides).
     pub fn solve_weights(&self, cfg: &RegressionConfig) -> Result<Vec<Vec<f64>>> {
-        if let Some(columns) = self.bounded_weights(cfg)? {
+        let (g, rhs) = self.checked_totals(cfg)?;
+        if let Some(columns) = bounded_weights(&g, &rhs, cfg)? {
             return Ok(columns);
         }
         Ok(self
-            .solve(cfg)?
+            .solve_totals(&g, &rhs, cfg)?
             .into_iter()
             .map(|fit| fit.weights)
             .collect())
-    }
-
-    /// [`NormalEquations::solve_weights`] where the condition bound decides
-    /// that no raise is due; `None` where `solve` must decide.
-    fn bounded_weights(&self, cfg: &RegressionConfig) -> Result<Option<Vec<Vec<f64>>>> {
-        let (g, rhs) = self.checked_totals(cfg)?;
-        let lambda = base_ridge(&g, cfg);
-        let Some((factor, columns)) = ridge_solve(&g, &rhs, lambda) else {
-            return Ok(None);
-        };
-        let mut norm_inf = 0.0_f64;
-        for i in 0..self.n {
-            let mut row = 0.0;
-            for j in 0..self.n {
-                row += g[(i, j)].abs();
-            }
-            norm_inf = norm_inf.max(row);
-        }
-        let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
-        if bound <= 0.5 * cfg.max_condition {
-            check_weights(columns.iter().map(Vec::as_slice))?;
-            Ok(Some(columns))
-        } else {
-            Ok(None)
-        }
     }
 
     /// Solves for every right-hand side (see the type's docs for the method).
@@ -679,22 +655,32 @@ impl NormalEquations {
     /// [`Error::NonFiniteWeights`] on overflow.
     pub fn solve(&self, cfg: &RegressionConfig) -> Result<Vec<Fit>> {
         let (g, rhs) = self.checked_totals(cfg)?;
+        self.solve_totals(&g, &rhs, cfg)
+    }
+
+    /// [`NormalEquations::solve`] from the checked totals `g` and `rhs`.
+    fn solve_totals(
+        &self,
+        g: &Mat<f64>,
+        rhs: &Mat<f64>,
+        cfg: &RegressionConfig,
+    ) -> Result<Vec<Fit>> {
         let n = self.n;
-        let (mu_min, mu_max) = eigen_range(&g)?;
+        let (mu_min, mu_max) = eigen_range(g)?;
         if !(mu_max > 0.0 && mu_max.is_finite()) {
             return Err(Error::Singular {
                 largest_eigenvalue: mu_max,
             });
         }
         let mu_min = mu_min.max(0.0);
-        let mut lambda = base_ridge(&g, cfg);
+        let mut lambda = base_ridge(g, cfg);
         let kappa = cfg.max_condition;
         if mu_max + lambda > kappa * (mu_min + lambda) {
             lambda = (mu_max - kappa * mu_min) / (kappa - 1.0);
         }
         let condition = (mu_max + lambda) / (mu_min + lambda);
 
-        let Some((_, columns)) = ridge_solve(&g, &rhs, lambda) else {
+        let Some((_, columns)) = ridge_solve(g, rhs, lambda) else {
             return Err(Error::Singular {
                 largest_eigenvalue: mu_max,
             });
@@ -731,6 +717,34 @@ impl NormalEquations {
             })
             .collect();
         Ok(fits)
+    }
+}
+
+/// [`NormalEquations::solve_weights`] from the checked totals `g` and
+/// `rhs` where the condition bound decides that no raise is due; `None` where the eigenvalues must decide.
+fn bounded_weights(
+    g: &Mat<f64>,
+    rhs: &Mat<f64>,
+    cfg: &RegressionConfig,
+) -> Result<Option<Vec<Vec<f64>>>> {
+    let lambda = base_ridge(g, cfg);
+    let Some((factor, columns)) = ridge_solve(g, rhs, lambda) else {
+        return Ok(None);
+    };
+    let mut norm_inf = 0.0_f64;
+    for i in 0..g.nrows() {
+        let mut row = 0.0;
+        for j in 0..g.ncols() {
+            row += g[(i, j)].abs();
+        }
+        norm_inf = norm_inf.max(row);
+    }
+    let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
+    if bound <= 0.5 * cfg.max_condition {
+        check_weights(columns.iter().map(Vec::as_slice))?;
+        Ok(Some(columns))
+    } else {
+        Ok(None)
     }
 }
 
@@ -892,7 +906,8 @@ mod tests {
             let fits = ne.solve(&cfg).unwrap();
             let full: Vec<Vec<f64>> = fits.iter().map(|f| f.weights.clone()).collect();
             let condition = fits[0].diagnostics.condition_estimate;
-            let decided = ne.bounded_weights(&cfg).unwrap();
+            let (g, rhs) = ne.checked_totals(&cfg).unwrap();
+            let decided = bounded_weights(&g, &rhs, &cfg).unwrap();
             assert_eq!(
                 decided.is_some(),
                 bounded,
