@@ -326,11 +326,24 @@ impl GaussianBasis {
         }
         #[allow(clippy::cast_precision_loss)]
         let last = (n - 1) as f64;
-        let x = ((s - self.s0) / self.spacing).round().clamp(0.0, last);
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // in [0, n - 1]
-        let k = x as usize;
-        k.min(n - 1)
+        // Clamped first, then rounded: the same index as rounding first,
+        // since `last` is a whole number.
+        round_clamped((s - self.s0) / self.spacing, last).min(n - 1)
     }
+}
+
+/// `x.clamp(0, last).round()` as an index for `last` a whole number below
+/// 2^52: truncation and the exact remainder, rounding halves up as
+/// [`f64::round`] does (which the default `x86-64` target calls out of line);
+/// NaN gives 0, as `f64::round(NaN) as usize` does.
+#[inline(always)]
+fn round_clamped(x: f64, last: f64) -> usize {
+    let x = x.clamp(0.0, last);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // in [0, last]
+    let k = x as usize;
+    #[allow(clippy::cast_precision_loss)] // k <= last < 2^52
+    let rest = x - k as f64;
+    k + usize::from(rest >= 0.5)
 }
 
 impl TryFrom<GaussianSpec> for GaussianBasis {
@@ -351,3 +364,44 @@ impl From<GaussianBasis> for GaussianSpec {
 }
 
 crate::impl_basis!(GaussianBasis);
+
+#[cfg(test)]
+mod tests {
+    use super::round_clamped;
+
+    #[test]
+    fn round_clamped_is_clamp_then_round() {
+        let last = 49.0;
+        let mut xs = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -0.5,
+            48.5,
+            49.5,
+            1e300,
+        ];
+        for k in -3..55 {
+            let k = f64::from(k);
+            for d in [0.0, 0.5, -0.5, 0.25, 0.75, 1e-9, -1e-9] {
+                xs.push(k + d);
+            }
+        }
+        // Either side of every half from 0.5 up (positive, so the next
+        // bit pattern below is the next number below).
+        for k in 0..55 {
+            let half = f64::from(k) + 0.5;
+            xs.extend([
+                f64::from_bits(half.to_bits() - 1),
+                f64::from_bits(half.to_bits() + 1),
+            ]);
+        }
+        for x in xs {
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let want = x.round().clamp(0.0, last) as usize;
+            assert_eq!(round_clamped(x, last), want, "x = {x:e}");
+        }
+    }
+}
