@@ -20,7 +20,20 @@ pub struct Protophase {
 }
 
 /// Wraps an angle difference into `(-pi, pi]`.
+///
+/// Below 3 in magnitude `d / 2 pi` lies within `(-0.48, 0.48)` and rounds
+/// to a zero, so `d - 2 pi round(d / 2 pi)` is `d` (a zero made `+0`):
+/// `d + 0` without the rounding call, the same bits.
 pub(crate) fn wrap(d: f64) -> f64 {
+    if d.abs() < 3.0 {
+        d + 0.0
+    } else {
+        rounded_wrap(d)
+    }
+}
+
+/// [`wrap`] as `d - 2 pi round(d / 2 pi)` for every `d`.
+fn rounded_wrap(d: f64) -> f64 {
     let r = d - TAU * (d / TAU).round();
     if r <= -PI {
         r + TAU
@@ -148,6 +161,61 @@ mod tests {
             assert!((k - k.round()).abs() < 1e-9);
         }
         assert!((wrap(-PI) - PI).abs() < 1e-15);
+    }
+
+    /// The short cut below 3 has the rounded wrap's bits: zeros of both
+    /// signs, the ends of the cut, steps of a turn, far values, NaN.
+    #[test]
+    fn wrap_has_the_rounded_bits() {
+        let three = 3.0_f64;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            three,
+            -three,
+            f64::from_bits(three.to_bits() - 1),
+            -f64::from_bits(three.to_bits() - 1),
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        values.extend((-4000..4000).map(|k| k as f64 * 0.003_7 + 1e-9));
+        for x in values {
+            assert_eq!(wrap(x).to_bits(), rounded_wrap(x).to_bits(), "{x}");
+        }
+    }
+
+    /// Protophase computed sample by sample as in its definition: the angle,
+    /// the rounded wrap, the running maximum, and the circularity's own
+    /// radii pass.
+    fn plain_protophase(input: &PhaseInput<'_>, onset: usize) -> (Vec<f64>, usize, f64) {
+        let n = input.t.len();
+        let angle = |j: usize| {
+            let w = TAU / input.period[j];
+            (-input.v[j]).atan2(w * (input.x[j] - input.midline[j]))
+        };
+        let start = angle(onset);
+        let mut theta = vec![start; onset + 1];
+        let (mut repairs, mut prev, mut unwrapped, mut level) = (0, start, start, start);
+        for j in onset + 1..n {
+            let a = angle(j);
+            unwrapped += rounded_wrap(a - prev);
+            prev = a;
+            if unwrapped < level {
+                repairs += 1;
+            } else {
+                level = unwrapped;
+            }
+            theta.push(level);
+        }
+        (theta, repairs, circularity(input, onset))
     }
 
     #[test]
