@@ -60,10 +60,18 @@ impl PhaseInput<'_> {
             check_len(name, n, s)?;
             check_finite(name, s)?;
         }
-        if let Some((index, &value)) = self.period.iter().enumerate().find(|(_, p)| **p <= 0.0) {
+        // Branch-free scans on the common path (the values are finite, so
+        // `p > 0` fails exactly where `p <= 0`, `a >= 0` where `a < 0`);
+        // the offending value is looked for only when there is one.
+        if !all(self.period, |p| p > 0.0)
+            && let Some((index, &value)) = self.period.iter().enumerate().find(|(_, p)| **p <= 0.0)
+        {
             return Err(Error::NonPositivePeriod { index, value });
         }
-        if let Some((index, &value)) = self.amplitude.iter().enumerate().find(|(_, a)| **a < 0.0) {
+        if !all(self.amplitude, |a| a >= 0.0)
+            && let Some((index, &value)) =
+                self.amplitude.iter().enumerate().find(|(_, a)| **a < 0.0)
+        {
             return Err(Error::NegativeAmplitude { index, value });
         }
         Ok(n)
@@ -87,7 +95,7 @@ pub(crate) fn check_len(name: &'static str, expected: usize, s: &[f64]) -> Resul
 /// $0 \cdot v$ is 0 exactly for a finite $v$) on the common path; the
 /// offending value is looked for only when there is one.
 pub(crate) fn check_finite(name: &'static str, s: &[f64]) -> Result<()> {
-    if s.iter().fold(true, |ok, &v| ok & (v * 0.0 == 0.0)) {
+    if all(s, |v| v * 0.0 == 0.0) {
         return Ok(());
     }
     match s.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -96,9 +104,22 @@ pub(crate) fn check_finite(name: &'static str, s: &[f64]) -> Result<()> {
     }
 }
 
+/// `true` if `keep` holds for every value: one branch-free (vectorised)
+/// scan without an early exit.
+#[inline]
+fn all(s: &[f64], keep: impl Fn(f64) -> bool) -> bool {
+    s.iter().fold(true, |ok, &v| ok & keep(v))
+}
+
 /// `Err` unless every value is finite and strictly greater than the one before.
 pub(crate) fn check_times(name: &'static str, s: &[f64]) -> Result<()> {
     check_finite(name, s)?;
+    // The values are finite: `b > a` fails exactly where `b <= a`. One
+    // branch-free scan on the common path.
+    let next = s.get(1..).unwrap_or_default();
+    if s.iter().zip(next).fold(true, |ok, (a, b)| ok & (b > a)) {
+        return Ok(());
+    }
     match s.windows(2).position(|w| w[1] <= w[0]) {
         Some(i) => Err(Error::NonIncreasing {
             name,
@@ -133,6 +154,18 @@ mod tests {
         vec![1.0; n]
     }
 
+    /// Times `t` and every other series `good`.
+    fn uniform<'a>(t: &'a [f64], good: &'a [f64]) -> PhaseInput<'a> {
+        PhaseInput {
+            t,
+            x: good,
+            v: good,
+            midline: good,
+            period: good,
+            amplitude: good,
+        }
+    }
+
     #[test]
     fn validation_reports_each_mistake() {
         let t = [0.0, 0.1, 0.2];
@@ -140,14 +173,7 @@ mod tests {
         let short = ones(2);
         let mut bad = ones(3);
         bad[1] = f64::NAN;
-        let base = PhaseInput {
-            t: &t,
-            x: &good,
-            v: &good,
-            midline: &good,
-            period: &good,
-            amplitude: &good,
-        };
+        let base = uniform(&t, &good);
         assert_eq!(base.validate(), Ok(3));
         let e = PhaseInput { v: &short, ..base }.validate();
         assert!(matches!(
@@ -186,6 +212,64 @@ mod tests {
         assert!(matches!(e, Err(Error::NonIncreasing { index: 2, .. })));
         let e = PhaseInput { t: &[], ..base }.validate();
         assert!(matches!(e, Err(Error::Empty { name: "t" })));
+    }
+
+    /// Past the branch-free scans, the first offending sample is the one
+    /// reported, with its value; edge values pass.
+    #[test]
+    fn the_first_offending_sample_is_reported() {
+        let n = 40;
+        let t: Vec<f64> = (0..n).map(|j| j as f64).collect();
+        let good = ones(n);
+        let base = uniform(&t, &good);
+        let mut period = ones(n);
+        period[0] = 5e-324;
+        let mut amplitude = ones(n);
+        amplitude[0] = 0.0;
+        amplitude[1] = -0.0;
+        let edge = PhaseInput {
+            period: &period,
+            amplitude: &amplitude,
+            ..base
+        };
+        assert_eq!(edge.validate(), Ok(n));
+        period[17] = 0.0;
+        period[30] = -2.0;
+        amplitude[23] = -1e-300;
+        amplitude[31] = -3.0;
+        let e = PhaseInput {
+            period: &period,
+            ..base
+        }
+        .validate();
+        assert_eq!(
+            e,
+            Err(Error::NonPositivePeriod {
+                index: 17,
+                value: 0.0
+            })
+        );
+        let e = PhaseInput {
+            amplitude: &amplitude,
+            ..base
+        }
+        .validate();
+        assert_eq!(
+            e,
+            Err(Error::NegativeAmplitude {
+                index: 23,
+                value: -1e-300
+            })
+        );
+        let mut back = t.clone();
+        back[12] = 11.0;
+        back[25] = 0.0;
+        assert!(matches!(
+            check_times("t", &back),
+            Err(Error::NonIncreasing { index: 12, .. })
+        ));
+        assert_eq!(check_times("t", &t[..1]), Ok(()));
+        assert_eq!(check_times("t", &[]), Ok(()));
     }
 
     #[test]
