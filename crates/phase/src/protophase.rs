@@ -1,5 +1,6 @@
 //! The instantaneous protophase of paper eq. 6.
 
+use std::cell::RefCell;
 use std::f64::consts::{PI, TAU};
 
 use crate::{Error, PhaseConfig, PhaseInput, Result};
@@ -71,13 +72,31 @@ pub fn circularity(input: &PhaseInput<'_>, from: usize) -> f64 {
     if from >= n {
         return 0.0;
     }
-    let radius = |j: usize| {
-        let wx = (TAU / input.period[j]) * (input.x[j] - input.midline[j]);
-        (wx * wx + input.v[j] * input.v[j]).sqrt()
-    };
-    // Each radius computed once, read by both passes.
-    let radii: Vec<f64> = (from..n).map(radius).collect();
-    let count = (n - from) as f64;
+    let radii: Vec<f64> = (from..n)
+        .map(|j| {
+            let wx = scaled(input.x[j], input.midline[j], input.period[j]);
+            radius(wx, input.v[j])
+        })
+        .collect();
+    circularity_of(&radii)
+}
+
+/// The frequency-scaled position `w (x - b)`, `w = 2 pi / T`.
+#[inline]
+fn scaled(x: f64, b: f64, period: f64) -> f64 {
+    (TAU / period) * (x - b)
+}
+
+/// The radius `sqrt(wx^2 + v^2)` of a point `(wx, v)` of the phase plot.
+#[inline]
+fn radius(wx: f64, v: f64) -> f64 {
+    (wx * wx + v * v).sqrt()
+}
+
+/// [`circularity`] of the radii of a non-empty run of samples, each
+/// computed once and read by both passes.
+fn circularity_of(radii: &[f64]) -> f64 {
+    let count = radii.len() as f64;
     let mean = radii.iter().sum::<f64>() / count;
     if mean <= 0.0 {
         return 0.0;
@@ -118,19 +137,61 @@ pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophas
     cfg.validate()?;
     let n = input.validate()?;
     let onset = onset_index(input, cfg.onset_fraction)?;
-    let angle = |j: usize| {
-        let w = TAU / input.period[j];
-        (-input.v[j]).atan2(w * (input.x[j] - input.midline[j]))
-    };
+    let wx = scaled(input.x[onset], input.midline[onset], input.period[onset]);
+    let start = (-input.v[onset]).atan2(wx);
+    let m = n - onset;
+    let (theta, repairs, circularity) = RADII.with_borrow_mut(|buffer| {
+        // Grown, never zeroed: every entry read is written first.
+        if buffer.len() < m {
+            buffer.resize(m, 0.0);
+        }
+        let radii = &mut buffer[..m];
+        radii[0] = radius(wx, input.v[onset]);
+        let (theta, repairs) = unwrap_from(input, onset, start, &mut radii[1..]);
+        (theta, repairs, circularity_of(radii))
+    });
+    Ok(Protophase {
+        theta,
+        repairs,
+        onset,
+        circularity,
+    })
+}
+
+thread_local! {
+    /// Per-thread radii of [`protophase`]'s circularity, kept from call to
+    /// call.
+    static RADII: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The unwrapped protophase held at `start` up to `onset` and its repairs,
+/// in one pass from the onset on: each sample's scaled position
+/// `w_j (x_j - b_j)` (the circularity's too), its angle, and its radius
+/// written to `radii` (one per sample after the onset).
+fn unwrap_from(
+    input: &PhaseInput<'_>,
+    onset: usize,
+    start: f64,
+    radii: &mut [f64],
+) -> (Vec<f64>, usize) {
+    let n = input.t.len();
     let mut theta = Vec::with_capacity(n);
-    let start = angle(onset);
     theta.resize(onset + 1, start);
     let mut repairs = 0;
     let mut prev_angle = start;
     let mut unwrapped = start;
     let mut level = start;
-    for j in onset + 1..n {
-        let a = angle(j);
+    let tail = onset + 1..n;
+    let samples = input.x[tail.clone()]
+        .iter()
+        .zip(&input.v[tail.clone()])
+        .zip(&input.midline[tail.clone()])
+        .zip(&input.period[tail])
+        .zip(radii);
+    theta.extend(samples.map(|((((&x, &v), &b), &p), r)| {
+        let wx = scaled(x, b, p);
+        *r = radius(wx, v);
+        let a = (-v).atan2(wx);
         unwrapped += wrap(a - prev_angle);
         prev_angle = a;
         if unwrapped < level {
@@ -138,14 +199,9 @@ pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophas
         } else {
             level = unwrapped;
         }
-        theta.push(level);
-    }
-    Ok(Protophase {
-        theta,
-        repairs,
-        onset,
-        circularity: circularity(input, onset),
-    })
+        level
+    }));
+    (theta, repairs)
 }
 
 #[cfg(test)]
@@ -216,6 +272,98 @@ mod tests {
             theta.push(level);
         }
         (theta, repairs, circularity(input, onset))
+    }
+
+    /// `t, x, v, midline, period, amplitude` of a noisy cosine with a
+    /// drifting period and midline, still for its first `still` samples.
+    type Series = [Vec<f64>; 6];
+
+    fn series(n: usize, still: usize, level: f64, start: f64, seed: u64) -> Series {
+        let mut seed = seed;
+        let mut noise = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let t: Vec<f64> = (0..n).map(|j| 0.01 * j as f64).collect();
+        let period: Vec<f64> = t.iter().map(|t| 1.3 + 0.2 * (0.4 * t).sin()).collect();
+        let midline: Vec<f64> = t.iter().map(|t| 0.1 * t).collect();
+        let phase = |t: f64| TAU * t / 1.3 + start;
+        let mut x: Vec<f64> = t.iter().map(|&t| phase(t).cos() + 0.1 * t).collect();
+        let mut v: Vec<f64> = t.iter().map(|&t| -TAU / 1.3 * phase(t).sin()).collect();
+        for j in 0..n {
+            x[j] += level * noise();
+            v[j] += level * noise();
+            if j < still {
+                v[j] = 0.0;
+            }
+        }
+        [t, x, v, midline, period, vec![1.0; n]]
+    }
+
+    fn input(s: &Series) -> PhaseInput<'_> {
+        PhaseInput {
+            t: &s[0],
+            x: &s[1],
+            v: &s[2],
+            midline: &s[3],
+            period: &s[4],
+            amplitude: &s[5],
+        }
+    }
+
+    fn bits(s: &[f64]) -> Vec<u64> {
+        s.iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// The one-pass protophase has the plain computation's bits (phase,
+    /// repairs, circularity) on noisy cosines with drifting periods and
+    /// midlines, late onsets and a lone sample.
+    #[test]
+    fn one_pass_has_the_plain_bits() {
+        for (case, &(n, still, level)) in [
+            (1, 0, 0.0),
+            (2, 0, 0.3),
+            (700, 0, 0.05),
+            (1500, 200, 0.2),
+            (3000, 35, 0.6),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let s = series(n, still, level, case as f64 + 0.5, case as u64 + 11);
+            let input = input(&s);
+            let p = protophase(&input, &PhaseConfig::default()).unwrap();
+            let (theta, repairs, circ) = plain_protophase(&input, p.onset);
+            assert!(p.onset >= still, "case {case}");
+            assert_eq!(bits(&p.theta), bits(&theta), "case {case}");
+            assert_eq!(p.repairs, repairs, "case {case}");
+            assert_eq!(p.circularity.to_bits(), circ.to_bits(), "case {case}");
+            if level > 0.1 && n > 100 {
+                assert!(p.repairs > 0, "case {case}: the noise should step back");
+            }
+        }
+    }
+
+    /// A thread's radii buffer, grown by a long recording and left holding
+    /// its radii, gives a shorter recording a fresh thread's bits.
+    #[test]
+    fn reused_radii_give_a_fresh_threads_bits() {
+        let long = series(4000, 0, 0.3, 2.0, 5);
+        let short = series(900, 120, 0.1, 0.7, 6);
+        let cfg = PhaseConfig::default();
+        let fresh = std::thread::scope(|scope| {
+            scope
+                .spawn(|| protophase(&input(&short), &cfg).unwrap())
+                .join()
+                .unwrap()
+        });
+        protophase(&input(&long), &cfg).unwrap();
+        let again = protophase(&input(&short), &cfg).unwrap();
+        assert_eq!(bits(&again.theta), bits(&fresh.theta));
+        assert_eq!(again.circularity.to_bits(), fresh.circularity.to_bits());
+        assert_eq!((again.repairs, again.onset), (fresh.repairs, fresh.onset));
     }
 
     #[test]
