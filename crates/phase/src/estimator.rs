@@ -132,7 +132,8 @@ impl PhaseEstimator {
             let (lo, hi) = d.trusted.unwrap_or((0, phase.len()));
             let hi = hi.min(phase.len());
             let lo = lo.min(hi.saturating_sub(1));
-            crate::map::cycles_of(&d.signal.t[lo..hi], &phase[lo..hi], cfg.map_knots)
+            // The phase is the protophase of a validated input.
+            crate::map::protophase_cycles(&d.signal.t[lo..hi], &phase[lo..hi], cfg.map_knots)
         });
         Ok(UnalignedPhase {
             phase,

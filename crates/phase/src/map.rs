@@ -254,6 +254,20 @@ pub(crate) fn cycles_of(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Ve
     Ok(cycles)
 }
 
+/// [`cycles_of`] for a protophase made by [`crate::protophase`] from a
+/// validated input, read over a range of its samples: such a pair always
+/// passes [`cycles_of`]'s checks (the times are a validated input's, the
+/// protophase is finite, never decreases and steps by at most `pi`), so
+/// only an empty range is an error, the one [`cycles_of`] reports for it.
+pub(crate) fn protophase_cycles(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Vec<f64>>> {
+    if t.is_empty() {
+        return Err(Error::Empty { name: "t" });
+    }
+    let mut cycles = Vec::new();
+    collect_cycles(t, theta, knots, &mut cycles);
+    Ok(cycles)
+}
+
 /// Checks one `(t, theta)` pair for [`PhaseMap::fit`].
 fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
     if t.is_empty() {
@@ -284,6 +298,9 @@ fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>
         return;
     }
     let segments = (knots - 1) as f64;
+    // Each knot's offset into a cycle, `2 pi i / (K - 1)`, once per
+    // demonstration rather than once per cycle.
+    let offsets: Vec<f64> = (0..knots).map(|i| TAU * (i as f64 / segments)).collect();
     // Time at which theta first reaches `level`, scanning forward from `j`
     // (levels are visited in increasing order).
     let reach = |level: f64, j: &mut usize| {
@@ -298,8 +315,8 @@ fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>
     let mut j = 1;
     for k in first..=last {
         let base = TAU * k as f64;
-        for (i, ti) in times.iter_mut().enumerate() {
-            *ti = reach(base + TAU * (i as f64 / segments), &mut j);
+        for (ti, &offset) in times.iter_mut().zip(&offsets) {
+            *ti = reach(base + offset, &mut j);
         }
         let t0 = times[0];
         let span = times[times.len() - 1] - t0;
@@ -345,6 +362,54 @@ mod tests {
         for x in values {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
         }
+    }
+
+    /// A protophase's cycles read without the checks are the checked
+    /// cycles, and both are the time fractions at levels
+    /// `2 pi k + 2 pi (i / (K - 1))` formed per cycle; an empty range is
+    /// the checked path's error.
+    #[test]
+    fn protophase_cycles_are_the_checked_cycles() {
+        let n = 3000;
+        let t: Vec<f64> = (0..n)
+            .map(|j| 0.004 * j as f64 + 1e-3 * (j as f64).sin())
+            .collect();
+        let theta: Vec<f64> = t
+            .iter()
+            .map(|&ti| TAU * ti / 0.9 + 0.4 * (TAU * ti / 0.9).sin().max(0.0))
+            .collect();
+        for knots in [2, 3, 256] {
+            for (lo, hi) in [(0, n), (40, n - 40), (700, 1400)] {
+                let (t, theta) = (&t[lo..hi], &theta[lo..hi]);
+                let checked = cycles_of(t, theta, knots).unwrap();
+                assert_eq!(protophase_cycles(t, theta, knots).unwrap(), checked);
+                // The levels formed per cycle, as the fit defines them.
+                let segments = (knots - 1) as f64;
+                let first = (theta[0] / TAU).floor() as i64 + 1;
+                let last = (theta[theta.len() - 1] / TAU).floor() as i64 - 1;
+                assert_eq!(checked.len() as i64, last - first + 1);
+                for (c, k) in checked.iter().zip(first..) {
+                    let times: Vec<f64> = (0..knots)
+                        .map(|i| {
+                            let level = TAU * k as f64 + TAU * (i as f64 / segments);
+                            let j = theta.partition_point(|&v| v < level).max(1);
+                            let (a, b) = (theta[j - 1], theta[j]);
+                            let s = if b > a { (level - a) / (b - a) } else { 1.0 };
+                            t[j - 1] + s.clamp(0.0, 1.0) * (t[j] - t[j - 1])
+                        })
+                        .collect();
+                    let span = times[knots - 1] - times[0];
+                    for (f, ti) in c.iter().zip(&times) {
+                        assert_eq!(f.to_bits(), ((ti - times[0]) / span).to_bits());
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            protophase_cycles(&[], &[], 256),
+            Err(Error::Empty { name: "t" })
+        );
+        assert_eq!(cycles_of(&[], &[], 256), Err(Error::Empty { name: "t" }));
     }
 
     #[test]
