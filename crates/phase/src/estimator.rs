@@ -177,7 +177,8 @@ impl PhaseEstimator {
             diagnostics.push(u.diagnostics);
             cycles.push(u.cycles);
         }
-        let map = if cfg.method == PhaseMethod::Instantaneous && cfg.protophase_map {
+        let mapped = cfg.method == PhaseMethod::Instantaneous && cfg.protophase_map;
+        let map = if mapped {
             crate::map::check_knots(cfg.map_knots)?;
             let mut fractions: Vec<Vec<f64>> = Vec::new();
             for (m, c) in cycles.into_iter().enumerate() {
@@ -185,26 +186,33 @@ impl PhaseEstimator {
                 let c = c.unwrap_or_else(|| Ok(Vec::new()));
                 fractions.extend(c.map_err(|e| e.in_demo(m))?);
             }
-            let map = PhaseMap::from_cycles(&fractions, cfg.map_knots, demos.len())?;
-            phases
-                .par_iter_mut()
-                .for_each(|th| th.iter_mut().for_each(|p| *p = map.map(*p)));
-            map
+            PhaseMap::from_cycles(&fractions, cfg.map_knots, demos.len())?
         } else {
             PhaseMap::identity()
         };
-        let starts: Vec<f64> = phases.iter().map(|p| p[0]).collect();
+        // The starts are the mapped first samples; each phase is then
+        // mapped and shifted by its whole turns in one pass, `map(theta)`
+        // then `+ 2 pi k` per sample as two passes would.
+        let starts: Vec<f64> = phases
+            .iter()
+            .map(|p| if mapped { map.map(p[0]) } else { p[0] })
+            .collect();
         let (turns, mean_initial_phase) = if cfg.align_starts {
             let a = align_starts(&starts)?;
-            for (p, &k) in phases.iter_mut().zip(&a.turns) {
-                let shift = TAU * k as f64;
-                p.iter_mut().for_each(|v| *v += shift);
-            }
             (a.turns, a.mean_initial_phase)
         } else {
             let mean = starts.iter().sum::<f64>() / starts.len() as f64;
             (vec![0; starts.len()], mean)
         };
+        let shift = |k: i64| cfg.align_starts.then_some(TAU * k as f64);
+        phases
+            .par_iter_mut()
+            .zip(&turns)
+            .for_each(|(p, &k)| match (mapped, shift(k)) {
+                (true, s) => map.map_all(p, s),
+                (false, Some(s)) => p.iter_mut().for_each(|v| *v += s),
+                (false, None) => {}
+            });
         let valley_phase = if cfg.method == PhaseMethod::Instantaneous {
             map.valley_phase()
         } else {

@@ -173,21 +173,57 @@ impl PhaseMap {
     }
 
     /// `F(r)` for `r` in `[0, 2 pi]`.
+    #[inline(always)]
     fn f_of(&self, r: f64) -> f64 {
         let segments = self.f.len() - 1;
         let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
         // `u` is at least 0 (or NaN, which casts to 0 either way): the cast
-        // truncates as `floor` would.
-        let i = (u as usize).min(segments - 1);
-        let s = u - i as f64;
+        // truncates as `floor` would. Indices below 2^63 convert through
+        // `i64` (one instruction each way, unlike `usize`) to the same
+        // values.
+        let i = (u as i64 as usize).min(segments - 1);
+        let s = u - i as i64 as f64;
         self.f[i] + s * (self.f[i + 1] - self.f[i])
     }
 
     /// Phase of a protophase, `phi = 2 pi (k + F(theta mod 2 pi))`. NaN maps to NaN.
+    #[inline]
     pub fn map(&self, theta: f64) -> f64 {
         let k = floor(theta / TAU);
         let r = theta - TAU * k;
         TAU * (k + self.f_of(r))
+    }
+
+    /// [`PhaseMap::map`] of every value in place, then `+ shift` if given:
+    /// each value's bits as `map(theta)` (and `map(theta) + shift`) one at
+    /// a time.
+    pub(crate) fn map_all(&self, values: &mut [f64], shift: Option<f64>) {
+        match shift {
+            Some(s) => self.map_each(values, |phi| phi + s),
+            None => self.map_each(values, |phi| phi),
+        }
+    }
+
+    /// `then(map(theta))` in place, the turn `floor(theta / 2 pi)` kept from
+    /// value to value: it is the previous value's turn `k` while
+    /// `k <= theta / 2 pi < k + 1` (exact comparisons with an integer `k`),
+    /// except at a zero, whose sign `floor` keeps (`k` is kept as `+0`,
+    /// never `-0`). A non-decreasing protophase changes turn once a cycle.
+    #[inline(always)]
+    fn map_each(&self, values: &mut [f64], then: impl Fn(f64) -> f64) {
+        let mut k = f64::NAN;
+        for v in values {
+            let q = *v / TAU;
+            let turn = if q >= k && q < k + 1.0 && q != 0.0 {
+                k
+            } else {
+                let f = floor(q);
+                k = f + 0.0;
+                f
+            };
+            let r = *v - TAU * turn;
+            *v = then(TAU * (turn + self.f_of(r)));
+        }
     }
 
     /// Protophase of a phase: the inverse of [`PhaseMap::map`]. Where `F` is
@@ -361,6 +397,82 @@ mod tests {
         values.extend((-60..60).map(|k| 3.0 * k as f64 * TAU));
         for x in values {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
+        }
+    }
+
+    /// `F(r)` as interpolated through `usize` indices.
+    fn plain_f_of(m: &PhaseMap, r: f64) -> f64 {
+        let segments = m.f.len() - 1;
+        let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
+        let i = (u as usize).min(segments - 1);
+        let s = u - i as f64;
+        m.f[i] + s * (m.f[i + 1] - m.f[i])
+    }
+
+    /// The map through `i64` indices has the `usize` interpolation's bits
+    /// on the identity, a 3-knot and a 256-knot table, at knots, between
+    /// them, at both ends, past them and at NaN.
+    #[test]
+    fn map_has_the_plain_bits() {
+        let skew: Vec<f64> = (0..256).map(|i| (i as f64 / 255.0).powf(1.3)).collect();
+        for m in [
+            PhaseMap::identity(),
+            PhaseMap::from_knots(vec![0.0, 0.7, 1.0], 1).unwrap(),
+            PhaseMap::from_knots(skew, 9).unwrap(),
+        ] {
+            let segments = (m.f.len() - 1) as f64;
+            let mut values = vec![-0.0, 0.0, TAU, -TAU, 1e-300, f64::NAN, 1e17, -1e17];
+            values.extend((0..=1024).map(|i| TAU * i as f64 / 1024.0));
+            values.extend((0..=4 * 255).map(|i| TAU * (i as f64 / 4.0) / segments));
+            values.extend((-3000..3000).map(|i| i as f64 * 0.011 + 1e-7));
+            for th in values {
+                let k = floor(th / TAU);
+                let want = TAU * (k + plain_f_of(&m, th - TAU * k));
+                assert_eq!(m.map(th).to_bits(), want.to_bits(), "{th}");
+            }
+            assert_eq!(
+                m.valley_phase().to_bits(),
+                (TAU * plain_f_of(&m, PI)).to_bits()
+            );
+        }
+    }
+
+    /// Mapping in place with the turn kept from value to value has
+    /// `map`'s bits (and `map(theta) + shift`'s): rising, falling and
+    /// jumping values, zeros of both signs after values of the first turn
+    /// and of the turn below, turn ends, huge values, infinities and NaN.
+    #[test]
+    fn map_all_has_the_bits_of_map() {
+        let m = PhaseMap::from_knots(vec![0.0, 0.1, 0.15, 0.5, 0.5, 0.8, 1.0], 3).unwrap();
+        let two53 = 9_007_199_254_740_992.0_f64;
+        let mut values: Vec<f64> = (-400..900).map(|i| i as f64 * 0.05).collect();
+        values.extend((0..300).rev().map(|i| i as f64 * 0.07 - 5.0));
+        values.extend([
+            0.3, -0.0, 0.2, 0.0, -0.0, -0.1, -0.0, 0.0, 0.5, -0.0, 7.0, -0.0,
+        ]);
+        values.extend([
+            TAU,
+            TAU,
+            f64::from_bits(TAU.to_bits() - 1),
+            -TAU,
+            -TAU * 0.5,
+        ]);
+        values.extend([two53 * TAU, two53 * TAU + 2.0 * TAU, -two53 * TAU, 1e300]);
+        values.extend([
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NAN,
+            1.0,
+            f64::NEG_INFINITY,
+            2.0,
+        ]);
+        for shift in [None, Some(0.0), Some(-TAU), Some(3.0 * TAU)] {
+            let mut mapped = values.clone();
+            m.map_all(&mut mapped, shift);
+            for (th, got) in values.iter().zip(&mapped) {
+                let want = shift.map_or(m.map(*th), |s| m.map(*th) + s);
+                assert_eq!(got.to_bits(), want.to_bits(), "{th} {shift:?}");
+            }
         }
     }
 
