@@ -209,20 +209,33 @@ impl PhaseMap {
     /// `k <= theta / 2 pi < k + 1` (exact comparisons with an integer `k`),
     /// except at a zero, whose sign `floor` keeps (`k` is kept as `+0`,
     /// never `-0`). A non-decreasing protophase changes turn once a cycle.
+    /// `F` is read as one `(F_i, F_{i+1} - F_i)` pair per segment, the
+    /// difference [`PhaseMap::map`] forms per value formed once.
     #[inline(always)]
     fn map_each(&self, values: &mut [f64], then: impl Fn(f64) -> f64) {
-        let mut k = f64::NAN;
+        let pairs: Vec<(f64, f64)> = self.f.windows(2).map(|w| (w[0], w[1] - w[0])).collect();
+        let last = pairs.len().saturating_sub(1);
+        let segments = pairs.len() as f64;
+        let (mut k, mut next) = (f64::NAN, f64::NAN);
         for v in values {
             let q = *v / TAU;
-            let turn = if q >= k && q < k + 1.0 && q != 0.0 {
+            let turn = if q >= k && q < next && q != 0.0 {
                 k
             } else {
                 let f = floor(q);
                 k = f + 0.0;
+                next = k + 1.0;
                 f
             };
             let r = *v - TAU * turn;
-            *v = then(TAU * (turn + self.f_of(r)));
+            // As in `f_of`.
+            let u = (r / TAU).clamp(0.0, 1.0) * segments;
+            let i = (u as i64 as usize).min(last);
+            let s = u - i as i64 as f64;
+            let Some(&(f, df)) = pairs.get(i) else {
+                continue;
+            };
+            *v = then(TAU * (turn + (f + s * df)));
         }
     }
 
