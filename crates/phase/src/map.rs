@@ -340,32 +340,36 @@ fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
 /// Adds the time fractions of every complete cycle of one demonstration to
 /// `out` (one vector of `knots` fractions per cycle).
 fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>>) {
-    let n = theta.len();
+    // The callers' pairs are as long as each other; both slices cut to one
+    // length spare the per-knot index checks of each.
+    let n = theta.len().min(t.len());
+    let (t, theta) = (&t[..n], &theta[..n]);
+    if n < 2 {
+        return;
+    }
     let first = (theta[0] / TAU).floor() as i64 + 1;
     let last = (theta[n - 1] / TAU).floor() as i64 - 1;
-    if n < 2 || last < first {
+    if last < first {
         return;
     }
     let segments = (knots - 1) as f64;
     // Each knot's offset into a cycle, `2 pi i / (K - 1)`, once per
     // demonstration rather than once per cycle.
     let offsets: Vec<f64> = (0..knots).map(|i| TAU * (i as f64 / segments)).collect();
-    // Time at which theta first reaches `level`, scanning forward from `j`
-    // (levels are visited in increasing order).
-    let reach = |level: f64, j: &mut usize| {
-        while *j < n - 1 && theta[*j] < level {
-            *j += 1;
-        }
-        let (a, b) = (theta[*j - 1], theta[*j]);
-        let s = if b > a { (level - a) / (b - a) } else { 1.0 };
-        t[*j - 1] + s.clamp(0.0, 1.0) * (t[*j] - t[*j - 1])
-    };
     let mut times = vec![0.0; knots];
     let mut j = 1;
     for k in first..=last {
         let base = TAU * k as f64;
         for (ti, &offset) in times.iter_mut().zip(&offsets) {
-            *ti = reach(base + offset, &mut j);
+            // Time at which theta first reaches `level`, scanning forward
+            // from `j` (levels are visited in increasing order).
+            let level = base + offset;
+            while j < n - 1 && theta[j] < level {
+                j += 1;
+            }
+            let (a, b) = (theta[j - 1], theta[j]);
+            let s = if b > a { (level - a) / (b - a) } else { 1.0 };
+            *ti = t[j - 1] + s.clamp(0.0, 1.0) * (t[j] - t[j - 1]);
         }
         let t0 = times[0];
         let span = times[times.len() - 1] - t0;
