@@ -173,21 +173,70 @@ impl PhaseMap {
     }
 
     /// `F(r)` for `r` in `[0, 2 pi]`.
+    #[inline(always)]
     fn f_of(&self, r: f64) -> f64 {
         let segments = self.f.len() - 1;
         let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
         // `u` is at least 0 (or NaN, which casts to 0 either way): the cast
-        // truncates as `floor` would.
-        let i = (u as usize).min(segments - 1);
-        let s = u - i as f64;
+        // truncates as `floor` would. Indices below 2^63 convert through
+        // `i64` (one instruction each way, unlike `usize`) to the same
+        // values.
+        let i = (u as i64 as usize).min(segments - 1);
+        let s = u - i as i64 as f64;
         self.f[i] + s * (self.f[i + 1] - self.f[i])
     }
 
     /// Phase of a protophase, `phi = 2 pi (k + F(theta mod 2 pi))`. NaN maps to NaN.
+    #[inline]
     pub fn map(&self, theta: f64) -> f64 {
         let k = floor(theta / TAU);
         let r = theta - TAU * k;
         TAU * (k + self.f_of(r))
+    }
+
+    /// [`PhaseMap::map`] of every value in place, then `+ shift` if given:
+    /// each value's bits as `map(theta)` (and `map(theta) + shift`) one at
+    /// a time.
+    pub(crate) fn map_all(&self, values: &mut [f64], shift: Option<f64>) {
+        match shift {
+            Some(s) => self.map_each(values, |phi| phi + s),
+            None => self.map_each(values, |phi| phi),
+        }
+    }
+
+    /// `then(map(theta))` in place, the turn `floor(theta / 2 pi)` kept from
+    /// value to value: it is the previous value's turn `k` while
+    /// `k <= theta / 2 pi < k + 1` (exact comparisons with an integer `k`),
+    /// except at a zero, whose sign `floor` keeps (`k` is kept as `+0`,
+    /// never `-0`). A non-decreasing protophase changes turn once a cycle.
+    /// `F` is read as one `(F_i, F_{i+1} - F_i)` pair per segment, the
+    /// difference [`PhaseMap::map`] forms per value formed once.
+    #[inline(always)]
+    fn map_each(&self, values: &mut [f64], then: impl Fn(f64) -> f64) {
+        let pairs: Vec<(f64, f64)> = self.f.windows(2).map(|w| (w[0], w[1] - w[0])).collect();
+        let last = pairs.len().saturating_sub(1);
+        let segments = pairs.len() as f64;
+        let (mut k, mut next) = (f64::NAN, f64::NAN);
+        for v in values {
+            let q = *v / TAU;
+            let turn = if q >= k && q < next && q != 0.0 {
+                k
+            } else {
+                let f = floor(q);
+                k = f + 0.0;
+                next = k + 1.0;
+                f
+            };
+            let r = *v - TAU * turn;
+            // As in `f_of`.
+            let u = (r / TAU).clamp(0.0, 1.0) * segments;
+            let i = (u as i64 as usize).min(last);
+            let s = u - i as i64 as f64;
+            let Some(&(f, df)) = pairs.get(i) else {
+                continue;
+            };
+            *v = then(TAU * (turn + (f + s * df)));
+        }
     }
 
     /// Protophase of a phase: the inverse of [`PhaseMap::map`]. Where `F` is
@@ -254,6 +303,20 @@ pub(crate) fn cycles_of(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Ve
     Ok(cycles)
 }
 
+/// [`cycles_of`] for a protophase made by [`crate::protophase`] from a
+/// validated input, read over a range of its samples: such a pair always
+/// passes [`cycles_of`]'s checks (the times are a validated input's, the
+/// protophase is finite, never decreases and steps by at most `pi`), so
+/// only an empty range is an error, the one [`cycles_of`] reports for it.
+pub(crate) fn protophase_cycles(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Vec<f64>>> {
+    if t.is_empty() {
+        return Err(Error::Empty { name: "t" });
+    }
+    let mut cycles = Vec::new();
+    collect_cycles(t, theta, knots, &mut cycles);
+    Ok(cycles)
+}
+
 /// Checks one `(t, theta)` pair for [`PhaseMap::fit`].
 fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
     if t.is_empty() {
@@ -277,29 +340,36 @@ fn check_fit_input(t: &[f64], theta: &[f64]) -> Result<()> {
 /// Adds the time fractions of every complete cycle of one demonstration to
 /// `out` (one vector of `knots` fractions per cycle).
 fn collect_cycles(t: &[f64], theta: &[f64], knots: usize, out: &mut Vec<Vec<f64>>) {
-    let n = theta.len();
+    // The callers' pairs are as long as each other; both slices cut to one
+    // length spare the per-knot index checks of each.
+    let n = theta.len().min(t.len());
+    let (t, theta) = (&t[..n], &theta[..n]);
+    if n < 2 {
+        return;
+    }
     let first = (theta[0] / TAU).floor() as i64 + 1;
     let last = (theta[n - 1] / TAU).floor() as i64 - 1;
-    if n < 2 || last < first {
+    if last < first {
         return;
     }
     let segments = (knots - 1) as f64;
-    // Time at which theta first reaches `level`, scanning forward from `j`
-    // (levels are visited in increasing order).
-    let reach = |level: f64, j: &mut usize| {
-        while *j < n - 1 && theta[*j] < level {
-            *j += 1;
-        }
-        let (a, b) = (theta[*j - 1], theta[*j]);
-        let s = if b > a { (level - a) / (b - a) } else { 1.0 };
-        t[*j - 1] + s.clamp(0.0, 1.0) * (t[*j] - t[*j - 1])
-    };
+    // Each knot's offset into a cycle, `2 pi i / (K - 1)`, once per
+    // demonstration rather than once per cycle.
+    let offsets: Vec<f64> = (0..knots).map(|i| TAU * (i as f64 / segments)).collect();
     let mut times = vec![0.0; knots];
     let mut j = 1;
     for k in first..=last {
         let base = TAU * k as f64;
-        for (i, ti) in times.iter_mut().enumerate() {
-            *ti = reach(base + TAU * (i as f64 / segments), &mut j);
+        for (ti, &offset) in times.iter_mut().zip(&offsets) {
+            // Time at which theta first reaches `level`, scanning forward
+            // from `j` (levels are visited in increasing order).
+            let level = base + offset;
+            while j < n - 1 && theta[j] < level {
+                j += 1;
+            }
+            let (a, b) = (theta[j - 1], theta[j]);
+            let s = if b > a { (level - a) / (b - a) } else { 1.0 };
+            *ti = t[j - 1] + s.clamp(0.0, 1.0) * (t[j] - t[j - 1]);
         }
         let t0 = times[0];
         let span = times[times.len() - 1] - t0;
@@ -345,6 +415,130 @@ mod tests {
         for x in values {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
         }
+    }
+
+    /// `F(r)` as interpolated through `usize` indices.
+    fn plain_f_of(m: &PhaseMap, r: f64) -> f64 {
+        let segments = m.f.len() - 1;
+        let u = (r / TAU).clamp(0.0, 1.0) * segments as f64;
+        let i = (u as usize).min(segments - 1);
+        let s = u - i as f64;
+        m.f[i] + s * (m.f[i + 1] - m.f[i])
+    }
+
+    /// The map through `i64` indices has the `usize` interpolation's bits
+    /// on the identity, a 3-knot and a 256-knot table, at knots, between
+    /// them, at both ends, past them and at NaN.
+    #[test]
+    fn map_has_the_plain_bits() {
+        let skew: Vec<f64> = (0..256).map(|i| (i as f64 / 255.0).powf(1.3)).collect();
+        for m in [
+            PhaseMap::identity(),
+            PhaseMap::from_knots(vec![0.0, 0.7, 1.0], 1).unwrap(),
+            PhaseMap::from_knots(skew, 9).unwrap(),
+        ] {
+            let segments = (m.f.len() - 1) as f64;
+            let mut values = vec![-0.0, 0.0, TAU, -TAU, 1e-300, f64::NAN, 1e17, -1e17];
+            values.extend((0..=1024).map(|i| TAU * i as f64 / 1024.0));
+            values.extend((0..=4 * 255).map(|i| TAU * (i as f64 / 4.0) / segments));
+            values.extend((-3000..3000).map(|i| i as f64 * 0.011 + 1e-7));
+            for th in values {
+                let k = floor(th / TAU);
+                let want = TAU * (k + plain_f_of(&m, th - TAU * k));
+                assert_eq!(m.map(th).to_bits(), want.to_bits(), "{th}");
+            }
+            assert_eq!(
+                m.valley_phase().to_bits(),
+                (TAU * plain_f_of(&m, PI)).to_bits()
+            );
+        }
+    }
+
+    /// Mapping in place with the turn kept from value to value has
+    /// `map`'s bits (and `map(theta) + shift`'s): rising, falling and
+    /// jumping values, zeros of both signs after values of the first turn
+    /// and of the turn below, turn ends, huge values, infinities and NaN.
+    #[test]
+    fn map_all_has_the_bits_of_map() {
+        let m = PhaseMap::from_knots(vec![0.0, 0.1, 0.15, 0.5, 0.5, 0.8, 1.0], 3).unwrap();
+        let two53 = 9_007_199_254_740_992.0_f64;
+        let mut values: Vec<f64> = (-400..900).map(|i| i as f64 * 0.05).collect();
+        values.extend((0..300).rev().map(|i| i as f64 * 0.07 - 5.0));
+        values.extend([
+            0.3, -0.0, 0.2, 0.0, -0.0, -0.1, -0.0, 0.0, 0.5, -0.0, 7.0, -0.0,
+        ]);
+        values.extend([
+            TAU,
+            TAU,
+            f64::from_bits(TAU.to_bits() - 1),
+            -TAU,
+            -TAU * 0.5,
+        ]);
+        values.extend([two53 * TAU, two53 * TAU + 2.0 * TAU, -two53 * TAU, 1e300]);
+        values.extend([
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NAN,
+            1.0,
+            f64::NEG_INFINITY,
+            2.0,
+        ]);
+        for shift in [None, Some(0.0), Some(-TAU), Some(3.0 * TAU)] {
+            let mut mapped = values.clone();
+            m.map_all(&mut mapped, shift);
+            for (th, got) in values.iter().zip(&mapped) {
+                let want = shift.map_or(m.map(*th), |s| m.map(*th) + s);
+                assert_eq!(got.to_bits(), want.to_bits(), "{th} {shift:?}");
+            }
+        }
+    }
+
+    /// A protophase's cycles read without the checks are the checked
+    /// cycles, and both are the time fractions at levels
+    /// `2 pi k + 2 pi (i / (K - 1))` formed per cycle; an empty range is
+    /// the checked path's error.
+    #[test]
+    fn protophase_cycles_are_the_checked_cycles() {
+        let n = 3000;
+        let t: Vec<f64> = (0..n)
+            .map(|j| 0.004 * j as f64 + 1e-3 * (j as f64).sin())
+            .collect();
+        let theta: Vec<f64> = t
+            .iter()
+            .map(|&ti| TAU * ti / 0.9 + 0.4 * (TAU * ti / 0.9).sin().max(0.0))
+            .collect();
+        for knots in [2, 3, 256] {
+            for (lo, hi) in [(0, n), (40, n - 40), (700, 1400)] {
+                let (t, theta) = (&t[lo..hi], &theta[lo..hi]);
+                let checked = cycles_of(t, theta, knots).unwrap();
+                assert_eq!(protophase_cycles(t, theta, knots).unwrap(), checked);
+                // The levels formed per cycle, as the fit defines them.
+                let segments = (knots - 1) as f64;
+                let first = (theta[0] / TAU).floor() as i64 + 1;
+                let last = (theta[theta.len() - 1] / TAU).floor() as i64 - 1;
+                assert_eq!(checked.len() as i64, last - first + 1);
+                for (c, k) in checked.iter().zip(first..) {
+                    let times: Vec<f64> = (0..knots)
+                        .map(|i| {
+                            let level = TAU * k as f64 + TAU * (i as f64 / segments);
+                            let j = theta.partition_point(|&v| v < level).max(1);
+                            let (a, b) = (theta[j - 1], theta[j]);
+                            let s = if b > a { (level - a) / (b - a) } else { 1.0 };
+                            t[j - 1] + s.clamp(0.0, 1.0) * (t[j] - t[j - 1])
+                        })
+                        .collect();
+                    let span = times[knots - 1] - times[0];
+                    for (f, ti) in c.iter().zip(&times) {
+                        assert_eq!(f.to_bits(), ((ti - times[0]) / span).to_bits());
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            protophase_cycles(&[], &[], 256),
+            Err(Error::Empty { name: "t" })
+        );
+        assert_eq!(cycles_of(&[], &[], 256), Err(Error::Empty { name: "t" }));
     }
 
     #[test]
