@@ -203,59 +203,47 @@ fn later_min(p: f64, s: f64) -> f64 {
 fn block_range(d: &[f64], a: usize, b: usize, out: &mut Vec<f64>) {
     let n = d.len();
     let k = a + b + 1;
-    // Each written once (no zeroing pass): prefix maxima and minima in
-    // sample order, suffix ones in reverse order (`rev[n - 1 - j]` for
-    // sample `j`).
-    let mut pre_max = Vec::with_capacity(n);
-    let mut pre_min = Vec::with_capacity(n);
+    // Each written once (no zeroing pass), the maximum and the minimum
+    // side by side from one read of each sample: prefix ones in sample
+    // order, suffix ones in reverse order (`rev[n - 1 - j]` for sample `j`).
+    let mut pre: Vec<[f64; 2]> = Vec::with_capacity(n);
     for blk in d.chunks(k) {
         let (mut hi, mut lo) = (blk[0], blk[0]);
-        pre_max.extend(blk.iter().map(|&v| {
+        pre.extend(blk.iter().map(|&v| {
             hi = later_max(v, hi);
-            hi
-        }));
-        pre_min.extend(blk.iter().map(|&v| {
             lo = later_min(v, lo);
-            lo
+            [hi, lo]
         }));
     }
-    let mut rev_max = Vec::with_capacity(n);
-    let mut rev_min = Vec::with_capacity(n);
+    let mut rev: Vec<[f64; 2]> = Vec::with_capacity(n);
     for blk in d.chunks(k).rev() {
         let last = blk[blk.len() - 1];
         let (mut hi, mut lo) = (last, last);
         // Backwards, the running value is the later sample's.
-        rev_max.extend(blk.iter().rev().map(|&v| {
+        rev.extend(blk.iter().rev().map(|&v| {
             hi = later_max(hi, v);
-            hi
-        }));
-        rev_min.extend(blk.iter().rev().map(|&v| {
             lo = later_min(lo, v);
-            lo
+            [hi, lo]
         }));
     }
     out.clear();
     out.reserve(n);
     // Cut at the start: `0 ..= i + b`, within the first block.
-    out.extend(
-        pre_max[b..a + b]
-            .iter()
-            .zip(&pre_min[b..a + b])
-            .map(|(x, m)| 0.5 * (x - m)),
-    );
+    out.extend(pre[b..a + b].iter().map(|&[x, m]| 0.5 * (x - m)));
     // Full windows `i - a ..= i + b`.
     let full = n - k + 1;
-    let (suf_max, suf_min) = (&rev_max[n - full..], &rev_min[n - full..]);
     out.extend(
-        (suf_max.iter().rev().zip(suf_min.iter().rev()))
-            .zip(pre_max[k - 1..].iter().zip(&pre_min[k - 1..]))
-            .map(|((&sx, &sn), (&px, &pn))| 0.5 * (later_max(px, sx) - later_min(pn, sn))),
+        rev[n - full..]
+            .iter()
+            .rev()
+            .zip(&pre[k - 1..])
+            .map(|(&[sx, sn], &[px, pn])| 0.5 * (later_max(px, sx) - later_min(pn, sn))),
     );
     // Cut at the end: `i - a ..= n - 1`.
     let last_start = (n - 1) / k * k;
-    let (px, pn) = (pre_max[n - 1], pre_min[n - 1]);
+    let [px, pn] = pre[n - 1];
     out.extend((full..n - a).map(|first| {
-        let (sx, sn) = (rev_max[n - 1 - first], rev_min[n - 1 - first]);
+        let [sx, sn] = rev[n - 1 - first];
         if first >= last_start {
             0.5 * (sx - sn)
         } else {
