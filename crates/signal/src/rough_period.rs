@@ -89,7 +89,6 @@ fn rough_period_baseline(
     // Every window of every level, prepared, one after another in `data`.
     let mut data: Vec<f64> = Vec::with_capacity(2 * levels * n);
     let mut windows: Vec<Window> = Vec::new();
-    let mut buf = Vec::with_capacity(n);
     let mut scratch = Vec::with_capacity(n);
     let mut n_levels = 0;
     for level in 0..levels {
@@ -103,16 +102,20 @@ fn rough_period_baseline(
             .map(|k| k * w)
             .chain((full * w < n).then_some(n - w));
         for s in starts {
-            prepare_window(&y[s..s + w], &mut buf, &mut scratch);
-            let energy = sum_of_squares(&buf) / w as f64;
+            // Prepared in place at the end of `data`, taken off again if
+            // it is no signal.
+            let offset = data.len();
+            prepare_window(&y[s..s + w], &mut data, &mut scratch);
+            let energy = sum_of_squares(&data[offset..]) / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
                 windows.push(Window {
                     level,
-                    offset: data.len(),
+                    offset,
                     energy,
                 });
-                data.extend_from_slice(&buf);
+            } else {
+                data.truncate(offset);
             }
         }
     }
@@ -193,10 +196,10 @@ impl Window {
     }
 }
 
-/// Copies `y` into `buf` with its least-squares line removed and clipped to
-/// three robust standard deviations.
+/// Appends `y` to `out` with its least-squares line removed and clipped to
+/// three robust standard deviations (the entries before are left alone).
 #[inline(always)]
-fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
+fn prepare_window(y: &[f64], out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
@@ -219,21 +222,22 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     }
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
-    buf.clear();
+    let start = out.len();
     // The residuals four at a time with the same exact offsets.
-    buf.reserve(y.len());
+    out.reserve(y.len());
     let mut di = first_offsets(mean_i);
     for c in chunks {
         let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
-        buf.extend_from_slice(&r);
+        out.extend_from_slice(&r);
         di = di.map(|d| d + 4.0);
     }
     let mut d = di[0];
-    buf.extend(rest.iter().map(|&v| {
+    out.extend(rest.iter().map(|&v| {
         let r = v - mean_y - slope * d;
         d += 1.0;
         r
     }));
+    let buf = &mut out[start..];
     if clip_is_idle(buf) {
         return;
     }
@@ -387,6 +391,14 @@ mod tests {
             *v = v.clamp(-limit, limit);
         }
         assert_eq!(buf, r);
+        // Appended after other windows' values: those left alone, the
+        // window's the same bits.
+        let prefix: Vec<f64> = (0..7).map(|i| 1e3 * f64::from(i) - 2.5e3).collect();
+        let mut appended = prefix.clone();
+        prepare_window(y, &mut appended, &mut vec![9.0; 3]);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&appended[..7]), bits(&prefix));
+        assert_eq!(bits(&appended[7..]), bits(&buf));
         buf
     }
 
