@@ -226,28 +226,32 @@ impl Run<'_> {
         let kind = if PEAK { Kind::Peak } else { Kind::Valley };
         let f = |v: f64| if PEAK { v } else { -v };
         // The candidate, the deepest point since it on the other side (for
-        // the insertion rule), their values and the candidate's threshold.
+        // the insertion rule) and their values; from the candidate's
+        // threshold, the level below which the turn is taken (`f_cand -
+        // thr`) and the dip the insertion rule asks for (`0.5 thr`), formed
+        // once per candidate.
         let (mut cand, mut dip) = (at, at);
-        let (mut f_cand, mut f_dip, mut thr_cand) = (f(d[at]), f(d[at]), thr(at));
-        for i in at + 1..self.end + 1 {
-            let fi = f(d[i]);
+        let (mut f_cand, mut f_dip) = (f(d[at]), f(d[at]));
+        let thr_at = thr(at);
+        let (mut limit, mut half) = (f_cand - thr_at, 0.5 * thr_at);
+        let later = d.get(at + 1..self.end + 1).unwrap_or(&[]);
+        for (i, &v) in (at + 1..).zip(later) {
+            let fi = f(v);
             if fi > f_cand {
                 // While the signal keeps rising the dip is the candidate and
                 // the swing test fails before the times are read.
-                if f_cand - f_dip >= 0.5 * thr_cand && t[i] - t[cand] > self.merge {
-                    out.push(Raw { index: cand, kind });
-                    out.push(Raw {
-                        index: dip,
-                        kind: kind.other(),
-                    });
+                if f_cand - f_dip >= half && t[i] - t[cand] > self.merge {
+                    insert(out, cand, dip, kind);
                 }
                 (cand, dip) = (i, i);
-                (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
+                (f_cand, f_dip) = (fi, fi);
+                let thr_i = thr(i);
+                (limit, half) = (fi - thr_i, 0.5 * thr_i);
             } else if fi < f_dip {
                 dip = i;
                 f_dip = fi;
             }
-            if fi < f_cand - thr_cand {
+            if fi < limit {
                 out.push(Raw { index: cand, kind });
                 return Some(i);
             }
@@ -255,6 +259,17 @@ impl Run<'_> {
         out.push(Raw { index: cand, kind });
         None
     }
+}
+
+/// Emits the candidate `cand` of `kind` and the dip `dip` after it (of the
+/// other kind), both kept by the insertion rule.
+#[inline(always)]
+fn insert(out: &mut Vec<Raw>, cand: usize, dip: usize, kind: Kind) {
+    out.push(Raw { index: cand, kind });
+    out.push(Raw {
+        index: dip,
+        kind: kind.other(),
+    });
 }
 
 /// Removes pairs of consecutive extrema closer than `min_gap` in time,
@@ -361,4 +376,102 @@ fn extreme_in(
         best = found.unwrap_or(index);
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`Run::follow`] as first written: the turn level and the insertion
+    /// rule's dip formed from the candidate's threshold at every sample.
+    fn follow_reference(
+        run: &Run<'_>,
+        peak: bool,
+        at: usize,
+        thr: &[f64],
+    ) -> (Option<usize>, Vec<Raw>) {
+        let mut out = Vec::new();
+        let (d, t, thr) = (run.d, run.t, |i: usize| thr[i]);
+        let (kind, sign) = if peak {
+            (Kind::Peak, 1.0)
+        } else {
+            (Kind::Valley, -1.0)
+        };
+        let f = |v: f64| sign * v;
+        let (mut cand, mut dip) = (at, at);
+        let (mut f_cand, mut f_dip, mut thr_cand) = (f(d[at]), f(d[at]), thr(at));
+        for i in at + 1..run.end + 1 {
+            let fi = f(d[i]);
+            if fi > f_cand {
+                if f_cand - f_dip >= 0.5 * thr_cand && t[i] - t[cand] > run.merge {
+                    insert(&mut out, cand, dip, kind);
+                }
+                (cand, dip) = (i, i);
+                (f_cand, f_dip, thr_cand) = (fi, fi, thr(i));
+            } else if fi < f_dip {
+                dip = i;
+                f_dip = fi;
+            }
+            if fi < f_cand - thr_cand {
+                out.push(Raw { index: cand, kind });
+                return (Some(i), out);
+            }
+        }
+        out.push(Raw { index: cand, kind });
+        (None, out)
+    }
+
+    #[test]
+    fn follow_turns_where_the_reference_does() {
+        // Few distinct levels (ties), a two-dip wave, zero and unit
+        // thresholds, irregular times.
+        let n = 240;
+        let levels = [0.0, 1.0, -1.0, 0.5, 2.0, -0.0, 1.0, -2.5];
+        let signals: [Vec<f64>; 2] = [
+            (0..n).map(|i| levels[(i * i + 5 * i) % 8]).collect(),
+            (0..n)
+                .map(|i| {
+                    let x = i as f64 * 0.21;
+                    x.sin() + 0.6 * (2.0 * x).sin() + 0.05 * ((i * 7) % 5) as f64
+                })
+                .collect(),
+        ];
+        let t: Vec<f64> = (0..n)
+            .map(|i| i as f64 + 0.4 * ((i * 3) % 4) as f64)
+            .collect();
+        let key = |v: &[Raw]| v.iter().map(|r| (r.index, r.kind)).collect::<Vec<_>>();
+        let mut turns = 0;
+        for d in &signals {
+            for (scale, merge) in [(0.0, 0.5), (0.3, 3.0), (1.0, 12.0), (2.5, 40.0)] {
+                let thresholds: Vec<f64> = (0..n)
+                    .map(|i| scale * (1.0 + ((i * 11) % 3) as f64))
+                    .collect();
+                let thr = |i: usize| thresholds[i];
+                for end in [n - 1, n / 2, 17] {
+                    let run = Run {
+                        d,
+                        t: &t,
+                        merge,
+                        end,
+                    };
+                    for at in (0..=end).step_by(7) {
+                        let mut fast = Vec::new();
+                        let a = run.follow::<true>(at, &thr, &mut fast);
+                        let (b, slow) = follow_reference(&run, true, at, &thresholds);
+                        assert_eq!((a, key(&fast)), (b, key(&slow)), "peak {at} {end} {scale}");
+                        let mut fast = Vec::new();
+                        let a = run.follow::<false>(at, &thr, &mut fast);
+                        let (b, slow) = follow_reference(&run, false, at, &thresholds);
+                        assert_eq!(
+                            (a, key(&fast)),
+                            (b, key(&slow)),
+                            "valley {at} {end} {scale}"
+                        );
+                        turns += usize::from(a.is_some()) + fast.len();
+                    }
+                }
+            }
+        }
+        assert!(turns > 500, "{turns}");
+    }
 }
