@@ -245,39 +245,44 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
     let mut slots = [EMPTY; STEP_SLOTS];
     let mut counts = [0usize; STEP_SLOTS];
     let mut k = 0;
-    // The last two distinct steps looked up and their slots, tried before
-    // the table (a rounded grid's steps repeat in short patterns); the
-    // `EMPTY` bits match no step.
-    let mut recent = [(EMPTY, 0usize); 2];
+    // The last two distinct steps looked up, with their slots and the
+    // counts not yet added to the table, tried before the table (a rounded
+    // grid's steps repeat in short patterns); the `EMPTY` bits match no
+    // step. A step not among them takes the first's place, the first the
+    // second's, whose count goes into the table.
+    let (mut s0, mut h0, mut n0) = (EMPTY, 0usize, 0usize);
+    let (mut s1, mut h1, mut n1) = (EMPTY, 0usize, 0usize);
     for (a, b) in t.iter().zip(&t[1..]) {
         let s = (b - a).to_bits();
-        if s == recent[0].0 {
-            counts[recent[0].1] += 1;
+        if s == s0 {
+            n0 += 1;
             continue;
         }
-        if s == recent[1].0 {
-            counts[recent[1].1] += 1;
-            recent.swap(0, 1);
+        if s == s1 {
+            n1 += 1;
             continue;
         }
+        counts[h1] += n1;
         let mut h = step_slot(s);
         loop {
             if slots[h] == s {
-                counts[h] += 1;
                 break;
             }
             if slots[h] == EMPTY {
                 if k == FEW_STEPS {
                     return None;
                 }
-                (slots[h], counts[h]) = (s, 1);
+                slots[h] = s;
                 k += 1;
                 break;
             }
             h = (h + 1) & (STEP_SLOTS - 1);
         }
-        recent = [(s, h), recent[0]];
+        (s1, h1, n1) = (s0, h0, n0);
+        (s0, h0, n0) = (s, h, 1);
     }
+    counts[h0] += n0;
+    counts[h1] += n1;
     let mut pairs: Vec<(f64, usize)> = slots
         .iter()
         .zip(&counts)
@@ -546,7 +551,9 @@ mod tests {
     #[test]
     fn repeated_step_patterns_count_as_the_table() {
         let values = [0.25, 0.5, 0.125, 0.375, 0.0625];
-        let patterns: [&[usize]; 7] = [
+        // The last ones' medians hang on every count (the two steps still
+        // pending at the end, a step that comes back after eviction).
+        let patterns: [&[usize]; 10] = [
             &[0],
             &[0, 1],
             &[0, 0, 1],
@@ -554,9 +561,12 @@ mod tests {
             &[0, 1, 0, 2],
             &[0, 1, 2, 3, 4],
             &[4, 4, 4, 3, 2, 1, 0, 1],
+            &[1, 0, 0, 1, 1],
+            &[2, 1, 2, 0, 1, 1, 3, 1],
+            &[0, 2, 2, 0, 0, 4, 2, 2, 2],
         ];
         for pattern in patterns {
-            for n in [2, 3, 10, 41, 100] {
+            for n in [2, 3, 10, 41, 100, 12, 13, 19] {
                 let mut t = vec![1.0];
                 for i in 0..n - 1 {
                     t.push(t[i] + values[pattern[i % pattern.len()]]);
