@@ -20,7 +20,7 @@ use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
 use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
 use crate::stretches::{Stretch, find_stretches, periodicity};
-use crate::util::{median_in_place, median_step, validate};
+use crate::util::{Grid, grid, median_in_place, validate};
 
 /// Fewest samples [`Analyzer::analyze`] accepts.
 pub const MIN_SAMPLES: usize = 16;
@@ -234,13 +234,7 @@ impl Analyzer {
     /// Input validation errors, or [`Error::NoPeriod`].
     pub fn rough_period(&self, t: &[f64], x: &[f64]) -> Result<f64> {
         validate(t, x, MIN_SAMPLES)?;
-        rough_period(
-            t,
-            x,
-            median_step(t),
-            self.cfg.acf_threshold,
-            self.cfg.acf_levels,
-        )
+        rough_period(t, x, grid(t), self.cfg.acf_threshold, self.cfg.acf_levels)
     }
 
     /// Full analysis of `x` sampled at `t` (strictly increasing, may be
@@ -253,9 +247,9 @@ impl Analyzer {
     /// [`Error::TooFewExtrema`] when no full cycle is found.
     pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
         validate(t, x, MIN_SAMPLES)?;
-        let dt = median_step(t);
-        let p = rough_period(t, x, dt, self.cfg.acf_threshold, self.cfg.acf_levels)?;
-        self.run(t, x, dt, p, false)
+        let g = grid(t);
+        let p = rough_period(t, x, g, self.cfg.acf_threshold, self.cfg.acf_levels)?;
+        self.run(t, x, g, p, false)
     }
 
     /// Analysis with a given rough period (e.g. the reference coordinate's,
@@ -265,8 +259,8 @@ impl Analyzer {
     /// As [`Analyzer::analyze`], and [`Error::InvalidParameter`] for a period
     /// that is not finite or not longer than two time steps.
     pub fn analyze_with_period(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        let dt = validate_with_period(t, x, rough_period)?;
-        self.run(t, x, dt, rough_period, false)
+        let g = validate_with_period(t, x, rough_period)?;
+        self.run(t, x, g, rough_period, false)
     }
 
     /// Analysis of a further coordinate with the reference coordinate's
@@ -279,15 +273,16 @@ impl Analyzer {
     /// # Errors
     /// As [`Analyzer::analyze_with_period`], except [`Error::TooFewExtrema`].
     pub fn analyze_secondary(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        let dt = validate_with_period(t, x, rough_period)?;
-        self.run(t, x, dt, rough_period, true)
+        let g = validate_with_period(t, x, rough_period)?;
+        self.run(t, x, g, rough_period, true)
     }
 
     /// `lenient`: too few extrema give a non-cyclic analysis instead of an error.
-    /// `dt`: the median step of `t`.
-    fn run(&self, t: &[f64], x: &[f64], dt: f64, rough: f64, lenient: bool) -> Result<Analysis> {
+    /// `g`: the grid of `t`.
+    fn run(&self, t: &[f64], x: &[f64], g: Grid, rough: f64, lenient: bool) -> Result<Analysis> {
         let c = &self.cfg;
-        let sm = smooth_validated(t, x, dt, c.smoothing_fraction * rough, c.smoothing_order);
+        let dt = g.dt;
+        let sm = smooth_validated(t, x, g, c.smoothing_fraction * rough, c.smoothing_order);
         let windows = Windows::new(t, rough);
         let mut trend_v = Vec::new();
         trend(&windows, &sm.position, &mut trend_v);
@@ -403,18 +398,18 @@ impl Analyzer {
     }
 }
 
-/// Validates the input and a given rough period; returns the median step.
-fn validate_with_period(t: &[f64], x: &[f64], rough_period: f64) -> Result<f64> {
+/// Validates the input and a given rough period; returns the grid of `t`.
+fn validate_with_period(t: &[f64], x: &[f64], rough_period: f64) -> Result<Grid> {
     validate(t, x, MIN_SAMPLES)?;
-    let dt = median_step(t);
-    if !(rough_period.is_finite() && rough_period > 2.0 * dt) {
+    let g = grid(t);
+    if !(rough_period.is_finite() && rough_period > 2.0 * g.dt) {
         return Err(Error::InvalidParameter {
             name: "rough_period",
             value: rough_period,
             expected: "a finite period longer than two time steps",
         });
     }
-    Ok(dt)
+    Ok(g)
 }
 
 /// Result of [`Analyzer::analyze`]: per-sample signals (one value per input

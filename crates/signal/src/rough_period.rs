@@ -24,7 +24,7 @@ use std::borrow::Cow;
 
 use crate::error::{Error, Result};
 use crate::fft::with_autocorrelation;
-use crate::util::{is_uniform, median_in_place, resample_uniform};
+use crate::util::{Grid, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
 pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
@@ -34,12 +34,12 @@ pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
 
-/// Rough period of `(t, x)` in the unit of `t`, `dt` the median step of `t`;
+/// Rough period of `(t, x)` in the unit of `t`, `grid` that of `t`;
 /// inputs must be validated.
 pub(crate) fn rough_period(
     t: &[f64],
     x: &[f64],
-    dt: f64,
+    grid: Grid,
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
@@ -47,7 +47,7 @@ pub(crate) fn rough_period(
     // independent lanes.
     cyclic_simd::vectorized(
         #[inline(always)]
-        || rough_period_baseline(t, x, dt, threshold, levels),
+        || rough_period_baseline(t, x, grid, threshold, levels),
     )
 }
 
@@ -56,11 +56,12 @@ pub(crate) fn rough_period(
 fn rough_period_baseline(
     t: &[f64],
     x: &[f64],
-    dt: f64,
+    grid: Grid,
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
-    let uniform: Cow<'_, [f64]> = if is_uniform(t, dt) {
+    let dt = grid.dt;
+    let uniform: Cow<'_, [f64]> = if grid.uniform {
         Cow::Borrowed(x)
     } else {
         Cow::Owned(resample_uniform(t, x, dt))
@@ -361,7 +362,7 @@ mod tests {
             .iter()
             .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos())
             .collect();
-        let p = rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4).unwrap();
+        let p = rough_period(&t, &x, crate::util::grid(&t), 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
     }
 
@@ -464,7 +465,7 @@ mod tests {
                 .iter()
                 .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos() + 0.01 * s)
                 .collect();
-            match rough_period(&t, &x, 1.0, 0.7, 4) {
+            match rough_period(&t, &x, crate::util::grid(&t), 0.7, 4) {
                 Ok(p) => assert!((p - period).abs() < 0.01 * period, "{n}: {p}"),
                 Err(e) => {
                     assert!(n < MIN_WINDOW, "{n}: {e}");
@@ -479,7 +480,7 @@ mod tests {
         let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
         let x = vec![1.0; 200];
         assert!(matches!(
-            rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4),
+            rough_period(&t, &x, crate::util::grid(&t), 0.7, 4),
             Err(Error::NoPeriod { .. })
         ));
     }

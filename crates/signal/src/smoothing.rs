@@ -18,7 +18,7 @@
 use std::cell::Cell;
 
 use crate::error::{Error, Result};
-use crate::util::{is_uniform, median_step, validate};
+use crate::util::{Grid, grid, validate};
 
 /// Highest polynomial order accepted.
 pub const MAX_ORDER: usize = 5;
@@ -79,23 +79,18 @@ pub fn smooth_with_derivatives(
             expected: "an order from 2 to 5",
         });
     }
-    Ok(smooth_validated(
-        t,
-        x,
-        median_step(t),
-        window_seconds,
-        order,
-    ))
+    Ok(smooth_validated(t, x, grid(t), window_seconds, order))
 }
 
-/// [`smooth_with_derivatives`] without the checks, `dt` the median step of `t`.
+/// [`smooth_with_derivatives`] without the checks, `grid` that of `t`.
 pub(crate) fn smooth_validated(
     t: &[f64],
     x: &[f64],
-    dt: f64,
+    grid: Grid,
     window_seconds: f64,
     order: usize,
 ) -> Smoothed {
+    let dt = grid.dt;
     let n = t.len();
     let max_half = (n - 1) / 2;
     let half =
@@ -114,7 +109,7 @@ pub(crate) fn smooth_validated(
         report,
     };
     let ht = (half as f64 + 0.5) * dt;
-    if n > 2 * half && is_uniform(t, dt) {
+    if n > 2 * half && grid.uniform {
         smooth_uniform(t, x, half, order, ht, &mut out);
     } else {
         for i in 0..n {
@@ -775,7 +770,7 @@ mod tests {
             .iter()
             .map(|&s| (3.0 * s).sin() + 0.1 * (17.0 * s).cos())
             .collect();
-        let fast = smooth_validated(&t, &x, median_step(&t), 0.31, 3);
+        let fast = smooth_validated(&t, &x, grid(&t), 0.31, 3);
         let ht = (15.0 + 0.5) * 0.01;
         for i in 0..t.len() {
             let (lo, hi) = window_at(&t, i, ht, 3);
@@ -796,9 +791,9 @@ mod tests {
         skip: usize,
         (a, w): (f64, f64),
     ) -> [f64; 3] {
-        let fast = smooth_validated(t, x, median_step(t), win, order);
+        let fast = smooth_validated(t, x, grid(t), win, order);
         let half = (fast.report.window_samples - 1) / 2;
-        let ht = (half as f64 + 0.5) * median_step(t);
+        let ht = (half as f64 + 0.5) * grid(t).dt;
         let mut worst = [0.0f64; 3];
         for i in skip..t.len() - skip {
             let (lo, hi) = window_at(t, i, ht, fast.report.order);
@@ -899,7 +894,7 @@ mod tests {
             ]
         };
         let x: Vec<f64> = t.iter().map(|&s| f(s)[0]).collect();
-        let sm = smooth_validated(&t, &x, median_step(&t), 0.51, 5);
+        let sm = smooth_validated(&t, &x, grid(&t), 0.51, 5);
         assert_eq!(sm.report.window_samples, 51);
         for (i, &s) in t.iter().enumerate() {
             let [p, v, a] = f(s);

@@ -212,12 +212,35 @@ pub fn from_total_order_key(k: u64) -> f64 {
     f64::from_bits(b ^ ((((b as i64) >> 63) as u64) >> 1))
 }
 
+/// The median step of a time grid and whether every step is within `1e-6`
+/// (relative) of it ([`is_uniform`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Grid {
+    /// Median of the time steps.
+    pub(crate) dt: f64,
+    /// [`is_uniform`]`(t, dt)`.
+    pub(crate) uniform: bool,
+}
+
+/// The [`Grid`] of a strictly increasing `t` (at least 2 samples). With few
+/// distinct steps, uniformity is judged on those (the same comparisons of
+/// the same step values as [`is_uniform`]'s, each once).
+pub(crate) fn grid(t: &[f64]) -> Grid {
+    if let Some((dt, uniform)) = few_valued_median(t) {
+        return Grid { dt, uniform };
+    }
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let dt = median_in_place(&mut steps);
+    Grid {
+        dt,
+        uniform: is_uniform(t, dt),
+    }
+}
+
 /// Median of the time steps of a strictly increasing `t` (at least 2 samples).
+#[cfg(test)]
 pub(crate) fn median_step(t: &[f64]) -> f64 {
-    few_valued_median(t).unwrap_or_else(|| {
-        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-        median_in_place(&mut steps)
-    })
+    grid(t).dt
 }
 
 /// Distinct steps counted by [`few_valued_median`].
@@ -240,8 +263,10 @@ fn step_slot(s: u64) -> usize {
 /// The median step when the steps of `t` take at most [`FEW_STEPS`]
 /// distinct values (a uniform grid up to rounding), from their counts: the
 /// same order statistics as [`median_in_place`] without sorting. The steps
-/// are counted in a small open-addressing table keyed by their bits.
-fn few_valued_median(t: &[f64]) -> Option<f64> {
+/// are counted in a small open-addressing table keyed by their bits. With
+/// it, whether every distinct step is within `1e-6` (relative) of the median
+/// ([`is_uniform`]'s test).
+fn few_valued_median(t: &[f64]) -> Option<(f64, bool)> {
     let mut slots = [EMPTY; STEP_SLOTS];
     let mut counts = [0usize; STEP_SLOTS];
     let mut k = 0;
@@ -302,11 +327,13 @@ fn few_valued_median(t: &[f64]) -> Option<f64> {
             .map_or(f64::NAN, |p| p.0)
     };
     let m = len / 2;
-    Some(if len % 2 == 1 {
+    let dt = if len % 2 == 1 {
         rank(m)
     } else {
         0.5 * (rank(m - 1) + rank(m))
-    })
+    };
+    let tol = 1e-6 * dt;
+    Some((dt, pairs.iter().all(|p| (p.0 - dt).abs() <= tol)))
 }
 
 /// Whether every time step is within `1e-6` (relative) of `dt`.
@@ -549,6 +576,39 @@ mod tests {
     /// step right after a run of repeats, and dyadic steps whose counts
     /// decide the median: the counted median is the selected one.
     #[test]
+    fn grid_uniformity_is_the_per_step_tests() {
+        // Decimal grids (steps off by rounding), two steps within and
+        // beyond the tolerance, jittered (many distinct steps), one gap.
+        let mut grids: Vec<Vec<f64>> = vec![
+            (0..500).map(|i| f64::from(i) * 0.01).collect(),
+            (0..77).map(|i| 3.0 + f64::from(i) * 0.001).collect(),
+            (0..200)
+                .map(|i| f64::from(i) * (1.0 + 4e-7 * f64::from(i % 2)))
+                .collect(),
+            (0..200)
+                .map(|i| f64::from(i) + 2e-6 * f64::from(i % 2))
+                .collect(),
+            (0..300)
+                .map(|i| f64::from(i) + 1e-3 * (f64::from(i) * 0.7).sin())
+                .collect(),
+            (0..300)
+                .map(|i| f64::from(i) + 1e-9 * (f64::from(i) * 0.7).sin())
+                .collect(),
+        ];
+        let mut gap: Vec<f64> = (0..100).map(f64::from).collect();
+        gap[60..].iter_mut().for_each(|v| *v += 0.5);
+        grids.push(gap);
+        let mut kinds = [0; 2];
+        for t in &grids {
+            let g = grid(t);
+            assert_eq!(g.dt.to_bits(), median_step(t).to_bits());
+            assert_eq!(g.uniform, is_uniform(t, g.dt), "{:?}", &t[..3]);
+            kinds[usize::from(g.uniform)] += 1;
+        }
+        assert!(kinds[0] >= 3 && kinds[1] >= 3, "{kinds:?}");
+    }
+
+    #[test]
     fn repeated_step_patterns_count_as_the_table() {
         let values = [0.25, 0.5, 0.125, 0.375, 0.0625];
         // The last ones' medians hang on every count (the two steps still
@@ -572,7 +632,7 @@ mod tests {
                     t.push(t[i] + values[pattern[i % pattern.len()]]);
                 }
                 let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-                let fast = few_valued_median(&t).unwrap();
+                let fast = few_valued_median(&t).unwrap().0;
                 let want = median_in_place(&mut steps);
                 assert_eq!(fast.to_bits(), want.to_bits(), "{pattern:?} {n}");
             }
@@ -595,7 +655,7 @@ mod tests {
         for n in [200, 201] {
             let t: Vec<f64> = (0..n).map(|i| 3.0 + i as f64 * 0.01).collect();
             let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-            let fast = few_valued_median(&t).unwrap();
+            let fast = few_valued_median(&t).unwrap().0;
             assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
         }
         // Time stamps read as two decimals: a dozen distinct steps.
@@ -612,7 +672,7 @@ mod tests {
                 "{}",
                 distinct.len()
             );
-            let fast = few_valued_median(&t).unwrap();
+            let fast = few_valued_median(&t).unwrap().0;
             assert_eq!(fast.to_bits(), median_in_place(&mut steps).to_bits());
         }
         let jittered: Vec<f64> = (0..50)
@@ -669,7 +729,7 @@ mod tests {
                     assert_eq!(median_step(&t).to_bits(), want.to_bits(), "{unit} {k} {n}");
                     let fast = few_valued_median(&t);
                     if distinct_steps(&t) <= FEW_STEPS {
-                        assert_eq!(fast.map(f64::to_bits), Some(want.to_bits()), "{k} {n}");
+                        assert_eq!(fast.map(|g| g.0.to_bits()), Some(want.to_bits()), "{k} {n}");
                     } else {
                         assert!(fast.is_none(), "{k} {n}");
                     }
@@ -685,7 +745,7 @@ mod tests {
         }
         assert_eq!(distinct_steps(&t), 16);
         assert_eq!(
-            few_valued_median(&t).map(f64::to_bits),
+            few_valued_median(&t).map(|g| g.0.to_bits()),
             Some(sorted_median(&t).to_bits())
         );
         // Steps whose slots are the last two, probing on past the end of
@@ -703,7 +763,7 @@ mod tests {
             }
             assert_eq!(distinct_steps(&t), m.len());
             assert_eq!(
-                few_valued_median(&t).map(f64::to_bits),
+                few_valued_median(&t).map(|g| g.0.to_bits()),
                 Some(sorted_median(&t).to_bits()),
                 "{n}"
             );
