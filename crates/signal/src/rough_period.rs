@@ -24,7 +24,7 @@ use std::borrow::Cow;
 
 use crate::error::{Error, Result};
 use crate::fft::with_autocorrelation;
-use crate::util::{is_uniform, median_in_place, resample_uniform};
+use crate::util::{Grid, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
 pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
@@ -34,12 +34,12 @@ pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
 
-/// Rough period of `(t, x)` in the unit of `t`, `dt` the median step of `t`;
+/// Rough period of `(t, x)` in the unit of `t`, `grid` that of `t`;
 /// inputs must be validated.
 pub(crate) fn rough_period(
     t: &[f64],
     x: &[f64],
-    dt: f64,
+    grid: Grid,
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
@@ -47,7 +47,7 @@ pub(crate) fn rough_period(
     // independent lanes.
     cyclic_simd::vectorized(
         #[inline(always)]
-        || rough_period_baseline(t, x, dt, threshold, levels),
+        || rough_period_baseline(t, x, grid, threshold, levels),
     )
 }
 
@@ -56,11 +56,12 @@ pub(crate) fn rough_period(
 fn rough_period_baseline(
     t: &[f64],
     x: &[f64],
-    dt: f64,
+    grid: Grid,
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
-    let uniform: Cow<'_, [f64]> = if is_uniform(t, dt) {
+    let dt = grid.dt;
+    let uniform: Cow<'_, [f64]> = if grid.uniform {
         Cow::Borrowed(x)
     } else {
         Cow::Owned(resample_uniform(t, x, dt))
@@ -89,7 +90,6 @@ fn rough_period_baseline(
     // Every window of every level, prepared, one after another in `data`.
     let mut data: Vec<f64> = Vec::with_capacity(2 * levels * n);
     let mut windows: Vec<Window> = Vec::new();
-    let mut buf = Vec::with_capacity(n);
     let mut scratch = Vec::with_capacity(n);
     let mut n_levels = 0;
     for level in 0..levels {
@@ -103,16 +103,20 @@ fn rough_period_baseline(
             .map(|k| k * w)
             .chain((full * w < n).then_some(n - w));
         for s in starts {
-            prepare_window(&y[s..s + w], &mut buf, &mut scratch);
-            let energy = sum_of_squares(&buf) / w as f64;
+            // Prepared in place at the end of `data`, taken off again if
+            // it is no signal.
+            let offset = data.len();
+            prepare_window(&y[s..s + w], &mut data, &mut scratch);
+            let energy = sum_of_squares(&data[offset..]) / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
                 windows.push(Window {
                     level,
-                    offset: data.len(),
+                    offset,
                     energy,
                 });
-                data.extend_from_slice(&buf);
+            } else {
+                data.truncate(offset);
             }
         }
     }
@@ -193,10 +197,10 @@ impl Window {
     }
 }
 
-/// Copies `y` into `buf` with its least-squares line removed and clipped to
-/// three robust standard deviations.
+/// Appends `y` to `out` with its least-squares line removed and clipped to
+/// three robust standard deviations (the entries before are left alone).
 #[inline(always)]
-fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
+fn prepare_window(y: &[f64], out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
     let mean_y = y.iter().sum::<f64>() / w;
@@ -219,21 +223,22 @@ fn prepare_window(y: &[f64], buf: &mut Vec<f64>, scratch: &mut Vec<f64>) {
     }
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
-    buf.clear();
+    let start = out.len();
     // The residuals four at a time with the same exact offsets.
-    buf.reserve(y.len());
+    out.reserve(y.len());
     let mut di = first_offsets(mean_i);
     for c in chunks {
         let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
-        buf.extend_from_slice(&r);
+        out.extend_from_slice(&r);
         di = di.map(|d| d + 4.0);
     }
     let mut d = di[0];
-    buf.extend(rest.iter().map(|&v| {
+    out.extend(rest.iter().map(|&v| {
         let r = v - mean_y - slope * d;
         d += 1.0;
         r
     }));
+    let buf = &mut out[start..];
     if clip_is_idle(buf) {
         return;
     }
@@ -357,7 +362,7 @@ mod tests {
             .iter()
             .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos())
             .collect();
-        let p = rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4).unwrap();
+        let p = rough_period(&t, &x, crate::util::grid(&t), 0.7, 4).unwrap();
         assert!((p - period).abs() < 0.01 * period, "{p}");
     }
 
@@ -387,6 +392,14 @@ mod tests {
             *v = v.clamp(-limit, limit);
         }
         assert_eq!(buf, r);
+        // Appended after other windows' values: those left alone, the
+        // window's the same bits.
+        let prefix: Vec<f64> = (0..7).map(|i| 1e3 * f64::from(i) - 2.5e3).collect();
+        let mut appended = prefix.clone();
+        prepare_window(y, &mut appended, &mut vec![9.0; 3]);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&appended[..7]), bits(&prefix));
+        assert_eq!(bits(&appended[7..]), bits(&buf));
         buf
     }
 
@@ -452,7 +465,7 @@ mod tests {
                 .iter()
                 .map(|&s| (2.0 * std::f64::consts::PI * s / period).cos() + 0.01 * s)
                 .collect();
-            match rough_period(&t, &x, 1.0, 0.7, 4) {
+            match rough_period(&t, &x, crate::util::grid(&t), 0.7, 4) {
                 Ok(p) => assert!((p - period).abs() < 0.01 * period, "{n}: {p}"),
                 Err(e) => {
                     assert!(n < MIN_WINDOW, "{n}: {e}");
@@ -467,7 +480,7 @@ mod tests {
         let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
         let x = vec![1.0; 200];
         assert!(matches!(
-            rough_period(&t, &x, crate::util::median_step(&t), 0.7, 4),
+            rough_period(&t, &x, crate::util::grid(&t), 0.7, 4),
             Err(Error::NoPeriod { .. })
         ));
     }
