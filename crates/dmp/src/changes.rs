@@ -5,6 +5,7 @@
 //! change of every demonstration is the same event of the task.
 
 use cyclic_signal::Analysis;
+use rayon::prelude::*;
 
 use crate::prepare::SetAnalysis;
 
@@ -26,9 +27,30 @@ pub(crate) struct DemoChange {
 /// Changes of DOF `d`, as `[k][m]` (change, demonstration); empty when the
 /// demonstrations disagree on their number or show none.
 pub(crate) fn consistent_changes(set: &SetAnalysis, d: usize) -> Vec<Vec<DemoChange>> {
-    let per_demo: Vec<Vec<DemoChange>> = (0..set.demos.len())
-        .map(|m| changes_of(set, d, m))
-        .collect();
+    if set.demos.is_empty() {
+        return Vec::new();
+    }
+    consistent_after_first(set, d, changes_of(set, d, 0))
+}
+
+/// [`consistent_changes`] of DOF `d` from the changes of the first
+/// demonstration, `first` ([`changes_of`] demonstration 0): the other
+/// demonstrations' changes are found only when it shows some, since
+/// without any no number of changes is shared.
+pub(crate) fn consistent_after_first(
+    set: &SetAnalysis,
+    d: usize,
+    first: Vec<DemoChange>,
+) -> Vec<Vec<DemoChange>> {
+    if first.is_empty() {
+        return Vec::new();
+    }
+    let mut per_demo = vec![first];
+    per_demo.par_extend(
+        (1..set.demos.len())
+            .into_par_iter()
+            .map(|m| changes_of(set, d, m)),
+    );
     consistent(&per_demo)
 }
 
@@ -37,12 +59,17 @@ pub(crate) fn consistent_changes(set: &SetAnalysis, d: usize) -> Vec<Vec<DemoCha
 pub(crate) fn changes_of(set: &SetAnalysis, d: usize, m: usize) -> Vec<DemoChange> {
     // A change needs one steady cycle before it: the amplitude ramp of
     // a start from rest is the start-up system's job, not a change.
-    let settled = set.moving_peaks(m).get(1).map_or(usize::MAX, |p| p.index);
     let demo = &set.demos[m];
-    demo_changes(
-        &demo.coordinates[d],
-        settled.max(demo.phase.diagnostics.onset),
-    )
+    let onset = demo.phase.diagnostics.onset;
+    // The second of `SetAnalysis::moving_peaks`.
+    let settled = set
+        .reference_of(m)
+        .peaks
+        .iter()
+        .filter(|e| e.index > onset)
+        .nth(1)
+        .map_or(usize::MAX, |p| p.index);
+    demo_changes(&demo.coordinates[d], settled.max(onset))
 }
 
 /// One DOF's changes per demonstration ([`changes_of`]) as `[k][m]`, or
@@ -89,4 +116,48 @@ fn demo_changes(a: &Analysis, onset: usize) -> Vec<DemoChange> {
 /// (for demonstration `m`).
 pub(crate) fn in_transition(changes: &[Vec<DemoChange>], m: usize, j: usize) -> bool {
     changes.iter().any(|c| c[m].before <= j && j <= c[m].after)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Learner, LearnerConfig};
+    use cyclic_signal::{CsvOptions, Trajectory};
+
+    fn analysed(set: &str) -> SetAnalysis {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(set);
+        // `demo_01.csv`, `demo_02.csv`, ... while they exist.
+        let demos: Vec<Trajectory> = (1..)
+            .map(|k| dir.join(format!("demo_{k:02}.csv")))
+            .take_while(|p| p.exists())
+            .map(|p| Trajectory::from_csv_path(p, &CsvOptions::default()).unwrap())
+            .collect();
+        assert!(demos.len() >= 2);
+        Learner::new(LearnerConfig::default())
+            .unwrap()
+            .analyze(&demos)
+            .unwrap()
+    }
+
+    /// Deciding from the first demonstration gives what comparing every
+    /// demonstration's changes gives, on a set with changes and sets
+    /// without.
+    #[test]
+    fn the_first_demonstration_decides_as_all_do() {
+        let mut with_changes = 0;
+        for name in ["synthetic/baseline_step", "painting", "synthetic/drifting"] {
+            let set = analysed(name);
+            for d in 0..set.names.len() {
+                let all: Vec<Vec<DemoChange>> = (0..set.demos.len())
+                    .map(|m| changes_of(&set, d, m))
+                    .collect();
+                let expected = consistent(&all);
+                assert_eq!(consistent_changes(&set, d), expected, "{name} {d}");
+                with_changes += usize::from(!expected.is_empty());
+            }
+        }
+        assert!(with_changes > 0);
+    }
 }

@@ -155,22 +155,26 @@ impl Learner {
                         let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
                         let line = (self.cfg.baseline == BaselineMode::Auto)
                             .then(|| drifting_line(set, &windows[m], d, m, median));
-                        (crate::changes::changes_of(set, d, m), median, line)
+                        // The first demonstration's changes decide whether
+                        // the others' are needed (`consistent_after_first`).
+                        let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+                        (changes, median, line)
                     })
                     .collect::<Vec<_>>()
             },
         );
-        let mut per_demo_changes = Vec::with_capacity(per_demo.len());
+        let mut first_changes = Vec::with_capacity(n_dofs);
         let mut per_demo_medians = Vec::with_capacity(per_demo.len());
         let mut per_demo_lines = Vec::with_capacity(per_demo.len());
         for (changes, median, line) in per_demo {
-            per_demo_changes.push(changes);
+            first_changes.extend(changes);
             per_demo_medians.push(median);
             per_demo_lines.push(line);
         }
-        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = per_demo_changes
-            .chunks(n_demos.max(1))
-            .map(crate::changes::consistent)
+        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = first_changes
+            .into_iter()
+            .enumerate()
+            .map(|(d, first)| crate::changes::consistent_after_first(set, d, first))
             .collect();
         let medians: Vec<Vec<f64>> = per_demo_medians
             .chunks(n_demos.max(1))
