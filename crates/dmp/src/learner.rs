@@ -655,8 +655,13 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 /// `median` is the envelope's [`envelope_median`].
 fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median: f64) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
-    let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
-    let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
+    let position = &a.position[w.start..w.end];
+    let phase = &phase[w.start..w.end];
+    let about_mid = position
+        .iter()
+        .zip(phase)
+        .map(|(&y, &phi)| y - (path.at(phi) - path.above_mid));
+    let spread = std::f64::consts::SQRT_2 * rms(about_mid);
     if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
         return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
@@ -753,6 +758,42 @@ mod tests {
             .into_iter()
             .map(|m| rmp_serde::to_vec_named(&m.unwrap()).unwrap())
             .collect()
+    }
+
+    /// The amplitudes about a goal path are the sample-by-sample index
+    /// form's values, to the bit, on every DOF and demonstration of the
+    /// painting set, for the constant and the line goal.
+    #[test]
+    fn slice_passes_give_the_index_forms_bits() {
+        let learner = Learner::new(LearnerConfig::default()).unwrap();
+        let set = learner.analyze(&painting()).unwrap();
+        for m in 0..set.demos.len() {
+            let w = learner.window(&set, m).unwrap();
+            let phase = &set.demos[m].phase.phase;
+            for d in 0..set.names.len() {
+                let a = &set.demos[m].coordinates[d];
+                let median = envelope_median(a, &w);
+                for mode in [BaselineMode::Constant, BaselineMode::Line] {
+                    let path = goal_path(&set, m, d, &w, mode);
+                    let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
+                    let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
+                    let expected: Vec<u64> =
+                        if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
+                            (w.start..w.end)
+                                .map(|j| a.amplitude[j].max(0.25 * median).to_bits())
+                                .collect()
+                        } else {
+                            let floor = 1e-9 * path.intercept.abs().max(1.0);
+                            vec![spread.max(floor).to_bits(); w.end - w.start]
+                        };
+                    let got: Vec<u64> = amplitude_of(a, phase, &w, &path, median)
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect();
+                    assert_eq!(got, expected, "demo {m} dof {d} {mode:?}");
+                }
+            }
+        }
     }
 
     #[test]
