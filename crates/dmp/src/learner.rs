@@ -700,11 +700,11 @@ fn period_stats(set: &SetAnalysis) -> PeriodStats {
 }
 
 fn median_dt(set: &SetAnalysis) -> f64 {
-    let dt: Vec<f64> = set
-        .demos
-        .iter()
-        .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
-        .collect();
+    let steps: usize = set.demos.iter().map(|d| d.t.len().saturating_sub(1)).sum();
+    let mut dt = Vec::with_capacity(steps);
+    for d in &set.demos {
+        dt.extend(d.t.windows(2).map(|w| w[1] - w[0]));
+    }
     // Time stamps written with a few decimals give steps like
     // 0.009999999999999787; keep 12 significant digits.
     let raw = crate::prepare::upper_median(&dt).unwrap_or(f64::NAN);
@@ -760,9 +760,10 @@ mod tests {
             .collect()
     }
 
-    /// The amplitudes about a goal path are the sample-by-sample index
-    /// form's values, to the bit, on every DOF and demonstration of the
-    /// painting set, for the constant and the line goal.
+    /// The amplitudes about a goal path and the median time step are the
+    /// sample-by-sample index forms' values, to the bit, on every DOF and
+    /// demonstration of the painting set, for the constant and the line
+    /// goal.
     #[test]
     fn slice_passes_give_the_index_forms_bits() {
         let learner = Learner::new(LearnerConfig::default()).unwrap();
@@ -794,6 +795,17 @@ mod tests {
                 }
             }
         }
+        let dt: Vec<f64> = set
+            .demos
+            .iter()
+            .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
+            .collect();
+        let raw = crate::prepare::upper_median(&dt).unwrap();
+        let scale = 10f64.powi(11 - raw.log10().floor() as i32);
+        assert_eq!(
+            median_dt(&set).to_bits(),
+            ((raw * scale).round() / scale).to_bits()
+        );
     }
 
     #[test]
