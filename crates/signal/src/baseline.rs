@@ -248,19 +248,104 @@ pub fn segments(
             new_amplitude: stats[k + 1].1,
         })
         .collect();
-    let mut baseline = Vec::with_capacity(t.len());
-    let mut amplitude = Vec::with_capacity(t.len());
-    let mut seg = 0;
-    for (i, _) in t.iter().enumerate() {
-        while seg < changes.len() && i >= changes[seg].index {
-            seg += 1;
-        }
-        baseline.push(stats[seg].0);
-        amplitude.push(stats[seg].1);
+    // Sample `i` lies in the segment after every change, in order, whose
+    // index is at most `i`: segment `k` runs from where segment `k - 1`
+    // ends to the later of that and change `k`'s index (so a change whose
+    // index lies behind an earlier one's has an empty segment before it).
+    let n = t.len();
+    let mut baseline = Vec::with_capacity(n);
+    let mut amplitude = Vec::with_capacity(n);
+    for (k, &(level, amp)) in stats.iter().enumerate() {
+        let from = baseline.len();
+        let to = changes.get(k).map_or(n, |c| c.index.clamp(from, n));
+        baseline.resize(to, level);
+        amplitude.resize(to, amp);
     }
     Ok(Segments {
         changes,
         baseline,
         amplitude,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Alternating extrema of a wave about `level(k)` with half-swing
+    /// `swing(k)` at cycle `k`, a half cycle apart.
+    fn extrema(
+        cycles: usize,
+        level: impl Fn(usize) -> f64,
+        swing: impl Fn(usize) -> f64,
+    ) -> (Vec<Extremum>, Vec<Extremum>) {
+        let at = |index: usize, value: f64| Extremum {
+            index,
+            t: index as f64 * 0.01,
+            value,
+        };
+        let peaks = (0..cycles)
+            .map(|k| at(100 * k + 20, level(k) + swing(k)))
+            .collect();
+        let valleys = (0..cycles)
+            .map(|k| at(100 * k + 70, level(k) - swing(k)))
+            .collect();
+        (peaks, valleys)
+    }
+
+    /// A value per cycle.
+    type PerCycle = dyn Fn(usize) -> f64;
+
+    /// The per-sample baseline and amplitude are those of the segment after
+    /// every change, in order, whose index the sample has reached: the
+    /// sample-by-sample walk's values, with no, one and several changes, and
+    /// time stamps that end before or after the extrema.
+    #[test]
+    fn per_sample_segments_are_the_walks() {
+        let steps = |k: usize| [0.0, 0.0, 0.0, 3.0, 3.0, 3.0, -2.0, -2.0][k.min(7)];
+        let cases: [(&PerCycle, &PerCycle, usize); 4] = [
+            (&|_| 1.0, &|_| 0.5, 0),
+            (&steps, &|_| 0.5, 2),
+            (&|_| 0.0, &|k| if k < 4 { 0.5 } else { 2.0 }, 1),
+            (&steps, &|k| if k < 5 { 0.5 } else { 1.5 }, 3),
+        ];
+        let mut seen = 0;
+        for (level, swing, expected_changes) in cases {
+            let (peaks, valleys) = extrema(8, level, swing);
+            for n in [850, 500, 5] {
+                let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+                let s = segments(&t, &peaks, &valleys, 0.25).unwrap();
+                if n == 850 {
+                    assert_eq!(s.changes.len(), expected_changes);
+                }
+                let stat = |k: usize| {
+                    if k == 0 {
+                        (s.changes[0].old_baseline, s.changes[0].old_amplitude)
+                    } else {
+                        (
+                            s.changes[k - 1].new_baseline,
+                            s.changes[k - 1].new_amplitude,
+                        )
+                    }
+                };
+                let mut k = 0;
+                for i in 0..n {
+                    while k < s.changes.len() && i >= s.changes[k].index {
+                        k += 1;
+                    }
+                    if s.changes.is_empty() {
+                        assert_eq!(s.baseline[i].to_bits(), s.baseline[0].to_bits());
+                        assert_eq!(s.amplitude[i].to_bits(), s.amplitude[0].to_bits());
+                    } else {
+                        let (b, a) = stat(k);
+                        assert_eq!(s.baseline[i].to_bits(), b.to_bits(), "sample {i}");
+                        assert_eq!(s.amplitude[i].to_bits(), a.to_bits(), "sample {i}");
+                    }
+                }
+                assert_eq!((s.baseline.len(), s.amplitude.len()), (n, n));
+                seen += s.changes.len();
+            }
+        }
+        assert!(seen >= 18, "{seen}");
+    }
 }
