@@ -451,24 +451,26 @@ fn banded_keys(values: &[f64], first: usize, last: usize) -> Option<(u64, u64)> 
         lo
     };
     let width = hi - lo;
-    // A chunk at a time, every key is written to the next free entry of a
-    // small buffer, which advances only past a key inside the bracket (no
-    // branch on the data); the chunk's keys in the bracket then join the
-    // band.
-    let mut band: Vec<u64> = Vec::with_capacity(n / 4);
-    let mut chunk_keys = [0u64; BAND_CHUNK];
-    let mut below = 0usize;
-    for chunk in values.chunks(BAND_CHUNK) {
-        let mut len = 0usize;
-        for &x in chunk {
+    let (below, mut band) = if lo >= SIGN {
+        // A bracket of non-negative values (sign bit clear; their keys are
+        // their bits with it set): every negative value, whose bits read as
+        // a negative integer, lies below it and outside it, and the others
+        // order as their bits; no key is formed to place a value.
+        let lo_bits = lo ^ SIGN;
+        gather(values, width, |x| {
+            let bits = x.to_bits();
+            (
+                (bits as i64) < lo_bits as i64,
+                bits.wrapping_sub(lo_bits),
+                bits | SIGN,
+            )
+        })
+    } else {
+        gather(values, width, |x| {
             let key = total_order_key(x);
-            below += usize::from(key < lo);
-            // `len` stays below the chunk's length; the mask only shows it.
-            chunk_keys[len & (BAND_CHUNK - 1)] = key;
-            len += usize::from(key.wrapping_sub(lo) <= width);
-        }
-        band.extend_from_slice(&chunk_keys[..len]);
-    }
+            (key < lo, key.wrapping_sub(lo), key)
+        })
+    };
     let len = band.len();
     if below > first || below + len <= last {
         return None;
@@ -481,6 +483,40 @@ fn banded_keys(values: &[f64], first: usize, last: usize) -> Option<(u64, u64)> 
         at
     };
     Some((below_key, at))
+}
+
+/// The sign bit of an `f64`, set in the [`total_order_key`] of every
+/// non-negative value.
+const SIGN: u64 = 1 << 63;
+
+/// The number of `values` below a bracket and the keys of those in it, in
+/// their order; `place(x)` gives whether `x` lies below the bracket, its
+/// key's offset from the bracket's lowest (above `width` outside it) and
+/// its key. A chunk at a time, every key is written to the next free entry
+/// of a small buffer, which advances only past a key in the bracket (no
+/// branch on the data); the chunk's keys in the bracket then join the
+/// band.
+#[inline(always)]
+fn gather(
+    values: &[f64],
+    width: u64,
+    place: impl Fn(f64) -> (bool, u64, u64),
+) -> (usize, Vec<u64>) {
+    let mut band: Vec<u64> = Vec::with_capacity(values.len() / 4);
+    let mut chunk_keys = [0u64; BAND_CHUNK];
+    let mut below = 0usize;
+    for chunk in values.chunks(BAND_CHUNK) {
+        let mut len = 0usize;
+        for &x in chunk {
+            let (under, offset, key) = place(x);
+            below += usize::from(under);
+            // `len` stays below the chunk's length; the mask only shows it.
+            chunk_keys[len & (BAND_CHUNK - 1)] = key;
+            len += usize::from(offset <= width);
+        }
+        band.extend_from_slice(&chunk_keys[..len]);
+    }
+    (below, band)
 }
 
 /// The median of `values`, the mean of the two middle values for an even
@@ -632,6 +668,26 @@ mod tests {
                         .collect(),
                     None,
                 ),
+                // A bracket of positive values (placed by their bits), with
+                // and without negative values, signed zeros and NaN below
+                // and above it.
+                (
+                    (0..n).map(|i| 2.0 + (i as f64 * 0.0123).sin()).collect(),
+                    Some(true),
+                ),
+                (
+                    (0..n)
+                        .map(|_| match (next() * 10.0) as usize {
+                            0 => -next(),
+                            1 => -0.0,
+                            2 => -f64::NAN,
+                            3 => 0.0,
+                            4 => f64::NAN,
+                            _ => next(),
+                        })
+                        .collect(),
+                    None,
+                ),
                 // Every sampled value the largest: the band misses the middle.
                 (
                     (0..n)
@@ -668,7 +724,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(random, 21);
-        assert!(banded >= 14, "{banded} of {random}");
+        assert_eq!(random, 28);
+        assert!(banded >= 18, "{banded} of {random}");
     }
 }
