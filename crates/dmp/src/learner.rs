@@ -155,22 +155,26 @@ impl Learner {
                         let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
                         let line = (self.cfg.baseline == BaselineMode::Auto)
                             .then(|| drifting_line(set, &windows[m], d, m, median));
-                        (crate::changes::changes_of(set, d, m), median, line)
+                        // The first demonstration's changes decide whether
+                        // the others' are needed (`consistent_after_first`).
+                        let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+                        (changes, median, line)
                     })
                     .collect::<Vec<_>>()
             },
         );
-        let mut per_demo_changes = Vec::with_capacity(per_demo.len());
+        let mut first_changes = Vec::with_capacity(n_dofs);
         let mut per_demo_medians = Vec::with_capacity(per_demo.len());
         let mut per_demo_lines = Vec::with_capacity(per_demo.len());
         for (changes, median, line) in per_demo {
-            per_demo_changes.push(changes);
+            first_changes.extend(changes);
             per_demo_medians.push(median);
             per_demo_lines.push(line);
         }
-        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = per_demo_changes
-            .chunks(n_demos.max(1))
-            .map(crate::changes::consistent)
+        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = first_changes
+            .into_iter()
+            .enumerate()
+            .map(|(d, first)| crate::changes::consistent_after_first(set, d, first))
             .collect();
         let medians: Vec<Vec<f64>> = per_demo_medians
             .chunks(n_demos.max(1))
@@ -651,8 +655,13 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 /// `median` is the envelope's [`envelope_median`].
 fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median: f64) -> Vec<f64> {
     let own = &a.amplitude[w.start..w.end];
-    let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
-    let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
+    let position = &a.position[w.start..w.end];
+    let phase = &phase[w.start..w.end];
+    let about_mid = position
+        .iter()
+        .zip(phase)
+        .map(|(&y, &phi)| y - (path.at(phi) - path.above_mid));
+    let spread = std::f64::consts::SQRT_2 * rms(about_mid);
     if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
         return own.iter().map(|v| v.max(0.25 * median)).collect();
     }
@@ -691,11 +700,11 @@ fn period_stats(set: &SetAnalysis) -> PeriodStats {
 }
 
 fn median_dt(set: &SetAnalysis) -> f64 {
-    let dt: Vec<f64> = set
-        .demos
-        .iter()
-        .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
-        .collect();
+    let steps: usize = set.demos.iter().map(|d| d.t.len().saturating_sub(1)).sum();
+    let mut dt = Vec::with_capacity(steps);
+    for d in &set.demos {
+        dt.extend(d.t.windows(2).map(|w| w[1] - w[0]));
+    }
     // Time stamps written with a few decimals give steps like
     // 0.009999999999999787; keep 12 significant digits.
     let raw = crate::prepare::upper_median(&dt).unwrap_or(f64::NAN);
@@ -749,6 +758,54 @@ mod tests {
             .into_iter()
             .map(|m| rmp_serde::to_vec_named(&m.unwrap()).unwrap())
             .collect()
+    }
+
+    /// The amplitudes about a goal path and the median time step are the
+    /// sample-by-sample index forms' values, to the bit, on every DOF and
+    /// demonstration of the painting set, for the constant and the line
+    /// goal.
+    #[test]
+    fn slice_passes_give_the_index_forms_bits() {
+        let learner = Learner::new(LearnerConfig::default()).unwrap();
+        let set = learner.analyze(&painting()).unwrap();
+        for m in 0..set.demos.len() {
+            let w = learner.window(&set, m).unwrap();
+            let phase = &set.demos[m].phase.phase;
+            for d in 0..set.names.len() {
+                let a = &set.demos[m].coordinates[d];
+                let median = envelope_median(a, &w);
+                for mode in [BaselineMode::Constant, BaselineMode::Line] {
+                    let path = goal_path(&set, m, d, &w, mode);
+                    let about_mid = |j: usize| a.position[j] - (path.at(phase[j]) - path.above_mid);
+                    let spread = std::f64::consts::SQRT_2 * rms((w.start..w.end).map(about_mid));
+                    let expected: Vec<u64> =
+                        if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
+                            (w.start..w.end)
+                                .map(|j| a.amplitude[j].max(0.25 * median).to_bits())
+                                .collect()
+                        } else {
+                            let floor = 1e-9 * path.intercept.abs().max(1.0);
+                            vec![spread.max(floor).to_bits(); w.end - w.start]
+                        };
+                    let got: Vec<u64> = amplitude_of(a, phase, &w, &path, median)
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect();
+                    assert_eq!(got, expected, "demo {m} dof {d} {mode:?}");
+                }
+            }
+        }
+        let dt: Vec<f64> = set
+            .demos
+            .iter()
+            .flat_map(|d| d.t.windows(2).map(|w| w[1] - w[0]))
+            .collect();
+        let raw = crate::prepare::upper_median(&dt).unwrap();
+        let scale = 10f64.powi(11 - raw.log10().floor() as i32);
+        assert_eq!(
+            median_dt(&set).to_bits(),
+            ((raw * scale).round() / scale).to_bits()
+        );
     }
 
     #[test]
