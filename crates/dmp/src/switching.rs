@@ -488,9 +488,47 @@ pub(crate) struct DampedSamples<'a> {
     pub(crate) targets: &'a [&'a [f64]],
 }
 
-/// What [`damped_fits`] does with one sample: `(first, psi, row in
-/// plain, row in at_peaks)`, the rows `None` where the sample is not the problem's.
-type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()> + 'a;
+/// One demonstration's samples of [`damped_fits`]' two problems, in stack
+/// order, with their windows.
+struct Pass<'s, 'b, K> {
+    basis: &'b VonMisesBasis,
+    plain: &'s DampedSamples<'s>,
+    at_peaks: &'s DampedSamples<'s>,
+    kept: &'s K,
+    /// Each demonstration's first rows in the two problems' stacks.
+    offsets: &'s [(usize, usize)],
+}
+
+impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
+    /// Calls `visit(first, psi, row in plain, row in at_peaks)` for each
+    /// sample of demonstration `m` (the rows `None` where the sample is not
+    /// the problem's), in order; the first error.
+    #[inline(always)]
+    fn run(
+        &self,
+        m: usize,
+        mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
+    ) -> Result<()> {
+        let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
+        let (mut ia, mut ib) = self.offsets[m];
+        let mut psi = vec![0.0; self.basis.window_len()];
+        for j in a0.min(b0)..a1.max(b1) {
+            let in_a = (a0..a1).contains(&j);
+            let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
+            let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
+            let phi = match (row_a, row_b) {
+                (Some(i), _) => self.plain.phases[i],
+                (None, Some(i)) => self.at_peaks.phases[i],
+                (None, None) => continue,
+            };
+            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
+            visit(first, &psi, row_a, row_b)?;
+            ia += usize::from(in_a);
+            ib += usize::from(in_b);
+        }
+        Ok(())
+    }
+}
 
 /// The learner's damped fits (`plain`, goal at the baseline; every sample
 /// of its ranges) and the switching scheme's (`at_peaks`, goal at the peak
@@ -525,7 +563,6 @@ fn damped_fits(
     }
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    let l = basis.window_len();
     // Each demonstration's first rows in the two problems' stacks.
     let n_demos = plain.ranges.len();
     let mut offsets = Vec::with_capacity(n_demos);
@@ -540,27 +577,12 @@ fn damped_fits(
             *o = t[i];
         }
     };
-    // One demonstration's samples in stack order, with their windows:
-    // `visit(first, psi, plain row, at-peaks row)`.
-    let pass = |m: usize, visit: &mut Visit<'_>| -> Result<()> {
-        let ((a0, a1), (b0, b1)) = (plain.ranges[m], at_peaks.ranges[m]);
-        let (mut ia, mut ib) = offsets[m];
-        let mut psi = vec![0.0; l];
-        for j in a0.min(b0)..a1.max(b1) {
-            let in_a = (a0..a1).contains(&j);
-            let in_b = (b0..b1).contains(&j) && kept(m, j);
-            let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
-            let phi = match (row_a, row_b) {
-                (Some(i), _) => plain.phases[i],
-                (None, Some(i)) => at_peaks.phases[i],
-                (None, None) => continue,
-            };
-            let first = fast_normalized_window(basis, phi, &mut psi)?;
-            visit(first, &psi, row_a, row_b)?;
-            ia += usize::from(in_a);
-            ib += usize::from(in_b);
-        }
-        Ok(())
+    let pass = Pass {
+        basis,
+        plain,
+        at_peaks,
+        kept: &kept,
+        offsets: &offsets,
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
@@ -569,7 +591,7 @@ fn damped_fits(
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
-        pass(m, &mut |first, psi, row_a, row_b| {
+        pass.run(m, |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
                     row(plain, i, &mut f[..ma]);
@@ -639,7 +661,7 @@ fn damped_fits(
         let mut f = vec![0.0; ma + mb];
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
-        pass(m, &mut |first, psi, row_a, row_b| {
+        pass.run(m, |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
                 row(plain, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
@@ -705,8 +727,14 @@ fn fast_normalized_window(basis: &VonMisesBasis, phi: f64, psi: &mut [f64]) -> R
     let first = basis
         .fast_window_into(phi, psi)
         .map_err(cyclic_regression::Error::from)?;
+    // Summed in order, four at a time: `(((s + v0) + v1) + v2) + v3`.
     let mut sum = 0.0;
-    for v in psi.iter() {
+    let chunks = psi.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        sum = sum + c[0] + c[1] + c[2] + c[3];
+    }
+    for v in rest {
         sum += v;
     }
     for v in psi.iter_mut() {
@@ -727,6 +755,33 @@ fn batch(regression: &RegressionConfig) -> RegressionConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The normalised window sums its features in order (the bits of a
+    /// value-by-value sum and division), at phases across the circle.
+    #[test]
+    fn normalized_window_has_the_in_order_sum_bits() {
+        for n_kernels in [5, 20, 50] {
+            let basis = VonMisesBasis::new(cyclic_basis::BasisConfig {
+                n_kernels,
+                ..cyclic_basis::BasisConfig::default()
+            })
+            .unwrap();
+            let l = basis.window_len();
+            let (mut psi, mut raw) = (vec![0.0; l], vec![0.0; l]);
+            for step in 0..400 {
+                let phi = f64::from(step) * 0.0173 - 1.0;
+                let first = fast_normalized_window(&basis, phi, &mut psi).unwrap();
+                assert_eq!(basis.fast_window_into(phi, &mut raw).unwrap(), first);
+                let mut sum = 0.0;
+                for v in &raw {
+                    sum += v;
+                }
+                for (p, r) in psi.iter().zip(&raw) {
+                    assert_eq!(p.to_bits(), (r / sum).to_bits(), "phi {phi}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn first_handover_waits_for_onset() {
