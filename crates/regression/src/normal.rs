@@ -144,6 +144,28 @@ fn fold<'a>(
     }
 }
 
+/// Whether every feature and target of a windowed sample is finite, in one
+/// scan of four lanes without an early exit: $0 \cdot v$ is $\pm 0$ for a
+/// finite $v$ and NaN otherwise, and a sum of them is 0 exactly when every
+/// one is.
+#[inline(always)]
+fn window_finite(psi: &[f64], targets: &[f64]) -> bool {
+    let mut acc = [0.0; 4];
+    for values in [psi, targets] {
+        let chunks = values.chunks_exact(4);
+        let rest = chunks.remainder();
+        for chunk in chunks {
+            for (a, &v) in acc.iter_mut().zip(chunk) {
+                *a += v * 0.0;
+            }
+        }
+        for (a, &v) in acc.iter_mut().zip(rest) {
+            *a += v * 0.0;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
+}
+
 /// Smallest residual sum of squares, as a fraction of the targets' sum of
 /// squares, for which the normal equations' own residual diagnostics are
 /// trusted ([`NormalEquations::gram_residuals_accurate`]): `1e-6`.
@@ -318,7 +340,11 @@ impl NormalEquations {
     /// On error nothing is added.
     pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
         crate::residuals::check_window(first, psi, self.n)?;
-        check_sample(psi, psi.len(), targets, self.m, self.samples)?;
+        // The checks' common outcome decided in one branch-free scan; the
+        // full checks (the same first error) only when it fails.
+        if targets.len() != self.m || !window_finite(psi, targets) {
+            check_sample(psi, psi.len(), targets, self.m, self.samples)?;
+        }
         self.add_window_checked(first, psi, targets);
         Ok(())
     }
@@ -822,6 +848,51 @@ pub(crate) fn validate_demo<B: Basis + ?Sized>(
 mod tests {
     use super::*;
     use cyclic_basis::{GaussianBasis, GaussianConfig};
+
+    /// The one-scan check of a windowed sample agrees with the value by
+    /// value checks for a NaN or an infinity at every position of windows
+    /// and target rows of every length up to 9 (every remainder of four),
+    /// with signed zeros and the largest finite values passing; and
+    /// `add_window` reports the same first error as the full checks.
+    #[test]
+    fn window_finite_is_the_value_by_value_check() {
+        for l in 1..=9 {
+            for m in 1..=9 {
+                let psi: Vec<f64> = (0..l).map(|a| [-0.0, f64::MAX, 0.5][a % 3]).collect();
+                let f: Vec<f64> = (0..m).map(|k| [f64::MIN, 0.0, -2.5][k % 3]).collect();
+                assert!(window_finite(&psi, &f));
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    for at in 0..l + m {
+                        let (mut p, mut t) = (psi.clone(), f.clone());
+                        if at < l {
+                            p[at] = bad;
+                        } else {
+                            t[at - l] = bad;
+                        }
+                        assert!(!window_finite(&p, &t), "l {l} m {m} at {at}");
+                        assert_eq!(all_finite_pair(&p, &t), window_finite(&p, &t));
+                        // A second offender later on: the first is reported.
+                        if at + 1 < l {
+                            p[at + 1] = f64::NAN;
+                        }
+                        t[m - 1] = f64::NAN;
+                        let mut ne = NormalEquations::new(9, m).unwrap();
+                        let expected = check_sample(&p, l, &t, m, 0).unwrap_err();
+                        // Debug forms: a NaN value is not equal to itself.
+                        assert_eq!(
+                            format!("{:?}", ne.add_window(0, &p, &t).unwrap_err()),
+                            format!("{expected:?}")
+                        );
+                        assert_eq!(ne.samples(), 0);
+                    }
+                }
+            }
+        }
+    }
+
+    fn all_finite_pair(psi: &[f64], f: &[f64]) -> bool {
+        crate::fit::all_finite(psi) && crate::fit::all_finite(f)
+    }
 
     /// The targets' statistics added once per run (chunks of 4, 2 and 1
     /// targets) have the bits of adding each sample's targets in order, with
