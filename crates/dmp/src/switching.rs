@@ -330,7 +330,12 @@ pub(crate) fn learn_plan(
                     (start, crate::prepare::trusted_range(set.reference_of(m)).1)
                 })
                 .collect();
-            let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
+            // Without changes (the common case) no sample is in a transition:
+            // one test per sample instead of a scan of every DOF's changes.
+            let any_changes = changes.iter().any(|c| !c.is_empty());
+            let outside = |m: usize, j: usize| {
+                !any_changes || !changes.iter().any(|c| in_transition(c, m, j))
+            };
             let kept = |m: usize| {
                 let (start, end) = ranges[m];
                 (start..end).filter(move |&j| outside(m, j))
