@@ -287,13 +287,24 @@ pub(crate) fn learn_plan(
     let startup_plan = |d: usize| -> Result<(UndampedPlan, Vec<TransitionPlan>)> {
         let per_demo = &per_dof[d];
         // Start-up system on the clock phase.
-        let mut s_all = Vec::new();
-        let mut f_all = Vec::new();
-        for (m, dd) in per_demo.iter().enumerate() {
+        // Each demonstration's samples up to its end time, counted first so
+        // the stacks are allocated once.
+        let ends: Vec<usize> = per_demo
+            .iter()
+            .enumerate()
+            .map(|(m, dd)| {
+                let t = &dd.a.t;
+                let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
+                t.iter().take_while(|&&tj| tj <= t_end).count()
+            })
+            .collect();
+        let total = ends.iter().sum();
+        let mut s_all = Vec::with_capacity(total);
+        let mut f_all = Vec::with_capacity(total);
+        for ((m, dd), &end) in per_demo.iter().enumerate().zip(&ends) {
             let t = &dd.a.t;
             let tau = periods[m] / std::f64::consts::TAU;
-            let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
-            for j in (0..t.len()).take_while(|&j| t[j] <= t_end) {
+            for j in 0..end {
                 s_all.push(phi0 + std::f64::consts::TAU * (t[j] - t[0]) / periods[m]);
                 let y = dd.a.position[j];
                 f_all.push((tau * tau * dd.a.acceleration[j] - (dd.baseline - y)) / dd.amplitude);
