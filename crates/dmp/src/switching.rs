@@ -361,56 +361,54 @@ pub(crate) fn learn_plan(
                 let phase = &set.demos[m].phase.phase;
                 phases.extend(kept(m).map(|j| phase[j]));
             }
-            // One task per DOF and demonstration, joined per DOF in stack order.
-            let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
+            // One task per DOF, its demonstrations in stack order into one
+            // stack allocated once (no pieces to join).
+            let targets: Vec<Vec<f64>> = (0..n_dofs)
                 .into_par_iter()
-                .map(|i| {
-                    let (d, m) = (i / n_demos, i % n_demos);
-                    let demo = &set.demos[m];
-                    let r = set.reference_of(m);
-                    let dd = &per_dof[d][m];
-                    let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
-                    for j in kept(m) {
-                        let tau = r.period[j] / std::f64::consts::TAU;
-                        // Around a change the envelopes interpolate across it; the
-                        // segment's own amplitude is the right divisor there.
-                        let amplitude = segment_level(&changes[d], m, j, |c| {
-                            (c.old_amplitude, c.new_amplitude)
-                        })
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                        let (g, gd) = match lines[d][m] {
-                            Some((a, s)) => (
-                                a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                                s / r.period[j],
-                            ),
-                            None => (
-                                segment_level(&changes[d], m, j, |c| {
-                                    (
-                                        c.old_baseline + c.old_amplitude,
-                                        c.new_baseline + c.new_amplitude,
-                                    )
-                                })
-                                .unwrap_or(dd.peak_level),
-                                0.0,
-                            ),
-                        };
-                        let f = system.target(
-                            dd.a.position[j],
-                            dd.a.velocity[j],
-                            dd.a.acceleration[j],
-                            g,
-                            gd,
-                            tau,
-                        );
-                        out.push(f / amplitude);
+                .map(|d| {
+                    let mut out = Vec::with_capacity(phases.len());
+                    for m in 0..n_demos {
+                        let demo = &set.demos[m];
+                        let r = set.reference_of(m);
+                        let dd = &per_dof[d][m];
+                        for j in kept(m) {
+                            let tau = r.period[j] / std::f64::consts::TAU;
+                            // Around a change the envelopes interpolate across it; the
+                            // segment's own amplitude is the right divisor there.
+                            let amplitude = segment_level(&changes[d], m, j, |c| {
+                                (c.old_amplitude, c.new_amplitude)
+                            })
+                            .unwrap_or(dd.a.amplitude[j])
+                            .max(0.25 * dd.amplitude);
+                            let (g, gd) = match lines[d][m] {
+                                Some((a, s)) => (
+                                    a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                                    s / r.period[j],
+                                ),
+                                None => (
+                                    segment_level(&changes[d], m, j, |c| {
+                                        (
+                                            c.old_baseline + c.old_amplitude,
+                                            c.new_baseline + c.new_amplitude,
+                                        )
+                                    })
+                                    .unwrap_or(dd.peak_level),
+                                    0.0,
+                                ),
+                            };
+                            let f = system.target(
+                                dd.a.position[j],
+                                dd.a.velocity[j],
+                                dd.a.acceleration[j],
+                                g,
+                                gd,
+                                tau,
+                            );
+                            out.push(f / amplitude);
+                        }
                     }
                     out
                 })
-                .collect();
-            let targets: Vec<Vec<f64>> = pieces
-                .chunks(n_demos.max(1))
-                .map(|pieces| pieces.concat())
                 .collect();
             let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
             let at_peaks = DampedSamples {
