@@ -287,13 +287,24 @@ pub(crate) fn learn_plan(
     let startup_plan = |d: usize| -> Result<(UndampedPlan, Vec<TransitionPlan>)> {
         let per_demo = &per_dof[d];
         // Start-up system on the clock phase.
-        let mut s_all = Vec::new();
-        let mut f_all = Vec::new();
-        for (m, dd) in per_demo.iter().enumerate() {
+        // Each demonstration's samples up to its end time, counted first so
+        // the stacks are allocated once.
+        let ends: Vec<usize> = per_demo
+            .iter()
+            .enumerate()
+            .map(|(m, dd)| {
+                let t = &dd.a.t;
+                let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
+                t.iter().take_while(|&&tj| tj <= t_end).count()
+            })
+            .collect();
+        let total = ends.iter().sum();
+        let mut s_all = Vec::with_capacity(total);
+        let mut f_all = Vec::with_capacity(total);
+        for ((m, dd), &end) in per_demo.iter().enumerate().zip(&ends) {
             let t = &dd.a.t;
             let tau = periods[m] / std::f64::consts::TAU;
-            let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
-            for j in (0..t.len()).take_while(|&j| t[j] <= t_end) {
+            for j in 0..end {
                 s_all.push(phi0 + std::f64::consts::TAU * (t[j] - t[0]) / periods[m]);
                 let y = dd.a.position[j];
                 f_all.push((tau * tau * dd.a.acceleration[j] - (dd.baseline - y)) / dd.amplitude);
@@ -330,7 +341,12 @@ pub(crate) fn learn_plan(
                     (start, crate::prepare::trusted_range(set.reference_of(m)).1)
                 })
                 .collect();
-            let outside = |m: usize, j: usize| !changes.iter().any(|c| in_transition(c, m, j));
+            // Without changes (the common case) no sample is in a transition:
+            // one test per sample instead of a scan of every DOF's changes.
+            let any_changes = changes.iter().any(|c| !c.is_empty());
+            let outside = |m: usize, j: usize| {
+                !any_changes || !changes.iter().any(|c| in_transition(c, m, j))
+            };
             let kept = |m: usize| {
                 let (start, end) = ranges[m];
                 (start..end).filter(move |&j| outside(m, j))
@@ -345,56 +361,54 @@ pub(crate) fn learn_plan(
                 let phase = &set.demos[m].phase.phase;
                 phases.extend(kept(m).map(|j| phase[j]));
             }
-            // One task per DOF and demonstration, joined per DOF in stack order.
-            let pieces: Vec<Vec<f64>> = (0..n_dofs * n_demos)
+            // One task per DOF, its demonstrations in stack order into one
+            // stack allocated once (no pieces to join).
+            let targets: Vec<Vec<f64>> = (0..n_dofs)
                 .into_par_iter()
-                .map(|i| {
-                    let (d, m) = (i / n_demos, i % n_demos);
-                    let demo = &set.demos[m];
-                    let r = set.reference_of(m);
-                    let dd = &per_dof[d][m];
-                    let mut out = Vec::with_capacity(ranges[m].1.saturating_sub(ranges[m].0));
-                    for j in kept(m) {
-                        let tau = r.period[j] / std::f64::consts::TAU;
-                        // Around a change the envelopes interpolate across it; the
-                        // segment's own amplitude is the right divisor there.
-                        let amplitude = segment_level(&changes[d], m, j, |c| {
-                            (c.old_amplitude, c.new_amplitude)
-                        })
-                        .unwrap_or(dd.a.amplitude[j])
-                        .max(0.25 * dd.amplitude);
-                        let (g, gd) = match lines[d][m] {
-                            Some((a, s)) => (
-                                a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                                s / r.period[j],
-                            ),
-                            None => (
-                                segment_level(&changes[d], m, j, |c| {
-                                    (
-                                        c.old_baseline + c.old_amplitude,
-                                        c.new_baseline + c.new_amplitude,
-                                    )
-                                })
-                                .unwrap_or(dd.peak_level),
-                                0.0,
-                            ),
-                        };
-                        let f = system.target(
-                            dd.a.position[j],
-                            dd.a.velocity[j],
-                            dd.a.acceleration[j],
-                            g,
-                            gd,
-                            tau,
-                        );
-                        out.push(f / amplitude);
+                .map(|d| {
+                    let mut out = Vec::with_capacity(phases.len());
+                    for m in 0..n_demos {
+                        let demo = &set.demos[m];
+                        let r = set.reference_of(m);
+                        let dd = &per_dof[d][m];
+                        for j in kept(m) {
+                            let tau = r.period[j] / std::f64::consts::TAU;
+                            // Around a change the envelopes interpolate across it; the
+                            // segment's own amplitude is the right divisor there.
+                            let amplitude = segment_level(&changes[d], m, j, |c| {
+                                (c.old_amplitude, c.new_amplitude)
+                            })
+                            .unwrap_or(dd.a.amplitude[j])
+                            .max(0.25 * dd.amplitude);
+                            let (g, gd) = match lines[d][m] {
+                                Some((a, s)) => (
+                                    a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                                    s / r.period[j],
+                                ),
+                                None => (
+                                    segment_level(&changes[d], m, j, |c| {
+                                        (
+                                            c.old_baseline + c.old_amplitude,
+                                            c.new_baseline + c.new_amplitude,
+                                        )
+                                    })
+                                    .unwrap_or(dd.peak_level),
+                                    0.0,
+                                ),
+                            };
+                            let f = system.target(
+                                dd.a.position[j],
+                                dd.a.velocity[j],
+                                dd.a.acceleration[j],
+                                g,
+                                gd,
+                                tau,
+                            );
+                            out.push(f / amplitude);
+                        }
                     }
                     out
                 })
-                .collect();
-            let targets: Vec<Vec<f64>> = pieces
-                .chunks(n_demos.max(1))
-                .map(|pieces| pieces.concat())
                 .collect();
             let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
             let at_peaks = DampedSamples {
@@ -488,9 +502,47 @@ pub(crate) struct DampedSamples<'a> {
     pub(crate) targets: &'a [&'a [f64]],
 }
 
-/// What [`damped_fits`] does with one sample: `(first, psi, row in
-/// plain, row in at_peaks)`, the rows `None` where the sample is not the problem's.
-type Visit<'a> = dyn FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()> + 'a;
+/// One demonstration's samples of [`damped_fits`]' two problems, in stack
+/// order, with their windows.
+struct Pass<'s, 'b, K> {
+    basis: &'b VonMisesBasis,
+    plain: &'s DampedSamples<'s>,
+    at_peaks: &'s DampedSamples<'s>,
+    kept: &'s K,
+    /// Each demonstration's first rows in the two problems' stacks.
+    offsets: &'s [(usize, usize)],
+}
+
+impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
+    /// Calls `visit(first, psi, row in plain, row in at_peaks)` for each
+    /// sample of demonstration `m` (the rows `None` where the sample is not
+    /// the problem's), in order; the first error.
+    #[inline(always)]
+    fn run(
+        &self,
+        m: usize,
+        mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
+    ) -> Result<()> {
+        let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
+        let (mut ia, mut ib) = self.offsets[m];
+        let mut psi = vec![0.0; self.basis.window_len()];
+        for j in a0.min(b0)..a1.max(b1) {
+            let in_a = (a0..a1).contains(&j);
+            let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
+            let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
+            let phi = match (row_a, row_b) {
+                (Some(i), _) => self.plain.phases[i],
+                (None, Some(i)) => self.at_peaks.phases[i],
+                (None, None) => continue,
+            };
+            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
+            visit(first, &psi, row_a, row_b)?;
+            ia += usize::from(in_a);
+            ib += usize::from(in_b);
+        }
+        Ok(())
+    }
+}
 
 /// The learner's damped fits (`plain`, goal at the baseline; every sample
 /// of its ranges) and the switching scheme's (`at_peaks`, goal at the peak
@@ -525,7 +577,6 @@ fn damped_fits(
     }
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    let l = basis.window_len();
     // Each demonstration's first rows in the two problems' stacks.
     let n_demos = plain.ranges.len();
     let mut offsets = Vec::with_capacity(n_demos);
@@ -540,27 +591,12 @@ fn damped_fits(
             *o = t[i];
         }
     };
-    // One demonstration's samples in stack order, with their windows:
-    // `visit(first, psi, plain row, at-peaks row)`.
-    let pass = |m: usize, visit: &mut Visit<'_>| -> Result<()> {
-        let ((a0, a1), (b0, b1)) = (plain.ranges[m], at_peaks.ranges[m]);
-        let (mut ia, mut ib) = offsets[m];
-        let mut psi = vec![0.0; l];
-        for j in a0.min(b0)..a1.max(b1) {
-            let in_a = (a0..a1).contains(&j);
-            let in_b = (b0..b1).contains(&j) && kept(m, j);
-            let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
-            let phi = match (row_a, row_b) {
-                (Some(i), _) => plain.phases[i],
-                (None, Some(i)) => at_peaks.phases[i],
-                (None, None) => continue,
-            };
-            let first = fast_normalized_window(basis, phi, &mut psi)?;
-            visit(first, &psi, row_a, row_b)?;
-            ia += usize::from(in_a);
-            ib += usize::from(in_b);
-        }
-        Ok(())
+    let pass = Pass {
+        basis,
+        plain,
+        at_peaks,
+        kept: &kept,
+        offsets: &offsets,
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
@@ -569,7 +605,7 @@ fn damped_fits(
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
-        pass(m, &mut |first, psi, row_a, row_b| {
+        pass.run(m, |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
                     row(plain, i, &mut f[..ma]);
@@ -639,7 +675,7 @@ fn damped_fits(
         let mut f = vec![0.0; ma + mb];
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
-        pass(m, &mut |first, psi, row_a, row_b| {
+        pass.run(m, |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
                 row(plain, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
@@ -705,8 +741,14 @@ fn fast_normalized_window(basis: &VonMisesBasis, phi: f64, psi: &mut [f64]) -> R
     let first = basis
         .fast_window_into(phi, psi)
         .map_err(cyclic_regression::Error::from)?;
+    // Summed in order, four at a time: `(((s + v0) + v1) + v2) + v3`.
     let mut sum = 0.0;
-    for v in psi.iter() {
+    let chunks = psi.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        sum = sum + c[0] + c[1] + c[2] + c[3];
+    }
+    for v in rest {
         sum += v;
     }
     for v in psi.iter_mut() {
@@ -727,6 +769,33 @@ fn batch(regression: &RegressionConfig) -> RegressionConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The normalised window sums its features in order (the bits of a
+    /// value-by-value sum and division), at phases across the circle.
+    #[test]
+    fn normalized_window_has_the_in_order_sum_bits() {
+        for n_kernels in [5, 20, 50] {
+            let basis = VonMisesBasis::new(cyclic_basis::BasisConfig {
+                n_kernels,
+                ..cyclic_basis::BasisConfig::default()
+            })
+            .unwrap();
+            let l = basis.window_len();
+            let (mut psi, mut raw) = (vec![0.0; l], vec![0.0; l]);
+            for step in 0..400 {
+                let phi = f64::from(step) * 0.0173 - 1.0;
+                let first = fast_normalized_window(&basis, phi, &mut psi).unwrap();
+                assert_eq!(basis.fast_window_into(phi, &mut raw).unwrap(), first);
+                let mut sum = 0.0;
+                for v in &raw {
+                    sum += v;
+                }
+                for (p, r) in psi.iter().zip(&raw) {
+                    assert_eq!(p.to_bits(), (r / sum).to_bits(), "phi {phi}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn first_handover_waits_for_onset() {
