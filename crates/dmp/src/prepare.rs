@@ -9,7 +9,7 @@ use cyclic_phase::{
 };
 use cyclic_signal::{
     Analysis, AnalysisConfig, Analyzer, Extremum, Trajectory, check_same_coordinates,
-    from_total_order_key, total_order_key,
+    from_total_order_key, ranked_keys,
 };
 
 use crate::error::{Error, Result};
@@ -387,152 +387,18 @@ fn largest_amplitude<R: AsRef<[T]>, T>(
     )
 }
 
-/// Values at least this many are first narrowed to a band of keys by a
-/// sample; fewer are selected whole.
-const BAND_MIN: usize = 1024;
-
-/// About this many evenly spread values sampled to place the band.
-const BAND_SAMPLE: usize = 128;
-
-/// Sample ranks the band reaches beyond the wanted ranks' expected places in
-/// the sample (its share of the values is about twice this over the
-/// sample's size; a band that misses the wanted ranks costs a selection of
-/// every value, with the same result).
-const BAND_MARGIN: usize = 9;
-
-/// Values gathered per pass over a small buffer (a power of two, so that a
-/// mask keeps an index inside it).
-const BAND_CHUNK: usize = 256;
-const _: () = assert!(BAND_CHUNK.is_power_of_two());
-
-/// The [`total_order_key`]s of the values at ranks `first` and `last` of a
-/// total-order sort of `values` (`first == last` or `first + 1 == last`,
-/// `last < values.len()`): an order statistic is one of the values, so
-/// however it is found, it has the same bits.
-fn ranked_keys(values: &[f64], first: usize, last: usize) -> (u64, u64) {
-    if let Some(keys) = banded_keys(values, first, last) {
-        return keys;
-    }
-    let mut keys: Vec<u64> = values.iter().map(|&x| total_order_key(x)).collect();
-    let (lower, at, _) = keys.select_nth_unstable(last);
-    let at = *at;
-    let below = if first < last {
-        lower.iter().copied().max().unwrap_or(at)
-    } else {
-        at
-    };
-    (below, at)
-}
-
-/// [`ranked_keys`] from a band: an evenly spread sample's order statistics
-/// bracket the keys whose ranks in the sample are near the wanted ranks'
-/// expected places, one pass counts the keys below the bracket and gathers
-/// those in it, and only those are selected. `None` for fewer than
-/// [`BAND_MIN`] values or when the wanted ranks fall outside the band.
-fn banded_keys(values: &[f64], first: usize, last: usize) -> Option<(u64, u64)> {
-    let n = values.len();
-    if n < BAND_MIN {
-        return None;
-    }
-    let stride = n / BAND_SAMPLE;
-    let mut sample: Vec<u64> = values
-        .iter()
-        .skip(stride / 2)
-        .step_by(stride)
-        .map(|&x| total_order_key(x))
-        .collect();
-    let size = sample.len();
-    let from = (first * size / n).saturating_sub(BAND_MARGIN);
-    let to = (last * size / n + BAND_MARGIN).min(size - 1);
-    let (_, &mut lo, upper) = sample.select_nth_unstable(from);
-    let hi = if to > from {
-        *upper.select_nth_unstable(to - from - 1).1
-    } else {
-        lo
-    };
-    let width = hi - lo;
-    let (below, mut band) = if lo >= SIGN {
-        // A bracket of non-negative values (sign bit clear; their keys are
-        // their bits with it set): every negative value, whose bits read as
-        // a negative integer, lies below it and outside it, and the others
-        // order as their bits; no key is formed to place a value.
-        let lo_bits = lo ^ SIGN;
-        gather(values, width, |x| {
-            let bits = x.to_bits();
-            (
-                (bits as i64) < lo_bits as i64,
-                bits.wrapping_sub(lo_bits),
-                bits | SIGN,
-            )
-        })
-    } else {
-        gather(values, width, |x| {
-            let key = total_order_key(x);
-            (key < lo, key.wrapping_sub(lo), key)
-        })
-    };
-    let len = band.len();
-    if below > first || below + len <= last {
-        return None;
-    }
-    let (lower, &mut at, _) = band.select_nth_unstable(last - below);
-    // `below <= first`: rank `first` is in the band too.
-    let below_key = if first < last {
-        lower.iter().copied().max().unwrap_or(at)
-    } else {
-        at
-    };
-    Some((below_key, at))
-}
-
-/// The sign bit of an `f64`, set in the [`total_order_key`] of every
-/// non-negative value.
-const SIGN: u64 = 1 << 63;
-
-/// The number of `values` below a bracket and the keys of those in it, in
-/// their order; `place(x)` gives whether `x` lies below the bracket, its
-/// key's offset from the bracket's lowest (above `width` outside it) and
-/// its key. A chunk at a time, every key is written to the next free entry
-/// of a small buffer, which advances only past a key in the bracket (no
-/// branch on the data); the chunk's keys in the bracket then join the
-/// band.
-#[inline(always)]
-fn gather(
-    values: &[f64],
-    width: u64,
-    place: impl Fn(f64) -> (bool, u64, u64),
-) -> (usize, Vec<u64>) {
-    let mut band: Vec<u64> = Vec::with_capacity(values.len() / 4);
-    let mut chunk_keys = [0u64; BAND_CHUNK];
-    let mut below = 0usize;
-    for chunk in values.chunks(BAND_CHUNK) {
-        let mut len = 0usize;
-        for &x in chunk {
-            let (under, offset, key) = place(x);
-            below += usize::from(under);
-            // `len` stays below the chunk's length; the mask only shows it.
-            chunk_keys[len & (BAND_CHUNK - 1)] = key;
-            len += usize::from(offset <= width);
-        }
-        band.extend_from_slice(&chunk_keys[..len]);
-    }
-    (below, band)
-}
-
 /// The median of `values`, the mean of the two middle values for an even
 /// length (the values a total-order sort puts there), `NaN` for none; by
 /// selection in linear time on integer keys of that order
 /// ([`ranked_keys`]).
 pub(crate) fn median(values: &[f64]) -> f64 {
-    let n = values.len();
-    if n == 0 {
+    let odd = values.len() % 2 == 1;
+    let Some((below, mid)) = ranked_keys(values, values.len() / 2, !odd) else {
         return f64::NAN;
-    }
-    let last = n / 2;
-    if n % 2 == 1 {
-        from_total_order_key(ranked_keys(values, last, last).1)
+    };
+    if odd {
+        from_total_order_key(mid)
     } else {
-        let (below, mid) = ranked_keys(values, last - 1, last);
         0.5 * (from_total_order_key(below) + from_total_order_key(mid))
     }
 }
@@ -540,13 +406,13 @@ pub(crate) fn median(values: &[f64]) -> f64 {
 /// The upper median of `values` (the value a total-order sort puts at
 /// `len / 2`), `None` for none; as [`median`].
 pub(crate) fn upper_median(values: &[f64]) -> Option<f64> {
-    let mid = values.len() / 2;
-    (!values.is_empty()).then(|| from_total_order_key(ranked_keys(values, mid, mid).1))
+    ranked_keys(values, values.len() / 2, false).map(|keys| from_total_order_key(keys.1))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use cyclic_signal::total_order_key;
 
     /// The keys order as `total_cmp` and give the values back; the medians
     /// are the middle values of a sorted copy.
@@ -600,131 +466,5 @@ mod tests {
         }
         assert!(median(&[]).is_nan());
         assert_eq!(upper_median(&[]), None);
-    }
-
-    /// The middle values of a total-order sort of `values`, as bits: the
-    /// median, the upper median.
-    fn sorted_medians(values: &[f64]) -> (u64, u64) {
-        let mut sorted = values.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let n = sorted.len();
-        let median = if n % 2 == 1 {
-            sorted[n / 2]
-        } else {
-            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
-        };
-        (median.to_bits(), sorted[n / 2].to_bits())
-    }
-
-    /// The band's medians are a sort's, whether the band holds the middle
-    /// ranks (a smooth signal always; noise, ties, signed zeros and NaN
-    /// mostly) or misses them (a sample that sees only the largest values),
-    /// either side of the banded length.
-    #[test]
-    fn banded_medians_are_the_sorted_ones() {
-        let mut state = 987654321u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (mut banded, mut random) = (0, 0);
-        for n in [
-            BAND_MIN - 1,
-            BAND_MIN,
-            BAND_MIN + 1,
-            1500,
-            2399,
-            2400,
-            4097,
-            16_500,
-        ] {
-            let stride = n / BAND_SAMPLE.max(1);
-            let sets: Vec<(Vec<f64>, Option<bool>)> = vec![
-                // A slow sine with a drift: the sample brackets the middle.
-                (
-                    (0..n)
-                        .map(|i| (i as f64 * 0.0123).sin() + 1e-4 * i as f64)
-                        .collect(),
-                    Some(true),
-                ),
-                // Noise with few levels: ties at the bracket's ends.
-                (
-                    (0..n).map(|_| (next() * 7.0).floor() * 0.5 - 1.5).collect(),
-                    None,
-                ),
-                ((0..n).map(|_| next() - 0.5).collect(), None),
-                // Signed zeros and NaN among the values.
-                (
-                    (0..n)
-                        .map(|_| match (next() * 5.0) as usize {
-                            0 => 0.0,
-                            1 => -0.0,
-                            2 => f64::NAN,
-                            3 => -f64::NAN,
-                            _ => next(),
-                        })
-                        .collect(),
-                    None,
-                ),
-                // A bracket of positive values (placed by their bits), with
-                // and without negative values, signed zeros and NaN below
-                // and above it.
-                (
-                    (0..n).map(|i| 2.0 + (i as f64 * 0.0123).sin()).collect(),
-                    Some(true),
-                ),
-                (
-                    (0..n)
-                        .map(|_| match (next() * 10.0) as usize {
-                            0 => -next(),
-                            1 => -0.0,
-                            2 => -f64::NAN,
-                            3 => 0.0,
-                            4 => f64::NAN,
-                            _ => next(),
-                        })
-                        .collect(),
-                    None,
-                ),
-                // Every sampled value the largest: the band misses the middle.
-                (
-                    (0..n)
-                        .map(|i| {
-                            if stride > 0
-                                && i >= stride / 2
-                                && (i - stride / 2).is_multiple_of(stride)
-                            {
-                                1e9 + i as f64
-                            } else {
-                                next()
-                            }
-                        })
-                        .collect(),
-                    Some(false),
-                ),
-            ];
-            for (values, in_band) in sets {
-                let (median_bits, upper_bits) = sorted_medians(&values);
-                assert_eq!(median(&values).to_bits(), median_bits, "n = {n}");
-                assert_eq!(upper_median(&values).map(f64::to_bits), Some(upper_bits));
-                let mid = n / 2;
-                let band = banded_keys(&values, mid - 1, mid);
-                if n >= BAND_MIN {
-                    if let Some(in_band) = in_band {
-                        assert_eq!(band.is_some(), in_band, "n = {n}");
-                    } else {
-                        // Random values: the band usually holds the middle.
-                        random += 1;
-                        banded += usize::from(band.is_some());
-                    }
-                } else {
-                    assert!(band.is_none());
-                }
-            }
-        }
-        assert_eq!(random, 28);
-        assert!(banded >= 18, "{banded} of {random}");
     }
 }

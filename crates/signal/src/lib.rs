@@ -79,5 +79,5 @@ pub use crate::{
     smoothing::{MAX_ORDER, Smoothed, SmoothingReport, smooth_with_derivatives},
     stretches::Stretch,
     trajectory::{MIN_TRAJECTORY_SAMPLES, SamplingReport, Trajectory, check_same_coordinates},
-    util::{from_total_order_key, total_order_key},
+    util::{from_total_order_key, ranked_keys, total_order_key},
 };

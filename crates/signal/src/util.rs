@@ -121,74 +121,205 @@ fn keyed_median(v: &[f64]) -> f64 {
     }
 }
 
-/// Keys at least this many are first narrowed to a band by a sample.
-const BAND_MIN: usize = 512;
+/// Keys at least this many are first narrowed to a band by a sample in
+/// [`band_median`] (its keys formed already).
+const MEDIAN_BAND_MIN: usize = 512;
 
-/// Keys gathered into the band per pass over a small buffer (a power of
-/// two, so a mask keeps an index inside it).
-const BAND_CHUNK: usize = 256;
-const _: () = assert!(BAND_CHUNK.is_power_of_two());
-
-/// Evenly spread keys whose order statistics bracket the band.
-const BAND_SAMPLE: usize = 128;
-
-/// Sample ranks either side of the median's expected rank in the sample
-/// (the band's share of the keys is about twice this over the sample's
-/// size; a band that misses the middle ranks costs one more selection).
-const BAND_MARGIN: usize = 10;
+/// [`BAND_MARGIN`] of [`band_median`].
+const MEDIAN_BAND_MARGIN: usize = 10;
 
 /// [`median_in_place`]'s median of the values of `keys` when a band of
-/// keys found from an evenly spread sample holds the middle order
-/// statistics: one pass counts the keys below the band and gathers those
-/// in it, then the band alone is selected. `None` when the band misses
-/// them, for fewer than [`BAND_MIN`] keys, or when the lower middle value
-/// of an even count is a zero or `NaN` (where `f64::max` over the lower
-/// half, which [`median_in_place`] takes, need not be that order
-/// statistic).
+/// keys ([`bracket`]) holds the middle order statistics. `None` when the
+/// band misses them, for fewer than [`MEDIAN_BAND_MIN`] keys, or when the
+/// lower middle value of an even count is a zero or `NaN` (where `f64::max`
+/// over the lower half, which [`median_in_place`] takes, need not be that
+/// order statistic).
 fn band_median(keys: &[u64]) -> Option<f64> {
     let n = keys.len();
-    if n < BAND_MIN {
+    if n < MEDIAN_BAND_MIN {
         return None;
     }
     let m = n / 2;
     let odd = n % 2 == 1;
     // Ranks `first ..= m` are wanted.
     let first = if odd { m } else { m - 1 };
-    let stride = n / BAND_SAMPLE;
-    let mut sample: Vec<u64> = keys[stride / 2..].iter().step_by(stride).copied().collect();
-    let s = sample.len();
-    let r_lo = (first * s / n).saturating_sub(BAND_MARGIN);
-    let r_hi = (m * s / n + BAND_MARGIN).min(s - 1);
-    let lo = *sample.select_nth_unstable(r_lo).1;
-    let hi = *sample[r_lo..].select_nth_unstable(r_hi - r_lo).1;
-    let width = hi - lo;
-    let mut below = 0usize;
-    let mut band: Vec<u64> = Vec::with_capacity(n / 4);
-    // Branch-free gathering, a chunk at a time: every key written to the
-    // next free entry of a small buffer, which advances only past a key in
-    // the band (the band's keys in their order).
-    let mut buf = [0u64; BAND_CHUNK];
-    for chunk in keys.chunks(BAND_CHUNK) {
-        let mut m = 0;
-        for &k in chunk {
-            below += usize::from(k < lo);
-            // `m` is below the chunk's length; the mask only shows it.
-            buf[m & (BAND_CHUNK - 1)] = k;
-            m += usize::from(k.wrapping_sub(lo) <= width);
-        }
-        band.extend_from_slice(&buf[..m]);
-    }
-    if below > first || below + band.len() <= m {
-        return None;
-    }
-    let (lower, mid, _) = band.select_nth_unstable(m - below);
-    let mid = from_total_order_key(*mid);
+    let (lo, width) = bracket(keys, first, m, MEDIAN_BAND_MARGIN, |k| k);
+    let (below, band) = gather(keys, width, |k| (k < lo, k.wrapping_sub(lo), k));
+    let (next, mid) = select_band(band, below, first, m)?;
+    let mid = from_total_order_key(mid);
     if odd {
         return Some(mid);
     }
-    // `lower` holds rank `m - 1` (`below <= m - 1`).
-    let next = lower.iter().copied().max().map(from_total_order_key)?;
+    let next = from_total_order_key(next);
     (next != 0.0 && !next.is_nan()).then_some(0.5 * (next + mid))
+}
+
+/// Values at least this many are first narrowed to a band of keys by a
+/// sample in [`ranked_keys`]; fewer are selected whole.
+const BAND_MIN: usize = 1024;
+
+/// About this many evenly spread values sampled to place the band.
+const BAND_SAMPLE: usize = 128;
+const _: () = assert!(BAND_MIN >= BAND_SAMPLE && MEDIAN_BAND_MIN >= BAND_SAMPLE);
+
+/// Sample ranks the band reaches beyond the wanted ranks' expected places in
+/// the sample (its share of the values is about twice this over the
+/// sample's size; a band that misses the wanted ranks costs a selection of
+/// every value, with the same result).
+const BAND_MARGIN: usize = 9;
+
+/// Values gathered per pass over a small buffer (a power of two, so that a
+/// mask keeps an index inside it).
+const BAND_CHUNK: usize = 256;
+const _: () = assert!(BAND_CHUNK.is_power_of_two());
+
+/// The [`total_order_key`]s of the values at ranks `rank - 1` (with
+/// `with_previous`; else `rank` again) and `rank` of a total-order sort of
+/// `values` ([`f64::total_cmp`]), in linear time: an order statistic is one
+/// of the values, so however it is found, it has the same bits. Long slices
+/// are first narrowed to a band of keys bracketed by an evenly spread
+/// sample. `None` when `rank` is not below `values.len()` or, with
+/// `with_previous`, is zero.
+///
+/// The median of an odd count is `ranked_keys(v, v.len() / 2, false)`'s
+/// second key; of an even count, the mean of the values of
+/// `ranked_keys(v, v.len() / 2, true)`.
+pub fn ranked_keys(values: &[f64], rank: usize, with_previous: bool) -> Option<(u64, u64)> {
+    if rank >= values.len() || (with_previous && rank == 0) {
+        return None;
+    }
+    let first = rank - usize::from(with_previous);
+    if let Some(keys) = banded_keys(values, first, rank) {
+        return Some(keys);
+    }
+    let mut keys: Vec<u64> = cyclic_simd::vectorized(
+        #[inline(always)]
+        || values.iter().map(|&x| total_order_key(x)).collect(),
+    );
+    let (lower, at, _) = keys.select_nth_unstable(rank);
+    let at = *at;
+    let below = if with_previous {
+        lower.iter().copied().max().unwrap_or(at)
+    } else {
+        at
+    };
+    Some((below, at))
+}
+
+/// [`ranked_keys`] at ranks `first` and `last` (`first == last` or
+/// `first + 1 == last`, `last < values.len()`) from a band ([`bracket`]),
+/// each value placed without forming its key when the bracket's values are
+/// non-negative. `None` for fewer than [`BAND_MIN`] values or when the
+/// wanted ranks fall outside the band.
+fn banded_keys(values: &[f64], first: usize, last: usize) -> Option<(u64, u64)> {
+    if values.len() < BAND_MIN {
+        return None;
+    }
+    let (lo, width) = bracket(values, first, last, BAND_MARGIN, total_order_key);
+    let (below, band) = if lo >= SIGN {
+        // A bracket of non-negative values (sign bit clear; their keys are
+        // their bits with it set): every negative value, whose bits read as
+        // a negative integer, lies below it and outside it, and the others
+        // order as their bits; no key is formed to place a value.
+        let lo_bits = lo ^ SIGN;
+        gather(values, width, |x| {
+            let bits = x.to_bits();
+            (
+                (bits as i64) < lo_bits as i64,
+                bits.wrapping_sub(lo_bits),
+                bits | SIGN,
+            )
+        })
+    } else {
+        gather(values, width, |x| {
+            let key = total_order_key(x);
+            (key < lo, key.wrapping_sub(lo), key)
+        })
+    };
+    select_band(band, below, first, last)
+}
+
+/// The lowest key of a band and its width: the order statistics of an
+/// evenly spread sample of `values` (at least [`BAND_SAMPLE`]; `key` gives
+/// each one's [`total_order_key`]) bracket the keys whose ranks in the
+/// sample are within `margin` of ranks `first ..= last`'s expected places.
+#[inline(always)]
+fn bracket<T: Copy>(
+    values: &[T],
+    first: usize,
+    last: usize,
+    margin: usize,
+    key: impl Fn(T) -> u64,
+) -> (u64, u64) {
+    let n = values.len();
+    let stride = n / BAND_SAMPLE;
+    let mut sample: Vec<u64> = values
+        .iter()
+        .skip(stride / 2)
+        .step_by(stride)
+        .map(|&x| key(x))
+        .collect();
+    let size = sample.len();
+    let from = (first * size / n).saturating_sub(margin);
+    let to = (last * size / n + margin).min(size - 1);
+    let (_, &mut lo, upper) = sample.select_nth_unstable(from);
+    let hi = if to > from {
+        *upper.select_nth_unstable(to - from - 1).1
+    } else {
+        lo
+    };
+    (lo, hi - lo)
+}
+
+/// The keys at ranks `first` and `last` (`first + 1 >= last`) of all the
+/// values, from the `band` of them gathered above `below` others; `None`
+/// when the band misses either rank.
+fn select_band(mut band: Vec<u64>, below: usize, first: usize, last: usize) -> Option<(u64, u64)> {
+    if below > first || below + band.len() <= last {
+        return None;
+    }
+    let (lower, &mut at, _) = band.select_nth_unstable(last - below);
+    // `below <= first`: rank `first` is in the band too.
+    let below_key = if first < last {
+        lower.iter().copied().max().unwrap_or(at)
+    } else {
+        at
+    };
+    Some((below_key, at))
+}
+
+/// The sign bit of an `f64`, set in the [`total_order_key`] of every
+/// non-negative value.
+const SIGN: u64 = 1 << 63;
+
+/// The number of `values` below a bracket and the keys of those in it, in
+/// their order; `place(x)` gives whether `x` lies below the bracket, its
+/// key's offset from the bracket's lowest (above `width` outside it) and
+/// its key. A chunk at a time, every key is written to the next free entry
+/// of a small buffer, which advances only past a key in the bracket (no
+/// branch on the data); the chunk's keys in the bracket then join the
+/// band.
+#[inline(always)]
+fn gather<T: Copy>(
+    values: &[T],
+    width: u64,
+    place: impl Fn(T) -> (bool, u64, u64),
+) -> (usize, Vec<u64>) {
+    let mut band: Vec<u64> = Vec::with_capacity(values.len() / 4);
+    let mut chunk_keys = [0u64; BAND_CHUNK];
+    let mut below = 0usize;
+    for chunk in values.chunks(BAND_CHUNK) {
+        let mut len = 0usize;
+        for &x in chunk {
+            let (under, offset, key) = place(x);
+            below += usize::from(under);
+            // `len` stays below the chunk's length; the mask only shows it.
+            chunk_keys[len & (BAND_CHUNK - 1)] = key;
+            len += usize::from(offset <= width);
+        }
+        band.extend_from_slice(&chunk_keys[..len]);
+    }
+    (below, band)
 }
 
 /// Slices at least this long are selected by their [`total_order_key`]s.
@@ -543,6 +674,158 @@ mod tests {
             median_in_place(&mut v.clone()).to_bits(),
             250.5_f64.to_bits()
         );
+    }
+
+    #[test]
+    fn ranked_keys_out_of_range_are_none() {
+        assert_eq!(ranked_keys(&[], 0, false), None);
+        assert_eq!(ranked_keys(&[1.0], 1, false), None);
+        assert_eq!(ranked_keys(&[1.0], 0, true), None);
+        let keys = (total_order_key(1.0), total_order_key(2.0));
+        assert_eq!(ranked_keys(&[2.0, 1.0], 1, true), Some(keys));
+        assert_eq!(ranked_keys(&[2.0, 1.0], 0, false), Some((keys.0, keys.0)));
+    }
+
+    /// The median and upper median from [`ranked_keys`], as the
+    /// learner's medians take them.
+    fn median(values: &[f64]) -> f64 {
+        let n = values.len();
+        let (below, at) = ranked_keys(values, n / 2, n.is_multiple_of(2)).unwrap();
+        if n % 2 == 1 {
+            from_total_order_key(at)
+        } else {
+            0.5 * (from_total_order_key(below) + from_total_order_key(at))
+        }
+    }
+
+    fn upper_median(values: &[f64]) -> Option<f64> {
+        ranked_keys(values, values.len() / 2, false).map(|k| from_total_order_key(k.1))
+    }
+
+    /// The middle values of a total-order sort of `values`, as bits: the
+    /// median, the upper median.
+    fn sorted_medians(values: &[f64]) -> (u64, u64) {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
+        (median.to_bits(), sorted[n / 2].to_bits())
+    }
+
+    /// The band's medians are a sort's, whether the band holds the middle
+    /// ranks (a smooth signal always; noise, ties, signed zeros and NaN
+    /// mostly) or misses them (a sample that sees only the largest values),
+    /// either side of the banded length.
+    #[test]
+    fn banded_medians_are_the_sorted_ones() {
+        let mut state = 987654321u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut banded, mut random) = (0, 0);
+        for n in [
+            BAND_MIN - 1,
+            BAND_MIN,
+            BAND_MIN + 1,
+            1500,
+            2399,
+            2400,
+            4097,
+            16_500,
+        ] {
+            let stride = n / BAND_SAMPLE.max(1);
+            let sets: Vec<(Vec<f64>, Option<bool>)> = vec![
+                // A slow sine with a drift: the sample brackets the middle.
+                (
+                    (0..n)
+                        .map(|i| (i as f64 * 0.0123).sin() + 1e-4 * i as f64)
+                        .collect(),
+                    Some(true),
+                ),
+                // Noise with few levels: ties at the bracket's ends.
+                (
+                    (0..n).map(|_| (next() * 7.0).floor() * 0.5 - 1.5).collect(),
+                    None,
+                ),
+                ((0..n).map(|_| next() - 0.5).collect(), None),
+                // Signed zeros and NaN among the values.
+                (
+                    (0..n)
+                        .map(|_| match (next() * 5.0) as usize {
+                            0 => 0.0,
+                            1 => -0.0,
+                            2 => f64::NAN,
+                            3 => -f64::NAN,
+                            _ => next(),
+                        })
+                        .collect(),
+                    None,
+                ),
+                // A bracket of positive values (placed by their bits), with
+                // and without negative values, signed zeros and NaN below
+                // and above it.
+                (
+                    (0..n).map(|i| 2.0 + (i as f64 * 0.0123).sin()).collect(),
+                    Some(true),
+                ),
+                (
+                    (0..n)
+                        .map(|_| match (next() * 10.0) as usize {
+                            0 => -next(),
+                            1 => -0.0,
+                            2 => -f64::NAN,
+                            3 => 0.0,
+                            4 => f64::NAN,
+                            _ => next(),
+                        })
+                        .collect(),
+                    None,
+                ),
+                // Every sampled value the largest: the band misses the middle.
+                (
+                    (0..n)
+                        .map(|i| {
+                            if stride > 0
+                                && i >= stride / 2
+                                && (i - stride / 2).is_multiple_of(stride)
+                            {
+                                1e9 + i as f64
+                            } else {
+                                next()
+                            }
+                        })
+                        .collect(),
+                    Some(false),
+                ),
+            ];
+            for (values, in_band) in sets {
+                let (median_bits, upper_bits) = sorted_medians(&values);
+                assert_eq!(median(&values).to_bits(), median_bits, "n = {n}");
+                assert_eq!(upper_median(&values).map(f64::to_bits), Some(upper_bits));
+                let mid = n / 2;
+                let band = banded_keys(&values, mid - 1, mid);
+                if n >= BAND_MIN {
+                    if let Some(in_band) = in_band {
+                        assert_eq!(band.is_some(), in_band, "n = {n}");
+                    } else {
+                        // Random values: the band usually holds the middle.
+                        random += 1;
+                        banded += usize::from(band.is_some());
+                    }
+                } else {
+                    assert!(band.is_none());
+                }
+            }
+        }
+        assert_eq!(random, 28);
+        assert!(banded >= 18, "{banded} of {random}");
     }
 
     #[test]
