@@ -61,12 +61,8 @@ pub(crate) fn changes_of(set: &SetAnalysis, d: usize, m: usize) -> Vec<DemoChang
     // a start from rest is the start-up system's job, not a change.
     let demo = &set.demos[m];
     let onset = demo.phase.diagnostics.onset;
-    // The second of `SetAnalysis::moving_peaks`.
     let settled = set
-        .reference_of(m)
-        .peaks
-        .iter()
-        .filter(|e| e.index > onset)
+        .moving_peaks_iter(m)
         .nth(1)
         .map_or(usize::MAX, |p| p.index);
     demo_changes(&demo.coordinates[d], settled.max(onset))

@@ -586,7 +586,7 @@ fn goal_path(set: &SetAnalysis, m: usize, d: usize, w: &Window, mode: BaselineMo
                 .collect();
             // Fewer peaks than half the strokes: the coordinate's own
             // extrema do not mark its cycles.
-            if peaks.len() < 2 || 2 * peaks.len() < set.moving_peaks(m).len() {
+            if peaks.len() < 2 || 2 * peaks.len() < set.moving_peaks_iter(m).count() {
                 return trend_line(a, phase, w);
             }
             let (intercept, per_cycle) = line_fit(peaks.iter().copied());

@@ -57,13 +57,16 @@ impl SetAnalysis {
     /// shows a peak at its first sample, and the interval from it to the next
     /// peak holds the rest and the ramp, not a cycle.
     pub fn moving_peaks(&self, m: usize) -> Vec<Extremum> {
+        self.moving_peaks_iter(m).copied().collect()
+    }
+
+    /// [`SetAnalysis::moving_peaks`] in order, without collecting them.
+    pub(crate) fn moving_peaks_iter(&self, m: usize) -> impl Iterator<Item = &Extremum> {
         let onset = self.demos[m].phase.diagnostics.onset;
         self.reference_of(m)
             .peaks
             .iter()
-            .copied()
-            .filter(|e| e.index > onset)
-            .collect()
+            .filter(move |e| e.index > onset)
     }
 
     /// Peak-to-peak intervals of [`SetAnalysis::moving_peaks`] inside one
