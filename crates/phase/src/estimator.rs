@@ -356,4 +356,32 @@ mod tests {
         assert_eq!(err, est.estimate_set(&[demos[0], still_input]).unwrap_err());
         assert!(matches!(err, Error::Demo { index: 1, .. }), "{err}");
     }
+
+    /// A validated input whose protophase is NaN from one sample on (a
+    /// subnormal period, so `2 pi / T` overflows, at a sample on the
+    /// midline) is an error, with the protophase map and without it.
+    #[test]
+    fn a_nan_protophase_is_an_error() {
+        let n = 1000;
+        let w = TAU / 2.0;
+        let t: Vec<f64> = (0..n).map(|j| 0.01 * j as f64).collect();
+        let mut x: Vec<f64> = t.iter().map(|t| (w * t).cos()).collect();
+        let v: Vec<f64> = t.iter().map(|t| -w * (w * t).sin()).collect();
+        let mut period = vec![2.0; n];
+        x[500] = 0.0;
+        period[500] = f64::from_bits(1);
+        let s: Series = (t, x, v, vec![0.0; n], period, vec![1.0; n]);
+        for protophase_map in [true, false] {
+            let est = PhaseEstimator::new(PhaseConfig {
+                protophase_map,
+                ..PhaseConfig::default()
+            })
+            .unwrap();
+            let err = est.estimate_set(&[input(&s)]).unwrap_err();
+            assert!(
+                format!("{err}").contains("`protophase[500]` is not finite"),
+                "{err}"
+            );
+        }
+    }
 }

@@ -306,8 +306,9 @@ pub(crate) fn cycles_of(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Ve
 /// [`cycles_of`] for a protophase made by [`crate::protophase`] from a
 /// validated input, read over a range of its samples: such a pair always
 /// passes [`cycles_of`]'s checks (the times are a validated input's, the
-/// protophase is finite, never decreases and steps by at most `pi`), so
-/// only an empty range is an error, the one [`cycles_of`] reports for it.
+/// protophase is finite, since [`crate::protophase`] rejects one that is
+/// not, never decreases and steps by at most `pi`), so only an empty range
+/// is an error, the one [`cycles_of`] reports for it.
 pub(crate) fn protophase_cycles(t: &[f64], theta: &[f64], knots: usize) -> Result<Vec<Vec<f64>>> {
     if t.is_empty() {
         return Err(Error::Empty { name: "t" });

@@ -132,7 +132,9 @@ fn circularity_of(radii: &[f64]) -> f64 {
 ///   more than `pi`.
 ///
 /// Uses `cfg.onset_fraction` (validated here). Errors: any invalid input
-/// ([`PhaseInput::validate`]), and [`Error::NoMotion`] if no sample moves.
+/// ([`PhaseInput::validate`]), [`Error::NoMotion`] if no sample moves, and
+/// [`Error::NonFinite`] (`protophase`) if an angle is not finite although the
+/// input is (a period so small that $2\pi / T_j$ overflows).
 pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophase> {
     cfg.validate()?;
     let n = input.validate()?;
@@ -150,6 +152,18 @@ pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophas
         let (theta, repairs) = unwrap_from(input, onset, start, &mut radii[1..]);
         (theta, repairs, circularity_of(radii))
     });
+    // A NaN angle stays in every later sample (the sum and the running
+    // maximum carry it), so the last sample tells. A validated input can
+    // give one: a period so small that 2 pi / T overflows, at a sample on
+    // the midline.
+    if !theta.last().is_some_and(|v| v.is_finite()) {
+        let index = theta.iter().position(|v| !v.is_finite()).unwrap_or(0);
+        return Err(Error::NonFinite {
+            name: "protophase",
+            index,
+            value: theta.get(index).copied().unwrap_or(f64::NAN),
+        });
+    }
     Ok(Protophase {
         theta,
         repairs,
