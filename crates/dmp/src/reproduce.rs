@@ -319,8 +319,10 @@ impl Model {
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
         let len = steps + 1;
-        #[allow(clippy::cast_precision_loss)] // steps < 2^22
-        let t = (0..len).map(|j| j as f64 * resolved.dt).collect();
+        // Through i32 (len <= 2^22): the same exact conversion of each
+        // index, which the compiler forms several lanes at a time.
+        let indices = 0..i32::try_from(len).unwrap_or(i32::MAX);
+        let t = indices.map(|j| f64::from(j) * resolved.dt).collect();
         let mut recorder = Recorder::new(n, len, runner.active(), runner.switch_count());
         // The start is finite (validated).
         recorder.record(&runner.current(), runner.switch_count(), runner.active());
