@@ -151,15 +151,16 @@ impl Runner {
                 }
             }
             Inner::Switching(s) => {
-                for _ in 0..steps {
-                    s.step(dt)?;
+                s.run(dt, steps, |s| {
                     let sample = switching_sample(s);
                     // The recorder sums the values it writes (`check_finite`).
                     let sum = out.record(&sample, switches(s), Some(s.active()));
-                    if !sum.is_finite() {
-                        diverged(&sample)?;
+                    if sum.is_finite() {
+                        Ok(())
+                    } else {
+                        diverged(&sample)
                     }
-                }
+                })?;
             }
         }
         Ok(())

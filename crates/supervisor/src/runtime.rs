@@ -808,6 +808,33 @@ impl Supervisor {
         }
     }
 
+    /// Steps `steps` times by `dt`, exactly as as many calls of
+    /// [`Supervisor::step`], handing the supervisor to `visit` after each
+    /// step (a batch reproduction records its samples there); stops at the
+    /// first error of a step or of `visit`. The steady cycles' step is
+    /// inlined into the loop and `dt` checked once. Never allocates.
+    ///
+    /// # Errors
+    /// [`Error::NotPositive`] if `dt` is not positive and finite (no step is
+    /// taken then), or the first error of `visit`.
+    pub fn run<E: From<Error>>(
+        &mut self,
+        dt: f64,
+        steps: usize,
+        mut visit: impl FnMut(&Self) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let dt = positive(dt, "dt")?;
+        for _ in 0..steps {
+            if self.steady.valid && self.steady.mode == Mode::Damped {
+                self.steady_step(dt)?;
+            } else {
+                self.step(dt)?;
+            }
+            visit(self)?;
+        }
+        Ok(())
+    }
+
     /// Advances the phases and time by `dt` as the general step does.
     #[inline(always)]
     fn advance(&mut self, dt: f64) -> Result<()> {
@@ -828,6 +855,7 @@ impl Supervisor {
     /// [`Supervisor::step`] in the steady state ([`Steady`]): the same
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
+    #[inline]
     fn steady_step(&mut self, dt: f64) -> Result<()> {
         // The features depend only on the phase, so each DOF's semi-implicit
         // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
@@ -1076,6 +1104,7 @@ impl Supervisor {
 
     /// The feature window at phase `phi` into `psi[k]` and every DOF's
     /// normalised weighted sum into `dots[k]`.
+    #[inline]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
         let first = self.basis.fast_window_into(phi, psi)?;
@@ -1506,6 +1535,14 @@ mod tests {
         assert!(damped.count() >= 2);
     }
 
+    /// The bits of the state, time and phases.
+    fn state_bits(s: &Supervisor) -> Vec<u64> {
+        let all = s.y.iter().chain(&s.v).chain(&s.a);
+        all.chain([s.t, s.clock, s.unwrapped_phase()].iter())
+            .map(|x| x.to_bits())
+            .collect()
+    }
+
     /// Steps `fast` and, by the general step, `general`; asserts the same
     /// state bits and events after step `i`.
     fn step_against_the_general_step(
@@ -1517,14 +1554,53 @@ mod tests {
         general.steady.valid = false;
         fast.step(dt).unwrap();
         general.step(dt).unwrap();
-        let bits = |s: &Supervisor| {
-            let all = s.y.iter().chain(&s.v).chain(&s.a);
-            all.chain([s.t, s.clock, s.unwrapped_phase()].iter())
-                .map(|x| x.to_bits())
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(bits(fast), bits(general), "step {i}");
+        assert_eq!(state_bits(fast), state_bits(general), "step {i}");
         assert_eq!(fast.events(), general.events(), "step {i}");
+    }
+
+    #[test]
+    fn a_run_has_the_bits_of_single_steps_and_stops_at_the_first_error() {
+        let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
+        let mut batch = Supervisor::new(&plan(), 2.0, &start, Some(20.0)).unwrap();
+        let mut single = batch.clone();
+        let bits = state_bits;
+        let mut samples = Vec::new();
+        batch
+            .run(0.002, 10_000, |s| {
+                samples.push(bits(s));
+                Ok::<_, Error>(())
+            })
+            .unwrap();
+        for (i, sample) in samples.iter().enumerate() {
+            single.step(0.002).unwrap();
+            assert_eq!(sample, &bits(&single), "step {i}");
+        }
+        assert_eq!(batch.events(), single.events());
+        // Through start-up, hand-overs, a transition and the ending.
+        assert!(batch.events().len() >= 6, "{:?}", batch.events());
+        // A bad step leaves the state alone; `visit`'s error ends the run there.
+        let before = bits(&batch);
+        assert!(matches!(
+            batch.run(0.0, 5, |_| Ok::<_, Error>(())),
+            Err(Error::NotPositive { .. })
+        ));
+        assert_eq!(bits(&batch), before);
+        let mut visits = 0;
+        let stop = Error::NoDofs;
+        let err = batch.run(0.002, 10, |_| {
+            visits += 1;
+            if visits == 3 {
+                Err(stop.clone())
+            } else {
+                Ok(())
+            }
+        });
+        assert!(matches!(err, Err(Error::NoDofs)));
+        assert_eq!(visits, 3);
+        for _ in 0..3 {
+            single.step(0.002).unwrap();
+        }
+        assert_eq!(bits(&batch), bits(&single));
     }
 
     #[test]
