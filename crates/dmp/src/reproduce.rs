@@ -383,6 +383,38 @@ impl Recorder {
         }
     }
 
+    /// Index of the next sample.
+    pub(crate) fn next(&self) -> usize {
+        self.next
+    }
+
+    /// DOF `d`'s position, velocity and acceleration of the next sample
+    /// `j` ([`Recorder::next`], kept by the caller), written DOF by DOF and
+    /// ended by [`Recorder::end_sample`].
+    #[inline(always)]
+    pub(crate) fn write_dof(&mut self, j: usize, d: usize, values: [f64; 3]) {
+        self.columns.write_dof(j, d, values);
+    }
+
+    /// Ends the next sample `j`, written DOF by DOF, with its phase;
+    /// `switches` and `active` as for [`Recorder::record`].
+    #[inline(always)]
+    pub(crate) fn end_sample(
+        &mut self,
+        j: usize,
+        phase: f64,
+        switches: usize,
+        active: Option<&[ActiveSystem]>,
+    ) {
+        if let Some(slot) = self.columns.phase.get_mut(j) {
+            *slot = phase;
+        }
+        self.next = j + 1;
+        if switches != self.switches {
+            self.switched(switches, active);
+        }
+    }
+
     /// Writes the next sample; `switches` and `active` as
     /// [`Runner::switch_count`] and [`Runner::active`] have them after it.
     /// Returns the sum of the sample's positions, velocities and
@@ -438,6 +470,18 @@ impl Columns {
         Self {
             phase: column(),
             dofs: (0..n).map(|_| [column(), column(), column()]).collect(),
+        }
+    }
+
+    /// Writes DOF `d`'s position, velocity and acceleration of sample `j`.
+    #[inline(always)]
+    fn write_dof(&mut self, j: usize, d: usize, values: [f64; 3]) {
+        if let Some(columns) = self.dofs.get_mut(d) {
+            for (column, x) in columns.iter_mut().zip(values) {
+                if let Some(slot) = column.get_mut(j) {
+                    *slot = x;
+                }
+            }
         }
     }
 

@@ -22,7 +22,7 @@ use cyclic_dynamics::{
     PhaseOscillator, TransformationSystem,
 };
 
-use cyclic_supervisor::{ActiveSystem, Event, Supervisor};
+use cyclic_supervisor::{ActiveSystem, Event, Supervisor, Visit};
 
 use crate::error::{Error, Result, positive_spec};
 use crate::model::Model;
@@ -151,16 +151,13 @@ impl Runner {
                 }
             }
             Inner::Switching(s) => {
-                s.run(dt, steps, |s| {
-                    let sample = switching_sample(s);
-                    // The recorder sums the values it writes (`check_finite`).
-                    let sum = out.record(&sample, switches(s), Some(s.active()));
-                    if sum.is_finite() {
-                        Ok(())
-                    } else {
-                        diverged(&sample)
-                    }
-                })?;
+                let mut recording = Recording {
+                    next: out.next(),
+                    out,
+                    dof: 0,
+                    sum: 0.0,
+                };
+                s.run(dt, steps, &mut recording)?;
             }
         }
         Ok(())
@@ -670,6 +667,45 @@ impl DampedRunner {
             );
         }
         Ok(())
+    }
+}
+
+/// A batch run of the switching scheme writing into a [`Recorder`]: each
+/// DOF's values as the step hands them over, then the sample's phase and
+/// systems, with [`Runner::step`]'s finiteness test on the sum of the values.
+/// The sample's index, DOF cursor and sum are kept here, beside the loop,
+/// not in the recorder.
+struct Recording<'a> {
+    out: &'a mut Recorder,
+    /// The sample being written ([`Recorder::next`]).
+    next: usize,
+    /// The next DOF of the sample and the sum of its values so far.
+    dof: usize,
+    sum: f64,
+}
+
+impl Visit for Recording<'_> {
+    type Error = Error;
+
+    #[inline(always)]
+    fn dof(&mut self, y: f64, v: f64, a: f64) {
+        self.out.write_dof(self.next, self.dof, [y, v, a]);
+        self.dof += 1;
+        self.sum = self.sum + y + v + a;
+    }
+
+    #[inline(always)]
+    fn step(&mut self, s: &Supervisor) -> Result<()> {
+        self.out
+            .end_sample(self.next, s.phase(), switches(s), Some(s.active()));
+        self.next += 1;
+        let sum = std::mem::replace(&mut self.sum, 0.0);
+        self.dof = 0;
+        if sum.is_finite() {
+            Ok(())
+        } else {
+            diverged(&switching_sample(s))
+        }
     }
 }
 

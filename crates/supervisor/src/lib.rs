@@ -70,5 +70,5 @@ pub use crate::{
     error::{Error, Result},
     events::{ActiveSystem, Event},
     plan::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan},
-    runtime::Supervisor,
+    runtime::{Supervisor, Visit},
 };

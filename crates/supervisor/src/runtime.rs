@@ -125,6 +125,22 @@ struct Instant {
     scale: f64,
 }
 
+/// What [`Supervisor::run`] hands each step's result to.
+pub trait Visit {
+    /// The error that ends a run (a step's error converts into it).
+    type Error: From<Error>;
+
+    /// One DOF's new position, velocity and acceleration; after each step,
+    /// called once for every DOF in order before [`Visit::step`].
+    fn dof(&mut self, y: f64, v: f64, a: f64);
+
+    /// After each step, once its DOFs were handed over; an error ends the run.
+    ///
+    /// # Errors
+    /// Whatever ends the run.
+    fn step(&mut self, s: &Supervisor) -> Result<(), Self::Error>;
+}
+
 /// The ending window: forcing fades out, goal moves to the final position.
 #[derive(Debug, Clone, Copy)]
 struct Ending {
@@ -809,28 +825,32 @@ impl Supervisor {
     }
 
     /// Steps `steps` times by `dt`, exactly as as many calls of
-    /// [`Supervisor::step`], handing the supervisor to `visit` after each
-    /// step (a batch reproduction records its samples there); stops at the
-    /// first error of a step or of `visit`. The steady cycles' step is
-    /// inlined into the loop and `dt` checked once. Never allocates.
+    /// [`Supervisor::step`], handing each step's result to `visit` (a batch
+    /// reproduction records its samples there): every DOF's position,
+    /// velocity and acceleration in DOF order ([`Visit::dof`]), then the
+    /// supervisor ([`Visit::step`]); stops at the first error of a step or
+    /// of `visit`. The steady cycles' step is inlined into the loop, hands
+    /// each DOF over as it forms its acceleration, and `dt` is checked once.
+    /// Never allocates.
     ///
     /// # Errors
     /// [`Error::NotPositive`] if `dt` is not positive and finite (no step is
-    /// taken then), or the first error of `visit`.
-    pub fn run<E: From<Error>>(
-        &mut self,
-        dt: f64,
-        steps: usize,
-        mut visit: impl FnMut(&Self) -> Result<(), E>,
-    ) -> Result<(), E> {
+    /// taken then), or the first error of a step or of `visit`.
+    pub fn run<V: Visit>(&mut self, dt: f64, steps: usize, visit: &mut V) -> Result<(), V::Error> {
         let dt = positive(dt, "dt")?;
         for _ in 0..steps {
-            if self.steady.valid && self.steady.mode == Mode::Damped {
-                self.steady_step(dt)?;
+            let handed = if self.steady.valid && self.steady.mode == Mode::Damped {
+                self.steady_step_with::<true>(dt, |y, v, a| visit.dof(y, v, a))?
             } else {
                 self.step(dt)?;
+                false
+            };
+            if !handed {
+                for ((&y, &v), &a) in self.y.iter().zip(&self.v).zip(&self.a) {
+                    visit.dof(y, v, a);
+                }
             }
-            visit(self)?;
+            visit.step(self)?;
         }
         Ok(())
     }
@@ -855,14 +875,30 @@ impl Supervisor {
     /// [`Supervisor::step`] in the steady state ([`Steady`]): the same
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
-    #[inline]
     fn steady_step(&mut self, dt: f64) -> Result<()> {
+        self.steady_step_with::<false>(dt, |_, _, _| {}).map(|_| ())
+    }
+
+    /// [`Supervisor::steady_step`], with `HAND` handing each DOF's new
+    /// position, velocity and acceleration to `dof` as they are formed when
+    /// the schedule has nothing to decide at the new instant (returns
+    /// whether it did; a switch would change the accelerations).
+    #[inline]
+    fn steady_step_with<const HAND: bool>(
+        &mut self,
+        dt: f64,
+        mut dof: impl FnMut(f64, f64, f64),
+    ) -> Result<bool> {
         // The features depend only on the phase, so each DOF's semi-implicit
         // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
         // new acceleration (same operations, same bits).
         self.advance_with_features(dt)?;
         let phase = self.oscillator.unwrapped_phase();
         let steady = &self.steady;
+        // The ending or a transition is due: the general schedule after the
+        // step (decided here when handing the DOFs over, else after them).
+        let due = |t: f64| t >= steady.ending_at || phase >= steady.next_transition;
+        let scheduled = HAND && due(self.t);
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let tau = steady.tau;
         let handover_phase = self.ctx.handover_phase;
@@ -878,14 +914,16 @@ impl Supervisor {
             // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
             let spring = alpha * (beta * ((goal + 0.0) - y) - tau * (v - c.goal_vel));
             *a = (spring + f) / (tau * tau);
+            if HAND && !scheduled {
+                dof(y, v, *a);
+            }
         }
-        if self.t >= steady.ending_at || phase >= steady.next_transition {
-            // The ending or a transition is due: the general schedule.
+        if if HAND { scheduled } else { due(self.t) } {
             self.steady.valid = false;
             self.supervise(dt)?;
             self.update_steady();
         }
-        Ok(())
+        Ok(HAND && !scheduled)
     }
 
     /// [`Supervisor::step`] in the ending with settled parameters
@@ -1558,49 +1596,77 @@ mod tests {
         assert_eq!(fast.events(), general.events(), "step {i}");
     }
 
+    /// A [`Visit`] that keeps each step's state bits, checks that the DOFs
+    /// handed over are the supervisor's own after the step, and stops the
+    /// run at step `stop`.
+    struct Collect {
+        handed: Vec<f64>,
+        samples: Vec<Vec<u64>>,
+        stop: usize,
+    }
+
+    impl Visit for Collect {
+        type Error = Error;
+
+        fn dof(&mut self, y: f64, v: f64, a: f64) {
+            self.handed.extend([y, v, a]);
+        }
+
+        fn step(&mut self, s: &Supervisor) -> Result<()> {
+            let own = (0..s.n_dofs()).flat_map(|d| [s.y[d], s.v[d], s.a[d]]);
+            let own: Vec<u64> = own.map(f64::to_bits).collect();
+            let handed: Vec<u64> = self.handed.drain(..).map(f64::to_bits).collect();
+            assert_eq!(handed, own, "step {}", self.samples.len());
+            self.samples.push(state_bits(s));
+            if self.samples.len() == self.stop {
+                Err(Error::NoDofs)
+            } else {
+                Ok(())
+            }
+        }
+    }
+
     #[test]
     fn a_run_has_the_bits_of_single_steps_and_stops_at_the_first_error() {
         let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
         let mut batch = Supervisor::new(&plan(), 2.0, &start, Some(20.0)).unwrap();
         let mut single = batch.clone();
-        let bits = state_bits;
-        let mut samples = Vec::new();
-        batch
-            .run(0.002, 10_000, |s| {
-                samples.push(bits(s));
-                Ok::<_, Error>(())
-            })
-            .unwrap();
-        for (i, sample) in samples.iter().enumerate() {
+        let collect = |stop| Collect {
+            handed: Vec::new(),
+            samples: Vec::new(),
+            stop,
+        };
+        let mut all = collect(0);
+        batch.run(0.002, 10_000, &mut all).unwrap();
+        assert_eq!(all.samples.len(), 10_000);
+        let mut steady = 0;
+        for (i, sample) in all.samples.iter().enumerate() {
+            steady += usize::from(single.steady.valid && single.steady.mode == Mode::Damped);
             single.step(0.002).unwrap();
-            assert_eq!(sample, &bits(&single), "step {i}");
+            assert_eq!(sample, &state_bits(&single), "step {i}");
         }
         assert_eq!(batch.events(), single.events());
-        // Through start-up, hand-overs, a transition and the ending.
+        // Through start-up, hand-overs, a transition and the ending, most
+        // steps in the steady cycles.
         assert!(batch.events().len() >= 6, "{:?}", batch.events());
+        assert!(steady > 5_000, "{steady}");
         // A bad step leaves the state alone; `visit`'s error ends the run there.
-        let before = bits(&batch);
+        let before = state_bits(&batch);
         assert!(matches!(
-            batch.run(0.0, 5, |_| Ok::<_, Error>(())),
+            batch.run(0.0, 5, &mut collect(0)),
             Err(Error::NotPositive { .. })
         ));
-        assert_eq!(bits(&batch), before);
-        let mut visits = 0;
-        let stop = Error::NoDofs;
-        let err = batch.run(0.002, 10, |_| {
-            visits += 1;
-            if visits == 3 {
-                Err(stop.clone())
-            } else {
-                Ok(())
-            }
-        });
-        assert!(matches!(err, Err(Error::NoDofs)));
-        assert_eq!(visits, 3);
+        assert_eq!(state_bits(&batch), before);
+        let mut three = collect(3);
+        assert!(matches!(
+            batch.run(0.002, 10, &mut three),
+            Err(Error::NoDofs)
+        ));
+        assert_eq!(three.samples.len(), 3);
         for _ in 0..3 {
             single.step(0.002).unwrap();
         }
-        assert_eq!(bits(&batch), bits(&single));
+        assert_eq!(state_bits(&batch), state_bits(&single));
     }
 
     #[test]
