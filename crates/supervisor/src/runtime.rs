@@ -125,6 +125,22 @@ struct Instant {
     scale: f64,
 }
 
+/// What [`Supervisor::run`] hands each step's result to.
+pub trait Visit {
+    /// The error that ends a run (a step's error converts into it).
+    type Error: From<Error>;
+
+    /// One DOF's new position, velocity and acceleration; after each step,
+    /// called once for every DOF in order before [`Visit::step`].
+    fn dof(&mut self, y: f64, v: f64, a: f64);
+
+    /// After each step, once its DOFs were handed over; an error ends the run.
+    ///
+    /// # Errors
+    /// Whatever ends the run.
+    fn step(&mut self, s: &Supervisor) -> Result<(), Self::Error>;
+}
+
 /// The ending window: forcing fades out, goal moves to the final position.
 #[derive(Debug, Clone, Copy)]
 struct Ending {
@@ -433,8 +449,11 @@ pub struct Supervisor {
 /// fade from the switch into it, and in the start-up (every DOF in
 /// [`ActiveSystem::Startup`], filters settled, no ending), where each DOF's
 /// start-up forcing is evaluated as the general step does and the schedule
-/// is checked every step. It does not keep the drives (`Dof::current`) that
-/// only RK4 reuses.
+/// is checked every step. In a hand-over ([`Mode::Handover`]: some DOFs
+/// still in start-up, the others damped, their offset and amplitude fades
+/// running) each DOF's drive is its system's from the constants, the fades
+/// as the general step has them, and the schedule is checked every step.
+/// It does not keep the drives (`Dof::current`) that only RK4 reuses.
 #[derive(Debug, Clone)]
 struct Steady {
     /// Whether the steady state holds and the constants are current.
@@ -462,6 +481,10 @@ enum Mode {
     Ending,
     /// Every DOF in start-up ([`Supervisor::startup_step`]).
     Startup,
+    /// Every DOF in start-up (no offset) or damped (fades running or not),
+    /// not all in the same one with their fades finished
+    /// ([`Supervisor::handover_step`]).
+    Handover,
 }
 
 /// The constants of one DOF in the steady state.
@@ -706,11 +729,11 @@ impl Supervisor {
     pub fn step(&mut self, dt: f64) -> Result<()> {
         let dt = positive(dt, "dt")?;
         if self.steady.valid {
-            return match self.steady.mode {
-                Mode::Damped => self.steady_step(dt),
-                Mode::Ending => self.ending_step(dt),
-                Mode::Startup => self.startup_step(dt),
-            };
+            // The steady cycles first: one test, no jump table.
+            if self.steady.mode == Mode::Damped {
+                return self.steady_step(dt);
+            }
+            return self.cached_step(dt);
         }
         let rk4 = self.integrator == Integrator::Rk4;
         let half = 0.5 * dt;
@@ -789,6 +812,49 @@ impl Supervisor {
         Ok(())
     }
 
+    /// [`Supervisor::step`] from the constants of a [`Steady`] state other
+    /// than the steady cycles.
+    #[inline(never)]
+    fn cached_step(&mut self, dt: f64) -> Result<()> {
+        match self.steady.mode {
+            Mode::Ending => self.ending_step(dt),
+            Mode::Startup => self.startup_step(dt),
+            // (Not called for the steady cycles, which it would step as well.)
+            Mode::Handover | Mode::Damped => self.handover_step(dt),
+        }
+    }
+
+    /// Steps `steps` times by `dt`, exactly as as many calls of
+    /// [`Supervisor::step`], handing each step's result to `visit` (a batch
+    /// reproduction records its samples there): every DOF's position,
+    /// velocity and acceleration in DOF order ([`Visit::dof`]), then the
+    /// supervisor ([`Visit::step`]); stops at the first error of a step or
+    /// of `visit`. The steady cycles' step is inlined into the loop, hands
+    /// each DOF over as it forms its acceleration, and `dt` is checked once.
+    /// Never allocates.
+    ///
+    /// # Errors
+    /// [`Error::NotPositive`] if `dt` is not positive and finite (no step is
+    /// taken then), or the first error of a step or of `visit`.
+    pub fn run<V: Visit>(&mut self, dt: f64, steps: usize, visit: &mut V) -> Result<(), V::Error> {
+        let dt = positive(dt, "dt")?;
+        for _ in 0..steps {
+            let handed = if self.steady.valid && self.steady.mode == Mode::Damped {
+                self.steady_step_with::<true>(dt, |y, v, a| visit.dof(y, v, a))?
+            } else {
+                self.step(dt)?;
+                false
+            };
+            if !handed {
+                for ((&y, &v), &a) in self.y.iter().zip(&self.v).zip(&self.a) {
+                    visit.dof(y, v, a);
+                }
+            }
+            visit.step(self)?;
+        }
+        Ok(())
+    }
+
     /// Advances the phases and time by `dt` as the general step does.
     #[inline(always)]
     fn advance(&mut self, dt: f64) -> Result<()> {
@@ -810,12 +876,29 @@ impl Supervisor {
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
     fn steady_step(&mut self, dt: f64) -> Result<()> {
+        self.steady_step_with::<false>(dt, |_, _, _| {}).map(|_| ())
+    }
+
+    /// [`Supervisor::steady_step`], with `HAND` handing each DOF's new
+    /// position, velocity and acceleration to `dof` as they are formed when
+    /// the schedule has nothing to decide at the new instant (returns
+    /// whether it did; a switch would change the accelerations).
+    #[inline]
+    fn steady_step_with<const HAND: bool>(
+        &mut self,
+        dt: f64,
+        mut dof: impl FnMut(f64, f64, f64),
+    ) -> Result<bool> {
         // The features depend only on the phase, so each DOF's semi-implicit
         // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
         // new acceleration (same operations, same bits).
         self.advance_with_features(dt)?;
         let phase = self.oscillator.unwrapped_phase();
         let steady = &self.steady;
+        // The ending or a transition is due: the general schedule after the
+        // step (decided here when handing the DOFs over, else after them).
+        let due = |t: f64| t >= steady.ending_at || phase >= steady.next_transition;
+        let scheduled = HAND && due(self.t);
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let tau = steady.tau;
         let handover_phase = self.ctx.handover_phase;
@@ -831,14 +914,16 @@ impl Supervisor {
             // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
             let spring = alpha * (beta * ((goal + 0.0) - y) - tau * (v - c.goal_vel));
             *a = (spring + f) / (tau * tau);
+            if HAND && !scheduled {
+                dof(y, v, *a);
+            }
         }
-        if self.t >= steady.ending_at || phase >= steady.next_transition {
-            // The ending or a transition is due: the general schedule.
+        if if HAND { scheduled } else { due(self.t) } {
             self.steady.valid = false;
             self.supervise(dt)?;
             self.update_steady();
         }
-        Ok(())
+        Ok(HAND && !scheduled)
     }
 
     /// [`Supervisor::step`] in the ending with settled parameters
@@ -907,6 +992,83 @@ impl Supervisor {
         Ok(())
     }
 
+    /// [`Supervisor::step`] in a hand-over with settled parameters
+    /// ([`Steady`] in [`Mode::Handover`]): the general step's operations on
+    /// the same values, each DOF's drive (`Dof::drive`) from the constants,
+    /// a start-up DOF's forcing as the general step evaluates it, a damped
+    /// DOF's amplitude fade (`Dof::damped_scale`) and offset fade
+    /// (`Dof::offset_at`) as the general step has them; then the schedule's
+    /// checks. The constants are renewed when a fade finishes, a DOF
+    /// switches or the ending begins.
+    fn handover_step(&mut self, dt: f64) -> Result<()> {
+        self.advance_with_features(dt)?;
+        let (t, phase, clock) = (self.t, self.oscillator.unwrapped_phase(), self.clock);
+        let scale = self.scale.value();
+        let steady = &self.steady;
+        let (alpha, beta) = (self.system.alpha(), self.system.beta());
+        let (tau, blend) = (steady.tau, steady.blend);
+        let handover_phase = self.ctx.handover_phase;
+        let mut finished = false;
+        let state = self.y.iter_mut().zip(&mut self.v);
+        let constants = steady.dofs.iter().zip(&mut self.dofs);
+        let per_dof = constants.zip(&self.dots[0]).zip(state);
+        for (a, (((c, dof), &dot), (y, v))) in self.a.iter_mut().zip(per_dof) {
+            *v += *a * dt;
+            *y += *v * dt;
+            let (y, v) = (*y, *v);
+            if dof.active == ActiveSystem::Startup {
+                let f = dof.startup.forcing(clock, scale, &mut self.gauss)?;
+                // `UndampedSystem::acceleration` at the goal plus the offset 0.
+                *a = (((c.startup_goal + 0.0) - y) + f) / (tau * tau);
+                continue;
+            }
+            // The constants hold the amplitude fade only when it had finished.
+            let fading = dof.handover_excess != 0.0;
+            // A finished fade stays finished.
+            if dof.offset != 0.0 && t - dof.offset_start >= blend {
+                dof.offset = 0.0;
+                finished = true;
+            }
+            if fading && t - dof.handover_start >= blend {
+                dof.handover_excess = 0.0;
+                finished = true;
+            }
+            let offset = if dof.offset == 0.0 {
+                0.0
+            } else {
+                dof.offset * (1.0 - smoothstep((t - dof.offset_start) / blend))
+            };
+            let (goal, gain) = if fading {
+                // `Dof::damped_scale` with its fade, `Dof::damped_goal` with it.
+                let k = if dof.handover_excess == 0.0 {
+                    scale
+                } else {
+                    let fade = 1.0 - smoothstep((t - dof.handover_start) / blend);
+                    scale * (1.0 + dof.handover_excess * fade)
+                };
+                let base = dof.goal + (k - 1.0) * dof.amplitude;
+                let faded = SteadyDof {
+                    base,
+                    goal: (base + 0.0) + c.shift,
+                    ..*c
+                };
+                (faded.damped_goal(phase, handover_phase), k * dof.amplitude)
+            } else {
+                (c.damped_goal(phase, handover_phase), c.gain)
+            };
+            let f = gain * dot;
+            // `DampedSystem::acceleration` at the goal plus the offset.
+            let spring = alpha * (beta * ((goal + offset) - y) - tau * (v - c.goal_vel));
+            *a = (spring + f) / (tau * tau);
+        }
+        let switches = self.events.switches();
+        self.supervise(dt)?;
+        if finished || self.ctx.ending.is_some() || self.events.switches() != switches {
+            self.update_steady();
+        }
+        Ok(())
+    }
+
     /// Checks whether the steady state ([`Steady`]) holds and, if so,
     /// computes its constants as the general step would.
     fn update_steady(&mut self) {
@@ -927,13 +1089,27 @@ impl Supervisor {
                 Mode::Ending => d.active == ActiveSystem::Ending && fades,
                 Mode::Startup => d.active == ActiveSystem::Startup && d.offset == 0.0 && fades,
                 Mode::Damped => d.active == ActiveSystem::Damped && d.offset == 0.0 && fades,
+                Mode::Handover => false,
             }
         });
-        let valid = self.integrator == Integrator::SemiImplicitEuler && settled && dofs;
+        // Otherwise a hand-over: each DOF in start-up or damped, whatever its fades.
+        let handover = !dofs
+            && mode != Mode::Ending
+            && self.dofs.iter().all(|d| {
+                d.shift.is_settled()
+                    && match d.active {
+                        ActiveSystem::Startup => d.offset == 0.0 && d.handover_excess == 0.0,
+                        ActiveSystem::Damped => true,
+                        _ => false,
+                    }
+            });
+        let valid =
+            self.integrator == Integrator::SemiImplicitEuler && settled && (dofs || handover);
         self.steady.valid = valid;
         if !valid {
             return;
         }
+        let mode = if handover { Mode::Handover } else { mode };
         let at = self.instant(0.0);
         self.steady.mode = mode;
         self.steady.blend = self.ctx.blend_periods * at.period;
@@ -966,6 +1142,7 @@ impl Supervisor {
 
     /// The feature window at phase `phi` into `psi[k]` and every DOF's
     /// normalised weighted sum into `dots[k]`.
+    #[inline]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
         let first = self.basis.fast_window_into(phi, psi)?;
@@ -1396,6 +1573,133 @@ mod tests {
         assert!(damped.count() >= 2);
     }
 
+    /// The bits of the state, time and phases.
+    fn state_bits(s: &Supervisor) -> Vec<u64> {
+        let all = s.y.iter().chain(&s.v).chain(&s.a);
+        all.chain([s.t, s.clock, s.unwrapped_phase()].iter())
+            .map(|x| x.to_bits())
+            .collect()
+    }
+
+    /// Steps `fast` and, by the general step, `general`; asserts the same
+    /// state bits and events after step `i`.
+    fn step_against_the_general_step(
+        fast: &mut Supervisor,
+        general: &mut Supervisor,
+        dt: f64,
+        i: usize,
+    ) {
+        general.steady.valid = false;
+        fast.step(dt).unwrap();
+        general.step(dt).unwrap();
+        assert_eq!(state_bits(fast), state_bits(general), "step {i}");
+        assert_eq!(fast.events(), general.events(), "step {i}");
+    }
+
+    /// A [`Visit`] that keeps each step's state bits, checks that the DOFs
+    /// handed over are the supervisor's own after the step, and stops the
+    /// run at step `stop`.
+    struct Collect {
+        handed: Vec<f64>,
+        samples: Vec<Vec<u64>>,
+        stop: usize,
+    }
+
+    impl Visit for Collect {
+        type Error = Error;
+
+        fn dof(&mut self, y: f64, v: f64, a: f64) {
+            self.handed.extend([y, v, a]);
+        }
+
+        fn step(&mut self, s: &Supervisor) -> Result<()> {
+            let own = (0..s.n_dofs()).flat_map(|d| [s.y[d], s.v[d], s.a[d]]);
+            let own: Vec<u64> = own.map(f64::to_bits).collect();
+            let handed: Vec<u64> = self.handed.drain(..).map(f64::to_bits).collect();
+            assert_eq!(handed, own, "step {}", self.samples.len());
+            self.samples.push(state_bits(s));
+            if self.samples.len() == self.stop {
+                Err(Error::NoDofs)
+            } else {
+                Ok(())
+            }
+        }
+    }
+
+    #[test]
+    fn a_run_has_the_bits_of_single_steps_and_stops_at_the_first_error() {
+        let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
+        let mut batch = Supervisor::new(&plan(), 2.0, &start, Some(20.0)).unwrap();
+        let mut single = batch.clone();
+        let collect = |stop| Collect {
+            handed: Vec::new(),
+            samples: Vec::new(),
+            stop,
+        };
+        let mut all = collect(0);
+        batch.run(0.002, 10_000, &mut all).unwrap();
+        assert_eq!(all.samples.len(), 10_000);
+        let mut steady = 0;
+        for (i, sample) in all.samples.iter().enumerate() {
+            steady += usize::from(single.steady.valid && single.steady.mode == Mode::Damped);
+            single.step(0.002).unwrap();
+            assert_eq!(sample, &state_bits(&single), "step {i}");
+        }
+        assert_eq!(batch.events(), single.events());
+        // Through start-up, hand-overs, a transition and the ending, most
+        // steps in the steady cycles.
+        assert!(batch.events().len() >= 6, "{:?}", batch.events());
+        assert!(steady > 5_000, "{steady}");
+        // A bad step leaves the state alone; `visit`'s error ends the run there.
+        let before = state_bits(&batch);
+        assert!(matches!(
+            batch.run(0.0, 5, &mut collect(0)),
+            Err(Error::NotPositive { .. })
+        ));
+        assert_eq!(state_bits(&batch), before);
+        let mut three = collect(3);
+        assert!(matches!(
+            batch.run(0.002, 10, &mut three),
+            Err(Error::NoDofs)
+        ));
+        assert_eq!(three.samples.len(), 3);
+        for _ in 0..3 {
+            single.step(0.002).unwrap();
+        }
+        assert_eq!(state_bits(&batch), state_bits(&single));
+    }
+
+    #[test]
+    fn the_handover_step_gives_the_bits_of_the_general_step() {
+        // The DOFs hand over at different extrema: for a while one is in
+        // start-up while the other is damped with its fades running.
+        let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
+        let mut fast = Supervisor::new(&plan(), 2.0, &start, Some(20.0)).unwrap();
+        let mut general = fast.clone();
+        let (mut handover, mut mixed, mut scaled, mut offset) = (0, 0, 0, 0);
+        for i in 0..10_000 {
+            if fast.steady.valid && fast.steady.mode == Mode::Handover {
+                handover += 1;
+                let startup = |d: &Dof| d.active == ActiveSystem::Startup;
+                mixed +=
+                    usize::from(fast.dofs.iter().any(startup) && !fast.dofs.iter().all(startup));
+                scaled += usize::from(fast.dofs.iter().any(|d| d.handover_excess != 0.0));
+                offset += usize::from(fast.dofs.iter().any(|d| d.offset != 0.0));
+            }
+            step_against_the_general_step(&mut fast, &mut general, 0.002, i);
+        }
+        // measured: 1,422 hand-over steps, 422 of them with a DOF in start-up,
+        // every one with an amplitude fade and an offset fade.
+        assert!(handover > 1_000, "{handover}");
+        assert!(mixed > 100 && mixed < handover, "{mixed} {handover}");
+        assert!(scaled > 100 && offset > 100, "{scaled} {offset}");
+        let damped = fast
+            .events()
+            .iter()
+            .filter(|e| e.to == ActiveSystem::Damped);
+        assert!(damped.count() >= 2);
+    }
+
     #[test]
     fn the_steady_step_gives_the_bits_of_the_general_step() {
         let start = [DofState::at_rest(0.1), DofState::at_rest(0.1)];
@@ -1443,17 +1747,7 @@ mod tests {
                 }
             }
             fading += usize::from(ending && fast.dofs.iter().any(|d| d.offset != 0.0));
-            general.steady.valid = false;
-            fast.step(dt).unwrap();
-            general.step(dt).unwrap();
-            let bits = |s: &Supervisor| {
-                let all = s.y.iter().chain(&s.v).chain(&s.a);
-                all.chain([s.t, s.clock, s.unwrapped_phase()].iter())
-                    .map(|x| x.to_bits())
-                    .collect::<Vec<_>>()
-            };
-            assert_eq!(bits(&fast), bits(&general), "step {i}");
-            assert_eq!(fast.events(), general.events(), "step {i}");
+            step_against_the_general_step(&mut fast, &mut general, dt, i);
         }
         // Most steps were steady; the schedule still ran: hand-overs, the
         // transition in and out, and the ending.
