@@ -1,7 +1,8 @@
 //! Real-time stepping benchmarks: one `Runner::step` for models of 1, 3 and
 //! 7 DOFs (50 kernels each) with the switching scheme in steady state (every
 //! DOF handed over to the damped system, no ending), the damped scheme for
-//! comparison, and a 10^4-step batch reproduction of 3 DOFs with each scheme.
+//! comparison, and a 10^4-step batch reproduction of 3 DOFs with each scheme
+//! (and with the switching scheme into one reused output).
 
 mod common;
 
@@ -12,7 +13,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group};
 use cyclic_dmp::dynamics::Integrator;
 use cyclic_dmp::signal::Trajectory;
 use cyclic_dmp::supervisor::ActiveSystem;
-use cyclic_dmp::{Model, ReproductionSpec, Runner, Scheme};
+use cyclic_dmp::{Model, Reproduction, ReproductionSpec, Runner, Scheme};
 
 use common::{learn, painting};
 
@@ -82,6 +83,25 @@ fn step(c: &mut Criterion) {
             b.iter(|| three.reproduce(black_box(spec)).expect("reproduce"));
         });
     }
+    // The same into one reused output: its columns' memory is not
+    // allocated or faulted in again.
+    let spec = ReproductionSpec {
+        duration: Some(1e4 * three.dt()),
+        ..spec(Scheme::Switching)
+    };
+    let mut out = Reproduction::default();
+    c.bench_with_input(
+        BenchmarkId::new("reproduce_into", "10k_3dof"),
+        &spec,
+        |b, spec| {
+            b.iter(|| {
+                three
+                    .reproduce_into(black_box(spec), &mut out)
+                    .expect("reproduce");
+                black_box(out.position[0][0])
+            });
+        },
+    );
 }
 
 /// Steps `runner` 1000 times (a named frame for instruction counts).

@@ -231,8 +231,9 @@ impl ReproductionSpec {
 }
 
 /// A whole reproduction: time, phase, and per DOF position, velocity and
-/// acceleration.
-#[derive(Debug, Clone, PartialEq)]
+/// acceleration. [`Default`] is an empty one, for
+/// [`Model::reproduce_into`] to fill.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Reproduction {
     /// Coordinate names.
     pub names: Vec<String>,
@@ -298,6 +299,23 @@ impl Model {
 
     /// Reproduces the skill over `spec`'s duration.
     pub fn reproduce(&self, spec: &ReproductionSpec) -> Result<Reproduction> {
+        let mut out = Reproduction::default();
+        self.reproduce_into(spec, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Model::reproduce`] into `out`, reusing its columns' memory: the
+    /// same samples, bit for bit, whatever `out` held before. Repeated
+    /// reproductions into one `Reproduction` neither allocate the columns
+    /// again nor touch fresh pages (a new 10^4-sample, 3-DOF reproduction
+    /// is about 0.9 MB of columns, which the allocator may hand back to the
+    /// system when they are dropped and fault in again for the next one).
+    ///
+    /// # Errors
+    /// As [`Model::reproduce`]; `out` is then empty (no names, no samples,
+    /// no events).
+    pub fn reproduce_into(&self, spec: &ReproductionSpec, out: &mut Reproduction) -> Result<()> {
+        let buffers = Buffers::take(out);
         let resolved = spec.resolve(self)?;
         // Checked as a float: a huge ratio saturates the cast to usize and
         // the sample count would wrap around.
@@ -319,37 +337,85 @@ impl Model {
         let mut runner = Runner::new(self, &resolved)?;
         let n = self.dofs().len();
         let len = steps + 1;
+        let Buffers {
+            mut t,
+            columns,
+            system,
+        } = buffers;
         // Through i32 (len <= 2^22): the same exact conversion of each
         // index, which the compiler forms several lanes at a time.
         let indices = 0..i32::try_from(len).unwrap_or(i32::MAX);
-        let t = indices.map(|j| f64::from(j) * resolved.dt).collect();
-        let mut recorder = Recorder::new(n, len, runner.active(), runner.switch_count());
+        t.extend(indices.map(|j| f64::from(j) * resolved.dt));
+        let mut recorder = Recorder::new(
+            Columns::refill(columns, n, len),
+            len,
+            runner.active().map(|active| (system, active)),
+            runner.switch_count(),
+        );
         // The start is finite (validated).
         recorder.record(&runner.current(), runner.switch_count(), runner.active());
         runner.run(resolved.dt, steps, &mut recorder)?;
         let Recorder {
             columns, system, ..
         } = recorder;
-        let (phase, position, velocity, acceleration) = columns.into_parts();
-        let mut out = Reproduction {
-            names: self.names().map(str::to_owned).collect(),
-            t,
-            phase,
-            position,
-            velocity,
-            acceleration,
-            period: resolved.period,
-            system: None,
-            events: Vec::new(),
-        };
+        (out.phase, out.position, out.velocity, out.acceleration) = columns.into_parts();
+        out.t = t;
+        out.names.extend(self.names().map(str::to_owned));
+        out.period = resolved.period;
         out.system = system.map(|(mut columns, last)| {
             for (column, &last) in columns.iter_mut().zip(&last) {
                 column.resize(len, last);
             }
             columns
         });
-        out.events = runner.events().to_vec();
-        Ok(out)
+        out.events.extend_from_slice(runner.events());
+        Ok(())
+    }
+}
+
+/// The columns of a [`Reproduction`] taken out to be filled again, each
+/// emptied with its memory kept.
+struct Buffers {
+    t: Vec<f64>,
+    columns: Columns,
+    system: Vec<Vec<ActiveSystem>>,
+}
+
+impl Buffers {
+    /// Takes `out`'s columns, leaving it empty (no names, no samples, no
+    /// events, period NaN).
+    fn take(out: &mut Reproduction) -> Self {
+        let empty = |v: &mut Vec<f64>| {
+            let mut v = std::mem::take(v);
+            v.clear();
+            v
+        };
+        let t = empty(&mut out.t);
+        let phase = empty(&mut out.phase);
+        let mut dofs = Vec::with_capacity(out.position.len());
+        let columns = out
+            .position
+            .iter_mut()
+            .zip(out.velocity.iter_mut())
+            .zip(out.acceleration.iter_mut());
+        for ((y, v), a) in columns {
+            dofs.push([empty(y), empty(v), empty(a)]);
+        }
+        out.position.clear();
+        out.velocity.clear();
+        out.acceleration.clear();
+        let mut system = out.system.take().unwrap_or_default();
+        for column in &mut system {
+            column.clear();
+        }
+        out.names.clear();
+        out.events.clear();
+        out.period = f64::NAN;
+        Self {
+            t,
+            columns: Columns { phase, dofs },
+            system,
+        }
     }
 }
 
@@ -369,16 +435,25 @@ pub(crate) struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for `len` samples of `n` DOFs; `active` and `switches` as
-    /// the runner has them now.
-    fn new(n: usize, len: usize, active: Option<&[ActiveSystem]>, switches: usize) -> Self {
+    /// A recorder for `len` samples into `columns` ([`Columns::refill`]);
+    /// for the switching scheme, the emptied system columns to reuse and the
+    /// systems the runner has now; `switches` as it has them now.
+    fn new(
+        columns: Columns,
+        len: usize,
+        system: Option<(Vec<Vec<ActiveSystem>>, &[ActiveSystem])>,
+        switches: usize,
+    ) -> Self {
         Self {
-            columns: Columns::new(n, len),
-            next: 0,
-            system: active.map(|active| {
-                let columns = (0..n).map(|_| Vec::with_capacity(len)).collect();
-                (columns, active.to_vec())
+            system: system.map(|(mut reused, active)| {
+                reused.resize_with(active.len(), Vec::new);
+                for column in &mut reused {
+                    column.reserve(len);
+                }
+                (reused, active.to_vec())
             }),
+            columns,
+            next: 0,
             switches,
         }
     }
@@ -456,20 +531,31 @@ impl Recorder {
 /// The output columns of a batch reproduction, allocated once at their full
 /// length and written sample by sample by index; per DOF its position,
 /// velocity and acceleration columns side by side.
+#[derive(Default)]
 struct Columns {
     phase: Vec<f64>,
     dofs: Vec<[Vec<f64>; 3]>,
 }
 
 impl Columns {
-    fn new(n: usize, len: usize) -> Self {
+    /// `n` DOFs' columns of `len` samples from the emptied `reused` ones
+    /// (their memory kept; new columns for DOFs it lacks).
+    fn refill(reused: Self, n: usize, len: usize) -> Self {
         // NaN until written: a fill loop (a zero fill is a `memset`, whose
         // string store costs an instruction per byte), and a sample left
         // out would show.
-        let column = || vec![f64::NAN; len];
+        let fill = |mut column: Vec<f64>| {
+            column.resize(len, f64::NAN);
+            column
+        };
+        let Self { phase, mut dofs } = reused;
+        dofs.resize_with(n, Default::default);
         Self {
-            phase: column(),
-            dofs: (0..n).map(|_| [column(), column(), column()]).collect(),
+            phase: fill(phase),
+            dofs: dofs
+                .into_iter()
+                .map(|[y, v, a]| [fill(y), fill(v), fill(a)])
+                .collect(),
         }
     }
 
@@ -539,6 +625,63 @@ mod tests {
     use crate::runner::tests::painting;
     use cyclic_dynamics::{DampedSystem, DofState, TransformationSystem};
 
+    /// Every value of `r` as bits, its systems, events and names.
+    fn reproduction_bits(r: &Reproduction) -> (Vec<u64>, String) {
+        let columns = r.position.iter().chain(&r.velocity).chain(&r.acceleration);
+        let values = r.t.iter().chain(&r.phase).chain(columns.flatten());
+        let bits = values.chain([&r.period]).map(|x| x.to_bits()).collect();
+        (bits, format!("{:?} {:?} {:?}", r.system, r.events, r.names))
+    }
+
+    #[test]
+    fn a_reproduction_into_a_used_one_has_the_bits_of_a_new_one() {
+        let three = painting();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
+        let demos: Vec<cyclic_signal::Trajectory> = (1..=7)
+            .map(|k| {
+                let path = dir.join(format!("demo_{k:02}.csv"));
+                let d = cyclic_signal::Trajectory::from_csv_path(path, &Default::default());
+                d.unwrap().select(&["y"]).unwrap()
+            })
+            .collect();
+        let one = crate::Learner::new(crate::LearnerConfig::default())
+            .unwrap()
+            .fit(&demos)
+            .unwrap();
+        let spec = |scheme, steps: f64| ReproductionSpec {
+            scheme,
+            duration: Some(steps * three.dt()),
+            ..Default::default()
+        };
+        let mut out = Reproduction::default();
+        // Longer and shorter, more and fewer DOFs, either scheme, in turn.
+        let cases = [
+            (&three, spec(Scheme::Switching, 3_000.0)),
+            (&one, spec(Scheme::Damped, 5_000.0)),
+            (&three, spec(Scheme::Damped, 1_000.0)),
+            (&one, spec(Scheme::Switching, 2_000.0)),
+            (&three, spec(Scheme::Switching, 4_000.0)),
+        ];
+        for (i, (model, spec)) in cases.iter().enumerate() {
+            model.reproduce_into(spec, &mut out).unwrap();
+            let fresh = model.reproduce(spec).unwrap();
+            assert_eq!(
+                reproduction_bits(&out),
+                reproduction_bits(&fresh),
+                "case {i}"
+            );
+        }
+        // An error leaves it empty.
+        let bad = ReproductionSpec {
+            duration: Some(-1.0),
+            ..Default::default()
+        };
+        assert!(three.reproduce_into(&bad, &mut out).is_err());
+        assert!(out.t.is_empty() && out.phase.is_empty() && out.position.is_empty());
+        assert!(out.names.is_empty() && out.events.is_empty() && out.system.is_none());
+        assert!(out.period.is_nan());
+    }
+
     #[test]
     fn a_batch_reproduction_has_the_bits_of_single_steps_and_reports_divergence() {
         let model = painting();
@@ -591,7 +734,9 @@ mod tests {
                 let mut diverging = runner.clone();
                 diverging.perturb(dof, 1e308, 0.0).unwrap();
                 let n = model.dofs().len();
-                let mut out = Recorder::new(n, 10, diverging.active(), diverging.switch_count());
+                let columns = Columns::refill(Columns::default(), n, 10);
+                let system = diverging.active().map(|active| (Vec::new(), active));
+                let mut out = Recorder::new(columns, 10, system, diverging.switch_count());
                 let err = diverging.run(dt, 10, &mut out).unwrap_err();
                 assert!(
                     matches!(err, Error::Diverged { dof: d, .. } if d == dof),
