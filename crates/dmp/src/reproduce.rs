@@ -502,11 +502,9 @@ impl Recorder {
         switches: usize,
         active: Option<&[ActiveSystem]>,
     ) -> f64 {
-        let sum = self.columns.write(self.next, s);
-        self.next += 1;
-        if switches != self.switches {
-            self.switched(switches, active);
-        }
+        let j = self.next;
+        let sum = self.columns.write_dofs(j, s);
+        self.end_sample(j, s.phase, switches, active);
         sum
     }
 
@@ -563,30 +561,18 @@ impl Columns {
     #[inline(always)]
     fn write_dof(&mut self, j: usize, d: usize, values: [f64; 3]) {
         if let Some(columns) = self.dofs.get_mut(d) {
-            for (column, x) in columns.iter_mut().zip(values) {
-                if let Some(slot) = column.get_mut(j) {
-                    *slot = x;
-                }
-            }
+            put_sample(columns, j, values);
         }
     }
 
-    /// Writes sample `j` (`j` is below the length: the recorder writes
-    /// exactly that many samples); returns the sum of its state values.
+    /// Writes every DOF's position, velocity and acceleration of sample `j`
+    /// ([`Columns::write_dof`] for each); returns the sum of those values.
     #[inline(always)]
-    fn write(&mut self, j: usize, s: &Sample<'_>) -> f64 {
-        let put = |column: &mut Vec<f64>, x: f64| {
-            if let Some(slot) = column.get_mut(j) {
-                *slot = x;
-            }
-        };
-        put(&mut self.phase, s.phase);
+    fn write_dofs(&mut self, j: usize, s: &Sample<'_>) -> f64 {
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);
         let mut sum = 0.0;
-        for ([py, pv, pa], ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
-            put(py, y);
-            put(pv, v);
-            put(pa, a);
+        for (columns, ((&y, &v), &a)) in self.dofs.iter_mut().zip(state) {
+            put_sample(columns, j, [y, v, a]);
             sum = sum + y + v + a;
         }
         sum
@@ -607,6 +593,18 @@ impl Columns {
             acceleration.push(a);
         }
         (self.phase, position, velocity, acceleration)
+    }
+}
+
+/// Writes one DOF's position, velocity and acceleration at sample `j` of
+/// its columns (`j` is below their length: the recorder writes exactly that
+/// many samples).
+#[inline(always)]
+fn put_sample(columns: &mut [Vec<f64>; 3], j: usize, values: [f64; 3]) {
+    for (column, x) in columns.iter_mut().zip(values) {
+        if let Some(slot) = column.get_mut(j) {
+            *slot = x;
+        }
     }
 }
 

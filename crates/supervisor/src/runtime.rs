@@ -222,12 +222,18 @@ impl Dof {
     /// The damped system's amplitude factor `K kappa(t)`, with the hand-over
     /// factor `kappa(t) = 1 + (kappa_0 - 1) (1 - smoothstep((t - t_0) / (b T)))`.
     fn damped_scale(&self, at: &Instant, ctx: &Context) -> f64 {
+        self.scale_at(at.t, at.scale, ctx.blend_periods * at.period)
+    }
+
+    /// [`Dof::damped_scale`] at time `t` for the scale `scale`, the fade
+    /// lasting `length`.
+    #[inline(always)]
+    fn scale_at(&self, t: f64, scale: f64, length: f64) -> f64 {
         if self.handover_excess == 0.0 {
-            return at.scale;
+            return scale;
         }
-        let length = ctx.blend_periods * at.period;
-        let fade = 1.0 - smoothstep((at.t - self.handover_start) / length);
-        at.scale * (1.0 + self.handover_excess * fade)
+        let fade = 1.0 - smoothstep((t - self.handover_start) / length);
+        scale * (1.0 + self.handover_excess * fade)
     }
 
     /// Starts the hand-over amplitude fade with `kappa_0 = |y - m| / (K A)`
@@ -291,11 +297,28 @@ impl Dof {
     /// The hand-over offset at `at`, faded by `1 - smoothstep` over
     /// `blend_periods * T`.
     fn offset_at(&self, at: &Instant, ctx: &Context) -> f64 {
+        self.offset_value(at.t, ctx.blend_periods * at.period)
+    }
+
+    /// [`Dof::offset_at`] at time `t`, the fade lasting `length`.
+    #[inline(always)]
+    fn offset_value(&self, t: f64, length: f64) -> f64 {
         if self.offset == 0.0 {
             return 0.0;
         }
-        let length = ctx.blend_periods * at.period;
-        self.offset * (1.0 - smoothstep((at.t - self.offset_start) / length))
+        self.offset * (1.0 - smoothstep((t - self.offset_start) / length))
+    }
+
+    /// For a step from cached constants (the fade lasting `blend`): clears
+    /// an offset whose fade has finished at `t` (a finished fade stays
+    /// finished) and returns whether it did.
+    #[inline(always)]
+    fn finish_offset(&mut self, t: f64, blend: f64) -> bool {
+        let finished = self.offset != 0.0 && t - self.offset_start >= blend;
+        if finished {
+            self.offset = 0.0;
+        }
+        finished
     }
 
     /// Acceleration of the active system at `state` at the current instant
@@ -509,6 +532,13 @@ struct SteadyDof {
 }
 
 impl SteadyDof {
+    /// `UndampedSystem::acceleration` of the start-up at its constant goal
+    /// plus the offset 0, for position `y` and forcing `f`.
+    #[inline(always)]
+    fn startup_acceleration(&self, y: f64, f: f64, tau: f64) -> f64 {
+        (((self.startup_goal + 0.0) - y) + f) / (tau * tau)
+    }
+
     /// [`Dof::damped_goal`] at the unwrapped canonical phase `phase`.
     #[inline]
     fn damped_goal(&self, phase: f64, handover_phase: f64) -> f64 {
@@ -947,15 +977,8 @@ impl Supervisor {
             *v += *a * dt;
             *y += *v * dt;
             let (y, v) = (*y, *v);
-            // A finished fade stays finished.
-            if dof.offset != 0.0 && t - dof.offset_start >= blend {
-                dof.offset = 0.0;
-            }
-            let offset = if dof.offset == 0.0 {
-                0.0
-            } else {
-                dof.offset * (1.0 - smoothstep((t - dof.offset_start) / blend))
-            };
+            dof.finish_offset(t, blend);
+            let offset = dof.offset_value(t, blend);
             let goal = keep * c.damped_goal(phase, handover_phase) + sigma * c.final_goal;
             let goal_vel = keep * c.goal_vel;
             let f = keep * (c.gain * dot);
@@ -981,8 +1004,7 @@ impl Supervisor {
             *v += *a * dt;
             *y += *v * dt;
             let f = dof.startup.forcing(clock, scale, &mut self.gauss)?;
-            // `UndampedSystem::acceleration` at the goal plus the offset 0.
-            *a = (((c.startup_goal + 0.0) - *y) + f) / (tau * tau);
+            *a = c.startup_acceleration(*y, f, tau);
         }
         let switches = self.events.switches();
         self.supervise(dt)?;
@@ -1018,34 +1040,20 @@ impl Supervisor {
             let (y, v) = (*y, *v);
             if dof.active == ActiveSystem::Startup {
                 let f = dof.startup.forcing(clock, scale, &mut self.gauss)?;
-                // `UndampedSystem::acceleration` at the goal plus the offset 0.
-                *a = (((c.startup_goal + 0.0) - y) + f) / (tau * tau);
+                *a = c.startup_acceleration(y, f, tau);
                 continue;
             }
             // The constants hold the amplitude fade only when it had finished.
             let fading = dof.handover_excess != 0.0;
-            // A finished fade stays finished.
-            if dof.offset != 0.0 && t - dof.offset_start >= blend {
-                dof.offset = 0.0;
-                finished = true;
-            }
+            finished |= dof.finish_offset(t, blend);
             if fading && t - dof.handover_start >= blend {
                 dof.handover_excess = 0.0;
                 finished = true;
             }
-            let offset = if dof.offset == 0.0 {
-                0.0
-            } else {
-                dof.offset * (1.0 - smoothstep((t - dof.offset_start) / blend))
-            };
+            let offset = dof.offset_value(t, blend);
             let (goal, gain) = if fading {
                 // `Dof::damped_scale` with its fade, `Dof::damped_goal` with it.
-                let k = if dof.handover_excess == 0.0 {
-                    scale
-                } else {
-                    let fade = 1.0 - smoothstep((t - dof.handover_start) / blend);
-                    scale * (1.0 + dof.handover_excess * fade)
-                };
+                let k = dof.scale_at(t, scale, blend);
                 let base = dof.goal + (k - 1.0) * dof.amplitude;
                 let faded = SteadyDof {
                     base,
