@@ -12,19 +12,15 @@
 
 use std::time::{Duration, Instant};
 
-use cyclic_dmp::signal::{CsvOptions, Trajectory};
 use cyclic_dmp::{Learner, LearnerConfig, ReproductionSpec, Scheme};
+
+mod common;
 
 /// Control rate (Hz).
 const RATE: f64 = 500.0;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/painting");
-    let demos = (1..=7)
-        .map(|k| {
-            Trajectory::from_csv_path(format!("{dir}/demo_{k:02}.csv"), &CsvOptions::default())
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let demos = common::painting()?;
     let model = Learner::new(LearnerConfig::default())?.fit(&demos)?;
     let y = model
         .names()
