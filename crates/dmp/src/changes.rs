@@ -118,18 +118,9 @@ pub(crate) fn in_transition(changes: &[Vec<DemoChange>], m: usize, j: usize) -> 
 mod tests {
     use super::*;
     use crate::{Learner, LearnerConfig};
-    use cyclic_signal::{CsvOptions, Trajectory};
 
     fn analysed(set: &str) -> SetAnalysis {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../fixtures")
-            .join(set);
-        // `demo_01.csv`, `demo_02.csv`, ... while they exist.
-        let demos: Vec<Trajectory> = (1..)
-            .map(|k| dir.join(format!("demo_{k:02}.csv")))
-            .take_while(|p| p.exists())
-            .map(|p| Trajectory::from_csv_path(p, &CsvOptions::default()).unwrap())
-            .collect();
+        let demos = crate::prepare::tests::fixture_demos(set);
         assert!(demos.len() >= 2);
         Learner::new(LearnerConfig::default())
             .unwrap()

@@ -361,20 +361,33 @@ fn largest_amplitude<R: AsRef<[T]>, T>(
     analysis: impl Fn(&T) -> Option<&Analysis>,
 ) -> usize {
     let n = analyses.first().map_or(0, |c| c.as_ref().len());
-    let score = |i: usize| -> f64 {
-        analyses
-            .iter()
-            .map(|c| match analysis(&c.as_ref()[i]) {
-                Some(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
-                _ => 0.0,
-            })
-            .sum()
-    };
+    // Each analysis's mean amplitude, formed once (`None` where it failed).
+    let means: Vec<Vec<Option<f64>>> = analyses
+        .iter()
+        .map(|c| {
+            (0..n)
+                .map(|i| analysis(&c.as_ref()[i]).map(Analysis::mean_amplitude))
+                .collect()
+        })
+        .collect();
+    let scores: Vec<f64> = (0..n)
+        .map(|i| {
+            means
+                .iter()
+                .map(|c| match c[i] {
+                    Some(mean) if mean.is_finite() => mean,
+                    _ => 0.0,
+                })
+                .sum()
+        })
+        .collect();
+    let score = |i: usize| scores[i];
     let translates = |i: usize| -> bool {
-        analyses.iter().any(|c| {
+        analyses.iter().zip(&means).any(|(c, means)| {
             analysis(&c.as_ref()[i]).is_some_and(|a| {
-                a.peak_line()
-                    .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude())
+                a.peak_line().is_ok_and(|l| {
+                    l.slope_per_cycle.abs() > 0.25 * means[i].unwrap_or_else(|| a.mean_amplitude())
+                })
             })
         })
     };
@@ -413,9 +426,95 @@ pub(crate) fn upper_median(values: &[f64]) -> Option<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use cyclic_signal::total_order_key;
+
+    /// The demonstrations of fixture set `set` (`demo_01.csv`,
+    /// `demo_02.csv`, ... while they exist).
+    pub(crate) fn fixture_demos(set: &str) -> Vec<Trajectory> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(set);
+        (1..)
+            .map(|k| dir.join(format!("demo_{k:02}.csv")))
+            .take_while(|p| p.exists())
+            .map(|p| Trajectory::from_csv_path(p, &cyclic_signal::CsvOptions::default()).unwrap())
+            .collect()
+    }
+
+    /// [`largest_amplitude`] as first written: every mean amplitude formed
+    /// where it is read.
+    fn largest_amplitude_reference(analyses: &[Vec<Option<Analysis>>]) -> usize {
+        let n = analyses.first().map_or(0, Vec::len);
+        let score = |i: usize| -> f64 {
+            analyses
+                .iter()
+                .map(|c| match &c[i] {
+                    Some(a) if a.mean_amplitude().is_finite() => a.mean_amplitude(),
+                    _ => 0.0,
+                })
+                .sum()
+        };
+        let translates = |i: usize| -> bool {
+            analyses.iter().any(|c| {
+                c[i].as_ref().is_some_and(|a| {
+                    a.peak_line()
+                        .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * a.mean_amplitude())
+                })
+            })
+        };
+        let candidates: Vec<usize> = (0..n).filter(|&i| !translates(i)).collect();
+        let candidates = if candidates.is_empty() {
+            (0..n).collect()
+        } else {
+            candidates
+        };
+        candidates.iter().copied().fold(candidates[0], |best, i| {
+            if score(i) > score(best) { i } else { best }
+        })
+    }
+
+    /// The mean amplitudes formed once choose the coordinate the reference
+    /// computation chooses, on fixture sets with translating, failing
+    /// (`None`) and reordered coordinates.
+    #[test]
+    fn largest_amplitude_chooses_as_the_reference_computation() {
+        let analyzer = Analyzer::new(AnalysisConfig::default()).unwrap();
+        let mut chosen = Vec::new();
+        for set in ["painting", "synthetic/drifting", "synthetic/translation"] {
+            let demos = fixture_demos(set);
+            let own: Vec<Vec<Option<Analysis>>> = demos
+                .iter()
+                .map(|d| {
+                    (0..d.n_coordinates())
+                        .map(|i| analyzer.analyze(d.t(), column(d, i)).ok())
+                        .collect()
+                })
+                .collect();
+            let n = own[0].len();
+            // As analysed, reversed, and with each coordinate's first
+            // demonstration failed.
+            let mut variants = vec![own.clone()];
+            variants.push(
+                own.iter()
+                    .map(|c| c.iter().rev().cloned().collect())
+                    .collect(),
+            );
+            for i in 0..n {
+                let mut v = own.clone();
+                v[0][i] = None;
+                variants.push(v);
+            }
+            for v in &variants {
+                let expected = largest_amplitude_reference(v);
+                assert_eq!(largest_amplitude(v, |a| a.as_ref()), expected, "{set}");
+                chosen.push(expected);
+            }
+        }
+        // Not always the first coordinate.
+        assert!(chosen.iter().any(|&i| i != 0));
+    }
 
     /// The keys order as `total_cmp` and give the values back; the medians
     /// are the middle values of a sorted copy.
