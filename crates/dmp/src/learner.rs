@@ -345,19 +345,22 @@ impl Learner {
             (path, amplitude)
         });
         let r = set.reference_of(m);
-        let mut targets = Vec::with_capacity(w.end - w.start);
-        for (k, j) in (w.start..w.end).enumerate() {
-            let tau = w.tau[k];
-            let (g, gd) = match job.mode {
-                BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
-                _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
-                _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
-            };
-            let f = self
-                .system
-                .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
-            targets.push(f / amplitude[k]);
-        }
+        // An exact-length collection: no capacity test per sample.
+        let targets = (w.start..w.end)
+            .enumerate()
+            .map(|(k, j)| {
+                let tau = w.tau[k];
+                let (g, gd) = match job.mode {
+                    BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
+                    _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
+                    _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
+                };
+                let f =
+                    self.system
+                        .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
+                f / amplitude[k]
+            })
+            .collect();
         DemoTargets {
             targets,
             intercept: path.intercept,

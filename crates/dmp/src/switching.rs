@@ -304,11 +304,18 @@ pub(crate) fn learn_plan(
         for ((m, dd), &end) in per_demo.iter().enumerate().zip(&ends) {
             let t = &dd.a.t;
             let tau = periods[m] / std::f64::consts::TAU;
-            for j in 0..end {
-                s_all.push(phi0 + std::f64::consts::TAU * (t[j] - t[0]) / periods[m]);
-                let y = dd.a.position[j];
-                f_all.push((tau * tau * dd.a.acceleration[j] - (dd.baseline - y)) / dd.amplitude);
-            }
+            // Exact-length extensions: no capacity test per sample.
+            s_all.extend(
+                t[..end]
+                    .iter()
+                    .map(|&tj| phi0 + std::f64::consts::TAU * (tj - t[0]) / periods[m]),
+            );
+            let (y, acc) = (&dd.a.position[..end], &dd.a.acceleration[..end]);
+            f_all.extend(
+                y.iter()
+                    .zip(acc)
+                    .map(|(&y, &a)| (tau * tau * a - (dd.baseline - y)) / dd.amplitude),
+            );
         }
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
@@ -357,9 +364,14 @@ pub(crate) fn learn_plan(
                     .map(|&(a, b)| b.saturating_sub(a))
                     .sum::<usize>(),
             );
-            for m in 0..n_demos {
-                let phase = &set.demos[m].phase.phase;
-                phases.extend(kept(m).map(|j| phase[j]));
+            for (m, (demo, &range)) in set.demos.iter().zip(&ranges).enumerate() {
+                let phase = &demo.phase.phase;
+                match range {
+                    (start, end) if !any_changes && start < end => {
+                        phases.extend_from_slice(&phase[start..end]);
+                    }
+                    _ => phases.extend(kept(m).map(|j| phase[j])),
+                }
             }
             // One task per DOF, its demonstrations in stack order into one
             // stack allocated once (no pieces to join).
@@ -371,7 +383,8 @@ pub(crate) fn learn_plan(
                         let demo = &set.demos[m];
                         let r = set.reference_of(m);
                         let dd = &per_dof[d][m];
-                        for j in kept(m) {
+                        let line = lines[d][m];
+                        let target = |j: usize| {
                             let tau = r.period[j] / std::f64::consts::TAU;
                             // Around a change the envelopes interpolate across it; the
                             // segment's own amplitude is the right divisor there.
@@ -380,7 +393,7 @@ pub(crate) fn learn_plan(
                             })
                             .unwrap_or(dd.a.amplitude[j])
                             .max(0.25 * dd.amplitude);
-                            let (g, gd) = match lines[d][m] {
+                            let (g, gd) = match line {
                                 Some((a, s)) => (
                                     a + s * demo.phase.phase[j] / std::f64::consts::TAU,
                                     s / r.period[j],
@@ -404,7 +417,15 @@ pub(crate) fn learn_plan(
                                 gd,
                                 tau,
                             );
-                            out.push(f / amplitude);
+                            f / amplitude
+                        };
+                        if any_changes {
+                            out.extend(kept(m).map(target));
+                        } else {
+                            // Every sample of the range: an exact-length
+                            // extension, no capacity test per sample.
+                            let (start, end) = ranges[m];
+                            out.extend((start..end).map(target));
                         }
                     }
                     out
