@@ -233,13 +233,17 @@ impl Learner {
         let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
             .zip(&modes)
-            .map(|(pieces, &mode)| DofTargets::join(pieces, total, mode == BaselineMode::Line))
+            .map(|(pieces, &mode)| DofTargets::of(pieces, mode == BaselineMode::Line))
             .collect();
         let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
             .iter_mut()
             .map(|t| std::mem::take(&mut t.lines))
             .collect();
-        let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
+        // Each DOF's targets as its demonstrations' pieces (not joined).
+        let targets: Vec<Vec<&[f64]>> = pieces
+            .chunks(n_demos.max(1))
+            .map(|pieces| pieces.iter().map(|p| p.targets.as_slice()).collect())
+            .collect();
         // The damped model is fitted with the switching plan's damped
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
@@ -485,10 +489,9 @@ struct DemoTargets {
     amplitude: f64,
 }
 
-/// One DOF's damped targets over every demonstration, in stack order, and
-/// the per-demonstration values its model keeps.
+/// The per-demonstration values one DOF's model keeps, over every
+/// demonstration.
 struct DofTargets {
-    targets: Vec<f64>,
     /// Lines through the peaks (for [`BaselineMode::Line`]), per demonstration.
     lines: Vec<Option<(f64, f64)>>,
     goal_sum: f64,
@@ -497,19 +500,16 @@ struct DofTargets {
 }
 
 impl DofTargets {
-    /// The pieces of one DOF, in demonstration order; `total` samples in all;
-    /// `line`: whether its goal is the line through the peaks
-    /// ([`BaselineMode::Line`]).
-    fn join(pieces: &[DemoTargets], total: usize, line: bool) -> Self {
+    /// From the pieces of one DOF, in demonstration order; `line`: whether
+    /// its goal is the line through the peaks ([`BaselineMode::Line`]).
+    fn of(pieces: &[DemoTargets], line: bool) -> Self {
         let mut out = Self {
-            targets: Vec::with_capacity(total),
             lines: Vec::with_capacity(pieces.len()),
             goal_sum: 0.0,
             per_cycle_sum: 0.0,
             amplitude_sum: 0.0,
         };
         for p in pieces {
-            out.targets.extend_from_slice(&p.targets);
             out.lines.push(line.then_some((p.intercept, p.per_cycle)));
             out.goal_sum += p.intercept;
             out.per_cycle_sum += p.per_cycle;

@@ -364,7 +364,10 @@ pub(crate) fn learn_plan(
                     .map(|&(a, b)| b.saturating_sub(a))
                     .sum::<usize>(),
             );
+            // Each demonstration's first row in the stack, and the end.
+            let mut bounds = Vec::with_capacity(n_demos + 1);
             for (m, (demo, &range)) in set.demos.iter().zip(&ranges).enumerate() {
+                bounds.push(phases.len());
                 let phase = &demo.phase.phase;
                 match range {
                     (start, end) if !any_changes && start < end => {
@@ -373,6 +376,7 @@ pub(crate) fn learn_plan(
                     _ => phases.extend(kept(m).map(|j| phase[j])),
                 }
             }
+            bounds.push(phases.len());
             // One task per DOF, its demonstrations in stack order into one
             // stack allocated once (no pieces to join).
             let targets: Vec<Vec<f64>> = (0..n_dofs)
@@ -431,7 +435,10 @@ pub(crate) fn learn_plan(
                     out
                 })
                 .collect();
-            let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+            let target_refs: Vec<Vec<&[f64]>> = targets
+                .iter()
+                .map(|t| bounds.windows(2).map(|b| &t[b[0]..b[1]]).collect())
+                .collect();
             let at_peaks = DampedSamples {
                 ranges: &ranges,
                 phases: &phases,
@@ -514,13 +521,22 @@ pub(crate) fn learn_plan(
 
 /// The samples of one damped fit: per demonstration `m` the range
 /// `ranges[m]` of sample indices (the switching scheme's leaves out the
-/// transition half-cycles inside it), and for the samples in stack order
-/// (demonstration by demonstration, index by index) their phases and, per
-/// DOF, their targets.
+/// transition half-cycles inside it), for the samples in stack order
+/// (demonstration by demonstration, index by index) their phases, and per
+/// DOF `d` and demonstration `m` the targets of `m`'s samples in order,
+/// `targets[d][m]` (the pieces of the DOF's stack, not joined).
 pub(crate) struct DampedSamples<'a> {
     pub(crate) ranges: &'a [(usize, usize)],
     pub(crate) phases: &'a [f64],
-    pub(crate) targets: &'a [&'a [f64]],
+    pub(crate) targets: &'a [Vec<&'a [f64]>],
+}
+
+impl DampedSamples<'_> {
+    /// Each DOF's targets stacked (the pieces joined in demonstration
+    /// order).
+    fn stacked(&self) -> Vec<Vec<f64>> {
+        self.targets.iter().map(|pieces| pieces.concat()).collect()
+    }
 }
 
 /// One demonstration's samples of [`damped_fits`]' two problems, in stack
@@ -536,8 +552,9 @@ struct Pass<'s, 'b, K> {
 
 impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
     /// Calls `visit(first, psi, row in plain, row in at_peaks)` for each
-    /// sample of demonstration `m` (the rows `None` where the sample is not
-    /// the problem's), in order; the first error.
+    /// sample of demonstration `m` (the rows counted from the
+    /// demonstration's first, `None` where the sample is not the
+    /// problem's), in order; the first error.
     #[inline(always)]
     fn run(
         &self,
@@ -545,15 +562,16 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
         mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
-        let (mut ia, mut ib) = self.offsets[m];
+        let (oa, ob) = self.offsets[m];
+        let (mut ia, mut ib) = (0, 0);
         let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
             let in_a = (a0..a1).contains(&j);
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
             let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
             let phi = match (row_a, row_b) {
-                (Some(i), _) => self.plain.phases[i],
-                (None, Some(i)) => self.at_peaks.phases[i],
+                (Some(i), _) => self.plain.phases[oa + i],
+                (None, Some(i)) => self.at_peaks.phases[ob + i],
                 (None, None) => continue,
             };
             let first = fast_normalized_window(self.basis, phi, &mut psi)?;
@@ -582,17 +600,19 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 /// digits ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]).
 /// LWR and RLS fit each problem on its own
 /// ([`cyclic_regression::fit_multi_windowed`]).
-fn damped_fits(
+fn damped_fits<'a>(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,
-    plain: &DampedSamples<'_>,
-    at_peaks: &DampedSamples<'_>,
+    plain: &DampedSamples<'a>,
+    at_peaks: &DampedSamples<'a>,
     kept: impl Fn(usize, usize) -> bool + Sync,
 ) -> Result<(Vec<Fit>, Vec<Fit>)> {
     use cyclic_regression::{NormalEquations, Residuals};
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |s: &DampedSamples<'_>| {
-            cyclic_regression::fit_multi_windowed(basis, s.phases, s.targets, regression)
+            let stacked = s.stacked();
+            let targets: Vec<&[f64]> = stacked.iter().map(Vec::as_slice).collect();
+            cyclic_regression::fit_multi_windowed(basis, s.phases, &targets, regression)
         };
         return Ok((fit(plain)?, fit(at_peaks)?));
     }
@@ -607,8 +627,12 @@ fn damped_fits(
         ia += a1.saturating_sub(a0);
         ib += (b0..b1).filter(|&j| kept(m, j)).count();
     }
-    let row = |s: &DampedSamples<'_>, i: usize, out: &mut [f64]| {
-        for (o, t) in out.iter_mut().zip(s.targets) {
+    // Each DOF's targets of demonstration `m`, and their row `i`.
+    let pieces = |s: &DampedSamples<'a>, m: usize| -> Vec<&'a [f64]> {
+        s.targets.iter().map(|t| t[m]).collect()
+    };
+    let row = |pieces: &[&[f64]], i: usize, out: &mut [f64]| {
+        for (o, t) in out.iter_mut().zip(pieces) {
             *o = t[i];
         }
     };
@@ -623,22 +647,23 @@ fn damped_fits(
     // at-peaks-only normal equations.
     let accumulate = |m: usize| -> Result<[NormalEquations; 3]> {
         let mut f = vec![0.0; ma + mb];
+        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
         pass.run(m, |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
-                    row(plain, i, &mut f[..ma]);
-                    row(at_peaks, k, &mut f[ma..]);
+                    row(&plain_m, i, &mut f[..ma]);
+                    row(&peaks_m, k, &mut f[ma..]);
                     common.add_window(first, psi, &f)?;
                 }
                 (Some(i), None) => {
-                    row(plain, i, &mut f[..ma]);
+                    row(&plain_m, i, &mut f[..ma]);
                     plain_only.add_window(first, psi, &f[..ma])?;
                 }
                 (None, Some(k)) => {
-                    row(at_peaks, k, &mut f[ma..]);
+                    row(&peaks_m, k, &mut f[ma..]);
                     peaks_only.add_window(first, psi, &f[ma..])?;
                 }
                 (None, None) => {}
@@ -694,15 +719,16 @@ fn damped_fits(
     // residuals lose digits: per demonstration, the exact residuals of both.
     let residuals = |m: usize| -> Result<[Residuals; 2]> {
         let mut f = vec![0.0; ma + mb];
+        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
         pass.run(m, |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
-                row(plain, i, &mut f[..ma]);
+                row(&plain_m, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
             }
             if let Some(k) = row_b {
-                row(at_peaks, k, &mut f[ma..]);
+                row(&peaks_m, k, &mut f[ma..]);
                 peaks_res.add_window(first, psi, &f[ma..])?;
             }
             Ok(())
