@@ -131,38 +131,33 @@ impl Learner {
         let n_dofs = set.names.len();
         let windows: Vec<Window> = windows.into_iter().collect::<Result<_>>()?;
 
-        let total: usize = windows.iter().map(|w| w.end - w.start).sum();
         // Baseline/amplitude changes shared by every demonstration, per DOF,
         // found once for the damped model and the switching plan; the upper
         // median of each coordinate's envelope over its window, found once
         // for the baseline choice and the targets; and for the automatic
         // choice each demonstration's line through the peaks. One task per
-        // DOF and demonstration, beside the stacked phases.
+        // DOF and demonstration.
         let n_demos = set.demos.len();
-        let (phases, per_demo) = rayon::join(
-            || {
-                let mut phases = Vec::with_capacity(total);
-                for (demo, w) in set.demos.iter().zip(&windows) {
-                    phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
-                }
-                phases
-            },
-            || {
-                (0..n_dofs * n_demos)
-                    .into_par_iter()
-                    .map(|i| {
-                        let (d, m) = (i / n_demos, i % n_demos);
-                        let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
-                        let line = (self.cfg.baseline == BaselineMode::Auto)
-                            .then(|| drifting_line(set, &windows[m], d, m, median));
-                        // The first demonstration's changes decide whether
-                        // the others' are needed (`consistent_after_first`).
-                        let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
-                        (changes, median, line)
-                    })
-                    .collect::<Vec<_>>()
-            },
-        );
+        let per_demo = (0..n_dofs * n_demos)
+            .into_par_iter()
+            .map(|i| {
+                let (d, m) = (i / n_demos, i % n_demos);
+                let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
+                let line = (self.cfg.baseline == BaselineMode::Auto)
+                    .then(|| drifting_line(set, &windows[m], d, m, median));
+                // The first demonstration's changes decide whether
+                // the others' are needed (`consistent_after_first`).
+                let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+                (changes, median, line)
+            })
+            .collect::<Vec<_>>();
+        // Each demonstration's phases over its window, in place.
+        let phases: Vec<&[f64]> = set
+            .demos
+            .iter()
+            .zip(&windows)
+            .map(|(demo, w)| &demo.phase.phase[w.start..w.end])
+            .collect();
         let mut first_changes = Vec::with_capacity(n_dofs);
         let mut per_demo_medians = Vec::with_capacity(per_demo.len());
         let mut per_demo_lines = Vec::with_capacity(per_demo.len());

@@ -358,31 +358,38 @@ pub(crate) fn learn_plan(
                 let (start, end) = ranges[m];
                 (start..end).filter(move |&j| outside(m, j))
             };
-            let mut phases = Vec::with_capacity(
-                ranges
-                    .iter()
-                    .map(|&(a, b)| b.saturating_sub(a))
-                    .sum::<usize>(),
-            );
+            // The kept samples' phases per demonstration: its own phases over
+            // its range where no change leaves samples out, else gathered.
+            let gathered: Vec<Vec<f64>> = if any_changes {
+                (0..n_demos)
+                    .map(|m| {
+                        let phase = &set.demos[m].phase.phase;
+                        kept(m).map(|j| phase[j]).collect()
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let phases: Vec<&[f64]> = (0..n_demos)
+                .map(|m| match ranges[m] {
+                    _ if any_changes => gathered[m].as_slice(),
+                    (start, end) if start < end => &set.demos[m].phase.phase[start..end],
+                    _ => &[],
+                })
+                .collect();
             // Each demonstration's first row in the stack, and the end.
             let mut bounds = Vec::with_capacity(n_demos + 1);
-            for (m, (demo, &range)) in set.demos.iter().zip(&ranges).enumerate() {
-                bounds.push(phases.len());
-                let phase = &demo.phase.phase;
-                match range {
-                    (start, end) if !any_changes && start < end => {
-                        phases.extend_from_slice(&phase[start..end]);
-                    }
-                    _ => phases.extend(kept(m).map(|j| phase[j])),
-                }
+            bounds.push(0);
+            for p in &phases {
+                bounds.push(bounds[bounds.len() - 1] + p.len());
             }
-            bounds.push(phases.len());
+            let total = bounds[n_demos];
             // One task per DOF, its demonstrations in stack order into one
             // stack allocated once (no pieces to join).
             let targets: Vec<Vec<f64>> = (0..n_dofs)
                 .into_par_iter()
                 .map(|d| {
-                    let mut out = Vec::with_capacity(phases.len());
+                    let mut out = Vec::with_capacity(total);
                     for m in 0..n_demos {
                         let demo = &set.demos[m];
                         let r = set.reference_of(m);
@@ -522,12 +529,12 @@ pub(crate) fn learn_plan(
 /// The samples of one damped fit: per demonstration `m` the range
 /// `ranges[m]` of sample indices (the switching scheme's leaves out the
 /// transition half-cycles inside it), for the samples in stack order
-/// (demonstration by demonstration, index by index) their phases, and per
-/// DOF `d` and demonstration `m` the targets of `m`'s samples in order,
-/// `targets[d][m]` (the pieces of the DOF's stack, not joined).
+/// (demonstration by demonstration, index by index) per demonstration `m`
+/// their phases, `phases[m]`, and per DOF `d` their targets,
+/// `targets[d][m]` (the pieces of the stacks, not joined).
 pub(crate) struct DampedSamples<'a> {
     pub(crate) ranges: &'a [(usize, usize)],
-    pub(crate) phases: &'a [f64],
+    pub(crate) phases: &'a [&'a [f64]],
     pub(crate) targets: &'a [Vec<&'a [f64]>],
 }
 
@@ -546,8 +553,6 @@ struct Pass<'s, 'b, K> {
     plain: &'s DampedSamples<'s>,
     at_peaks: &'s DampedSamples<'s>,
     kept: &'s K,
-    /// Each demonstration's first rows in the two problems' stacks.
-    offsets: &'s [(usize, usize)],
 }
 
 impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
@@ -562,7 +567,6 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
         mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
-        let (oa, ob) = self.offsets[m];
         let (mut ia, mut ib) = (0, 0);
         let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
@@ -570,8 +574,8 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
             let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
             let phi = match (row_a, row_b) {
-                (Some(i), _) => self.plain.phases[oa + i],
-                (None, Some(i)) => self.at_peaks.phases[ob + i],
+                (Some(i), _) => self.plain.phases[m][i],
+                (None, Some(i)) => self.at_peaks.phases[m][i],
                 (None, None) => continue,
             };
             let first = fast_normalized_window(self.basis, phi, &mut psi)?;
@@ -612,21 +616,14 @@ fn damped_fits<'a>(
         let fit = |s: &DampedSamples<'_>| {
             let stacked = s.stacked();
             let targets: Vec<&[f64]> = stacked.iter().map(Vec::as_slice).collect();
-            cyclic_regression::fit_multi_windowed(basis, s.phases, &targets, regression)
+            let phases = s.phases.concat();
+            cyclic_regression::fit_multi_windowed(basis, &phases, &targets, regression)
         };
         return Ok((fit(plain)?, fit(at_peaks)?));
     }
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    // Each demonstration's first rows in the two problems' stacks.
     let n_demos = plain.ranges.len();
-    let mut offsets = Vec::with_capacity(n_demos);
-    let (mut ia, mut ib) = (0, 0);
-    for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
-        offsets.push((ia, ib));
-        ia += a1.saturating_sub(a0);
-        ib += (b0..b1).filter(|&j| kept(m, j)).count();
-    }
     // Each DOF's targets of demonstration `m`, and their row `i`.
     let pieces = |s: &DampedSamples<'a>, m: usize| -> Vec<&'a [f64]> {
         s.targets.iter().map(|t| t[m]).collect()
@@ -641,7 +638,6 @@ fn damped_fits<'a>(
         plain,
         at_peaks,
         kept: &kept,
-        offsets: &offsets,
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
