@@ -210,16 +210,16 @@ pub(crate) fn dof_demo<'a>(
     let lo = crate::prepare::trusted_range(a).0;
     let handover =
         first_handover(&a.velocity[lo..], goal_velocity, threshold).map_or(lo, |(j, _)| j + lo);
-    let after: Vec<f64> = a
+    // The mean of the peaks from the hand-over on, summed in order.
+    let (sum, count) = a
         .peaks
         .iter()
         .filter(|p| p.index >= handover)
-        .map(|p| p.value)
-        .collect();
-    let peak_level = if after.is_empty() {
+        .fold((0.0, 0usize), |(s, n), p| (s + p.value, n + 1));
+    let peak_level = if count == 0 {
         baseline + amplitude
     } else {
-        mean(after.into_iter())
+        sum / count as f64
     };
     DofDemo {
         a,
