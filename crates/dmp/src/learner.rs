@@ -131,38 +131,33 @@ impl Learner {
         let n_dofs = set.names.len();
         let windows: Vec<Window> = windows.into_iter().collect::<Result<_>>()?;
 
-        let total: usize = windows.iter().map(|w| w.end - w.start).sum();
         // Baseline/amplitude changes shared by every demonstration, per DOF,
         // found once for the damped model and the switching plan; the upper
         // median of each coordinate's envelope over its window, found once
         // for the baseline choice and the targets; and for the automatic
         // choice each demonstration's line through the peaks. One task per
-        // DOF and demonstration, beside the stacked phases.
+        // DOF and demonstration.
         let n_demos = set.demos.len();
-        let (phases, per_demo) = rayon::join(
-            || {
-                let mut phases = Vec::with_capacity(total);
-                for (demo, w) in set.demos.iter().zip(&windows) {
-                    phases.extend_from_slice(&demo.phase.phase[w.start..w.end]);
-                }
-                phases
-            },
-            || {
-                (0..n_dofs * n_demos)
-                    .into_par_iter()
-                    .map(|i| {
-                        let (d, m) = (i / n_demos, i % n_demos);
-                        let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
-                        let line = (self.cfg.baseline == BaselineMode::Auto)
-                            .then(|| drifting_line(set, &windows[m], d, m, median));
-                        // The first demonstration's changes decide whether
-                        // the others' are needed (`consistent_after_first`).
-                        let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
-                        (changes, median, line)
-                    })
-                    .collect::<Vec<_>>()
-            },
-        );
+        let per_demo = (0..n_dofs * n_demos)
+            .into_par_iter()
+            .map(|i| {
+                let (d, m) = (i / n_demos, i % n_demos);
+                let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
+                let line = (self.cfg.baseline == BaselineMode::Auto)
+                    .then(|| drifting_line(set, &windows[m], d, m, median));
+                // The first demonstration's changes decide whether
+                // the others' are needed (`consistent_after_first`).
+                let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+                (changes, median, line)
+            })
+            .collect::<Vec<_>>();
+        // Each demonstration's phases over its window, in place.
+        let phases: Vec<&[f64]> = set
+            .demos
+            .iter()
+            .zip(&windows)
+            .map(|(demo, w)| &demo.phase.phase[w.start..w.end])
+            .collect();
         let mut first_changes = Vec::with_capacity(n_dofs);
         let mut per_demo_medians = Vec::with_capacity(per_demo.len());
         let mut per_demo_lines = Vec::with_capacity(per_demo.len());
@@ -233,13 +228,17 @@ impl Learner {
         let mut per_dof: Vec<DofTargets> = pieces
             .chunks(n_demos.max(1))
             .zip(&modes)
-            .map(|(pieces, &mode)| DofTargets::join(pieces, total, mode == BaselineMode::Line))
+            .map(|(pieces, &mode)| DofTargets::of(pieces, mode == BaselineMode::Line))
             .collect();
         let lines: Vec<Vec<Option<(f64, f64)>>> = per_dof
             .iter_mut()
             .map(|t| std::mem::take(&mut t.lines))
             .collect();
-        let targets: Vec<&[f64]> = per_dof.iter().map(|t| t.targets.as_slice()).collect();
+        // Each DOF's targets as its demonstrations' pieces (not joined).
+        let targets: Vec<Vec<&[f64]>> = pieces
+            .chunks(n_demos.max(1))
+            .map(|pieces| pieces.iter().map(|p| p.targets.as_slice()).collect())
+            .collect();
         // The damped model is fitted with the switching plan's damped
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
@@ -345,19 +344,22 @@ impl Learner {
             (path, amplitude)
         });
         let r = set.reference_of(m);
-        let mut targets = Vec::with_capacity(w.end - w.start);
-        for (k, j) in (w.start..w.end).enumerate() {
-            let tau = w.tau[k];
-            let (g, gd) = match job.mode {
-                BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
-                _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
-                _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
-            };
-            let f = self
-                .system
-                .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
-            targets.push(f / amplitude[k]);
-        }
+        // An exact-length collection: no capacity test per sample.
+        let targets = (w.start..w.end)
+            .enumerate()
+            .map(|(k, j)| {
+                let tau = w.tau[k];
+                let (g, gd) = match job.mode {
+                    BaselineMode::CycleMedian if k < path.median.len() => (path.median[k], 0.0),
+                    _ if !job.changes.is_empty() => (segment_baseline(job.changes, m, j), 0.0),
+                    _ => (path.at(phase[j]), path.per_cycle / r.period[j]),
+                };
+                let f =
+                    self.system
+                        .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
+                f / amplitude[k]
+            })
+            .collect();
         DemoTargets {
             targets,
             intercept: path.intercept,
@@ -482,10 +484,9 @@ struct DemoTargets {
     amplitude: f64,
 }
 
-/// One DOF's damped targets over every demonstration, in stack order, and
-/// the per-demonstration values its model keeps.
+/// The per-demonstration values one DOF's model keeps, over every
+/// demonstration.
 struct DofTargets {
-    targets: Vec<f64>,
     /// Lines through the peaks (for [`BaselineMode::Line`]), per demonstration.
     lines: Vec<Option<(f64, f64)>>,
     goal_sum: f64,
@@ -494,19 +495,16 @@ struct DofTargets {
 }
 
 impl DofTargets {
-    /// The pieces of one DOF, in demonstration order; `total` samples in all;
-    /// `line`: whether its goal is the line through the peaks
-    /// ([`BaselineMode::Line`]).
-    fn join(pieces: &[DemoTargets], total: usize, line: bool) -> Self {
+    /// From the pieces of one DOF, in demonstration order; `line`: whether
+    /// its goal is the line through the peaks ([`BaselineMode::Line`]).
+    fn of(pieces: &[DemoTargets], line: bool) -> Self {
         let mut out = Self {
-            targets: Vec::with_capacity(total),
             lines: Vec::with_capacity(pieces.len()),
             goal_sum: 0.0,
             per_cycle_sum: 0.0,
             amplitude_sum: 0.0,
         };
         for p in pieces {
-            out.targets.extend_from_slice(&p.targets);
             out.lines.push(line.then_some((p.intercept, p.per_cycle)));
             out.goal_sum += p.intercept;
             out.per_cycle_sum += p.per_cycle;

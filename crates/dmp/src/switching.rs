@@ -210,16 +210,16 @@ pub(crate) fn dof_demo<'a>(
     let lo = crate::prepare::trusted_range(a).0;
     let handover =
         first_handover(&a.velocity[lo..], goal_velocity, threshold).map_or(lo, |(j, _)| j + lo);
-    let after: Vec<f64> = a
+    // The mean of the peaks from the hand-over on, summed in order.
+    let (sum, count) = a
         .peaks
         .iter()
         .filter(|p| p.index >= handover)
-        .map(|p| p.value)
-        .collect();
-    let peak_level = if after.is_empty() {
+        .fold((0.0, 0usize), |(s, n), p| (s + p.value, n + 1));
+    let peak_level = if count == 0 {
         baseline + amplitude
     } else {
-        mean(after.into_iter())
+        sum / count as f64
     };
     DofDemo {
         a,
@@ -304,11 +304,18 @@ pub(crate) fn learn_plan(
         for ((m, dd), &end) in per_demo.iter().enumerate().zip(&ends) {
             let t = &dd.a.t;
             let tau = periods[m] / std::f64::consts::TAU;
-            for j in 0..end {
-                s_all.push(phi0 + std::f64::consts::TAU * (t[j] - t[0]) / periods[m]);
-                let y = dd.a.position[j];
-                f_all.push((tau * tau * dd.a.acceleration[j] - (dd.baseline - y)) / dd.amplitude);
-            }
+            // Exact-length extensions: no capacity test per sample.
+            s_all.extend(
+                t[..end]
+                    .iter()
+                    .map(|&tj| phi0 + std::f64::consts::TAU * (tj - t[0]) / periods[m]),
+            );
+            let (y, acc) = (&dd.a.position[..end], &dd.a.acceleration[..end]);
+            f_all.extend(
+                y.iter()
+                    .zip(acc)
+                    .map(|(&y, &a)| (tau * tau * a - (dd.baseline - y)) / dd.amplitude),
+            );
         }
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
@@ -351,27 +358,44 @@ pub(crate) fn learn_plan(
                 let (start, end) = ranges[m];
                 (start..end).filter(move |&j| outside(m, j))
             };
-            let mut phases = Vec::with_capacity(
-                ranges
-                    .iter()
-                    .map(|&(a, b)| b.saturating_sub(a))
-                    .sum::<usize>(),
-            );
-            for m in 0..n_demos {
-                let phase = &set.demos[m].phase.phase;
-                phases.extend(kept(m).map(|j| phase[j]));
+            // The kept samples' phases per demonstration: its own phases over
+            // its range where no change leaves samples out, else gathered.
+            let gathered: Vec<Vec<f64>> = if any_changes {
+                (0..n_demos)
+                    .map(|m| {
+                        let phase = &set.demos[m].phase.phase;
+                        kept(m).map(|j| phase[j]).collect()
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let phases: Vec<&[f64]> = (0..n_demos)
+                .map(|m| match ranges[m] {
+                    _ if any_changes => gathered[m].as_slice(),
+                    (start, end) if start < end => &set.demos[m].phase.phase[start..end],
+                    _ => &[],
+                })
+                .collect();
+            // Each demonstration's first row in the stack, and the end.
+            let mut bounds = Vec::with_capacity(n_demos + 1);
+            bounds.push(0);
+            for p in &phases {
+                bounds.push(bounds[bounds.len() - 1] + p.len());
             }
+            let total = bounds[n_demos];
             // One task per DOF, its demonstrations in stack order into one
             // stack allocated once (no pieces to join).
             let targets: Vec<Vec<f64>> = (0..n_dofs)
                 .into_par_iter()
                 .map(|d| {
-                    let mut out = Vec::with_capacity(phases.len());
+                    let mut out = Vec::with_capacity(total);
                     for m in 0..n_demos {
                         let demo = &set.demos[m];
                         let r = set.reference_of(m);
                         let dd = &per_dof[d][m];
-                        for j in kept(m) {
+                        let line = lines[d][m];
+                        let target = |j: usize| {
                             let tau = r.period[j] / std::f64::consts::TAU;
                             // Around a change the envelopes interpolate across it; the
                             // segment's own amplitude is the right divisor there.
@@ -380,7 +404,7 @@ pub(crate) fn learn_plan(
                             })
                             .unwrap_or(dd.a.amplitude[j])
                             .max(0.25 * dd.amplitude);
-                            let (g, gd) = match lines[d][m] {
+                            let (g, gd) = match line {
                                 Some((a, s)) => (
                                     a + s * demo.phase.phase[j] / std::f64::consts::TAU,
                                     s / r.period[j],
@@ -404,13 +428,24 @@ pub(crate) fn learn_plan(
                                 gd,
                                 tau,
                             );
-                            out.push(f / amplitude);
+                            f / amplitude
+                        };
+                        if any_changes {
+                            out.extend(kept(m).map(target));
+                        } else {
+                            // Every sample of the range: an exact-length
+                            // extension, no capacity test per sample.
+                            let (start, end) = ranges[m];
+                            out.extend((start..end).map(target));
                         }
                     }
                     out
                 })
                 .collect();
-            let target_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+            let target_refs: Vec<Vec<&[f64]>> = targets
+                .iter()
+                .map(|t| bounds.windows(2).map(|b| &t[b[0]..b[1]]).collect())
+                .collect();
             let at_peaks = DampedSamples {
                 ranges: &ranges,
                 phases: &phases,
@@ -493,13 +528,22 @@ pub(crate) fn learn_plan(
 
 /// The samples of one damped fit: per demonstration `m` the range
 /// `ranges[m]` of sample indices (the switching scheme's leaves out the
-/// transition half-cycles inside it), and for the samples in stack order
-/// (demonstration by demonstration, index by index) their phases and, per
-/// DOF, their targets.
+/// transition half-cycles inside it), for the samples in stack order
+/// (demonstration by demonstration, index by index) per demonstration `m`
+/// their phases, `phases[m]`, and per DOF `d` their targets,
+/// `targets[d][m]` (the pieces of the stacks, not joined).
 pub(crate) struct DampedSamples<'a> {
     pub(crate) ranges: &'a [(usize, usize)],
-    pub(crate) phases: &'a [f64],
-    pub(crate) targets: &'a [&'a [f64]],
+    pub(crate) phases: &'a [&'a [f64]],
+    pub(crate) targets: &'a [Vec<&'a [f64]>],
+}
+
+impl DampedSamples<'_> {
+    /// Each DOF's targets stacked (the pieces joined in demonstration
+    /// order).
+    fn stacked(&self) -> Vec<Vec<f64>> {
+        self.targets.iter().map(|pieces| pieces.concat()).collect()
+    }
 }
 
 /// One demonstration's samples of [`damped_fits`]' two problems, in stack
@@ -509,14 +553,13 @@ struct Pass<'s, 'b, K> {
     plain: &'s DampedSamples<'s>,
     at_peaks: &'s DampedSamples<'s>,
     kept: &'s K,
-    /// Each demonstration's first rows in the two problems' stacks.
-    offsets: &'s [(usize, usize)],
 }
 
 impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
     /// Calls `visit(first, psi, row in plain, row in at_peaks)` for each
-    /// sample of demonstration `m` (the rows `None` where the sample is not
-    /// the problem's), in order; the first error.
+    /// sample of demonstration `m` (the rows counted from the
+    /// demonstration's first, `None` where the sample is not the
+    /// problem's), in order; the first error.
     #[inline(always)]
     fn run(
         &self,
@@ -524,15 +567,15 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
         mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
-        let (mut ia, mut ib) = self.offsets[m];
+        let (mut ia, mut ib) = (0, 0);
         let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
             let in_a = (a0..a1).contains(&j);
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
             let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
             let phi = match (row_a, row_b) {
-                (Some(i), _) => self.plain.phases[i],
-                (None, Some(i)) => self.at_peaks.phases[i],
+                (Some(i), _) => self.plain.phases[m][i],
+                (None, Some(i)) => self.at_peaks.phases[m][i],
                 (None, None) => continue,
             };
             let first = fast_normalized_window(self.basis, phi, &mut psi)?;
@@ -561,33 +604,32 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 /// digits ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]).
 /// LWR and RLS fit each problem on its own
 /// ([`cyclic_regression::fit_multi_windowed`]).
-fn damped_fits(
+fn damped_fits<'a>(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,
-    plain: &DampedSamples<'_>,
-    at_peaks: &DampedSamples<'_>,
+    plain: &DampedSamples<'a>,
+    at_peaks: &DampedSamples<'a>,
     kept: impl Fn(usize, usize) -> bool + Sync,
 ) -> Result<(Vec<Fit>, Vec<Fit>)> {
     use cyclic_regression::{NormalEquations, Residuals};
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |s: &DampedSamples<'_>| {
-            cyclic_regression::fit_multi_windowed(basis, s.phases, s.targets, regression)
+            let stacked = s.stacked();
+            let targets: Vec<&[f64]> = stacked.iter().map(Vec::as_slice).collect();
+            let phases = s.phases.concat();
+            cyclic_regression::fit_multi_windowed(basis, &phases, &targets, regression)
         };
         return Ok((fit(plain)?, fit(at_peaks)?));
     }
     let n = basis.n_kernels();
     let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    // Each demonstration's first rows in the two problems' stacks.
     let n_demos = plain.ranges.len();
-    let mut offsets = Vec::with_capacity(n_demos);
-    let (mut ia, mut ib) = (0, 0);
-    for (m, (&(a0, a1), &(b0, b1))) in plain.ranges.iter().zip(at_peaks.ranges).enumerate() {
-        offsets.push((ia, ib));
-        ia += a1.saturating_sub(a0);
-        ib += (b0..b1).filter(|&j| kept(m, j)).count();
-    }
-    let row = |s: &DampedSamples<'_>, i: usize, out: &mut [f64]| {
-        for (o, t) in out.iter_mut().zip(s.targets) {
+    // Each DOF's targets of demonstration `m`, and their row `i`.
+    let pieces = |s: &DampedSamples<'a>, m: usize| -> Vec<&'a [f64]> {
+        s.targets.iter().map(|t| t[m]).collect()
+    };
+    let row = |pieces: &[&[f64]], i: usize, out: &mut [f64]| {
+        for (o, t) in out.iter_mut().zip(pieces) {
             *o = t[i];
         }
     };
@@ -596,28 +638,28 @@ fn damped_fits(
         plain,
         at_peaks,
         kept: &kept,
-        offsets: &offsets,
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
     let accumulate = |m: usize| -> Result<[NormalEquations; 3]> {
         let mut f = vec![0.0; ma + mb];
+        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
         pass.run(m, |first, psi, row_a, row_b| {
             match (row_a, row_b) {
                 (Some(i), Some(k)) => {
-                    row(plain, i, &mut f[..ma]);
-                    row(at_peaks, k, &mut f[ma..]);
+                    row(&plain_m, i, &mut f[..ma]);
+                    row(&peaks_m, k, &mut f[ma..]);
                     common.add_window(first, psi, &f)?;
                 }
                 (Some(i), None) => {
-                    row(plain, i, &mut f[..ma]);
+                    row(&plain_m, i, &mut f[..ma]);
                     plain_only.add_window(first, psi, &f[..ma])?;
                 }
                 (None, Some(k)) => {
-                    row(at_peaks, k, &mut f[ma..]);
+                    row(&peaks_m, k, &mut f[ma..]);
                     peaks_only.add_window(first, psi, &f[ma..])?;
                 }
                 (None, None) => {}
@@ -673,15 +715,16 @@ fn damped_fits(
     // residuals lose digits: per demonstration, the exact residuals of both.
     let residuals = |m: usize| -> Result<[Residuals; 2]> {
         let mut f = vec![0.0; ma + mb];
+        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
         pass.run(m, |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
-                row(plain, i, &mut f[..ma]);
+                row(&plain_m, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
             }
             if let Some(k) = row_b {
-                row(at_peaks, k, &mut f[ma..]);
+                row(&peaks_m, k, &mut f[ma..]);
                 peaks_res.add_window(first, psi, &f[ma..])?;
             }
             Ok(())
