@@ -21,6 +21,7 @@
 //! instantaneous period from the extrema is the precise one.
 
 use std::borrow::Cow;
+use std::cell::Cell;
 
 use crate::error::{Error, Result};
 use crate::fft::with_autocorrelation;
@@ -33,6 +34,9 @@ pub(crate) const MAX_ACF_SAMPLES: usize = 1024;
 pub(crate) const MIN_CORRELATION: f64 = 0.3;
 /// Smallest window, in (block-averaged) samples.
 pub(crate) const MIN_WINDOW: usize = 32;
+/// Most window sizes a signal has: `MAX_ACF_SAMPLES >> level` is at least
+/// [`MIN_WINDOW`] up to this many levels.
+const LEVELS: usize = (MAX_ACF_SAMPLES / MIN_WINDOW).ilog2() as usize + 1;
 
 /// Rough period of `(t, x)` in the unit of `t`, `grid` that of `t`;
 /// inputs must be validated.
@@ -43,22 +47,65 @@ pub(crate) fn rough_period(
     threshold: f64,
     levels: usize,
 ) -> Result<f64> {
+    // This thread's buffers, kept from call to call (each cleared and
+    // filled before it is read, so the same values as fresh ones).
+    thread_local! {
+        static BUFFERS: Cell<Buffers> = const { Cell::new(Buffers::new()) };
+    }
+    let mut b = BUFFERS.take();
     // The windows' maps and the averaging of their correlations are
     // independent lanes.
-    cyclic_simd::vectorized(
+    let r = cyclic_simd::vectorized(
         #[inline(always)]
-        || rough_period_baseline(t, x, grid, threshold, levels),
-    )
+        || rough_period_in(t, x, grid, threshold, levels, &mut b),
+    );
+    BUFFERS.set(b);
+    r
 }
 
-/// [`rough_period`] as built.
+/// This thread's buffers of [`rough_period`], kept from call to call
+/// (cleared and filled before they are read).
+#[derive(Default)]
+struct Buffers {
+    /// The block-averaged signal.
+    averaged: Vec<f64>,
+    /// Every prepared window, one after another.
+    data: Vec<f64>,
+    /// The prepared windows.
+    windows: Vec<Window>,
+    /// The absolute values of a window to be clipped.
+    scratch: Vec<f64>,
+    /// The averaged autocorrelations, one per level.
+    acc: Vec<Vec<f64>>,
+    /// The lag sums of the windows of a pair.
+    sums: Vec<f64>,
+    sums_b: Vec<f64>,
+}
+
+impl Buffers {
+    /// Empty buffers.
+    const fn new() -> Self {
+        Self {
+            averaged: Vec::new(),
+            data: Vec::new(),
+            windows: Vec::new(),
+            scratch: Vec::new(),
+            acc: Vec::new(),
+            sums: Vec::new(),
+            sums_b: Vec::new(),
+        }
+    }
+}
+
+/// [`rough_period`] as built, with the buffers `b`.
 #[inline(always)]
-fn rough_period_baseline(
+fn rough_period_in(
     t: &[f64],
     x: &[f64],
     grid: Grid,
     threshold: f64,
     levels: usize,
+    b: &mut Buffers,
 ) -> Result<f64> {
     let dt = grid.dt;
     let uniform: Cow<'_, [f64]> = if grid.uniform {
@@ -67,15 +114,16 @@ fn rough_period_baseline(
         Cow::Owned(resample_uniform(t, x, dt))
     };
     let factor = uniform.len().div_ceil(MAX_ACF_SAMPLES).max(1);
-    let y: Cow<'_, [f64]> = if factor == 1 {
-        uniform
+    let y: &[f64] = if factor == 1 {
+        &uniform
     } else {
-        Cow::Owned(
+        b.averaged.clear();
+        b.averaged.extend(
             uniform
                 .chunks_exact(factor)
-                .map(|c| c.iter().sum::<f64>() / factor as f64)
-                .collect(),
-        )
+                .map(|c| c.iter().sum::<f64>() / factor as f64),
+        );
+        &b.averaged
     };
     let dt_eff = dt * factor as f64;
     let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -88,9 +136,9 @@ fn rough_period_baseline(
         return Err(no_period);
     }
     // Every window of every level, prepared, one after another in `data`.
-    let mut data: Vec<f64> = Vec::with_capacity(2 * levels * n);
-    let mut windows: Vec<Window> = Vec::new();
-    let mut scratch = Vec::with_capacity(n);
+    let (data, windows, scratch) = (&mut b.data, &mut b.windows, &mut b.scratch);
+    data.clear();
+    windows.clear();
     let mut n_levels = 0;
     for level in 0..levels {
         let w = n >> level;
@@ -106,7 +154,7 @@ fn rough_period_baseline(
             // Prepared in place at the end of `data`, taken off again if
             // it is no signal.
             let offset = data.len();
-            prepare_window(&y[s..s + w], &mut data, &mut scratch);
+            prepare_window(&y[s..s + w], data, scratch);
             let energy = sum_of_squares(&data[offset..]) / w as f64;
             // A residue at rounding level (a straight line, a constant) is no signal.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
@@ -123,10 +171,23 @@ fn rough_period_baseline(
     // Averaged autocorrelations per level: windows go through the FFT in
     // pairs (real and imaginary part), consecutive windows together, so a
     // level's odd window shares a transform with the next level's first.
-    let mut acc: Vec<Vec<f64>> = (0..n_levels).map(|l| vec![0.0; (n >> l) / 3 + 1]).collect();
-    let mut count = vec![0usize; n_levels];
-    let mut sums = vec![0.0; n / 3 + 1];
-    let mut sums_b = vec![0.0; n / 3 + 1];
+    if b.acc.len() < n_levels {
+        b.acc.resize_with(n_levels, Vec::new);
+    }
+    let acc = &mut b.acc[..n_levels];
+    for (l, a) in acc.iter_mut().enumerate() {
+        a.clear();
+        a.resize((n >> l) / 3 + 1, 0.0);
+    }
+    // At most `log2(MAX_ACF_SAMPLES / MIN_WINDOW) + 1` levels.
+    let mut count = [0usize; LEVELS];
+    let count = &mut count[..n_levels];
+    let (sums, sums_b) = (&mut b.sums, &mut b.sums_b);
+    sums.clear();
+    sums.resize(n / 3 + 1, 0.0);
+    sums_b.clear();
+    sums_b.resize(n / 3 + 1, 0.0);
+    let data = &*data;
     with_autocorrelation(n, |fft| {
         let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
         for pair in windows.chunks(2) {
@@ -137,14 +198,17 @@ fn rough_period_baseline(
                     if a.level == b.level {
                         let w = n >> a.level;
                         let (ea, eb) = (a.energy, b.energy);
-                        for (k, ((acc_k, sa), sb)) in
-                            acc[a.level].iter_mut().zip(&sums).zip(&sums_b).enumerate()
+                        for (k, ((acc_k, sa), sb)) in acc[a.level]
+                            .iter_mut()
+                            .zip(&*sums)
+                            .zip(&*sums_b)
+                            .enumerate()
                         {
                             *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
                         }
                     } else {
-                        a.add(&mut acc[a.level], &sums, n);
-                        b.add(&mut acc[b.level], &sums_b, n);
+                        a.add(&mut acc[a.level], sums, n);
+                        b.add(&mut acc[b.level], sums_b, n);
                     }
                     count[a.level] += 1;
                     count[b.level] += 1;
@@ -152,15 +216,16 @@ fn rough_period_baseline(
                 [a] => {
                     let la = acc[a.level].len();
                     fft.sums(slice(a), &mut sums[..la]);
-                    a.add(&mut acc[a.level], &sums, n);
+                    a.add(&mut acc[a.level], sums, n);
                     count[a.level] += 1;
                 }
                 _ => {}
             }
         }
     });
-    let mut estimates = Vec::with_capacity(n_levels);
-    for (acc, &count) in acc.iter_mut().zip(&count) {
+    let mut estimates = [0.0; LEVELS];
+    let mut found = 0;
+    for (acc, &count) in acc.iter_mut().zip(&*count) {
         if count == 0 {
             continue;
         }
@@ -168,13 +233,14 @@ fn rough_period_baseline(
             *a /= count as f64;
         }
         if let Some(lag) = pick_lag(acc, threshold) {
-            estimates.push(lag * dt_eff);
+            estimates[found] = lag * dt_eff;
+            found += 1;
         }
     }
-    if estimates.is_empty() {
+    if found == 0 {
         return Err(no_period);
     }
-    Ok(median_in_place(&mut estimates))
+    Ok(median_in_place(&mut estimates[..found]))
 }
 
 /// A prepared window: its level (length `n >> level`), where it starts in
@@ -472,6 +538,37 @@ mod tests {
                     assert!(matches!(e, Error::NoPeriod { .. }));
                 }
             }
+        }
+    }
+
+    /// The buffers kept from call to call give a fresh thread's bits,
+    /// after longer and shorter signals, with all sixteen levels asked for.
+    #[test]
+    fn reused_buffers_give_a_fresh_threads_bits() {
+        let signal = |n: usize, period: f64| {
+            let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+            let x: Vec<f64> = t
+                .iter()
+                .map(|&s| (2.0 * std::f64::consts::PI * s / period).sin() + 0.3 * s)
+                .collect();
+            (t, x)
+        };
+        let cases = [
+            (3000, 0.7, 4),
+            (200, 0.25, 16),
+            (1024, 1.1, 3),
+            (5000, 0.4, 16),
+            (64, 0.1, 2),
+        ];
+        let run = |&(n, period, levels): &(usize, f64, usize)| {
+            let (t, x) = signal(n, period);
+            rough_period(&t, &x, crate::util::grid(&t), 0.7, levels).map(f64::to_bits)
+        };
+        let reused: Vec<_> = cases.iter().map(run).collect();
+        for (case, got) in cases.iter().zip(&reused) {
+            let fresh = std::thread::scope(|s| s.spawn(|| run(case)).join().unwrap());
+            assert_eq!(got.as_ref().ok(), fresh.as_ref().ok(), "{case:?}");
+            assert!(got.is_ok(), "{case:?}");
         }
     }
 
