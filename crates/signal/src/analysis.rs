@@ -10,6 +10,8 @@
 //! amplitude, so scaling time or values (or adding an offset) gives the same
 //! extrema. Time stamps may be irregular.
 
+use std::cell::Cell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::baseline::{self, PeakLine, Segments};
@@ -20,7 +22,7 @@ use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
 use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
 use crate::stretches::{Stretch, find_stretches, periodicity};
-use crate::util::{Grid, grid, median_in_place, validate};
+use crate::util::{Grid, grid, median_in_place, validate, with_buffer};
 
 /// Fewest samples [`Analyzer::analyze`] accepts.
 pub const MIN_SAMPLES: usize = 16;
@@ -298,29 +300,37 @@ impl Analyzer {
         let min_len = (rough / dt).ceil() as usize;
         // Samples whose local amplitude is below `amplitude_floor` times the
         // median over the clearly periodic samples are not cyclic (rest).
-        let mut periodic_amp: Vec<f64> = Vec::with_capacity(t.len());
-        for (&a, &r) in amp_local.iter().zip(&rho) {
-            if r > c.periodicity_enter {
-                periodic_amp.push(a);
-            }
+        // Both in this thread's buffer, kept from call to call (filled
+        // before it is read).
+        thread_local! {
+            static GATED: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
         }
-        let a_ref = median_in_place(&mut periodic_amp);
-        let gate = c.amplitude_floor * a_ref;
-        // The gated periodicity over the emptied buffer of the amplitudes.
-        let mut gated = periodic_amp;
-        gated.clear();
-        cyclic_simd::vectorized(
-            #[inline(always)]
-            || {
-                gated.extend(
-                    rho.iter()
-                        .zip(&amp_local)
-                        .map(|(&r, &a)| if a >= gate { r } else { -1.0 }),
-                );
-            },
-        );
-        let stretches = find_stretches(t, &gated, c.periodicity_enter, c.periodicity_stay, min_len);
-        drop(gated);
+        let (a_ref, stretches) = with_buffer(&GATED, |periodic_amp| {
+            periodic_amp.reserve(t.len());
+            for (&a, &r) in amp_local.iter().zip(&rho) {
+                if r > c.periodicity_enter {
+                    periodic_amp.push(a);
+                }
+            }
+            let a_ref = median_in_place(periodic_amp);
+            let gate = c.amplitude_floor * a_ref;
+            // The gated periodicity over the emptied buffer of the amplitudes.
+            let gated = periodic_amp;
+            gated.clear();
+            cyclic_simd::vectorized(
+                #[inline(always)]
+                || {
+                    gated.extend(
+                        rho.iter()
+                            .zip(&amp_local)
+                            .map(|(&r, &a)| if a >= gate { r } else { -1.0 }),
+                    );
+                },
+            );
+            let stretches =
+                find_stretches(t, gated, c.periodicity_enter, c.periodicity_stay, min_len);
+            (a_ref, stretches)
+        });
         let params = ExtremaParams {
             min_prominence: c.min_prominence,
             amplitude_floor: c.amplitude_floor,
@@ -512,5 +522,55 @@ impl Analysis {
     /// As [`baseline::segments`].
     pub fn segments(&self) -> Result<Segments> {
         baseline::segments(&self.t, &self.peaks, &self.valleys, self.change_threshold)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-thread buffers of the analysis (gated periodicity, extrema
+    /// thresholds, trend, local amplitude, medians' keys, rough period)
+    /// give a fresh thread's bits after longer and shorter recordings, on
+    /// uniform and jittered grids, with and without rests.
+    #[test]
+    fn reused_buffers_give_a_fresh_threads_bits() {
+        let recording = |n: usize, period: f64, jitter: f64, rest: bool| {
+            let t: Vec<f64> = (0..n)
+                .map(|i| i as f64 * 0.01 + jitter * ((i * 7919) % 13) as f64 * 1e-4)
+                .collect();
+            let x: Vec<f64> = t
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| {
+                    let held = rest && i > n / 3 && i < n / 2;
+                    let wave = (2.0 * std::f64::consts::PI * s / period).sin();
+                    0.2 * s + if held { 0.0 } else { wave } + 0.01 * ((i * 31) % 7) as f64
+                })
+                .collect();
+            (t, x)
+        };
+        let cases = [
+            (3000, 0.8, 0.0, false),
+            (400, 0.3, 1.0, true),
+            (2500, 0.5, 0.0, true),
+            (5000, 1.3, 1.0, false),
+            (200, 0.2, 0.0, false),
+        ];
+        let an = Analyzer::new(AnalysisConfig::default()).unwrap();
+        let run = |&(n, period, jitter, rest): &(usize, f64, f64, bool)| {
+            let (t, x) = recording(n, period, jitter, rest);
+            format!(
+                "{:?} {:?}",
+                an.analyze(&t, &x),
+                an.analyze_secondary(&t, &x, 0.9 * period)
+            )
+        };
+        let reused: Vec<String> = cases.iter().map(run).collect();
+        for (case, got) in cases.iter().zip(&reused) {
+            let fresh = std::thread::scope(|s| s.spawn(|| run(case)).join().unwrap());
+            assert_eq!(got, &fresh, "{case:?}");
+            assert!(got.starts_with("Ok("), "{case:?}");
+        }
     }
 }

@@ -15,6 +15,10 @@
 //! monotone queues. Both take the same values (a maximum or minimum rounds
 //! nothing), so they give the same bits.
 
+use std::cell::Cell;
+
+use crate::util::with_buffer;
+
 /// The centred windows of one period: sample `i` averages (or ranges over)
 /// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
 /// and shared by the running means and the running range.
@@ -111,15 +115,25 @@ fn fixed_reach(t: &[f64], half: f64) -> Option<(usize, usize)> {
 
 /// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
 pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
-    cyclic_simd::vectorized(
-        #[inline(always)]
-        || {
-            let mut once = Vec::with_capacity(x.len());
-            let mut prefix = Vec::with_capacity(x.len() + 1);
-            running_mean(w, x, &mut prefix, &mut once);
-            running_mean(w, &once, &mut prefix, out);
-        },
-    );
+    // The first pass and the prefix sums in this thread's buffers, kept
+    // from call to call (each cleared and filled before it is read).
+    thread_local! {
+        static ONCE: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+        static PREFIX: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+    }
+    with_buffer(&ONCE, |once| {
+        with_buffer(&PREFIX, |prefix| {
+            cyclic_simd::vectorized(
+                #[inline(always)]
+                || {
+                    once.reserve(x.len());
+                    prefix.reserve(x.len() + 1);
+                    running_mean(w, x, prefix, once);
+                    running_mean(w, once, prefix, out);
+                },
+            );
+        });
+    });
 }
 
 #[inline(always)]
@@ -168,11 +182,21 @@ fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64
 
 /// Half the running range of `d` over the windows `w` (of one period).
 pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
+    // The block maxima and minima in this thread's buffers, kept from call
+    // to call (each cleared and filled before it is read).
+    thread_local! {
+        static PRE: Cell<Vec<[f64; 2]>> = const { Cell::new(Vec::new()) };
+        static REV: Cell<Vec<[f64; 2]>> = const { Cell::new(Vec::new()) };
+    }
     match w.fixed {
-        Some((a, b)) => cyclic_simd::vectorized(
-            #[inline(always)]
-            || block_range(d, a, b, out),
-        ),
+        Some((a, b)) => with_buffer(&PRE, |pre| {
+            with_buffer(&REV, |rev| {
+                cyclic_simd::vectorized(
+                    #[inline(always)]
+                    || block_range(d, a, b, pre, rev, out),
+                );
+            });
+        }),
         _ => queue_range(w, d, out),
     }
 }
@@ -200,13 +224,21 @@ fn later_min(p: f64, s: f64) -> f64 {
 /// at the end ends on the last sample. On ties the later sample's value is
 /// taken (the queues' choice; it matters only for the sign of a zero).
 #[inline(always)]
-fn block_range(d: &[f64], a: usize, b: usize, out: &mut Vec<f64>) {
+fn block_range(
+    d: &[f64],
+    a: usize,
+    b: usize,
+    pre: &mut Vec<[f64; 2]>,
+    rev: &mut Vec<[f64; 2]>,
+    out: &mut Vec<f64>,
+) {
     let n = d.len();
     let k = a + b + 1;
     // Each written once (no zeroing pass), the maximum and the minimum
     // side by side from one read of each sample: prefix ones in sample
-    // order, suffix ones in reverse order (`rev[n - 1 - j]` for sample `j`).
-    let mut pre: Vec<[f64; 2]> = Vec::with_capacity(n);
+    // order, suffix ones in reverse order (`rev[n - 1 - j]` for sample `j`),
+    // in the empty buffers `pre` and `rev`.
+    pre.reserve(n);
     for blk in d.chunks(k) {
         let (mut hi, mut lo) = (blk[0], blk[0]);
         pre.extend(blk.iter().map(|&v| {
@@ -215,7 +247,7 @@ fn block_range(d: &[f64], a: usize, b: usize, out: &mut Vec<f64>) {
             [hi, lo]
         }));
     }
-    let mut rev: Vec<[f64; 2]> = Vec::with_capacity(n);
+    rev.reserve(n);
     for blk in d.chunks(k).rev() {
         let last = blk[blk.len() - 1];
         let (mut hi, mut lo) = (last, last);

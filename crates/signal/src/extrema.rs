@@ -23,8 +23,10 @@
 //! neighbours), and placed between samples by the parabola through its
 //! three samples.
 
+use std::cell::Cell;
+
 use crate::stretches::Stretch;
-use crate::util::{median_in_place, median_of_slice, parabola_vertex};
+use crate::util::{median_in_place, median_of_slice, parabola_vertex, with_buffer};
 
 /// A peak or valley at sub-sample precision.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,18 +99,37 @@ pub(crate) fn find_extrema(
         median_in_place(&mut inside)
     };
     let floor = p.amplitude_floor * if a_med.is_finite() { a_med } else { 0.0 };
-    // The local thresholds of every sample, mapped once.
-    let mut thresholds = Vec::with_capacity(sig.local_amplitude.len());
-    cyclic_simd::vectorized(
-        #[inline(always)]
-        || {
-            thresholds.extend(
-                sig.local_amplitude
-                    .iter()
-                    .map(|a| p.min_prominence * 2.0 * a.max(floor)),
-            );
-        },
-    );
+    // The local thresholds of every sample, mapped once, into this
+    // thread's buffer (kept from call to call; filled before it is read).
+    thread_local! {
+        static THRESHOLDS: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+    }
+    with_buffer(&THRESHOLDS, |thresholds| {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                thresholds.extend(
+                    sig.local_amplitude
+                        .iter()
+                        .map(|a| p.min_prominence * 2.0 * a.max(floor)),
+                );
+            },
+        );
+        search(sig, period, stretches, p, floor, thresholds)
+    })
+}
+
+/// [`find_extrema`] with the local thresholds `thresholds` and the
+/// amplitude floor `floor`.
+#[inline(always)]
+fn search(
+    sig: &Signals<'_>,
+    period: f64,
+    stretches: &[Stretch],
+    p: &ExtremaParams,
+    floor: f64,
+    thresholds: &[f64],
+) -> (Vec<Extremum>, Vec<Extremum>) {
     let thr = |i: usize| thresholds[i];
     let omega = 2.0 * std::f64::consts::PI / period;
     let mut all: Vec<Raw> = Vec::new();

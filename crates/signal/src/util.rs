@@ -2,6 +2,9 @@
 //! medians, uniform-grid detection, resampling and sparse-to-dense
 //! interpolation.
 
+use std::cell::Cell;
+use std::thread::LocalKey;
+
 use crate::error::{Error, Result};
 
 /// Checks that `t` and `x` have equal length, at least `required` samples,
@@ -99,11 +102,36 @@ pub(crate) fn median_of_slice(v: &[f64]) -> f64 {
 /// [`median_in_place`]'s median of at least [`KEYED_MIN`] values, selected
 /// on integer keys in the same order (cheaper comparisons).
 fn keyed_median(v: &[f64]) -> f64 {
-    let mut keys: Vec<u64> = cyclic_simd::vectorized(
-        #[inline(always)]
-        || v.iter().map(|&x| total_order_key(x)).collect(),
-    );
-    if let Some(med) = band_median(&keys) {
+    thread_local! {
+        static KEYS: Cell<Vec<u64>> = const { Cell::new(Vec::new()) };
+    }
+    with_buffer(&KEYS, |keys| {
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || keys.extend(v.iter().map(|&x| total_order_key(x))),
+        );
+        median_of_keys(keys)
+    })
+}
+
+/// This thread's buffer in `cell`, emptied (its capacity kept from call to
+/// call, so no fresh memory per call), lent to `f` and put back.
+#[inline(always)]
+pub(crate) fn with_buffer<T, R>(
+    cell: &'static LocalKey<Cell<Vec<T>>>,
+    f: impl FnOnce(&mut Vec<T>) -> R,
+) -> R {
+    let mut buf = cell.take();
+    buf.clear();
+    let r = f(&mut buf);
+    cell.set(buf);
+    r
+}
+
+/// [`keyed_median`] of the values of `keys`.
+#[inline(always)]
+fn median_of_keys(keys: &mut [u64]) -> f64 {
+    if let Some(med) = band_median(keys) {
         return med;
     }
     let m = keys.len() / 2;
