@@ -382,10 +382,7 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
     if n < 4 {
         return None;
     }
-    let first_min = (1..n - 1).find(|&k| r[k] <= r[k - 1] && r[k] <= r[k + 1])?;
-    let maxima: Vec<usize> = (first_min + 1..n - 1)
-        .filter(|&k| r[k] > r[k - 1] && r[k] >= r[k + 1] && r[k] > 0.0)
-        .collect();
+    let maxima = maxima_after_first_min(r)?;
     let highest = maxima
         .iter()
         .map(|&k| r[k])
@@ -395,6 +392,21 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
     }
     let k = *maxima.iter().find(|&&k| r[k] >= threshold * highest)?;
     Some(k as f64 + peak_offset(r[k - 1], r[k], r[k + 1]))
+}
+
+/// The positive local maxima of `r` after its first local minimum (`None`
+/// without one). Lag `k` is the middle of the triple `r[k - 1 ..= k + 1]`,
+/// the `k - 1`st (the same comparisons as by index, without bounds checks).
+#[inline(always)]
+fn maxima_after_first_min(r: &[f64]) -> Option<Vec<usize>> {
+    let first_min = 1 + r.windows(3).position(|w| w[1] <= w[0] && w[1] <= w[2])?;
+    Some(
+        (first_min + 1..)
+            .zip(r[first_min..].windows(3))
+            .filter(|(_, w)| w[1] > w[0] && w[1] >= w[2] && w[1] > 0.0)
+            .map(|(k, _)| k)
+            .collect(),
+    )
 }
 
 /// Sub-lag offset of a maximum from three samples `a, b, c`: exact for a
@@ -505,6 +517,47 @@ mod tests {
                 "{len}"
             );
         }
+    }
+
+    /// [`maxima_after_first_min`] as written by index.
+    fn maxima_by_index(r: &[f64]) -> Option<Vec<usize>> {
+        let n = r.len();
+        let first_min = (1..n.saturating_sub(1)).find(|&k| r[k] <= r[k - 1] && r[k] <= r[k + 1])?;
+        Some(
+            (first_min + 1..n - 1)
+                .filter(|&k| r[k] > r[k - 1] && r[k] >= r[k + 1] && r[k] > 0.0)
+                .collect(),
+        )
+    }
+
+    /// The maxima found on the triples are the index formulation's:
+    /// cosines, plateaus and ties, NaN, a minimum or maximum at the last
+    /// triple, every length from 0 to 40.
+    #[test]
+    fn maxima_are_the_index_forms() {
+        let levels = [0.9, 0.9, 0.2, -0.3, 0.5, 0.5, 0.8, f64::NAN, 0.35, 0.0];
+        let shapes: [Box<dyn Fn(usize) -> f64>; 4] = [
+            Box::new(|k| (k as f64 * 0.61).cos() * (1.0 - k as f64 * 0.01)),
+            Box::new(|k| levels[(k * k + 3 * k) % 10]),
+            Box::new(|k| ((k / 3) as f64 * 1.3).cos()),
+            Box::new(|k| {
+                if k % 7 == 6 {
+                    0.95
+                } else {
+                    0.1 * (k % 3) as f64
+                }
+            }),
+        ];
+        let mut found = 0;
+        for f in &shapes {
+            for len in 0..=40 {
+                let r: Vec<f64> = (0..len).map(f).collect();
+                let (a, b) = (maxima_after_first_min(&r), maxima_by_index(&r));
+                assert_eq!(a, b, "{len} {r:?}");
+                found += a.map_or(0, |m| m.len());
+            }
+        }
+        assert!(found > 100, "{found}");
     }
 
     #[test]
