@@ -729,9 +729,12 @@ impl Supervisor {
     /// [`Integrator::Rk4`] evaluates the forcing terms at the sub-step phases).
     #[must_use]
     pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        // The steady step does not keep the drives RK4 reuses; the same
+        // integrator keeps the constants.
+        if integrator != self.integrator {
+            self.steady.valid = false;
+        }
         self.integrator = integrator;
-        // The steady step does not keep the drives RK4 reuses.
-        self.steady.valid = false;
         for dof in &mut self.dofs {
             dof.current = None;
         }
@@ -1344,17 +1347,23 @@ impl Supervisor {
     }
 
     /// Requests an amplitude scale `K` (1 = as planned), followed smoothly.
+    /// The scale requested already (the same bits) changes nothing, and
+    /// keeps the steady state's constants.
     ///
     /// # Errors
     /// [`Error::NonFinite`] or [`Error::NegativeAmplitude`].
     pub fn set_amplitude_scale(&mut self, scale: f64) -> Result<()> {
         let scale = amplitude(scale, "amplitude scale", None)?;
-        self.steady.valid = false;
+        if scale.to_bits() != self.scale.target().to_bits() {
+            self.steady.valid = false;
+        }
         Ok(self.scale.set_target(scale)?)
     }
 
     /// Requests a shift `D` of every goal of DOF `dof` (start-up, damped,
-    /// transition and final), followed smoothly.
+    /// transition and final), followed smoothly. The shift requested
+    /// already (the same bits) changes nothing, and keeps the steady state's
+    /// constants.
     ///
     /// # Errors
     /// [`Error::UnknownDof`] or [`Error::NonFinite`].
@@ -1365,7 +1374,9 @@ impl Supervisor {
             .dofs
             .get_mut(dof)
             .ok_or(Error::UnknownDof { dof, dofs })?;
-        self.steady.valid = false;
+        if shift.to_bits() != d.shift.target().to_bits() {
+            self.steady.valid = false;
+        }
         Ok(d.shift.set_target(shift)?)
     }
 
@@ -1706,6 +1717,35 @@ mod tests {
             .iter()
             .filter(|e| e.to == ActiveSystem::Damped);
         assert!(damped.count() >= 2);
+    }
+
+    #[test]
+    fn requests_that_change_nothing_keep_the_cached_constants() {
+        let start = [DofState::at_rest(0.1), DofState::new(0.05, 0.1)];
+        let mut fast = Supervisor::new(&plan(), 2.0, &start, Some(20.0))
+            .unwrap()
+            .with_integrator(Integrator::SemiImplicitEuler);
+        fast.set_amplitude_scale(1.0).unwrap();
+        fast.set_goal_shift(1, 0.0).unwrap();
+        // The first step is already one from the constants.
+        assert!(fast.steady.valid && fast.steady.mode == Mode::Startup);
+        let mut general = fast.clone();
+        for i in 0..200 {
+            step_against_the_general_step(&mut fast, &mut general, 0.002, i);
+        }
+        assert!(fast.steady.valid);
+        // A target that moves a filter, or another integrator, drops them.
+        let mut scaled = fast.clone();
+        scaled.set_amplitude_scale(1.2).unwrap();
+        assert!(!scaled.steady.valid);
+        let mut shifted = fast.clone();
+        shifted.set_goal_shift(0, 0.01).unwrap();
+        assert!(!shifted.steady.valid);
+        // A signed zero is another request (its filter steps to -0).
+        let mut signed = fast.clone();
+        signed.set_goal_shift(0, -0.0).unwrap();
+        assert!(!signed.steady.valid);
+        assert!(!fast.with_integrator(Integrator::Rk4).steady.valid);
     }
 
     #[test]
