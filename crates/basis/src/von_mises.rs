@@ -239,9 +239,9 @@ impl VonMisesBasis {
     /// As [`VonMisesBasis::window_into`].
     pub fn fast_window_into(&self, phi: f64, out: &mut [f64]) -> Result<usize> {
         let pairs = &self.pairs;
-        let Some(kernel) = Taylor::for_degree(pairs.degree) else {
+        if pairs.degree == 0 {
             return self.window_into(phi, out);
-        };
+        }
         check_len(out, self.window)?;
         if !phi.is_finite() {
             return Err(Error::NonFinitePhase { phase: phi });
@@ -254,7 +254,7 @@ impl VonMisesBasis {
         let (left, right) = out.split_at_mut(half);
         if let Some((middle, right)) = right.split_first_mut() {
             *middle = 1.0;
-            kernel(pairs, u, q, left, right);
+            pair_kernel(pairs, u, q, left, right);
         }
         Ok(self.window_start(k))
     }
@@ -471,26 +471,6 @@ impl Pairs {
     }
 }
 
-/// The pair loop of [`VonMisesBasis::fast_window_into`] for one Taylor degree.
-type PairKernel = fn(&Pairs, f64, f64, &mut [f64], &mut [f64]);
-
-/// Dispatch on the Taylor degree of [`Pairs`].
-struct Taylor;
-
-impl Taylor {
-    fn for_degree(degree: usize) -> Option<PairKernel> {
-        match degree {
-            4 => Some(pair_kernel::<4>),
-            6 => Some(pair_kernel::<6>),
-            8 => Some(pair_kernel::<8>),
-            10 => Some(pair_kernel::<10>),
-            12 => Some(pair_kernel::<12>),
-            14 => Some(pair_kernel::<14>),
-            _ => None,
-        }
-    }
-}
-
 /// $1 / k!$, $k = 0, \dots, 14$.
 const INV_FACTORIAL: [f64; 15] = {
     let mut c = [1.0; 15];
@@ -504,13 +484,24 @@ const INV_FACTORIAL: [f64; 15] = {
 
 /// Kernels $k + j$ into `right[j - 1]` and $k - j$ into `left[m - j]`,
 /// $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
-/// $e^{u a_j}$ to Taylor degree `D` and $e^{\pm Q b_j}$ from one [`exp_pair`],
-/// compiled for AVX2 where the processor has it (the same operations on
-/// four lanes instead of two: the same bits).
-fn pair_kernel<const D: usize>(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
+/// $e^{u a_j}$ to the Taylor degree of `pairs` (a [`PAIR_DEGREES`] entry,
+/// each its own monomorphised loop, chosen inside the dispatched code: one
+/// call per window) and $e^{\pm Q b_j}$ from one [`exp_pair`], compiled for
+/// AVX2 where the processor has it (the same operations on four lanes
+/// instead of two: the same bits). A degree of 0 (not usable) writes nothing.
+#[inline(always)]
+fn pair_kernel(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
     pairs.simd.run(
         #[inline(always)]
-        || pair_loop::<D>(pairs, u, q, left, right),
+        || match pairs.degree {
+            4 => pair_loop::<4>(pairs, u, q, left, right),
+            6 => pair_loop::<6>(pairs, u, q, left, right),
+            8 => pair_loop::<8>(pairs, u, q, left, right),
+            10 => pair_loop::<10>(pairs, u, q, left, right),
+            12 => pair_loop::<12>(pairs, u, q, left, right),
+            14 => pair_loop::<14>(pairs, u, q, left, right),
+            _ => {}
+        },
     );
 }
 
@@ -652,6 +643,50 @@ crate::impl_basis!(VonMisesBasis);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_dispatched_pair_loop_is_the_loop_of_its_degree() {
+        let mut basis = VonMisesBasis::new(BasisConfig::default()).unwrap();
+        let l = basis.window_len();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        // Near half a spacing from a center: the largest u, where the
+        // degrees differ most.
+        let phi = 2.0 + 0.49 * basis.spacing;
+        let mut by_degree = Vec::new();
+        for degree in PAIR_DEGREES {
+            basis.pairs.degree = degree;
+            let mut out = vec![0.0; l];
+            let first = basis.fast_window_into(phi, &mut out).unwrap();
+            // The loop of that degree, called directly as built.
+            let (k, theta) = basis.nearest_center(phi);
+            let (sin, versine) = small_sin_versine(theta);
+            let (u, q) = (basis.h * versine, basis.h * sin);
+            let mut expected = vec![0.0; l];
+            let (left, rest) = expected.split_at_mut(l / 2);
+            let (middle, right) = rest.split_first_mut().unwrap();
+            *middle = 1.0;
+            let pairs = &basis.pairs;
+            match degree {
+                4 => pair_loop::<4>(pairs, u, q, left, right),
+                6 => pair_loop::<6>(pairs, u, q, left, right),
+                8 => pair_loop::<8>(pairs, u, q, left, right),
+                10 => pair_loop::<10>(pairs, u, q, left, right),
+                12 => pair_loop::<12>(pairs, u, q, left, right),
+                _ => pair_loop::<14>(pairs, u, q, left, right),
+            }
+            assert_eq!(bits(&out), bits(&expected), "degree {degree}");
+            assert_eq!(first, basis.window_start(k));
+            by_degree.push(bits(&out));
+        }
+        // The degrees are told apart (4 is too short here).
+        assert_ne!(by_degree[0], by_degree[1]);
+        // Degree 0: the plain window.
+        basis.pairs.degree = 0;
+        let (mut fast, mut plain) = (vec![0.0; l], vec![0.0; l]);
+        let first = basis.fast_window_into(phi, &mut fast).unwrap();
+        assert_eq!(first, basis.window_into(phi, &mut plain).unwrap());
+        assert_eq!(bits(&fast), bits(&plain));
+    }
 
     #[test]
     fn pair_degrees_of_the_presets() {
