@@ -237,6 +237,7 @@ impl VonMisesBasis {
     ///
     /// # Errors
     /// As [`VonMisesBasis::window_into`].
+    #[inline]
     pub fn fast_window_into(&self, phi: f64, out: &mut [f64]) -> Result<usize> {
         let pairs = &self.pairs;
         if pairs.degree == 0 {

@@ -176,6 +176,7 @@ impl ForcingTable {
     /// # Errors
     /// [`Error::BufferLength`] if `psi` is not one window long or `out` not
     /// one entry per DOF, [`Error::WindowOutOfRange`] if `first >= N`.
+    #[inline]
     pub fn weighted_into(&mut self, first: usize, psi: &[f64], out: &mut [f64]) -> Result<()> {
         let check = |what, found, expected| {
             if found == expected {
