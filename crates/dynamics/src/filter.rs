@@ -159,6 +159,7 @@ impl ParameterFilter {
 
 /// Smoothstep blend `3 s^2 - 2 s^3` of `s` clamped to `[0, 1]`: 0 at 0, 1 at 1,
 /// zero slope at both ends (the hand-over fade).
+#[inline]
 pub fn smoothstep(s: f64) -> f64 {
     let s = s.clamp(0.0, 1.0);
     s * s * (3.0 - 2.0 * s)
