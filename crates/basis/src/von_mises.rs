@@ -282,6 +282,7 @@ impl VonMisesBasis {
     /// phase by index arithmetic, and the phase relative to that center,
     /// $\phi - k \Delta$ (with $k$ before the reduction modulo $N$, so
     /// within $\Delta / 2$ of 0 up to rounding).
+    #[inline]
     fn nearest_center(&self, phi: f64) -> (usize, f64) {
         let n = self.n_kernels();
         // Far from the first turns, reduce exactly first (the cast below
@@ -320,6 +321,7 @@ impl VonMisesBasis {
 
     /// The window's first kernel for the nearest center `k < N`:
     /// $(k - m) \bmod N$, without a division.
+    #[inline]
     fn window_start(&self, k: usize) -> usize {
         let (n, half) = (self.n_kernels(), self.window / 2);
         let first = k + n - half;
@@ -565,6 +567,7 @@ const SMALL_ANGLE: f64 = 0.2;
 /// $|\theta| \le$ [`SMALL_ANGLE`], evaluated by Estrin's scheme (a short
 /// dependency chain: the step waits on it), and
 /// $(2 \sin\frac\theta2 \cos\frac\theta2, 2 \sin^2\frac\theta2)$ from `sin_cos` beyond.
+#[inline]
 fn small_sin_versine(theta: f64) -> (f64, f64) {
     if theta.abs() > SMALL_ANGLE {
         let (s, c) = (0.5 * theta).sin_cos();
