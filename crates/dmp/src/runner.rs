@@ -344,7 +344,10 @@ impl Features {
         out: &mut [f64],
     ) -> Result<()> {
         let first = self.basis.fast_window_into(phi, &mut self.psi)?;
-        self.table.weighted_into(first, &self.psi, &mut self.dots)?;
+        // `psi` and `dots` have the table's lengths (from `new`), and
+        // `first` is below N.
+        self.table
+            .weighted_into_unchecked(first, &self.psi, &mut self.dots);
         for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
             *f = scale * a * dot;
         }
@@ -541,7 +544,7 @@ impl DampedRunner {
             .fast_window_into(self.oscillator.phase(), &mut features.psi)?;
         features
             .table
-            .weighted_into(first, &features.psi, &mut features.dots)?;
+            .weighted_into_unchecked(first, &features.psi, &mut features.dots);
         let tau = self.steady.tau;
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let state = self.y.iter().zip(&self.v);

@@ -198,16 +198,27 @@ impl ForcingTable {
                 n_kernels: self.n_kernels,
             });
         }
+        self.weighted_into_unchecked(first, psi, out);
+        Ok(())
+    }
+
+    /// [`ForcingTable::weighted_into`] without its argument checks, for a
+    /// caller that holds `psi` and `out` at the lengths it requires (checked
+    /// once, e.g. at construction) and passes a `first` below $N$ (as
+    /// `cyclic_basis::VonMisesBasis::fast_window_into` returns it): the same
+    /// values, bit for bit. Other arguments give meaningless values (a
+    /// `first` of $N$ or more: values that are not finite), never a panic.
+    #[inline]
+    pub fn weighted_into_unchecked(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
         let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
         let sums = &mut self.sums;
         self.simd.run(
             #[inline(always)]
             || column_sums(table, stride, first * LANES, len, psi, sums),
         );
-        let total = self.sums[self.n_dofs];
+        let total = self.sums.get(self.n_dofs).copied().unwrap_or(f64::NAN);
         for (o, &s) in out.iter_mut().zip(&self.sums) {
             *o = s / total;
         }
-        Ok(())
     }
 }

@@ -108,6 +108,11 @@ fn forcing_table_matches_one_dot_product_per_dof() {
         let mut out = vec![f64::NAN; dofs];
         for first in 0..n {
             table.weighted_into(first, &psi, &mut out).unwrap();
+            // Without the checks: the same bits.
+            let mut unchecked = vec![f64::NAN; dofs];
+            table.weighted_into_unchecked(first, &psi, &mut unchecked);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&unchecked), bits(&out), "{dofs} dofs, first {first}");
             for (d, w) in weights.iter().enumerate() {
                 // The window wraps past kernel n - 1.
                 let dot = ordered(&|j| w[(first + j) % n] * psi[j]);
@@ -153,6 +158,13 @@ fn forcing_table_bad_input_is_an_error() {
         table.weighted_into(3, &[1.0, 0.5], &mut out),
         Err(Error::WindowOutOfRange { first: 3, .. })
     ));
+    // Unchecked, the same mistakes give meaningless values, not a panic.
+    table.weighted_into_unchecked(0, &[1.0], &mut out);
+    table.weighted_into_unchecked(0, &[1.0, 0.5, 0.2], &mut out[..1]);
+    let mut long = [0.0; 9];
+    table.weighted_into_unchecked(0, &[1.0, 0.5], &mut long);
+    table.weighted_into_unchecked(3, &[1.0, 0.5], &mut out);
+    assert!(out.iter().all(|x| x.is_nan()), "{out:?}");
     // A window of one kernel at weight 3: 3 * 0.5 / 0.5.
     table.weighted_into(2, &[1.0, 0.5], &mut out).unwrap();
     assert!((out[0] - (3.0 + 0.5) / 1.5).abs() < 1e-15);

@@ -1157,7 +1157,10 @@ impl Supervisor {
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
         let first = self.basis.fast_window_into(phi, psi)?;
-        self.table.weighted_into(first, psi, &mut self.dots[k])?;
+        // `psi[k]` and `dots[k]` have the table's lengths (from `new`), and
+        // `first` is below N.
+        self.table
+            .weighted_into_unchecked(first, psi, &mut self.dots[k]);
         if k == 0 {
             self.current_features = true;
         }
