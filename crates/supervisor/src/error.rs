@@ -96,6 +96,16 @@ pub enum Error {
         /// The previous transition's `at_phase` (rad).
         previous: f64,
     },
+    /// A DOF has more transitions than [`ActiveSystem::Transition`] can index.
+    #[error("DOF {dof}: {found} transitions, at most {max}")]
+    TooManyTransitions {
+        /// The DOF.
+        dof: usize,
+        /// Transitions in its plan.
+        found: usize,
+        /// [`MAX_TRANSITIONS`](crate::MAX_TRANSITIONS).
+        max: usize,
+    },
     /// A basis could not be built (kernel count, width, interval).
     #[error("basis: {0}")]
     Basis(#[from] cyclic_basis::Error),

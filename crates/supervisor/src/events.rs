@@ -11,8 +11,11 @@ pub enum ActiveSystem {
     /// The damped system (eq. 2) of the steady cycles, indexed by the canonical phase.
     Damped,
     /// The undamped transition system of the DOF's transition with this index
-    /// (eq. 7), indexed by the canonical phase.
-    Transition(usize),
+    /// (eq. 7), indexed by the canonical phase. The index is a `u16` (a DOF
+    /// has at most [`MAX_TRANSITIONS`](crate::MAX_TRANSITIONS) transitions),
+    /// so the type is 4 bytes and a reproduction's per-sample system columns
+    /// a quarter of what a `usize` index would make them.
+    Transition(u16),
     /// The damped system with the forcing term faded out and the goal moving to
     /// the final position.
     Ending,
@@ -97,5 +100,17 @@ impl EventLog {
     /// Switches so far, recorded or dropped.
     pub(crate) fn switches(&self) -> usize {
         self.events.len().saturating_add(self.dropped)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ActiveSystem;
+
+    /// A reproduction stores one `ActiveSystem` per DOF and sample: 4 bytes
+    /// each, not the 16 a `usize` transition index would take.
+    #[test]
+    fn an_active_system_is_four_bytes() {
+        assert_eq!(std::mem::size_of::<ActiveSystem>(), 4);
     }
 }

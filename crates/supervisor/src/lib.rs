@@ -69,6 +69,8 @@ mod runtime;
 pub use crate::{
     error::{Error, Result},
     events::{ActiveSystem, Event},
-    plan::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan},
+    plan::{
+        DampedPlan, DofPlan, MAX_TRANSITIONS, Plan, SwitchingConfig, TransitionPlan, UndampedPlan,
+    },
     runtime::{Supervisor, Visit},
 };

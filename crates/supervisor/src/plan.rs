@@ -48,6 +48,12 @@ pub struct DampedPlan {
     pub amplitude: f64,
 }
 
+/// Most transitions one DOF's plan may have: [`ActiveSystem::Transition`]
+/// indexes them with a `u16`.
+///
+/// [`ActiveSystem::Transition`]: crate::ActiveSystem::Transition
+pub const MAX_TRANSITIONS: usize = 1 << 16;
+
 /// A baseline/amplitude change (paper Figs. 6-7): the half-cycle around it
 /// is reproduced by an undamped transition system, then the damped system
 /// takes over with the new goal and amplitude.

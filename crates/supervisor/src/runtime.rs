@@ -23,7 +23,7 @@ use crate::{
     error::{Error, Result, amplitude, finite, positive},
     events::{ActiveSystem, Event, EventLog},
     handover::{ExtremumDetector, Kind, handover_target},
-    plan::{Plan, SwitchingConfig, UndampedPlan},
+    plan::{MAX_TRANSITIONS, Plan, SwitchingConfig, UndampedPlan},
 };
 
 /// Spare event slots beyond the schedule's own count (hand-over, two per
@@ -272,8 +272,8 @@ impl Dof {
         let f_damped = || self.damped_scale(at, ctx) * self.amplitude * dot;
         match self.active {
             ActiveSystem::Startup => undamped(&self.startup, at.clock, scratch),
-            ActiveSystem::Transition(i) if i < self.transitions.len() => {
-                undamped(&self.transitions[i].system, at.phase, scratch)
+            ActiveSystem::Transition(i) if usize::from(i) < self.transitions.len() => {
+                undamped(&self.transitions[usize::from(i)].system, at.phase, scratch)
             }
             ActiveSystem::Ending => {
                 let sigma = Ending::progress(ctx.ending, at.t);
@@ -368,7 +368,7 @@ impl Dof {
         let a = match self.active {
             ActiveSystem::Transition(i) => self
                 .transitions
-                .get(i)
+                .get(usize::from(i))
                 .map_or(self.amplitude, |tr| tr.system.amplitude),
             _ => self.amplitude,
         };
@@ -623,9 +623,17 @@ impl Supervisor {
                 d,
                 ActiveSystem::Damped,
             )?;
+            if dp.transitions.len() > MAX_TRANSITIONS {
+                return Err(Error::TooManyTransitions {
+                    dof: d,
+                    found: dp.transitions.len(),
+                    max: MAX_TRANSITIONS,
+                });
+            }
             let mut transitions = Vec::with_capacity(dp.transitions.len());
             let mut previous = f64::NEG_INFINITY;
-            for (i, tp) in dp.transitions.iter().enumerate() {
+            // `index` counts up from 0 like `i`; the check above keeps it in range.
+            for ((i, tp), index) in dp.transitions.iter().enumerate().zip(0..=u16::MAX) {
                 let at_phase = finite(tp.at_phase, "transition at_phase", Some(d))?;
                 if at_phase <= previous {
                     return Err(Error::TransitionOrder {
@@ -638,7 +646,7 @@ impl Supervisor {
                 previous = at_phase;
                 transitions.push(Transition {
                     at_phase,
-                    system: Undamped::new(&tp.system, d, ActiveSystem::Transition(i))?,
+                    system: Undamped::new(&tp.system, d, ActiveSystem::Transition(index))?,
                     new_goal: finite(tp.new_goal, "transition new_goal", Some(d))?,
                     new_amplitude: amplitude(
                         tp.new_amplitude,
@@ -1237,7 +1245,8 @@ impl Supervisor {
                     .transitions
                     .get(dof.next_transition)
                     .filter(|tr| at.phase >= tr.at_phase)
-                    .map(|_| ActiveSystem::Transition(dof.next_transition)),
+                    .and_then(|_| u16::try_from(dof.next_transition).ok())
+                    .map(ActiveSystem::Transition),
                 ActiveSystem::Transition(_) => extremum.map(|_| ActiveSystem::Damped),
             };
             dof.pending = to.map(|to| Pending { to, at_extremum });
@@ -1289,13 +1298,13 @@ impl Supervisor {
         let dof = &mut self.dofs[d];
         let from = dof.active;
         if let ActiveSystem::Transition(i) = from
-            && let Some(tr) = dof.transitions.get(i)
+            && let Some(tr) = dof.transitions.get(usize::from(i))
         {
             dof.goal = tr.new_goal;
             dof.amplitude = tr.new_amplitude;
         }
         if let ActiveSystem::Transition(i) = to {
-            dof.next_transition = i + 1;
+            dof.next_transition = usize::from(i) + 1;
         }
         dof.active = to;
         dof.detector = ExtremumDetector::new(state.v - dof.goal_velocity(at.period));

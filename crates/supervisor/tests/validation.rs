@@ -276,3 +276,40 @@ fn events_serialize_and_runs_are_deterministic() {
         runs[0].1
     );
 }
+
+/// A DOF may have as many transitions as `ActiveSystem::Transition`'s `u16`
+/// can index, the last one `Transition(u16::MAX)`, and no more.
+#[test]
+fn a_dof_has_at_most_max_transitions() {
+    use cyclic_supervisor::MAX_TRANSITIONS;
+    let mut p = good();
+    let startup = p.dofs[0].startup.clone();
+    #[allow(clippy::cast_precision_loss)] // indices below 2^17
+    let at = |i: usize| TransitionPlan {
+        at_phase: 10.0 + i as f64,
+        system: startup.clone(),
+        new_goal: 0.5,
+        new_amplitude: 0.1,
+    };
+    p.dofs[0].transitions = (0..MAX_TRANSITIONS).map(at).collect();
+    assert!(build(&p).is_ok());
+    // The last transition's system is checked under its own index.
+    let last = p.dofs[0].transitions.last_mut().unwrap();
+    last.system.weights.clear();
+    assert!(matches!(
+        build(&p).unwrap_err(),
+        Error::WeightCount {
+            system: ActiveSystem::Transition(u16::MAX),
+            ..
+        }
+    ));
+    p.dofs[0].transitions = (0..=MAX_TRANSITIONS).map(at).collect();
+    assert_eq!(
+        build(&p).unwrap_err(),
+        Error::TooManyTransitions {
+            dof: 0,
+            found: MAX_TRANSITIONS + 1,
+            max: MAX_TRANSITIONS
+        }
+    );
+}
