@@ -647,25 +647,32 @@ fn damped_fits<'a>(
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
-        pass.run(m, |first, psi, row_a, row_b| {
-            match (row_a, row_b) {
-                (Some(i), Some(k)) => {
-                    row(&plain_m, i, &mut f[..ma]);
-                    row(&peaks_m, k, &mut f[ma..]);
-                    common.add_window(first, psi, &f)?;
-                }
-                (Some(i), None) => {
-                    row(&plain_m, i, &mut f[..ma]);
-                    plain_only.add_window(first, psi, &f[..ma])?;
-                }
-                (None, Some(k)) => {
-                    row(&peaks_m, k, &mut f[ma..]);
-                    peaks_only.add_window(first, psi, &f[ma..])?;
-                }
-                (None, None) => {}
-            }
-            Ok(())
-        })?;
+        // The pass compiled for the widest vectors (the window's division by
+        // its sum and the row copies are per-lane operations: the same bits).
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                pass.run(m, |first, psi, row_a, row_b| {
+                    match (row_a, row_b) {
+                        (Some(i), Some(k)) => {
+                            row(&plain_m, i, &mut f[..ma]);
+                            row(&peaks_m, k, &mut f[ma..]);
+                            common.add_window(first, psi, &f)?;
+                        }
+                        (Some(i), None) => {
+                            row(&plain_m, i, &mut f[..ma]);
+                            plain_only.add_window(first, psi, &f[..ma])?;
+                        }
+                        (None, Some(k)) => {
+                            row(&peaks_m, k, &mut f[ma..]);
+                            peaks_only.add_window(first, psi, &f[ma..])?;
+                        }
+                        (None, None) => {}
+                    }
+                    Ok(())
+                })
+            },
+        )?;
         Ok([common, plain_only, peaks_only])
     };
     // The three kinds' totals: each demonstration's sums merged in input
@@ -780,6 +787,7 @@ impl InOrder {
 /// The window of `basis` at `phi` normalised by its sum, from the fast
 /// evaluation ([`VonMisesBasis::fast_window_into`]: each feature within a few
 /// ulp of the exact window's, bound in its docs); returns the first kernel.
+#[inline(always)]
 fn fast_normalized_window(basis: &VonMisesBasis, phi: f64, psi: &mut [f64]) -> Result<usize> {
     let first = basis
         .fast_window_into(phi, psi)
@@ -814,7 +822,9 @@ mod tests {
     use super::*;
 
     /// The normalised window sums its features in order (the bits of a
-    /// value-by-value sum and division), at phases across the circle.
+    /// value-by-value sum and division), at phases across the circle, in
+    /// the baseline build and compiled for the widest vectors (as in the
+    /// damped fits' pass).
     #[test]
     fn normalized_window_has_the_in_order_sum_bits() {
         for n_kernels in [5, 20, 50] {
@@ -824,17 +834,26 @@ mod tests {
             })
             .unwrap();
             let l = basis.window_len();
-            let (mut psi, mut raw) = (vec![0.0; l], vec![0.0; l]);
+            let (mut psi, mut wide, mut raw) = (vec![0.0; l], vec![0.0; l], vec![0.0; l]);
             for step in 0..400 {
                 let phi = f64::from(step) * 0.0173 - 1.0;
-                let first = fast_normalized_window(&basis, phi, &mut psi).unwrap();
+                let first = cyclic_simd::Dispatch::baseline()
+                    .run(|| fast_normalized_window(&basis, phi, &mut psi))
+                    .unwrap();
+                let wide_first = cyclic_simd::vectorized(
+                    #[inline(always)]
+                    || fast_normalized_window(&basis, phi, &mut wide),
+                )
+                .unwrap();
                 assert_eq!(basis.fast_window_into(phi, &mut raw).unwrap(), first);
+                assert_eq!(wide_first, first);
                 let mut sum = 0.0;
                 for v in &raw {
                     sum += v;
                 }
-                for (p, r) in psi.iter().zip(&raw) {
+                for ((p, w), r) in psi.iter().zip(&wide).zip(&raw) {
                     assert_eq!(p.to_bits(), (r / sum).to_bits(), "phi {phi}");
+                    assert_eq!(w.to_bits(), (r / sum).to_bits(), "phi {phi}");
                 }
             }
         }
