@@ -458,38 +458,6 @@ impl Recorder {
         }
     }
 
-    /// Index of the next sample.
-    pub(crate) fn next(&self) -> usize {
-        self.next
-    }
-
-    /// DOF `d`'s position, velocity and acceleration of the next sample
-    /// `j` ([`Recorder::next`], kept by the caller), written DOF by DOF and
-    /// ended by [`Recorder::end_sample`].
-    #[inline(always)]
-    pub(crate) fn write_dof(&mut self, j: usize, d: usize, values: [f64; 3]) {
-        self.columns.write_dof(j, d, values);
-    }
-
-    /// Ends the next sample `j`, written DOF by DOF, with its phase;
-    /// `switches` and `active` as for [`Recorder::record`].
-    #[inline(always)]
-    pub(crate) fn end_sample(
-        &mut self,
-        j: usize,
-        phase: f64,
-        switches: usize,
-        active: Option<&[ActiveSystem]>,
-    ) {
-        if let Some(slot) = self.columns.phase.get_mut(j) {
-            *slot = phase;
-        }
-        self.next = j + 1;
-        if switches != self.switches {
-            self.switched(switches, active);
-        }
-    }
-
     /// Writes the next sample; `switches` and `active` as
     /// [`Runner::switch_count`] and [`Runner::active`] have them after it.
     /// Returns the sum of the sample's positions, velocities and
@@ -504,7 +472,13 @@ impl Recorder {
     ) -> f64 {
         let j = self.next;
         let sum = self.columns.write_dofs(j, s);
-        self.end_sample(j, s.phase, switches, active);
+        if let Some(slot) = self.columns.phase.get_mut(j) {
+            *slot = s.phase;
+        }
+        self.next = j + 1;
+        if switches != self.switches {
+            self.switched(switches, active);
+        }
         sum
     }
 
@@ -557,16 +531,8 @@ impl Columns {
         }
     }
 
-    /// Writes DOF `d`'s position, velocity and acceleration of sample `j`.
-    #[inline(always)]
-    fn write_dof(&mut self, j: usize, d: usize, values: [f64; 3]) {
-        if let Some(columns) = self.dofs.get_mut(d) {
-            put_sample(columns, j, values);
-        }
-    }
-
-    /// Writes every DOF's position, velocity and acceleration of sample `j`
-    /// ([`Columns::write_dof`] for each); returns the sum of those values.
+    /// Writes every DOF's position, velocity and acceleration of sample `j`;
+    /// returns the sum of those values.
     #[inline(always)]
     fn write_dofs(&mut self, j: usize, s: &Sample<'_>) -> f64 {
         let state = s.position.iter().zip(s.velocity).zip(s.acceleration);

@@ -151,12 +151,7 @@ impl Runner {
                 }
             }
             Inner::Switching(s) => {
-                let mut recording = Recording {
-                    next: out.next(),
-                    out,
-                    dof: 0,
-                    sum: 0.0,
-                };
+                let mut recording = Recording { out };
                 s.run(dt, steps, &mut recording)?;
             }
         }
@@ -673,41 +668,33 @@ impl DampedRunner {
     }
 }
 
-/// A batch run of the switching scheme writing into a [`Recorder`]: each
-/// DOF's values as the step hands them over, then the sample's phase and
-/// systems, with [`Runner::step`]'s finiteness test on the sum of the values.
-/// The sample's index, DOF cursor and sum are kept here, beside the loop,
-/// not in the recorder.
+/// A batch run of the switching scheme writing into a [`Recorder`]: after
+/// each step, the sample as the supervisor holds it (every DOF's values
+/// from its state, then the phase and systems), with [`Runner::step`]'s
+/// finiteness test on the sum of the values. The DOFs handed over one by
+/// one are not used: the step's own columns are read once per sample, with
+/// no cursor or running sum kept in memory between DOFs.
 struct Recording<'a> {
     out: &'a mut Recorder,
-    /// The sample being written ([`Recorder::next`]).
-    next: usize,
-    /// The next DOF of the sample and the sum of its values so far.
-    dof: usize,
-    sum: f64,
 }
 
 impl Visit for Recording<'_> {
     type Error = Error;
 
     #[inline(always)]
-    fn dof(&mut self, y: f64, v: f64, a: f64) {
-        self.out.write_dof(self.next, self.dof, [y, v, a]);
-        self.dof += 1;
-        self.sum = self.sum + y + v + a;
-    }
+    fn dof(&mut self, _y: f64, _v: f64, _a: f64) {}
 
     #[inline(always)]
     fn step(&mut self, s: &Supervisor) -> Result<()> {
-        self.out
-            .end_sample(self.next, s.phase(), switches(s), Some(s.active()));
-        self.next += 1;
-        let sum = std::mem::replace(&mut self.sum, 0.0);
-        self.dof = 0;
-        if sum.is_finite() {
+        let sample = switching_sample(s);
+        if self
+            .out
+            .record(&sample, switches(s), Some(s.active()))
+            .is_finite()
+        {
             Ok(())
         } else {
-            diverged(&switching_sample(s))
+            diverged(&sample)
         }
     }
 }
