@@ -208,7 +208,7 @@ impl ForcingTable {
     /// `cyclic_basis::VonMisesBasis::fast_window_into` returns it): the same
     /// values, bit for bit. Other arguments give meaningless values (a
     /// `first` of $N$ or more: values that are not finite), never a panic.
-    #[inline]
+    #[inline(always)]
     pub fn weighted_into_unchecked(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
         let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
         let sums = &mut self.sums;
@@ -217,7 +217,19 @@ impl ForcingTable {
             || column_sums(table, stride, first * LANES, len, psi, sums),
         );
         let total = self.sums.get(self.n_dofs).copied().unwrap_or(f64::NAN);
-        for (o, &s) in out.iter_mut().zip(&self.sums) {
+        // Two at a time, each pair read before it is written: for the few
+        // DOFs, no overlap test and no peeled iterations around the vector
+        // divisions (the same divisions, same bits).
+        let m = out.len().min(self.sums.len());
+        let (out, sums) = (out.split_at_mut(m).0, self.sums.split_at(m).0);
+        let mut outs = out.chunks_exact_mut(2);
+        let mut pairs = sums.chunks_exact(2);
+        for (o, s) in outs.by_ref().zip(pairs.by_ref()) {
+            if let ([o0, o1], &[s0, s1]) = (o, s) {
+                (*o0, *o1) = (s0 / total, s1 / total);
+            }
+        }
+        for (o, &s) in outs.into_remainder().iter_mut().zip(pairs.remainder()) {
             *o = s / total;
         }
     }

@@ -87,7 +87,7 @@ fn table_weight(d: usize, i: usize) -> f64 {
 fn forcing_table_matches_one_dot_product_per_dof() {
     use cyclic_dynamics::ForcingTable;
     let (n, len) = (11, 5);
-    for dofs in [1, 3, 4, 5, 9] {
+    for dofs in [1, 2, 3, 4, 5, 9] {
         let weights: Vec<Vec<f64>> = (0..dofs)
             .map(|d| (0..n).map(|i| table_weight(d, i)).collect())
             .collect();

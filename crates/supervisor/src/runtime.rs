@@ -1161,7 +1161,7 @@ impl Supervisor {
 
     /// The feature window at phase `phi` into `psi[k]` and every DOF's
     /// normalised weighted sum into `dots[k]`.
-    #[inline]
+    #[inline(always)]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let psi = &mut self.psi[k];
         let first = self.basis.fast_window_into(phi, psi)?;
