@@ -671,18 +671,15 @@ impl DampedRunner {
 /// A batch run of the switching scheme writing into a [`Recorder`]: after
 /// each step, the sample as the supervisor holds it (every DOF's values
 /// from its state, then the phase and systems), with [`Runner::step`]'s
-/// finiteness test on the sum of the values. The DOFs handed over one by
-/// one are not used: the step's own columns are read once per sample, with
-/// no cursor or running sum kept in memory between DOFs.
+/// finiteness test on the sum of the values. It leaves [`Visit::dof`] at
+/// its default: the step's own columns are read once per sample, with no
+/// cursor or running sum kept in memory between DOFs.
 struct Recording<'a> {
     out: &'a mut Recorder,
 }
 
 impl Visit for Recording<'_> {
     type Error = Error;
-
-    #[inline(always)]
-    fn dof(&mut self, _y: f64, _v: f64, _a: f64) {}
 
     #[inline(always)]
     fn step(&mut self, s: &Supervisor) -> Result<()> {

@@ -131,8 +131,13 @@ pub trait Visit {
     type Error: From<Error>;
 
     /// One DOF's new position, velocity and acceleration; after each step,
-    /// called once for every DOF in order before [`Visit::step`].
-    fn dof(&mut self, y: f64, v: f64, a: f64);
+    /// called once for every DOF in order before [`Visit::step`]. Does
+    /// nothing unless implemented: a visitor that reads the state in
+    /// [`Visit::step`] (the same values) need not.
+    #[inline(always)]
+    fn dof(&mut self, y: f64, v: f64, a: f64) {
+        let _ = (y, v, a);
+    }
 
     /// After each step, once its DOFs were handed over; an error ends the run.
     ///
