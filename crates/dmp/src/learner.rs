@@ -736,19 +736,9 @@ fn demo_summaries(set: &SetAnalysis) -> Vec<DemoSummary> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cyclic_signal::CsvOptions;
 
     fn painting() -> Vec<Trajectory> {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
-        (1..=7)
-            .map(|k| {
-                Trajectory::from_csv_path(
-                    dir.join(format!("demo_{k:02}.csv")),
-                    &CsvOptions::default(),
-                )
-                .unwrap()
-            })
-            .collect()
+        crate::prepare::tests::fixture_demos("painting")
     }
 
     fn bytes(models: Vec<Result<Model>>) -> Vec<Vec<u8>> {

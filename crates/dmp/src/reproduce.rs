@@ -586,6 +586,7 @@ pub fn system_label(a: ActiveSystem) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::prepare::tests::fixture_demos;
     use crate::runner::tests::painting;
     use cyclic_dynamics::{DampedSystem, DofState, TransformationSystem};
 
@@ -600,13 +601,9 @@ mod tests {
     #[test]
     fn a_reproduction_into_a_used_one_has_the_bits_of_a_new_one() {
         let three = painting();
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
-        let demos: Vec<cyclic_signal::Trajectory> = (1..=7)
-            .map(|k| {
-                let path = dir.join(format!("demo_{k:02}.csv"));
-                let d = cyclic_signal::Trajectory::from_csv_path(path, &Default::default());
-                d.unwrap().select(&["y"]).unwrap()
-            })
+        let demos: Vec<cyclic_signal::Trajectory> = fixture_demos("painting")
+            .iter()
+            .map(|d| d.select(&["y"]).unwrap())
             .collect();
         let one = crate::Learner::new(crate::LearnerConfig::default())
             .unwrap()

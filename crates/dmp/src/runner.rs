@@ -752,23 +752,14 @@ fn step_unless_settled(filter: &mut ParameterFilter, dt: f64) -> Result<f64> {
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use cyclic_signal::{CsvOptions, Trajectory};
-
     use super::*;
     use crate::{Learner, LearnerConfig, ReproductionSpec};
 
     /// The model of the painting demonstrations (default configuration).
     pub(crate) fn painting() -> Model {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/painting");
-        let demos: Vec<Trajectory> = (1..=7)
-            .map(|k| {
-                let path = dir.join(format!("demo_{k:02}.csv"));
-                Trajectory::from_csv_path(path, &CsvOptions::default()).unwrap()
-            })
-            .collect();
         Learner::new(LearnerConfig::default())
             .unwrap()
-            .fit(&demos)
+            .fit(&crate::prepare::tests::fixture_demos("painting"))
             .unwrap()
     }
 

@@ -875,9 +875,8 @@ impl Supervisor {
     /// reproduction records its samples there): every DOF's position,
     /// velocity and acceleration in DOF order ([`Visit::dof`]), then the
     /// supervisor ([`Visit::step`]); stops at the first error of a step or
-    /// of `visit`. The steady cycles' step is inlined into the loop, hands
-    /// each DOF over as it forms its acceleration, and `dt` is checked once.
-    /// Never allocates.
+    /// of `visit`. The steady cycles' step is inlined into the loop and `dt`
+    /// is checked once. Never allocates.
     ///
     /// # Errors
     /// [`Error::NotPositive`] if `dt` is not positive and finite (no step is
@@ -885,16 +884,13 @@ impl Supervisor {
     pub fn run<V: Visit>(&mut self, dt: f64, steps: usize, visit: &mut V) -> Result<(), V::Error> {
         let dt = positive(dt, "dt")?;
         for _ in 0..steps {
-            let handed = if self.steady.valid && self.steady.mode == Mode::Damped {
-                self.steady_step_with::<true>(dt, |y, v, a| visit.dof(y, v, a))?
+            if self.steady.valid && self.steady.mode == Mode::Damped {
+                self.steady_cycle(dt)?;
             } else {
                 self.step(dt)?;
-                false
-            };
-            if !handed {
-                for ((&y, &v), &a) in self.y.iter().zip(&self.v).zip(&self.a) {
-                    visit.dof(y, v, a);
-                }
+            }
+            for ((&y, &v), &a) in self.y.iter().zip(&self.v).zip(&self.a) {
+                visit.dof(y, v, a);
             }
             visit.step(self)?;
         }
@@ -922,19 +918,13 @@ impl Supervisor {
     /// operations on the same values as the general step, without the
     /// filters, fades and schedule checks that cannot change anything.
     fn steady_step(&mut self, dt: f64) -> Result<()> {
-        self.steady_step_with::<false>(dt, |_, _, _| {}).map(|_| ())
+        self.steady_cycle(dt)
     }
 
-    /// [`Supervisor::steady_step`], with `HAND` handing each DOF's new
-    /// position, velocity and acceleration to `dof` as they are formed when
-    /// the schedule has nothing to decide at the new instant (returns
-    /// whether it did; a switch would change the accelerations).
-    #[inline]
-    fn steady_step_with<const HAND: bool>(
-        &mut self,
-        dt: f64,
-        mut dof: impl FnMut(f64, f64, f64),
-    ) -> Result<bool> {
+    /// [`Supervisor::steady_step`]'s body, inlined into
+    /// [`Supervisor::run`]'s loop.
+    #[inline(always)]
+    fn steady_cycle(&mut self, dt: f64) -> Result<()> {
         // The features depend only on the phase, so each DOF's semi-implicit
         // Euler update (`v += a dt; y += v dt`) is done in the same pass as its
         // new acceleration (same operations, same bits).
@@ -942,9 +932,8 @@ impl Supervisor {
         let phase = self.oscillator.unwrapped_phase();
         let steady = &self.steady;
         // The ending or a transition is due: the general schedule after the
-        // step (decided here when handing the DOFs over, else after them).
+        // step.
         let due = |t: f64| t >= steady.ending_at || phase >= steady.next_transition;
-        let scheduled = HAND && due(self.t);
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let tau = steady.tau;
         let handover_phase = self.ctx.handover_phase;
@@ -960,16 +949,13 @@ impl Supervisor {
             // `DampedSystem::acceleration` at the goal plus the (finished) offset 0.
             let spring = alpha * (beta * ((goal + 0.0) - y) - tau * (v - c.goal_vel));
             *a = (spring + f) / (tau * tau);
-            if HAND && !scheduled {
-                dof(y, v, *a);
-            }
         }
-        if if HAND { scheduled } else { due(self.t) } {
+        if due(self.t) {
             self.steady.valid = false;
             self.supervise(dt)?;
             self.update_steady();
         }
-        Ok(HAND && !scheduled)
+        Ok(())
     }
 
     /// [`Supervisor::step`] in the ending with settled parameters
