@@ -8,7 +8,7 @@ mod common;
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group};
 
 use cyclic_dmp::signal::Trajectory;
 use cyclic_dmp::{Learner, LearnerConfig};
@@ -83,5 +83,29 @@ fn fit_many(c: &mut Criterion) {
     group.finish();
 }
 
+/// One painting fit (a named frame for instruction counts).
+#[inline(never)]
+fn count_fit(learner: &Learner, demos: &[Trajectory]) {
+    black_box(learner.fit(black_box(demos)).expect("fit"));
+}
+
 criterion_group!(benches, fit, fit_scaling, fit_many);
-criterion_main!(benches);
+
+/// `FIT_COUNT=N` runs `N` painting fits without criterion, for
+/// `valgrind --tool=callgrind --toggle-collect='*count_fit*'`: the cost of
+/// one fit is the difference between `N = 3` and `N = 1`, halved (the first
+/// fit also builds the thread pool, FFT plans and per-thread buffers). Run
+/// with `RAYON_NUM_THREADS=1` for one thread's count.
+fn main() {
+    if let Ok(reps) = std::env::var("FIT_COUNT") {
+        let reps: usize = reps.parse().expect("FIT_COUNT is a number of fits");
+        let demos = common::painting();
+        let learner = learner();
+        for _ in 0..reps {
+            count_fit(&learner, &demos);
+        }
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

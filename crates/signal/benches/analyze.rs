@@ -5,7 +5,7 @@
 
 use std::hint::black_box;
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group};
 use cyclic_signal::{AnalysisConfig, Analyzer, Series};
 
 /// `(t, [x, y, z])` of every painting demonstration.
@@ -74,5 +74,33 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 21 painting analyses one after another (a named frame for
+/// instruction counts).
+#[inline(never)]
+fn count_analyses(an: &Analyzer, demos: &[(Vec<f64>, [Vec<f64>; 3])]) {
+    for (t, xyz) in demos {
+        for x in xyz {
+            black_box(an.analyze(black_box(t), black_box(x)).expect("analysis"));
+        }
+    }
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+/// `ANALYZE_COUNT=N` runs `N` passes of the 21 analyses without criterion,
+/// for `valgrind --tool=callgrind --toggle-collect='*count_analyses*'`: the
+/// cost of one pass is the difference between `N = 2` and `N = 1` (the
+/// first pass also makes the FFT plans and per-thread buffers).
+fn main() {
+    if let Ok(reps) = std::env::var("ANALYZE_COUNT") {
+        let reps: usize = reps.parse().expect("ANALYZE_COUNT is a number of passes");
+        let demos = load();
+        let an = Analyzer::new(AnalysisConfig::default()).expect("default config");
+        for _ in 0..reps {
+            count_analyses(&an, &demos);
+        }
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
