@@ -83,8 +83,7 @@ fn fit_many(c: &mut Criterion) {
     group.finish();
 }
 
-/// One painting fit (a named frame for instruction counts).
-#[inline(never)]
+/// One painting fit.
 fn count_fit(learner: &Learner, demos: &[Trajectory]) {
     black_box(learner.fit(black_box(demos)).expect("fit"));
 }
@@ -92,10 +91,11 @@ fn count_fit(learner: &Learner, demos: &[Trajectory]) {
 criterion_group!(benches, fit, fit_scaling, fit_many);
 
 /// `FIT_COUNT=N` runs `N` painting fits without criterion, for
-/// `valgrind --tool=callgrind --toggle-collect='*count_fit*'`: the cost of
-/// one fit is the difference between `N = 3` and `N = 1`, halved (the first
-/// fit also builds the thread pool, FFT plans and per-thread buffers). Run
-/// with `RAYON_NUM_THREADS=1` for one thread's count.
+/// `valgrind --tool=callgrind` of the whole program (the fit runs on a pool
+/// thread): the cost of one fit is the difference between `N = 3` and
+/// `N = 1`, halved (the first fit also builds the thread pool, FFT plans
+/// and per-thread buffers). Run with `RAYON_NUM_THREADS=1` for one thread's
+/// count.
 fn main() {
     if let Ok(reps) = std::env::var("FIT_COUNT") {
         let reps: usize = reps.parse().expect("FIT_COUNT is a number of fits");
