@@ -131,10 +131,11 @@ fn search(
     thresholds: &[f64],
 ) -> (Vec<Extremum>, Vec<Extremum>) {
     let thr = |i: usize| thresholds[i];
+    let climb = all_positive(thresholds);
     let omega = 2.0 * std::f64::consts::PI / period;
     let mut all: Vec<Raw> = Vec::new();
     for s in stretches {
-        let mut raw = zigzag(sig, period, s.start, s.end, p, &thr);
+        let mut raw = zigzag(sig, period, (s.start, s.end), p, &thr, climb);
         let edge_ok = |r: &Raw, towards_end: bool| -> bool {
             let i = r.index;
             let range = if towards_end { i..=s.end } else { s.start..=i };
@@ -161,15 +162,24 @@ fn search(
     relocate(sig, &all, period * p.relocate_fraction)
 }
 
+/// Whether every threshold is positive (so [`Run::follow`] may climb).
+fn all_positive(thresholds: &[f64]) -> bool {
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || thresholds.iter().fold(true, |ok, &v| ok & (v > 0.0)),
+    )
+}
+
 /// Hysteresis search on `d[start..=end]`; the pending candidate at the end is
-/// emitted too (the edge rule judges it).
+/// emitted too (the edge rule judges it). `climb`: every threshold is
+/// positive ([`Run::climb`]).
 fn zigzag(
     sig: &Signals<'_>,
     period: f64,
-    start: usize,
-    end: usize,
+    (start, end): (usize, usize),
     p: &ExtremaParams,
     thr: &impl Fn(usize) -> f64,
+    climb: bool,
 ) -> Vec<Raw> {
     let d = sig.detrended;
     let mut out = Vec::new();
@@ -207,6 +217,7 @@ fn zigzag(
         t: sig.t,
         merge: p.merge_fraction * period,
         end,
+        climb,
     };
     // One kind looked for at a time, each search with its comparisons
     // fixed.
@@ -228,6 +239,9 @@ struct Run<'a> {
     t: &'a [f64],
     merge: f64,
     end: usize,
+    /// Every threshold is positive: a rising run is followed to its top
+    /// in one step ([`Run::climb`]).
+    climb: bool,
 }
 
 impl Run<'_> {
@@ -255,14 +269,18 @@ impl Run<'_> {
         let (mut f_cand, mut f_dip) = (f(d[at]), f(d[at]));
         let thr_at = thr(at);
         let (mut limit, mut half) = (f_cand - thr_at, 0.5 * thr_at);
-        let later = d.get(at + 1..self.end + 1).unwrap_or(&[]);
-        for (i, &v) in (at + 1..).zip(later) {
-            let fi = f(v);
+        let stretch = d.get(..self.end + 1).unwrap_or(&[]);
+        let mut i = at + 1;
+        while let Some(&v) = stretch.get(i) {
+            let mut fi = f(v);
             if fi > f_cand {
                 // While the signal keeps rising the dip is the candidate and
                 // the swing test fails before the times are read.
                 if f_cand - f_dip >= half && t[i] - t[cand] > self.merge {
                     insert(out, cand, dip, kind);
+                }
+                if self.climb {
+                    (i, fi) = climb::<PEAK>(stretch, i, fi);
                 }
                 (cand, dip) = (i, i);
                 (f_cand, f_dip) = (fi, fi);
@@ -276,10 +294,32 @@ impl Run<'_> {
                 out.push(Raw { index: cand, kind });
                 return Some(i);
             }
+            i += 1;
         }
         out.push(Raw { index: cand, kind });
         None
     }
+}
+
+/// The top of the rising run of `d` from the candidate `from` (value
+/// `f_from`, `PEAK` as in [`Run::follow`]): the last sample before `f(d)`
+/// stops rising, and its value. With positive thresholds every sample on
+/// the way would become the candidate and do nothing else: its dip is
+/// itself, so the insertion rule's swing `0` is short of half a positive
+/// threshold, and `f_i < f_i - thr_i` never holds.
+#[inline(always)]
+fn climb<const PEAK: bool>(d: &[f64], from: usize, f_from: f64) -> (usize, f64) {
+    let f = |v: f64| if PEAK { v } else { -v };
+    let (mut top, mut f_top) = (from, f_from);
+    for &v in d.get(from + 1..).unwrap_or(&[]) {
+        let fv = f(v);
+        if fv > f_top {
+            (top, f_top) = (top + 1, fv);
+        } else {
+            break;
+        }
+    }
+    (top, f_top)
 }
 
 /// Emits the candidate `cand` of `kind` and the dip `dip` after it (of the
@@ -468,12 +508,22 @@ mod tests {
                     .map(|i| scale * (1.0 + ((i * 11) % 3) as f64))
                     .collect();
                 let thr = |i: usize| thresholds[i];
-                for end in [n - 1, n / 2, 17] {
+                // Climbing only where every threshold is positive.
+                let climbs: &[bool] = if scale > 0.0 {
+                    &[false, true]
+                } else {
+                    &[false]
+                };
+                for (end, &climb) in [n - 1, n / 2, 17]
+                    .into_iter()
+                    .flat_map(|e| climbs.iter().map(move |c| (e, c)))
+                {
                     let run = Run {
                         d,
                         t: &t,
                         merge,
                         end,
+                        climb,
                     };
                     for at in (0..=end).step_by(7) {
                         let mut fast = Vec::new();
