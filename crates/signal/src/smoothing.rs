@@ -140,26 +140,7 @@ fn stored(xi: f64, c: [f64; 3], ht: f64) -> (f64, f64, f64) {
 /// Interior by sliding moments, the `half` samples at each end by direct fits.
 fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out: &mut Smoothed) {
     let n = t.len();
-    // Normal equations on the ideal offsets u_j = j dt / ht = j / (h + 1/2).
-    let scale = 1.0 / (half as f64 + 0.5);
-    let offsets: Vec<f64> = (0..2 * half + 1)
-        .map(|j| (j as f64 - half as f64) * scale)
-        .collect();
-    let inv = normal_inverse(&offsets, order);
-    // c_m = sum_k inv[m][k] scale^k sum_j j^k (x_{i+j} - x_i), m = 0, 1, 2.
-    // The offsets are symmetric, so c_0 and c_2 take only the even moments
-    // and c_1 only the odd ones: the other entries are zero (up to rounding
-    // in the inverse, dropped).
-    let mut g = [[0.0; MAX_ORDER + 1]; 3];
-    for (m, (row, inv_row)) in g.iter_mut().zip(&inv).enumerate() {
-        let mut p = 1.0;
-        for (k, (gk, ik)) in row.iter_mut().zip(inv_row).enumerate().take(order + 1) {
-            if (m + k) % 2 == 0 {
-                *gk = ik * p;
-            }
-            p *= scale;
-        }
-    }
+    let w = MomentWeights::of_window(half, order);
     // In sample order: the start, the interior, the end.
     fit_end(t, x, 0..half, half, ht, order, out);
     // The block buffers kept per thread from call to call (every entry
@@ -172,14 +153,77 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     cyclic_simd::vectorized(
         #[inline(always)]
         || match order {
-            2 => sliding_moments::<2>(x, half, &g, ht, &mut bufs, out),
-            3 => sliding_moments::<3>(x, half, &g, ht, &mut bufs, out),
-            4 => sliding_moments::<4>(x, half, &g, ht, &mut bufs, out),
-            _ => sliding_moments::<MAX_ORDER>(x, half, &g, ht, &mut bufs, out),
+            2 => sliding_moments::<2>(x, &w, ht, &mut bufs, out),
+            3 => sliding_moments::<3>(x, &w, ht, &mut bufs, out),
+            4 => sliding_moments::<4>(x, &w, ht, &mut bufs, out),
+            _ => sliding_moments::<MAX_ORDER>(x, &w, ht, &mut bufs, out),
         },
     );
     BUFFERS.set(Some(bufs));
     fit_end(t, x, n - half..n, n - 1 - half, ht, order, out);
+}
+
+/// The weights of [`sliding_moments`] for a window of `2 half + 1` samples
+/// and a fit of order `order`: $g_{mk}$ and $\sum_k g_{mk} Z_k$.
+#[derive(Debug, Clone, Copy)]
+struct MomentWeights {
+    half: usize,
+    order: usize,
+    g: [[f64; MAX_ORDER + 1]; 3],
+    gz: [f64; 3],
+}
+
+impl MomentWeights {
+    /// The weights of the window, those of this thread's previous call
+    /// when it had the same window and order (the coordinates of one
+    /// recording usually do).
+    fn of_window(half: usize, order: usize) -> Self {
+        thread_local! {
+            static LAST: Cell<Option<MomentWeights>> = const { Cell::new(None) };
+        }
+        if let Some(w) = LAST.get().filter(|w| (w.half, w.order) == (half, order)) {
+            return w;
+        }
+        let w = Self::new(half, order);
+        LAST.set(Some(w));
+        w
+    }
+
+    fn new(half: usize, order: usize) -> Self {
+        // Normal equations on the ideal offsets u_j = j dt / ht = j / (h + 1/2).
+        let scale = 1.0 / (half as f64 + 0.5);
+        let offsets: Vec<f64> = (0..2 * half + 1)
+            .map(|j| (j as f64 - half as f64) * scale)
+            .collect();
+        let inv = normal_inverse(&offsets, order);
+        // c_m = sum_k inv[m][k] scale^k sum_j j^k (x_{i+j} - x_i), m = 0, 1, 2.
+        // The offsets are symmetric, so c_0 and c_2 take only the even moments
+        // and c_1 only the odd ones: the other entries are zero (up to rounding
+        // in the inverse, dropped).
+        let mut g = [[0.0; MAX_ORDER + 1]; 3];
+        for (m, (row, inv_row)) in g.iter_mut().zip(&inv).enumerate() {
+            let mut p = 1.0;
+            for (k, (gk, ik)) in row.iter_mut().zip(inv_row).enumerate().take(order + 1) {
+                if (m + k) % 2 == 0 {
+                    *gk = ik * p;
+                }
+                p *= scale;
+            }
+        }
+        // `Z_k = sum_j j^k`, `k <= order`.
+        let h = half as f64;
+        let mut z = [0.0; MAX_ORDER + 1];
+        for j in 0..2 * half + 1 {
+            let u = j as f64 - h;
+            let mut p = 1.0;
+            for zk in z.iter_mut().take(order + 1) {
+                *zk += p;
+                p *= u;
+            }
+        }
+        let gz = g.map(|gm| gm.iter().zip(&z).take(order + 1).map(|(a, b)| a * b).sum());
+        Self { half, order, g, gz }
+    }
 }
 
 /// The samples `ends` at one end of a uniform grid, whose windows are all
@@ -235,36 +279,23 @@ const BLOCK: usize = 64;
 #[inline(always)]
 fn sliding_moments<const Q: usize>(
     x: &[f64],
-    half: usize,
-    g: &[[f64; MAX_ORDER + 1]; 3],
+    w: &MomentWeights,
     ht: f64,
     buffers: &mut BlockBuffers,
     out: &mut Smoothed,
 ) {
     let n = x.len();
+    let half = w.half;
     let h = half as f64;
-    // Powers of the dropped and of the taken offset, and `sum_k g_mk Z_k`.
+    // Powers of the dropped and of the taken offset.
     let (mut p_out, mut p_in) = ([1.0; MAX_ORDER + 1], [1.0; MAX_ORDER + 1]);
     for k in 1..Q + 1 {
         p_out[k] = p_out[k - 1] * (-h - 1.0);
         p_in[k] = p_in[k - 1] * h;
     }
-    let mut gz = [0.0; 3];
-    for (gzm, gm) in gz.iter_mut().zip(g) {
-        let mut z = [0.0; MAX_ORDER + 1];
-        for j in 0..2 * half + 1 {
-            let u = j as f64 - h;
-            let mut p = 1.0;
-            for zk in z.iter_mut().take(Q + 1) {
-                *zk += p;
-                p *= u;
-            }
-        }
-        *gzm = gm.iter().zip(&z).take(Q + 1).map(|(a, b)| a * b).sum();
-    }
     let sm = Sliding::<Q> {
-        g,
-        gz,
+        g: &w.g,
+        gz: w.gz,
         p_in,
         p_out,
         half,
@@ -949,5 +980,34 @@ mod tests {
             assert_eq!(again.velocity, fresh.velocity);
             assert_eq!(again.acceleration, fresh.acceleration);
         }
+    }
+
+    /// The weights kept from the previous call are used only for the same
+    /// window and order: after the same window at another order, another
+    /// window at the same order and the same pair again, always the
+    /// weights computed afresh.
+    #[test]
+    fn kept_moment_weights_are_the_windows_own() {
+        let bits = |w: &MomentWeights| {
+            let g: Vec<u64> = w.g.iter().flatten().map(|v| v.to_bits()).collect();
+            (w.half, w.order, g, w.gz.map(f64::to_bits))
+        };
+        let mut distinct = std::collections::HashSet::new();
+        for (half, order) in [
+            (5, 3),
+            (5, 3),
+            (5, 5),
+            (5, 3),
+            (6, 3),
+            (6, 2),
+            (1, 2),
+            (5, 3),
+        ] {
+            let kept = MomentWeights::of_window(half, order);
+            let fresh = MomentWeights::new(half, order);
+            assert_eq!(bits(&kept), bits(&fresh), "{half} {order}");
+            distinct.insert(bits(&fresh).2);
+        }
+        assert_eq!(distinct.len(), 5);
     }
 }
