@@ -287,8 +287,8 @@ impl Run<'_> {
                 let thr_i = thr(i);
                 (limit, half) = (fi - thr_i, 0.5 * thr_i);
             } else if fi < f_dip {
-                dip = i;
-                f_dip = fi;
+                (i, fi) = descend::<PEAK>(stretch, i, fi, limit);
+                (dip, f_dip) = (i, fi);
             }
             if fi < limit {
                 out.push(Raw { index: cand, kind });
@@ -299,6 +299,32 @@ impl Run<'_> {
         out.push(Raw { index: cand, kind });
         None
     }
+}
+
+/// The end of the falling run of `d` from the new dip `from` (value
+/// `f_from`, `PEAK` as in [`Run::follow`]): the last sample of the run, or
+/// the first below `limit` (where the search turns), and its value. Every
+/// sample on the way is below the dip before it, so below the candidate:
+/// it becomes the dip and, above `limit`, does nothing else.
+#[inline(always)]
+fn descend<const PEAK: bool>(d: &[f64], from: usize, f_from: f64, limit: f64) -> (usize, f64) {
+    let f = |v: f64| if PEAK { v } else { -v };
+    let (mut low, mut f_low) = (from, f_from);
+    if f_low < limit {
+        return (low, f_low);
+    }
+    for &v in d.get(from + 1..).unwrap_or(&[]) {
+        let fv = f(v);
+        if fv < f_low {
+            (low, f_low) = (low + 1, fv);
+            if fv < limit {
+                break;
+            }
+        } else {
+            break;
+        }
+    }
+    (low, f_low)
 }
 
 /// The top of the rising run of `d` from the candidate `from` (value
