@@ -243,21 +243,71 @@ impl VonMisesBasis {
         if pairs.degree == 0 {
             return self.window_into(phi, out);
         }
-        check_len(out, self.window)?;
-        if !phi.is_finite() {
-            return Err(Error::NonFinitePhase { phase: phi });
-        }
-        let (k, theta) = self.nearest_center(phi);
-        let (sin, versine) = small_sin_versine(theta);
-        let u = self.h * versine;
-        let q = self.h * sin;
+        let (first, u, q) = self.pair_arguments(phi, out)?;
         let half = self.window / 2;
         let (left, right) = out.split_at_mut(half);
         if let Some((middle, right)) = right.split_first_mut() {
             *middle = 1.0;
             pair_kernel(pairs, u, q, left, right);
         }
-        Ok(self.window_start(k))
+        Ok(first)
+    }
+
+    /// [`VonMisesBasis::fast_window_into`]'s window handed to `then` as
+    /// `then(first, window)`, with `then` compiled into the same
+    /// vector-dispatched code as the kernel pairs: a consumer of the window
+    /// (a weighted sum over it) reads it while it is fresh, with no second
+    /// dispatch. The window has the same bits as `fast_window_into` writes;
+    /// up to 33 kernels it is formed on the stack (`scratch` is not written),
+    /// beyond that and for [`VonMisesBasis::window_into`]'s fallback in
+    /// `scratch`.
+    ///
+    /// # Errors
+    /// As [`VonMisesBasis::window_into`] (`scratch` must be one window
+    /// long); `then` is not called then.
+    #[inline]
+    pub fn fast_window_with<R>(
+        &self,
+        phi: f64,
+        scratch: &mut [f64],
+        then: impl FnOnce(usize, &[f64]) -> R,
+    ) -> Result<R> {
+        let pairs = &self.pairs;
+        if pairs.degree == 0 {
+            let first = self.window_into(phi, scratch)?;
+            return Ok(pairs.simd.run(
+                #[inline(always)]
+                || then(first, scratch),
+            ));
+        }
+        let (first, u, q) = self.pair_arguments(phi, scratch)?;
+        // As `pair_kernel`: the degree chosen inside the dispatched code.
+        Ok(pairs.simd.run(
+            #[inline(always)]
+            || match pairs.degree {
+                4 => pair_stack_window::<4, R>(pairs, u, q, scratch, first, then),
+                6 => pair_stack_window::<6, R>(pairs, u, q, scratch, first, then),
+                8 => pair_stack_window::<8, R>(pairs, u, q, scratch, first, then),
+                10 => pair_stack_window::<10, R>(pairs, u, q, scratch, first, then),
+                12 => pair_stack_window::<12, R>(pairs, u, q, scratch, first, then),
+                // 14 (degree 0 took `window_into` above).
+                _ => pair_stack_window::<14, R>(pairs, u, q, scratch, first, then),
+            },
+        ))
+    }
+
+    /// The argument checks of [`VonMisesBasis::fast_window_into`] for its
+    /// buffer `out`, then the window's first kernel and the pair arguments
+    /// $u = h (1 - \cos\theta)$, $Q = h \sin\theta$.
+    #[inline(always)]
+    fn pair_arguments(&self, phi: f64, out: &[f64]) -> Result<(usize, f64, f64)> {
+        check_len(out, self.window)?;
+        if !phi.is_finite() {
+            return Err(Error::NonFinitePhase { phase: phi });
+        }
+        let (k, theta) = self.nearest_center(phi);
+        let (sin, versine) = small_sin_versine(theta);
+        Ok((self.window_start(k), self.h * versine, self.h * sin))
     }
 
     /// Kernel centers $c_i$ in rad.
@@ -508,6 +558,45 @@ fn pair_kernel(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64
     );
 }
 
+/// `then(first, window)` with the window of [`pair_loop`] (the middle entry
+/// 1, kernel $k + j$ at `m + j`, $k - j$ at `m - j`), in the caller's
+/// dispatched code: on the stack, each pair stored straight to its two
+/// places (the lower half in reverse), so the window is never copied; more
+/// than [`MAX_PAIRS`] pairs (or factors too short) go through [`pair_loop`]
+/// into `scratch` (one window long).
+#[inline(always)]
+fn pair_stack_window<const D: usize, R>(
+    pairs: &Pairs,
+    u: f64,
+    q: f64,
+    scratch: &mut [f64],
+    first: usize,
+    then: impl FnOnce(usize, &[f64]) -> R,
+) -> R {
+    let m = scratch.len() / 2;
+    let padded = m.next_multiple_of(PAIR_GROUP);
+    if padded > MAX_PAIRS || pairs.a.len() < padded {
+        let (left, right) = scratch.split_at_mut(m);
+        if let Some((middle, right)) = right.split_first_mut() {
+            *middle = 1.0;
+            pair_loop::<D>(pairs, u, q, left, right);
+        }
+        return then(first, scratch);
+    }
+    // Kernel k - j at MAX_PAIRS - j, k at MAX_PAIRS, k + j at MAX_PAIRS + j;
+    // the padded pairs land outside the window.
+    let mut window = [0.0; 2 * MAX_PAIRS + 1];
+    window[MAX_PAIRS] = 1.0;
+    let (a, b, e) = (&pairs.a[..padded], &pairs.b[..padded], &pairs.e[..padded]);
+    for j in 0..padded {
+        (window[MAX_PAIRS + 1 + j], window[MAX_PAIRS - 1 - j]) = pair::<D>(a[j], b[j], e[j], u, q);
+    }
+    then(
+        first,
+        window.get(MAX_PAIRS - m..=MAX_PAIRS + m).unwrap_or(&[]),
+    )
+}
+
 /// Pairs per vector group: the loop runs over whole groups, so the
 /// compiler's vectors leave no scalar remainder (the factors are padded with
 /// zeros, whose kernels are 0 and dropped).
@@ -690,6 +779,66 @@ mod tests {
         let first = basis.fast_window_into(phi, &mut fast).unwrap();
         assert_eq!(first, basis.window_into(phi, &mut plain).unwrap());
         assert_eq!(bits(&fast), bits(&plain));
+    }
+
+    #[test]
+    fn the_window_handed_on_has_the_bits_of_the_written_window() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        // The defaults, the preset of Gams et al., a window wider than the
+        // stack's (39 kernels), few pairs, the fallbacks (too narrow; all
+        // kernels; explicit centers).
+        let configs = [
+            (50, 1.0),
+            (50, 2.5),
+            (200, 1.0),
+            (20, 1.0),
+            (50, 100.0),
+            (5, 1.0),
+        ]
+        .map(|(n_kernels, width_factor)| BasisConfig {
+            n_kernels,
+            width_factor,
+            centers: None,
+        });
+        let explicit = BasisConfig {
+            n_kernels: 4,
+            width_factor: 1.0,
+            centers: Some(vec![0.0, 1.0, 2.5, 4.0]),
+        };
+        let mut paths = [false; 3];
+        for config in configs.into_iter().chain([explicit]) {
+            let basis = VonMisesBasis::new(config).unwrap();
+            let l = basis.window_len();
+            // On the stack, in the scratch, through `window_into`.
+            let path = match basis.pairs.degree {
+                0 => 2,
+                _ if l > 2 * MAX_PAIRS + 1 => 1,
+                _ => 0,
+            };
+            paths[path] = true;
+            for i in -700..700 {
+                // Phases on and between the centers, past 2 pi and negative.
+                let phi = 0.0137 * f64::from(i) + 1e-3 * f64::from(i % 7);
+                let mut written = vec![0.0; l];
+                let first = basis.fast_window_into(phi, &mut written).unwrap();
+                let mut scratch = vec![f64::NAN; l];
+                let (handed, window) = basis
+                    .fast_window_with(phi, &mut scratch, |first, w| (first, bits(w)))
+                    .unwrap();
+                assert_eq!((handed, window), (first, bits(&written)), "{phi}, L {l}");
+            }
+            // The checks of `fast_window_into`, and `then` is not called.
+            let mut short = vec![0.0; l + 1];
+            assert!(
+                basis
+                    .fast_window_with(0.1, &mut short, |_, _| unreachable!())
+                    .is_err()
+            );
+            let mut scratch = vec![0.0; l];
+            let nan = basis.fast_window_with(f64::NAN, &mut scratch, |_, _| unreachable!());
+            assert!(nan.is_err());
+        }
+        assert_eq!(paths, [true; 3]);
     }
 
     #[test]

@@ -322,7 +322,8 @@ struct Features {
     basis: VonMisesBasis,
     /// The weights of every DOF, laid out for the feature window.
     table: ForcingTable,
-    /// Feature window (relative kernel values, [`VonMisesBasis::window_into`]).
+    /// Scratch for the feature window (relative kernel values,
+    /// [`VonMisesBasis::fast_window_with`]).
     psi: Vec<f64>,
     /// Per DOF, `sum_i w_i psi_i / sum_j psi_j`.
     dots: Vec<f64>,
@@ -338,14 +339,26 @@ impl Features {
         amplitude: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        let first = self.basis.fast_window_into(phi, &mut self.psi)?;
-        // `psi` and `dots` have the table's lengths (from `new`), and
-        // `first` is below N.
-        self.table
-            .weighted_into_unchecked(first, &self.psi, &mut self.dots);
+        self.weighted_sums(phi)?;
         for ((f, &dot), &a) in out.iter_mut().zip(&self.dots).zip(amplitude) {
             *f = scale * a * dot;
         }
+        Ok(())
+    }
+
+    /// Every DOF's `sum_i w_i psi_i(phi) / sum_j psi_j(phi)` into `dots`,
+    /// the sums formed in the feature window's own dispatched code.
+    #[inline(always)]
+    fn weighted_sums(&mut self, phi: f64) -> Result<()> {
+        let (table, dots) = (&mut self.table, &mut self.dots);
+        // `psi` (scratch for the window) and `dots` have the table's lengths
+        // (from `new`), and `first` is below N.
+        self.basis.fast_window_with(
+            phi,
+            &mut self.psi,
+            #[inline(always)]
+            |first, psi| table.weighted_into_undispatched(first, psi, dots),
+        )?;
         Ok(())
     }
 }
@@ -534,12 +547,7 @@ impl DampedRunner {
         }
         self.t += dt;
         let features = &mut self.features;
-        let first = features
-            .basis
-            .fast_window_into(self.oscillator.phase(), &mut features.psi)?;
-        features
-            .table
-            .weighted_into_unchecked(first, &features.psi, &mut features.dots);
+        features.weighted_sums(self.oscillator.phase())?;
         let tau = self.steady.tau;
         let (alpha, beta) = (self.system.alpha(), self.system.beta());
         let state = self.y.iter().zip(&self.v);

@@ -216,6 +216,24 @@ impl ForcingTable {
             #[inline(always)]
             || column_sums(table, stride, first * LANES, len, psi, sums),
         );
+        self.normalize_into(out);
+    }
+
+    /// [`ForcingTable::weighted_into_unchecked`] compiled into the caller's
+    /// code, without its own vector dispatch: for a caller already inside
+    /// one (`cyclic_basis::VonMisesBasis::fast_window_with` runs its
+    /// consumer there), so the window is summed in the same dispatched code
+    /// that formed it. The same values, bit for bit, on every instruction set.
+    #[inline(always)]
+    pub fn weighted_into_undispatched(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
+        let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
+        column_sums(table, stride, first * LANES, len, psi, &mut self.sums);
+        self.normalize_into(out);
+    }
+
+    /// `out[d]` = the DOF's column sum over the ones' column sum.
+    #[inline(always)]
+    fn normalize_into(&self, out: &mut [f64]) {
         let total = self.sums.get(self.n_dofs).copied().unwrap_or(f64::NAN);
         // Two at a time, each pair read before it is written: for the few
         // DOFs, no overlap test and no peeled iterations around the vector

@@ -113,6 +113,16 @@ fn forcing_table_matches_one_dot_product_per_dof() {
             table.weighted_into_unchecked(first, &psi, &mut unchecked);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&unchecked), bits(&out), "{dofs} dofs, first {first}");
+            // Without its own dispatch, as built and inside a dispatch.
+            let mut inline = vec![f64::NAN; dofs];
+            table.weighted_into_undispatched(first, &psi, &mut inline);
+            assert_eq!(bits(&inline), bits(&out), "{dofs} dofs, first {first}");
+            inline.fill(f64::NAN);
+            cyclic_simd::vectorized(
+                #[inline(always)]
+                || table.weighted_into_undispatched(first, &psi, &mut inline),
+            );
+            assert_eq!(bits(&inline), bits(&out), "{dofs} dofs, first {first}");
             for (d, w) in weights.iter().enumerate() {
                 // The window wraps past kernel n - 1.
                 let dot = ordered(&|j| w[(first + j) % n] * psi[j]);

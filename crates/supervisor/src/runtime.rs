@@ -1154,12 +1154,16 @@ impl Supervisor {
     /// normalised weighted sum into `dots[k]`.
     #[inline(always)]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
-        let psi = &mut self.psi[k];
-        let first = self.basis.fast_window_into(phi, psi)?;
-        // `psi[k]` and `dots[k]` have the table's lengths (from `new`), and
-        // `first` is below N.
-        self.table
-            .weighted_into_unchecked(first, psi, &mut self.dots[k]);
+        let (table, dots) = (&mut self.table, &mut self.dots[k]);
+        // `psi[k]` (scratch for the window) and `dots[k]` have the table's
+        // lengths (from `new`), and `first` is below N; the sums are formed
+        // in the window's own dispatched code.
+        self.basis.fast_window_with(
+            phi,
+            &mut self.psi[k],
+            #[inline(always)]
+            |first, psi| table.weighted_into_undispatched(first, psi, dots),
+        )?;
         if k == 0 {
             self.current_features = true;
         }
