@@ -5,7 +5,8 @@
 //! window of kernels around the phase (`VonMisesBasis::fast_window_into`:
 //! the forcing terms are within $(2 (N - L) + 4\sqrt h + 16)\,\varepsilon\, K A \max_i |w_i|$
 //! of the full sum), and one pass over a kernel-major [`ForcingTable`] gives every
-//! DOF's $\sum_i w_i \bar\psi_i$. Semi-implicit Euler reuses the
+//! DOF's $\sum_i w_i \bar\psi_i$, in the same dispatched vector code that
+//! formed the window (`VonMisesBasis::fast_window_with`). Semi-implicit Euler reuses the
 //! acceleration computed at the end of the previous step; settled parameter
 //! filters are not stepped. In the steady state (every DOF damped, fades
 //! finished, filters settled) the step forms the accelerations from cached
