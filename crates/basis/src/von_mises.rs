@@ -265,7 +265,9 @@ impl VonMisesBasis {
     /// # Errors
     /// As [`VonMisesBasis::window_into`] (`scratch` must be one window
     /// long); `then` is not called then.
-    #[inline]
+    // Always inlined: a batch of steady steps calls it in its loop, where
+    // the call frame cost about 27 instructions per step.
+    #[inline(always)]
     pub fn fast_window_with<R>(
         &self,
         phi: f64,

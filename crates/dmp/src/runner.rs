@@ -347,8 +347,10 @@ impl Features {
     }
 
     /// Every DOF's `sum_i w_i psi_i(phi) / sum_j psi_j(phi)` into `dots`,
-    /// the sums formed in the feature window's own dispatched code.
-    #[inline(always)]
+    /// the sums formed in the feature window's own dispatched code. A call
+    /// of its own: inlined, the window's dispatch crowds the damped step's
+    /// registers (1,041 instead of 1,029 instructions per 3-DOF step).
+    #[inline(never)]
     fn weighted_sums(&mut self, phi: f64) -> Result<()> {
         let (table, dots) = (&mut self.table, &mut self.dots);
         // `psi` (scratch for the window) and `dots` have the table's lengths
