@@ -5,7 +5,8 @@
 //! window of kernels around the phase (`VonMisesBasis::fast_window_into`:
 //! the forcing terms are within $(2 (N - L) + 4\sqrt h + 16)\,\varepsilon\, K A \max_i |w_i|$
 //! of the full sum), and one pass over a kernel-major [`ForcingTable`] gives every
-//! DOF's $\sum_i w_i \bar\psi_i$. Semi-implicit Euler reuses the
+//! DOF's $\sum_i w_i \bar\psi_i$, in the same dispatched vector code that
+//! formed the window (`VonMisesBasis::fast_window_with`). Semi-implicit Euler reuses the
 //! acceleration computed at the end of the previous step; settled parameter
 //! filters are not stepped. In the steady state (every DOF damped, fades
 //! finished, filters settled) the step forms the accelerations from cached
@@ -1154,12 +1155,16 @@ impl Supervisor {
     /// normalised weighted sum into `dots[k]`.
     #[inline(always)]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
-        let psi = &mut self.psi[k];
-        let first = self.basis.fast_window_into(phi, psi)?;
-        // `psi[k]` and `dots[k]` have the table's lengths (from `new`), and
-        // `first` is below N.
-        self.table
-            .weighted_into_unchecked(first, psi, &mut self.dots[k]);
+        let (table, dots) = (&mut self.table, &mut self.dots[k]);
+        // `psi[k]` (scratch for the window) and `dots[k]` have the table's
+        // lengths (from `new`), and `first` is below N; the sums are formed
+        // in the window's own dispatched code.
+        self.basis.fast_window_with(
+            phi,
+            &mut self.psi[k],
+            #[inline(always)]
+            |first, psi| table.weighted_into_undispatched(first, psi, dots),
+        )?;
         if k == 0 {
             self.current_features = true;
         }
