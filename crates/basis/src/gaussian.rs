@@ -286,6 +286,7 @@ impl GaussianBasis {
     ///
     /// # Errors
     /// As [`GaussianBasis::window_into`].
+    #[inline(always)]
     pub fn fast_window_into(&self, s: f64, out: &mut [f64]) -> Result<usize> {
         if self.offsets.is_empty() || !(s >= self.s0 && s <= self.s1) {
             return self.window_into(s, out);

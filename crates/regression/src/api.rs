@@ -231,23 +231,32 @@ fn windowed_equations<B: WindowedBasis + ?Sized>(
     let mut psi = vec![0.0; l];
     let mut f = vec![0.0; m];
     let mut ne = NormalEquations::new(n, m)?;
-    for (j, &x) in phases.iter().enumerate() {
-        let first = normalized_window(basis, x, &mut psi)?;
-        if first >= n {
-            return Err(Error::WindowStart {
-                first,
-                n_kernels: n,
-            });
-        }
-        for (fk, t) in f.iter_mut().zip(targets) {
-            *fk = t[j];
-        }
-        ne.add_window_checked(first, &psi, &f);
-        if keep {
-            kept.extend_from_slice(&psi);
-            firsts.push(first);
-        }
-    }
+    // The pass compiled for the widest vectors (the window's division by its
+    // sum, the copies into the run and the basis's own per-kernel loops are
+    // per-lane operations: the same bits).
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || -> Result<()> {
+            for (j, &x) in phases.iter().enumerate() {
+                let first = normalized_window(basis, x, &mut psi)?;
+                if first >= n {
+                    return Err(Error::WindowStart {
+                        first,
+                        n_kernels: n,
+                    });
+                }
+                for (fk, t) in f.iter_mut().zip(targets) {
+                    *fk = t[j];
+                }
+                ne.add_window_checked(first, &psi, &f);
+                if keep {
+                    kept.extend_from_slice(&psi);
+                    firsts.push(first);
+                }
+            }
+            Ok(())
+        },
+    )?;
     Ok((ne, keep.then_some((kept, firsts))))
 }
 
@@ -419,7 +428,70 @@ fn diagnostics(condition_estimate: f64, samples: usize, ridge_used: f64) -> FitD
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cyclic_basis::{GaussianBasis, GaussianConfig};
+    use cyclic_basis::{BasisConfig, GaussianBasis, GaussianConfig, VonMisesBasis};
+
+    /// The normal equations of samples added one by one through
+    /// [`NormalEquations::add_window`], in the baseline build.
+    fn sample_by_sample<B: WindowedBasis>(
+        basis: &B,
+        phases: &[f64],
+        targets: &[&[f64]],
+    ) -> NormalEquations {
+        cyclic_simd::baseline(|| {
+            let mut ne = NormalEquations::new(basis.n_kernels(), targets.len()).unwrap();
+            let mut psi = vec![0.0; basis.window_len()];
+            for (j, &x) in phases.iter().enumerate() {
+                let first = basis.normalized_window_into(x, &mut psi).unwrap();
+                let f: Vec<f64> = targets.iter().map(|t| t[j]).collect();
+                ne.add_window(first, &psi, &f).unwrap();
+            }
+            ne
+        })
+    }
+
+    /// The windowed pass of `basis` (compiled for the widest vectors) has
+    /// the bits of [`sample_by_sample`], for one and three right-hand sides
+    /// and sample counts that end runs part-way.
+    fn assert_pass_bits<B: WindowedBasis>(basis: &B) {
+        let cfg = RegressionConfig::default();
+        let bits = |ne: &NormalEquations| -> Vec<u64> {
+            let weights = ne.solve_weights(&cfg).unwrap();
+            weights.iter().flatten().map(|w| w.to_bits()).collect()
+        };
+        for (samples, m) in [(1001, 1), (2717, 3)] {
+            let phases: Vec<f64> = (0..samples)
+                .map(|j| -0.3 + 7.1 * j as f64 / (samples - 1) as f64)
+                .collect();
+            let stacks: Vec<Vec<f64>> = (0..m)
+                .map(|k| {
+                    phases
+                        .iter()
+                        .map(|&s| (1.3 * s + k as f64).sin() + 0.4 * (4.2 * s).cos())
+                        .collect()
+                })
+                .collect();
+            let targets: Vec<&[f64]> = stacks.iter().map(Vec::as_slice).collect();
+            let (wide, _) = windowed_equations(basis, &phases, &targets, &cfg, false).unwrap();
+            let reference = sample_by_sample(basis, &phases, &targets);
+            assert_eq!(wide, reference, "{samples} samples, {m} targets");
+            assert_eq!(bits(&wide), bits(&reference));
+        }
+    }
+
+    /// The windowed pass has the sample-by-sample bits: Gaussian bases of
+    /// several widths (phases inside and past the interval, where the fast
+    /// window falls back to the exact one) and a von Mises basis.
+    #[test]
+    fn the_vectorized_pass_has_the_sample_by_sample_bits() {
+        for width in [0.7, 1.0, 1.3] {
+            let config = GaussianConfig {
+                width_factor: width,
+                ..GaussianConfig::default()
+            };
+            assert_pass_bits(&GaussianBasis::new(config, 0.0, 6.5).unwrap());
+        }
+        assert_pass_bits(&VonMisesBasis::new(BasisConfig::default()).unwrap());
+    }
 
     /// The weights alone have the bits of the full fit's weights, and its
     /// errors.

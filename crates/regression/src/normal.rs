@@ -338,6 +338,11 @@ impl NormalEquations {
     /// [`Error::NonFiniteFeature`] (index within the window) and
     /// [`Error::NonFiniteTarget`], naming the sample's index in the stack.
     /// On error nothing is added.
+    ///
+    /// Inlined, so that a caller's per-sample loop compiled for wider
+    /// vectors ([`cyclic_simd::vectorized`]) takes the checks and the copies
+    /// into the run with it.
+    #[inline(always)]
     pub fn add_window(&mut self, first: usize, psi: &[f64], targets: &[f64]) -> Result<()> {
         crate::residuals::check_window(first, psi, self.n)?;
         // The checks' common outcome decided in one branch-free scan; the

@@ -39,6 +39,7 @@ pub trait WindowedBasis: Basis {
     ///
     /// # Errors
     /// As [`WindowedBasis::window_into`].
+    #[inline(always)]
     fn normalized_window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
         let first = self.window_into(x, out)?;
         let mut sum = 0.0;
@@ -77,12 +78,14 @@ impl WindowedBasis for GaussianBasis {
         GaussianBasis::window_len(self)
     }
 
+    #[inline(always)]
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
         GaussianBasis::fast_window_into(self, x, out)
     }
 }
 
 /// [`WindowedBasis::normalized_window_into`] with this crate's error.
+#[inline(always)]
 pub(crate) fn normalized_window<B: WindowedBasis + ?Sized>(
     basis: &B,
     x: f64,
