@@ -40,7 +40,8 @@ pub struct GaussianBasis {
     centers: Vec<f64>,
     /// Kernels evaluated by [`GaussianBasis::window_into`]: $L = \min(N, 2m + 1)$.
     window: usize,
-    /// $g_j = e^{-j^2 \Delta c^2 / (2\sigma^2)}$, $j = 0, \dots, L - 1$, for
+    /// $g_{|j|} = e^{-j^2 \Delta c^2 / (2\sigma^2)}$ at index $L - 1 + j$,
+    /// $|j| \le L - 1$ ($2L - 1$ entries, mirrored about $g_0 = 1$), for
     /// [`GaussianBasis::fast_window_into`]; empty where its recurrence could
     /// overflow (very narrow kernels), which then evaluates every kernel.
     offsets: Vec<f64>,
@@ -125,8 +126,11 @@ impl GaussianBasis {
         let reach = (window - 1) as f64;
         let offsets = if reach * reach * unit <= 600.0 && n > 1 {
             #[allow(clippy::cast_precision_loss)]
-            (0..window)
-                .map(|j| (-((j * j) as f64) * unit).exp())
+            (0..2 * window - 1)
+                .map(|i| {
+                    let j = i.abs_diff(window - 1);
+                    (-((j * j) as f64) * unit).exp()
+                })
                 .collect()
         } else {
             Vec::new()
@@ -298,28 +302,34 @@ impl GaussianBasis {
         let x = self.ratio_scale * (s - self.centers[k]);
         let up = exp_nonpositive(x);
         let down = exp_nonpositive(-x);
+        // The powers r^|j| first (two chains of products, in order), then
+        // each times its g_|j| (independent lanes; g_0 = 1 leaves the
+        // nearest kernel's 1 exact): the same operations on each value as
+        // forming `power * g` beside the chain.
         let (left, right) = out.split_at_mut(k - first);
+        let mut power = 1.0;
+        for o in left.iter_mut().rev() {
+            power *= down;
+            *o = power;
+        }
         if let Some((middle, right)) = right.split_first_mut() {
             *middle = 1.0;
             let mut power = 1.0;
-            for (o, &g) in right.iter_mut().zip(self.offsets.get(1..).unwrap_or(&[])) {
+            for o in right {
                 power *= up;
-                *o = power * g;
+                *o = power;
             }
         }
-        let mut power = 1.0;
-        for (o, &g) in left
-            .iter_mut()
-            .rev()
-            .zip(self.offsets.get(1..).unwrap_or(&[]))
-        {
-            power *= down;
-            *o = power * g;
+        let from = self.window - 1 - (k - first);
+        let offsets = self.offsets.get(from..).unwrap_or(&[]);
+        for (o, &g) in out.iter_mut().zip(offsets) {
+            *o *= g;
         }
         Ok(first)
     }
 
     /// Index of the center nearest to `s` (uniform spacing).
+    #[inline(always)]
     fn nearest(&self, s: f64) -> usize {
         let n = self.n_kernels();
         if n == 1 {
@@ -368,7 +378,57 @@ crate::impl_basis!(GaussianBasis);
 
 #[cfg(test)]
 mod tests {
-    use super::round_clamped;
+    use super::{GaussianBasis, round_clamped};
+    use crate::{GaussianConfig, exp::exp_nonpositive};
+
+    /// The fast window as the recurrence forms it value by value:
+    /// `power *= r; out = power * g` walking out from the nearest kernel.
+    fn recurrence_window(basis: &GaussianBasis, s: f64, out: &mut [f64]) -> usize {
+        let (n, l) = (basis.centers.len(), basis.window);
+        let k = basis.nearest(s);
+        let first = k.saturating_sub(l / 2).min(n - l);
+        let x = basis.ratio_scale * (s - basis.centers[k]);
+        let g = |j: usize| basis.offsets[l - 1 + j];
+        out[k - first] = 1.0;
+        for (r, step) in [(exp_nonpositive(x), 1_isize), (exp_nonpositive(-x), -1)] {
+            let mut power = 1.0;
+            let mut i = (k - first) as isize + step;
+            let mut j = 1;
+            while (0..l as isize).contains(&i) {
+                power *= r;
+                out[i as usize] = power * g(j);
+                i += step;
+                j += 1;
+            }
+        }
+        first
+    }
+
+    /// The powers formed first and multiplied by their offsets after give
+    /// the bits of the value-by-value recurrence, at phases across the
+    /// interval (every nearest kernel, the window clamped at both ends) for
+    /// several widths and kernel counts.
+    #[test]
+    fn fast_window_has_the_recurrence_bits() {
+        for (n_kernels, width_factor) in [(50, 1.0), (25, 1.0), (50, 0.6), (12, 1.4), (7, 2.0)] {
+            let config = GaussianConfig {
+                n_kernels,
+                width_factor,
+            };
+            let basis = GaussianBasis::new(config, -1.0, 5.5).unwrap();
+            assert!(!basis.offsets.is_empty());
+            let l = basis.window_len();
+            let (mut fast, mut plain) = (vec![0.0; l], vec![0.0; l]);
+            for step in 0..=3000 {
+                let s = -1.0 + 6.5 * f64::from(step) / 3000.0;
+                let first = basis.fast_window_into(s, &mut fast).unwrap();
+                assert_eq!(first, recurrence_window(&basis, s, &mut plain));
+                for (a, b) in fast.iter().zip(&plain) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "s {s}, {n_kernels} kernels");
+                }
+            }
+        }
+    }
 
     #[test]
     fn round_clamped_is_clamp_then_round() {
