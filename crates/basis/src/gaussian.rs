@@ -126,12 +126,11 @@ impl GaussianBasis {
         let reach = (window - 1) as f64;
         let offsets = if reach * reach * unit <= 600.0 && n > 1 {
             #[allow(clippy::cast_precision_loss)]
-            (0..2 * window - 1)
-                .map(|i| {
-                    let j = i.abs_diff(window - 1);
-                    (-((j * j) as f64) * unit).exp()
-                })
-                .collect()
+            let half: Vec<f64> = (0..window)
+                .map(|j| (-((j * j) as f64) * unit).exp())
+                .collect();
+            // Mirrored by copies: one `exp` per distance.
+            half.iter().rev().chain(&half[1..]).copied().collect()
         } else {
             Vec::new()
         };
@@ -290,8 +289,20 @@ impl GaussianBasis {
     ///
     /// # Errors
     /// As [`GaussianBasis::window_into`].
-    #[inline(always)]
     pub fn fast_window_into(&self, s: f64, out: &mut [f64]) -> Result<usize> {
+        self.fast_window_inline(s, out)
+    }
+
+    /// [`GaussianBasis::fast_window_into`] inlined into the caller: for a
+    /// per-sample loop compiled for wider vectors
+    /// ([`cyclic_simd::vectorized`]), which then takes the window's loops with
+    /// it (the same bits). A real-time step calls the out-of-line one, so its
+    /// other paths keep their code.
+    ///
+    /// # Errors
+    /// As [`GaussianBasis::window_into`].
+    #[inline(always)]
+    pub fn fast_window_inline(&self, s: f64, out: &mut [f64]) -> Result<usize> {
         if self.offsets.is_empty() || !(s >= self.s0 && s <= self.s1) {
             return self.window_into(s, out);
         }

@@ -80,7 +80,7 @@ impl WindowedBasis for GaussianBasis {
 
     #[inline(always)]
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
-        GaussianBasis::fast_window_into(self, x, out)
+        GaussianBasis::fast_window_inline(self, x, out)
     }
 }
 
