@@ -476,22 +476,24 @@ impl NormalEquations {
             });
         }
         let (g, r) = other.upper_totals();
-        for j in 0..self.n {
-            let column = &mut self.gram.col_as_slice_mut(j)[..=j];
-            for (a, &b) in column.iter_mut().zip(&g.col_as_slice(j)[..=j]) {
-                *a += b;
-            }
-        }
-        for k in 0..self.m {
-            for (a, &b) in self
-                .rhs
-                .col_as_slice_mut(k)
-                .iter_mut()
-                .zip(r.col_as_slice(k))
-            {
-                *a += b;
-            }
-        }
+        // Entry by entry, each its own lane: the same sums in wide vectors.
+        let (gram, rhs) = (&mut self.gram, &mut self.rhs);
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                for j in 0..gram.ncols() {
+                    let column = &mut gram.col_as_slice_mut(j)[..=j];
+                    for (a, &b) in column.iter_mut().zip(&g.col_as_slice(j)[..=j]) {
+                        *a += b;
+                    }
+                }
+                for k in 0..rhs.ncols() {
+                    for (a, &b) in rhs.col_as_slice_mut(k).iter_mut().zip(r.col_as_slice(k)) {
+                        *a += b;
+                    }
+                }
+            },
+        );
         self.sync_run_stats();
         for (s, o) in self.stats.iter_mut().zip(other.stats().iter()) {
             s.merge(o);
@@ -968,6 +970,31 @@ mod tests {
 
     fn bits(w: &[Vec<f64>]) -> Vec<u64> {
         w.iter().flatten().map(|v| v.to_bits()).collect()
+    }
+
+    /// Merged equations hold each entry's sum in merge order, `(0 + a) + b`
+    /// (the merge adds in wide vectors): upper triangle and right-hand sides,
+    /// for sample counts whose folds differ.
+    #[test]
+    fn merges_sum_entry_by_entry() {
+        let (a, b) = (equations(1.0, 1337), equations(0.7, 401));
+        let mut merged = NormalEquations::new(a.n, a.m).unwrap();
+        merged.merge(&a).unwrap();
+        merged.merge(&b).unwrap();
+        let ((ga, ra), (gb, rb)) = (a.upper_totals(), b.upper_totals());
+        let (gm, rm) = merged.upper_totals();
+        for j in 0..a.n {
+            for i in 0..=j {
+                let sum = (0.0 + ga[(i, j)]) + gb[(i, j)];
+                assert_eq!(gm[(i, j)].to_bits(), sum.to_bits(), "({i}, {j})");
+            }
+        }
+        for k in 0..a.m {
+            for i in 0..a.n {
+                let sum = (0.0 + ra[(i, k)]) + rb[(i, k)];
+                assert_eq!(rm[(i, k)].to_bits(), sum.to_bits(), "rhs ({i}, {k})");
+            }
+        }
     }
 
     /// The weights alone have `solve`'s bits: through the bound where the
