@@ -661,7 +661,11 @@ fn amplitude_of(a: &Analysis, phase: &[f64], w: &Window, path: &GoalPath, median
         .map(|(&y, &phi)| y - (path.at(phi) - path.above_mid));
     let spread = std::f64::consts::SQRT_2 * rms(about_mid);
     if a.peaks.len() >= 2 && median.is_finite() && median > 0.1 * spread {
-        return own.iter().map(|v| v.max(0.25 * median)).collect();
+        // Each value on its own: the same maxima in wide vectors.
+        return cyclic_simd::vectorized(
+            #[inline(always)]
+            || own.iter().map(|v| v.max(0.25 * median)).collect(),
+        );
     }
     let floor = 1e-9 * path.intercept.abs().max(1.0);
     vec![spread.max(floor); w.end - w.start]
