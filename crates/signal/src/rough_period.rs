@@ -19,6 +19,14 @@
 //! over the window sizes that found one. It is rough (about 0.1-0.3 % on a
 //! pure cosine, from the few cycles in the smallest windows); the
 //! instantaneous period from the extrema is the precise one.
+//!
+//! A window's line and energy are summed in four independent lanes (one
+//! vector operation per four samples), which rounds differently from sums
+//! in sample order by a few units in the last place of the window's
+//! scale: the rough period of every demonstration under `fixtures/` is
+//! within $2 \cdot 10^{-14}$ relative of the in-order sums' (tested: the
+//! prepared window within $10^{-13}$ of its largest value of the in-order
+//! one).
 
 use std::borrow::Cow;
 use std::cell::Cell;
@@ -117,16 +125,11 @@ fn rough_period_in(
     let y: &[f64] = if factor == 1 {
         &uniform
     } else {
-        b.averaged.clear();
-        b.averaged.extend(
-            uniform
-                .chunks_exact(factor)
-                .map(|c| c.iter().sum::<f64>() / factor as f64),
-        );
+        block_average(&uniform, factor, &mut b.averaged);
         &b.averaged
     };
     let dt_eff = dt * factor as f64;
-    let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(y);
     let n = y.len();
     let no_period = Error::NoPeriod {
         threshold,
@@ -135,57 +138,55 @@ fn rough_period_in(
     if n < MIN_WINDOW {
         return Err(no_period);
     }
-    // Every window of every level, prepared, one after another in `data`.
+    // Every window of every level, prepared, one after another in `data`
+    // (grown, never shrunk or cleared: each window is written before it
+    // is read).
     let (data, windows, scratch) = (&mut b.data, &mut b.windows, &mut b.scratch);
-    data.clear();
     windows.clear();
-    let mut n_levels = 0;
-    for level in 0..levels {
+    let n_levels = (0..levels)
+        .take_while(|&level| n >> level >= MIN_WINDOW)
+        .count();
+    let total: usize = (0..n_levels)
+        .map(|level| window_starts(n, n >> level).count() * (n >> level))
+        .sum();
+    if data.len() < total {
+        data.resize(total, 0.0);
+    }
+    let mut offset = 0;
+    for level in 0..n_levels {
         let w = n >> level;
-        if w < MIN_WINDOW {
-            break;
-        }
-        n_levels = level + 1;
-        let full = n / w;
-        let starts = (0..full)
-            .map(|k| k * w)
-            .chain((full * w < n).then_some(n - w));
-        for s in starts {
-            // Prepared in place at the end of `data`, taken off again if
-            // it is no signal.
-            let offset = data.len();
-            prepare_window(&y[s..s + w], data, scratch);
-            let energy = sum_of_squares(&data[offset..]) / w as f64;
-            // A residue at rounding level (a straight line, a constant) is no signal.
+        for s in window_starts(n, w) {
+            let buf = &mut data[offset..offset + w];
+            let energy = prepare_window(&y[s..s + w], buf, scratch) / w as f64;
+            // A residue at rounding level (a straight line, a constant) is
+            // no signal, and its place is taken by the next window.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
                 windows.push(Window {
                     level,
                     offset,
                     energy,
                 });
-            } else {
-                data.truncate(offset);
+                offset += w;
             }
         }
     }
     // Averaged autocorrelations per level: windows go through the FFT in
     // pairs (real and imaginary part), consecutive windows together, so a
     // level's odd window shares a transform with the next level's first.
+    // A level's first window writes its sums, the later ones add theirs.
     if b.acc.len() < n_levels {
         b.acc.resize_with(n_levels, Vec::new);
     }
     let acc = &mut b.acc[..n_levels];
     for (l, a) in acc.iter_mut().enumerate() {
-        a.clear();
         a.resize((n >> l) / 3 + 1, 0.0);
     }
     // At most `log2(MAX_ACF_SAMPLES / MIN_WINDOW) + 1` levels.
     let mut count = [0usize; LEVELS];
     let count = &mut count[..n_levels];
+    // Lag sums, written in full by each transform before they are read.
     let (sums, sums_b) = (&mut b.sums, &mut b.sums_b);
-    sums.clear();
     sums.resize(n / 3 + 1, 0.0);
-    sums_b.clear();
     sums_b.resize(n / 3 + 1, 0.0);
     let data = &*data;
     with_autocorrelation(n, |fft| {
@@ -198,17 +199,18 @@ fn rough_period_in(
                     if a.level == b.level {
                         let w = n >> a.level;
                         let (ea, eb) = (a.energy, b.energy);
+                        let first = count[a.level] == 0;
                         for (k, ((acc_k, sa), sb)) in acc[a.level]
                             .iter_mut()
                             .zip(&*sums)
                             .zip(&*sums_b)
                             .enumerate()
                         {
-                            *acc_k += (sa / ea + sb / eb) / (w - k) as f64;
+                            deposit(acc_k, (sa / ea + sb / eb) / (w - k) as f64, first);
                         }
                     } else {
-                        a.add(&mut acc[a.level], sums, n);
-                        b.add(&mut acc[b.level], sums_b, n);
+                        a.add(&mut acc[a.level], sums, n, count[a.level] == 0);
+                        b.add(&mut acc[b.level], sums_b, n, count[b.level] == 0);
                     }
                     count[a.level] += 1;
                     count[b.level] += 1;
@@ -216,7 +218,7 @@ fn rough_period_in(
                 [a] => {
                     let la = acc[a.level].len();
                     fft.sums(slice(a), &mut sums[..la]);
-                    a.add(&mut acc[a.level], sums, n);
+                    a.add(&mut acc[a.level], sums, n, count[a.level] == 0);
                     count[a.level] += 1;
                 }
                 _ => {}
@@ -253,60 +255,71 @@ struct Window {
 
 impl Window {
     /// Adds the window's normalised, unbiased autocorrelation (from the sums
-    /// `s_k`) to `acc`; `n` the length of level 0.
+    /// `s_k`) to `acc` (writes it if `first`); `n` the length of level 0.
     #[inline(always)]
-    fn add(&self, acc: &mut [f64], sums: &[f64], n: usize) {
+    fn add(&self, acc: &mut [f64], sums: &[f64], n: usize, first: bool) {
         let w = n >> self.level;
         for (k, (acc_k, sa)) in acc.iter_mut().zip(sums).enumerate() {
-            *acc_k += sa / self.energy / (w - k) as f64;
+            deposit(acc_k, sa / self.energy / (w - k) as f64, first);
         }
     }
 }
 
-/// Appends `y` to `out` with its least-squares line removed and clipped to
-/// three robust standard deviations (the entries before are left alone).
+/// Writes `r` to `acc` if `first` (the level's first window; its old value
+/// is stale), adds it otherwise.
 #[inline(always)]
-fn prepare_window(y: &[f64], out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
+fn deposit(acc: &mut f64, r: f64, first: bool) {
+    *acc = if first { r } else { *acc + r };
+}
+
+/// The starts of the windows of `w` samples in `n`: consecutive ones, and
+/// one aligned to the end if they leave a remainder.
+fn window_starts(n: usize, w: usize) -> impl Iterator<Item = usize> {
+    let full = n / w;
+    (0..full)
+        .map(move |k| k * w)
+        .chain((full * w < n).then_some(n - w))
+}
+
+/// Writes `y` into `buf` (as long) with its least-squares line removed and
+/// clipped to three robust standard deviations; returns the sum of the
+/// squares of the written values.
+///
+/// With offsets $d_i = i - (W-1)/2$ the line is $\bar y + b\,d_i$, with
+/// $b = \sum_i d_i (y_i - \bar y) / \sum_i d_i^2$ and
+/// $\sum_i d_i^2 = W (W^2 - 1) / 12$ (exact). The sums run in four lanes
+/// (samples `i = q mod 4` in lane `q`, the remainder after the lanes'
+/// total), so they round differently from a sum in sample order, by a few
+/// units in the last place of the window's scale; the residuals' largest
+/// magnitude and squares are formed in the same pass.
+#[inline(always)]
+fn prepare_window(y: &[f64], buf: &mut [f64], scratch: &mut Vec<f64>) -> f64 {
     let w = y.len() as f64;
     let mean_i = (w - 1.0) / 2.0;
-    let mean_y = y.iter().sum::<f64>() / w;
-    // The offsets `i - mean_i` are whole or half numbers, kept as running
-    // values four side by side (exact), and their squares sum exactly to
-    // `w (w^2 - 1) / 12`. The products four at a time, summed one by one in
-    // sample order.
+    let mean_y = sum_in_lanes(y) / w;
     let (chunks, rest) = y.as_chunks::<4>();
-    let mut sxy = 0.0;
-    let mut di = first_offsets(mean_i);
-    for c in chunks {
-        let p: [f64; 4] = std::array::from_fn(|q| di[q] * (c[q] - mean_y));
-        sxy = sxy + p[0] + p[1] + p[2] + p[3];
-        di = di.map(|d| d + 4.0);
-    }
-    let mut d = di[0];
-    for &v in rest {
-        sxy += d * (v - mean_y);
-        d += 1.0;
-    }
+    let sxy = {
+        // The offsets are whole or half numbers, stepped by 4 exactly.
+        let mut di = first_offsets(mean_i);
+        let mut lanes = [0.0; 4];
+        for c in chunks {
+            for q in 0..4 {
+                lanes[q] += di[q] * (c[q] - mean_y);
+                di[q] += 4.0;
+            }
+        }
+        let mut d = di[0];
+        rest.iter().fold(lane_total(lanes), |s, &v| {
+            let s = s + d * (v - mean_y);
+            d += 1.0;
+            s
+        })
+    };
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
-    let start = out.len();
-    // The residuals four at a time with the same exact offsets.
-    out.reserve(y.len());
-    let mut di = first_offsets(mean_i);
-    for c in chunks {
-        let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * di[q]);
-        out.extend_from_slice(&r);
-        di = di.map(|d| d + 4.0);
-    }
-    let mut d = di[0];
-    out.extend(rest.iter().map(|&v| {
-        let r = v - mean_y - slope * d;
-        d += 1.0;
-        r
-    }));
-    let buf = &mut out[start..];
-    if clip_is_idle(buf) {
-        return;
+    let (max_abs, squares) = write_residuals(y, mean_y, slope, first_offsets(mean_i), buf);
+    if clip_is_idle(buf, max_abs) {
+        return squares;
     }
     scratch.clear();
     scratch.extend(buf.iter().map(|v| v.abs()));
@@ -316,20 +329,123 @@ fn prepare_window(y: &[f64], out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
         for v in buf.iter_mut() {
             *v = v.clamp(-limit, limit);
         }
+        return sum_of_squares(buf);
+    }
+    squares
+}
+
+/// Writes the residuals `y_i - mean_y - slope d_i` into `buf` (as long as
+/// `y`; `di` the offsets of samples 0 to 3); returns their largest
+/// magnitude and the sum of their squares (in four lanes, as
+/// [`sum_of_squares`]).
+#[inline(always)]
+fn write_residuals(
+    y: &[f64],
+    mean_y: f64,
+    slope: f64,
+    mut di: [f64; 4],
+    buf: &mut [f64],
+) -> (f64, f64) {
+    let (chunks, rest) = y.as_chunks::<4>();
+    let (out_chunks, out_rest) = buf.as_chunks_mut::<4>();
+    let (mut max, mut squares) = ([0.0_f64; 4], [0.0; 4]);
+    for (o, c) in out_chunks.iter_mut().zip(chunks) {
+        for q in 0..4 {
+            let r = c[q] - mean_y - slope * di[q];
+            o[q] = r;
+            max[q] = larger(max[q], r.abs());
+            squares[q] += r * r;
+            di[q] += 4.0;
+        }
+    }
+    let mut d = di[0];
+    let (mut max_rest, mut total) = (0.0_f64, lane_total(squares));
+    for (o, &v) in out_rest.iter_mut().zip(rest) {
+        let r = v - mean_y - slope * d;
+        *o = r;
+        max_rest = larger(max_rest, r.abs());
+        total += r * r;
+        d += 1.0;
+    }
+    (max.into_iter().fold(max_rest, larger), total)
+}
+
+/// The larger of `a` and `b` (`a` if they compare equal or either is NaN;
+/// one vector instruction, unlike [`f64::max`]).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// The largest magnitude in `v` (0 if empty), in four lanes (exact, so in
+/// any order).
+#[inline(always)]
+fn max_abs(v: &[f64]) -> f64 {
+    fold_in_lanes(
+        v,
+        |m, x| larger(m, x.abs()),
+        |l| l.into_iter().fold(0.0, larger),
+    )
+}
+
+/// The sum of `v` in four lanes: lane `q` adds the samples `i = q mod 4` in
+/// order, the lanes are totalled as `(l0 + l1) + (l2 + l3)`, then the
+/// remainder is added in order.
+#[inline(always)]
+fn sum_in_lanes(v: &[f64]) -> f64 {
+    fold_in_lanes(v, |s, x| s + x, lane_total)
+}
+
+/// The sum of the squares of `v`, in four lanes as [`sum_in_lanes`].
+#[inline(always)]
+fn sum_of_squares(v: &[f64]) -> f64 {
+    fold_in_lanes(v, |s, x| s + x * x, lane_total)
+}
+
+/// `v` folded by `step` in four lanes from 0 (lane `q` takes the samples
+/// `i = q mod 4` in order), the lanes joined by `join`, then the remainder
+/// folded on in order: independent lanes, so one vector operation per four
+/// samples.
+#[inline(always)]
+fn fold_in_lanes(v: &[f64], step: impl Fn(f64, f64) -> f64, join: impl Fn([f64; 4]) -> f64) -> f64 {
+    let (chunks, rest) = v.as_chunks::<4>();
+    let mut lanes = [0.0; 4];
+    for c in chunks {
+        for q in 0..4 {
+            lanes[q] = step(lanes[q], c[q]);
+        }
+    }
+    rest.iter().fold(join(lanes), |s, &x| step(s, x))
+}
+
+/// The total of four lanes, `(l0 + l1) + (l2 + l3)`.
+#[inline(always)]
+fn lane_total(l: [f64; 4]) -> f64 {
+    (l[0] + l[1]) + (l[2] + l[3])
+}
+
+/// The means of consecutive blocks of `factor` samples of `x` (a partial
+/// last block dropped) into `out`, each summed in order and divided by
+/// `factor`; the common factors have their block length fixed at compile
+/// time, so the sums unroll (the same operations).
+fn block_average(x: &[f64], factor: usize, out: &mut Vec<f64>) {
+    out.clear();
+    match factor {
+        2 => block_average_of::<2>(x, out),
+        3 => block_average_of::<3>(x, out),
+        4 => block_average_of::<4>(x, out),
+        _ => out.extend(
+            x.chunks_exact(factor)
+                .map(|c| c.iter().sum::<f64>() / factor as f64),
+        ),
     }
 }
 
-/// The sum of the squares of `v`, added one by one in order (the squares
-/// formed four at a time), from `-0.0` as the library's sum.
+/// [`block_average`] with blocks of `F` samples.
 #[inline(always)]
-fn sum_of_squares(v: &[f64]) -> f64 {
-    let (chunks, rest) = v.as_chunks::<4>();
-    let mut s = -0.0;
-    for c in chunks {
-        let p = c.map(|x| x * x);
-        s = s + p[0] + p[1] + p[2] + p[3];
-    }
-    rest.iter().fold(s, |s, x| s + x * x)
+fn block_average_of<const F: usize>(x: &[f64], out: &mut Vec<f64>) {
+    let (blocks, _) = x.as_chunks::<F>();
+    out.extend(blocks.iter().map(|c| c.iter().sum::<f64>() / F as f64));
 }
 
 /// The offsets `i - mean_i` of samples 0 to 3, exact (whole or half
@@ -343,24 +459,12 @@ fn first_offsets(mean_i: f64) -> [f64; 4] {
 const CLIP: f64 = 3.0 * 1.4826;
 
 /// Whether clipping `buf` at `CLIP * median |v|` would change nothing, known
-/// without the median: if at least half the values (so the median) reach
-/// `c` with `CLIP * c >= max |v|`, the limit is at least the largest value.
-/// (A cycle's values stay far below three robust deviations; only spikes
-/// need the median.)
+/// without the median (`max_abs` the largest `|v|`): if at least half the
+/// values (so the median) reach `c` with `CLIP * c >= max |v|`, the limit
+/// is at least the largest value. (A cycle's values stay far below three
+/// robust deviations; only spikes need the median.)
 #[inline(always)]
-fn clip_is_idle(buf: &[f64]) -> bool {
-    // The maximum in lanes (exact, so in any order).
-    let (chunks, rest) = buf.as_chunks::<4>();
-    let lanes = chunks.iter().fold([0.0_f64; 4], |mut m, c| {
-        for (m, v) in m.iter_mut().zip(c) {
-            *m = m.max(v.abs());
-        }
-        m
-    });
-    let max_abs = rest
-        .iter()
-        .chain(&lanes)
-        .fold(0.0_f64, |m, v| m.max(v.abs()));
+fn clip_is_idle(buf: &[f64], max_abs: f64) -> bool {
     if !(max_abs > 0.0 && max_abs.is_finite()) {
         return false;
     }
@@ -444,11 +548,15 @@ mod tests {
         assert!((p - period).abs() < 0.01 * period, "{p}");
     }
 
-    /// The window preparation spelled out: line removed, then clipped at
-    /// `CLIP` times the median absolute value.
+    /// The window preparation spelled out, with sums in sample order: line
+    /// removed, then clipped at `CLIP` times the median absolute value.
+    /// The prepared window is within `1e-13` of the largest residual of it
+    /// (the lanes' sums round differently), and its returned sum of squares
+    /// is [`sum_of_squares`] of it, to the bit.
     fn reference_window(y: &[f64]) -> Vec<f64> {
-        let (mut buf, mut scratch) = (Vec::new(), Vec::new());
-        prepare_window(y, &mut buf, &mut scratch);
+        let (mut buf, mut scratch) = (vec![f64::NAN; y.len()], Vec::new());
+        let squares = prepare_window(y, &mut buf, &mut scratch);
+        assert_eq!(squares.to_bits(), sum_of_squares(&buf).to_bits());
         let w = y.len() as f64;
         let mean_i = (w - 1.0) / 2.0;
         let mean_y = y.iter().sum::<f64>() / w;
@@ -469,24 +577,29 @@ mod tests {
         for v in r.iter_mut() {
             *v = v.clamp(-limit, limit);
         }
-        assert_eq!(buf, r);
-        // Appended after other windows' values: those left alone, the
-        // window's the same bits.
-        let prefix: Vec<f64> = (0..7).map(|i| 1e3 * f64::from(i) - 2.5e3).collect();
-        let mut appended = prefix.clone();
-        prepare_window(y, &mut appended, &mut vec![9.0; 3]);
+        let largest = r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (i, (a, b)) in buf.iter().zip(&r).enumerate() {
+            assert!((a - b).abs() <= 1e-13 * largest, "{i}: {a} vs {b}");
+        }
+        let plain: f64 = r.iter().map(|v| v * v).sum();
+        assert!(
+            (squares - plain).abs() <= 1e-13 * plain,
+            "{squares} vs {plain}"
+        );
+        // Over stale values and with stale scratch: the same bits.
+        let mut stale: Vec<f64> = (0..y.len()).map(|i| 1e3 * i as f64 - 2.5e3).collect();
+        prepare_window(y, &mut stale, &mut vec![9.0; 3]);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&appended[..7]), bits(&prefix));
-        assert_eq!(bits(&appended[7..]), bits(&buf));
+        assert_eq!(bits(&stale), bits(&buf));
         buf
     }
 
     #[test]
     fn clipping_matches_the_median_rule() {
         let wave: Vec<f64> = (0..301).map(|i| 2.0 + (i as f64 * 0.07).sin()).collect();
-        let mut detrended = Vec::new();
+        let mut detrended = vec![0.0; wave.len()];
         prepare_window(&wave, &mut detrended, &mut Vec::new());
-        assert!(clip_is_idle(&detrended));
+        assert!(clip_is_idle(&detrended, max_abs(&detrended)));
         reference_window(&wave);
         // Spikes are clipped, so the median is needed.
         let mut spiky = wave.clone();
@@ -495,27 +608,80 @@ mod tests {
         let clipped = reference_window(&spiky);
         assert!(clipped.iter().all(|v| v.abs() < 5.0));
         reference_window(&spiky[..300]);
-        // Every remainder of the four side-by-side offsets.
+        // Every remainder of the four lanes.
         for len in 29..=36 {
             reference_window(&wave[..len]);
             reference_window(&spiky[..len + 12]);
         }
     }
 
-    /// The squares' sum is the plain in-order sum's, every remainder of
-    /// four.
+    /// The lanes' sums spelled out: lane `q` sums `f(v_i)`, `i = q mod 4`,
+    /// in order; `(l0 + l1) + (l2 + l3)`, then the rest in order.
+    fn lanes_spelled_out(v: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+        let whole = v.len() / 4 * 4;
+        let lane = |q: usize| (q..whole).step_by(4).fold(0.0, |s, i| s + f(v[i]));
+        let total = (lane(0) + lane(1)) + (lane(2) + lane(3));
+        v[whole..].iter().fold(total, |s, &x| s + f(x))
+    }
+
+    /// The sums and the largest magnitude in lanes are the spelled-out
+    /// ones to the bit (and the sums within `1e-15` of the sums in sample
+    /// order), every remainder of four; the residuals' pass gives the same
+    /// largest magnitude and sum of squares as the separate ones.
     #[test]
-    fn sum_of_squares_is_the_plain_sums_bits() {
+    fn lane_sums_are_the_spelled_out_bits() {
         let v: Vec<f64> = (0..41)
             .map(|i| (i as f64 * 0.37).sin() * 1e3 + 0.1)
             .collect();
+        let bits = |x: f64| x.to_bits();
         for len in 0..=v.len() {
-            let plain: f64 = v[..len].iter().map(|x| x * x).sum();
+            let v = &v[..len];
+            let squares = sum_of_squares(v);
             assert_eq!(
-                sum_of_squares(&v[..len]).to_bits(),
-                plain.to_bits(),
+                bits(squares),
+                bits(lanes_spelled_out(v, |x| x * x)),
                 "{len}"
             );
+            assert_eq!(
+                bits(sum_in_lanes(v)),
+                bits(lanes_spelled_out(v, |x| x)),
+                "{len}"
+            );
+            let plain: f64 = v.iter().map(|x| x * x).sum();
+            assert!((squares - plain).abs() <= 1e-15 * plain, "{len}");
+            let largest = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            assert_eq!(bits(max_abs(v)), bits(largest), "{len}");
+            let mut buf = vec![0.0; len];
+            let (m, s) = write_residuals(v, 0.3, -1.7, first_offsets(5.5), &mut buf);
+            assert_eq!(
+                (bits(m), bits(s)),
+                (bits(max_abs(&buf)), bits(sum_of_squares(&buf)))
+            );
+            let want: Vec<f64> = (0..len)
+                .map(|i| v[i] - 0.3 - -1.7 * (i as f64 - 5.5))
+                .collect();
+            assert_eq!(buf, want, "{len}");
+        }
+    }
+
+    /// The block means with the block length fixed are the plain ones'
+    /// bits, partial last blocks dropped.
+    #[test]
+    fn block_means_are_the_plain_bits() {
+        let x: Vec<f64> = (0..47)
+            .map(|i| (i as f64 * 0.91).cos() * 7.3 + 0.01)
+            .collect();
+        let mut out = Vec::new();
+        for factor in 1..=6 {
+            for len in [0, 1, factor, 2 * factor + 1, 40, 47] {
+                block_average(&x[..len], factor, &mut out);
+                let plain: Vec<f64> = x[..len]
+                    .chunks_exact(factor)
+                    .map(|c| c.iter().sum::<f64>() / factor as f64)
+                    .collect();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&out), bits(&plain), "{factor} {len}");
+            }
         }
     }
 
