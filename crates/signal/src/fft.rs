@@ -236,34 +236,50 @@ impl Autocorrelation {
 
 /// The two power spectra of [`Autocorrelation::sums_pair`] from the
 /// transform `buf` of `a + i b`, in place as `|A|^2 + i |B|^2`.
+///
+/// With $s = Z_k + Z_{n-k}$ and $d = Z_k - Z_{n-k}$ (componentwise),
+/// $A_k = (\mathrm{Re}\,s + i\,\mathrm{Im}\,d)/2$ and
+/// $B_k = (\mathrm{Im}\,s - i\,\mathrm{Re}\,d)/2$, so
+/// $|A_k|^2 = ((\mathrm{Re}\,s)^2 + (\mathrm{Im}\,d)^2)/4$ and
+/// $|B_k|^2 = ((\mathrm{Im}\,s)^2 + (\mathrm{Re}\,d)^2)/4$ (halving and
+/// quartering are exact, so these are the bits of squaring the halved
+/// parts). Bins `k` and `n - k` get the same value (the sums' terms
+/// commute, the differences only change sign before they are squared), so
+/// the spectra are exactly even; two bins are done side by side.
 #[inline(always)]
 fn pair_power(buf: &mut [Complex<f64>]) {
     let n = buf.len();
-    // Bins `k` and `n - k` read each other, so they are done together.
-    let power = |z: Complex<f64>, w: Complex<f64>| {
-        // A = (Z + conj Z_m) / 2, B = (Z - conj Z_m) / (2 i)
-        let (ar, ai) = (0.5 * (z.re + w.re), 0.5 * (z.im - w.im));
-        let (br, bi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
-        Complex::new(ar * ar + ai * ai, br * br + bi * bi)
-    };
     // Bin 0 is its own partner, and so is bin n / 2 of an even length
     // (an odd one, 5 points, pairs every other bin).
-    buf[0] = power(buf[0], buf[0]);
+    buf[0] = bin_power(buf[0], buf[0]);
     let half = n.div_ceil(2);
     if n.is_multiple_of(2) {
-        buf[half] = power(buf[half], buf[half]);
+        buf[half] = bin_power(buf[half], buf[half]);
     }
     // Bins `k` and `n - k`, `0 < k < n / 2`: the lower half forwards
-    // against the upper half backwards.
+    // against the upper half backwards, two bins at a time.
     let (lo, hi) = buf.split_at_mut(half);
-    let hi = &mut hi[1 - n % 2..];
-    // Bin `n - k` gets the same sums of the same squares as bin `k`
-    // (the sums' terms in the other order, the squares' bases negated), so
-    // the same bits: the spectra are exactly even.
-    for (zk, zm) in lo[1..].iter_mut().zip(hi.iter_mut().rev()) {
-        let p = power(*zk, *zm);
+    let (lo, hi) = (&mut lo[1..], &mut hi[1 - n % 2..]);
+    let (lo_pairs, lo_rest) = lo.as_chunks_mut::<2>();
+    let (hi_rest, hi_pairs) = hi.as_rchunks_mut::<2>();
+    for (l, h) in lo_pairs.iter_mut().zip(hi_pairs.iter_mut().rev()) {
+        let (p0, p1) = (bin_power(l[0], h[1]), bin_power(l[1], h[0]));
+        *l = [p0, p1];
+        *h = [p1, p0];
+    }
+    // At most one bin is left, the middle one of the pairs.
+    for (zk, zm) in lo_rest.iter_mut().zip(hi_rest.iter_mut().rev()) {
+        let p = bin_power(*zk, *zm);
         (*zk, *zm) = (p, p);
     }
+}
+
+/// `|A_k|^2 + i |B_k|^2` of [`pair_power`] from `z = Z_k` and `w = Z_{n-k}`.
+#[inline(always)]
+fn bin_power(z: Complex<f64>, w: Complex<f64>) -> Complex<f64> {
+    let (sr, si) = (z.re + w.re, z.im + w.im);
+    let (dr, di) = (z.re - w.re, z.im - w.im);
+    Complex::new(0.25 * (sr * sr + di * di), 0.25 * (si * si + dr * dr))
 }
 
 /// Takes the wrapped part of the circular sums off `out` (`out[k]` holding
@@ -393,6 +409,46 @@ mod tests {
                 assert_close(&sa, &a);
                 assert_close(&sb, &b);
             }
+        }
+    }
+
+    /// The power spectra as first written (halved parts squared, bin by
+    /// bin).
+    fn pair_power_by_bins(buf: &mut [Complex<f64>]) {
+        let n = buf.len();
+        let power = |z: Complex<f64>, w: Complex<f64>| {
+            let (ar, ai) = (0.5 * (z.re + w.re), 0.5 * (z.im - w.im));
+            let (br, bi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
+            Complex::new(ar * ar + ai * ai, br * br + bi * bi)
+        };
+        let spectrum: Vec<_> = (0..n).map(|k| power(buf[k], buf[(n - k) % n])).collect();
+        buf.copy_from_slice(&spectrum);
+    }
+
+    /// Two bins side by side give the bin-by-bin bits, at every length
+    /// from 1 to 70 (odd and even, every remainder of the pairs) and at the
+    /// rough period's transform lengths.
+    #[test]
+    fn pair_power_is_the_bin_by_bins_bits() {
+        for n in (1..=70).chain([128, 160, 320, 640, 1280]) {
+            let z: Vec<Complex<f64>> = (0..n)
+                .map(|k| {
+                    let s = k as f64;
+                    Complex::new(
+                        (s * 0.73).sin() * 1e2 - 3.1,
+                        (s * 1.9).cos() * 0.37 + 1e-3 * s,
+                    )
+                })
+                .collect();
+            let (mut got, mut want) = (z.clone(), z);
+            pair_power(&mut got);
+            pair_power_by_bins(&mut want);
+            let bits = |v: &[Complex<f64>]| {
+                v.iter()
+                    .map(|c| (c.re.to_bits(), c.im.to_bits()))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&got), bits(&want), "{n}");
         }
     }
 
