@@ -83,6 +83,8 @@ struct Buffers {
     windows: Vec<Window>,
     /// The absolute values of a window to be clipped.
     scratch: Vec<f64>,
+    /// The sample offsets from a window's middle.
+    offsets: Vec<f64>,
     /// The averaged autocorrelations, one per level.
     acc: Vec<Vec<f64>>,
     /// The lag sums of the windows of a pair.
@@ -98,6 +100,7 @@ impl Buffers {
             data: Vec::new(),
             windows: Vec::new(),
             scratch: Vec::new(),
+            offsets: Vec::new(),
             acc: Vec::new(),
             sums: Vec::new(),
             sums_b: Vec::new(),
@@ -141,7 +144,8 @@ fn rough_period_in(
     // Every window of every level, prepared, one after another in `data`
     // (grown, never shrunk or cleared: each window is written before it
     // is read).
-    let (data, windows, scratch) = (&mut b.data, &mut b.windows, &mut b.scratch);
+    let (data, windows, scratch, offsets) =
+        (&mut b.data, &mut b.windows, &mut b.scratch, &mut b.offsets);
     windows.clear();
     let n_levels = (0..levels)
         .take_while(|&level| n >> level >= MIN_WINDOW)
@@ -155,9 +159,10 @@ fn rough_period_in(
     let mut offset = 0;
     for level in 0..n_levels {
         let w = n >> level;
+        fill_offsets(offsets, w);
         for s in window_starts(n, w) {
             let buf = &mut data[offset..offset + w];
-            let energy = prepare_window(&y[s..s + w], buf, scratch) / w as f64;
+            let energy = prepare_window(&y[s..s + w], offsets, buf, scratch) / w as f64;
             // A residue at rounding level (a straight line, a constant) is
             // no signal, and its place is taken by the next window.
             if energy > (1e-10 * scale) * (1e-10 * scale) {
@@ -293,31 +298,25 @@ fn window_starts(n: usize, w: usize) -> impl Iterator<Item = usize> {
 /// units in the last place of the window's scale; the residuals' largest
 /// magnitude and squares are formed in the same pass.
 #[inline(always)]
-fn prepare_window(y: &[f64], buf: &mut [f64], scratch: &mut Vec<f64>) -> f64 {
+fn prepare_window(y: &[f64], offsets: &[f64], buf: &mut [f64], scratch: &mut Vec<f64>) -> f64 {
     let w = y.len() as f64;
-    let mean_i = (w - 1.0) / 2.0;
     let mean_y = sum_in_lanes(y) / w;
-    let (chunks, rest) = y.as_chunks::<4>();
     let sxy = {
-        // The offsets are whole or half numbers, stepped by 4 exactly.
-        let mut di = first_offsets(mean_i);
+        let (chunks, rest) = y.as_chunks::<4>();
+        let (d_chunks, d_rest) = offsets.as_chunks::<4>();
         let mut lanes = [0.0; 4];
-        for c in chunks {
+        for (c, d) in chunks.iter().zip(d_chunks) {
             for q in 0..4 {
-                lanes[q] += di[q] * (c[q] - mean_y);
-                di[q] += 4.0;
+                lanes[q] += d[q] * (c[q] - mean_y);
             }
         }
-        let mut d = di[0];
-        rest.iter().fold(lane_total(lanes), |s, &v| {
-            let s = s + d * (v - mean_y);
-            d += 1.0;
-            s
-        })
+        rest.iter()
+            .zip(d_rest)
+            .fold(lane_total(lanes), |s, (&v, &d)| s + d * (v - mean_y))
     };
     let sxx = w * (w * w - 1.0) / 12.0;
     let slope = sxy / sxx;
-    let (max_abs, squares) = write_residuals(y, mean_y, slope, first_offsets(mean_i), buf);
+    let (max_abs, squares) = write_residuals(y, offsets, mean_y, slope, buf);
     if clip_is_idle(buf, max_abs) {
         return squares;
     }
@@ -334,38 +333,35 @@ fn prepare_window(y: &[f64], buf: &mut [f64], scratch: &mut Vec<f64>) -> f64 {
     squares
 }
 
-/// Writes the residuals `y_i - mean_y - slope d_i` into `buf` (as long as
-/// `y`; `di` the offsets of samples 0 to 3); returns their largest
-/// magnitude and the sum of their squares (in four lanes, as
-/// [`sum_of_squares`]).
+/// Writes the residuals `y_i - mean_y - slope d_i` into `buf` (`d` the
+/// `offsets`, all as long as `y`); returns their largest magnitude and the
+/// sum of their squares (in four lanes, as [`sum_of_squares`]).
 #[inline(always)]
 fn write_residuals(
     y: &[f64],
+    offsets: &[f64],
     mean_y: f64,
     slope: f64,
-    mut di: [f64; 4],
     buf: &mut [f64],
 ) -> (f64, f64) {
     let (chunks, rest) = y.as_chunks::<4>();
+    let (d_chunks, d_rest) = offsets.as_chunks::<4>();
     let (out_chunks, out_rest) = buf.as_chunks_mut::<4>();
     let (mut max, mut squares) = ([0.0_f64; 4], [0.0; 4]);
-    for (o, c) in out_chunks.iter_mut().zip(chunks) {
+    for ((o, c), d) in out_chunks.iter_mut().zip(chunks).zip(d_chunks) {
+        let r: [f64; 4] = std::array::from_fn(|q| c[q] - mean_y - slope * d[q]);
+        *o = r;
         for q in 0..4 {
-            let r = c[q] - mean_y - slope * di[q];
-            o[q] = r;
-            max[q] = larger(max[q], r.abs());
-            squares[q] += r * r;
-            di[q] += 4.0;
+            max[q] = larger(max[q], r[q].abs());
+            squares[q] += r[q] * r[q];
         }
     }
-    let mut d = di[0];
     let (mut max_rest, mut total) = (0.0_f64, lane_total(squares));
-    for (o, &v) in out_rest.iter_mut().zip(rest) {
+    for ((o, &v), &d) in out_rest.iter_mut().zip(rest).zip(d_rest) {
         let r = v - mean_y - slope * d;
         *o = r;
         max_rest = larger(max_rest, r.abs());
         total += r * r;
-        d += 1.0;
     }
     (max.into_iter().fold(max_rest, larger), total)
 }
@@ -448,11 +444,12 @@ fn block_average_of<const F: usize>(x: &[f64], out: &mut Vec<f64>) {
     out.extend(blocks.iter().map(|c| c.iter().sum::<f64>() / F as f64));
 }
 
-/// The offsets `i - mean_i` of samples 0 to 3, exact (whole or half
-/// numbers), stepped by 4 (exactly) for each later chunk of four.
-#[inline(always)]
-fn first_offsets(mean_i: f64) -> [f64; 4] {
-    std::array::from_fn(|q| q as f64 - mean_i)
+/// The offsets $d_i = i - (W - 1)/2$ of a window of `w` samples into
+/// `out`: whole or half numbers, so exact.
+fn fill_offsets(out: &mut Vec<f64>, w: usize) {
+    let mean_i = (w as f64 - 1.0) / 2.0;
+    out.clear();
+    out.extend((0..w).map(|i| i as f64 - mean_i));
 }
 
 /// Clipping limit in robust standard deviations times the MAD's scale, `3 * 1.4826`.
@@ -555,7 +552,9 @@ mod tests {
     /// is [`sum_of_squares`] of it, to the bit.
     fn reference_window(y: &[f64]) -> Vec<f64> {
         let (mut buf, mut scratch) = (vec![f64::NAN; y.len()], Vec::new());
-        let squares = prepare_window(y, &mut buf, &mut scratch);
+        let mut offsets = Vec::new();
+        fill_offsets(&mut offsets, y.len());
+        let squares = prepare_window(y, &offsets, &mut buf, &mut scratch);
         assert_eq!(squares.to_bits(), sum_of_squares(&buf).to_bits());
         let w = y.len() as f64;
         let mean_i = (w - 1.0) / 2.0;
@@ -588,7 +587,7 @@ mod tests {
         );
         // Over stale values and with stale scratch: the same bits.
         let mut stale: Vec<f64> = (0..y.len()).map(|i| 1e3 * i as f64 - 2.5e3).collect();
-        prepare_window(y, &mut stale, &mut vec![9.0; 3]);
+        prepare_window(y, &offsets, &mut stale, &mut vec![9.0; 3]);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&stale), bits(&buf));
         buf
@@ -597,8 +596,9 @@ mod tests {
     #[test]
     fn clipping_matches_the_median_rule() {
         let wave: Vec<f64> = (0..301).map(|i| 2.0 + (i as f64 * 0.07).sin()).collect();
-        let mut detrended = vec![0.0; wave.len()];
-        prepare_window(&wave, &mut detrended, &mut Vec::new());
+        let (mut detrended, mut offsets) = (vec![0.0; wave.len()], Vec::new());
+        fill_offsets(&mut offsets, wave.len());
+        prepare_window(&wave, &offsets, &mut detrended, &mut Vec::new());
         assert!(clip_is_idle(&detrended, max_abs(&detrended)));
         reference_window(&wave);
         // Spikes are clipped, so the median is needed.
@@ -652,7 +652,8 @@ mod tests {
             let largest = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
             assert_eq!(bits(max_abs(v)), bits(largest), "{len}");
             let mut buf = vec![0.0; len];
-            let (m, s) = write_residuals(v, 0.3, -1.7, first_offsets(5.5), &mut buf);
+            let offsets: Vec<f64> = (0..len).map(|i| i as f64 - 5.5).collect();
+            let (m, s) = write_residuals(v, &offsets, 0.3, -1.7, &mut buf);
             assert_eq!(
                 (bits(m), bits(s)),
                 (bits(max_abs(&buf)), bits(sum_of_squares(&buf)))
