@@ -85,6 +85,8 @@ struct Buffers {
     scratch: Vec<f64>,
     /// The sample offsets from a window's middle.
     offsets: Vec<f64>,
+    /// The numbers of terms of the lag sums.
+    terms: Vec<f64>,
     /// The averaged autocorrelations, one per level.
     acc: Vec<Vec<f64>>,
     /// The lag sums of the windows of a pair.
@@ -101,6 +103,7 @@ impl Buffers {
             windows: Vec::new(),
             scratch: Vec::new(),
             offsets: Vec::new(),
+            terms: Vec::new(),
             acc: Vec::new(),
             sums: Vec::new(),
             sums_b: Vec::new(),
@@ -193,7 +196,8 @@ fn rough_period_in(
     let (sums, sums_b) = (&mut b.sums, &mut b.sums_b);
     sums.resize(n / 3 + 1, 0.0);
     sums_b.resize(n / 3 + 1, 0.0);
-    let data = &*data;
+    fill_terms(&mut b.terms, n);
+    let (data, terms) = (&*data, &*b.terms);
     with_autocorrelation(n, |fft| {
         let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
         for pair in windows.chunks(2) {
@@ -202,20 +206,19 @@ fn rough_period_in(
                     let (la, lb) = (acc[a.level].len(), acc[b.level].len());
                     fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
                     if a.level == b.level {
-                        let w = n >> a.level;
                         let (ea, eb) = (a.energy, b.energy);
                         let first = count[a.level] == 0;
-                        for (k, ((acc_k, sa), sb)) in acc[a.level]
+                        for (((acc_k, sa), sb), t) in acc[a.level]
                             .iter_mut()
                             .zip(&*sums)
                             .zip(&*sums_b)
-                            .enumerate()
+                            .zip(a.terms(terms))
                         {
-                            deposit(acc_k, (sa / ea + sb / eb) / (w - k) as f64, first);
+                            deposit(acc_k, (sa / ea + sb / eb) / t, first);
                         }
                     } else {
-                        a.add(&mut acc[a.level], sums, n, count[a.level] == 0);
-                        b.add(&mut acc[b.level], sums_b, n, count[b.level] == 0);
+                        a.add(&mut acc[a.level], sums, terms, count[a.level] == 0);
+                        b.add(&mut acc[b.level], sums_b, terms, count[b.level] == 0);
                     }
                     count[a.level] += 1;
                     count[b.level] += 1;
@@ -223,7 +226,7 @@ fn rough_period_in(
                 [a] => {
                     let la = acc[a.level].len();
                     fft.sums(slice(a), &mut sums[..la]);
-                    a.add(&mut acc[a.level], sums, n, count[a.level] == 0);
+                    a.add(&mut acc[a.level], sums, terms, count[a.level] == 0);
                     count[a.level] += 1;
                 }
                 _ => {}
@@ -260,13 +263,20 @@ struct Window {
 
 impl Window {
     /// Adds the window's normalised, unbiased autocorrelation (from the sums
-    /// `s_k`) to `acc` (writes it if `first`); `n` the length of level 0.
+    /// `s_k`) to `acc` (writes it if `first`); `terms` the table of
+    /// [`fill_terms`].
     #[inline(always)]
-    fn add(&self, acc: &mut [f64], sums: &[f64], n: usize, first: bool) {
-        let w = n >> self.level;
-        for (k, (acc_k, sa)) in acc.iter_mut().zip(sums).enumerate() {
-            deposit(acc_k, sa / self.energy / (w - k) as f64, first);
+    fn add(&self, acc: &mut [f64], sums: &[f64], terms: &[f64], first: bool) {
+        for ((acc_k, sa), t) in acc.iter_mut().zip(sums).zip(self.terms(terms)) {
+            deposit(acc_k, sa / self.energy / t, first);
         }
+    }
+
+    /// The numbers of terms `W - k` of the window's lag sums, from lag 0
+    /// on, out of the table `terms` of [`fill_terms`].
+    #[inline(always)]
+    fn terms<'t>(&self, terms: &'t [f64]) -> &'t [f64] {
+        &terms[terms.len() - (terms.len() >> self.level)..]
     }
 }
 
@@ -275,6 +285,14 @@ impl Window {
 #[inline(always)]
 fn deposit(acc: &mut f64, r: f64, first: bool) {
     *acc = if first { r } else { *acc + r };
+}
+
+/// The numbers `n - j`, `j = 0 .. n`, into `out`: from `n - w` on, the
+/// numbers of terms `w - k` of the lag sums of a window of `w <= n`
+/// samples (as floats, so the lag loops need no conversions).
+fn fill_terms(out: &mut Vec<f64>, n: usize) {
+    out.clear();
+    out.extend((0..n).map(|j| (n - j) as f64));
 }
 
 /// The starts of the windows of `w` samples in `n`: consecutive ones, and
@@ -789,6 +807,29 @@ mod tests {
             let fresh = std::thread::scope(|s| s.spawn(|| run(case)).join().unwrap());
             assert_eq!(got.as_ref().ok(), fresh.as_ref().ok(), "{case:?}");
             assert!(got.is_ok(), "{case:?}");
+        }
+    }
+
+    /// A window's numbers of terms out of the shared table are `W - k`,
+    /// for every level of recordings of odd and even lengths.
+    #[test]
+    fn lag_terms_are_the_windows() {
+        let mut table = Vec::new();
+        for n in [32, 33, 100, 935, 1024] {
+            fill_terms(&mut table, n);
+            for level in 0..5 {
+                let w = n >> level;
+                let window = Window {
+                    level,
+                    offset: 0,
+                    energy: 1.0,
+                };
+                let terms = window.terms(&table);
+                assert_eq!(terms.len(), w);
+                for (k, &t) in terms.iter().enumerate().take(w / 3 + 1) {
+                    assert_eq!(t.to_bits(), ((w - k) as f64).to_bits(), "{n} {level} {k}");
+                }
+            }
         }
     }
 
