@@ -22,7 +22,7 @@ use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
 use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
 use crate::stretches::{Stretch, find_stretches, periodicity};
-use crate::util::{Grid, grid, median_in_place, validate, with_buffer};
+use crate::util::{Grid, median_in_place, remembered_grid, validate, with_buffer};
 
 /// Fewest samples [`Analyzer::analyze`] accepts.
 pub const MIN_SAMPLES: usize = 16;
@@ -236,7 +236,13 @@ impl Analyzer {
     /// Input validation errors, or [`Error::NoPeriod`].
     pub fn rough_period(&self, t: &[f64], x: &[f64]) -> Result<f64> {
         validate(t, x, MIN_SAMPLES)?;
-        rough_period(t, x, grid(t), self.cfg.acf_threshold, self.cfg.acf_levels)
+        rough_period(
+            t,
+            x,
+            remembered_grid(t),
+            self.cfg.acf_threshold,
+            self.cfg.acf_levels,
+        )
     }
 
     /// Full analysis of `x` sampled at `t` (strictly increasing, may be
@@ -249,7 +255,7 @@ impl Analyzer {
     /// [`Error::TooFewExtrema`] when no full cycle is found.
     pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
         validate(t, x, MIN_SAMPLES)?;
-        let g = grid(t);
+        let g = remembered_grid(t);
         let p = rough_period(t, x, g, self.cfg.acf_threshold, self.cfg.acf_levels)?;
         self.run(t, x, g, p, false)
     }
@@ -411,7 +417,7 @@ impl Analyzer {
 /// Validates the input and a given rough period; returns the grid of `t`.
 fn validate_with_period(t: &[f64], x: &[f64], rough_period: f64) -> Result<Grid> {
     validate(t, x, MIN_SAMPLES)?;
-    let g = grid(t);
+    let g = remembered_grid(t);
     if !(rough_period.is_finite() && rough_period > 2.0 * g.dt) {
         return Err(Error::InvalidParameter {
             name: "rough_period",
@@ -571,6 +577,27 @@ mod tests {
             let fresh = std::thread::scope(|s| s.spawn(|| run(case)).join().unwrap());
             assert_eq!(got, &fresh, "{case:?}");
             assert!(got.starts_with("Ok("), "{case:?}");
+        }
+    }
+
+    /// A recording after another of the same length but a coarser grid is
+    /// judged on its own time step: the period check that passes on the
+    /// fine grid fails on the coarse one, whichever came first.
+    #[test]
+    fn the_period_check_reads_this_recordings_grid() {
+        let fine: Vec<f64> = (0..600).map(|i| f64::from(i) * 0.01).collect();
+        let coarse: Vec<f64> = (0..600).map(|i| f64::from(i) * 0.2).collect();
+        let x: Vec<f64> = fine
+            .iter()
+            .map(|&s| (2.0 * std::f64::consts::PI * s / 0.3).sin())
+            .collect();
+        let an = Analyzer::new(AnalysisConfig::default()).unwrap();
+        let too_short = |r: &Result<Analysis>| matches!(r, Err(Error::InvalidParameter { .. }));
+        for _ in 0..2 {
+            assert!(an.analyze_with_period(&fine, &x, 0.3).is_ok());
+            assert!(too_short(&an.analyze_with_period(&coarse, &x, 0.3)));
+            assert!(too_short(&an.analyze_secondary(&coarse, &x, 0.3)));
+            assert!(an.analyze_secondary(&fine, &x, 0.3).is_ok());
         }
     }
 }

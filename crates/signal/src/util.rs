@@ -396,6 +396,60 @@ pub(crate) fn grid(t: &[f64]) -> Grid {
     }
 }
 
+/// The last time stamps this thread found a [`Grid`] for, and that grid.
+struct GridMemo {
+    t: Vec<f64>,
+    grid: Grid,
+}
+
+/// [`grid`] of `t`, taken from the last call on this thread when `t` has the
+/// same bits as the time stamps of that call (the coordinates of one
+/// recording share their time stamps; comparing them is far cheaper than
+/// counting their steps). Any other `t` gets a fresh grid, which is then
+/// remembered.
+pub(crate) fn remembered_grid(t: &[f64]) -> Grid {
+    thread_local! {
+        static LAST: Cell<Option<GridMemo>> = const { Cell::new(None) };
+    }
+    let mut memo = LAST.take();
+    let g = match &mut memo {
+        Some(m) if same_bits(&m.t, t) => m.grid,
+        Some(m) => {
+            m.grid = grid(t);
+            m.t.clear();
+            m.t.extend_from_slice(t);
+            m.grid
+        }
+        None => {
+            let g = grid(t);
+            memo = Some(GridMemo {
+                t: t.to_vec(),
+                grid: g,
+            });
+            g
+        }
+    };
+    LAST.set(memo);
+    g
+}
+
+/// Whether `a` and `b` hold the same values bit for bit: over equal
+/// lengths, the union of the differing bits of every pair (an integer
+/// reduction, which the vectoriser may reorder) is empty.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                let mut differing = 0u64;
+                for (x, y) in a.iter().zip(b) {
+                    differing |= x.to_bits() ^ y.to_bits();
+                }
+                differing == 0
+            },
+        )
+}
+
 /// Median of the time steps of a strictly increasing `t` (at least 2 samples).
 #[cfg(test)]
 pub(crate) fn median_step(t: &[f64]) -> f64 {
@@ -917,6 +971,49 @@ mod tests {
             kinds[usize::from(g.uniform)] += 1;
         }
         assert!(kinds[0] >= 3 && kinds[1] >= 3, "{kinds:?}");
+    }
+
+    /// The remembered grid is the fresh one for every `t`: a repeat, a
+    /// different grid of the same length, one changed sample (in the
+    /// middle, at either end, a sign of zero), a shorter prefix, and back.
+    #[test]
+    fn remembered_grid_is_never_stale() {
+        let uniform: Vec<f64> = (0..400).map(|i| f64::from(i) * 0.01).collect();
+        let coarse: Vec<f64> = (0..400).map(|i| f64::from(i) * 0.5).collect();
+        let mut bumped = uniform.clone();
+        bumped[200] += 0.004;
+        let mut first = uniform.clone();
+        first[0] = -0.0;
+        let mut late = uniform.clone();
+        late[399] += 1.0;
+        let shifted: Vec<f64> = coarse.iter().map(|v| v + 1e-3).collect();
+        let halved: Vec<f64> = uniform.iter().map(|v| 0.5 * v).collect();
+        let sequence = [
+            &uniform[..],
+            &uniform,
+            &coarse,
+            &uniform,
+            &bumped,
+            &bumped,
+            &uniform,
+            &first,
+            &late,
+            &uniform[..300],
+            &coarse,
+            &shifted,
+            &uniform,
+            &halved,
+            &uniform,
+        ];
+        let key = |g: Grid| (g.dt.to_bits(), g.uniform);
+        let mut distinct = std::collections::HashSet::new();
+        for t in sequence {
+            let fresh = key(grid(t));
+            assert_eq!(key(remembered_grid(t)), fresh, "{:?}", &t[..3]);
+            distinct.insert(fresh);
+        }
+        // The sequence changes the grid often enough to catch a stale one.
+        assert!(distinct.len() >= 4, "{distinct:?}");
     }
 
     #[test]
