@@ -354,6 +354,45 @@ impl NormalEquations {
         Ok(())
     }
 
+    /// [`NormalEquations::add_window`] for a sample whose window of `len`
+    /// features and targets `fill(psi, targets)` writes straight into the
+    /// run buffer, returning the window's first kernel: no copy of either
+    /// per sample (only the first sample of each run is moved, once). The
+    /// same sums, checks and errors as evaluating the window into a buffer
+    /// and calling [`NormalEquations::add_window`]; an error of `fill`
+    /// comes first.
+    ///
+    /// # Errors
+    /// The error of `fill`, else as [`NormalEquations::add_window`]. On
+    /// error nothing is added.
+    #[inline(always)]
+    pub fn add_window_with<E: From<Error>>(
+        &mut self,
+        len: usize,
+        fill: impl FnOnce(&mut [f64], &mut [f64]) -> std::result::Result<usize, E>,
+    ) -> std::result::Result<(), E> {
+        if self.run.count() > 0 && !self.run.accepts_len(len) {
+            // The slot takes a window of the new length only in an empty run.
+            self.flush_run();
+        }
+        let (n, m, samples) = (self.n, self.m, self.samples);
+        let (psi, targets) = self.run.slot(len, m);
+        let first = fill(psi, targets)?;
+        crate::residuals::check_window(first, psi, n)?;
+        if !window_finite(psi, targets) {
+            check_sample(psi, len, targets, m, samples)?;
+        }
+        if !self.run.accepts(first, len) {
+            let count = self.run.count();
+            self.flush_run();
+            self.run.restart_from(count, m);
+        }
+        self.grow(crate::run::unrolled_side(n, len));
+        self.run.commit(first);
+        self.samples += 1;
+        Ok(())
+    }
+
     /// [`NormalEquations::add_window`] after the checks (inlined into the
     /// callers' per-sample loops: the call's own cost is a good part of a
     /// sample's bookkeeping).
@@ -894,6 +933,101 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// Windows and targets written in place ([`NormalEquations::add_window_with`])
+    /// give the bits of [`NormalEquations::add_window`]: runs of every
+    /// length up to past a full one, window starts changing and wrapping,
+    /// window lengths changing (growing the accumulators) and dense samples
+    /// between; a NaN or an infinity anywhere in a window or target row is
+    /// rejected with the same error, nothing added, and so is a bad start
+    /// or length, or an error of the caller's own.
+    #[test]
+    fn windows_written_in_place_have_the_bits_of_add_window() {
+        let n = 12;
+        for m in [1, 3, 6] {
+            let (mut copied, mut in_place) = (
+                NormalEquations::new(n, m).unwrap(),
+                NormalEquations::new(n, m).unwrap(),
+            );
+            let mut j = 0_usize;
+            for (run, &len) in [3, 1, 17, 16, 5, 2, 33, 8, 1].iter().enumerate() {
+                let l = [5, 5, 7, 7, 3, 12, 7, 1, 9][run];
+                for _ in 0..len {
+                    j += 1;
+                    let first = (run * 5) % n;
+                    let psi: Vec<f64> = (0..l).map(|a| ((j * l + a) as f64 * 0.61).sin()).collect();
+                    let f: Vec<f64> = (0..m).map(|k| ((j * m + k) as f64 * 0.37).cos()).collect();
+                    copied.add_window(first, &psi, &f).unwrap();
+                    in_place
+                        .add_window_with(l, |p, t| -> Result<usize> {
+                            p.copy_from_slice(&psi);
+                            t.copy_from_slice(&f);
+                            Ok(first)
+                        })
+                        .unwrap();
+                    let bad_at = j % (l + m);
+                    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                        let (mut p, mut t) = (psi.clone(), f.clone());
+                        if bad_at < l {
+                            p[bad_at] = bad;
+                        } else {
+                            t[bad_at - l] = bad;
+                        }
+                        let expected = copied.add_window(first, &p, &t).unwrap_err();
+                        let found = in_place
+                            .add_window_with(l, |ps, ts| -> Result<usize> {
+                                ps.copy_from_slice(&p);
+                                ts.copy_from_slice(&t);
+                                Ok(first)
+                            })
+                            .unwrap_err();
+                        assert_eq!(format!("{found:?}"), format!("{expected:?}"));
+                    }
+                    let expected = copied.add_window(n, &psi, &f).unwrap_err();
+                    let found = in_place
+                        .add_window_with(l, |_, _| -> Result<usize> { Ok(n) })
+                        .unwrap_err();
+                    assert_eq!(format!("{found:?}"), format!("{expected:?}"));
+                    let expected = copied.add_window(first, &[0.5; 13], &f).unwrap_err();
+                    let found = in_place
+                        .add_window_with(13, |_, _| -> Result<usize> { Ok(first) })
+                        .unwrap_err();
+                    assert_eq!(format!("{found:?}"), format!("{expected:?}"));
+                    let own = in_place
+                        .add_window_with(l, |_, _| -> Result<usize> { Err(Error::NoSamples) })
+                        .unwrap_err();
+                    assert!(matches!(own, Error::NoSamples));
+                    assert_eq!(in_place.samples(), copied.samples());
+                }
+                if run % 3 == 2 {
+                    let dense = vec![0.125; n];
+                    let f = vec![0.5; m];
+                    copied.add_sample(&dense, &f).unwrap();
+                    in_place.add_sample(&dense, &f).unwrap();
+                }
+            }
+            let bits = |ne: &NormalEquations| {
+                let (g, r) = ne.upper_totals();
+                let mut out = Vec::new();
+                for j in 0..n {
+                    out.extend((0..n).map(|i| g[(i, j)].to_bits()));
+                }
+                for k in 0..m {
+                    out.extend((0..n).map(|i| r[(i, k)].to_bits()));
+                }
+                for s in ne.stats().iter() {
+                    out.extend([
+                        s.count as u64,
+                        s.sum_sq.to_bits(),
+                        s.mean.to_bits(),
+                        s.m2.to_bits(),
+                    ]);
+                }
+                out
+            };
+            assert_eq!(bits(&in_place), bits(&copied), "m {m}");
         }
     }
 
