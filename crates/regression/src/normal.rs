@@ -954,7 +954,7 @@ mod tests {
             let mut j = 0_usize;
             for (run, &len) in [3, 1, 17, 16, 5, 2, 33, 8, 1].iter().enumerate() {
                 let l = [5, 5, 7, 7, 3, 12, 7, 1, 9][run];
-                for _ in 0..len {
+                for i in 0..len {
                     j += 1;
                     let first = (run * 5) % n;
                     let psi: Vec<f64> = (0..l).map(|a| ((j * l + a) as f64 * 0.61).sin()).collect();
@@ -990,11 +990,15 @@ mod tests {
                         .add_window_with(l, |_, _| -> Result<usize> { Ok(n) })
                         .unwrap_err();
                     assert_eq!(format!("{found:?}"), format!("{expected:?}"));
-                    let expected = copied.add_window(first, &[0.5; 13], &f).unwrap_err();
-                    let found = in_place
-                        .add_window_with(13, |_, _| -> Result<usize> { Ok(first) })
-                        .unwrap_err();
-                    assert_eq!(format!("{found:?}"), format!("{expected:?}"));
+                    // A window of another length empties the run first:
+                    // only at its end, so runs take more than one sample.
+                    if i + 1 == len {
+                        let expected = copied.add_window(first, &[0.5; 13], &f).unwrap_err();
+                        let found = in_place
+                            .add_window_with(13, |_, _| -> Result<usize> { Ok(first) })
+                            .unwrap_err();
+                        assert_eq!(format!("{found:?}"), format!("{expected:?}"));
+                    }
                     let own = in_place
                         .add_window_with(l, |_, _| -> Result<usize> { Err(Error::NoSamples) })
                         .unwrap_err();
