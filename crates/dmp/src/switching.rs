@@ -566,24 +566,9 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
         m: usize,
         mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
-        let mut psi = vec![0.0; self.basis.window_len()];
-        self.samples(m, |phi, row_a, row_b| {
-            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
-            visit(first, &psi, row_a, row_b)
-        })
-    }
-
-    /// Calls `visit(phase, row in plain, row in at_peaks)` for each sample
-    /// of demonstration `m` (as [`Pass::run`], the window left to `visit`);
-    /// the first error.
-    #[inline(always)]
-    fn samples(
-        &self,
-        m: usize,
-        mut visit: impl FnMut(f64, Option<usize>, Option<usize>) -> Result<()>,
-    ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
         let (mut ia, mut ib) = (0, 0);
+        let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
             let in_a = (a0..a1).contains(&j);
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
@@ -593,7 +578,8 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
                 (None, Some(i)) => self.at_peaks.phases[m][i],
                 (None, None) => continue,
             };
-            visit(phi, row_a, row_b)?;
+            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
+            visit(first, &psi, row_a, row_b)?;
             ia += usize::from(in_a);
             ib += usize::from(in_b);
         }
@@ -655,8 +641,8 @@ fn damped_fits<'a>(
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
-    let l = basis.window_len();
     let accumulate = |m: usize| -> Result<[NormalEquations; 3]> {
+        let mut f = vec![0.0; ma + mb];
         let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
@@ -666,26 +652,24 @@ fn damped_fits<'a>(
         cyclic_simd::vectorized(
             #[inline(always)]
             || {
-                pass.samples(m, |phi, row_a, row_b| {
-                    // Each sample's window and targets written straight
-                    // into the run buffer of the equations it joins.
-                    let window = |psi: &mut [f64]| fast_normalized_window(basis, phi, psi);
+                pass.run(m, |first, psi, row_a, row_b| {
                     match (row_a, row_b) {
-                        (Some(i), Some(k)) => common.add_window_with(l, |psi, f| {
+                        (Some(i), Some(k)) => {
                             row(&plain_m, i, &mut f[..ma]);
                             row(&peaks_m, k, &mut f[ma..]);
-                            window(psi)
-                        }),
-                        (Some(i), None) => plain_only.add_window_with(l, |psi, f| {
-                            row(&plain_m, i, f);
-                            window(psi)
-                        }),
-                        (None, Some(k)) => peaks_only.add_window_with(l, |psi, f| {
-                            row(&peaks_m, k, f);
-                            window(psi)
-                        }),
-                        (None, None) => Ok(()),
+                            common.add_window(first, psi, &f)?;
+                        }
+                        (Some(i), None) => {
+                            row(&plain_m, i, &mut f[..ma]);
+                            plain_only.add_window(first, psi, &f[..ma])?;
+                        }
+                        (None, Some(k)) => {
+                            row(&peaks_m, k, &mut f[ma..]);
+                            peaks_only.add_window(first, psi, &f[ma..])?;
+                        }
+                        (None, None) => {}
                     }
+                    Ok(())
                 })
             },
         )?;

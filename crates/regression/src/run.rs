@@ -71,67 +71,29 @@ impl Run {
         self.count == 0 || (first == self.first && len == self.len && self.count < RUN)
     }
 
-    /// Whether the buffered windows have `len` features.
-    pub(crate) fn accepts_len(&self, len: usize) -> bool {
-        len == self.len
-    }
-
     /// Buffers a sample (the caller has checked [`Run::accepts`]); the
     /// buffers grow only when the window or target count is larger than
     /// every one before.
     #[inline(always)]
     pub(crate) fn push(&mut self, first: usize, psi: &[f64], targets: &[f64]) {
-        let (window, slot_targets) = self.slot(psi.len(), targets.len());
-        window.copy_from_slice(psi);
-        slot_targets.copy_from_slice(targets);
-        self.commit(first);
-    }
-
-    /// The row past the buffered samples, for a window of `len` features
-    /// and `m` targets, to be written in place and then either taken in by
-    /// [`Run::commit`] (a sample of the run) or moved to the front by
-    /// [`Run::restart_from`] (the first of the next run). The caller has
-    /// emptied a run of windows of another length. The buffers hold one
-    /// row more than a run, so the row exists even past a full run.
-    #[inline(always)]
-    pub(crate) fn slot(&mut self, len: usize, m: usize) -> (&mut [f64], &mut [f64]) {
-        if self.count == 0 && len != self.len {
-            // Zeros past every window of the new length.
-            self.len = len;
-            self.stride = len + LANES - 1;
-            self.psi.clear();
-            self.psi.resize((RUN + 1) * self.stride, 0.0);
-        }
-        if self.targets.len() < (RUN + 1) * m {
-            self.targets.resize((RUN + 1) * m, 0.0);
-        }
-        let (c, stride) = (self.count, self.stride);
-        (
-            &mut self.psi[c * stride..c * stride + len],
-            &mut self.targets[c * m..(c + 1) * m],
-        )
-    }
-
-    /// Takes the sample written into [`Run::slot`] into the run, whose
-    /// windows start at kernel `first` (the caller has checked
-    /// [`Run::accepts`]).
-    #[inline(always)]
-    pub(crate) fn commit(&mut self, first: usize) {
+        let (l, m) = (psi.len(), targets.len());
         if self.count == 0 {
             self.first = first;
+            if l != self.len {
+                // Zeros past every window of the new length.
+                self.len = l;
+                self.stride = l + LANES - 1;
+                self.psi.clear();
+                self.psi.resize(RUN * self.stride, 0.0);
+            }
         }
+        if self.targets.len() < RUN * m {
+            self.targets.resize(RUN * m, 0.0);
+        }
+        let (c, stride) = (self.count, self.stride);
+        self.psi[c * stride..c * stride + l].copy_from_slice(psi);
+        self.targets[c * m..(c + 1) * m].copy_from_slice(targets);
         self.count += 1;
-    }
-
-    /// Makes the sample written into the slot past `count` buffered
-    /// samples (since added and cleared) the only one of an empty run, its
-    /// `m` targets with it: the start of the next run, one copy per run.
-    pub(crate) fn restart_from(&mut self, count: usize, m: usize) {
-        let (len, stride) = (self.len, self.stride);
-        self.psi
-            .copy_within(count * stride..count * stride + len, 0);
-        self.targets.copy_within(count * m..(count + 1) * m, 0);
-        self.count = 0;
     }
 
     /// Adds the targets of the buffered samples from `from` on to `stats`
