@@ -223,7 +223,9 @@ impl ForcingTable {
     /// code, without its own vector dispatch: for a caller already inside
     /// one (`cyclic_basis::VonMisesBasis::fast_window_with` runs its
     /// consumer there), so the window is summed in the same dispatched code
-    /// that formed it. The same values, bit for bit, on every instruction set.
+    /// that formed it. The same values, bit for bit, on every instruction
+    /// set, and the same contract: the arguments are not checked (wrong
+    /// ones give meaningless values, never a panic).
     #[inline(always)]
     pub fn weighted_into_undispatched(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
         let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);

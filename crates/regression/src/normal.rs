@@ -972,9 +972,9 @@ mod tests {
         w.iter().flatten().map(|v| v.to_bits()).collect()
     }
 
-    /// Merged equations hold each entry's sum in merge order, `(0 + a) + b`
-    /// (the merge adds in wide vectors): upper triangle and right-hand sides,
-    /// for sample counts whose folds differ.
+    /// Merged equations hold each entry's sum in merge order, `(0 + a) + b`:
+    /// upper triangle and right-hand sides, for sample counts whose folds
+    /// differ.
     #[test]
     fn merges_sum_entry_by_entry() {
         let (a, b) = (equations(1.0, 1337), equations(0.7, 401));

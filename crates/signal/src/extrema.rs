@@ -162,11 +162,13 @@ fn search(
     relocate(sig, &all, period * p.relocate_fraction)
 }
 
-/// Whether every threshold is positive (so [`Run::follow`] may climb).
+/// Whether every threshold's half is positive (so [`Run::follow`] may
+/// climb: the insertion rule compares a swing with half the threshold, and
+/// the smallest subnormal threshold halves to 0).
 fn all_positive(thresholds: &[f64]) -> bool {
     cyclic_simd::vectorized(
         #[inline(always)]
-        || thresholds.iter().fold(true, |ok, &v| ok & (v > 0.0)),
+        || thresholds.iter().fold(true, |ok, &v| ok & (0.5 * v > 0.0)),
     )
 }
 
@@ -529,13 +531,20 @@ mod tests {
         let key = |v: &[Raw]| v.iter().map(|r| (r.index, r.kind)).collect::<Vec<_>>();
         let mut turns = 0;
         for d in &signals {
-            for (scale, merge) in [(0.0, 0.5), (0.3, 3.0), (1.0, 12.0), (2.5, 40.0)] {
+            let tiny = f64::from_bits(1);
+            for (scale, merge) in [
+                (0.0, 0.5),
+                (tiny, 0.5),
+                (0.3, 3.0),
+                (1.0, 12.0),
+                (2.5, 40.0),
+            ] {
                 let thresholds: Vec<f64> = (0..n)
                     .map(|i| scale * (1.0 + ((i * 11) % 3) as f64))
                     .collect();
                 let thr = |i: usize| thresholds[i];
-                // Climbing only where every threshold is positive.
-                let climbs: &[bool] = if scale > 0.0 {
+                // Climbing only where every threshold's half is positive.
+                let climbs: &[bool] = if all_positive(&thresholds) {
                     &[false, true]
                 } else {
                     &[false]
@@ -570,5 +579,14 @@ mod tests {
             }
         }
         assert!(turns > 500, "{turns}");
+    }
+
+    #[test]
+    fn the_smallest_subnormal_threshold_does_not_climb() {
+        // Its half is 0, which a swing of 0 reaches (the insertion rule).
+        assert!(!all_positive(&[1.0, f64::from_bits(1), 2.0]));
+        assert!(all_positive(&[1.0, f64::from_bits(2), 2.0]));
+        assert!(!all_positive(&[1.0, 0.0]) && !all_positive(&[f64::NAN]));
+        assert!(all_positive(&[]));
     }
 }

@@ -242,8 +242,11 @@ impl Autocorrelation {
 /// $B_k = (\mathrm{Im}\,s - i\,\mathrm{Re}\,d)/2$, so
 /// $|A_k|^2 = ((\mathrm{Re}\,s)^2 + (\mathrm{Im}\,d)^2)/4$ and
 /// $|B_k|^2 = ((\mathrm{Im}\,s)^2 + (\mathrm{Re}\,d)^2)/4$ (halving and
-/// quartering are exact, so these are the bits of squaring the halved
-/// parts). Bins `k` and `n - k` get the same value (the sums' terms
+/// quartering are exact while the squares neither overflow nor fall below
+/// the normal range, i.e. for parts between about $10^{-146}$ and
+/// $10^{154}$ in magnitude, so there these are the bits of squaring the
+/// halved parts; beyond, either form loses the value to infinity or to
+/// subnormal rounding). Bins `k` and `n - k` get the same value (the sums' terms
 /// commute, the differences only change sign before they are squared), so
 /// the spectra are exactly even; two bins are done side by side.
 #[inline(always)]

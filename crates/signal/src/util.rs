@@ -396,6 +396,10 @@ pub(crate) fn grid(t: &[f64]) -> Grid {
     }
 }
 
+/// Longest recording whose time stamps [`remembered_grid`] keeps (512 KB
+/// per thread): longer ones get a fresh grid every time.
+const MAX_REMEMBERED_STAMPS: usize = 1 << 16;
+
 /// The last time stamps this thread found a [`Grid`] for, and that grid.
 struct GridMemo {
     t: Vec<f64>,
@@ -406,8 +410,12 @@ struct GridMemo {
 /// same bits as the time stamps of that call (the coordinates of one
 /// recording share their time stamps; comparing them is far cheaper than
 /// counting their steps). Any other `t` gets a fresh grid, which is then
-/// remembered.
+/// remembered, up to [`MAX_REMEMBERED_STAMPS`] of them (so a thread keeps
+/// at most that many values).
 pub(crate) fn remembered_grid(t: &[f64]) -> Grid {
+    if t.len() > MAX_REMEMBERED_STAMPS {
+        return grid(t);
+    }
     thread_local! {
         static LAST: Cell<Option<GridMemo>> = const { Cell::new(None) };
     }
@@ -988,6 +996,10 @@ mod tests {
         late[399] += 1.0;
         let shifted: Vec<f64> = coarse.iter().map(|v| v + 1e-3).collect();
         let halved: Vec<f64> = uniform.iter().map(|v| 0.5 * v).collect();
+        // Past the longest remembered recording: a fresh grid each time.
+        let long = MAX_REMEMBERED_STAMPS + 1;
+        let long_fine: Vec<f64> = (0..long).map(|i| i as f64 * 0.01).collect();
+        let long_coarse: Vec<f64> = (0..long).map(|i| i as f64 * 0.5).collect();
         let sequence = [
             &uniform[..],
             &uniform,
@@ -1002,6 +1014,9 @@ mod tests {
             &coarse,
             &shifted,
             &uniform,
+            &halved,
+            &long_fine,
+            &long_coarse,
             &halved,
             &uniform,
         ];

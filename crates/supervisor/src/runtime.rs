@@ -450,12 +450,13 @@ pub struct Supervisor {
     active: Vec<ActiveSystem>,
     /// The damped weights of every DOF, laid out for the feature window.
     table: ForcingTable,
-    /// Von Mises feature windows at the step's start, half and end phase
-    /// (relative kernel values, [`VonMisesBasis::window_into`]).
+    /// Scratch for the feature windows at the step's start, half and end
+    /// phase: [`VonMisesBasis::fast_window_with`] forms windows of up to 33
+    /// kernels on the stack and only longer ones here.
     psi: [Vec<f64>; 3],
     /// Per instant and DOF, `sum_i w_i psi_i / sum_j psi_j` of the damped weights.
     dots: [Vec<f64>; 3],
-    /// Whether `psi[0]` and `dots[0]` are those of the current phase: while
+    /// Whether `dots[0]` holds the sums at the current phase: while
     /// every DOF is in start-up, whose drives do not read them, they are
     /// evaluated only for a switch.
     current_features: bool,
@@ -1151,8 +1152,9 @@ impl Supervisor {
         }
     }
 
-    /// The feature window at phase `phi` into `psi[k]` and every DOF's
-    /// normalised weighted sum into `dots[k]`.
+    /// Every DOF's normalised weighted sum at phase `phi` into `dots[k]`,
+    /// from the feature window (formed on the stack, or in `psi[k]` when it
+    /// is longer than 33 kernels).
     #[inline(always)]
     fn features(&mut self, k: usize, phi: f64) -> Result<()> {
         let (table, dots) = (&mut self.table, &mut self.dots[k]);
