@@ -244,12 +244,7 @@ impl VonMisesBasis {
             return self.window_into(phi, out);
         }
         let (first, u, q) = self.pair_arguments(phi, out)?;
-        let half = self.window / 2;
-        let (left, right) = out.split_at_mut(half);
-        if let Some((middle, right)) = right.split_first_mut() {
-            *middle = 1.0;
-            pair_kernel(pairs, u, q, left, right);
-        }
+        pair_kernel(pairs, u, q, out);
         Ok(first)
     }
 
@@ -283,17 +278,16 @@ impl VonMisesBasis {
             ));
         }
         let (first, u, q) = self.pair_arguments(phi, scratch)?;
-        // As `pair_kernel`: the degree chosen inside the dispatched code.
+        // As `pair_kernel`: the degree chosen inside the dispatched code
+        // (degree 0 took `window_into` above).
         Ok(pairs.simd.run(
             #[inline(always)]
-            || match pairs.degree {
-                4 => pair_stack_window::<4, R>(pairs, u, q, scratch, first, then),
-                6 => pair_stack_window::<6, R>(pairs, u, q, scratch, first, then),
-                8 => pair_stack_window::<8, R>(pairs, u, q, scratch, first, then),
-                10 => pair_stack_window::<10, R>(pairs, u, q, scratch, first, then),
-                12 => pair_stack_window::<12, R>(pairs, u, q, scratch, first, then),
-                // 14 (degree 0 took `window_into` above).
-                _ => pair_stack_window::<14, R>(pairs, u, q, scratch, first, then),
+            || {
+                with_pair_degree!(
+                    pairs.degree,
+                    D => pair_stack_window::<D, R>(pairs, u, q, scratch, first, then),
+                    _ => pair_stack_window::<14, R>(pairs, u, q, scratch, first, then)
+                )
             },
         ))
     }
@@ -537,27 +531,48 @@ const INV_FACTORIAL: [f64; 15] = {
     c
 };
 
-/// Kernels $k + j$ into `right[j - 1]` and $k - j$ into `left[m - j]`,
-/// $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
+/// The window around kernel $k$ into `out` ([`centred_pairs`]), kernels
+/// $k \pm j$ for $j = 1, \dots, m$: $e^{-h a_j} e^{u a_j} e^{\pm Q b_j}$ with
 /// $e^{u a_j}$ to the Taylor degree of `pairs` (a [`PAIR_DEGREES`] entry,
 /// each its own monomorphised loop, chosen inside the dispatched code: one
 /// call per window) and $e^{\pm Q b_j}$ from one [`exp_pair`], compiled for
 /// AVX2 where the processor has it (the same operations on four lanes
 /// instead of two: the same bits). A degree of 0 (not usable) writes nothing.
 #[inline(always)]
-fn pair_kernel(pairs: &Pairs, u: f64, q: f64, left: &mut [f64], right: &mut [f64]) {
+fn pair_kernel(pairs: &Pairs, u: f64, q: f64, out: &mut [f64]) {
     pairs.simd.run(
         #[inline(always)]
-        || match pairs.degree {
-            4 => pair_loop::<4>(pairs, u, q, left, right),
-            6 => pair_loop::<6>(pairs, u, q, left, right),
-            8 => pair_loop::<8>(pairs, u, q, left, right),
-            10 => pair_loop::<10>(pairs, u, q, left, right),
-            12 => pair_loop::<12>(pairs, u, q, left, right),
-            14 => pair_loop::<14>(pairs, u, q, left, right),
-            _ => {}
-        },
+        || with_pair_degree!(pairs.degree, D => centred_pairs::<D>(pairs, u, q, out), _ => ()),
     );
+}
+
+/// `$body` with the const `$d` set to `$degree` where that is a
+/// [`PAIR_DEGREES`] entry (each its own monomorphised code), else `$other`.
+macro_rules! with_pair_degree {
+    ($degree:expr, $d:ident => $body:expr, _ => $other:expr) => {
+        with_pair_degree!(@arms $degree, $d, $body, $other, [4, 6, 8, 10, 12, 14])
+    };
+    (@arms $degree:expr, $d:ident, $body:expr, $other:expr, [$($n:literal),*]) => {
+        match $degree {
+            $($n => {
+                const $d: usize = $n;
+                $body
+            })*
+            _ => $other,
+        }
+    };
+}
+use with_pair_degree;
+
+/// The window of [`pair_loop`] in `out`: its middle entry 1 (kernel $k$),
+/// kernel $k + j$ at `m + j` and $k - j$ at `m - j`, `m = out.len() / 2`.
+#[inline(always)]
+fn centred_pairs<const D: usize>(pairs: &Pairs, u: f64, q: f64, out: &mut [f64]) {
+    let (left, right) = out.split_at_mut(out.len() / 2);
+    if let Some((middle, right)) = right.split_first_mut() {
+        *middle = 1.0;
+        pair_loop::<D>(pairs, u, q, left, right);
+    }
 }
 
 /// `then(first, window)` with the window of [`pair_loop`] (the middle entry
@@ -578,11 +593,7 @@ fn pair_stack_window<const D: usize, R>(
     let m = scratch.len() / 2;
     let padded = m.next_multiple_of(PAIR_GROUP);
     if padded > MAX_PAIRS || pairs.a.len() < padded {
-        let (left, right) = scratch.split_at_mut(m);
-        if let Some((middle, right)) = right.split_first_mut() {
-            *middle = 1.0;
-            pair_loop::<D>(pairs, u, q, left, right);
-        }
+        centred_pairs::<D>(pairs, u, q, scratch);
         return then(first, scratch);
     }
     // Kernel k - j at MAX_PAIRS - j, k at MAX_PAIRS, k + j at MAX_PAIRS + j;

@@ -210,11 +210,10 @@ impl ForcingTable {
     /// `first` of $N$ or more: values that are not finite), never a panic.
     #[inline(always)]
     pub fn weighted_into_unchecked(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
-        let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
-        let sums = &mut self.sums;
-        self.simd.run(
+        let simd = self.simd;
+        simd.run(
             #[inline(always)]
-            || column_sums(table, stride, first * LANES, len, psi, sums),
+            || self.window_sums(first, psi),
         );
         self.normalize_into(out);
     }
@@ -228,9 +227,15 @@ impl ForcingTable {
     /// ones give meaningless values, never a panic).
     #[inline(always)]
     pub fn weighted_into_undispatched(&mut self, first: usize, psi: &[f64], out: &mut [f64]) {
+        self.window_sums(first, psi);
+        self.normalize_into(out);
+    }
+
+    /// Every column's sum over the window from kernel `first` into `sums`.
+    #[inline(always)]
+    fn window_sums(&mut self, first: usize, psi: &[f64]) {
         let (table, stride, len) = (&self.table, self.stride, self.window_len * LANES);
         column_sums(table, stride, first * LANES, len, psi, &mut self.sums);
-        self.normalize_into(out);
     }
 
     /// `out[d]` = the DOF's column sum over the ones' column sum.
