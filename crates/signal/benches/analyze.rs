@@ -1,12 +1,14 @@
 //! `analyze/painting`: analysis of the 7 painting demonstrations, 3
 //! coordinates each, one after another (`painting_parallel`: the same through
 //! `Analyzer::analyze_all` on every core; `painting_shared_period`: with the
-//! reference's rough period shared, as learning does).
+//! reference's rough period shared, as learning does; `painting_into` and
+//! `painting_parallel_into`: the first two into analyses reused from call
+//! to call, `Analyzer::analyze_into` and `Analyzer::analyze_all_into`).
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group};
-use cyclic_signal::{AnalysisConfig, Analyzer, Series};
+use cyclic_signal::{Analysis, AnalysisConfig, Analyzer, Series};
 
 /// `(t, [x, y, z])` of every painting demonstration.
 fn load() -> Vec<(Vec<f64>, [Vec<f64>; 3])> {
@@ -55,6 +57,25 @@ fn bench(c: &mut Criterion) {
             for a in an.analyze_all(black_box(&series)) {
                 black_box(a.expect("analysis"));
             }
+        });
+    });
+    // The same two into reused analyses (no fresh memory for the signals).
+    let mut reused: Vec<Analysis> = vec![Analysis::default(); series.len()];
+    group.bench_function(BenchmarkId::from_parameter("painting_into"), |b| {
+        b.iter(|| {
+            for (s, out) in series.iter().zip(reused.iter_mut()) {
+                an.analyze_into(black_box(s.t), black_box(s.x), out)
+                    .expect("analysis");
+                black_box(&*out);
+            }
+        });
+    });
+    group.bench_function(BenchmarkId::from_parameter("painting_parallel_into"), |b| {
+        b.iter(|| {
+            for r in an.analyze_all_into(black_box(&series), &mut reused) {
+                r.expect("analysis");
+            }
+            black_box(&reused);
         });
     });
     group.bench_function(BenchmarkId::from_parameter("painting_shared_period"), |b| {

@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::extrema::{ExtremaParams, Extremum, Signals, find_extrema};
 use crate::instantaneous::{envelope, intervals, period};
 use crate::rough_period::rough_period;
-use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated};
+use crate::smoothing::{MAX_ORDER, SmoothingReport, smooth_validated_into};
 use crate::stretches::{Stretch, find_stretches, periodicity};
 use crate::util::{Grid, median_in_place, remembered_grid, validate, with_buffer};
 
@@ -254,10 +254,36 @@ impl Analyzer {
     /// [`Error::NonIncreasingTime`]), [`Error::NoPeriod`], or
     /// [`Error::TooFewExtrema`] when no full cycle is found.
     pub fn analyze(&self, t: &[f64], x: &[f64]) -> Result<Analysis> {
-        validate(t, x, MIN_SAMPLES)?;
-        let g = remembered_grid(t);
-        let p = rough_period(t, x, g, self.cfg.acf_threshold, self.cfg.acf_levels)?;
-        self.run(t, x, g, p, false)
+        fresh(|out| self.analyze_into(t, x, out))
+    }
+
+    /// [`Analyzer::analyze`] into `out`, whose vectors are reused (their
+    /// capacity kept): the same values, without fresh memory once `out` has
+    /// held a recording as long. On an error `out` is left empty (no
+    /// samples, no extrema), its capacity kept.
+    ///
+    /// ```
+    /// use cyclic_signal::{Analysis, AnalysisConfig, Analyzer};
+    /// let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.01).collect();
+    /// let x: Vec<f64> = t.iter().map(|&s| (std::f64::consts::TAU * s / 0.8).sin()).collect();
+    /// let analyzer = Analyzer::new(AnalysisConfig::default())?;
+    /// let mut out = Analysis::default();
+    /// for _ in 0..3 {
+    ///     analyzer.analyze_into(&t, &x, &mut out)?;
+    /// }
+    /// assert_eq!(out, analyzer.analyze(&t, &x)?);
+    /// # Ok::<(), cyclic_signal::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Analyzer::analyze`].
+    pub fn analyze_into(&self, t: &[f64], x: &[f64], out: &mut Analysis) -> Result<()> {
+        emptied_on_error(out, |out| {
+            validate(t, x, MIN_SAMPLES)?;
+            let g = remembered_grid(t);
+            let p = rough_period(t, x, g, self.cfg.acf_threshold, self.cfg.acf_levels)?;
+            self.fill(t, x, g, p, false, out)
+        })
     }
 
     /// Analysis with a given rough period (e.g. the reference coordinate's,
@@ -267,8 +293,7 @@ impl Analyzer {
     /// As [`Analyzer::analyze`], and [`Error::InvalidParameter`] for a period
     /// that is not finite or not longer than two time steps.
     pub fn analyze_with_period(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        let g = validate_with_period(t, x, rough_period)?;
-        self.run(t, x, g, rough_period, false)
+        fresh(|out| self.fill_with_period(t, x, rough_period, false, out))
     }
 
     /// Analysis of a further coordinate with the reference coordinate's
@@ -281,28 +306,64 @@ impl Analyzer {
     /// # Errors
     /// As [`Analyzer::analyze_with_period`], except [`Error::TooFewExtrema`].
     pub fn analyze_secondary(&self, t: &[f64], x: &[f64], rough_period: f64) -> Result<Analysis> {
-        let g = validate_with_period(t, x, rough_period)?;
-        self.run(t, x, g, rough_period, true)
+        fresh(|out| self.fill_with_period(t, x, rough_period, true, out))
     }
 
-    /// `lenient`: too few extrema give a non-cyclic analysis instead of an error.
-    /// `g`: the grid of `t`.
-    fn run(&self, t: &[f64], x: &[f64], g: Grid, rough: f64, lenient: bool) -> Result<Analysis> {
+    /// The analysis with a given rough period into `out` (emptied on an
+    /// error); `lenient` as in [`Analyzer::fill`].
+    fn fill_with_period(
+        &self,
+        t: &[f64],
+        x: &[f64],
+        rough_period: f64,
+        lenient: bool,
+        out: &mut Analysis,
+    ) -> Result<()> {
+        emptied_on_error(out, |out| {
+            let g = validate_with_period(t, x, rough_period)?;
+            self.fill(t, x, g, rough_period, lenient, out)
+        })
+    }
+
+    /// The analysis with rough period `rough` written into `out`'s vectors
+    /// (each cleared and filled; extrema and stretches replaced).
+    /// `lenient`: too few extrema give a non-cyclic analysis instead of an
+    /// error. `g`: the grid of `t`.
+    fn fill(
+        &self,
+        t: &[f64],
+        x: &[f64],
+        g: Grid,
+        rough: f64,
+        lenient: bool,
+        out: &mut Analysis,
+    ) -> Result<()> {
         let c = &self.cfg;
         let dt = g.dt;
-        let sm = smooth_validated(t, x, g, c.smoothing_fraction * rough, c.smoothing_order);
+        let n = t.len();
+        out.smoothing = smooth_validated_into(
+            t,
+            x,
+            g,
+            c.smoothing_fraction * rough,
+            c.smoothing_order,
+            [&mut out.position, &mut out.velocity, &mut out.acceleration],
+        );
         let windows = Windows::new(t, rough);
-        let mut trend_v = Vec::new();
-        trend(&windows, &sm.position, &mut trend_v);
-        let mut detrended = Vec::with_capacity(t.len());
+        trend(&windows, &out.position, &mut out.trend);
+        // The detrended signal and the local amplitude in the buffers of
+        // the amplitude and the midline, which they become below (the
+        // envelopes are written over them once they are no longer read).
+        let (detrended, amp_local) = (&mut out.amplitude, &mut out.midline);
+        detrended.clear();
+        detrended.reserve(n);
         cyclic_simd::vectorized(
             #[inline(always)]
-            || detrended.extend(sm.position.iter().zip(&trend_v).map(|(a, b)| a - b)),
+            || detrended.extend(out.position.iter().zip(&out.trend).map(|(a, b)| a - b)),
         );
-        let mut amp_local = Vec::new();
-        local_amplitude(&windows, &detrended, &mut amp_local);
-        let mut rho = Vec::new();
-        periodicity(&detrended, rough / dt, &mut rho);
+        local_amplitude(&windows, detrended, amp_local);
+        let rho = &mut out.periodicity;
+        periodicity(detrended, rough / dt, rho);
         let min_len = (rough / dt).ceil() as usize;
         // Samples whose local amplitude is below `amplitude_floor` times the
         // median over the clearly periodic samples are not cyclic (rest).
@@ -312,8 +373,8 @@ impl Analyzer {
             static GATED: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
         }
         let (a_ref, stretches) = with_buffer(&GATED, |periodic_amp| {
-            periodic_amp.reserve(t.len());
-            for (&a, &r) in amp_local.iter().zip(&rho) {
+            periodic_amp.reserve(n);
+            for (&a, &r) in amp_local.iter().zip(&*rho) {
                 if r > c.periodicity_enter {
                     periodic_amp.push(a);
                 }
@@ -328,7 +389,7 @@ impl Analyzer {
                 || {
                     gated.extend(
                         rho.iter()
-                            .zip(&amp_local)
+                            .zip(&*amp_local)
                             .map(|(&r, &a)| if a >= gate { r } else { -1.0 }),
                     );
                 },
@@ -347,30 +408,30 @@ impl Analyzer {
         };
         let sig = Signals {
             t,
-            position: &sm.position,
-            velocity: &sm.velocity,
-            detrended: &detrended,
-            local_amplitude: &amp_local,
+            position: &out.position,
+            velocity: &out.velocity,
+            detrended,
+            local_amplitude: amp_local,
         };
         let (peaks, valleys) = find_extrema(&sig, rough, &stretches, &params);
         let found = peaks.len() + valleys.len();
-        let too_few = Error::TooFewExtrema { found, required: 3 };
-        let mut period_v = Vec::new();
         let cyclic = !peaks.is_empty()
             && !valleys.is_empty()
-            && period(t, &peaks, &valleys, &stretches, rough, &mut period_v);
+            && period(t, &peaks, &valleys, &stretches, rough, &mut out.period);
         if !cyclic && !lenient {
-            return Err(too_few);
+            return Err(Error::TooFewExtrema { found, required: 3 });
         }
-        // A lenient analysis without cycles keeps its smoothed signals; its
-        // extrema, envelopes and stretches are empty, its period the rough one.
-        let (peaks, valleys, period, amplitude, midline, stretches) = if cyclic {
-            // The envelopes over the buffers of the detrended signal and the
-            // local amplitude (no longer read), then turned in place into
-            // the amplitude and the midline.
-            let (mut upper, mut lower) = (detrended, amp_local);
-            envelope(t, &peaks, &mut upper);
-            envelope(t, &valleys, &mut lower);
+        out.t.clear();
+        out.t.extend_from_slice(t);
+        out.rough_period = rough;
+        out.change_threshold = c.change_threshold;
+        if cyclic {
+            // The envelopes over the detrended signal and the local
+            // amplitude (no longer read), then turned in place into the
+            // amplitude and the midline.
+            let (upper, lower) = (&mut out.amplitude, &mut out.midline);
+            envelope(t, &peaks, upper);
+            envelope(t, &valleys, lower);
             // Envelopes extrapolated past the first or last extremum of a
             // translating coordinate can cross; an amplitude is never negative.
             let floor = 1e-9 * a_ref.abs().max(f64::MIN_POSITIVE);
@@ -382,36 +443,43 @@ impl Analyzer {
                     }
                 },
             );
-            (peaks, valleys, period_v, upper, lower, stretches)
+            (out.peaks, out.valleys, out.stretches) = (peaks, valleys, stretches);
         } else {
-            let midline = trend_v.clone();
-            (
-                Vec::new(),
-                Vec::new(),
-                vec![rough; t.len()],
-                amp_local,
-                midline,
-                Vec::new(),
-            )
-        };
-        Ok(Analysis {
-            t: t.to_vec(),
-            rough_period: rough,
-            smoothing: sm.report,
-            position: sm.position,
-            velocity: sm.velocity,
-            acceleration: sm.acceleration,
-            trend: trend_v,
-            periodicity: rho,
-            peaks,
-            valleys,
-            period,
-            amplitude,
-            midline,
-            stretches,
-            change_threshold: c.change_threshold,
-        })
+            // A lenient analysis without cycles keeps its smoothed signals;
+            // its extrema, envelopes and stretches are empty, its period the
+            // rough one, its amplitude the local one and its midline the
+            // trend (over the detrended signal's buffer).
+            std::mem::swap(&mut out.amplitude, &mut out.midline);
+            out.midline.clear();
+            out.midline.extend_from_slice(&out.trend);
+            out.period.clear();
+            out.period.resize(n, rough);
+            out.peaks.clear();
+            out.valleys.clear();
+            out.stretches.clear();
+        }
+        Ok(())
     }
+}
+
+/// `fill` run on a fresh, empty analysis, which is returned if it succeeds.
+fn fresh(fill: impl FnOnce(&mut Analysis) -> Result<()>) -> Result<Analysis> {
+    let mut out = Analysis::default();
+    fill(&mut out)?;
+    Ok(out)
+}
+
+/// `fill(out)`, with `out` emptied (its capacity kept) if it fails, so no
+/// partly written analysis is left behind.
+fn emptied_on_error(
+    out: &mut Analysis,
+    fill: impl FnOnce(&mut Analysis) -> Result<()>,
+) -> Result<()> {
+    let result = fill(out);
+    if result.is_err() {
+        out.clear();
+    }
+    result
 }
 
 /// Validates the input and a given rough period; returns the grid of `t`.
@@ -429,8 +497,9 @@ fn validate_with_period(t: &[f64], x: &[f64], rough_period: f64) -> Result<Grid>
 }
 
 /// Result of [`Analyzer::analyze`]: per-sample signals (one value per input
-/// sample) and the extrema and stretches.
-#[derive(Debug, Clone, PartialEq)]
+/// sample) and the extrema and stretches. [`Analysis::default`] is an empty
+/// one (no samples) for [`Analyzer::analyze_into`] to fill.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Analysis {
     /// The input time stamps.
     pub t: Vec<f64>,
@@ -464,6 +533,47 @@ pub struct Analysis {
 }
 
 impl Analysis {
+    /// Empties every vector (their capacity kept) and zeroes the scalars:
+    /// [`Analysis::default`] without giving up the memory.
+    pub fn clear(&mut self) {
+        let Self {
+            t,
+            rough_period,
+            smoothing,
+            position,
+            velocity,
+            acceleration,
+            trend,
+            periodicity,
+            peaks,
+            valleys,
+            period,
+            amplitude,
+            midline,
+            stretches,
+            change_threshold,
+        } = self;
+        for v in [
+            t,
+            position,
+            velocity,
+            acceleration,
+            trend,
+            periodicity,
+            period,
+            amplitude,
+            midline,
+        ] {
+            v.clear();
+        }
+        peaks.clear();
+        valleys.clear();
+        stretches.clear();
+        *rough_period = 0.0;
+        *smoothing = SmoothingReport::default();
+        *change_threshold = 0.0;
+    }
+
     /// Intervals between consecutive peaks of one stretch, in time order
     /// (peaks on the first or last sample left out).
     pub fn peak_periods(&self) -> Vec<f64> {
@@ -578,6 +688,35 @@ mod tests {
             assert_eq!(got, &fresh, "{case:?}");
             assert!(got.starts_with("Ok("), "{case:?}");
         }
+    }
+
+    /// A fill that fails after writing the signals (no cycles where they
+    /// are required) leaves the output empty, its capacity kept; the next
+    /// fill is the fresh analysis.
+    #[test]
+    fn a_late_error_leaves_the_output_empty() {
+        let t: Vec<f64> = (0..2000).map(|i| f64::from(i) * 0.01).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&s| (std::f64::consts::TAU * s / 0.7).sin())
+            .collect();
+        let flat = vec![1.0; t.len()];
+        let an = Analyzer::new(AnalysisConfig::default()).unwrap();
+        let mut out = Analysis::default();
+        an.analyze_into(&t, &x, &mut out).unwrap();
+        let late = an.fill_with_period(&t, &flat, 0.7, false, &mut out);
+        assert!(matches!(late, Err(Error::TooFewExtrema { .. })), "{late:?}");
+        assert_eq!(out, Analysis::default());
+        assert!(out.position.capacity() >= t.len());
+        // Lenient, the same signal is a non-cyclic analysis, written over
+        // a cyclic one as on a fresh output.
+        an.analyze_into(&t, &x, &mut out).unwrap();
+        an.fill_with_period(&t, &flat, 0.7, true, &mut out).unwrap();
+        let fresh = an.analyze_secondary(&t, &flat, 0.7).unwrap();
+        assert!(fresh.peaks.is_empty() && fresh.stretches.is_empty());
+        assert_eq!(format!("{out:?}"), format!("{fresh:?}"));
+        an.analyze_into(&t, &x, &mut out).unwrap();
+        assert_eq!(out, an.analyze(&t, &x).unwrap());
     }
 
     /// A recording after another of the same length but a coarser grid is

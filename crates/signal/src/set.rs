@@ -35,6 +35,28 @@ impl Analyzer {
     pub fn analyze_all(&self, series: &[Series<'_>]) -> Vec<Result<Analysis>> {
         series.par_iter().map(|s| self.analyze(s.t, s.x)).collect()
     }
+
+    /// [`Analyzer::analyze_all`] into reused analyses: `out` is resized to
+    /// one [`Analysis`] per series (new ones empty, surplus ones dropped)
+    /// and each is filled by [`Analyzer::analyze_into`], in parallel on the
+    /// current rayon pool; the results in input order, with the same bits
+    /// as [`Analyzer::analyze_all`]. Called again on recordings of the same
+    /// lengths, it needs no fresh memory for the per-sample signals.
+    ///
+    /// # Errors
+    /// Each series' own, in its place; its `out` entry is then empty.
+    pub fn analyze_all_into(
+        &self,
+        series: &[Series<'_>],
+        out: &mut Vec<Analysis>,
+    ) -> Vec<Result<()>> {
+        out.resize_with(series.len(), Analysis::default);
+        series
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .map(|(s, a)| self.analyze_into(s.t, s.x, a))
+            .collect()
+    }
 }
 
 #[cfg(test)]

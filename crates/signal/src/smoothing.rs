@@ -23,8 +23,8 @@ use crate::util::{Grid, grid, validate};
 /// Highest polynomial order accepted.
 pub const MAX_ORDER: usize = 5;
 
-/// The smoothing window that was used.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The smoothing window that was used (all zero in an empty analysis).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SmoothingReport {
     /// Window length in samples, `2 h + 1`.
     pub window_samples: usize,
@@ -90,6 +90,34 @@ pub(crate) fn smooth_validated(
     window_seconds: f64,
     order: usize,
 ) -> Smoothed {
+    let mut out = Smoothed {
+        position: Vec::new(),
+        velocity: Vec::new(),
+        acceleration: Vec::new(),
+        report: SmoothingReport::default(),
+    };
+    out.report = smooth_validated_into(
+        t,
+        x,
+        grid,
+        window_seconds,
+        order,
+        [&mut out.position, &mut out.velocity, &mut out.acceleration],
+    );
+    out
+}
+
+/// [`smooth_validated`] into the vectors `[position, velocity,
+/// acceleration]` (each emptied first, its capacity kept); returns the
+/// window used.
+pub(crate) fn smooth_validated_into(
+    t: &[f64],
+    x: &[f64],
+    grid: Grid,
+    window_seconds: f64,
+    order: usize,
+    [position, velocity, acceleration]: [&mut Vec<f64>; 3],
+) -> SmoothingReport {
     let dt = grid.dt;
     let n = t.len();
     let max_half = (n - 1) / 2;
@@ -101,13 +129,18 @@ pub(crate) fn smooth_validated(
         window_seconds: (2 * half + 1) as f64 * dt,
         order,
     };
-    // Filled in sample order, each value written once.
+    // Filled in sample order, each value written once, in the given
+    // vectors (lent to the fill and handed back).
     let mut out = Smoothed {
-        position: Vec::with_capacity(n),
-        velocity: Vec::with_capacity(n),
-        acceleration: Vec::with_capacity(n),
+        position: std::mem::take(position),
+        velocity: std::mem::take(velocity),
+        acceleration: std::mem::take(acceleration),
         report,
     };
+    for v in [&mut out.position, &mut out.velocity, &mut out.acceleration] {
+        v.clear();
+        v.reserve(n);
+    }
     let ht = (half as f64 + 0.5) * dt;
     if n > 2 * half && grid.uniform {
         smooth_uniform(t, x, half, order, ht, &mut out);
@@ -118,7 +151,8 @@ pub(crate) fn smooth_validated(
             store(&mut out, x[i], c, ht);
         }
     }
-    out
+    (*position, *velocity, *acceleration) = (out.position, out.velocity, out.acceleration);
+    report
 }
 
 /// Appends the next sample's position, velocity and acceleration.
