@@ -439,7 +439,11 @@ impl Analyzer {
                 #[inline(always)]
                 || {
                     for (p, v) in upper.iter_mut().zip(lower.iter_mut()) {
-                        (*p, *v) = ((0.5 * (*p - *v)).max(floor), 0.5 * (*p + *v));
+                        let half_span = 0.5 * (*p - *v);
+                        // `f64::max` for a floor that is never NaN: one
+                        // vector instruction.
+                        let amplitude = if half_span > floor { half_span } else { floor };
+                        (*p, *v) = (amplitude, 0.5 * (*p + *v));
                     }
                 },
             );
