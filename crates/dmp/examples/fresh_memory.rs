@@ -10,7 +10,11 @@
 //! coordinate analyses, a batch reproduction of 10^4 steps and the same
 //! reproduction into one reused output (`Model::reproduce_into`), the
 //! median wall time per call and the minor page faults per call (read from
-//! `/proc/self/stat`; Linux only, elsewhere they show as `n/a`).
+//! `/proc/self/stat`; Linux only, elsewhere they show as `n/a`). The 21
+//! analyses are also run on the rayon pool, through `Analyzer::analyze_all`
+//! and into reused analyses through `Analyzer::analyze_all_into`: the
+//! pool's threads keep heaps of their own, which the results, dropped on
+//! the calling thread, leave empty.
 //!
 //! Run it as it is, then with `MALLOC_TRIM_THRESHOLD_=1000000000` (glibc
 //! keeps freed memory) to see the faults' share of the time:
@@ -25,7 +29,7 @@ use std::time::Instant;
 
 mod common;
 
-use cyclic_dmp::signal::{AnalysisConfig, Analyzer};
+use cyclic_dmp::signal::{Analysis, AnalysisConfig, Analyzer, Series};
 use cyclic_dmp::{Learner, LearnerConfig, Reproduction, ReproductionSpec, Scheme};
 
 /// Calls timed per case (after as many untimed ones).
@@ -81,6 +85,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     });
+    let series: Vec<Series<'_>> = demos
+        .iter()
+        .flat_map(|d| {
+            (0..d.n_coordinates()).filter_map(|i| d.column(i).map(|x| Series { t: d.t(), x }))
+        })
+        .collect();
+    let mut outputs: Vec<Analysis> = Vec::new();
+    for r in analyzer.analyze_all_into(&series, &mut outputs) {
+        r?;
+    }
+    let on_pool = measure(|| {
+        black_box(analyzer.analyze_all(&series));
+    });
+    let on_pool_reused = measure(|| {
+        black_box(analyzer.analyze_all_into(&series, &mut outputs));
+    });
 
     let model = Learner::new(LearnerConfig::default())?.fit(&demos)?;
     let spec = ReproductionSpec {
@@ -100,6 +120,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("case | median per call | minor page faults per call");
     for (name, (us, faults)) in [
         ("21 analyses of the painting set", analyses),
+        ("the 21 on the pool (analyze_all)", on_pool),
+        ("the 21 on the pool into reused analyses", on_pool_reused),
         ("reproduce, 10^4 steps, 3 DOF", fresh),
         ("reproduce_into a reused output", reused),
     ] {
