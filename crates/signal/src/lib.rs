@@ -39,6 +39,9 @@
 //!
 //! Deterministic: the same input gives the same bits. [`Analyzer::analyze_all`]
 //! analyses several recordings in parallel, each with the bits of its own analysis.
+//! [`Analyzer::analyze_into`] and [`Analyzer::analyze_all_into`] refill
+//! analyses used before, with the same bits and without fresh memory for
+//! the per-sample signals (for a caller that analyses in a loop).
 //!
 //! ```
 //! use cyclic_signal::{AnalysisConfig, Analyzer};
