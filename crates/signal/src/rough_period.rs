@@ -433,7 +433,13 @@ fn fold_in_lanes(v: &[f64], step: impl Fn(f64, f64) -> f64, join: impl Fn([f64; 
 }
 
 /// The total of four lanes, `(l0 + l1) + (l2 + l3)`.
-#[inline(always)]
+///
+/// Kept out of line on purpose: inlined, this order of additions leads the
+/// vectoriser to hold the lanes of the loops before it as two pairs of two
+/// (`l0, l2` and `l1, l3`), with shuffles on every step, instead of one
+/// vector of four (about 350 k more instructions per 21 painting rough
+/// periods). The call is once per window.
+#[inline(never)]
 fn lane_total(l: [f64; 4]) -> f64 {
     (l[0] + l[1]) + (l[2] + l[3])
 }
