@@ -92,6 +92,8 @@ struct Buffers {
     /// The lag sums of the windows of a pair.
     sums: Vec<f64>,
     sums_b: Vec<f64>,
+    /// The lags of a level's local maxima.
+    maxima: Vec<usize>,
 }
 
 impl Buffers {
@@ -107,6 +109,7 @@ impl Buffers {
             acc: Vec::new(),
             sums: Vec::new(),
             sums_b: Vec::new(),
+            maxima: Vec::new(),
         }
     }
 }
@@ -162,7 +165,7 @@ fn rough_period_in(
     let mut offset = 0;
     for level in 0..n_levels {
         let w = n >> level;
-        fill_offsets(offsets, w);
+        let offsets = fill_offsets(offsets, w);
         for s in window_starts(n, w) {
             let buf = &mut data[offset..offset + w];
             let energy = prepare_window(&y[s..s + w], offsets, buf, scratch) / w as f64;
@@ -196,8 +199,7 @@ fn rough_period_in(
     let (sums, sums_b) = (&mut b.sums, &mut b.sums_b);
     sums.resize(n / 3 + 1, 0.0);
     sums_b.resize(n / 3 + 1, 0.0);
-    fill_terms(&mut b.terms, n);
-    let (data, terms) = (&*data, &*b.terms);
+    let (data, terms) = (&*data, fill_terms(&mut b.terms, n));
     with_autocorrelation(n, |fft| {
         let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
         for pair in windows.chunks(2) {
@@ -242,7 +244,7 @@ fn rough_period_in(
         for a in acc.iter_mut() {
             *a /= count as f64;
         }
-        if let Some(lag) = pick_lag(acc, threshold) {
+        if let Some(lag) = pick_lag(acc, threshold, &mut b.maxima) {
             estimates[found] = lag * dt_eff;
             found += 1;
         }
@@ -287,12 +289,13 @@ fn deposit(acc: &mut f64, r: f64, first: bool) {
     *acc = if first { r } else { *acc + r };
 }
 
-/// The numbers `n - j`, `j = 0 .. n`, into `out`: from `n - w` on, the
-/// numbers of terms `w - k` of the lag sums of a window of `w <= n`
-/// samples (as floats, so the lag loops need no conversions).
-fn fill_terms(out: &mut Vec<f64>, n: usize) {
-    out.clear();
-    out.extend((0..n).map(|j| (n - j) as f64));
+/// The numbers `n - j`, `j = 0 .. n`, written to the start of `buf` (grown
+/// if shorter) and returned: from `n - w` on, the numbers of terms `w - k`
+/// of the lag sums of a window of `w <= n` samples (as floats, so the lag
+/// loops need no conversions).
+#[inline(always)]
+fn fill_terms(buf: &mut Vec<f64>, n: usize) -> &[f64] {
+    fill_steps(buf, n, n as f64, -1.0)
 }
 
 /// The starts of the windows of `w` samples in `n`: consecutive ones, and
@@ -448,6 +451,7 @@ fn lane_total(l: [f64; 4]) -> f64 {
 /// last block dropped) into `out`, each summed in order and divided by
 /// `factor`; the common factors have their block length fixed at compile
 /// time, so the sums unroll (the same operations).
+#[inline(always)]
 fn block_average(x: &[f64], factor: usize, out: &mut Vec<f64>) {
     out.clear();
     match factor {
@@ -468,12 +472,37 @@ fn block_average_of<const F: usize>(x: &[f64], out: &mut Vec<f64>) {
     out.extend(blocks.iter().map(|c| c.iter().sum::<f64>() / F as f64));
 }
 
-/// The offsets $d_i = i - (W - 1)/2$ of a window of `w` samples into
-/// `out`: whole or half numbers, so exact.
-fn fill_offsets(out: &mut Vec<f64>, w: usize) {
+/// The offsets $d_i = i - (W - 1)/2$ of a window of `w` samples, written
+/// to the start of `buf` (grown if shorter) and returned: whole or half
+/// numbers, so exact.
+#[inline(always)]
+fn fill_offsets(buf: &mut Vec<f64>, w: usize) -> &[f64] {
     let mean_i = (w as f64 - 1.0) / 2.0;
-    out.clear();
-    out.extend((0..w).map(|i| i as f64 - mean_i));
+    fill_steps(buf, w, -mean_i, 1.0)
+}
+
+/// The `len` values `start + j step`, written to the start of `buf` (grown
+/// if shorter, never shrunk, so no filling before each write) and
+/// returned. Four at a time, each vector the one before plus `4 step`: for
+/// whole or half numbers `start` and `step = ±1` far below $2^{52}$ every
+/// value is exact, so it is the value formed from `j` itself, without an
+/// integer-to-float conversion per value.
+#[inline(always)]
+fn fill_steps(buf: &mut Vec<f64>, len: usize, start: f64, step: f64) -> &[f64] {
+    if buf.len() < len {
+        buf.resize(len, 0.0);
+    }
+    let out = &mut buf[..len];
+    let (chunks, rest) = out.as_chunks_mut::<4>();
+    let mut next: [f64; 4] = std::array::from_fn(|q| start + step * q as f64);
+    for c in chunks {
+        *c = next;
+        next = next.map(|v| v + 4.0 * step);
+    }
+    for (v, &r) in rest.iter_mut().zip(&next) {
+        *v = r;
+    }
+    out
 }
 
 /// Clipping limit in robust standard deviations times the MAD's scale, `3 * 1.4826`.
@@ -501,13 +530,16 @@ fn clip_is_idle(buf: &[f64], max_abs: f64) -> bool {
 }
 
 /// The first local maximum after the first local minimum of `r` that reaches
-/// `threshold` times the highest such maximum, as a sub-sample lag.
-fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
+/// `threshold` times the highest such maximum, as a sub-sample lag;
+/// `maxima` holds the maxima's lags meanwhile (cleared first, so a
+/// caller's buffer kept from call to call needs no allocation).
+fn pick_lag(r: &[f64], threshold: f64, maxima: &mut Vec<usize>) -> Option<f64> {
     let n = r.len();
     if n < 4 {
         return None;
     }
-    let maxima = maxima_after_first_min(r)?;
+    maxima.clear();
+    maxima.extend(maxima_after_first_min(r)?);
     let highest = maxima
         .iter()
         .map(|&k| r[k])
@@ -519,18 +551,18 @@ fn pick_lag(r: &[f64], threshold: f64) -> Option<f64> {
     Some(k as f64 + peak_offset(r[k - 1], r[k], r[k + 1]))
 }
 
-/// The positive local maxima of `r` after its first local minimum (`None`
-/// without one). Lag `k` is the middle of the triple `r[k - 1 ..= k + 1]`,
-/// the `k - 1`st (the same comparisons as by index, without bounds checks).
+/// The lags of the positive local maxima of `r` after its first local
+/// minimum, in order (`None` without one). Lag `k` is the middle of the
+/// triple `r[k - 1 ..= k + 1]`, the `k - 1`st (the same comparisons as by
+/// index, without bounds checks).
 #[inline(always)]
-fn maxima_after_first_min(r: &[f64]) -> Option<Vec<usize>> {
+fn maxima_after_first_min(r: &[f64]) -> Option<impl Iterator<Item = usize> + '_> {
     let first_min = 1 + r.windows(3).position(|w| w[1] <= w[0] && w[1] <= w[2])?;
     Some(
         (first_min + 1..)
             .zip(r[first_min..].windows(3))
             .filter(|(_, w)| w[1] > w[0] && w[1] >= w[2] && w[1] > 0.0)
-            .map(|(k, _)| k)
-            .collect(),
+            .map(|(k, _)| k),
     )
 }
 
@@ -576,9 +608,9 @@ mod tests {
     /// is [`sum_of_squares`] of it, to the bit.
     fn reference_window(y: &[f64]) -> Vec<f64> {
         let (mut buf, mut scratch) = (vec![f64::NAN; y.len()], Vec::new());
-        let mut offsets = Vec::new();
-        fill_offsets(&mut offsets, y.len());
-        let squares = prepare_window(y, &offsets, &mut buf, &mut scratch);
+        let mut offsets = vec![7.5; 3];
+        let offsets = fill_offsets(&mut offsets, y.len());
+        let squares = prepare_window(y, offsets, &mut buf, &mut scratch);
         assert_eq!(squares.to_bits(), sum_of_squares(&buf).to_bits());
         let w = y.len() as f64;
         let mean_i = (w - 1.0) / 2.0;
@@ -611,7 +643,7 @@ mod tests {
         );
         // Over stale values and with stale scratch: the same bits.
         let mut stale: Vec<f64> = (0..y.len()).map(|i| 1e3 * i as f64 - 2.5e3).collect();
-        prepare_window(y, &offsets, &mut stale, &mut vec![9.0; 3]);
+        prepare_window(y, offsets, &mut stale, &mut vec![9.0; 3]);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&stale), bits(&buf));
         buf
@@ -621,8 +653,8 @@ mod tests {
     fn clipping_matches_the_median_rule() {
         let wave: Vec<f64> = (0..301).map(|i| 2.0 + (i as f64 * 0.07).sin()).collect();
         let (mut detrended, mut offsets) = (vec![0.0; wave.len()], Vec::new());
-        fill_offsets(&mut offsets, wave.len());
-        prepare_window(&wave, &offsets, &mut detrended, &mut Vec::new());
+        let offsets = fill_offsets(&mut offsets, wave.len());
+        prepare_window(&wave, offsets, &mut detrended, &mut Vec::new());
         assert!(clip_is_idle(&detrended, max_abs(&detrended)));
         reference_window(&wave);
         // Spikes are clipped, so the median is needed.
@@ -743,7 +775,8 @@ mod tests {
         for f in &shapes {
             for len in 0..=40 {
                 let r: Vec<f64> = (0..len).map(f).collect();
-                let (a, b) = (maxima_after_first_min(&r), maxima_by_index(&r));
+                let a = maxima_after_first_min(&r).map(Iterator::collect::<Vec<_>>);
+                let b = maxima_by_index(&r);
                 assert_eq!(a, b, "{len} {r:?}");
                 found += a.map_or(0, |m| m.len());
             }
@@ -817,12 +850,14 @@ mod tests {
     }
 
     /// A window's numbers of terms out of the shared table are `W - k`,
-    /// for every level of recordings of odd and even lengths.
+    /// for every level of recordings of odd and even lengths (the table
+    /// kept from a longer recording to a shorter one).
     #[test]
     fn lag_terms_are_the_windows() {
-        let mut table = Vec::new();
-        for n in [32, 33, 100, 935, 1024] {
-            fill_terms(&mut table, n);
+        let mut buf = Vec::new();
+        for n in [32, 33, 100, 1024, 935, 37] {
+            let table = fill_terms(&mut buf, n);
+            assert_eq!(table.len(), n);
             for level in 0..5 {
                 let w = n >> level;
                 let window = Window {
@@ -830,13 +865,32 @@ mod tests {
                     offset: 0,
                     energy: 1.0,
                 };
-                let terms = window.terms(&table);
+                let terms = window.terms(table);
                 assert_eq!(terms.len(), w);
                 for (k, &t) in terms.iter().enumerate().take(w / 3 + 1) {
                     assert_eq!(t.to_bits(), ((w - k) as f64).to_bits(), "{n} {level} {k}");
                 }
             }
         }
+    }
+
+    /// The offsets formed by steps are the converted indices' bits, for
+    /// every length up to 70 (every remainder of four) and the longest
+    /// window, over a longer table kept from before.
+    #[test]
+    fn window_offsets_are_the_converted_indices() {
+        let mut buf = vec![f64::NAN; 2000];
+        for w in (0..=70).chain([1023, 1024]).rev() {
+            let mean_i = (w as f64 - 1.0) / 2.0;
+            let want: Vec<u64> = (0..w).map(|i| (i as f64 - mean_i).to_bits()).collect();
+            let got: Vec<u64> = fill_offsets(&mut buf, w)
+                .iter()
+                .map(|d| d.to_bits())
+                .collect();
+            assert_eq!(got, want, "{w}");
+        }
+        let mut short = Vec::new();
+        assert_eq!(fill_offsets(&mut short, 5), [-2.0, -1.0, 0.0, 1.0, 2.0]);
     }
 
     #[test]
