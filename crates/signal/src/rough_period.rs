@@ -30,6 +30,7 @@
 
 use std::borrow::Cow;
 use std::cell::Cell;
+use std::ops::ControlFlow;
 
 use crate::error::{Error, Result};
 use crate::fft::with_autocorrelation;
@@ -531,15 +532,16 @@ fn clip_is_idle(buf: &[f64], max_abs: f64) -> bool {
 
 /// The first local maximum after the first local minimum of `r` that reaches
 /// `threshold` times the highest such maximum, as a sub-sample lag;
-/// `maxima` holds the maxima's lags meanwhile (cleared first, so a
-/// caller's buffer kept from call to call needs no allocation).
+/// `maxima` holds the maxima's lags meanwhile (a caller's buffer kept from
+/// call to call, so no allocation). Compiled into the caller's dispatched
+/// code, so its scans compare four lags per vector instruction.
+#[inline(always)]
 fn pick_lag(r: &[f64], threshold: f64, maxima: &mut Vec<usize>) -> Option<f64> {
     let n = r.len();
     if n < 4 {
         return None;
     }
-    maxima.clear();
-    maxima.extend(maxima_after_first_min(r)?);
+    let maxima = maxima_after_first_min(r, maxima)?;
     let highest = maxima
         .iter()
         .map(|&k| r[k])
@@ -552,18 +554,75 @@ fn pick_lag(r: &[f64], threshold: f64, maxima: &mut Vec<usize>) -> Option<f64> {
 }
 
 /// The lags of the positive local maxima of `r` after its first local
-/// minimum, in order (`None` without one). Lag `k` is the middle of the
-/// triple `r[k - 1 ..= k + 1]`, the `k - 1`st (the same comparisons as by
-/// index, without bounds checks).
+/// minimum, in order, written to `out` (cleared first) and returned
+/// (`None` without a minimum). Lag `k` is the middle of the triple
+/// `r[k - 1 ..= k + 1]` (the same comparisons as by index).
 #[inline(always)]
-fn maxima_after_first_min(r: &[f64]) -> Option<impl Iterator<Item = usize> + '_> {
-    let first_min = 1 + r.windows(3).position(|w| w[1] <= w[0] && w[1] <= w[2])?;
-    Some(
-        (first_min + 1..)
-            .zip(r[first_min..].windows(3))
-            .filter(|(_, w)| w[1] > w[0] && w[1] >= w[2] && w[1] > 0.0)
-            .map(|(k, _)| k),
-    )
+fn maxima_after_first_min<'m>(r: &[f64], out: &'m mut Vec<usize>) -> Option<&'m [usize]> {
+    let mut first_min = None;
+    scan_triples(
+        r,
+        1,
+        |a, b, c| (b <= a) & (b <= c),
+        |k| {
+            first_min = Some(k);
+            ControlFlow::Break(())
+        },
+    );
+    out.clear();
+    scan_triples(
+        r,
+        first_min? + 1,
+        |a, b, c| (b > a) & (b >= c) & (b > 0.0),
+        |k| {
+            out.push(k);
+            ControlFlow::Continue(())
+        },
+    );
+    Some(out)
+}
+
+/// Hands the middles `k >= start` (`start >= 1`) of the triples
+/// `r[k - 1], r[k], r[k + 1]` that pass `test` to `found`, in order, until
+/// it breaks. Four triples at a time: one vector comparison each, and the
+/// lags one by one only where one of the four passed (rarely, for the
+/// extrema of a correlation).
+#[inline(always)]
+fn scan_triples(
+    r: &[f64],
+    start: usize,
+    test: impl Fn(f64, f64, f64) -> bool,
+    mut found: impl FnMut(usize) -> ControlFlow<()>,
+) {
+    let Some(rest) = r.get(start.saturating_sub(1)..) else {
+        return;
+    };
+    // Triples `before[i], at[i], after[i]`, `m` of them.
+    let m = rest.len().saturating_sub(2);
+    if m == 0 {
+        return;
+    }
+    let (before, at, after) = (&rest[..m], &rest[1..=m], &rest[2..]);
+    let (before, before_rest) = before.as_chunks::<4>();
+    let (at, at_rest) = at.as_chunks::<4>();
+    let (after, after_rest) = after.as_chunks::<4>();
+    for (j, ((a, b), c)) in before.iter().zip(at).zip(after).enumerate() {
+        let pass: [bool; 4] = std::array::from_fn(|q| test(a[q], b[q], c[q]));
+        if pass.contains(&true) {
+            for (q, _) in pass.iter().enumerate().filter(|(_, p)| **p) {
+                if found(start + 4 * j + q).is_break() {
+                    return;
+                }
+            }
+        }
+    }
+    let base = start + 4 * before.len();
+    let rest = before_rest.iter().zip(at_rest).zip(after_rest);
+    for (i, ((&a, &b), &c)) in rest.enumerate() {
+        if test(a, b, c) && found(base + i).is_break() {
+            return;
+        }
+    }
 }
 
 /// Sub-lag offset of a maximum from three samples `a, b, c`: exact for a
@@ -753,14 +812,17 @@ mod tests {
         )
     }
 
-    /// The maxima found on the triples are the index formulation's:
-    /// cosines, plateaus and ties, NaN, a minimum or maximum at the last
-    /// triple, every length from 0 to 40.
+    /// The maxima found on the triples, four at a time, are the index
+    /// formulation's: cosines (the first minimum at every remainder of
+    /// four), plateaus and ties, NaN, a minimum or maximum at the last
+    /// triple, every length from 0 to 70, into a buffer kept from before.
     #[test]
     fn maxima_are_the_index_forms() {
         let levels = [0.9, 0.9, 0.2, -0.3, 0.5, 0.5, 0.8, f64::NAN, 0.35, 0.0];
-        let shapes: [Box<dyn Fn(usize) -> f64>; 4] = [
+        let shapes: [Box<dyn Fn(usize) -> f64>; 6] = [
             Box::new(|k| (k as f64 * 0.61).cos() * (1.0 - k as f64 * 0.01)),
+            Box::new(|k| (k as f64 * 0.23 + 1.0).sin()),
+            Box::new(|k| (k as f64 * 0.9 + 2.0).cos() - 0.2),
             Box::new(|k| levels[(k * k + 3 * k) % 10]),
             Box::new(|k| ((k / 3) as f64 * 1.3).cos()),
             Box::new(|k| {
@@ -771,11 +833,11 @@ mod tests {
                 }
             }),
         ];
-        let mut found = 0;
+        let (mut found, mut buf) = (0, vec![7; 5]);
         for f in &shapes {
-            for len in 0..=40 {
+            for len in 0..=70 {
                 let r: Vec<f64> = (0..len).map(f).collect();
-                let a = maxima_after_first_min(&r).map(Iterator::collect::<Vec<_>>);
+                let a = maxima_after_first_min(&r, &mut buf).map(<[usize]>::to_vec);
                 let b = maxima_by_index(&r);
                 assert_eq!(a, b, "{len} {r:?}");
                 found += a.map_or(0, |m| m.len());
