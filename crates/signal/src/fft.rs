@@ -141,8 +141,6 @@ pub(crate) struct Autocorrelation {
     buf: Vec<Complex<f64>>,
     /// The transforms' scratch.
     scratch: Vec<Complex<f64>>,
-    /// A signal backwards, for [`subtract_wrapped`].
-    back: Vec<f64>,
 }
 
 impl Autocorrelation {
@@ -152,7 +150,6 @@ impl Autocorrelation {
         Self {
             buf: vec![Complex::new(0.0, 0.0); size],
             scratch: Vec::new(),
-            back: Vec::with_capacity(size),
         }
     }
 
@@ -176,7 +173,6 @@ impl Autocorrelation {
             || pair_power(buf),
         );
         plan.inverse.process_with_scratch(buf, &mut self.scratch);
-        let back = &mut self.back;
         cyclic_simd::vectorized(
             #[inline(always)]
             || {
@@ -187,8 +183,8 @@ impl Autocorrelation {
                 for (o, z) in out_b.iter_mut().zip(buf.iter()) {
                     *o = z.im * scale;
                 }
-                subtract_wrapped(back, a, n, out_a);
-                subtract_wrapped(back, b, n, out_b);
+                subtract_wrapped(a, n, out_a);
+                subtract_wrapped(b, n, out_b);
             },
         );
     }
@@ -286,29 +282,58 @@ fn bin_power(z: Complex<f64>, w: Complex<f64>) -> Complex<f64> {
 }
 
 /// Takes the wrapped part of the circular sums off `out` (`out[k]` holding
-/// $c_k$ for `y` zero-padded to `n`, `out` at most `y.len()` long):
-/// $s_k = c_k - \sum_{j < W + k - n} y_j\\,y_{j+n-k}$, the terms taken off
-/// one by one in order of `j`. For each `j` the lags concerned are
-/// consecutive and read `y` backwards from its end, so with `y` reversed
-/// into `back` each `j` is one pass of independent lanes.
+/// $c_k$ for `y` zero-padded to `n >= y.len()`, `out` at most `n` long):
+///
+/// $$s_k = c_k - \sum_{j < h_k} y_j\,y_{W - h_k + j}, \quad h_k = W + k - n,$$
+///
+/// the terms taken off one by one in order of `j` (lag `k` wraps from
+/// `n + 1 - W` on, with one term more per lag). Four consecutive lags
+/// `k .. k + 3` (`h, .., h + 3` terms) pair `y_j` with the four consecutive
+/// values from `y_{W - h - 3 + j}` (the last lag's partner first), so they
+/// run as four lanes of one vector over the `h` terms all four have; then
+/// lag `k + q` takes its `q` terms more (`y_{h + t}` against the last
+/// three values), and the lags short of a whole four their terms one by
+/// one.
 #[inline(always)]
-fn subtract_wrapped(back: &mut Vec<f64>, y: &[f64], n: usize, out: &mut [f64]) {
+fn subtract_wrapped(y: &[f64], n: usize, out: &mut [f64]) {
     let (w, lags) = (y.len(), out.len());
     // Lag `k` wraps when `w + k > n`, i.e. from `n + 1 - w` on.
     let Some(wrapped) = (w + lags).checked_sub(n + 1) else {
         return;
     };
-    back.clear();
-    back.extend(y.iter().rev().take(wrapped));
-    for (j, &yj) in y.iter().enumerate().take(wrapped) {
-        // Lags `n + 1 - w + j ..` against `y[w - 1], y[w - 2], ..`.
-        let Some(dst) = out.get_mut(n + 1 - w + j..) else {
-            return;
-        };
-        for (o, v) in dst.iter_mut().zip(back.iter()) {
-            *o -= yj * v;
+    let (quads, rest) = out[lags - wrapped..].as_chunks_mut::<4>();
+    let last = first_three(&y[w.saturating_sub(3)..]);
+    for (i, o) in quads.iter_mut().enumerate() {
+        let h = 4 * i + 1;
+        // Lane `p` is the quad's lag `3 - p`.
+        let mut lanes = [o[3], o[2], o[1], o[0]];
+        for (&yj, v) in y[..h].iter().zip(y[w - h - 3..].array_windows::<4>()) {
+            for p in 0..4 {
+                lanes[p] -= yj * v[p];
+            }
+        }
+        // The quad's lag `q` pairs `y_{h + t}`, `t < q`, with `y_{W - q + t}`.
+        let more = first_three(&y[h..]);
+        for q in 1..4 {
+            for t in 0..q {
+                lanes[3 - q] -= more[t] * last[3 - q + t];
+            }
+        }
+        *o = [lanes[3], lanes[2], lanes[1], lanes[0]];
+    }
+    for (i, o) in rest.iter_mut().enumerate() {
+        let h = 4 * quads.len() + i + 1;
+        for (&a, &b) in y[..h].iter().zip(&y[w - h..]) {
+            *o -= a * b;
         }
     }
+}
+
+/// The first three values of `v` (at least three long where called; zeros
+/// stand in for missing ones).
+#[inline(always)]
+fn first_three(v: &[f64]) -> [f64; 3] {
+    std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
 }
 
 #[cfg(test)]
@@ -452,6 +477,65 @@ mod tests {
                     .collect::<Vec<_>>()
             };
             assert_eq!(bits(&got), bits(&want), "{n}");
+        }
+    }
+
+    /// The wrapped terms as first written: for each `j` in order, one pass
+    /// over the lags it wraps into.
+    fn subtract_wrapped_by_terms(y: &[f64], n: usize, out: &mut [f64]) {
+        let (w, lags) = (y.len(), out.len());
+        let Some(wrapped) = (w + lags).checked_sub(n + 1) else {
+            return;
+        };
+        let back: Vec<f64> = y.iter().rev().take(wrapped).copied().collect();
+        for (j, &yj) in y.iter().enumerate().take(wrapped) {
+            let Some(dst) = out.get_mut(n + 1 - w + j..) else {
+                return;
+            };
+            for (o, v) in dst.iter_mut().zip(&back) {
+                *o -= yj * v;
+            }
+        }
+    }
+
+    /// The lags in fours and the leftover lags give the bits of the terms
+    /// taken off pass by pass: every number of wrapped lags from none to
+    /// 40 (every remainder of four, the triangles of each four), windows
+    /// of 3 to 120 samples, and the rough period's shapes (a third of the
+    /// window's lags, at the transform lengths it chooses).
+    #[test]
+    fn wrapped_terms_are_the_pass_by_pass_bits() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut cases: Vec<(usize, usize, usize)> = Vec::new();
+        for w in [3, 4, 5, 7, 8, 13, 32, 41, 120] {
+            for wrapped in 0..=40.min(w - 1) {
+                // `lags - (n + 1 - w) = wrapped`, with `n >= w` and `lags <= n`.
+                for n in [w, w + 3] {
+                    let lags = n + 1 - w + wrapped;
+                    if lags <= n {
+                        cases.push((w, n, lags));
+                    }
+                }
+            }
+        }
+        for (w, lags) in [
+            (967, 323),
+            (483, 162),
+            (241, 81),
+            (233, 78),
+            (116, 39),
+            (1019, 340),
+        ] {
+            let n = transform_length([(w, lags), (w, lags)]);
+            cases.push((w, n, lags));
+        }
+        for (w, n, lags) in cases {
+            let y = signal(w, 0.7);
+            let c: Vec<f64> = (0..lags).map(|k| 10.0 - (k as f64 * 0.31).sin()).collect();
+            let (mut got, mut want) = (c.clone(), c);
+            subtract_wrapped(&y, n, &mut got);
+            subtract_wrapped_by_terms(&y, n, &mut want);
+            assert_eq!(bits(&got), bits(&want), "{w} {n} {lags}");
         }
     }
 
