@@ -26,7 +26,6 @@
 //! bits still holds. Why a dependency: a transform of comparable speed is
 //! several hundred lines of hand-written kernels.
 
-use std::cell::RefCell;
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use rustfft::{Fft, FftPlanner, num_complex::Complex};
@@ -125,17 +124,10 @@ fn cost(n: usize, signals: [(usize, usize); 2]) -> usize {
     transforms + 100 * wrapped
 }
 
-/// Runs `f` with this thread's [`Autocorrelation`], made for signals of up
-/// to `len` samples (its buffers kept from call to call, grown when short).
-pub(crate) fn with_autocorrelation<R>(len: usize, f: impl FnOnce(&mut Autocorrelation) -> R) -> R {
-    thread_local! {
-        static CACHED: RefCell<Option<Autocorrelation>> = const { RefCell::new(None) };
-    }
-    CACHED.with_borrow_mut(|cached| f(cached.get_or_insert_with(|| Autocorrelation::new(len))))
-}
-
-/// Reusable buffers for autocorrelations of up to `len` samples; a shorter
-/// signal uses the leading part.
+/// Reusable buffers for autocorrelations (grown to the longest signal
+/// seen, a shorter signal uses the leading part); a caller keeps one from
+/// call to call.
+#[derive(Default)]
 pub(crate) struct Autocorrelation {
     /// The transform's data.
     buf: Vec<Complex<f64>>,
@@ -144,17 +136,16 @@ pub(crate) struct Autocorrelation {
 }
 
 impl Autocorrelation {
-    /// Buffers for signals of up to `len` samples.
-    pub(crate) fn new(len: usize) -> Self {
-        let size = len.next_power_of_two().max(2);
+    /// No buffers yet (they grow on first use).
+    pub(crate) const fn empty() -> Self {
         Self {
-            buf: vec![Complex::new(0.0, 0.0); size],
+            buf: Vec::new(),
             scratch: Vec::new(),
         }
     }
 
-    /// Writes `s_k` for `k = 0 .. out.len()` (`y.len()` at most `len`,
-    /// `out.len()` at most `y.len()`).
+    /// Writes `s_k` for `k = 0 .. out.len()` (`out.len()` at most
+    /// `y.len()`).
     pub(crate) fn sums(&mut self, y: &[f64], out: &mut [f64]) {
         self.sums_pair(y, &[], out, &mut []);
     }
@@ -261,7 +252,10 @@ fn pair_power(buf: &mut [Complex<f64>]) {
     let (lo, hi) = (&mut lo[1..], &mut hi[1 - n % 2..]);
     let (lo_pairs, lo_rest) = lo.as_chunks_mut::<2>();
     let (hi_rest, hi_pairs) = hi.as_rchunks_mut::<2>();
-    for (l, h) in lo_pairs.iter_mut().zip(hi_pairs.iter_mut().rev()) {
+    // By index, so the loop has one count (the halves are equally long).
+    let pairs = lo_pairs.len().min(hi_pairs.len());
+    for i in 0..pairs {
+        let (l, h) = (&mut lo_pairs[i], &mut hi_pairs[pairs - 1 - i]);
         let (p0, p1) = (bin_power(l[0], h[1]), bin_power(l[1], h[0]));
         *l = [p0, p1];
         *h = [p1, p0];
@@ -369,7 +363,7 @@ mod tests {
     fn pair_matches_single() {
         let a: Vec<f64> = (0..30).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
         let b: Vec<f64> = (0..30).map(|i| (i as f64 * 0.3).sin()).collect();
-        let mut ac = Autocorrelation::new(30);
+        let mut ac = Autocorrelation::empty();
         let (mut sa, mut sb, mut pa, mut pb) =
             (vec![0.0; 30], vec![0.0; 30], vec![0.0; 30], vec![0.0; 30]);
         ac.sums(&a, &mut sa);
@@ -388,7 +382,9 @@ mod tests {
     #[test]
     fn matches_direct_sums() {
         let y: Vec<f64> = (0..37).map(|i| ((i * i) % 11) as f64 - 4.0).collect();
-        let mut ac = Autocorrelation::new(300); // a shorter signal uses part of it
+        // Buffers grown by a longer signal: a shorter one uses part of them.
+        let mut ac = Autocorrelation::empty();
+        ac.sums(&vec![1.5; 300], &mut [0.0; 100]);
         let mut out = vec![0.0; 37];
         ac.sums(&y, &mut out);
         assert_close(&out, &y);
@@ -399,7 +395,7 @@ mod tests {
     /// paired with a window of another length.
     #[test]
     fn wrapped_lags_match_direct_sums() {
-        let mut ac = Autocorrelation::new(1024);
+        let mut ac = Autocorrelation::empty();
         for len in [32, 33, 63, 64, 65, 120, 241, 483, 512, 513, 935, 967, 1024] {
             let a = signal(len, 0.2);
             let b = signal(len / 2, 1.3);
@@ -419,7 +415,7 @@ mod tests {
     /// boundaries, with every lag and with a third of them, alone and paired.
     #[test]
     fn every_short_length_matches_direct_sums() {
-        let mut ac = Autocorrelation::new(4);
+        let mut ac = Autocorrelation::empty();
         let lengths = (1..=70).chain([79, 80, 81, 127, 128, 129, 159, 160, 161, 319, 320, 321]);
         for len in lengths {
             let a = signal(len, 0.4);

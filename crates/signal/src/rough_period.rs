@@ -33,7 +33,7 @@ use std::cell::Cell;
 use std::ops::ControlFlow;
 
 use crate::error::{Error, Result};
-use crate::fft::with_autocorrelation;
+use crate::fft::Autocorrelation;
 use crate::util::{Grid, median_in_place, resample_uniform};
 
 /// Largest number of (block-averaged) samples the autocorrelation works on.
@@ -95,6 +95,8 @@ struct Buffers {
     sums_b: Vec<f64>,
     /// The lags of a level's local maxima.
     maxima: Vec<usize>,
+    /// The transforms' buffers.
+    fft: Autocorrelation,
 }
 
 impl Buffers {
@@ -111,6 +113,7 @@ impl Buffers {
             sums: Vec::new(),
             sums_b: Vec::new(),
             maxima: Vec::new(),
+            fft: Autocorrelation::empty(),
         }
     }
 }
@@ -201,41 +204,41 @@ fn rough_period_in(
     sums.resize(n / 3 + 1, 0.0);
     sums_b.resize(n / 3 + 1, 0.0);
     let (data, terms) = (&*data, fill_terms(&mut b.terms, n));
-    with_autocorrelation(n, |fft| {
-        let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
-        for pair in windows.chunks(2) {
-            match pair {
-                [a, b] => {
-                    let (la, lb) = (acc[a.level].len(), acc[b.level].len());
-                    fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
-                    if a.level == b.level {
-                        let (ea, eb) = (a.energy, b.energy);
-                        let first = count[a.level] == 0;
-                        for (((acc_k, sa), sb), t) in acc[a.level]
-                            .iter_mut()
-                            .zip(&*sums)
-                            .zip(&*sums_b)
-                            .zip(a.terms(terms))
-                        {
-                            deposit(acc_k, (sa / ea + sb / eb) / t, first);
-                        }
-                    } else {
-                        a.add(&mut acc[a.level], sums, terms, count[a.level] == 0);
-                        b.add(&mut acc[b.level], sums_b, terms, count[b.level] == 0);
+    // In the dispatched code, so the lag sums' deposits run in vectors.
+    let fft = &mut b.fft;
+    let slice = |win: &Window| &data[win.offset..win.offset + (n >> win.level)];
+    for pair in windows.chunks(2) {
+        match pair {
+            [a, b] => {
+                let (la, lb) = (acc[a.level].len(), acc[b.level].len());
+                fft.sums_pair(slice(a), slice(b), &mut sums[..la], &mut sums_b[..lb]);
+                if a.level == b.level {
+                    let (ea, eb) = (a.energy, b.energy);
+                    let first = count[a.level] == 0;
+                    for (((acc_k, sa), sb), t) in acc[a.level]
+                        .iter_mut()
+                        .zip(&*sums)
+                        .zip(&*sums_b)
+                        .zip(a.terms(terms))
+                    {
+                        deposit(acc_k, (sa / ea + sb / eb) / t, first);
                     }
-                    count[a.level] += 1;
-                    count[b.level] += 1;
-                }
-                [a] => {
-                    let la = acc[a.level].len();
-                    fft.sums(slice(a), &mut sums[..la]);
+                } else {
                     a.add(&mut acc[a.level], sums, terms, count[a.level] == 0);
-                    count[a.level] += 1;
+                    b.add(&mut acc[b.level], sums_b, terms, count[b.level] == 0);
                 }
-                _ => {}
+                count[a.level] += 1;
+                count[b.level] += 1;
             }
+            [a] => {
+                let la = acc[a.level].len();
+                fft.sums(slice(a), &mut sums[..la]);
+                a.add(&mut acc[a.level], sums, terms, count[a.level] == 0);
+                count[a.level] += 1;
+            }
+            _ => {}
         }
-    });
+    }
     let mut estimates = [0.0; LEVELS];
     let mut found = 0;
     for (acc, &count) in acc.iter_mut().zip(&*count) {
