@@ -503,7 +503,7 @@ fn fill_steps(buf: &mut Vec<f64>, len: usize, start: f64, step: f64) -> &[f64] {
         *c = next;
         next = next.map(|v| v + 4.0 * step);
     }
-    for (v, &r) in rest.iter_mut().zip(&next) {
+    for (v, r) in rest.iter_mut().zip(next) {
         *v = r;
     }
     out
