@@ -5,7 +5,7 @@ use faer::{
     Conj, Mat, Par,
     diag::Diag,
     dyn_stack::{MemBuffer, MemStack},
-    linalg::{cholesky::llt, evd},
+    linalg::{cholesky::llt, evd, triangular_inverse},
 };
 
 use crate::{Error, Result};
@@ -33,6 +33,27 @@ pub(crate) fn eigen_range(a: &Mat<f64>) -> Result<(f64, f64)> {
     let min = values.iter().copied().fold(f64::INFINITY, f64::min);
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok((min, max))
+}
+
+/// The trace of $A^{-1}$ from the Cholesky factor of $A = L L^\top$ in the
+/// lower triangle of `l` (as [`cholesky_solve`] leaves it):
+/// $\operatorname{tr} A^{-1} = \lVert L^{-1} \rVert_F^2 = \sum_i \mu_i^{-1}
+/// \in [\mu_{min}^{-1}, N \mu_{min}^{-1}]$, a looser upper bound on
+/// $\lVert A^{-1} \rVert_2$ than [`inverse_frobenius`] for half its work:
+/// the triangular inverse alone ($N^3 / 6$ multiply-adds), without the
+/// product $L^{-\top} L^{-1}$. Its computed value is within about
+/// $N \kappa_2(A)\,\varepsilon$ relative of the exact trace.
+pub(crate) fn inverse_trace(l: &Mat<f64>) -> f64 {
+    let n = l.nrows();
+    let mut inv = Mat::<f64>::zeros(n, n);
+    triangular_inverse::invert_lower_triangular(inv.as_mut(), l.as_ref(), Par::Seq);
+    let mut sum = 0.0;
+    for j in 0..n {
+        for &v in inv.col(j).iter().skip(j) {
+            sum += v * v;
+        }
+    }
+    sum
 }
 
 /// An upper bound on $\lVert A^{-1} \rVert_2$ from the Cholesky factor of

@@ -13,7 +13,7 @@ use std::borrow::Cow;
 
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
-    dense::{cholesky_solve, eigen_range, inverse_frobenius},
+    dense::{cholesky_solve, eigen_range, inverse_frobenius, inverse_trace},
     fit::{TargetStats, check_dims, check_sample, check_weights},
     run::Run,
 };
@@ -648,16 +648,20 @@ impl NormalEquations {
     /// $\kappa_2(A) \le (\lVert G \rVert_\infty + \lambda)\,\lVert A^{-1}
     /// \rVert_F$ ($\mu_{max}(G) \le \lVert G \rVert_\infty$ and
     /// $\mu_{min}(A)^{-1} \le \lVert A^{-1} \rVert_F \le \sqrt{N}\,
-    /// \mu_{min}(A)^{-1}$). When that bound is at most half of
-    /// [`RegressionConfig::max_condition`] no raise is due: the rounding of
-    /// the bound (about $N \kappa\,\varepsilon$ relative) and of the
-    /// eigenvalues `solve` compares (about $N \varepsilon\,\mu_{max}$
+    /// \mu_{min}(A)^{-1}$), tried first with the looser
+    /// $\operatorname{tr} A^{-1} = \lVert L^{-1} \rVert_F^2 \in
+    /// [\mu_{min}(A)^{-1}, N \mu_{min}(A)^{-1}]$ in place of the Frobenius
+    /// norm, which needs only the triangular inverse. When a bound is at
+    /// most half of [`RegressionConfig::max_condition`] no raise is due: the
+    /// rounding of the bound (about $N \kappa\,\varepsilon$ relative) and of
+    /// the eigenvalues `solve` compares (about $N \varepsilon\,\mu_{max}$
     /// absolute, below $10^{-6}$ of $\mu_{min} + \lambda$ at that
     /// condition) are far inside the factor 2, so `solve` would keep
-    /// $\lambda$ and factor the same matrix: the same weights. Otherwise
-    /// (a condition above about $\kappa / (2 \sqrt{N})$, or a failed
-    /// factorisation) it is `solve`'s own path. Costs $N^3 / 3$
-    /// multiply-adds for the bound instead of the eigenvalue solve.
+    /// $\lambda$ and factor the same matrix: the same weights, whichever
+    /// bound decides. Otherwise (a condition above about
+    /// $\kappa / (2 \sqrt{N})$, or a failed factorisation) it is `solve`'s
+    /// own path. Costs $N^3 / 6$ multiply-adds for the trace bound
+    /// ($N^3 / 3$ with the Frobenius one) instead of the eigenvalue solve.
     ///
     /// # Errors
     /// As [`NormalEquations::solve`] (except that an eigenvalue solve that
@@ -772,8 +776,11 @@ fn bounded_weights(
         }
         norm_inf = norm_inf.max(row);
     }
-    let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
-    if bound <= 0.5 * cfg.max_condition {
+    // The cheaper trace bound first (within N of the condition, where the
+    // Frobenius one is within sqrt(N)); either decides with the same
+    // weights, so only the cost depends on which does.
+    let decides = |inverse_norm: f64| (norm_inf + lambda) * inverse_norm <= 0.5 * cfg.max_condition;
+    if decides(inverse_trace(&factor)) || decides(inverse_frobenius(&factor)) {
         check_weights(columns.iter().map(Vec::as_slice))?;
         Ok(Some(columns))
     } else {
@@ -1046,6 +1053,9 @@ mod tests {
                 norm_inf = norm_inf.max((0..50).map(|j| g[(i, j)].abs()).sum::<f64>());
             }
             let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
+            let trace_bound = (norm_inf + lambda) * inverse_trace(&factor);
+            // ||A^-1||_F <= tr(A^-1) for a positive definite A.
+            assert!(trace_bound >= bound * (1.0 - 1e-9), "width {width}");
             if diagnostics.ridge_used.to_bits() != lambda.to_bits() {
                 // Raised: the unraised matrix's condition exceeds the limit.
                 assert!(bound > cfg.max_condition, "width {width}: {bound}");
@@ -1055,10 +1065,44 @@ mod tests {
                 bound >= condition * (1.0 - 1e-9),
                 "width {width}: {bound} < {condition}"
             );
-            // ||G||_inf <= sqrt(N) mu_max, ||A^-1||_F <= sqrt(N) / mu_min.
+            // ||G||_inf <= sqrt(N) mu_max, ||A^-1||_F <= sqrt(N) / mu_min,
+            // tr(A^-1) <= N / mu_min.
             assert!(
                 bound <= 50.0 * condition,
                 "width {width}: {bound} vs {condition}"
+            );
+            assert!(
+                trace_bound <= 50.0 * 50.0_f64.sqrt() * condition,
+                "width {width}: {trace_bound} vs {condition}"
+            );
+        }
+    }
+
+    /// The trace from the triangular inverse is the trace of the full
+    /// inverse (the diagonal of `L^-T L^-1`), to the rounding of a
+    /// condition of up to about 10^5.
+    #[test]
+    fn inverse_trace_is_the_full_inverse_trace() {
+        for width in [0.3, 0.5, 1.0, 1.5] {
+            let ne = equations(width, 3000);
+            let (g, rhs) = ne.totals();
+            let lambda = base_ridge(&g, &RegressionConfig::default());
+            let (factor, _) = ridge_solve(&g, &rhs, lambda).unwrap();
+            let mut inv = Mat::<f64>::zeros(50, 50);
+            let mut buf = faer::dyn_stack::MemBuffer::new(
+                faer::linalg::cholesky::llt::inverse::inverse_scratch::<f64>(50, Par::Seq),
+            );
+            faer::linalg::cholesky::llt::inverse::inverse(
+                inv.as_mut(),
+                factor.as_ref(),
+                Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut buf),
+            );
+            let full: f64 = (0..50).map(|i| inv[(i, i)]).sum();
+            let trace = inverse_trace(&factor);
+            assert!(
+                (trace - full).abs() <= 1e-9 * full,
+                "width {width}: {trace} vs {full}"
             );
         }
     }
