@@ -82,8 +82,15 @@ pub struct NormalEquations {
     pending: usize,
     /// Side $E$ of the windowed accumulators (0 before the first window).
     wide: usize,
-    /// $E \times E$ row-major, upper triangle: the windowed samples' Gram
-    /// matrix on the kernel indices unrolled past $N$ (kernel $I \bmod N$).
+    /// Entries $W$ per row of `wide_gram`: [`run::band_width`](crate::run::band_width)
+    /// of the side (kept beside it: every run's flush reads it).
+    band: usize,
+    /// The windowed samples' Gram matrix on the kernel indices unrolled
+    /// past $N$ (kernel $I \bmod N$), upper triangle, banded: $E$ rows of
+    /// [`run::band_width`](crate::run::band_width) $W$ entries, entry
+    /// $(I, J)$ at $I W + J - I$ (no window reaches further from the
+    /// diagonal; a full $E \times E$ matrix would be about three times
+    /// larger to zero, merge and fold).
     wide_gram: Vec<f64>,
     /// $m \times E$ row-major: the windowed samples' right-hand sides.
     wide_rhs: Vec<f64>,
@@ -192,6 +199,7 @@ impl NormalEquations {
             block_targets: Mat::zeros(0, 0),
             pending: 0,
             wide: 0,
+            band: 0,
             wide_gram: Vec::new(),
             wide_rhs: Vec::new(),
             run: Run::default(),
@@ -392,8 +400,13 @@ impl NormalEquations {
         if self.run.count() > 0 {
             self.run.add_stats(self.run_stats, &mut self.stats);
             self.run_stats = 0;
-            self.run
-                .add_to(&mut self.wide_gram, &mut self.wide_rhs, self.wide, self.m);
+            self.run.add_to(
+                &mut self.wide_gram,
+                self.band,
+                &mut self.wide_rhs,
+                self.wide,
+                self.m,
+            );
             self.run.clear();
         }
     }
@@ -413,15 +426,23 @@ impl NormalEquations {
     #[inline(never)]
     fn widen(&mut self, side: usize) {
         let old = self.wide;
-        let mut gram = vec![0.0; side * side];
-        for i in 0..old {
-            gram[i * side..i * side + old].copy_from_slice(&self.wide_gram[i * old..(i + 1) * old]);
+        // The band only widens with the side (both grow with the window).
+        let (old_w, w) = (self.band, crate::run::band_width(self.n, side));
+        let mut gram = vec![0.0; side * w];
+        if old > 0 {
+            for (to, from) in gram
+                .chunks_exact_mut(w)
+                .zip(self.wide_gram.chunks_exact(old_w))
+            {
+                to[..old_w].copy_from_slice(from);
+            }
         }
         let mut rhs = vec![0.0; self.m * side];
         for k in 0..self.m {
             rhs[k * side..k * side + old].copy_from_slice(&self.wide_rhs[k * old..(k + 1) * old]);
         }
         self.wide = side;
+        self.band = w;
         self.wide_gram = gram;
         self.wide_rhs = rhs;
     }
@@ -564,19 +585,18 @@ impl NormalEquations {
             return (upper, rhs);
         }
         // The buffered run is added to a copy of only the rows it reaches.
+        // Rows of the band's width: no entry further from the diagonal was
+        // ever written.
+        let reach = self.band;
         let (band, band_gram, wide_rhs) = if self.run.count() > 0 {
             let rows = self.run.rows();
-            let mut g = self.wide_gram[rows.start * e..rows.end * e].to_vec();
+            let mut g = self.wide_gram[rows.start * reach..rows.end * reach].to_vec();
             let mut r = self.wide_rhs.clone();
-            self.run.add_to_rows(&mut g, &mut r, e, self.m);
+            self.run.add_to_rows(&mut g, reach, &mut r, e, self.m);
             (rows, g, Cow::Owned(r))
         } else {
             (0..0, Vec::new(), Cow::Borrowed(&self.wide_rhs))
         };
-        // Entries past a row's reach (`padded` of the widest window from
-        // its diagonal) were never written and are 0, which the fold skips
-        // anyway.
-        let reach = crate::run::padded(crate::run::widest(n, e));
         let mut columns: Vec<&mut [f64]> = upper
             .as_mut()
             .col_iter_mut()
@@ -584,14 +604,15 @@ impl NormalEquations {
             .collect();
         for big_i in 0..e {
             let row = if band.contains(&big_i) {
-                &band_gram[(big_i - band.start) * e..(big_i - band.start + 1) * e]
+                &band_gram[(big_i - band.start) * reach..(big_i - band.start + 1) * reach]
             } else {
-                &self.wide_gram[big_i * e..(big_i + 1) * e]
+                &self.wide_gram[big_i * reach..(big_i + 1) * reach]
             };
             let i = big_i % n;
+            // Entries (big_i, J) for J from big_i up to the side.
             let end = e.min(big_i + reach);
             let mut j = i;
-            for &v in &row[big_i..end] {
+            for &v in &row[..end - big_i] {
                 if v != 0.0 {
                     columns[i.max(j)][i.min(j)] += v;
                 }
@@ -1159,14 +1180,17 @@ mod tests {
             }
             assert_eq!(ne.run.count() > 0, pending);
             let e = ne.wide;
+            let w = crate::run::band_width(n, e);
+            assert_eq!(ne.band, w);
             let (mut g, mut r) = (ne.wide_gram.clone(), ne.wide_rhs.clone());
-            ne.run.add_to(&mut g, &mut r, e, 2);
+            ne.run.add_to(&mut g, w, &mut r, e, 2);
             let kernel: Vec<usize> = (0..e).map(|big| big % n).collect();
             let mut upper = ne.gram.clone();
             let mut rhs = ne.rhs.clone();
-            for (big_i, row) in g.chunks_exact(e).enumerate() {
+            for (big_i, row) in g.chunks_exact(w).enumerate() {
                 let i = kernel[big_i];
-                for (&v, &j) in row[big_i..].iter().zip(&kernel[big_i..]) {
+                // Entries past the side were never reached.
+                for (&v, &j) in row.iter().zip(&kernel[big_i..e]) {
                     if v != 0.0 {
                         upper[(i.min(j), i.max(j))] += v;
                     }

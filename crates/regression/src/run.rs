@@ -30,6 +30,15 @@ pub(crate) fn widest(n: usize, e: usize) -> usize {
     (e + 2).saturating_sub(n + LANES)
 }
 
+/// Entries per row of the banded accumulators of side `e` on `n` kernels:
+/// the [`padded`] row of the widest window they have taken, which every
+/// row a run writes fits (row $I$ holds the entries $(I, J)$ for $J$ from
+/// $I$ on, at $I W + J - I$; entries further from the diagonal are never
+/// reached).
+pub(crate) fn band_width(n: usize, e: usize) -> usize {
+    padded(widest(n, e))
+}
+
 /// `len` rounded up to whole chunks of [`LANES`] entries, the last one
 /// half as wide when that covers the rest: the entries of a row that a
 /// run of windows of `len` features writes.
@@ -117,15 +126,16 @@ impl Run {
     }
 
     /// Adds the run to the unrolled accumulators of
-    /// [`NormalEquations`](crate::NormalEquations): `gram` ($E \times E$
-    /// row-major, upper triangle, $E$ at least [`unrolled_side`]) `+= psi_a
-    /// psi_b` and `rhs` ($m \times E$ row-major) `+= psi_a f_k` for each
-    /// sample in order. The lanes are independent, so the wider vectors of
+    /// [`NormalEquations`](crate::NormalEquations): `gram` (banded, $E$ rows
+    /// of `w` entries from the diagonal on, $E$ at least [`unrolled_side`]
+    /// and `w` at least [`padded`] of the run's window) `+= psi_a psi_b`
+    /// and `rhs` ($m \times E$ row-major) `+= psi_a f_k` for each sample in
+    /// order. The lanes are independent, so the wider vectors of
     /// [`cyclic_simd::Dispatch::run`] halve the instructions with the same bits.
-    pub(crate) fn add_to(&self, gram: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+    pub(crate) fn add_to(&self, gram: &mut [f64], w: usize, rhs: &mut [f64], e: usize, m: usize) {
         self.simd.run(
             #[inline(always)]
-            || self.add_to_baseline(gram, 0, rhs, e, m),
+            || self.add_to_baseline(gram, 0, w, rhs, e, m),
         );
     }
 
@@ -135,30 +145,45 @@ impl Run {
     }
 
     /// [`Run::add_to`] with only [`Run::rows`] of the Gram matrix in `band`
-    /// (`len x E` row-major, from row `first`): the same sums.
-    pub(crate) fn add_to_rows(&self, band: &mut [f64], rhs: &mut [f64], e: usize, m: usize) {
+    /// (`len` rows of `w`, from row `first`): the same sums.
+    pub(crate) fn add_to_rows(
+        &self,
+        band: &mut [f64],
+        w: usize,
+        rhs: &mut [f64],
+        e: usize,
+        m: usize,
+    ) {
         self.simd.run(
             #[inline(always)]
-            || self.add_to_baseline(band, self.first, rhs, e, m),
+            || self.add_to_baseline(band, self.first, w, rhs, e, m),
         );
     }
 
-    /// Adds the run to `gram`, whose first row is row `row0` of the
-    /// unrolled matrix.
+    /// Adds the run to `gram` (rows of `w` from the diagonal on), whose
+    /// first row is row `row0` of the unrolled matrix.
     ///
     /// Row `a` of the run writes [`padded`]`(len - a)` entries, a width that
     /// falls by `LANES / 2` every `LANES / 2` rows: the rows are taken from
     /// the widest in groups of one width, each group with the width fixed
     /// (one test per row, no dispatch on its length).
     #[inline(always)]
-    fn add_to_baseline(&self, gram: &mut [f64], row0: usize, rhs: &mut [f64], e: usize, m: usize) {
+    fn add_to_baseline(
+        &self,
+        gram: &mut [f64],
+        row0: usize,
+        w: usize,
+        rhs: &mut [f64],
+        e: usize,
+        m: usize,
+    ) {
         let (l, first, stride) = (self.len, self.first, self.stride);
         // The samples' rows, split once for every row of the run.
         let samples = self.psi[..self.count * stride].chunks_exact(stride);
         let rows = Rows {
             gram,
-            at: (first - row0) * e + first,
-            step: e + 1,
+            at: (first - row0) * w,
+            step: w,
             len: l,
             samples,
         };
@@ -293,7 +318,9 @@ mod tests {
     fn run_matches_sample_by_sample_bits_for(l: usize) {
         let (m, first) = (3, 2);
         let e = unrolled_side(first + 1, l);
-        let mut reference_gram = vec![0.0; e * e];
+        let w = band_width(first + 1, e);
+        assert_eq!(w, padded(l));
+        let mut reference_gram = vec![0.0; e * w];
         let mut reference_rhs = vec![0.0; m * e];
         // Non-trivial starting values, so the entry-first order matters.
         for (i, g) in reference_gram.iter_mut().enumerate() {
@@ -313,7 +340,7 @@ mod tests {
                 .collect();
             for a in 0..l {
                 for b in a..l {
-                    reference_gram[(first + a) * e + first + b] += psi[a] * psi[b];
+                    reference_gram[(first + a) * w + b - a] += psi[a] * psi[b];
                 }
                 for k in 0..m {
                     reference_rhs[k * e + first + a] += psi[a] * f[k];
@@ -323,7 +350,7 @@ mod tests {
             run.push(first, &psi, &f);
         }
         assert!(!run.accepts(first, l), "a full run takes no more");
-        run.add_to(&mut gram, &mut rhs, e, m);
+        run.add_to(&mut gram, w, &mut rhs, e, m);
         assert!(
             gram.iter()
                 .zip(&reference_gram)
