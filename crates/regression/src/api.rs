@@ -210,7 +210,10 @@ pub fn fit_windowed_weights<B: WindowedBasis + ?Sized>(
 type KeptWindows = (Vec<f64>, Vec<usize>);
 
 /// The checks and the batch accumulation of [`fit_multi_windowed`]; the
-/// windows come back when `keep`.
+/// windows come back when `keep`. The targets' statistics are not kept
+/// ([`NormalEquations::without_target_stats`]): [`fit_multi_windowed`]
+/// recomputes the residual diagnostics exactly and
+/// [`fit_windowed_weights`] has none.
 fn windowed_equations<B: WindowedBasis + ?Sized>(
     basis: &B,
     phases: &[f64],
@@ -230,7 +233,7 @@ fn windowed_equations<B: WindowedBasis + ?Sized>(
     let mut firsts: Vec<usize> = Vec::with_capacity(if keep { phases.len() } else { 0 });
     let mut psi = vec![0.0; l];
     let mut f = vec![0.0; m];
-    let mut ne = NormalEquations::new(n, m)?;
+    let mut ne = NormalEquations::without_target_stats(n, m)?;
     // The pass compiled for the widest vectors (the window's division by its
     // sum, the copies into the run and the basis's own per-kernel loops are
     // per-lane operations: the same bits).
@@ -438,7 +441,8 @@ mod tests {
         targets: &[&[f64]],
     ) -> NormalEquations {
         cyclic_simd::baseline(|| {
-            let mut ne = NormalEquations::new(basis.n_kernels(), targets.len()).unwrap();
+            let mut ne =
+                NormalEquations::without_target_stats(basis.n_kernels(), targets.len()).unwrap();
             let mut psi = vec![0.0; basis.window_len()];
             for (j, &x) in phases.iter().enumerate() {
                 let first = basis.normalized_window_into(x, &mut psi).unwrap();
@@ -448,6 +452,23 @@ mod tests {
             ne
         })
     }
+
+    /// `m` target sequences over `phases`: right-hand side `k` is
+    /// $\sin(r s + k) + a \cos(b s)$ with `ripple` $= (a, b)$.
+    fn target_stacks(phases: &[f64], m: usize, r: f64, ripple: (f64, f64)) -> Vec<Vec<f64>> {
+        let (a, b) = ripple;
+        (0..m)
+            .map(|k| {
+                phases
+                    .iter()
+                    .map(|&s| (r * s + k as f64).sin() + a * (b * s).cos())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// A visit of a sample's window (its first kernel and features) and targets.
+    type WindowVisit<'a> = &'a mut dyn FnMut(usize, &[f64], &[f64]);
 
     /// The windowed pass of `basis` (compiled for the widest vectors) has
     /// the bits of [`sample_by_sample`], for one and three right-hand sides
@@ -462,14 +483,7 @@ mod tests {
             let phases: Vec<f64> = (0..samples)
                 .map(|j| -0.3 + 7.1 * j as f64 / (samples - 1) as f64)
                 .collect();
-            let stacks: Vec<Vec<f64>> = (0..m)
-                .map(|k| {
-                    phases
-                        .iter()
-                        .map(|&s| (1.3 * s + k as f64).sin() + 0.4 * (4.2 * s).cos())
-                        .collect()
-                })
-                .collect();
+            let stacks = target_stacks(&phases, m, 1.3, (0.4, 4.2));
             let targets: Vec<&[f64]> = stacks.iter().map(Vec::as_slice).collect();
             let (wide, _) = windowed_equations(basis, &phases, &targets, &cfg, false).unwrap();
             let reference = sample_by_sample(basis, &phases, &targets);
@@ -491,6 +505,56 @@ mod tests {
             assert_pass_bits(&GaussianBasis::new(config, 0.0, 6.5).unwrap());
         }
         assert_pass_bits(&VonMisesBasis::new(BasisConfig::default()).unwrap());
+    }
+
+    /// The windowed fits, accumulated without the targets' statistics, have
+    /// every bit of fits solved from equations with them (weights,
+    /// condition, ridge, samples) whose residual diagnostics are recomputed
+    /// exactly, for one and three right-hand sides.
+    #[test]
+    fn windowed_fits_need_no_target_statistics() {
+        let basis = GaussianBasis::new(GaussianConfig::default(), 0.5, 7.0).unwrap();
+        let cfg = RegressionConfig::default();
+        let fit_bits = |fits: &[Fit]| -> Vec<u64> {
+            fits.iter()
+                .flat_map(|f| {
+                    let d = &f.diagnostics;
+                    let values = [
+                        d.residual_rms,
+                        d.r_squared,
+                        d.condition_estimate,
+                        d.ridge_used,
+                    ];
+                    f.weights
+                        .iter()
+                        .chain(&values)
+                        .map(|v| v.to_bits())
+                        .collect::<Vec<_>>()
+                })
+                .chain(fits.iter().map(|f| f.diagnostics.samples as u64))
+                .collect()
+        };
+        for m in [1, 3] {
+            let phases: Vec<f64> = (0..2500).map(|j| 0.5 + 6.5 * j as f64 / 2499.0).collect();
+            let stacks = target_stacks(&phases, m, 1.7, (0.3, 5.1));
+            let targets: Vec<&[f64]> = stacks.iter().map(Vec::as_slice).collect();
+            // Every sample's window and targets, in order.
+            let windows = |visit: WindowVisit<'_>| {
+                let mut psi = vec![0.0; basis.window_len()];
+                for (j, &x) in phases.iter().enumerate() {
+                    let first = basis.normalized_window_into(x, &mut psi).unwrap();
+                    let f: Vec<f64> = targets.iter().map(|t| t[j]).collect();
+                    visit(first, &psi, &f);
+                }
+            };
+            let mut ne = NormalEquations::new(50, m).unwrap();
+            windows(&mut |first, psi, f| ne.add_window(first, psi, f).unwrap());
+            let mut residuals = Residuals::new(ne.solve(&cfg).unwrap()).unwrap();
+            windows(&mut |first, psi, f| residuals.add_window(first, psi, f).unwrap());
+            let expected = residuals.finish();
+            let got = fit_multi_windowed(&basis, &phases, &targets, &cfg).unwrap();
+            assert_eq!(fit_bits(&got), fit_bits(&expected), "{m} targets");
+        }
     }
 
     /// The weights alone have the bits of the full fit's weights, and its

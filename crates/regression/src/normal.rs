@@ -101,6 +101,9 @@ pub struct NormalEquations {
     stats: Vec<TargetStats>,
     /// Buffered run samples whose targets are already in `stats`.
     run_stats: usize,
+    /// Whether the windowed runs' targets enter `stats` (see
+    /// [`NormalEquations::without_target_stats`]).
+    target_stats: bool,
     samples: usize,
 }
 
@@ -205,7 +208,24 @@ impl NormalEquations {
             run: Run::default(),
             stats: vec![TargetStats::default(); n_rhs],
             run_stats: 0,
+            target_stats: true,
             samples: 0,
+        })
+    }
+
+    /// [`NormalEquations::new`] for a pass whose residual diagnostics are
+    /// recomputed exactly or not wanted: the windowed samples' targets are
+    /// left out of the statistics that [`NormalEquations::solve`]'s
+    /// `residual_rms` and `r_squared` come from (each target's running
+    /// mean and spread cost a division per sample), so those two are not
+    /// meaningful; the weights, the condition and the ridge are unchanged.
+    ///
+    /// # Errors
+    /// As [`NormalEquations::new`].
+    pub(crate) fn without_target_stats(n_kernels: usize, n_rhs: usize) -> Result<Self> {
+        Ok(Self {
+            target_stats: false,
+            ..Self::new(n_kernels, n_rhs)?
         })
     }
 
@@ -398,7 +418,9 @@ impl NormalEquations {
     /// the statistics once per run).
     fn flush_run(&mut self) {
         if self.run.count() > 0 {
-            self.run.add_stats(self.run_stats, &mut self.stats);
+            if self.target_stats {
+                self.run.add_stats(self.run_stats, &mut self.stats);
+            }
             self.run_stats = 0;
             self.run.add_to(
                 &mut self.wide_gram,
