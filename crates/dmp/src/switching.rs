@@ -630,6 +630,8 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
         mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
+        // The demonstration's phases looked up once, not per sample.
+        let (plain_phases, peak_phases) = (self.plain.phases[m], self.at_peaks.phases[m]);
         let (mut ia, mut ib) = (0, 0);
         let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
@@ -637,8 +639,8 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
             let (row_a, row_b) = (in_a.then_some(ia), in_b.then_some(ib));
             let phi = match (row_a, row_b) {
-                (Some(i), _) => self.plain.phases[m][i],
-                (None, Some(i)) => self.at_peaks.phases[m][i],
+                (Some(i), _) => plain_phases[i],
+                (None, Some(i)) => peak_phases[i],
                 (None, None) => continue,
             };
             let first = fast_normalized_window(self.basis, phi, &mut psi)?;
