@@ -107,6 +107,42 @@ pub struct NormalEquations {
     samples: usize,
 }
 
+/// Adds a row of the unrolled Gram matrix to the upper triangle of $G$
+/// (`columns`, column-major): `row[t]` is the entry of kernels $i$ and
+/// $j = (i + t) \bmod N$, added at $(\min, \max)$ where it is not 0, in
+/// order. A row shorter than $N$ wraps past the last kernel at most once:
+/// its entries up to the wrap go to row $i$ of the columns from $i$ on, the
+/// rest to column $i$ from row 0 (the same additions in the same order as
+/// the modular walk longer rows take).
+#[inline(always)]
+fn fold_row(columns: &mut [&mut [f64]], i: usize, row: &[f64]) {
+    let n = columns.len();
+    if row.len() <= n {
+        let (upper, wrapped) = row.split_at(row.len().min(n - i));
+        for (&v, column) in upper.iter().zip(&mut columns[i..]) {
+            if v != 0.0 {
+                column[i] += v;
+            }
+        }
+        for (&v, c) in wrapped.iter().zip(columns[i].iter_mut()) {
+            if v != 0.0 {
+                *c += v;
+            }
+        }
+        return;
+    }
+    let mut j = i;
+    for &v in row {
+        if v != 0.0 {
+            columns[i.max(j)][i.min(j)] += v;
+        }
+        j += 1;
+        if j == n {
+            j = 0;
+        }
+    }
+}
+
 /// Folds the first `pending` buffered samples into `gram` (upper triangle) and `rhs`.
 fn fold_block(
     gram: &mut Mat<f64>,
@@ -633,16 +669,7 @@ impl NormalEquations {
             let i = big_i % n;
             // Entries (big_i, J) for J from big_i up to the side.
             let end = e.min(big_i + reach);
-            let mut j = i;
-            for &v in &row[..end - big_i] {
-                if v != 0.0 {
-                    columns[i.max(j)][i.min(j)] += v;
-                }
-                j += 1;
-                if j == n {
-                    j = 0;
-                }
-            }
+            fold_row(&mut columns, i, &row[..end - big_i]);
         }
         for (k, row) in wide_rhs.chunks_exact(e).enumerate() {
             let column = rhs.col_as_slice_mut(k);
@@ -1182,14 +1209,21 @@ mod tests {
     /// The folded totals have the bits of a plain fold of the whole
     /// unrolled accumulators (every entry, through a kernel table, the
     /// buffered run added to a full copy), for windows that grow the
-    /// accumulators, wrap past the last kernel, and a run left buffered.
+    /// accumulators, wrap past the last kernel, and a run left buffered;
+    /// with rows of the band shorter than the kernel count (one wrap at
+    /// most) and longer (5 kernels, rows of 8).
     #[test]
     fn folded_totals_are_the_plain_folds() {
-        let n = 12;
+        for (n, short, long) in [(12, 5, 9), (5, 3, 5)] {
+            folded_totals_are_the_plain_folds_for(n, short, long);
+        }
+    }
+
+    fn folded_totals_are_the_plain_folds_for(n: usize, short: usize, long: usize) {
         for pending in [false, true] {
             let mut ne = NormalEquations::new(n, 2).unwrap();
             for j in 0..97_usize {
-                let l = if j < 40 { 5 } else { 9 };
+                let l = if j < 40 { short } else { long };
                 let first = (j / 3) % n;
                 let psi: Vec<f64> = (0..l)
                     .map(|a| ((j * l + a) as f64 * 0.61).sin().abs() + 0.01)
