@@ -13,7 +13,7 @@ use std::borrow::Cow;
 
 use crate::{
     Error, Fit, FitDiagnostics, RegressionConfig, Result,
-    dense::{cholesky_solve, eigen_range, inverse_frobenius},
+    dense::{cholesky_solve, eigen_range, inverse_frobenius, inverse_trace},
     fit::{TargetStats, check_dims, check_sample, check_weights},
     run::Run,
 };
@@ -82,8 +82,15 @@ pub struct NormalEquations {
     pending: usize,
     /// Side $E$ of the windowed accumulators (0 before the first window).
     wide: usize,
-    /// $E \times E$ row-major, upper triangle: the windowed samples' Gram
-    /// matrix on the kernel indices unrolled past $N$ (kernel $I \bmod N$).
+    /// Entries $W$ per row of `wide_gram`: [`run::band_width`](crate::run::band_width)
+    /// of the side (kept beside it: every run's flush reads it).
+    band: usize,
+    /// The windowed samples' Gram matrix on the kernel indices unrolled
+    /// past $N$ (kernel $I \bmod N$), upper triangle, banded: $E$ rows of
+    /// [`run::band_width`](crate::run::band_width) $W$ entries, entry
+    /// $(I, J)$ at $I W + J - I$ (no window reaches further from the
+    /// diagonal; a full $E \times E$ matrix would be about three times
+    /// larger to zero, merge and fold).
     wide_gram: Vec<f64>,
     /// $m \times E$ row-major: the windowed samples' right-hand sides.
     wide_rhs: Vec<f64>,
@@ -94,7 +101,46 @@ pub struct NormalEquations {
     stats: Vec<TargetStats>,
     /// Buffered run samples whose targets are already in `stats`.
     run_stats: usize,
+    /// Whether the windowed runs' targets enter `stats` (see
+    /// [`NormalEquations::without_target_stats`]).
+    target_stats: bool,
     samples: usize,
+}
+
+/// Adds a row of the unrolled Gram matrix to the upper triangle of $G$
+/// (`columns`, column-major): `row[t]` is the entry of kernels $i$ and
+/// $j = (i + t) \bmod N$, added at $(\min, \max)$ where it is not 0, in
+/// order. A row shorter than $N$ wraps past the last kernel at most once:
+/// its entries up to the wrap go to row $i$ of the columns from $i$ on, the
+/// rest to column $i$ from row 0 (the same additions in the same order as
+/// the modular walk longer rows take).
+#[inline(always)]
+fn fold_row(columns: &mut [&mut [f64]], i: usize, row: &[f64]) {
+    let n = columns.len();
+    if row.len() <= n {
+        let (upper, wrapped) = row.split_at(row.len().min(n - i));
+        for (&v, column) in upper.iter().zip(&mut columns[i..]) {
+            if v != 0.0 {
+                column[i] += v;
+            }
+        }
+        for (&v, c) in wrapped.iter().zip(columns[i].iter_mut()) {
+            if v != 0.0 {
+                *c += v;
+            }
+        }
+        return;
+    }
+    let mut j = i;
+    for &v in row {
+        if v != 0.0 {
+            columns[i.max(j)][i.min(j)] += v;
+        }
+        j += 1;
+        if j == n {
+            j = 0;
+        }
+    }
 }
 
 /// Folds the first `pending` buffered samples into `gram` (upper triangle) and `rhs`.
@@ -192,12 +238,30 @@ impl NormalEquations {
             block_targets: Mat::zeros(0, 0),
             pending: 0,
             wide: 0,
+            band: 0,
             wide_gram: Vec::new(),
             wide_rhs: Vec::new(),
             run: Run::default(),
             stats: vec![TargetStats::default(); n_rhs],
             run_stats: 0,
+            target_stats: true,
             samples: 0,
+        })
+    }
+
+    /// [`NormalEquations::new`] for a pass whose residual diagnostics are
+    /// recomputed exactly or not wanted: the windowed samples' targets are
+    /// left out of the statistics that [`NormalEquations::solve`]'s
+    /// `residual_rms` and `r_squared` come from (each target's running
+    /// mean and spread cost a division per sample), so those two are not
+    /// meaningful; the weights, the condition and the ridge are unchanged.
+    ///
+    /// # Errors
+    /// As [`NormalEquations::new`].
+    pub(crate) fn without_target_stats(n_kernels: usize, n_rhs: usize) -> Result<Self> {
+        Ok(Self {
+            target_stats: false,
+            ..Self::new(n_kernels, n_rhs)?
         })
     }
 
@@ -390,10 +454,17 @@ impl NormalEquations {
     /// the statistics once per run).
     fn flush_run(&mut self) {
         if self.run.count() > 0 {
-            self.run.add_stats(self.run_stats, &mut self.stats);
+            if self.target_stats {
+                self.run.add_stats(self.run_stats, &mut self.stats);
+            }
             self.run_stats = 0;
-            self.run
-                .add_to(&mut self.wide_gram, &mut self.wide_rhs, self.wide, self.m);
+            self.run.add_to(
+                &mut self.wide_gram,
+                self.band,
+                &mut self.wide_rhs,
+                self.wide,
+                self.m,
+            );
             self.run.clear();
         }
     }
@@ -413,15 +484,23 @@ impl NormalEquations {
     #[inline(never)]
     fn widen(&mut self, side: usize) {
         let old = self.wide;
-        let mut gram = vec![0.0; side * side];
-        for i in 0..old {
-            gram[i * side..i * side + old].copy_from_slice(&self.wide_gram[i * old..(i + 1) * old]);
+        // The band only widens with the side (both grow with the window).
+        let (old_w, w) = (self.band, crate::run::band_width(self.n, side));
+        let mut gram = vec![0.0; side * w];
+        if old > 0 {
+            for (to, from) in gram
+                .chunks_exact_mut(w)
+                .zip(self.wide_gram.chunks_exact(old_w))
+            {
+                to[..old_w].copy_from_slice(from);
+            }
         }
         let mut rhs = vec![0.0; self.m * side];
         for k in 0..self.m {
             rhs[k * side..k * side + old].copy_from_slice(&self.wide_rhs[k * old..(k + 1) * old]);
         }
         self.wide = side;
+        self.band = w;
         self.wide_gram = gram;
         self.wide_rhs = rhs;
     }
@@ -564,19 +643,18 @@ impl NormalEquations {
             return (upper, rhs);
         }
         // The buffered run is added to a copy of only the rows it reaches.
+        // Rows of the band's width: no entry further from the diagonal was
+        // ever written.
+        let reach = self.band;
         let (band, band_gram, wide_rhs) = if self.run.count() > 0 {
             let rows = self.run.rows();
-            let mut g = self.wide_gram[rows.start * e..rows.end * e].to_vec();
+            let mut g = self.wide_gram[rows.start * reach..rows.end * reach].to_vec();
             let mut r = self.wide_rhs.clone();
-            self.run.add_to_rows(&mut g, &mut r, e, self.m);
+            self.run.add_to_rows(&mut g, reach, &mut r, e, self.m);
             (rows, g, Cow::Owned(r))
         } else {
             (0..0, Vec::new(), Cow::Borrowed(&self.wide_rhs))
         };
-        // Entries past a row's reach (`padded` of the widest window from
-        // its diagonal) were never written and are 0, which the fold skips
-        // anyway.
-        let reach = crate::run::padded(crate::run::widest(n, e));
         let mut columns: Vec<&mut [f64]> = upper
             .as_mut()
             .col_iter_mut()
@@ -584,22 +662,14 @@ impl NormalEquations {
             .collect();
         for big_i in 0..e {
             let row = if band.contains(&big_i) {
-                &band_gram[(big_i - band.start) * e..(big_i - band.start + 1) * e]
+                &band_gram[(big_i - band.start) * reach..(big_i - band.start + 1) * reach]
             } else {
-                &self.wide_gram[big_i * e..(big_i + 1) * e]
+                &self.wide_gram[big_i * reach..(big_i + 1) * reach]
             };
             let i = big_i % n;
+            // Entries (big_i, J) for J from big_i up to the side.
             let end = e.min(big_i + reach);
-            let mut j = i;
-            for &v in &row[big_i..end] {
-                if v != 0.0 {
-                    columns[i.max(j)][i.min(j)] += v;
-                }
-                j += 1;
-                if j == n {
-                    j = 0;
-                }
-            }
+            fold_row(&mut columns, i, &row[..end - big_i]);
         }
         for (k, row) in wide_rhs.chunks_exact(e).enumerate() {
             let column = rhs.col_as_slice_mut(k);
@@ -648,16 +718,20 @@ impl NormalEquations {
     /// $\kappa_2(A) \le (\lVert G \rVert_\infty + \lambda)\,\lVert A^{-1}
     /// \rVert_F$ ($\mu_{max}(G) \le \lVert G \rVert_\infty$ and
     /// $\mu_{min}(A)^{-1} \le \lVert A^{-1} \rVert_F \le \sqrt{N}\,
-    /// \mu_{min}(A)^{-1}$). When that bound is at most half of
-    /// [`RegressionConfig::max_condition`] no raise is due: the rounding of
-    /// the bound (about $N \kappa\,\varepsilon$ relative) and of the
-    /// eigenvalues `solve` compares (about $N \varepsilon\,\mu_{max}$
+    /// \mu_{min}(A)^{-1}$), tried first with the looser
+    /// $\operatorname{tr} A^{-1} = \lVert L^{-1} \rVert_F^2 \in
+    /// [\mu_{min}(A)^{-1}, N \mu_{min}(A)^{-1}]$ in place of the Frobenius
+    /// norm, which needs only the triangular inverse. When a bound is at
+    /// most half of [`RegressionConfig::max_condition`] no raise is due: the
+    /// rounding of the bound (about $N \kappa\,\varepsilon$ relative) and of
+    /// the eigenvalues `solve` compares (about $N \varepsilon\,\mu_{max}$
     /// absolute, below $10^{-6}$ of $\mu_{min} + \lambda$ at that
     /// condition) are far inside the factor 2, so `solve` would keep
-    /// $\lambda$ and factor the same matrix: the same weights. Otherwise
-    /// (a condition above about $\kappa / (2 \sqrt{N})$, or a failed
-    /// factorisation) it is `solve`'s own path. Costs $N^3 / 3$
-    /// multiply-adds for the bound instead of the eigenvalue solve.
+    /// $\lambda$ and factor the same matrix: the same weights, whichever
+    /// bound decides. Otherwise (a condition above about
+    /// $\kappa / (2 \sqrt{N})$, or a failed factorisation) it is `solve`'s
+    /// own path. Costs $N^3 / 6$ multiply-adds for the trace bound
+    /// ($N^3 / 3$ with the Frobenius one) instead of the eigenvalue solve.
     ///
     /// # Errors
     /// As [`NormalEquations::solve`] (except that an eigenvalue solve that
@@ -772,8 +846,11 @@ fn bounded_weights(
         }
         norm_inf = norm_inf.max(row);
     }
-    let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
-    if bound <= 0.5 * cfg.max_condition {
+    // The cheaper trace bound first (within N of the condition, where the
+    // Frobenius one is within sqrt(N)); either decides with the same
+    // weights, so only the cost depends on which does.
+    let decides = |inverse_norm: f64| (norm_inf + lambda) * inverse_norm <= 0.5 * cfg.max_condition;
+    if decides(inverse_trace(&factor)) || decides(inverse_frobenius(&factor)) {
         check_weights(columns.iter().map(Vec::as_slice))?;
         Ok(Some(columns))
     } else {
@@ -1046,6 +1123,9 @@ mod tests {
                 norm_inf = norm_inf.max((0..50).map(|j| g[(i, j)].abs()).sum::<f64>());
             }
             let bound = (norm_inf + lambda) * inverse_frobenius(&factor);
+            let trace_bound = (norm_inf + lambda) * inverse_trace(&factor);
+            // ||A^-1||_F <= tr(A^-1) for a positive definite A.
+            assert!(trace_bound >= bound * (1.0 - 1e-9), "width {width}");
             if diagnostics.ridge_used.to_bits() != lambda.to_bits() {
                 // Raised: the unraised matrix's condition exceeds the limit.
                 assert!(bound > cfg.max_condition, "width {width}: {bound}");
@@ -1055,10 +1135,44 @@ mod tests {
                 bound >= condition * (1.0 - 1e-9),
                 "width {width}: {bound} < {condition}"
             );
-            // ||G||_inf <= sqrt(N) mu_max, ||A^-1||_F <= sqrt(N) / mu_min.
+            // ||G||_inf <= sqrt(N) mu_max, ||A^-1||_F <= sqrt(N) / mu_min,
+            // tr(A^-1) <= N / mu_min.
             assert!(
                 bound <= 50.0 * condition,
                 "width {width}: {bound} vs {condition}"
+            );
+            assert!(
+                trace_bound <= 50.0 * 50.0_f64.sqrt() * condition,
+                "width {width}: {trace_bound} vs {condition}"
+            );
+        }
+    }
+
+    /// The trace from the triangular inverse is the trace of the full
+    /// inverse (the diagonal of `L^-T L^-1`), to the rounding of a
+    /// condition of up to about 10^5.
+    #[test]
+    fn inverse_trace_is_the_full_inverse_trace() {
+        for width in [0.3, 0.5, 1.0, 1.5] {
+            let ne = equations(width, 3000);
+            let (g, rhs) = ne.totals();
+            let lambda = base_ridge(&g, &RegressionConfig::default());
+            let (factor, _) = ridge_solve(&g, &rhs, lambda).unwrap();
+            let mut inv = Mat::<f64>::zeros(50, 50);
+            let mut buf = faer::dyn_stack::MemBuffer::new(
+                faer::linalg::cholesky::llt::inverse::inverse_scratch::<f64>(50, Par::Seq),
+            );
+            faer::linalg::cholesky::llt::inverse::inverse(
+                inv.as_mut(),
+                factor.as_ref(),
+                Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut buf),
+            );
+            let full: f64 = (0..50).map(|i| inv[(i, i)]).sum();
+            let trace = inverse_trace(&factor);
+            assert!(
+                (trace - full).abs() <= 1e-9 * full,
+                "width {width}: {trace} vs {full}"
             );
         }
     }
@@ -1095,14 +1209,21 @@ mod tests {
     /// The folded totals have the bits of a plain fold of the whole
     /// unrolled accumulators (every entry, through a kernel table, the
     /// buffered run added to a full copy), for windows that grow the
-    /// accumulators, wrap past the last kernel, and a run left buffered.
+    /// accumulators, wrap past the last kernel, and a run left buffered;
+    /// with rows of the band shorter than the kernel count (one wrap at
+    /// most) and longer (5 kernels, rows of 8).
     #[test]
     fn folded_totals_are_the_plain_folds() {
-        let n = 12;
+        for (n, short, long) in [(12, 5, 9), (5, 3, 5)] {
+            folded_totals_are_the_plain_folds_for(n, short, long);
+        }
+    }
+
+    fn folded_totals_are_the_plain_folds_for(n: usize, short: usize, long: usize) {
         for pending in [false, true] {
             let mut ne = NormalEquations::new(n, 2).unwrap();
             for j in 0..97_usize {
-                let l = if j < 40 { 5 } else { 9 };
+                let l = if j < 40 { short } else { long };
                 let first = (j / 3) % n;
                 let psi: Vec<f64> = (0..l)
                     .map(|a| ((j * l + a) as f64 * 0.61).sin().abs() + 0.01)
@@ -1115,14 +1236,17 @@ mod tests {
             }
             assert_eq!(ne.run.count() > 0, pending);
             let e = ne.wide;
+            let w = crate::run::band_width(n, e);
+            assert_eq!(ne.band, w);
             let (mut g, mut r) = (ne.wide_gram.clone(), ne.wide_rhs.clone());
-            ne.run.add_to(&mut g, &mut r, e, 2);
+            ne.run.add_to(&mut g, w, &mut r, e, 2);
             let kernel: Vec<usize> = (0..e).map(|big| big % n).collect();
             let mut upper = ne.gram.clone();
             let mut rhs = ne.rhs.clone();
-            for (big_i, row) in g.chunks_exact(e).enumerate() {
+            for (big_i, row) in g.chunks_exact(w).enumerate() {
                 let i = kernel[big_i];
-                for (&v, &j) in row[big_i..].iter().zip(&kernel[big_i..]) {
+                // Entries past the side were never reached.
+                for (&v, &j) in row.iter().zip(&kernel[big_i..e]) {
                     if v != 0.0 {
                         upper[(i.min(j), i.max(j))] += v;
                     }
