@@ -100,18 +100,21 @@ pub(crate) fn median_of_slice(v: &[f64]) -> f64 {
 }
 
 /// [`median_in_place`]'s median of at least [`KEYED_MIN`] values, selected
-/// on integer keys in the same order (cheaper comparisons).
+/// on integer keys in the same order (cheaper comparisons): from a band of
+/// them ([`band_median`]) when it holds the middle, else from all of them.
 fn keyed_median(v: &[f64]) -> f64 {
-    thread_local! {
-        static KEYS: Cell<Vec<u64>> = const { Cell::new(Vec::new()) };
-    }
-    with_buffer(&KEYS, |keys| {
-        cyclic_simd::vectorized(
-            #[inline(always)]
-            || keys.extend(v.iter().map(|&x| total_order_key(x))),
-        );
-        median_of_keys(keys)
+    with_stale_buffer(&KEYS, |keys| {
+        if let Some(med) = band_median(v, keys) {
+            return med;
+        }
+        median_of_keys(all_keys(v, keys))
     })
+}
+
+thread_local! {
+    /// This thread's keys of a selection: a band ([`gather`]) or all of
+    /// them, kept from call to call (written before it is read).
+    static KEYS: Cell<Vec<u64>> = const { Cell::new(Vec::new()) };
 }
 
 /// This thread's buffer in `cell`, emptied (its capacity kept from call to
@@ -128,12 +131,41 @@ pub(crate) fn with_buffer<T, R>(
     r
 }
 
-/// [`keyed_median`] of the values of `keys`.
+/// The [`total_order_key`]s of `values`, in the first entries of `buf`
+/// (grown if short, never shortened: a buffer that keeps its length is not
+/// cleared and refilled with zeros from call to call).
+fn all_keys<'a>(values: &[f64], buf: &'a mut Vec<u64>) -> &'a mut [u64] {
+    if buf.len() < values.len() {
+        buf.resize(values.len(), 0);
+    }
+    let keys = &mut buf[..values.len()];
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            for (k, &x) in keys.iter_mut().zip(values) {
+                *k = total_order_key(x);
+            }
+        },
+    );
+    keys
+}
+
+/// This thread's buffer in `cell` as the last call left it (the caller
+/// writes every entry it reads), lent to `f` and put back.
+#[inline(always)]
+fn with_stale_buffer<T, R>(
+    cell: &'static LocalKey<Cell<Vec<T>>>,
+    f: impl FnOnce(&mut Vec<T>) -> R,
+) -> R {
+    let mut buf = cell.take();
+    let r = f(&mut buf);
+    cell.set(buf);
+    r
+}
+
+/// [`keyed_median`] of the values of all `keys` (reordered).
 #[inline(always)]
 fn median_of_keys(keys: &mut [u64]) -> f64 {
-    if let Some(med) = band_median(keys) {
-        return med;
-    }
     let m = keys.len() / 2;
     let odd = keys.len() % 2 == 1;
     let (lower, mid, _) = keys.select_nth_unstable(m);
@@ -149,21 +181,25 @@ fn median_of_keys(keys: &mut [u64]) -> f64 {
     }
 }
 
-/// Keys at least this many are first narrowed to a band by a sample in
-/// [`band_median`] (its keys formed already).
+/// Values at least this many are first narrowed to a band by a sample in
+/// [`band_median`].
 const MEDIAN_BAND_MIN: usize = 512;
 
-/// [`BAND_MARGIN`] of [`band_median`].
-const MEDIAN_BAND_MARGIN: usize = 10;
+/// [`BAND_MARGIN`]s of [`band_median`]'s bands, tried in turn. The local
+/// amplitudes whose medians the analysis takes change slowly, so an evenly
+/// spread sample places their middle within a few ranks: a narrow band
+/// (about 5 % of the values) mostly holds it. A wider one is tried before
+/// every value is selected (noise, or values the sample aliases).
+const MEDIAN_BAND_MARGINS: [usize; 2] = [3, 10];
 
-/// [`median_in_place`]'s median of the values of `keys` when a band of
-/// keys ([`bracket`]) holds the middle order statistics. `None` when the
-/// band misses them, for fewer than [`MEDIAN_BAND_MIN`] keys, or when the
-/// lower middle value of an even count is a zero or `NaN` (where `f64::max`
-/// over the lower half, which [`median_in_place`] takes, need not be that
-/// order statistic).
-fn band_median(keys: &[u64]) -> Option<f64> {
-    let n = keys.len();
+/// [`median_in_place`]'s median of `values` when a band of their keys
+/// ([`bracket`], gathered into `buf`) holds the middle order statistics.
+/// `None` when no band ([`MEDIAN_BAND_MARGINS`]) holds them, for fewer than
+/// [`MEDIAN_BAND_MIN`] values, or when the lower middle value of an even
+/// count is a zero or `NaN` (where `f64::max` over the lower half, which
+/// [`median_in_place`] takes, need not be that order statistic).
+fn band_median(values: &[f64], buf: &mut Vec<u64>) -> Option<f64> {
+    let n = values.len();
     if n < MEDIAN_BAND_MIN {
         return None;
     }
@@ -171,9 +207,9 @@ fn band_median(keys: &[u64]) -> Option<f64> {
     let odd = n % 2 == 1;
     // Ranks `first ..= m` are wanted.
     let first = if odd { m } else { m - 1 };
-    let (lo, width) = bracket(keys, first, m, MEDIAN_BAND_MARGIN, |k| k);
-    let (below, band) = gather(keys, width, |k| (k < lo, k.wrapping_sub(lo), k));
-    let (next, mid) = select_band(band, below, first, m)?;
+    let (next, mid) = MEDIAN_BAND_MARGINS
+        .into_iter()
+        .find_map(|margin| band_keys(values, first, m, margin, buf))?;
     let mid = from_total_order_key(mid);
     if odd {
         return Some(mid);
@@ -196,11 +232,6 @@ const _: () = assert!(BAND_MIN >= BAND_SAMPLE && MEDIAN_BAND_MIN >= BAND_SAMPLE)
 /// every value, with the same result).
 const BAND_MARGIN: usize = 9;
 
-/// Values gathered per pass over a small buffer (a power of two, so that a
-/// mask keeps an index inside it).
-const BAND_CHUNK: usize = 256;
-const _: () = assert!(BAND_CHUNK.is_power_of_two());
-
 /// The [`total_order_key`]s of the values at ranks `rank - 1` (with
 /// `with_previous`; else `rank` again) and `rank` of a total-order sort of
 /// `values` ([`f64::total_cmp`]), in linear time: an order statistic is one
@@ -217,53 +248,49 @@ pub fn ranked_keys(values: &[f64], rank: usize, with_previous: bool) -> Option<(
         return None;
     }
     let first = rank - usize::from(with_previous);
-    if let Some(keys) = banded_keys(values, first, rank) {
-        return Some(keys);
-    }
-    let mut keys: Vec<u64> = cyclic_simd::vectorized(
-        #[inline(always)]
-        || values.iter().map(|&x| total_order_key(x)).collect(),
-    );
-    let (lower, at, _) = keys.select_nth_unstable(rank);
-    let at = *at;
-    let below = if with_previous {
-        lower.iter().copied().max().unwrap_or(at)
-    } else {
-        at
-    };
-    Some((below, at))
+    with_stale_buffer(&KEYS, |keys| {
+        if let Some(found) = banded_keys(values, first, rank, keys) {
+            return Some(found);
+        }
+        let (lower, at, _) = all_keys(values, keys).select_nth_unstable(rank);
+        let at = *at;
+        let below = if with_previous {
+            lower.iter().copied().max().unwrap_or(at)
+        } else {
+            at
+        };
+        Some((below, at))
+    })
 }
 
-/// [`ranked_keys`] at ranks `first` and `last` (`first == last` or
-/// `first + 1 == last`, `last < values.len()`) from a band ([`bracket`]),
-/// each value placed without forming its key when the bracket's values are
-/// non-negative. `None` for fewer than [`BAND_MIN`] values or when the
-/// wanted ranks fall outside the band.
-fn banded_keys(values: &[f64], first: usize, last: usize) -> Option<(u64, u64)> {
+/// [`ranked_keys`] at ranks `first` and `last` from a band ([`band_keys`]
+/// with [`BAND_MARGIN`]). `None` for fewer than [`BAND_MIN`] values or when
+/// the wanted ranks fall outside the band.
+fn banded_keys(
+    values: &[f64],
+    first: usize,
+    last: usize,
+    buf: &mut Vec<u64>,
+) -> Option<(u64, u64)> {
     if values.len() < BAND_MIN {
         return None;
     }
-    let (lo, width) = bracket(values, first, last, BAND_MARGIN, total_order_key);
-    let (below, band) = if lo >= SIGN {
-        // A bracket of non-negative values (sign bit clear; their keys are
-        // their bits with it set): every negative value, whose bits read as
-        // a negative integer, lies below it and outside it, and the others
-        // order as their bits; no key is formed to place a value.
-        let lo_bits = lo ^ SIGN;
-        gather(values, width, |x| {
-            let bits = x.to_bits();
-            (
-                (bits as i64) < lo_bits as i64,
-                bits.wrapping_sub(lo_bits),
-                bits | SIGN,
-            )
-        })
-    } else {
-        gather(values, width, |x| {
-            let key = total_order_key(x);
-            (key < lo, key.wrapping_sub(lo), key)
-        })
-    };
+    band_keys(values, first, last, BAND_MARGIN, buf)
+}
+
+/// The keys at ranks `first` and `last` (`first == last` or `first + 1 ==
+/// last`, `last < values.len()`) of `values` ([`ranked_keys`]) from the band
+/// of a [`bracket`] with `margin`, gathered into `buf`. `None` when the
+/// wanted ranks fall outside the band.
+fn band_keys(
+    values: &[f64],
+    first: usize,
+    last: usize,
+    margin: usize,
+    buf: &mut Vec<u64>,
+) -> Option<(u64, u64)> {
+    let (lo, width) = bracket(values, first, last, margin, total_order_key);
+    let (below, band) = gather(values, lo, width, buf);
     select_band(band, below, first, last)
 }
 
@@ -302,7 +329,7 @@ fn bracket<T: Copy>(
 /// The keys at ranks `first` and `last` (`first + 1 >= last`) of all the
 /// values, from the `band` of them gathered above `below` others; `None`
 /// when the band misses either rank.
-fn select_band(mut band: Vec<u64>, below: usize, first: usize, last: usize) -> Option<(u64, u64)> {
+fn select_band(band: &mut [u64], below: usize, first: usize, last: usize) -> Option<(u64, u64)> {
     if below > first || below + band.len() <= last {
         return None;
     }
@@ -320,34 +347,97 @@ fn select_band(mut band: Vec<u64>, below: usize, first: usize, last: usize) -> O
 /// non-negative value.
 const SIGN: u64 = 1 << 63;
 
-/// The number of `values` below a bracket and the keys of those in it, in
-/// their order; `place(x)` gives whether `x` lies below the bracket, its
-/// key's offset from the bracket's lowest (above `width` outside it) and
-/// its key. A chunk at a time, every key is written to the next free entry
-/// of a small buffer, which advances only past a key in the bracket (no
-/// branch on the data); the chunk's keys in the bracket then join the
-/// band.
-#[inline(always)]
-fn gather<T: Copy>(
-    values: &[T],
+/// Values tested against the band together (a power of two, so that a mask
+/// keeps an index inside a run's slots).
+const RUN: usize = 8;
+const _: () = assert!(RUN.is_power_of_two());
+
+/// The number of `values` whose keys lie below the band of keys `lo ..= lo
+/// + width` and the keys in it (in the values' order), in `buf`.
+///
+/// A run of [`RUN`] values is first compared with the band's ends as
+/// floats: every value below the lower end's value or every value above
+/// the upper end's is, in the total order, below or above the band (the
+/// comparisons are false for a `NaN`, and a signed zero on a zero end
+/// fails them, so such a run is placed value by value). A smooth signal's
+/// runs are mostly wholly on one side. The others' values are placed one by
+/// one ([`place_run`]).
+fn gather<'a>(
+    values: &[f64],
+    lo: u64,
     width: u64,
-    place: impl Fn(T) -> (bool, u64, u64),
-) -> (usize, Vec<u64>) {
-    let mut band: Vec<u64> = Vec::with_capacity(values.len() / 4);
-    let mut chunk_keys = [0u64; BAND_CHUNK];
-    let mut below = 0usize;
-    for chunk in values.chunks(BAND_CHUNK) {
-        let mut len = 0usize;
-        for &x in chunk {
-            let (under, offset, key) = place(x);
-            below += usize::from(under);
-            // `len` stays below the chunk's length; the mask only shows it.
-            chunk_keys[len & (BAND_CHUNK - 1)] = key;
-            len += usize::from(offset <= width);
-        }
-        band.extend_from_slice(&chunk_keys[..len]);
+    buf: &'a mut Vec<u64>,
+) -> (usize, &'a mut [u64]) {
+    let (lo_v, hi_v) = (from_total_order_key(lo), from_total_order_key(lo + width));
+    // Room for a whole run's slots past the last key gathered; the slots
+    // are written before they are read, so a buffer long enough already is
+    // not cleared.
+    let room = values.len() + RUN;
+    if buf.len() < room {
+        buf.resize(room, 0);
     }
-    (below, band)
+    let (runs, rest) = values.as_chunks::<RUN>();
+    let (below, len) = cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let mut below = 0usize;
+            let mut len = 0usize;
+            for run in runs {
+                let (mut under, mut over) = (true, true);
+                for &x in run {
+                    under &= x < lo_v;
+                    over &= x > hi_v;
+                }
+                if under {
+                    below += RUN;
+                } else if !over {
+                    len = place_run(run, lo, width, buf, len, &mut below);
+                }
+            }
+            len = place_run(rest, lo, width, buf, len, &mut below);
+            (below, len)
+        },
+    );
+    (below, &mut buf[..len])
+}
+
+/// Places each of at most [`RUN`] `values` ([`gather`]): counted in `below`
+/// when its key lies below `lo`, its key written to `buf[len..]` when it
+/// lies in the band. Every key is written to the next free slot, which
+/// advances only past a key in the band (no branch on the data); returns
+/// the new `len`.
+#[inline(always)]
+fn place_run(
+    values: &[f64],
+    lo: u64,
+    width: u64,
+    buf: &mut [u64],
+    len: usize,
+    below: &mut usize,
+) -> usize {
+    let slots = &mut buf[len..len + RUN];
+    let mut taken = 0usize;
+    if lo >= SIGN {
+        // A band of non-negative values (sign bit clear; their keys are
+        // their bits with it set): every negative value, whose bits read as
+        // a negative integer, lies below it, and the others order as their
+        // bits; no key is formed to place a value.
+        let lo_bits = lo ^ SIGN;
+        for &x in values {
+            let bits = x.to_bits();
+            *below += usize::from((bits as i64) < lo_bits as i64);
+            slots[taken & (RUN - 1)] = bits | SIGN;
+            taken += usize::from(bits.wrapping_sub(lo_bits) <= width);
+        }
+    } else {
+        for &x in values {
+            let key = total_order_key(x);
+            *below += usize::from(key < lo);
+            slots[taken & (RUN - 1)] = key;
+            taken += usize::from(key.wrapping_sub(lo) <= width);
+        }
+    }
+    len + taken
 }
 
 /// Slices at least this long are selected by their [`total_order_key`]s.
@@ -730,8 +820,7 @@ mod tests {
         }
         // The band path itself answers a smooth signal.
         let v: Vec<f64> = (0..2000).map(|i| (i as f64 * 0.013).cos()).collect();
-        let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
-        let got = band_median(&keys).unwrap();
+        let got = band_median(&v, &mut Vec::new()).unwrap();
         assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
         // A sample that sees only the largest or only the smallest values
         // brackets a band that misses the middle ranks, above or below:
@@ -748,8 +837,7 @@ mod tests {
                     }
                 })
                 .collect();
-            let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
-            assert!(band_median(&keys).is_none(), "{n} {sign}");
+            assert!(band_median(&v, &mut Vec::new()).is_none(), "{n} {sign}");
             let got = median_in_place(&mut v.clone());
             assert_eq!(got.to_bits(), sorted_median(&v).to_bits(), "{n} {sign}");
         }
@@ -758,12 +846,130 @@ mod tests {
         let v: Vec<f64> = (0..1000)
             .map(|i| if i < 500 { 0.0 } else { 1.0 + i as f64 })
             .collect();
-        let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
-        assert!(band_median(&keys).is_none());
+        assert!(band_median(&v, &mut Vec::new()).is_none());
         assert_eq!(
             median_in_place(&mut v.clone()).to_bits(),
             250.5_f64.to_bits()
         );
+    }
+
+    /// Reproducible uniform values in `[0, 1)` from `seed` (a linear
+    /// congruential generator).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The gathered band is the value-by-value filter of the keys, in
+    /// order, with its count below: runs wholly on one side skipped or not,
+    /// bands of non-negative values (placed by their bits) and of any sign,
+    /// ends on signed zeros and next to `NaN`, every remainder length.
+    #[test]
+    fn gather_is_the_filter_of_the_keys() {
+        let levels = [
+            -0.0,
+            0.0,
+            f64::NAN,
+            -f64::NAN,
+            1.0,
+            -1.0,
+            2.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::from_bits(1),
+        ];
+        let mut next = uniform(12345);
+        let (mut skipped, mut placed) = (0, 0);
+        for n in [0, 1, RUN - 1, RUN, RUN + 1, 5 * RUN + 3, 300] {
+            let sets: [Vec<f64>; 4] = [
+                // Slow waves: most runs on one side of a band.
+                (0..n).map(|i| (i as f64 * 0.05).sin()).collect(),
+                (0..n).map(|i| 1.5 + (i as f64 * 0.03).cos()).collect(),
+                // Special values in runs and between smooth stretches.
+                (0..n)
+                    .map(|i| {
+                        if (i / 3) % 4 == 0 {
+                            levels[i % levels.len()]
+                        } else {
+                            (i as f64 * 0.1).sin()
+                        }
+                    })
+                    .collect(),
+                (0..n).map(|_| next() * 4.0 - 2.0).collect(),
+            ];
+            for values in &sets {
+                let keys: Vec<u64> = values.iter().map(|&x| total_order_key(x)).collect();
+                let mut ends: Vec<u64> = levels.iter().map(|&x| total_order_key(x)).collect();
+                ends.extend(keys.iter().step_by(7));
+                for &lo in &ends {
+                    for &hi in &ends {
+                        if hi < lo {
+                            continue;
+                        }
+                        let width = hi - lo;
+                        let below = keys.iter().filter(|&&k| k < lo).count();
+                        let band: Vec<u64> = keys
+                            .iter()
+                            .copied()
+                            .filter(|&k| (lo..=hi).contains(&k))
+                            .collect();
+                        let mut buf = vec![7; 3];
+                        let (got_below, got_band) = gather(values, lo, width, &mut buf);
+                        assert_eq!(
+                            (got_below, &got_band[..]),
+                            (below, &band[..]),
+                            "{n} {lo} {hi}"
+                        );
+                        let runs = values.as_chunks::<RUN>().0;
+                        let (lo_v, hi_v) = (from_total_order_key(lo), from_total_order_key(hi));
+                        let outside = runs
+                            .iter()
+                            .filter(|r| r.iter().all(|&x| x < lo_v) || r.iter().all(|&x| x > hi_v))
+                            .count();
+                        skipped += outside;
+                        placed += runs.len() - outside;
+                    }
+                }
+            }
+        }
+        // Both kinds of runs were met often.
+        assert!(skipped > 10_000 && placed > 10_000, "{skipped} {placed}");
+    }
+
+    /// A sample that places the middle a few ranks off: the narrow band
+    /// misses it, the wide one holds it, and the median is a sort's.
+    #[test]
+    fn a_missed_narrow_band_is_widened() {
+        let sorted_median = |v: &[f64]| {
+            let mut s = v.to_vec();
+            s.sort_by(f64::total_cmp);
+            0.5 * (s[v.len() / 2 - 1] + s[v.len() / 2])
+        };
+        let n = 2048;
+        let stride = n / BAND_SAMPLE;
+        // Ascending values whose sampled ones are lifted a little: the
+        // sample's middle lies a few ranks above the values' middle.
+        let v: Vec<f64> = (0..n)
+            .map(|i| {
+                let lift = if i % stride == stride / 2 {
+                    6.0 * stride as f64
+                } else {
+                    0.0
+                };
+                i as f64 + lift
+            })
+            .collect();
+        let (m, mut buf) = (n / 2, Vec::new());
+        let [narrow, wide] = MEDIAN_BAND_MARGINS;
+        assert!(band_keys(&v, m - 1, m, narrow, &mut buf).is_none());
+        assert!(band_keys(&v, m - 1, m, wide, &mut buf).is_some());
+        let got = band_median(&v, &mut buf).unwrap();
+        assert_eq!(got.to_bits(), sorted_median(&v).to_bits());
     }
 
     #[test]
@@ -812,13 +1018,7 @@ mod tests {
     /// either side of the banded length.
     #[test]
     fn banded_medians_are_the_sorted_ones() {
-        let mut state = 987654321u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(987654321);
         let (mut banded, mut random) = (0, 0);
         for n in [
             BAND_MIN - 1,
@@ -900,7 +1100,7 @@ mod tests {
                 assert_eq!(median(&values).to_bits(), median_bits, "n = {n}");
                 assert_eq!(upper_median(&values).map(f64::to_bits), Some(upper_bits));
                 let mid = n / 2;
-                let band = banded_keys(&values, mid - 1, mid);
+                let band = banded_keys(&values, mid - 1, mid, &mut Vec::new());
                 if n >= BAND_MIN {
                     if let Some(in_band) = in_band {
                         assert_eq!(band.is_some(), in_band, "n = {n}");
