@@ -185,11 +185,7 @@ fn median_of_keys(keys: &mut [u64]) -> f64 {
 /// [`band_median`].
 const MEDIAN_BAND_MIN: usize = 512;
 
-/// [`BAND_MARGIN`]s of [`band_median`]'s bands, tried in turn. The local
-/// amplitudes whose medians the analysis takes change slowly, so an evenly
-/// spread sample places their middle within a few ranks: a narrow band
-/// (about 5 % of the values) mostly holds it. A wider one is tried before
-/// every value is selected (noise, or values the sample aliases).
+/// [`BAND_MARGINS`] of [`band_median`].
 const MEDIAN_BAND_MARGINS: [usize; 2] = [3, 10];
 
 /// [`median_in_place`]'s median of `values` when a band of their keys
@@ -226,11 +222,15 @@ const BAND_MIN: usize = 1024;
 const BAND_SAMPLE: usize = 128;
 const _: () = assert!(BAND_MIN >= BAND_SAMPLE && MEDIAN_BAND_MIN >= BAND_SAMPLE);
 
-/// Sample ranks the band reaches beyond the wanted ranks' expected places in
+/// Sample ranks a band reaches beyond the wanted ranks' expected places in
 /// the sample (its share of the values is about twice this over the
-/// sample's size; a band that misses the wanted ranks costs a selection of
-/// every value, with the same result).
-const BAND_MARGIN: usize = 9;
+/// sample's size), for a narrow band and a wide one tried in turn. The
+/// values whose medians are taken (local amplitudes, envelopes, midlines)
+/// mostly change slowly, so an evenly spread sample places their middle
+/// within a few ranks and the narrow band (about 5 % of the values) holds
+/// it; the wide one is tried before every value is selected (noise, or
+/// values the sample aliases), with the same result.
+const BAND_MARGINS: [usize; 2] = [3, 9];
 
 /// The [`total_order_key`]s of the values at ranks `rank - 1` (with
 /// `with_previous`; else `rank` again) and `rank` of a total-order sort of
@@ -264,8 +264,8 @@ pub fn ranked_keys(values: &[f64], rank: usize, with_previous: bool) -> Option<(
 }
 
 /// [`ranked_keys`] at ranks `first` and `last` from a band ([`band_keys`]
-/// with [`BAND_MARGIN`]). `None` for fewer than [`BAND_MIN`] values or when
-/// the wanted ranks fall outside the band.
+/// with [`BAND_MARGINS`]). `None` for fewer than [`BAND_MIN`] values or when
+/// the wanted ranks fall outside every band.
 fn banded_keys(
     values: &[f64],
     first: usize,
@@ -275,7 +275,9 @@ fn banded_keys(
     if values.len() < BAND_MIN {
         return None;
     }
-    band_keys(values, first, last, BAND_MARGIN, buf)
+    BAND_MARGINS
+        .into_iter()
+        .find_map(|margin| band_keys(values, first, last, margin, buf))
 }
 
 /// The keys at ranks `first` and `last` (`first == last` or `first + 1 ==
