@@ -182,21 +182,20 @@ fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64
 
 /// Half the running range of `d` over the windows `w` (of one period).
 pub(crate) fn local_amplitude(w: &Windows, d: &[f64], out: &mut Vec<f64>) {
-    // The block maxima and minima in this thread's buffers, kept from call
-    // to call (each cleared and filled before it is read).
+    // The blocks' scans in this thread's buffers, kept from call to call
+    // (each entry read is written first in the same call).
     thread_local! {
-        static PRE: Cell<Vec<[f64; 2]>> = const { Cell::new(Vec::new()) };
-        static REV: Cell<Vec<[f64; 2]>> = const { Cell::new(Vec::new()) };
+        static SCANS: Cell<Scans> = const { Cell::new(Scans::new()) };
     }
     match w.fixed {
-        Some((a, b)) => with_buffer(&PRE, |pre| {
-            with_buffer(&REV, |rev| {
-                cyclic_simd::vectorized(
-                    #[inline(always)]
-                    || block_range(d, a, b, pre, rev, out),
-                );
-            });
-        }),
+        Some((a, b)) => {
+            let mut scans = SCANS.take();
+            cyclic_simd::vectorized(
+                #[inline(always)]
+                || block_range(d, a, b, &mut scans, out),
+            );
+            SCANS.set(scans);
+        }
         _ => queue_range(w, d, out),
     }
 }
@@ -224,64 +223,157 @@ fn later_min(p: f64, s: f64) -> f64 {
 /// at the end ends on the last sample. On ties the later sample's value is
 /// taken (the queues' choice; it matters only for the sign of a zero).
 #[inline(always)]
-fn block_range(
-    d: &[f64],
-    a: usize,
-    b: usize,
-    pre: &mut Vec<[f64; 2]>,
-    rev: &mut Vec<[f64; 2]>,
-    out: &mut Vec<f64>,
-) {
+fn block_range(d: &[f64], a: usize, b: usize, scans: &mut Scans, out: &mut Vec<f64>) {
     let n = d.len();
     let k = a + b + 1;
-    // Each written once (no zeroing pass), the maximum and the minimum
-    // side by side from one read of each sample: prefix ones in sample
-    // order, suffix ones in reverse order (`rev[n - 1 - j]` for sample `j`),
-    // in the empty buffers `pre` and `rev`.
-    pre.reserve(n);
-    for blk in d.chunks(k) {
-        let (mut hi, mut lo) = (blk[0], blk[0]);
-        pre.extend(blk.iter().map(|&v| {
-            hi = later_max(v, hi);
-            lo = later_min(v, lo);
-            [hi, lo]
-        }));
-    }
-    rev.reserve(n);
-    for blk in d.chunks(k).rev() {
-        let last = blk[blk.len() - 1];
-        let (mut hi, mut lo) = (last, last);
-        // Backwards, the running value is the later sample's.
-        rev.extend(blk.iter().rev().map(|&v| {
-            hi = later_max(hi, v);
-            lo = later_min(lo, v);
-            [hi, lo]
-        }));
-    }
+    scans.scan(d, k);
+    let (pre_hi, pre_lo) = (&scans.pre_hi[..n], &scans.pre_lo[..n]);
+    let (suf_hi, suf_lo) = (&scans.suf_hi[..n], &scans.suf_lo[..n]);
     out.clear();
     out.reserve(n);
     // Cut at the start: `0 ..= i + b`, within the first block.
-    out.extend(pre[b..a + b].iter().map(|&[x, m]| 0.5 * (x - m)));
-    // Full windows `i - a ..= i + b`.
+    out.extend(
+        pre_hi[b..a + b]
+            .iter()
+            .zip(&pre_lo[b..a + b])
+            .map(|(&x, &m)| 0.5 * (x - m)),
+    );
+    // Full windows `i - a ..= i + b`, from their first sample `i - a`.
     let full = n - k + 1;
     out.extend(
-        rev[n - full..]
+        suf_hi[..full]
             .iter()
-            .rev()
-            .zip(&pre[k - 1..])
-            .map(|(&[sx, sn], &[px, pn])| 0.5 * (later_max(px, sx) - later_min(pn, sn))),
+            .zip(&suf_lo[..full])
+            .zip(&pre_hi[k - 1..])
+            .zip(&pre_lo[k - 1..])
+            .map(|(((&sx, &sn), &px), &pn)| 0.5 * (later_max(px, sx) - later_min(pn, sn))),
     );
     // Cut at the end: `i - a ..= n - 1`.
     let last_start = (n - 1) / k * k;
-    let [px, pn] = pre[n - 1];
+    let (px, pn) = (pre_hi[n - 1], pre_lo[n - 1]);
     out.extend((full..n - a).map(|first| {
-        let [sx, sn] = rev[n - 1 - first];
+        let (sx, sn) = (suf_hi[first], suf_lo[first]);
         if first >= last_start {
             0.5 * (sx - sn)
         } else {
             0.5 * (later_max(px, sx) - later_min(pn, sn))
         }
     }));
+}
+
+/// Most blocks [`Scans::scan`] scans in one loop.
+const LANES: usize = 4;
+
+/// The running maxima and minima of a signal within its blocks of `k`
+/// samples ([`block_range`]), by sample: from the first sample of its
+/// block to it (`pre_*`) and from it to the last sample of its block
+/// (`suf_*`).
+#[derive(Default)]
+struct Scans {
+    pre_hi: Vec<f64>,
+    pre_lo: Vec<f64>,
+    suf_hi: Vec<f64>,
+    suf_lo: Vec<f64>,
+}
+
+impl Scans {
+    const fn new() -> Self {
+        Self {
+            pre_hi: Vec::new(),
+            pre_lo: Vec::new(),
+            suf_hi: Vec::new(),
+            suf_lo: Vec::new(),
+        }
+    }
+
+    /// The scans of the blocks of `k` samples of `d` (the last may be
+    /// short) into the first `d.len()` entries: the whole blocks [`LANES`]
+    /// at a time and the rest of them together, then the short one. The
+    /// buffers grow when short and are never shortened (no zero fill from
+    /// call to call).
+    #[inline(always)]
+    fn scan(&mut self, d: &[f64], k: usize) {
+        let n = d.len();
+        for v in [
+            &mut self.pre_hi,
+            &mut self.pre_lo,
+            &mut self.suf_hi,
+            &mut self.suf_lo,
+        ] {
+            if v.len() < n {
+                v.resize(n, 0.0);
+            }
+        }
+        let whole = n / k;
+        let grouped = whole / LANES * LANES;
+        for first in (0..grouped).step_by(LANES) {
+            self.scan_run::<LANES>(d, first * k, k);
+        }
+        match whole - grouped {
+            1 => self.scan_run::<1>(d, grouped * k, k),
+            2 => self.scan_run::<2>(d, grouped * k, k),
+            3 => self.scan_run::<3>(d, grouped * k, k),
+            _ => {}
+        }
+        let short = whole * k;
+        if short < n {
+            self.scan_run::<1>(d, short, n - short);
+        }
+    }
+
+    /// [`scan_blocks`] of the `L` blocks of `len` samples from `at` on.
+    #[inline(always)]
+    fn scan_run<const L: usize>(&mut self, d: &[f64], at: usize, len: usize) {
+        let r = at..at + L * len;
+        scan_blocks::<L>(
+            &d[r.clone()],
+            len,
+            [&mut self.pre_hi[r.clone()], &mut self.pre_lo[r.clone()]],
+            [&mut self.suf_hi[r.clone()], &mut self.suf_lo[r]],
+        );
+    }
+}
+
+/// The `L` slices of `len` entries that `v` (`L len` long) splits into.
+#[inline(always)]
+fn blocks_of<const L: usize>(v: &mut [f64], len: usize) -> [&mut [f64]; L] {
+    let mut blocks = v.chunks_exact_mut(len);
+    // Each of exactly `len` entries (so the scans' indices need no checks).
+    std::array::from_fn(|_| {
+        let block = blocks.next().unwrap_or_default();
+        &mut block[..len]
+    })
+}
+
+/// [`Scans`] of the `L` consecutive blocks of `len` samples that `d`
+/// holds, side by side in one loop forwards and one backwards: `[hi, lo]`
+/// of the prefix scans into `pre` and of the suffix scans into `suf`, each
+/// at its sample's place. Each block takes the comparisons of a block
+/// scanned alone, in the same order.
+#[inline(always)]
+fn scan_blocks<const L: usize>(d: &[f64], len: usize, pre: [&mut [f64]; 2], suf: [&mut [f64]; 2]) {
+    let src: [&[f64]; L] = std::array::from_fn(|q| &d[q * len..][..len]);
+    let [pre_hi, pre_lo] = pre.map(|v| blocks_of::<L>(v, len));
+    let mut run: [[f64; 2]; L] = std::array::from_fn(|q| [src[q][0]; 2]);
+    for j in 0..len {
+        for q in 0..L {
+            let [hi, lo] = &mut run[q];
+            let v = src[q][j];
+            (*hi, *lo) = (later_max(v, *hi), later_min(v, *lo));
+            (pre_hi[q][j], pre_lo[q][j]) = (*hi, *lo);
+        }
+    }
+    let [suf_hi, suf_lo] = suf.map(|v| blocks_of::<L>(v, len));
+    run = std::array::from_fn(|q| [src[q][len - 1]; 2]);
+    for j in (0..len).rev() {
+        for q in 0..L {
+            // Backwards, the running value is the later samples'.
+            let [hi, lo] = &mut run[q];
+            let v = src[q][j];
+            (*hi, *lo) = (later_max(*hi, v), later_min(*lo, v));
+            (suf_hi[q][j], suf_lo[q][j]) = (*hi, *lo);
+        }
+    }
 }
 
 /// [`local_amplitude`] for any windows, by monotone queues.
@@ -369,6 +461,85 @@ mod tests {
                 assert_eq!(bits(&fast), bits(&slow), "trend n {n} a {a} b {b}");
             }
         }
+    }
+
+    /// The scans of one block alone, sample by sample: `[hi, lo]` from
+    /// the block's first sample and from its last.
+    fn block_scans(blk: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let (mut hi, mut lo) = (blk[0], blk[0]);
+        let pre = blk
+            .iter()
+            .map(|&v| {
+                (hi, lo) = (later_max(v, hi), later_min(v, lo));
+                [hi, lo]
+            })
+            .collect();
+        let last = blk[blk.len() - 1];
+        (hi, lo) = (last, last);
+        let mut suf: Vec<[f64; 2]> = blk
+            .iter()
+            .rev()
+            .map(|&v| {
+                (hi, lo) = (later_max(hi, v), later_min(lo, v));
+                [hi, lo]
+            })
+            .collect();
+        suf.reverse();
+        (pre, suf)
+    }
+
+    /// Blocks scanned side by side (four, then the rest of the whole ones
+    /// together, then the short one) have the bits of each block scanned
+    /// alone: `NaN`s, signed zeros and infinities among the values, one to
+    /// nine whole blocks with and without a short one.
+    #[test]
+    fn blocks_side_by_side_are_each_scanned_alone() {
+        let levels = [
+            -0.0,
+            0.0,
+            f64::NAN,
+            1.5,
+            -2.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1.5,
+            -0.0,
+        ];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut scans = Scans::new();
+        let mut lanes = 0;
+        for k in [1usize, 2, 3, 7, 16] {
+            for n in (k..10 * k + 3).step_by(k.div_ceil(2)) {
+                let d: Vec<f64> = (0..n)
+                    .map(|i| {
+                        if i % 5 == 3 {
+                            levels[(i * 7 + k) % levels.len()]
+                        } else {
+                            ((i * i + 3 * k) % 11) as f64 - 5.0
+                        }
+                    })
+                    .collect();
+                // Stale entries from a longer signal must not show.
+                scans.scan(&vec![f64::NAN; 2 * n], k);
+                scans.scan(&d, k);
+                let (mut pre, mut suf) = (Vec::new(), Vec::new());
+                for blk in d.chunks(k) {
+                    let (p, s) = block_scans(blk);
+                    pre.extend(p);
+                    suf.extend(s);
+                }
+                let split = |v: &[[f64; 2]], side: usize| -> Vec<f64> {
+                    v.iter().map(|pair| pair[side]).collect()
+                };
+                let key = format!("k {k} n {n}");
+                assert_eq!(bits(&scans.pre_hi[..n]), bits(&split(&pre, 0)), "{key}");
+                assert_eq!(bits(&scans.pre_lo[..n]), bits(&split(&pre, 1)), "{key}");
+                assert_eq!(bits(&scans.suf_hi[..n]), bits(&split(&suf, 0)), "{key}");
+                assert_eq!(bits(&scans.suf_lo[..n]), bits(&split(&suf, 1)), "{key}");
+                lanes += usize::from(n / k >= LANES);
+            }
+        }
+        assert!(lanes > 20, "{lanes}");
     }
 
     #[test]
