@@ -700,9 +700,10 @@ fn interpolate_baseline(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
     // sample on the first segment `(pt[k], pt[k + 1]]` that holds it.
     let start = t.partition_point(|&ti| ti <= pt[0]);
     let end = t.partition_point(|&ti| ti < pt[last]).max(start);
+    // Written once each, in order.
     out.clear();
-    out.resize(t.len(), pv[last]);
-    out[..start].fill(pv[0]);
+    out.reserve(t.len());
+    out.extend(std::iter::repeat_n(pv[0], start));
     let mut i = start;
     for k in 0..last {
         if i >= end {
@@ -714,12 +715,14 @@ fn interpolate_baseline(pt: &[f64], pv: &[f64], t: &[f64], out: &mut Vec<f64>) {
         let ts = &t[i..end];
         // `t` increases: the samples up to `b` found by bisection.
         let count = ts.partition_point(|&ti| ti <= b);
-        for (o, &ti) in out[i..i + count].iter_mut().zip(&ts[..count]) {
+        out.extend(ts[..count].iter().map(|&ti| {
             let u = (ti - a) / span;
-            *o = v0 + u * dv;
-        }
+            v0 + u * dv
+        }));
         i += count;
     }
+    // Every sample before `end` is on a segment by now.
+    out.extend(std::iter::repeat_n(pv[last], t.len() - i));
 }
 
 /// Vertex of the parabola through three points, returned as `(t, value)`,
@@ -1402,22 +1405,34 @@ mod tests {
         }
     }
 
+    /// Every sample by the pointwise rule: before, on and between the
+    /// points and after them, a single point, samples all on one side.
     #[test]
     fn interpolation_matches_pointwise_rule() {
-        let (pt, pv) = ([1.0, 2.0, 2.5, 4.0], [10.0, 20.0, -5.0, 7.0]);
         let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.1).collect();
-        let mut out = Vec::new();
-        interpolate_points(&pt, &pv, &t, &mut out);
-        for (&ti, &o) in t.iter().zip(&out) {
-            let want = if ti <= pt[0] {
-                pv[0]
-            } else if ti >= pt[3] {
-                pv[3]
-            } else {
-                let k = (0..3).find(|&k| pt[k + 1] >= ti).unwrap();
-                pv[k] + (ti - pt[k]) / (pt[k + 1] - pt[k]) * (pv[k + 1] - pv[k])
-            };
-            assert_eq!(o.to_bits(), want.to_bits(), "{ti}");
+        let cases: [(&[f64], &[f64], &[f64]); 5] = [
+            (&[1.0, 2.0, 2.5, 4.0], &[10.0, 20.0, -5.0, 7.0], &t),
+            (&[1.0, 2.0, 2.5, 4.0], &[10.0, 20.0, -5.0, 7.0], &t[..8]),
+            (&[1.0, 2.0, 2.5, 4.0], &[10.0, 20.0, -5.0, 7.0], &t[45..]),
+            (&[2.5], &[3.0], &t),
+            (&[0.05, 5.95], &[1.0, -1.0], &t),
+        ];
+        for (pt, pv, t) in cases {
+            let mut out = vec![9.0; 3];
+            interpolate_points(pt, pv, t, &mut out);
+            assert_eq!(out.len(), t.len());
+            let last = pt.len() - 1;
+            for (&ti, &o) in t.iter().zip(&out) {
+                let want = if ti <= pt[0] {
+                    pv[0]
+                } else if ti >= pt[last] {
+                    pv[last]
+                } else {
+                    let k = (0..last).find(|&k| pt[k + 1] >= ti).unwrap();
+                    pv[k] + (ti - pt[k]) / (pt[k + 1] - pt[k]) * (pv[k + 1] - pv[k])
+                };
+                assert_eq!(o.to_bits(), want.to_bits(), "{ti}");
+            }
         }
     }
 
