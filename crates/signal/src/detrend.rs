@@ -139,14 +139,16 @@ pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
 #[inline(always)]
 fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64>) {
     let x0 = x[0];
-    // prefix[k] = sum of (x_j - x0) for j < k
+    // prefix[k] = sum of (x_j - x0) for j < k: the differences first
+    // (independent lanes), then summed in order in place.
     prefix.clear();
     prefix.push(0.0);
+    prefix.extend(x.iter().map(|&v| v - x0));
     let mut s = 0.0;
-    prefix.extend(x.iter().map(|&v| {
-        s += v - x0;
-        s
-    }));
+    for p in &mut prefix[1..] {
+        s += *p;
+        *p = s;
+    }
     out.clear();
     let Some((a, b)) = w.fixed else {
         out.extend(w.lo.iter().zip(&w.hi).map(|(&lo, &hi)| {
@@ -540,6 +542,48 @@ mod tests {
             }
         }
         assert!(lanes > 20, "{lanes}");
+    }
+
+    /// [`running_mean`] as first written: each window's mean from prefix
+    /// sums formed sample by sample, `s += x_j - x_0`.
+    fn running_mean_reference(lo: &[usize], hi: &[usize], x: &[f64]) -> Vec<f64> {
+        let x0 = x[0];
+        let mut s = 0.0;
+        let prefix: Vec<f64> = std::iter::once(0.0)
+            .chain(x.iter().map(|&v| {
+                s += v - x0;
+                s
+            }))
+            .collect();
+        lo.iter()
+            .zip(hi)
+            .map(|(&l, &h)| x0 + (prefix[h + 1] - prefix[l]) / (h + 1 - l) as f64)
+            .collect()
+    }
+
+    /// The trend has the bits of the running means as first written, for
+    /// windows of one width and of any widths.
+    #[test]
+    fn trend_is_the_running_means_as_first_written() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for n in [1, 2, 7, 31, 200] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| 1e3 + (i as f64 * 0.37).sin() * 10.0 + 1e-3 * i as f64)
+                .collect();
+            for (a, b) in [(0, 0), (1, 1), (2, 3), (4, 0), (6, 6)] {
+                if n <= a + b {
+                    continue;
+                }
+                let (general, fixed) = fixed_windows(n, a, b);
+                let once = running_mean_reference(&general.lo, &general.hi, &x);
+                let want = running_mean_reference(&general.lo, &general.hi, &once);
+                for w in [&general, &fixed] {
+                    let mut got = Vec::new();
+                    trend(w, &x, &mut got);
+                    assert_eq!(bits(&got), bits(&want), "n {n} a {a} b {b}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -212,16 +212,16 @@ fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut
     out.extend(std::iter::repeat_n(ba, n - out.len()));
 }
 
-/// Number of leading values of `rho` above `stay`: whole chunks of four
+/// Number of leading values of `rho` above `stay`: whole chunks of eight
 /// tested together (no branch per sample), then one at a time.
 fn staying_run(rho: &[f64], stay: f64) -> usize {
-    let (chunks, _) = rho.as_chunks::<4>();
+    let (chunks, _) = rho.as_chunks::<8>();
     let whole = chunks
         .iter()
-        .position(|c| !((c[0] > stay) & (c[1] > stay) & (c[2] > stay) & (c[3] > stay)))
+        .position(|c| !c.iter().fold(true, |all, &r| all & (r > stay)))
         .unwrap_or(chunks.len());
-    let rest = &rho[4 * whole..];
-    4 * whole + rest.iter().take_while(|&&r| r > stay).count()
+    let rest = &rho[8 * whole..];
+    8 * whole + rest.iter().take_while(|&&r| r > stay).count()
 }
 
 /// Stretches where `rho` enters above `enter` and stays above `stay`, at
@@ -458,7 +458,7 @@ mod tests {
     fn staying_run_is_the_scans_length() {
         let stay = 0.25;
         let scan = |rho: &[f64]| rho.iter().take_while(|&&r| r > stay).count();
-        for len in 0..=13 {
+        for len in 0..=21 {
             let high = vec![0.9; len];
             assert_eq!(staying_run(&high, stay), len);
             for low_at in 0..len {
