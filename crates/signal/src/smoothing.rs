@@ -137,9 +137,11 @@ pub(crate) fn smooth_validated_into(
         acceleration: std::mem::take(acceleration),
         report,
     };
+    // Room for the last group of side-by-side blocks, written in full
+    // before it is cut to its samples.
     for v in [&mut out.position, &mut out.velocity, &mut out.acceleration] {
         v.clear();
-        v.reserve(n);
+        v.reserve(n + LANES * BLOCK);
     }
     let ht = (half as f64 + 0.5) * dt;
     if n > 2 * half && grid.uniform {
@@ -177,10 +179,10 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     let w = MomentWeights::of_window(half, order);
     // In sample order: the start, the interior, the end.
     fit_end(t, x, 0..half, half, ht, order, out);
-    // The block buffers kept per thread from call to call (every entry
-    // read is written first in the same call), so not zeroed per call.
+    // The lanes' rows kept per thread from call to call (every entry read
+    // is written first in the same call), so not zeroed per call.
     thread_local! {
-        static BUFFERS: Cell<Option<Box<BlockBuffers>>> = const { Cell::new(None) };
+        static BUFFERS: Cell<Option<Box<LaneBuffers>>> = const { Cell::new(None) };
     }
     let mut bufs = BUFFERS.take().unwrap_or_default();
     // The moments' updates are short independent lanes (one per power).
@@ -315,7 +317,7 @@ fn sliding_moments<const Q: usize>(
     x: &[f64],
     w: &MomentWeights,
     ht: f64,
-    buffers: &mut BlockBuffers,
+    buffers: &mut LaneBuffers,
     out: &mut Smoothed,
 ) {
     let n = x.len();
@@ -335,55 +337,33 @@ fn sliding_moments<const Q: usize>(
         half,
         ht,
     };
-    let BlockBuffers {
-        buf,
-        lanes,
-        scratch,
-    } = buffers;
+    let end = n - half;
     let mut from = half;
-    while from < n - half {
-        if from + LANES * BLOCK <= n - half {
-            // Whole blocks side by side, one per lane.
-            sm.blocks(x, from, scratch, lanes);
-            for lane in lanes.iter() {
-                append(out, lane, BLOCK);
+    while from < end {
+        let count = (end - from).min(LANES * BLOCK);
+        let len = out.position.len();
+        if count > BLOCK {
+            // Up to four blocks side by side, one per lane, each lane's
+            // rows written in full (the unused ones cut off after).
+            sm.blocks(x, from, count, buffers, grow(out, LANES * BLOCK));
+            for v in [&mut out.position, &mut out.velocity, &mut out.acceleration] {
+                v.truncate(len + count);
             }
-            from += LANES * BLOCK;
-            continue;
+        } else {
+            sm.block(x, from, from + count, grow(out, count));
         }
-        let to = (from + BLOCK).min(n - half);
-        sm.block(x, from, to, buf);
-        append(out, buf, to - from);
-        from = to;
+        from += count;
     }
 }
 
-/// [`sliding_moments`]' buffers: a lone block's rows, the side-by-side
-/// blocks' rows and their scratch.
-struct BlockBuffers {
-    buf: [[f64; BLOCK]; 3],
-    lanes: [[[f64; BLOCK]; 3]; LANES],
-    scratch: LaneScratch,
-}
-
-impl Default for BlockBuffers {
-    /// All zeros.
-    fn default() -> Self {
-        Self {
-            buf: [[0.0; BLOCK]; 3],
-            lanes: [[[0.0; BLOCK]; 3]; LANES],
-            scratch: LaneScratch::default(),
-        }
-    }
-}
-
-/// Appends the first `m` positions, velocities and accelerations of a
-/// block's `rows`.
+/// The outputs each grown by `m` zeros, those new entries to be written.
 #[inline(always)]
-fn append(out: &mut Smoothed, [p, v, a]: &[[f64; BLOCK]; 3], m: usize) {
-    out.position.extend_from_slice(&p[..m]);
-    out.velocity.extend_from_slice(&v[..m]);
-    out.acceleration.extend_from_slice(&a[..m]);
+fn grow(out: &mut Smoothed, m: usize) -> [&mut [f64]; 3] {
+    [&mut out.position, &mut out.velocity, &mut out.acceleration].map(|v| {
+        let len = v.len();
+        v.resize(len + m, 0.0);
+        &mut v[len..]
+    })
 }
 
 /// The fixed quantities of [`sliding_moments`].
@@ -437,9 +417,9 @@ impl<const Q: usize> Sliding<'_, Q> {
     }
 
     /// The samples `from .. to` (one block, at most [`BLOCK`]): position,
-    /// velocity and acceleration into the leading entries of `buf`.
+    /// velocity and acceleration into the leading entries of `rows`.
     #[inline(always)]
-    fn block(&self, x: &[f64], from: usize, to: usize, buf: &mut [[f64; BLOCK]; 3]) {
+    fn block(&self, x: &[f64], from: usize, to: usize, rows: [&mut [f64]; 3]) {
         let half = self.half;
         let r = x[from];
         let mut s = self.start(x, from);
@@ -448,7 +428,7 @@ impl<const Q: usize> Sliding<'_, Q> {
         // Dropped and taken samples of the steps `i -> i + 1`, `i < to - 1`.
         let dropped = &x[from - half..to - half - 1];
         let taken = &x[from + half + 1..to + half];
-        let [pos, vel, acc] = buf;
+        let [pos, vel, acc] = rows;
         let mut slots = pos.iter_mut().zip(vel.iter_mut()).zip(acc.iter_mut());
         for ((&xi, &xo), &xn) in mid.iter().zip(dropped).zip(taken) {
             if let Some(((p, v), a)) = slots.next() {
@@ -465,23 +445,18 @@ impl<const Q: usize> Sliding<'_, Q> {
 }
 
 impl<const Q: usize> Sliding<'_, Q> {
-    /// [`Sliding::start`] for the lanes' blocks starting at `first`, with
-    /// the references `r` (the offsets' powers are the lanes' own).
+    /// [`Sliding::start`] for the lanes' blocks from their `rows` (as
+    /// [`Sliding::blocks`] lays them out): each lane's sums in its lone
+    /// block's order.
     #[inline(always)]
-    fn starts(
-        &self,
-        x: &[f64],
-        first: [usize; LANES],
-        r: [f64; LANES],
-    ) -> [[f64; LANES]; MAX_ORDER + 1] {
+    fn starts(&self, rows: &[[f64; LANES]]) -> [[f64; LANES]; MAX_ORDER + 1] {
         let half = self.half;
-        let windows = first.map(|f| &x[f - half..f + half + 1]);
         let mut s = [[0.0; LANES]; MAX_ORDER + 1];
-        s[0] = std::array::from_fn(|l| windows[l][half] - r[l]);
-        for j in 0..half {
+        s[0] = rows[half];
+        let above = &rows[half + 1..=2 * half];
+        let below = rows[..half].iter().rev();
+        for (j, (&ya, &yb)) in above.iter().zip(below).enumerate() {
             let u = (j + 1) as f64;
-            let ya = std::array::from_fn(|l| windows[l][half + 1 + j] - r[l]);
-            let yb = std::array::from_fn(|l| windows[l][half - 1 - j] - r[l]);
             let (sum, diff) = (add4(ya, yb), sub4(ya, yb));
             let mut p = 1.0;
             for (k, sk) in s.iter_mut().enumerate().take(Q + 1) {
@@ -492,103 +467,147 @@ impl<const Q: usize> Sliding<'_, Q> {
         s
     }
 
-    /// [`LANES`] whole blocks from `from` on, block `l` starting at `from +
-    /// l BLOCK`, side by side: each lane takes the operations of
+    /// The `count` samples from `from` on (`BLOCK < count <= LANES
+    /// BLOCK`) as up to [`LANES`] blocks side by side, block `l` starting at
+    /// `from + l BLOCK`: each lane takes the operations of
     /// [`Sliding::block`] in the same order (so the same bits), the lanes
-    /// together in one vector.
+    /// together in one vector. Writes all `LANES BLOCK` entries of each of
+    /// `outputs` (position, velocity, acceleration in sample order), those
+    /// past `count` meaningless.
     #[inline(always)]
     fn blocks(
         &self,
         x: &[f64],
         from: usize,
-        scratch: &mut LaneScratch,
-        out: &mut [[[f64; BLOCK]; 3]; LANES],
+        count: usize,
+        buffers: &mut LaneBuffers,
+        outputs: [&mut [f64]; 3],
     ) {
         let half = self.half;
-        let LaneScratch {
-            xi,
-            y_out,
-            y_in,
-            res,
-        } = scratch;
-        let first: [usize; LANES] = std::array::from_fn(|l| from + l * BLOCK);
-        let r = first.map(|f| x[f]);
-        let mut s = self.starts(x, first, r);
-        for l in 0..LANES {
-            let f = first[l];
-            // A block's last sample takes no step, so the window never
-            // reads past its last centre plus `half` (the end of `x` for the
-            // last block).
-            let centres = &x[f..f + BLOCK];
-            let dropped = &x[f - half..f - half + BLOCK - 1];
-            let taken = &x[f + half + 1..f + half + BLOCK];
-            for i in 0..BLOCK {
-                xi[i][l] = centres[i];
-            }
-            for i in 0..BLOCK - 1 {
-                y_out[i][l] = dropped[i] - r[l];
-                y_in[i][l] = taken[i] - r[l];
-            }
-        }
-        for i in 0..BLOCK {
-            let yi = sub4(xi[i], r);
+        let [Some(pos), Some(vel), Some(acc)] =
+            outputs.map(|o| o.first_chunk_mut::<{ LANES * BLOCK }>())
+        else {
+            return;
+        };
+        let LaneBuffers { rows, steps } = buffers;
+        let rows = lane_rows(x, from, count, half, rows);
+        let mut s = self.starts(rows);
+        // A block's last sample takes no step, so the window never reads
+        // past its last centre plus `half`.
+        let centres = &rows[half..half + BLOCK];
+        let dropped = &rows[..BLOCK - 1];
+        let taken = &rows[2 * half + 1..2 * half + BLOCK];
+        let g: [[[f64; LANES]; MAX_ORDER + 1]; 3] = self.g.map(|gm| gm.map(|v| [v; LANES]));
+        let gz = self.gz.map(|v| [v; LANES]);
+        let (p_in, p_out) = (
+            self.p_in.map(|v| [v; LANES]),
+            self.p_out.map(|v| [v; LANES]),
+        );
+        let ht = self.ht;
+        for (i, &yi) in centres.iter().enumerate() {
             // `coefficients`, lane by lane.
-            for (m, cm) in res[i].iter_mut().enumerate() {
+            let mut c = [[0.0; LANES]; 3];
+            for (m, cm) in c.iter_mut().enumerate() {
                 let mut acc = [0.0; LANES];
                 let mut k = m % 2;
                 while k < Q + 1 {
-                    acc = add4(acc, scale4(self.g[m][k], s[k]));
+                    acc = add4(acc, mul4(g[m][k], s[k]));
                     k += 2;
                 }
-                *cm = sub4(acc, scale4(self.gz[m], yi));
+                *cm = sub4(acc, mul4(gz[m], yi));
             }
-            if i + 1 == BLOCK {
+            // `stored` but for the centre, added after the loop.
+            steps[i] = [c[0], div4(c[1], ht), div4(scale4(2.0, c[2]), ht * ht)];
+            let (Some(&y_out), Some(&y_in)) = (dropped.get(i), taken.get(i)) else {
                 break;
-            }
+            };
             // `shift`, lane by lane.
             for l in 0..Q {
                 for k in (l + 1..Q + 1).rev() {
                     s[k] = sub4(s[k], s[k - 1]);
                 }
             }
-            let powers = self.p_in.iter().zip(&self.p_out);
-            for (sk, (&pi, &po)) in s.iter_mut().zip(powers).take(Q + 1) {
-                let step = sub4(scale4(pi, y_in[i]), scale4(po, y_out[i]));
-                *sk = add4(*sk, step);
+            for (sk, (&pi, &po)) in s.iter_mut().zip(p_in.iter().zip(&p_out)).take(Q + 1) {
+                *sk = add4(*sk, sub4(mul4(pi, y_in), mul4(po, y_out)));
             }
         }
-        for (l, [p, v, a]) in out.iter_mut().enumerate() {
-            for i in 0..BLOCK {
-                let c = [res[i][0][l], res[i][1][l], res[i][2][l]];
-                (p[i], v[i], a[i]) = stored(xi[i][l], c, self.ht);
-            }
+        transpose_steps(steps, [pos, vel, acc]);
+        // `x_i + c_0` (addition commutes bit for bit).
+        for (p, &xi) in pos.iter_mut().zip(&x[from..from + count]) {
+            *p += xi;
         }
     }
 }
 
-/// [`Sliding::blocks`]' inputs and coefficients as `[step][lane]`, kept
-/// from block to block (written before they are read).
-struct LaneScratch {
-    /// The centres.
-    xi: [[f64; LANES]; BLOCK],
-    /// The dropped samples relative to the lane's reference.
-    y_out: [[f64; LANES]; BLOCK],
-    /// The taken samples relative to the lane's reference.
-    y_in: [[f64; LANES]; BLOCK],
-    /// The coefficients `c_0, c_1, c_2`.
-    res: [[[f64; LANES]; 3]; BLOCK],
+/// [`Sliding::blocks`]' buffers kept from group to group (written before
+/// they are read): the lanes' rows and their outputs by step.
+struct LaneBuffers {
+    /// The lanes' windows, see [`lane_rows`].
+    rows: Vec<[f64; LANES]>,
+    /// Per step the lanes' `c_0`, velocity and acceleration.
+    steps: [[[f64; LANES]; 3]; BLOCK],
 }
 
-impl Default for LaneScratch {
-    /// All zeros.
+impl Default for LaneBuffers {
+    /// No rows, all zeros.
     fn default() -> Self {
         Self {
-            xi: [[0.0; LANES]; BLOCK],
-            y_out: [[0.0; LANES]; BLOCK],
-            y_in: [[0.0; LANES]; BLOCK],
-            res: [[[0.0; LANES]; 3]; BLOCK],
+            rows: Vec::new(),
+            steps: [[[0.0; LANES]; 3]; BLOCK],
         }
     }
+}
+
+/// The `steps`' values in sample order: output `m`'s entry `l BLOCK + i`
+/// is lane `l`'s value `m` at step `i`, moved four steps at a time.
+#[inline(always)]
+fn transpose_steps(steps: &[[[f64; LANES]; 3]; BLOCK], outputs: [&mut [f64; LANES * BLOCK]; 3]) {
+    for (m, out) in outputs.into_iter().enumerate() {
+        for q in 0..BLOCK / LANES {
+            let i = q * LANES;
+            for l in 0..LANES {
+                for k in 0..LANES {
+                    out[l * BLOCK + i + k] = steps[i + k][m][l];
+                }
+            }
+        }
+    }
+}
+
+/// The lanes' rows for [`Sliding::blocks`] in the leading `BLOCK + 2 half`
+/// entries of `rows`: row `j` holds $x_{f_l - h + j} - r_l$ in lane `l`,
+/// the block's first sample $f_l = $ `from + l BLOCK` and reference $r_l =
+/// x_{f_l}$, for the lanes with samples among the `count`; zero past the
+/// end of `x` and in lanes without samples.
+#[inline(always)]
+fn lane_rows<'a>(
+    x: &[f64],
+    from: usize,
+    count: usize,
+    half: usize,
+    rows: &'a mut Vec<[f64; LANES]>,
+) -> &'a [[f64; LANES]] {
+    let m = BLOCK + 2 * half;
+    if rows.len() < m {
+        rows.resize(m, [0.0; LANES]);
+    }
+    let rows = &mut rows[..m];
+    for l in 0..LANES {
+        let f = from + l * BLOCK;
+        let window = if l * BLOCK < count {
+            &x[f - half..(f - half + m).min(x.len())]
+        } else {
+            &[]
+        };
+        let r = window.get(half).copied().unwrap_or(0.0);
+        for (row, &xj) in rows.iter_mut().zip(window) {
+            row[l] = xj - r;
+        }
+        for row in &mut rows[window.len()..] {
+            row[l] = 0.0;
+        }
+    }
+    rows
 }
 
 /// Lane by lane `a + b`.
@@ -607,6 +626,18 @@ fn sub4(a: [f64; LANES], b: [f64; LANES]) -> [f64; LANES] {
 #[inline(always)]
 fn scale4(c: f64, b: [f64; LANES]) -> [f64; LANES] {
     [c * b[0], c * b[1], c * b[2], c * b[3]]
+}
+
+/// Lane by lane `a / c`.
+#[inline(always)]
+fn div4(a: [f64; LANES], c: f64) -> [f64; LANES] {
+    [a[0] / c, a[1] / c, a[2] / c, a[3] / c]
+}
+
+/// Lane by lane `a b`.
+#[inline(always)]
+fn mul4(a: [f64; LANES], b: [f64; LANES]) -> [f64; LANES] {
+    [a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]]
 }
 
 /// Blocks of [`sliding_moments`] run side by side (one per vector lane).
@@ -895,19 +926,43 @@ mod tests {
                 ht: 0.37,
             };
             let from = half + 5;
-            // Also with the last lane's window ending on the last sample.
-            for x in [x, &x[..from + LANES * BLOCK + half]] {
-                let mut lanes = [[[0.0; BLOCK]; 3]; LANES];
-                let mut scratch = LaneScratch::default();
-                sm.blocks(x, from, &mut scratch, &mut lanes);
-                let mut one = [[0.0; BLOCK]; 3];
-                for (l, lane) in lanes.iter().enumerate() {
-                    let f = from + l * BLOCK;
-                    sm.block(x, f, f + BLOCK, &mut one);
-                    for (a, b) in lane.iter().flatten().zip(one.iter().flatten()) {
-                        assert_eq!(a.to_bits(), b.to_bits(), "Q {Q} lane {l}");
+            let whole = LANES * BLOCK;
+            let mut buffers = LaneBuffers::default();
+            // Whole groups (also with the last lane's window ending on the
+            // last sample, and after rows of a longer window), and the
+            // last groups of a signal: lanes cut short or without samples.
+            let cases = [
+                (x.len(), whole),
+                (from + whole + half, whole),
+                (x.len(), 3 * BLOCK + 1),
+                (x.len(), 2 * BLOCK - 1),
+                (x.len(), BLOCK + 1),
+                (from + 3 * BLOCK + half, 3 * BLOCK),
+                (from + 200 + half, 200),
+            ];
+            for (end, count) in cases {
+                let x = &x[..end];
+                let mut lanes = [
+                    vec![f64::NAN; whole],
+                    vec![f64::NAN; whole],
+                    vec![f64::NAN; whole],
+                ];
+                let [p, v, a] = &mut lanes;
+                sm.blocks(x, from, count, &mut buffers, [p, v, a]);
+                for f in (from..from + count).step_by(BLOCK) {
+                    let to = (f + BLOCK).min(from + count);
+                    let mut one = [vec![0.0; to - f], vec![0.0; to - f], vec![0.0; to - f]];
+                    let [p, v, a] = &mut one;
+                    sm.block(x, f, to, [p, v, a]);
+                    for (lane, block) in lanes.iter().zip(&one) {
+                        for (a, b) in lane[f - from..to - from].iter().zip(block) {
+                            assert_eq!(a.to_bits(), b.to_bits(), "Q {Q} from {f} count {count}");
+                        }
                     }
                 }
+                // A longer window first: rows kept are cut to this one's.
+                let rows = &mut buffers.rows;
+                rows.resize(rows.len().max(BLOCK + 2 * half + 40), [7.0; LANES]);
             }
         }
         let x: Vec<f64> = (0..700)
