@@ -453,10 +453,12 @@ impl<const Q: usize> Sliding<'_, Q> {
         let half = self.half;
         let mut s = [[0.0; LANES]; MAX_ORDER + 1];
         s[0] = rows[half];
-        let above = &rows[half + 1..=2 * half];
-        let below = rows[..half].iter().rev();
-        for (j, (&ya, &yb)) in above.iter().zip(below).enumerate() {
-            let u = (j + 1) as f64;
+        let (below, above) = (&rows[..half], &rows[half + 1..=2 * half]);
+        // `u = j + 1`, counted in floating point (exact).
+        let mut u = 0.0;
+        for (j, &ya) in above.iter().enumerate() {
+            let yb = below[half - 1 - j];
+            u += 1.0;
             let (sum, diff) = (add4(ya, yb), sub4(ya, yb));
             let mut p = 1.0;
             for (k, sk) in s.iter_mut().enumerate().take(Q + 1) {
