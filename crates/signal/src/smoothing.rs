@@ -179,8 +179,8 @@ fn smooth_uniform(t: &[f64], x: &[f64], half: usize, order: usize, ht: f64, out:
     let w = MomentWeights::of_window(half, order);
     // In sample order: the start, the interior, the end.
     fit_end(t, x, 0..half, half, ht, order, out);
-    // The lanes' rows kept per thread from call to call (every entry read
-    // is written first in the same call), so not zeroed per call.
+    // The lanes' buffers kept per thread from call to call (every entry
+    // read is written first in the same call), so not zeroed per call.
     thread_local! {
         static BUFFERS: Cell<Option<Box<LaneBuffers>>> = const { Cell::new(None) };
     }
@@ -344,7 +344,7 @@ fn sliding_moments<const Q: usize>(
         let len = out.position.len();
         if count > BLOCK {
             // Up to four blocks side by side, one per lane, each lane's
-            // rows written in full (the unused ones cut off after).
+            // entries written in full (those past the samples cut off).
             sm.blocks(x, from, count, buffers, grow(out, LANES * BLOCK));
             for v in [&mut out.position, &mut out.velocity, &mut out.acceleration] {
                 v.truncate(len + count);
@@ -417,9 +417,9 @@ impl<const Q: usize> Sliding<'_, Q> {
     }
 
     /// The samples `from .. to` (one block, at most [`BLOCK`]): position,
-    /// velocity and acceleration into the leading entries of `rows`.
+    /// velocity and acceleration into the leading entries of `outputs`.
     #[inline(always)]
-    fn block(&self, x: &[f64], from: usize, to: usize, rows: [&mut [f64]; 3]) {
+    fn block(&self, x: &[f64], from: usize, to: usize, outputs: [&mut [f64]; 3]) {
         let half = self.half;
         let r = x[from];
         let mut s = self.start(x, from);
@@ -428,7 +428,7 @@ impl<const Q: usize> Sliding<'_, Q> {
         // Dropped and taken samples of the steps `i -> i + 1`, `i < to - 1`.
         let dropped = &x[from - half..to - half - 1];
         let taken = &x[from + half + 1..to + half];
-        let [pos, vel, acc] = rows;
+        let [pos, vel, acc] = outputs;
         let mut slots = pos.iter_mut().zip(vel.iter_mut()).zip(acc.iter_mut());
         for ((&xi, &xo), &xn) in mid.iter().zip(dropped).zip(taken) {
             if let Some(((p, v), a)) = slots.next() {
