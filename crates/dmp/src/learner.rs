@@ -344,55 +344,8 @@ impl Learner {
             (path, amplitude)
         });
         let r = set.reference_of(m);
-        let per_sample_goal = (matches!(job.mode, BaselineMode::CycleMedian)
-            && !path.median.is_empty())
-            || !job.changes.is_empty();
-        let targets = if per_sample_goal {
-            self.segment_targets(set, m, w, job, &path, &amplitude)
-        } else {
-            // The goal on its path throughout: every sample read in order
-            // from its slices (no index checks), the same operations as
-            // `segment_targets`'.
-            let range = w.start..w.end;
-            let samples = a.position[range.clone()]
-                .iter()
-                .zip(&a.velocity[range.clone()])
-                .zip(&a.acceleration[range.clone()])
-                .zip(&phase[range.clone()])
-                .zip(&r.period[range])
-                .zip(w.tau.iter().zip(&amplitude));
-            samples
-                .map(|(((((&y, &v), &acc), &phi), &p), (&tau, &amp))| {
-                    let (g, gd) = (path.at(phi), path.per_cycle / p);
-                    self.system.target(y, v, acc, g, gd, tau) / amp
-                })
-                .collect()
-        };
-        DemoTargets {
-            targets,
-            intercept: path.intercept,
-            per_cycle: path.per_cycle,
-            amplitude: mean(&amplitude),
-        }
-    }
-
-    /// [`Learner::demo_targets`]' targets where the goal is read per
-    /// sample: the per-cycle medians over the window, or the segment
-    /// baselines around baseline/amplitude changes.
-    fn segment_targets(
-        &self,
-        set: &SetAnalysis,
-        m: usize,
-        w: &Window,
-        job: &DofJob<'_>,
-        path: &GoalPath,
-        amplitude: &[f64],
-    ) -> Vec<f64> {
-        let demo = &set.demos[m];
-        let (phase, a) = (&demo.phase.phase, &demo.coordinates[job.d]);
-        let r = set.reference_of(m);
         // An exact-length collection: no capacity test per sample.
-        (w.start..w.end)
+        let targets = (w.start..w.end)
             .enumerate()
             .map(|(k, j)| {
                 let tau = w.tau[k];
@@ -406,7 +359,13 @@ impl Learner {
                         .target(a.position[j], a.velocity[j], a.acceleration[j], g, gd, tau);
                 f / amplitude[k]
             })
-            .collect()
+            .collect();
+        DemoTargets {
+            targets,
+            intercept: path.intercept,
+            per_cycle: path.per_cycle,
+            amplitude: mean(&amplitude),
+        }
     }
 
     /// The baseline mode of a DOF: the configured one, or for
@@ -793,10 +752,10 @@ mod tests {
             .collect()
     }
 
-    /// The amplitudes about a goal path, the damped targets on it and the
-    /// median time step are the sample-by-sample index forms' values, to
-    /// the bit, on every DOF and demonstration of the painting set, for the
-    /// constant and the line goal.
+    /// The amplitudes about a goal path and the median time step are the
+    /// sample-by-sample index forms' values, to the bit, on every DOF and
+    /// demonstration of the painting set, for the constant and the line
+    /// goal.
     #[test]
     fn slice_passes_give_the_index_forms_bits() {
         let learner = Learner::new(LearnerConfig::default()).unwrap();
@@ -825,20 +784,6 @@ mod tests {
                         .map(|v| v.to_bits())
                         .collect();
                     assert_eq!(got, expected, "demo {m} dof {d} {mode:?}");
-                    // The damped targets read from slices where the goal
-                    // stays on its path.
-                    let job = DofJob {
-                        d,
-                        mode,
-                        changes: &[],
-                        median,
-                    };
-                    let amplitude = amplitude_of(a, phase, &w, &path, median);
-                    let each = learner.segment_targets(&set, m, &w, &job, &path, &amplitude);
-                    let targets = learner.demo_targets(&set, m, &w, &job, None).targets;
-                    assert_eq!(targets.len(), w.end - w.start);
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&targets), bits(&each), "demo {m} dof {d} {mode:?}");
                 }
             }
         }

@@ -230,97 +230,6 @@ pub(crate) fn dof_demo<'a>(
     }
 }
 
-/// One DOF's damped targets of the switching scheme over demonstration
-/// `m`: the goal at the peak level (`dd`'s, or the segment's around the
-/// DOF's `changes`) or on its `line` through the peaks, each target divided
-/// by the DOF's amplitude floored at a quarter of its median.
-struct PeakTargets<'s> {
-    system: &'s DampedSystem,
-    dd: &'s DofDemo<'s>,
-    /// The reference's instantaneous period.
-    period: &'s [f64],
-    phase: &'s [f64],
-    line: Option<(f64, f64)>,
-    changes: &'s [Vec<DemoChange>],
-    m: usize,
-}
-
-impl PeakTargets<'_> {
-    /// The target of sample `j`.
-    fn at(&self, j: usize) -> f64 {
-        let (a, m) = (self.dd.a, self.m);
-        // Around a change the envelopes interpolate across it; the
-        // segment's own amplitude is the right divisor there.
-        let amplitude = segment_level(self.changes, m, j, |c| (c.old_amplitude, c.new_amplitude))
-            .unwrap_or(a.amplitude[j]);
-        let level = segment_level(self.changes, m, j, |c| {
-            (
-                c.old_baseline + c.old_amplitude,
-                c.new_baseline + c.new_amplitude,
-            )
-        })
-        .unwrap_or(self.dd.peak_level);
-        let sample = [
-            a.position[j],
-            a.velocity[j],
-            a.acceleration[j],
-            self.period[j],
-            self.phase[j],
-        ];
-        let floor = 0.25 * self.dd.amplitude;
-        peak_target(self.system, sample, amplitude.max(floor), self.line, level)
-    }
-
-    /// [`PeakTargets::at`] of every sample of `range` onto `out`, for a DOF
-    /// without changes: each sample read in order from its slices (no
-    /// index checks), an exact-length extension (no capacity test per
-    /// sample); the same bits.
-    fn extend_steady(&self, range: std::ops::Range<usize>, out: &mut Vec<f64>) {
-        debug_assert!(self.changes.is_empty());
-        // Read once, outside the loop.
-        let (system, line, level) = (self.system, self.line, self.dd.peak_level);
-        let floor = 0.25 * self.dd.amplitude;
-        let a = self.dd.a;
-        let samples = a.position[range.clone()]
-            .iter()
-            .zip(&a.velocity[range.clone()])
-            .zip(&a.acceleration[range.clone()])
-            .zip(&self.period[range.clone()])
-            .zip(&self.phase[range.clone()])
-            .zip(&a.amplitude[range]);
-        out.extend(samples.map(|(((((&y, &v), &acc), &p), &phi), &amplitude)| {
-            peak_target(
-                system,
-                [y, v, acc, p, phi],
-                amplitude.max(floor),
-                line,
-                level,
-            )
-        }));
-    }
-}
-
-/// The damped target of a sample `[y, v, a, T, phi]` (position, velocity,
-/// acceleration, period, phase) divided by its floored `amplitude`: the
-/// goal $g = a_0 + s \varphi / 2\pi$ moving at $\dot g = s / T$ on the
-/// `line`, else at `level`.
-#[inline(always)]
-fn peak_target(
-    system: &DampedSystem,
-    sample: [f64; 5],
-    amplitude: f64,
-    line: Option<(f64, f64)>,
-    level: f64,
-) -> f64 {
-    let [y, v, a, period, phi] = sample;
-    let tau = period / std::f64::consts::TAU;
-    let (g, gd) = match line {
-        Some((a0, s)) => (a0 + s * phi / std::f64::consts::TAU, s / period),
-        None => (level, 0.0),
-    };
-    system.target(y, v, a, g, gd, tau) / amplitude
-}
-
 /// The median moving period of demonstration `m` (the median of its
 /// reference's instantaneous period without one), as the switching scheme
 /// reads it: its start-up clock and [`dof_demo`]'s `period`.
@@ -486,20 +395,48 @@ pub(crate) fn learn_plan(
                         let r = set.reference_of(m);
                         let dd = &per_dof[d][m];
                         let line = lines[d][m];
-                        let peak = PeakTargets {
-                            system: &system,
-                            dd,
-                            period: &r.period,
-                            phase: &demo.phase.phase,
-                            line,
-                            changes: &changes[d],
-                            m,
+                        let target = |j: usize| {
+                            let tau = r.period[j] / std::f64::consts::TAU;
+                            // Around a change the envelopes interpolate across it; the
+                            // segment's own amplitude is the right divisor there.
+                            let amplitude = segment_level(&changes[d], m, j, |c| {
+                                (c.old_amplitude, c.new_amplitude)
+                            })
+                            .unwrap_or(dd.a.amplitude[j])
+                            .max(0.25 * dd.amplitude);
+                            let (g, gd) = match line {
+                                Some((a, s)) => (
+                                    a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                                    s / r.period[j],
+                                ),
+                                None => (
+                                    segment_level(&changes[d], m, j, |c| {
+                                        (
+                                            c.old_baseline + c.old_amplitude,
+                                            c.new_baseline + c.new_amplitude,
+                                        )
+                                    })
+                                    .unwrap_or(dd.peak_level),
+                                    0.0,
+                                ),
+                            };
+                            let f = system.target(
+                                dd.a.position[j],
+                                dd.a.velocity[j],
+                                dd.a.acceleration[j],
+                                g,
+                                gd,
+                                tau,
+                            );
+                            f / amplitude
                         };
                         if any_changes {
-                            out.extend(kept(m).map(|j| peak.at(j)));
+                            out.extend(kept(m).map(target));
                         } else {
+                            // Every sample of the range: an exact-length
+                            // extension, no capacity test per sample.
                             let (start, end) = ranges[m];
-                            peak.extend_steady(start..end, &mut out);
+                            out.extend((start..end).map(target));
                         }
                     }
                     out
@@ -885,43 +822,6 @@ fn batch(regression: &RegressionConfig) -> RegressionConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The targets of a DOF without changes, read from slices, have the
-    /// bits of the sample-by-sample targets, for every DOF of every
-    /// painting demonstration, with the goal at the peak level and on a
-    /// line, over its trusted range.
-    #[test]
-    fn steady_peak_targets_are_the_sample_targets() {
-        let learner = crate::Learner::new(LearnerConfig::default()).unwrap();
-        let set = learner
-            .analyze(&crate::prepare::tests::fixture_demos("painting"))
-            .unwrap();
-        let system = DampedSystem::new(10.0, 2.5).unwrap();
-        for m in 0..set.demos.len() {
-            let demo = &set.demos[m];
-            let r = set.reference_of(m);
-            for a in &demo.coordinates {
-                let dd = dof_demo(a, median_period(&set, m), 0.1, None, 1.0);
-                let range = crate::prepare::trusted_range(a);
-                for line in [None, Some((0.3, -0.02))] {
-                    let peak = PeakTargets {
-                        system: &system,
-                        dd: &dd,
-                        period: &r.period,
-                        phase: &demo.phase.phase,
-                        line,
-                        changes: &[],
-                        m,
-                    };
-                    let mut steady = Vec::new();
-                    peak.extend_steady(range.0..range.1, &mut steady);
-                    let each: Vec<u64> = (range.0..range.1).map(|j| peak.at(j).to_bits()).collect();
-                    assert!(!each.is_empty());
-                    assert_eq!(steady.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), each);
-                }
-            }
-        }
-    }
 
     /// The normalised window sums its features in order (the bits of a
     /// value-by-value sum and division), at phases across the circle, in
