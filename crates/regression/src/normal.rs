@@ -455,7 +455,7 @@ impl NormalEquations {
     fn flush_run(&mut self) {
         if self.run.count() > 0 {
             if self.target_stats {
-                self.run.add_stats(self.run_stats, &mut self.stats);
+                self.sync_run_stats();
             }
             self.run_stats = 0;
             self.run.add_to(

@@ -265,6 +265,8 @@ fn block_range(d: &[f64], a: usize, b: usize, scans: &mut Scans, out: &mut Vec<f
 
 /// Most blocks [`Scans::scan`] scans in one loop.
 const LANES: usize = 4;
+// The leftover whole blocks below are scanned by an arm per count under four.
+const _: () = assert!(LANES == 4);
 
 /// The running maxima and minima of a signal within its blocks of `k`
 /// samples ([`block_range`]), by sample: from the first sample of its

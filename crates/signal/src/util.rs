@@ -124,11 +124,10 @@ pub(crate) fn with_buffer<T, R>(
     cell: &'static LocalKey<Cell<Vec<T>>>,
     f: impl FnOnce(&mut Vec<T>) -> R,
 ) -> R {
-    let mut buf = cell.take();
-    buf.clear();
-    let r = f(&mut buf);
-    cell.set(buf);
-    r
+    with_stale_buffer(cell, |buf| {
+        buf.clear();
+        f(buf)
+    })
 }
 
 /// The [`total_order_key`]s of `values`, in the first entries of `buf`
@@ -291,30 +290,24 @@ fn band_keys(
     margin: usize,
     buf: &mut Vec<u64>,
 ) -> Option<(u64, u64)> {
-    let (lo, width) = bracket(values, first, last, margin, total_order_key);
+    let (lo, width) = bracket(values, first, last, margin);
     let (below, band) = gather(values, lo, width, buf);
     select_band(band, below, first, last)
 }
 
 /// The lowest key of a band and its width: the order statistics of an
-/// evenly spread sample of `values` (at least [`BAND_SAMPLE`]; `key` gives
-/// each one's [`total_order_key`]) bracket the keys whose ranks in the
+/// evenly spread sample of `values` (at least [`BAND_SAMPLE`]) bracket the
+/// [`total_order_key`]s whose ranks in the
 /// sample are within `margin` of ranks `first ..= last`'s expected places.
 #[inline(always)]
-fn bracket<T: Copy>(
-    values: &[T],
-    first: usize,
-    last: usize,
-    margin: usize,
-    key: impl Fn(T) -> u64,
-) -> (u64, u64) {
+fn bracket(values: &[f64], first: usize, last: usize, margin: usize) -> (u64, u64) {
     let n = values.len();
     let stride = n / BAND_SAMPLE;
     let mut sample: Vec<u64> = values
         .iter()
         .skip(stride / 2)
         .step_by(stride)
-        .map(|&x| key(x))
+        .map(|&x| total_order_key(x))
         .collect();
     let size = sample.len();
     let from = (first * size / n).saturating_sub(margin);
