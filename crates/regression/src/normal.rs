@@ -45,7 +45,9 @@ use crate::{
 /// **Windowed samples.** [`NormalEquations::add_window`] takes a sample's
 /// features on the window of kernels where they are not negligible (from a
 /// [`WindowedBasis`](crate::WindowedBasis): 21 of 50 von Mises kernels) and
-/// adds only those $L (L + 1) / 2$ products, sample by sample; the bound on
+/// adds only those $L (L + 1) / 2$ products, sample by sample, each with its
+/// sum as one fused multiply-add (one rounding, and a single instruction on
+/// the dispatched vector paths); the bound on
 /// what the left-out kernels change is in [`WindowedBasis`](crate::WindowedBasis)'s
 /// docs. [`NormalEquations::select_rhs`] and [`NormalEquations::merge`] let
 /// problems that share most of their samples accumulate the common Gram
@@ -392,7 +394,9 @@ impl NormalEquations {
     /// order: deterministic, and no product is formed twice. Consecutive
     /// samples with the same `first` (a run, up to 16) are buffered and
     /// added together, each entry summed in a register in sample order from
-    /// its value before the run: the bits of adding them one by one. Windowed and
+    /// its value before the run, one fused multiply-add per product
+    /// ($g \leftarrow \mathrm{fma}(\psi_a, \psi_b, g)$, one rounding): the
+    /// bits of adding them one by one. Windowed and
     /// dense samples may be mixed. Allocation-free except when `psi` is
     /// longer than every window before it (the accumulators grow once).
     ///

@@ -4,8 +4,9 @@
 //! At 100 Hz with 50 kernels over a period of ~380 samples, about 8
 //! consecutive samples start their window at the same kernel. Their
 //! contributions to an entry of the normal equations are summed in sample
-//! order starting from the entry itself, `((g + p_1) + p_2) + ...`, exactly
-//! as sample-by-sample accumulation does: the same bits, with each entry
+//! order starting from the entry itself, each product and sum one fused
+//! multiply-add, $g \leftarrow \mathrm{fma}(\psi_a, \psi_b, g)$, exactly as
+//! sample-by-sample accumulation does: the same bits, with each entry
 //! loaded and stored once per run instead of once per sample, and the inner
 //! loop over a whole row of up to three [`LANES`] chunks in one pass
 //! (longer rows in passes of two).
@@ -294,7 +295,7 @@ where
     for (c, v) in samples {
         let v = &v[at..at + W];
         for (t, &x) in acc.iter_mut().zip(v) {
-            *t += c * x;
+            *t = c.mul_add(x, *t);
         }
     }
     chunk.copy_from_slice(&acc);
@@ -340,10 +341,12 @@ mod tests {
                 .collect();
             for a in 0..l {
                 for b in a..l {
-                    reference_gram[(first + a) * w + b - a] += psi[a] * psi[b];
+                    let g = &mut reference_gram[(first + a) * w + b - a];
+                    *g = psi[a].mul_add(psi[b], *g);
                 }
                 for k in 0..m {
-                    reference_rhs[k * e + first + a] += psi[a] * f[k];
+                    let r = &mut reference_rhs[k * e + first + a];
+                    *r = psi[a].mul_add(f[k], *r);
                 }
             }
             assert!(run.accepts(first, l));

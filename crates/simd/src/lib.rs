@@ -16,6 +16,13 @@
 //! correlation) needs about half the instructions. A sequential reduction
 //! stays sequential and gains nothing.
 //!
+//! An explicit [`f64::mul_add`] is one IEEE 754 operation as well (the
+//! product and sum rounded once): on the AVX2 path, whose instruction set
+//! includes FMA, it is one instruction; as built for the baseline it is a
+//! call to the C library's correctly rounded `fma`, so it has the same bits
+//! everywhere but is slow where the processor has no FMA. The accumulation
+//! of the normal equations uses it.
+//!
 //! The closure is inlined into the dispatched copy, so keep it to the hot
 //! loop (every function it calls should be `#[inline]` or small), and mark it
 //! `#[inline(always)]`:
@@ -144,6 +151,49 @@ mod tests {
         // And the direct call, compiled for the build's own target.
         let mut acc_d = [0.3; 8];
         assert_eq!(kernel(&x, &y, &mut acc_d).to_bits(), b.to_bits());
+    }
+
+    /// Fused multiply-adds in lanes: a dot product's terms whose fused and
+    /// unfused results differ, so a path that split them would show.
+    fn fused(x: &[f64], y: &[f64], acc: &mut [f64; 4]) {
+        for (xs, ys) in x.chunks_exact(4).zip(y.chunks_exact(4)) {
+            for ((a, &u), &v) in acc.iter_mut().zip(xs).zip(ys) {
+                *a = u.mul_add(v, *a);
+            }
+        }
+    }
+
+    #[test]
+    fn fused_multiply_adds_give_the_same_bits_on_every_path() {
+        let x: Vec<f64> = (0..4096).map(|i| (i as f64 * 0.29).sin() * 1e3).collect();
+        let y: Vec<f64> = (0..4096).map(|i| (i as f64 * 0.83).cos() / 3.0).collect();
+        let (mut acc_v, mut acc_b, mut acc_split) = ([0.1; 4], [0.1; 4], [0.1; 4]);
+        vectorized(
+            #[inline(always)]
+            || fused(&x, &y, &mut acc_v),
+        );
+        baseline(
+            #[inline(always)]
+            || fused(&x, &y, &mut acc_b),
+        );
+        for (xs, ys) in x.chunks_exact(4).zip(y.chunks_exact(4)) {
+            for ((a, &u), &v) in acc_split.iter_mut().zip(xs).zip(ys) {
+                *a += u * v;
+            }
+        }
+        assert!(
+            acc_v
+                .iter()
+                .zip(&acc_b)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        );
+        // The inputs are such that fusing shows.
+        assert!(
+            acc_v
+                .iter()
+                .zip(&acc_split)
+                .any(|(p, q)| p.to_bits() != q.to_bits())
+        );
     }
 
     #[test]
