@@ -295,6 +295,9 @@ where
     for (c, v) in samples {
         let v = &v[at..at + W];
         for (t, &x) in acc.iter_mut().zip(v) {
+            // One rounding instead of two, and one instruction on the
+            // dispatched paths (as built, the C library's correctly rounded
+            // `fma`: the same bits on every path).
             *t = c.mul_add(x, *t);
         }
     }
