@@ -131,26 +131,6 @@ impl Learner {
         let n_dofs = set.names.len();
         let windows: Vec<Window> = windows.into_iter().collect::<Result<_>>()?;
 
-        // Baseline/amplitude changes shared by every demonstration, per DOF,
-        // found once for the damped model and the switching plan; the upper
-        // median of each coordinate's envelope over its window, found once
-        // for the baseline choice and the targets; and for the automatic
-        // choice each demonstration's line through the peaks. One task per
-        // DOF and demonstration.
-        let n_demos = set.demos.len();
-        let per_demo = (0..n_dofs * n_demos)
-            .into_par_iter()
-            .map(|i| {
-                let (d, m) = (i / n_demos, i % n_demos);
-                let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
-                let line = (self.cfg.baseline == BaselineMode::Auto)
-                    .then(|| drifting_line(set, &windows[m], d, m, median));
-                // The first demonstration's changes decide whether
-                // the others' are needed (`consistent_after_first`).
-                let changes = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
-                (changes, median, line)
-            })
-            .collect::<Vec<_>>();
         // Each demonstration's phases over its window, in place.
         let phases: Vec<&[f64]> = set
             .demos
@@ -158,32 +138,26 @@ impl Learner {
             .zip(&windows)
             .map(|(demo, w)| &demo.phase.phase[w.start..w.end])
             .collect();
-        let mut first_changes = Vec::with_capacity(n_dofs);
-        let mut per_demo_medians = Vec::with_capacity(per_demo.len());
-        let mut per_demo_lines = Vec::with_capacity(per_demo.len());
-        for (changes, median, line) in per_demo {
-            first_changes.extend(changes);
-            per_demo_medians.push(median);
-            per_demo_lines.push(line);
+        // One pipeline per DOF (its envelope medians and changes, its
+        // baseline choice, its targets per demonstration), the DOFs side by
+        // side: while one DOF's serial choice runs, the other threads take
+        // the other DOFs' per-demonstration tasks. Every value is computed
+        // from the same inputs as one stage at a time would, and collected
+        // in DOF and demonstration order.
+        let dofs: Vec<DofWork<'_>> = (0..n_dofs)
+            .into_par_iter()
+            .map(|d| self.dof_work(set, d, &windows, &periods))
+            .collect();
+        let mut modes = Vec::with_capacity(n_dofs);
+        let mut all_changes = Vec::with_capacity(n_dofs);
+        let mut pieces = Vec::with_capacity(n_dofs);
+        let mut per_dof_demos = Vec::with_capacity(n_dofs);
+        for w in dofs {
+            modes.push(w.mode);
+            all_changes.push(w.changes);
+            pieces.push(w.pieces);
+            per_dof_demos.push(w.dof_demos);
         }
-        let all_changes: Vec<Vec<Vec<crate::changes::DemoChange>>> = first_changes
-            .into_iter()
-            .enumerate()
-            .map(|(d, first)| crate::changes::consistent_after_first(set, d, first))
-            .collect();
-        let medians: Vec<Vec<f64>> = per_demo_medians
-            .chunks(n_demos.max(1))
-            .map(<[f64]>::to_vec)
-            .collect();
-        // The automatic choice's peak lines and their amplitudes, kept for
-        // the targets when it chooses them.
-        let mut per_demo_lines = per_demo_lines.into_iter();
-        let (modes, chosen_lines): (Vec<BaselineMode>, Vec<Vec<LinePath>>) = (0..n_dofs)
-            .map(|d| {
-                let lines = per_demo_lines.by_ref().take(n_demos).flatten().collect();
-                self.baseline_mode(!all_changes[d].is_empty(), lines)
-            })
-            .unzip();
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
         let changes: Vec<&[Vec<crate::changes::DemoChange>]> = (0..n_dofs)
@@ -192,41 +166,8 @@ impl Learner {
                 _ => &[],
             })
             .collect();
-        // One task per DOF and demonstration, its targets and the DOF
-        // prepared for the switching scheme; each DOF's pieces are joined
-        // and summed in demonstration order, so the bits do not depend on
-        // the number of threads.
-        let onset = self.cfg.switching.schedule.onset_fraction;
-        let jobs: Vec<(usize, usize, Option<LinePath>)> = chosen_lines
-            .into_iter()
-            .enumerate()
-            .flat_map(|(d, chosen)| {
-                let mut chosen = chosen.into_iter();
-                (0..n_demos).map(move |m| (d, m, chosen.next()))
-            })
-            .collect();
-        let (pieces, dof_demos): (Vec<DemoTargets>, Vec<crate::switching::DofDemo<'_>>) = jobs
-            .into_par_iter()
-            .map(|(d, m, chosen)| {
-                let job = DofJob {
-                    d,
-                    mode: modes[d],
-                    changes: changes[d],
-                    median: medians[d][m],
-                };
-                let p = self.demo_targets(set, m, &windows[m], &job, chosen);
-                let line = (modes[d] == BaselineMode::Line).then_some((p.intercept, p.per_cycle));
-                let a = &set.demos[m].coordinates[d];
-                let dd = crate::switching::dof_demo(a, periods[m], onset, line, p.amplitude);
-                (p, dd)
-            })
-            .unzip();
-        let mut dof_demos = dof_demos.into_iter();
-        let per_dof_demos: Vec<Vec<crate::switching::DofDemo<'_>>> = (0..n_dofs)
-            .map(|_| dof_demos.by_ref().take(n_demos).collect())
-            .collect();
         let mut per_dof: Vec<DofTargets> = pieces
-            .chunks(n_demos.max(1))
+            .iter()
             .zip(&modes)
             .map(|(pieces, &mode)| DofTargets::of(pieces, mode == BaselineMode::Line))
             .collect();
@@ -236,7 +177,7 @@ impl Learner {
             .collect();
         // Each DOF's targets as its demonstrations' pieces (not joined).
         let targets: Vec<Vec<&[f64]>> = pieces
-            .chunks(n_demos.max(1))
+            .iter()
             .map(|pieces| pieces.iter().map(|p| p.targets.as_slice()).collect())
             .collect();
         // The damped model is fitted with the switching plan's damped
@@ -321,6 +262,78 @@ impl Learner {
             plan,
             demos: demo_summaries(set),
         })
+    }
+
+    /// One DOF's part of learning before the damped fits: its envelope
+    /// medians over every demonstration's window and, for the automatic
+    /// choice, each demonstration's line through the peaks (one task per
+    /// demonstration), the baseline/amplitude changes shared by every
+    /// demonstration (the first demonstration's decide whether the others'
+    /// are needed), the baseline choice, then its targets and switching
+    /// data per demonstration (one task each), in demonstration order.
+    fn dof_work<'s>(
+        &self,
+        set: &'s SetAnalysis,
+        d: usize,
+        windows: &[Window],
+        periods: &[f64],
+    ) -> DofWork<'s> {
+        let n_demos = set.demos.len();
+        type PerDemo = (
+            Option<Vec<crate::changes::DemoChange>>,
+            f64,
+            Option<(LinePath, bool)>,
+        );
+        let per_demo: Vec<PerDemo> = (0..n_demos)
+            .into_par_iter()
+            .map(|m| {
+                let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
+                let line = (self.cfg.baseline == BaselineMode::Auto)
+                    .then(|| drifting_line(set, &windows[m], d, m, median));
+                let first = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+                (first, median, line)
+            })
+            .collect();
+        let mut first = Vec::new();
+        let mut medians = Vec::with_capacity(n_demos);
+        let mut lines = Vec::with_capacity(n_demos);
+        for (changes, median, line) in per_demo {
+            first.extend(changes.into_iter().flatten());
+            medians.push(median);
+            lines.extend(line);
+        }
+        let changes = crate::changes::consistent_after_first(set, d, first);
+        let (mode, chosen) = self.baseline_mode(!changes.is_empty(), lines);
+        let job_changes: &[Vec<crate::changes::DemoChange>] = match mode {
+            BaselineMode::Constant => &changes,
+            _ => &[],
+        };
+        let onset = self.cfg.switching.schedule.onset_fraction;
+        let mut chosen = chosen.into_iter();
+        let jobs: Vec<(usize, Option<LinePath>)> =
+            (0..n_demos).map(|m| (m, chosen.next())).collect();
+        let (pieces, dof_demos): (Vec<DemoTargets>, Vec<crate::switching::DofDemo<'s>>) = jobs
+            .into_par_iter()
+            .map(|(m, chosen)| {
+                let job = DofJob {
+                    d,
+                    mode,
+                    changes: job_changes,
+                    median: medians[m],
+                };
+                let p = self.demo_targets(set, m, &windows[m], &job, chosen);
+                let line = (mode == BaselineMode::Line).then_some((p.intercept, p.per_cycle));
+                let a = &set.demos[m].coordinates[d];
+                let dd = crate::switching::dof_demo(a, periods[m], onset, line, p.amplitude);
+                (p, dd)
+            })
+            .unzip();
+        DofWork {
+            mode,
+            changes,
+            pieces,
+            dof_demos,
+        }
     }
 
     /// The damped targets of one DOF over demonstration `m`'s window `w`,
@@ -472,6 +485,17 @@ struct DofJob<'a> {
     changes: &'a [Vec<crate::changes::DemoChange>],
     /// Its envelope median in the demonstration.
     median: f64,
+}
+
+/// One DOF's part of learning before the damped fits ([`Learner::dof_work`]).
+struct DofWork<'s> {
+    mode: BaselineMode,
+    /// The baseline/amplitude changes every demonstration shows.
+    changes: Vec<Vec<crate::changes::DemoChange>>,
+    /// Its targets per demonstration.
+    pieces: Vec<DemoTargets>,
+    /// Its switching data per demonstration.
+    dof_demos: Vec<crate::switching::DofDemo<'s>>,
 }
 
 /// One DOF's damped targets over one demonstration's window, and the values
