@@ -298,7 +298,10 @@ impl Learner {
         let mut medians = Vec::with_capacity(n_demos);
         let mut lines = Vec::with_capacity(n_demos);
         for (changes, median, line) in per_demo {
-            first.extend(changes.into_iter().flatten());
+            // Only the first demonstration's task finds its changes.
+            if let Some(changes) = changes {
+                first = changes;
+            }
             medians.push(median);
             lines.extend(line);
         }
@@ -309,6 +312,7 @@ impl Learner {
             _ => &[],
         };
         let onset = self.cfg.switching.schedule.onset_fraction;
+        // The chosen lines, one per demonstration where the choice took them.
         let mut chosen = chosen.into_iter();
         let jobs: Vec<(usize, Option<LinePath>)> =
             (0..n_demos).map(|m| (m, chosen.next())).collect();
