@@ -154,8 +154,8 @@ pub fn protophase(input: &PhaseInput<'_>, cfg: &PhaseConfig) -> Result<Protophas
     });
     // A NaN angle stays in every later sample (the sum and the running
     // maximum carry it), so the last sample tells. A validated input can
-    // give one: a period so small that 2 pi / T overflows, at a sample on
-    // the midline.
+    // give one: a period so small that 2 pi / T overflows (an infinite
+    // scaled position makes the step NaN).
     if !theta.last().is_some_and(|v| v.is_finite()) {
         let index = theta.iter().position(|v| !v.is_finite()).unwrap_or(0);
         return Err(Error::NonFinite {
@@ -180,8 +180,14 @@ thread_local! {
 
 /// The unwrapped protophase held at `start` up to `onset` and its repairs,
 /// in one pass from the onset on: each sample's scaled position
-/// `w_j (x_j - b_j)` (the circularity's too), its angle, and its radius
-/// written to `radii` (one per sample after the onset).
+/// `w_j (x_j - b_j)` (the circularity's too), its radius written to `radii`
+/// (one per sample after the onset), and the angle it has turned through
+/// since the previous point of the phase plot ([`step_angle`]), added to the
+/// running angle. Mathematically this is `unwrap(atan2(-v_j, w_j (x_j -
+/// b_j)))`: each step is the wrapped difference of consecutive angles, got
+/// from the two points without an `atan2` per sample. A point at the origin
+/// has no angle: it steps by 0, and the next step is measured from the last
+/// point that has one.
 fn unwrap_from(
     input: &PhaseInput<'_>,
     onset: usize,
@@ -192,9 +198,13 @@ fn unwrap_from(
     let mut theta = Vec::with_capacity(n);
     theta.resize(onset + 1, start);
     let mut repairs = 0;
-    let mut prev_angle = start;
     let mut unwrapped = start;
     let mut level = start;
+    // The last point with an angle, `(w (x - b), -v)`.
+    let mut from = (
+        scaled(input.x[onset], input.midline[onset], input.period[onset]),
+        -input.v[onset],
+    );
     let tail = onset + 1..n;
     let samples = input.x[tail.clone()]
         .iter()
@@ -203,11 +213,12 @@ fn unwrap_from(
         .zip(&input.period[tail])
         .zip(radii);
     theta.extend(samples.map(|((((&x, &v), &b), &p), r)| {
-        let wx = scaled(x, b, p);
-        *r = radius(wx, v);
-        let a = (-v).atan2(wx);
-        unwrapped += wrap(a - prev_angle);
-        prev_angle = a;
+        let to = (scaled(x, b, p), -v);
+        *r = radius(to.0, v);
+        if to.0 != 0.0 || to.1 != 0.0 {
+            unwrapped += step_angle(from, to);
+            from = to;
+        }
         if unwrapped < level {
             repairs += 1;
         } else {
@@ -216,6 +227,48 @@ fn unwrap_from(
         level
     }));
     (theta, repairs)
+}
+
+/// Largest tangent `|c / d|` of a step that [`step_angle`] takes by its
+/// series: steps up to about 3.6 degrees (a cycle of 100 samples or more
+/// at an even pace).
+const SERIES_TANGENT: f64 = 0.0625;
+
+/// $(-1)^k / (2k + 1)$, $k = 1, \dots, 6$: the series
+/// $\arctan t = t + t \sum_k c_k t^{2k}$, whose first term left out,
+/// $t^{15} / 15$, is below $1.4 \cdot 10^{-18}$ of $t$ for $|t| \le$
+/// [`SERIES_TANGENT`].
+const ATAN_SERIES: [f64; 6] = [
+    -1.0 / 3.0,
+    1.0 / 5.0,
+    -1.0 / 7.0,
+    1.0 / 9.0,
+    -1.0 / 11.0,
+    1.0 / 13.0,
+];
+
+/// The angle in $(-\pi, \pi]$ from the point `from` to the point `to` of the
+/// phase plot (neither at the origin), counterclockwise positive:
+/// $\operatorname{atan2}(c, d)$ with $c = x_0 y_1 - y_0 x_1$ and
+/// $d = x_0 x_1 + y_0 y_1$, the wrapped difference of the two points' angles.
+/// A step that stays well within a quarter turn ($d > 0$, $|c| \le$
+/// [`SERIES_TANGENT`] $d$, every step of a recording with more than about a
+/// hundred samples per cycle) is the series of $\arctan(c / d)$, within a
+/// few units in the last place; any other, and a NaN, goes through `atan2`.
+#[inline]
+fn step_angle(from: (f64, f64), to: (f64, f64)) -> f64 {
+    let ((x0, y0), (x1, y1)) = (from, to);
+    let c = x0 * y1 - y0 * x1;
+    let d = x0 * x1 + y0 * y1;
+    if d > 0.0 && c.abs() <= SERIES_TANGENT * d {
+        let t = c / d;
+        let u = t * t;
+        let [c1, c2, c3, c4, c5, c6] = ATAN_SERIES;
+        let tail = u * (c1 + u * (c2 + u * (c3 + u * (c4 + u * (c5 + u * c6)))));
+        t + t * tail
+    } else {
+        c.atan2(d)
+    }
 }
 
 #[cfg(test)]
@@ -331,9 +384,10 @@ mod tests {
         s.iter().map(|v| v.to_bits()).collect()
     }
 
-    /// The one-pass protophase has the plain computation's bits (phase,
-    /// repairs, circularity) on noisy cosines with drifting periods and
-    /// midlines, late onsets and a lone sample.
+    /// The one-pass protophase is the plain computation's (phase to a few
+    /// units in the last place, the same repairs, the circularity's bits) on
+    /// noisy cosines with drifting periods and midlines, late onsets and a
+    /// lone sample.
     #[test]
     fn one_pass_has_the_plain_bits() {
         for (case, &(n, still, level)) in [
@@ -351,12 +405,145 @@ mod tests {
             let p = protophase(&input, &PhaseConfig::default()).unwrap();
             let (theta, repairs, circ) = plain_protophase(&input, p.onset);
             assert!(p.onset >= still, "case {case}");
-            assert_eq!(bits(&p.theta), bits(&theta), "case {case}");
+            // The two sums round differently at each step: within twice the
+            // square root of the steps taken in units of the running angle's
+            // last place (measured: 8.5e-14 after 3,000 steps at 145 rad).
+            for (j, (a, b)) in p.theta.iter().zip(&theta).enumerate() {
+                let steps = j.saturating_sub(p.onset) as f64;
+                let tolerance = 2.0 * steps.sqrt().max(1.0) * f64::EPSILON * b.abs().max(1.0);
+                assert!(
+                    (a - b).abs() <= tolerance,
+                    "case {case} sample {j}: {a} vs {b}"
+                );
+            }
             assert_eq!(p.repairs, repairs, "case {case}");
             assert_eq!(p.circularity.to_bits(), circ.to_bits(), "case {case}");
             if level > 0.1 && n > 100 {
                 assert!(p.repairs > 0, "case {case}: the noise should step back");
             }
+        }
+    }
+
+    /// A step's angle is the wrapped difference of its points' `atan2`
+    /// angles, to a few units in the last place of a half-turn, on both
+    /// sides of the series' limit and through the fallback (large steps, half
+    /// turns, points of every quadrant and scale).
+    #[test]
+    fn step_angle_is_the_wrapped_difference_of_the_angles() {
+        let mut seed = 7u64;
+        let mut uniform = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut series = 0;
+        for k in 0..20_000 {
+            let (a0, r0) = (TAU * uniform() - PI, 10f64.powf(6.0 * uniform() - 3.0));
+            // Steps from 1e-9 rad to a full half turn, most of them small.
+            let step = match k % 4 {
+                0 => (uniform() - 0.5) * 1e-6,
+                1 => (uniform() - 0.5) * 0.13,
+                2 => (uniform() - 0.5) * 0.2,
+                _ => (uniform() - 0.5) * TAU,
+            };
+            let r1 = r0 * (0.5 + uniform());
+            let from = (r0 * a0.cos(), r0 * a0.sin());
+            let to = (r1 * (a0 + step).cos(), r1 * (a0 + step).sin());
+            let want = rounded_wrap(to.1.atan2(to.0) - from.1.atan2(from.0));
+            let got = step_angle(from, to);
+            assert!(
+                (got - want).abs() <= 8.0 * f64::EPSILON * PI,
+                "{from:?} -> {to:?}: {got} vs {want}"
+            );
+            let (c, d) = (from.0 * to.1 - from.1 * to.0, from.0 * to.0 + from.1 * to.1);
+            series += usize::from(d > 0.0 && c.abs() <= SERIES_TANGENT * d);
+        }
+        // Both paths were taken.
+        assert!(series > 5_000 && series < 15_000, "{series}");
+        assert!(step_angle((1.0, 0.0), (f64::NAN, 1.0)).is_nan());
+        assert_eq!(step_angle((1.0, 0.0), (-1.0, 0.0)).to_bits(), PI.to_bits());
+    }
+
+    /// `(x, v)` of the unit cosine `cos(w t + p)` at `t` (midline 0,
+    /// amplitude 1, period `2 pi / w`), and its protophase.
+    fn cosine_protophase(
+        t: &[f64],
+        w: f64,
+        p: f64,
+        edit: impl FnOnce(&mut [f64], &mut [f64]),
+    ) -> Protophase {
+        let n = t.len();
+        let mut x: Vec<f64> = t.iter().map(|&t| (w * t + p).cos()).collect();
+        let mut v: Vec<f64> = t.iter().map(|&t| -w * (w * t + p).sin()).collect();
+        edit(&mut x, &mut v);
+        let (midline, period, amplitude) = (vec![0.0; n], vec![TAU / w; n], vec![1.0; n]);
+        let input = PhaseInput {
+            t,
+            x: &x,
+            v: &v,
+            midline: &midline,
+            period: &period,
+            amplitude: &amplitude,
+        };
+        protophase(&input, &PhaseConfig::default()).unwrap()
+    }
+
+    /// A point at the origin steps by 0, and the next step is measured from
+    /// the point before it: a cosine passing exactly through the origin
+    /// keeps its phase, where the plain angles would jump there.
+    #[test]
+    fn a_point_at_the_origin_takes_no_step() {
+        let t: Vec<f64> = (0..400).map(|j| 0.01 * j as f64).collect();
+        let p = cosine_protophase(&t, TAU, 0.0, |x, v| (x[150], v[150]) = (0.0, 0.0));
+        assert!(p.onset < 150);
+        assert_eq!(p.theta[150].to_bits(), p.theta[149].to_bits());
+        for (j, (theta, t)) in p.theta.iter().zip(&t).enumerate().skip(p.onset) {
+            if j != 150 {
+                assert!((theta - TAU * t).abs() < 1e-12, "sample {j}: {theta}");
+            }
+        }
+        assert_eq!(p.repairs, 0);
+    }
+
+    /// A period so small that `2 pi / T` overflows makes the scaled position
+    /// infinite: the protophase is refused from that sample on, not a
+    /// finite angle made up from it.
+    #[test]
+    fn an_overflowing_frequency_is_an_error() {
+        let t: Vec<f64> = (0..300).map(|j| 0.01 * j as f64).collect();
+        let x: Vec<f64> = t.iter().map(|&t| (TAU * t).cos()).collect();
+        let v: Vec<f64> = t.iter().map(|&t| -TAU * (TAU * t).sin()).collect();
+        let (midline, amplitude) = (vec![0.0; 300], vec![1.0; 300]);
+        let mut period = vec![1.0; 300];
+        period[200] = 1e-310;
+        let input = PhaseInput {
+            t: &t,
+            x: &x,
+            v: &v,
+            midline: &midline,
+            period: &period,
+            amplitude: &amplitude,
+        };
+        assert!(matches!(
+            protophase(&input, &PhaseConfig::default()),
+            Err(Error::NonFinite {
+                name: "protophase",
+                index: 200,
+                ..
+            })
+        ));
+    }
+
+    /// A cycle of 11 samples takes the `atan2` path at every step and still
+    /// follows the phase.
+    #[test]
+    fn coarse_cycles_take_the_fallback() {
+        let t: Vec<f64> = (0..60).map(f64::from).collect();
+        let w = TAU / 11.0;
+        let p = cosine_protophase(&t, w, 0.3, |_, _| {});
+        for (j, (theta, t)) in p.theta.iter().zip(&t).enumerate().skip(p.onset) {
+            assert!((theta - (w * t + 0.3)).abs() < 1e-12, "sample {j}: {theta}");
         }
     }
 
