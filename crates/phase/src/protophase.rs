@@ -389,7 +389,7 @@ mod tests {
     /// noisy cosines with drifting periods and midlines, late onsets and a
     /// lone sample.
     #[test]
-    fn one_pass_has_the_plain_bits() {
+    fn one_pass_is_the_plain_protophase() {
         for (case, &(n, still, level)) in [
             (1, 0, 0.0),
             (2, 0, 0.3),
