@@ -161,10 +161,7 @@ impl Learner {
         // Baseline/amplitude changes of non-translating coordinates: the goal
         // follows the segment baseline.
         let changes: Vec<&[Vec<crate::changes::DemoChange>]> = (0..n_dofs)
-            .map(|d| match modes[d] {
-                BaselineMode::Constant => all_changes[d].as_slice(),
-                _ => &[],
-            })
+            .map(|d| goal_changes(modes[d], &all_changes[d]))
             .collect();
         let mut per_dof: Vec<DofTargets> = pieces
             .iter()
@@ -307,10 +304,7 @@ impl Learner {
         }
         let changes = crate::changes::consistent_after_first(set, d, first);
         let (mode, chosen) = self.baseline_mode(!changes.is_empty(), lines);
-        let job_changes: &[Vec<crate::changes::DemoChange>] = match mode {
-            BaselineMode::Constant => &changes,
-            _ => &[],
-        };
+        let job_changes = goal_changes(mode, &changes);
         let onset = self.cfg.switching.schedule.onset_fraction;
         // The chosen lines, one per demonstration where the choice took them.
         let mut chosen = chosen.into_iter();
@@ -489,6 +483,18 @@ struct DofJob<'a> {
     changes: &'a [Vec<crate::changes::DemoChange>],
     /// Its envelope median in the demonstration.
     median: f64,
+}
+
+/// The baseline/amplitude changes a DOF's goal follows: all of them for a
+/// constant baseline (segment steps), none for a moving one.
+fn goal_changes(
+    mode: BaselineMode,
+    changes: &[Vec<crate::changes::DemoChange>],
+) -> &[Vec<crate::changes::DemoChange>] {
+    match mode {
+        BaselineMode::Constant => changes,
+        _ => &[],
+    }
 }
 
 /// One DOF's part of learning before the damped fits ([`Learner::dof_work`]).

@@ -465,19 +465,21 @@ mod tests {
         assert_eq!(step_angle((1.0, 0.0), (-1.0, 0.0)).to_bits(), PI.to_bits());
     }
 
-    /// `(x, v)` of the unit cosine `cos(w t + p)` at `t` (midline 0,
-    /// amplitude 1, period `2 pi / w`), and its protophase.
+    /// The protophase of the unit cosine `cos(w t + p)` at `t` (midline 0,
+    /// amplitude 1, period `2 pi / w`) after `edit` has changed its
+    /// positions, velocities or periods.
     fn cosine_protophase(
         t: &[f64],
         w: f64,
         p: f64,
-        edit: impl FnOnce(&mut [f64], &mut [f64]),
-    ) -> Protophase {
+        edit: impl FnOnce(&mut [f64], &mut [f64], &mut [f64]),
+    ) -> Result<Protophase> {
         let n = t.len();
         let mut x: Vec<f64> = t.iter().map(|&t| (w * t + p).cos()).collect();
         let mut v: Vec<f64> = t.iter().map(|&t| -w * (w * t + p).sin()).collect();
-        edit(&mut x, &mut v);
-        let (midline, period, amplitude) = (vec![0.0; n], vec![TAU / w; n], vec![1.0; n]);
+        let mut period = vec![TAU / w; n];
+        edit(&mut x, &mut v, &mut period);
+        let (midline, amplitude) = (vec![0.0; n], vec![1.0; n]);
         let input = PhaseInput {
             t,
             x: &x,
@@ -486,7 +488,7 @@ mod tests {
             period: &period,
             amplitude: &amplitude,
         };
-        protophase(&input, &PhaseConfig::default()).unwrap()
+        protophase(&input, &PhaseConfig::default())
     }
 
     /// A point at the origin steps by 0, and the next step is measured from
@@ -495,7 +497,7 @@ mod tests {
     #[test]
     fn a_point_at_the_origin_takes_no_step() {
         let t: Vec<f64> = (0..400).map(|j| 0.01 * j as f64).collect();
-        let p = cosine_protophase(&t, TAU, 0.0, |x, v| (x[150], v[150]) = (0.0, 0.0));
+        let p = cosine_protophase(&t, TAU, 0.0, |x, v, _| (x[150], v[150]) = (0.0, 0.0)).unwrap();
         assert!(p.onset < 150);
         assert_eq!(p.theta[150].to_bits(), p.theta[149].to_bits());
         for (j, (theta, t)) in p.theta.iter().zip(&t).enumerate().skip(p.onset) {
@@ -512,21 +514,9 @@ mod tests {
     #[test]
     fn an_overflowing_frequency_is_an_error() {
         let t: Vec<f64> = (0..300).map(|j| 0.01 * j as f64).collect();
-        let x: Vec<f64> = t.iter().map(|&t| (TAU * t).cos()).collect();
-        let v: Vec<f64> = t.iter().map(|&t| -TAU * (TAU * t).sin()).collect();
-        let (midline, amplitude) = (vec![0.0; 300], vec![1.0; 300]);
-        let mut period = vec![1.0; 300];
-        period[200] = 1e-310;
-        let input = PhaseInput {
-            t: &t,
-            x: &x,
-            v: &v,
-            midline: &midline,
-            period: &period,
-            amplitude: &amplitude,
-        };
+        let p = cosine_protophase(&t, TAU, 0.0, |_, _, period| period[200] = 1e-310);
         assert!(matches!(
-            protophase(&input, &PhaseConfig::default()),
+            p,
             Err(Error::NonFinite {
                 name: "protophase",
                 index: 200,
@@ -541,7 +531,7 @@ mod tests {
     fn coarse_cycles_take_the_fallback() {
         let t: Vec<f64> = (0..60).map(f64::from).collect();
         let w = TAU / 11.0;
-        let p = cosine_protophase(&t, w, 0.3, |_, _| {});
+        let p = cosine_protophase(&t, w, 0.3, |_, _, _| {}).unwrap();
         for (j, (theta, t)) in p.theta.iter().zip(&t).enumerate().skip(p.onset) {
             assert!((theta - (w * t + 0.3)).abs() < 1e-12, "sample {j}: {theta}");
         }

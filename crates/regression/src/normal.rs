@@ -439,7 +439,7 @@ impl NormalEquations {
     /// The targets' statistics over every sample added, the buffered run's
     /// included.
     fn stats(&self) -> Cow<'_, [TargetStats]> {
-        if self.run_stats >= self.run.count() {
+        if !self.target_stats || self.run_stats >= self.run.count() {
             return Cow::Borrowed(&self.stats);
         }
         let mut stats = self.stats.clone();
@@ -448,9 +448,12 @@ impl NormalEquations {
     }
 
     /// Adds the buffered run's targets not yet in the statistics to them
-    /// (before samples that come after the run's are added to them).
+    /// (before samples that come after the run's are added to them), unless
+    /// the windowed targets are left out of the statistics.
     fn sync_run_stats(&mut self) {
-        self.run.add_stats(self.run_stats, &mut self.stats);
+        if self.target_stats {
+            self.run.add_stats(self.run_stats, &mut self.stats);
+        }
         self.run_stats = self.run.count();
     }
 
@@ -458,9 +461,7 @@ impl NormalEquations {
     /// the statistics once per run).
     fn flush_run(&mut self) {
         if self.run.count() > 0 {
-            if self.target_stats {
-                self.sync_run_stats();
-            }
+            self.sync_run_stats();
             self.run_stats = 0;
             self.run.add_to(
                 &mut self.wide_gram,

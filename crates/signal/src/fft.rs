@@ -185,10 +185,7 @@ impl Autocorrelation {
     /// of length `n`.
     fn load(&mut self, n: usize, a: &[f64], b: &[f64]) -> Plan {
         let plan = plan(n);
-        if self.buf.len() < n {
-            self.buf.resize(n, Complex::new(0.0, 0.0));
-        }
-        let buf = &mut self.buf[..n];
+        let buf = crate::util::stale_prefix(&mut self.buf, n, Complex::new(0.0, 0.0));
         cyclic_simd::vectorized(
             #[inline(always)]
             || {

@@ -493,10 +493,7 @@ fn fill_offsets(buf: &mut Vec<f64>, w: usize) -> &[f64] {
 /// integer-to-float conversion per value.
 #[inline(always)]
 fn fill_steps(buf: &mut Vec<f64>, len: usize, start: f64, step: f64) -> &[f64] {
-    if buf.len() < len {
-        buf.resize(len, 0.0);
-    }
-    let out = &mut buf[..len];
+    let out = crate::util::stale_prefix(buf, len, 0.0);
     let (chunks, rest) = out.as_chunks_mut::<4>();
     let mut next: [f64; 4] = std::array::from_fn(|q| start + step * q as f64);
     for c in chunks {

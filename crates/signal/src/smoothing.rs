@@ -590,10 +590,7 @@ fn lane_rows<'a>(
     rows: &'a mut Vec<[f64; LANES]>,
 ) -> &'a [[f64; LANES]] {
     let m = BLOCK + 2 * half;
-    if rows.len() < m {
-        rows.resize(m, [0.0; LANES]);
-    }
-    let rows = &mut rows[..m];
+    let rows = crate::util::stale_prefix(rows, m, [0.0; LANES]);
     for l in 0..LANES {
         let f = from + l * BLOCK;
         let window = if l * BLOCK < count {

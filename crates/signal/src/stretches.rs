@@ -110,10 +110,7 @@ fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut
     // lags side by side, then summed in order into the four sums.
     let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
     let need = chunk.min(len);
-    if prod.len() < need {
-        prod.resize(need, [0.0; 4]);
-    }
-    let prod = &mut prod[..need];
+    let prod = crate::util::stale_prefix(prod, need, [0.0; 4]);
     for group in lags.chunks(4) {
         let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
         at_start.clear();

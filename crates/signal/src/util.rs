@@ -134,10 +134,7 @@ pub(crate) fn with_buffer<T, R>(
 /// (grown if short, never shortened: a buffer that keeps its length is not
 /// cleared and refilled with zeros from call to call).
 fn all_keys<'a>(values: &[f64], buf: &'a mut Vec<u64>) -> &'a mut [u64] {
-    if buf.len() < values.len() {
-        buf.resize(values.len(), 0);
-    }
-    let keys = &mut buf[..values.len()];
+    let keys = stale_prefix(buf, values.len(), 0);
     cyclic_simd::vectorized(
         #[inline(always)]
         || {
@@ -147,6 +144,17 @@ fn all_keys<'a>(values: &[f64], buf: &'a mut Vec<u64>) -> &'a mut [u64] {
         },
     );
     keys
+}
+
+/// The first `len` entries of `buf`, grown with `fill` if shorter and never
+/// shortened: a buffer kept from call to call is not cleared and refilled,
+/// so the caller writes every entry it reads.
+#[inline(always)]
+pub(crate) fn stale_prefix<T: Clone>(buf: &mut Vec<T>, len: usize, fill: T) -> &mut [T] {
+    if buf.len() < len {
+        buf.resize(len, fill);
+    }
+    &mut buf[..len]
 }
 
 /// This thread's buffer in `cell` as the last call left it (the caller
