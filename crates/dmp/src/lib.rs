@@ -30,6 +30,7 @@ mod model;
 mod prepare;
 mod reproduce;
 mod runner;
+mod schedule;
 mod switching;
 
 pub use crate::{

@@ -242,6 +242,22 @@ pub(crate) fn median_period(set: &SetAnalysis, m: usize) -> f64 {
     }
 }
 
+/// The samples of each demonstration that a DOF's start-up system learns
+/// from (`per_demo[m]` its [`dof_demo`]s): those up to a quarter period
+/// past the hand-over, at least one period.
+fn startup_ends(per_demo: &[DofDemo<'_>], periods: &[f64]) -> Vec<usize> {
+    per_demo
+        .iter()
+        .zip(periods)
+        .map(|(dd, &period)| {
+            let t = &dd.a.t;
+            let t_end = (t[dd.handover] + 0.25 * period).max(t[0] + period);
+            // The count of stamps up to `t_end`: they increase strictly.
+            t.partition_point(|&tj| tj <= t_end)
+        })
+        .collect()
+}
+
 /// Learns the [`Plan`] of a demonstration set; `lines[d][m]` are the lines
 /// through the peaks of translating DOFs, `periods[m]` the demonstrations'
 /// [`median_period`]s, `per_dof[d][m]` the DOFs' [`dof_demo`]s (with the
@@ -289,15 +305,7 @@ pub(crate) fn learn_plan(
         // Start-up system on the clock phase.
         // Each demonstration's samples up to its end time, counted first so
         // the stacks are allocated once.
-        let ends: Vec<usize> = per_demo
-            .iter()
-            .enumerate()
-            .map(|(m, dd)| {
-                let t = &dd.a.t;
-                let t_end = (t[dd.handover] + 0.25 * periods[m]).max(t[0] + periods[m]);
-                t.iter().take_while(|&&tj| tj <= t_end).count()
-            })
-            .collect();
+        let ends = startup_ends(per_demo, periods);
         let total = ends.iter().sum();
         let mut s_all = Vec::with_capacity(total);
         let mut f_all = Vec::with_capacity(total);
@@ -333,134 +341,118 @@ pub(crate) fn learn_plan(
         let transitions = transitions(set, &changes[d], d, &cfg.transition_basis, regression);
         Ok((startup, transitions))
     };
-    // The damped side on this thread (its serial set-up first), the
-    // start-up fits for the other threads to take.
-    let (damped, startups) = rayon::join(
-        || {
-            // Damped systems at the peak level, after each demo's hand-over (the
-            // latest of its DOFs, so every DOF has handed over) and outside every
-            // transition half-cycle: one sample set, so one Gram matrix serves all
-            // DOFs. For a translating coordinate the peak level is the line through
-            // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
-            let ranges: Vec<(usize, usize)> = (0..n_demos)
-                .map(|m| {
-                    let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
-                    (start, crate::prepare::trusted_range(set.reference_of(m)).1)
-                })
-                .collect();
-            // Without changes (the common case) no sample is in a transition:
-            // one test per sample instead of a scan of every DOF's changes.
-            let any_changes = changes.iter().any(|c| !c.is_empty());
-            let outside = |m: usize, j: usize| {
-                !any_changes || !changes.iter().any(|c| in_transition(c, m, j))
-            };
-            let kept = |m: usize| {
-                let (start, end) = ranges[m];
-                (start..end).filter(move |&j| outside(m, j))
-            };
-            // The kept samples' phases per demonstration: its own phases over
-            // its range where no change leaves samples out, else gathered.
-            let gathered: Vec<Vec<f64>> = if any_changes {
-                (0..n_demos)
-                    .map(|m| {
-                        let phase = &set.demos[m].phase.phase;
-                        kept(m).map(|j| phase[j]).collect()
-                    })
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            let phases: Vec<&[f64]> = (0..n_demos)
-                .map(|m| match ranges[m] {
-                    _ if any_changes => gathered[m].as_slice(),
-                    (start, end) if start < end => &set.demos[m].phase.phase[start..end],
-                    _ => &[],
-                })
-                .collect();
-            // Each demonstration's first row in the stack, and the end.
-            let mut bounds = Vec::with_capacity(n_demos + 1);
-            bounds.push(0);
-            for p in &phases {
-                bounds.push(bounds[bounds.len() - 1] + p.len());
-            }
-            let total = bounds[n_demos];
-            // One task per DOF, its demonstrations in stack order into one
-            // stack allocated once (no pieces to join).
-            let targets: Vec<Vec<f64>> = (0..n_dofs)
-                .into_par_iter()
-                .map(|d| {
-                    let mut out = Vec::with_capacity(total);
-                    for m in 0..n_demos {
-                        let demo = &set.demos[m];
-                        let r = set.reference_of(m);
-                        let dd = &per_dof[d][m];
-                        let line = lines[d][m];
-                        let target = |j: usize| {
-                            let tau = r.period[j] / std::f64::consts::TAU;
-                            // Around a change the envelopes interpolate across it; the
-                            // segment's own amplitude is the right divisor there.
-                            let amplitude = segment_level(&changes[d], m, j, |c| {
-                                (c.old_amplitude, c.new_amplitude)
-                            })
+    // Damped systems at the peak level, after each demo's hand-over (the
+    // latest of its DOFs, so every DOF has handed over) and outside every
+    // transition half-cycle: one sample set, so one Gram matrix serves all
+    // DOFs. For a translating coordinate the peak level is the line through
+    // its peaks, `g(phi) = a + s phi / (2 pi)`, moving at `g' = s / T`.
+    let ranges: Vec<(usize, usize)> = (0..n_demos)
+        .map(|m| {
+            let start = per_dof.iter().map(|p| p[m].handover).max().unwrap_or(0);
+            (start, crate::prepare::trusted_range(set.reference_of(m)).1)
+        })
+        .collect();
+    // Without changes (the common case) no sample is in a transition:
+    // one test per sample instead of a scan of every DOF's changes.
+    let any_changes = changes.iter().any(|c| !c.is_empty());
+    let outside =
+        |m: usize, j: usize| !any_changes || !changes.iter().any(|c| in_transition(c, m, j));
+    let kept = |m: usize| {
+        let (start, end) = ranges[m];
+        (start..end).filter(move |&j| outside(m, j))
+    };
+    // The kept samples' phases per demonstration: its own phases over
+    // its range where no change leaves samples out, else gathered.
+    let gathered: Vec<Vec<f64>> = if any_changes {
+        (0..n_demos)
+            .map(|m| {
+                let phase = &set.demos[m].phase.phase;
+                kept(m).map(|j| phase[j]).collect()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let phases: Vec<&[f64]> = (0..n_demos)
+        .map(|m| match ranges[m] {
+            _ if any_changes => gathered[m].as_slice(),
+            (start, end) if start < end => &set.demos[m].phase.phase[start..end],
+            _ => &[],
+        })
+        .collect();
+    // The at-peak targets of demonstration `m`, one vector per DOF over its
+    // kept samples (in stack order).
+    let peak_targets = |m: usize| -> Vec<Vec<f64>> {
+        let demo = &set.demos[m];
+        let r = set.reference_of(m);
+        (0..n_dofs)
+            .map(|d| {
+                let dd = &per_dof[d][m];
+                let line = lines[d][m];
+                let target = |j: usize| {
+                    let tau = r.period[j] / std::f64::consts::TAU;
+                    // Around a change the envelopes interpolate across it; the
+                    // segment's own amplitude is the right divisor there.
+                    let amplitude =
+                        segment_level(&changes[d], m, j, |c| (c.old_amplitude, c.new_amplitude))
                             .unwrap_or(dd.a.amplitude[j])
                             .max(0.25 * dd.amplitude);
-                            let (g, gd) = match line {
-                                Some((a, s)) => (
-                                    a + s * demo.phase.phase[j] / std::f64::consts::TAU,
-                                    s / r.period[j],
-                                ),
-                                None => (
-                                    segment_level(&changes[d], m, j, |c| {
-                                        (
-                                            c.old_baseline + c.old_amplitude,
-                                            c.new_baseline + c.new_amplitude,
-                                        )
-                                    })
-                                    .unwrap_or(dd.peak_level),
-                                    0.0,
-                                ),
-                            };
-                            let f = system.target(
-                                dd.a.position[j],
-                                dd.a.velocity[j],
-                                dd.a.acceleration[j],
-                                g,
-                                gd,
-                                tau,
-                            );
-                            f / amplitude
-                        };
-                        if any_changes {
-                            out.extend(kept(m).map(target));
-                        } else {
-                            // Every sample of the range: an exact-length
-                            // extension, no capacity test per sample.
-                            let (start, end) = ranges[m];
-                            out.extend((start..end).map(target));
-                        }
-                    }
-                    out
-                })
-                .collect();
-            let target_refs: Vec<Vec<&[f64]>> = targets
-                .iter()
-                .map(|t| bounds.windows(2).map(|b| &t[b[0]..b[1]]).collect())
-                .collect();
-            let at_peaks = DampedSamples {
-                ranges: &ranges,
-                phases: &phases,
-                targets: &target_refs,
-            };
-            damped_fits(&von_mises, regression, plain, &at_peaks, outside)
+                    let (g, gd) = match line {
+                        Some((a, s)) => (
+                            a + s * demo.phase.phase[j] / std::f64::consts::TAU,
+                            s / r.period[j],
+                        ),
+                        None => (
+                            segment_level(&changes[d], m, j, |c| {
+                                (
+                                    c.old_baseline + c.old_amplitude,
+                                    c.new_baseline + c.new_amplitude,
+                                )
+                            })
+                            .unwrap_or(dd.peak_level),
+                            0.0,
+                        ),
+                    };
+                    let f = system.target(
+                        dd.a.position[j],
+                        dd.a.velocity[j],
+                        dd.a.acceleration[j],
+                        g,
+                        gd,
+                        tau,
+                    );
+                    f / amplitude
+                };
+                if any_changes {
+                    kept(m).map(target).collect()
+                } else {
+                    // Every sample of the range: an exact-length
+                    // collection, no capacity test per sample.
+                    let (start, end) = ranges[m];
+                    (start..end).map(target).collect()
+                }
+            })
+            .collect()
+    };
+    let at_peaks = PeakSamples {
+        ranges: &ranges,
+        phases: &phases,
+    };
+    // The start-up fits beside the damped fits' passes, on one queue; the
+    // damped fits' error first, then the first start-up error in DOF order,
+    // whatever the schedule.
+    let ((plain_fits, peak_fits), startups) = damped_fits(
+        &von_mises,
+        regression,
+        plain,
+        &at_peaks,
+        peak_targets,
+        outside,
+        Beside {
+            len: n_dofs,
+            job: startup_plan,
         },
-        || {
-            (0..n_dofs)
-                .into_par_iter()
-                .map(startup_plan)
-                .collect::<Vec<_>>()
-        },
-    );
-    let (plain_fits, peak_fits) = damped?;
+    )?;
     let startups = startups.into_iter().collect::<Result<Vec<_>>>()?;
     let mut dofs: Vec<DofPlan> = peak_fits
         .into_iter()
@@ -546,12 +538,28 @@ impl DampedSamples<'_> {
     }
 }
 
+/// The switching scheme's damped samples before their targets: per
+/// demonstration `m` the range `ranges[m]` and the kept samples' phases
+/// `phases[m]`, as in [`DampedSamples`]; [`damped_fits`] forms each
+/// demonstration's targets in its own job.
+pub(crate) struct PeakSamples<'a> {
+    pub(crate) ranges: &'a [(usize, usize)],
+    pub(crate) phases: &'a [&'a [f64]],
+}
+
+/// Jobs run beside [`damped_fits`]' passes, on the same queue after them:
+/// `job(k)` for each `k < len`.
+pub(crate) struct Beside<F> {
+    pub(crate) len: usize,
+    pub(crate) job: F,
+}
+
 /// One demonstration's samples of [`damped_fits`]' two problems, in stack
 /// order, with their windows.
 struct Pass<'s, 'b, K> {
     basis: &'b VonMisesBasis,
     plain: &'s DampedSamples<'s>,
-    at_peaks: &'s DampedSamples<'s>,
+    at_peaks: &'s PeakSamples<'s>,
     kept: &'s K,
 }
 
@@ -591,45 +599,66 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 
 /// The learner's damped fits (`plain`, goal at the baseline; every sample
 /// of its ranges) and the switching scheme's (`at_peaks`, goal at the peak
-/// level; the samples of its ranges for which `kept(m, j)`), together.
+/// level; the samples of its ranges for which `kept(m, j)`, with the
+/// targets `peak_targets(m)` per DOF), together, and the `beside` jobs;
+/// the two problems' fits and the `beside` results in index order.
 ///
 /// Their samples are nearly the same, so the normal equations are built
 /// once from the window of kernels around each phase
 /// ([`cyclic_regression::NormalEquations::add_window`]): one Gram matrix
 /// over the common samples (with both problems' right-hand sides), one over
 /// the samples of only one of them, merged into each problem's. Each
-/// demonstration is accumulated on its own, in parallel, and the
-/// demonstrations' sums are merged in input order, so the sums are grouped
-/// the same way whatever the number of threads. An exact residual pass
-/// ([`cyclic_regression::Residuals`], each window evaluated once for both
-/// problems) runs only where the normal equations' own residuals would lose
-/// digits ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]).
-/// LWR and RLS fit each problem on its own
-/// ([`cyclic_regression::fit_multi_windowed`]).
-fn damped_fits<'a>(
+/// demonstration (its at-peak targets, then its sums) is one job of a
+/// queue ([`crate::schedule::queue`]) in input order, the `beside` jobs
+/// after them, one worker per pool thread taking the next: one fork, and
+/// the workers end within about one job of each other. The
+/// demonstrations' sums are merged in input order as soon as they and
+/// those before them are done (a late first demonstration would hold every
+/// merge to the end), so the sums are grouped the same way whatever the
+/// number of threads.
+/// An exact residual pass ([`cyclic_regression::Residuals`], each window
+/// evaluated once for both problems) runs only where the normal equations'
+/// own residuals would lose digits
+/// ([`cyclic_regression::NormalEquations::gram_residuals_accurate`]). LWR
+/// and RLS fit each problem on its own
+/// ([`cyclic_regression::fit_multi_windowed`]), the `beside` jobs in
+/// parallel with them.
+fn damped_fits<'a, R: Send>(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,
     plain: &DampedSamples<'a>,
-    at_peaks: &DampedSamples<'a>,
+    at_peaks: &PeakSamples<'a>,
+    peak_targets: impl Fn(usize) -> Vec<Vec<f64>> + Sync,
     kept: impl Fn(usize, usize) -> bool + Sync,
-) -> Result<(Vec<Fit>, Vec<Fit>)> {
+    beside: Beside<impl Fn(usize) -> R + Sync>,
+) -> Result<(BothFits, Vec<R>)> {
     use cyclic_regression::{NormalEquations, Residuals};
+    let n_demos = plain.ranges.len();
     if regression.mode != cyclic_regression::Mode::Batch {
-        let fit = |s: &DampedSamples<'_>| {
-            let stacked = s.stacked();
+        let fit = |phases: &[&[f64]], stacked: Vec<Vec<f64>>| {
             let targets: Vec<&[f64]> = stacked.iter().map(Vec::as_slice).collect();
-            let phases = s.phases.concat();
-            cyclic_regression::fit_multi_windowed(basis, &phases, &targets, regression)
+            cyclic_regression::fit_multi_windowed(basis, &phases.concat(), &targets, regression)
         };
-        return Ok((fit(plain)?, fit(at_peaks)?));
+        // Each problem on its own, the `beside` jobs beside them.
+        let (fits, others) = rayon::join(
+            || -> Result<_> {
+                let per_demo: Vec<Vec<Vec<f64>>> =
+                    (0..n_demos).into_par_iter().map(&peak_targets).collect();
+                let peaks_stacked = (0..plain.targets.len())
+                    .map(|d| per_demo.iter().flat_map(|t| t[d].iter().copied()).collect())
+                    .collect();
+                let plain_fits = fit(plain.phases, plain.stacked())?;
+                Ok((plain_fits, fit(at_peaks.phases, peaks_stacked)?))
+            },
+            || (0..beside.len).into_par_iter().map(&beside.job).collect(),
+        );
+        return Ok((fits?, others));
     }
     let n = basis.n_kernels();
-    let (ma, mb) = (plain.targets.len(), at_peaks.targets.len());
-    let n_demos = plain.ranges.len();
+    // One right-hand side per DOF in each problem.
+    let (ma, mb) = (plain.targets.len(), plain.targets.len());
     // Each DOF's targets of demonstration `m`, and their row `i`.
-    let pieces = |s: &DampedSamples<'a>, m: usize| -> Vec<&'a [f64]> {
-        s.targets.iter().map(|t| t[m]).collect()
-    };
+    let pieces = |m: usize| -> Vec<&'a [f64]> { plain.targets.iter().map(|t| t[m]).collect() };
     let row = |pieces: &[&[f64]], i: usize, out: &mut [f64]| {
         for (o, t) in out.iter_mut().zip(pieces) {
             *o = t[i];
@@ -643,9 +672,9 @@ fn damped_fits<'a>(
     };
     // First pass: per demonstration, the common, plain-only and
     // at-peaks-only normal equations.
-    let accumulate = |m: usize| -> Result<[NormalEquations; 3]> {
+    let accumulate = |m: usize, peaks_m: &[&[f64]]| -> Result<[NormalEquations; 3]> {
         let mut f = vec![0.0; ma + mb];
-        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
+        let plain_m = pieces(m);
         let mut common = NormalEquations::new(n, ma + mb)?;
         let mut plain_only = NormalEquations::new(n, ma)?;
         let mut peaks_only = NormalEquations::new(n, mb)?;
@@ -658,7 +687,7 @@ fn damped_fits<'a>(
                     match (row_a, row_b) {
                         (Some(i), Some(k)) => {
                             row(&plain_m, i, &mut f[..ma]);
-                            row(&peaks_m, k, &mut f[ma..]);
+                            row(peaks_m, k, &mut f[ma..]);
                             common.add_window(first, psi, &f)?;
                         }
                         (Some(i), None) => {
@@ -666,7 +695,7 @@ fn damped_fits<'a>(
                             plain_only.add_window(first, psi, &f[..ma])?;
                         }
                         (None, Some(k)) => {
-                            row(&peaks_m, k, &mut f[ma..]);
+                            row(peaks_m, k, &mut f[ma..]);
                             peaks_only.add_window(first, psi, &f[ma..])?;
                         }
                         (None, None) => {}
@@ -677,28 +706,46 @@ fn damped_fits<'a>(
         )?;
         Ok([common, plain_only, peaks_only])
     };
-    // The three kinds' totals: each demonstration's sums merged in input
-    // order as soon as it and those before it are done, beside the later
-    // demonstrations' accumulations (the same merges in the same order,
-    // whatever the schedule); the first error in input order.
     let totals = [
         NormalEquations::new(n, ma + mb)?,
         NormalEquations::new(n, ma)?,
         NormalEquations::new(n, mb)?,
     ];
+    // The three kinds' totals: each demonstration's sums merged in input
+    // order as soon as it and those before it are done, beside the later
+    // demonstrations' jobs (the same merges in the same order, whatever the
+    // schedule); the first error in input order.
     let in_order = std::sync::Mutex::new(InOrder {
         next: 0,
         done: (0..n_demos).map(|_| None).collect(),
         totals: Ok(totals),
     });
-    (0..n_demos).into_par_iter().for_each(|m| {
-        let sums = accumulate(m);
+    // Jobs `0..n_demos` are the demonstrations, taken in input order (the
+    // merges follow as their prefix completes, instead of all waiting for a
+    // late first one), the rest the `beside` jobs.
+    let done = crate::schedule::queue(n_demos + beside.len, |k| {
+        if k >= n_demos {
+            return Done::Beside((beside.job)(k - n_demos));
+        }
+        let targets = peak_targets(k);
+        let peaks_k: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+        let sums = accumulate(k, &peaks_k);
         let mut state = in_order
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        state.done[m] = Some(sums);
+        state.done[k] = Some(sums);
         state.merge_ready();
+        Done::Demo(targets)
     });
+    // In job order: the demonstrations' targets, then the `beside` results.
+    let mut peak_targets = Vec::with_capacity(n_demos);
+    let mut others = Vec::with_capacity(beside.len);
+    for d in done {
+        match d {
+            Done::Demo(targets) => peak_targets.push(targets),
+            Done::Beside(r) => others.push(r),
+        }
+    }
     let [common, plain_only, peaks_only] = in_order
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -718,13 +765,14 @@ fn damped_fits<'a>(
     let ((plain_fits, plain_accurate), (peak_fits, peaks_accurate)) =
         (plain_solved?, peaks_solved?);
     if plain_accurate && peaks_accurate {
-        return Ok((plain_fits, peak_fits));
+        return Ok(((plain_fits, peak_fits), others));
     }
     // Second pass, where a fit is so close that the normal equations' own
     // residuals lose digits: per demonstration, the exact residuals of both.
     let residuals = |m: usize| -> Result<[Residuals; 2]> {
         let mut f = vec![0.0; ma + mb];
-        let (plain_m, peaks_m) = (pieces(plain, m), pieces(at_peaks, m));
+        let plain_m = pieces(m);
+        let peaks_m: Vec<&[f64]> = peak_targets[m].iter().map(Vec::as_slice).collect();
         let mut plain_res = Residuals::new(plain_fits.clone())?;
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
         pass.run(m, |first, psi, row_a, row_b| {
@@ -750,7 +798,18 @@ fn damped_fits<'a>(
         plain_res.merge(a)?;
         peaks_res.merge(b)?;
     }
-    Ok((plain_res.finish(), peaks_res.finish()))
+    Ok(((plain_res.finish(), peaks_res.finish()), others))
+}
+
+/// The learner's damped fits and the switching scheme's, one per DOF each.
+type BothFits = (Vec<Fit>, Vec<Fit>);
+
+/// What one job of [`damped_fits`]' queue leaves: a demonstration's at-peak
+/// targets per DOF (its sums are merged as it ends), or a `beside` job's
+/// result.
+enum Done<R> {
+    Demo(Vec<Vec<f64>>),
+    Beside(R),
 }
 
 /// Per-demonstration sums of [`damped_fits`] merged into their totals in
