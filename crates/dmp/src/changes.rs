@@ -5,7 +5,6 @@
 //! change of every demonstration is the same event of the task.
 
 use cyclic_signal::Analysis;
-use rayon::prelude::*;
 
 use crate::prepare::SetAnalysis;
 
@@ -45,12 +44,10 @@ pub(crate) fn consistent_after_first(
     if first.is_empty() {
         return Vec::new();
     }
+    // One after another: a few microseconds each, less than waking a
+    // pool thread for them.
     let mut per_demo = vec![first];
-    per_demo.par_extend(
-        (1..set.demos.len())
-            .into_par_iter()
-            .map(|m| changes_of(set, d, m)),
-    );
+    per_demo.extend((1..set.demos.len()).map(|m| changes_of(set, d, m)));
     consistent(&per_demo)
 }
 

@@ -138,16 +138,9 @@ impl Learner {
             .zip(&windows)
             .map(|(demo, w)| &demo.phase.phase[w.start..w.end])
             .collect();
-        // One pipeline per DOF (its envelope medians and changes, its
-        // baseline choice, its targets per demonstration), the DOFs side by
-        // side: while one DOF's serial choice runs, the other threads take
-        // the other DOFs' per-demonstration tasks. Every value is computed
-        // from the same inputs as one stage at a time would, and collected
-        // in DOF and demonstration order.
-        let dofs: Vec<DofWork<'_>> = (0..n_dofs)
-            .into_par_iter()
-            .map(|d| self.dof_work(set, d, &windows, &periods))
-            .collect();
+        // Per DOF: its envelope medians and changes, its baseline choice,
+        // its targets per demonstration.
+        let dofs = self.dof_work(set, &windows, &periods);
         let mut modes = Vec::with_capacity(n_dofs);
         let mut all_changes = Vec::with_capacity(n_dofs);
         let mut pieces = Vec::with_capacity(n_dofs);
@@ -261,77 +254,88 @@ impl Learner {
         })
     }
 
-    /// One DOF's part of learning before the damped fits: its envelope
-    /// medians over every demonstration's window and, for the automatic
-    /// choice, each demonstration's line through the peaks (one task per
-    /// demonstration), the baseline/amplitude changes shared by every
-    /// demonstration (the first demonstration's decide whether the others'
-    /// are needed), the baseline choice, then its targets and switching
-    /// data per demonstration (one task each), in demonstration order.
+    /// Each DOF's part of learning before the damped fits, on two queues of
+    /// one job per DOF and demonstration ([`crate::schedule::queue`]):
+    /// first its envelope median over the demonstration's window and, for
+    /// the automatic choice, its line through the peaks (and the first
+    /// demonstration's baseline/amplitude changes); then per DOF the changes
+    /// every demonstration shares (the first demonstration's decide whether
+    /// the others' are needed) and the baseline choice; then its targets and
+    /// switching data per demonstration. Every value comes from the same
+    /// inputs as one DOF at a time would, collected in DOF and demonstration
+    /// order. (The jobs take 10-20 us each: nested parallel loops over the
+    /// DOFs and demonstrations left a thread asleep at each DOF's choice.)
     fn dof_work<'s>(
         &self,
         set: &'s SetAnalysis,
-        d: usize,
         windows: &[Window],
         periods: &[f64],
-    ) -> DofWork<'s> {
-        let n_demos = set.demos.len();
-        type PerDemo = (
-            Option<Vec<crate::changes::DemoChange>>,
-            f64,
-            Option<(LinePath, bool)>,
-        );
-        let per_demo: Vec<PerDemo> = (0..n_demos)
-            .into_par_iter()
-            .map(|m| {
-                let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
-                let line = (self.cfg.baseline == BaselineMode::Auto)
-                    .then(|| drifting_line(set, &windows[m], d, m, median));
-                let first = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
-                (first, median, line)
+    ) -> Vec<DofWork<'s>> {
+        let (n_dofs, n_demos) = (set.names.len(), set.demos.len());
+        let first_pass = crate::schedule::queue(n_dofs * n_demos, |k| {
+            let (d, m) = (k / n_demos, k % n_demos);
+            let median = envelope_median(&set.demos[m].coordinates[d], &windows[m]);
+            let line = (self.cfg.baseline == BaselineMode::Auto)
+                .then(|| drifting_line(set, &windows[m], d, m, median));
+            let first = (m == 0).then(|| crate::changes::changes_of(set, d, 0));
+            (first, median, line)
+        });
+        let mut first_pass = first_pass.into_iter();
+        let choices: Vec<DofChoice> = (0..n_dofs)
+            .map(|d| {
+                let mut first = Vec::new();
+                let mut medians = Vec::with_capacity(n_demos);
+                let mut lines = Vec::with_capacity(n_demos);
+                for (changes, median, line) in first_pass.by_ref().take(n_demos) {
+                    // Only the first demonstration's job finds its changes.
+                    if let Some(changes) = changes {
+                        first = changes;
+                    }
+                    medians.push(median);
+                    lines.extend(line);
+                }
+                let changes = crate::changes::consistent_after_first(set, d, first);
+                let (mode, chosen) = self.baseline_mode(!changes.is_empty(), lines);
+                // The chosen lines, one per demonstration where the choice
+                // took them.
+                let mut chosen = chosen.into_iter();
+                DofChoice {
+                    mode,
+                    changes,
+                    medians,
+                    chosen: (0..n_demos).map(|_| chosen.next()).collect(),
+                }
             })
             .collect();
-        let mut first = Vec::new();
-        let mut medians = Vec::with_capacity(n_demos);
-        let mut lines = Vec::with_capacity(n_demos);
-        for (changes, median, line) in per_demo {
-            // Only the first demonstration's task finds its changes.
-            if let Some(changes) = changes {
-                first = changes;
-            }
-            medians.push(median);
-            lines.extend(line);
-        }
-        let changes = crate::changes::consistent_after_first(set, d, first);
-        let (mode, chosen) = self.baseline_mode(!changes.is_empty(), lines);
-        let job_changes = goal_changes(mode, &changes);
         let onset = self.cfg.switching.schedule.onset_fraction;
-        // The chosen lines, one per demonstration where the choice took them.
-        let mut chosen = chosen.into_iter();
-        let jobs: Vec<(usize, Option<LinePath>)> =
-            (0..n_demos).map(|m| (m, chosen.next())).collect();
-        let (pieces, dof_demos): (Vec<DemoTargets>, Vec<crate::switching::DofDemo<'s>>) = jobs
-            .into_par_iter()
-            .map(|(m, chosen)| {
-                let job = DofJob {
-                    d,
-                    mode,
-                    changes: job_changes,
-                    median: medians[m],
-                };
-                let p = self.demo_targets(set, m, &windows[m], &job, chosen);
-                let line = (mode == BaselineMode::Line).then_some((p.intercept, p.per_cycle));
-                let a = &set.demos[m].coordinates[d];
-                let dd = crate::switching::dof_demo(a, periods[m], onset, line, p.amplitude);
-                (p, dd)
+        let second_pass = crate::schedule::queue(n_dofs * n_demos, |k| {
+            let (d, m) = (k / n_demos, k % n_demos);
+            let c = &choices[d];
+            let job = DofJob {
+                d,
+                mode: c.mode,
+                changes: goal_changes(c.mode, &c.changes),
+                median: c.medians[m],
+            };
+            let p = self.demo_targets(set, m, &windows[m], &job, c.chosen[m].as_ref());
+            let line = (c.mode == BaselineMode::Line).then_some((p.intercept, p.per_cycle));
+            let a = &set.demos[m].coordinates[d];
+            let dd = crate::switching::dof_demo(a, periods[m], onset, line, p.amplitude);
+            (p, dd)
+        });
+        let mut second_pass = second_pass.into_iter();
+        choices
+            .into_iter()
+            .map(|c| {
+                let (pieces, dof_demos) = second_pass.by_ref().take(n_demos).unzip();
+                DofWork {
+                    mode: c.mode,
+                    changes: c.changes,
+                    pieces,
+                    dof_demos,
+                }
             })
-            .unzip();
-        DofWork {
-            mode,
-            changes,
-            pieces,
-            dof_demos,
-        }
+            .collect()
     }
 
     /// The damped targets of one DOF over demonstration `m`'s window `w`,
@@ -343,17 +347,22 @@ impl Learner {
         m: usize,
         w: &Window,
         job: &DofJob<'_>,
-        chosen: Option<LinePath>,
+        chosen: Option<&LinePath>,
     ) -> DemoTargets {
         let d = job.d;
         let demo = &set.demos[m];
         let phase = &demo.phase.phase;
         let a = &demo.coordinates[d];
-        let (path, amplitude) = chosen.unwrap_or_else(|| {
-            let path = goal_path(set, m, d, w, job.mode);
-            let amplitude = amplitude_of(a, phase, w, &path, job.median);
-            (path, amplitude)
-        });
+        let own: LinePath;
+        let (path, amplitude) = match chosen {
+            Some((path, amplitude)) => (path, amplitude.as_slice()),
+            None => {
+                let path = goal_path(set, m, d, w, job.mode);
+                let amplitude = amplitude_of(a, phase, w, &path, job.median);
+                own = (path, amplitude);
+                (&own.0, own.1.as_slice())
+            }
+        };
         let r = set.reference_of(m);
         // An exact-length collection: no capacity test per sample.
         let targets = (w.start..w.end)
@@ -375,7 +384,7 @@ impl Learner {
             targets,
             intercept: path.intercept,
             per_cycle: path.per_cycle,
-            amplitude: mean(&amplitude),
+            amplitude: mean(amplitude),
         }
     }
 
@@ -506,6 +515,17 @@ struct DofWork<'s> {
     pieces: Vec<DemoTargets>,
     /// Its switching data per demonstration.
     dof_demos: Vec<crate::switching::DofDemo<'s>>,
+}
+
+/// One DOF's baseline choice in [`Learner::dof_work`], with what its
+/// second pass reads.
+struct DofChoice {
+    mode: BaselineMode,
+    changes: Vec<Vec<crate::changes::DemoChange>>,
+    /// Its envelope median per demonstration.
+    medians: Vec<f64>,
+    /// The automatic choice's line per demonstration, where it chose lines.
+    chosen: Vec<Option<LinePath>>,
 }
 
 /// One DOF's damped targets over one demonstration's window, and the values
