@@ -206,6 +206,8 @@ fn phase_input<'a>(a: &'a Analysis, times: &'a ExtremumTimes) -> DemoPhaseInput<
 struct WithReference {
     coordinates: Vec<Analysis>,
     phase: cyclic_phase::Result<UnalignedPhase>,
+    /// Each coordinate's [`Analysis::mean_amplitude`].
+    mean_amplitudes: Vec<f64>,
 }
 
 impl AsRef<[Analysis]> for WithReference {
@@ -267,7 +269,14 @@ fn with_reference(
             for a in secondaries {
                 coordinates.push(a?);
             }
-            Ok(WithReference { coordinates, phase })
+            // Formed here, beside the other demonstrations' analyses: the
+            // reference choice reads them all at once.
+            let mean_amplitudes = coordinates.iter().map(Analysis::mean_amplitude).collect();
+            Ok(WithReference {
+                coordinates,
+                phase,
+                mean_amplitudes,
+            })
         })
         .collect();
     per_demo.into_iter().collect()
@@ -286,7 +295,11 @@ fn choose_reference(
         let Ok(coordinates) = with_reference(demos, analyzer, estimator, guess, names) else {
             break;
         };
-        let chosen = largest_amplitude(&coordinates, |a| Some(a));
+        let means: Vec<Vec<Option<f64>>> = coordinates
+            .iter()
+            .map(|w| w.mean_amplitudes.iter().copied().map(Some).collect())
+            .collect();
+        let chosen = largest_amplitude(&coordinates, |a| Some(a), &means);
         if chosen == guess {
             return Ok((guess, coordinates));
         }
@@ -302,7 +315,11 @@ fn choose_reference(
                 .collect()
         })
         .collect();
-    let chosen = largest_amplitude(&own, |a| a.as_ref().ok());
+    let chosen = largest_amplitude(
+        &own,
+        |a| a.as_ref().ok(),
+        &mean_amplitudes(&own, |a| a.as_ref().ok()),
+    );
     Ok((
         chosen,
         with_reference(demos, analyzer, estimator, chosen, names)?,
@@ -356,20 +373,14 @@ fn column(d: &Trajectory, i: usize) -> &[f64] {
 /// reference. When every coordinate translates, all are candidates.
 /// `analysis(c)` is the analysis of a coordinate, or `None` where it failed
 /// (not a candidate: it scores 0).
+/// `means[m][i]` is the [`Analysis::mean_amplitude`] of coordinate `i` in
+/// demonstration `m` (`None` where it failed; [`mean_amplitudes`]).
 fn largest_amplitude<R: AsRef<[T]>, T>(
     analyses: &[R],
     analysis: impl Fn(&T) -> Option<&Analysis>,
+    means: &[Vec<Option<f64>>],
 ) -> usize {
     let n = analyses.first().map_or(0, |c| c.as_ref().len());
-    // Each analysis's mean amplitude, formed once (`None` where it failed).
-    let means: Vec<Vec<Option<f64>>> = analyses
-        .iter()
-        .map(|c| {
-            (0..n)
-                .map(|i| analysis(&c.as_ref()[i]).map(Analysis::mean_amplitude))
-                .collect()
-        })
-        .collect();
     let scores: Vec<f64> = (0..n)
         .map(|i| {
             means
@@ -383,7 +394,7 @@ fn largest_amplitude<R: AsRef<[T]>, T>(
         .collect();
     let score = |i: usize| scores[i];
     let translates = |i: usize| -> bool {
-        analyses.iter().zip(&means).any(|(c, means)| {
+        analyses.iter().zip(means).any(|(c, means)| {
             analysis(&c.as_ref()[i]).is_some_and(|a| {
                 a.peak_line().is_ok_and(|l| {
                     l.slope_per_cycle.abs() > 0.25 * means[i].unwrap_or_else(|| a.mean_amplitude())
@@ -401,6 +412,23 @@ fn largest_amplitude<R: AsRef<[T]>, T>(
         candidates[0],
         |best, i| if score(i) > score(best) { i } else { best },
     )
+}
+
+/// Each analysis's [`Analysis::mean_amplitude`] for [`largest_amplitude`],
+/// formed once (`None` where it failed).
+fn mean_amplitudes<R: AsRef<[T]>, T>(
+    analyses: &[R],
+    analysis: impl Fn(&T) -> Option<&Analysis>,
+) -> Vec<Vec<Option<f64>>> {
+    analyses
+        .iter()
+        .map(|c| {
+            c.as_ref()
+                .iter()
+                .map(|a| analysis(a).map(Analysis::mean_amplitude))
+                .collect()
+        })
+        .collect()
 }
 
 /// The median of `values`, the mean of the two middle values for an even
@@ -508,7 +536,12 @@ pub(crate) mod tests {
             }
             for v in &variants {
                 let expected = largest_amplitude_reference(v);
-                assert_eq!(largest_amplitude(v, |a| a.as_ref()), expected, "{set}");
+                let means = mean_amplitudes(v, |a| a.as_ref());
+                assert_eq!(
+                    largest_amplitude(v, |a| a.as_ref(), &means),
+                    expected,
+                    "{set}"
+                );
                 chosen.push(expected);
             }
         }
