@@ -219,9 +219,14 @@ impl AsRef<[Analysis]> for WithReference {
 /// Every coordinate of every demonstration analysed with the rough period
 /// of coordinate `r` in that demonstration: `r` itself in full (no cycles is
 /// an [`Error::Reference`]), the others as secondary coordinates (no cycles
-/// is not an error); and the phase of `r`, estimated as soon as its
-/// analysis is done, beside the secondary coordinates. The first error in
-/// demonstration and coordinate order is reported, whatever the schedule.
+/// is not an error); and the phase of `r`, estimated in the same job as its
+/// analysis. The rough periods are one queue of jobs, the analyses a second
+/// ([`crate::schedule::queue`]; the references with their phases, the
+/// longest jobs, first): one fork each, and the workers end within about one
+/// analysis of each other, where a parallel loop over the demonstrations
+/// with each one's coordinates in parallel inside left a thread asleep
+/// waiting for another's part. The first error in demonstration and
+/// coordinate order is reported, whatever the schedule.
 fn with_reference(
     demos: &[Trajectory],
     analyzer: &Analyzer,
@@ -229,57 +234,109 @@ fn with_reference(
     r: usize,
     names: &[String],
 ) -> Result<Vec<WithReference>> {
-    let per_demo: Vec<Result<WithReference>> = demos
-        .par_iter()
-        .enumerate()
-        .map(|(m, d)| {
-            let reference_error = |e: cyclic_signal::Error| Error::Reference {
-                demo: m,
-                source_name: d.source().to_owned(),
-                reference: names[r].clone(),
-                message: e.to_string(),
-            };
-            let rough = analyzer
-                .rough_period(d.t(), column(d, r))
-                .map_err(reference_error)?;
-            let (reference, secondaries) = rayon::join(
-                || -> Result<_> {
-                    let a = analyzer
-                        .analyze_with_period(d.t(), column(d, r), rough)
-                        .map_err(reference_error)?;
-                    let phase = estimator.demo_phase(&phase_input(&a, &ExtremumTimes::of(&a)));
-                    Ok((a, phase))
-                },
-                || {
-                    (0..d.n_coordinates())
-                        .into_par_iter()
-                        .filter(|&i| i != r)
-                        .map(|i| analyzer.analyze_secondary(d.t(), column(d, i), rough))
-                        .collect::<Vec<_>>()
-                },
+    let n_demos = demos.len();
+    // Every demonstration has the same coordinates (`check_same_coordinates`).
+    let n = demos.first().map_or(0, Trajectory::n_coordinates);
+    let others = n.saturating_sub(1);
+    let reference_error = |m: usize, e: cyclic_signal::Error| Error::Reference {
+        demo: m,
+        source_name: demos[m].source().to_owned(),
+        reference: names[r].clone(),
+        message: e.to_string(),
+    };
+    let roughs: Vec<Result<f64>> = crate::schedule::queue(n_demos, |m| {
+        let d = &demos[m];
+        analyzer
+            .rough_period(d.t(), column(d, r))
+            .map_err(|e| reference_error(m, e))
+    });
+    // Jobs `0..n_demos` are the references; then each demonstration's other
+    // coordinates in order.
+    let done = crate::schedule::queue(n_demos * n, |k| {
+        let (m, i) = if k < n_demos {
+            (k, r)
+        } else {
+            let (m, o) = ((k - n_demos) / others, (k - n_demos) % others);
+            (m, if o < r { o } else { o + 1 })
+        };
+        let (d, Ok(rough)) = (&demos[m], &roughs[m]) else {
+            return Analysed::NoPeriod;
+        };
+        // Each analysis with its mean amplitude: the reference choice reads
+        // them all at once.
+        let with_mean = |a: Analysis| {
+            let mean = a.mean_amplitude();
+            (a, mean)
+        };
+        if i != r {
+            return Analysed::Secondary(
+                analyzer
+                    .analyze_secondary(d.t(), column(d, i), *rough)
+                    .map(with_mean),
             );
+        }
+        Analysed::Reference(
+            analyzer
+                .analyze_with_period(d.t(), column(d, r), *rough)
+                .map(|a| {
+                    let phase = estimator.demo_phase(&phase_input(&a, &ExtremumTimes::of(&a)));
+                    (with_mean(a), phase)
+                })
+                .map_err(|e| reference_error(m, e)),
+        )
+    });
+    let mut done = done.into_iter();
+    let references: Vec<Analysed> = done.by_ref().take(n_demos).collect();
+    roughs
+        .into_iter()
+        .zip(references)
+        .enumerate()
+        .map(|(m, (rough, reference))| {
+            let mut secondaries: Vec<Analysed> = done.by_ref().take(others).collect();
+            rough?;
             // In coordinate order: those before `r`, `r`, those after.
-            let mut secondaries = secondaries.into_iter();
-            let mut coordinates = Vec::with_capacity(d.n_coordinates());
-            for a in secondaries.by_ref().take(r) {
-                coordinates.push(a?);
+            let after = secondaries.split_off(r.min(secondaries.len()));
+            let mut coordinates = Vec::with_capacity(n);
+            let mut mean_amplitudes = Vec::with_capacity(n);
+            let mut phase = None;
+            for job in secondaries.into_iter().chain([reference]).chain(after) {
+                let (a, mean) = match job {
+                    Analysed::Secondary(a) => a?,
+                    Analysed::Reference(a) => {
+                        let (a, p) = a?;
+                        phase = Some(p);
+                        a
+                    }
+                    // Only where the rough period failed, reported above.
+                    Analysed::NoPeriod => continue,
+                };
+                coordinates.push(a);
+                mean_amplitudes.push(mean);
             }
-            let (a, phase) = reference?;
-            coordinates.push(a);
-            for a in secondaries {
-                coordinates.push(a?);
-            }
-            // Formed here, beside the other demonstrations' analyses: the
-            // reference choice reads them all at once.
-            let mean_amplitudes = coordinates.iter().map(Analysis::mean_amplitude).collect();
+            let phase = phase.ok_or_else(|| Error::Reference {
+                demo: m,
+                source_name: demos[m].source().to_owned(),
+                reference: names[r].clone(),
+                message: "no such coordinate".to_owned(),
+            })?;
             Ok(WithReference {
                 coordinates,
                 phase,
                 mean_amplitudes,
             })
         })
-        .collect();
-    per_demo.into_iter().collect()
+        .collect()
+}
+
+/// One job of [`with_reference`]'s analysis queue: an analysis with its
+/// [`Analysis::mean_amplitude`].
+enum Analysed {
+    /// The reference coordinate's, with its phase.
+    Reference(Result<((Analysis, f64), cyclic_phase::Result<UnalignedPhase>)>),
+    /// Another coordinate's.
+    Secondary(cyclic_signal::Result<(Analysis, f64)>),
+    /// None: the demonstration's rough period failed.
+    NoPeriod,
 }
 
 /// The reference of `largest_amplitude` and every coordinate analysed with

@@ -145,6 +145,23 @@ fn signals_without_cycles_are_refused_naming_the_demo() {
     }
 }
 
+/// With several demonstrations without cycles, the first of them is named,
+/// whatever the number of threads the analyses are spread over.
+#[test]
+fn the_first_demonstration_without_cycles_is_named_on_any_pool() {
+    let ramp = demo("r", 12.0, &["x"], |t, _| 0.1 * t);
+    let flat = demo("c", 12.0, &["x"], |_, _| 0.5);
+    let demos = [good("g0"), ramp, good("g2"), flat, good("g4")];
+    for threads in [1, 2, 4] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        let what = format!("{threads} threads");
+        assert_no_cycles(pool.install(|| learn(&demos)), 1, "x", &what);
+    }
+}
+
 /// Period of the model's reproduction, from the upward crossings of its
 /// second half's midrange (a clipped wave has many maxima on its flat top).
 fn reproduced_period(model: &Model) -> f64 {
