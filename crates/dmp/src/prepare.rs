@@ -252,7 +252,7 @@ fn with_reference(
     });
     // Jobs `0..n_demos` are the references; then each demonstration's other
     // coordinates in order.
-    let done = crate::schedule::queue(n_demos * n, |k| {
+    let done = crate::schedule::queue(n_demos * (1 + others), |k| {
         let (m, i) = if k < n_demos {
             (k, r)
         } else {
