@@ -1,6 +1,8 @@
 //! From raw demonstrations to what learning needs: every coordinate analysed
 //! with the reference coordinate's window, and one phase per demonstration.
 
+use std::sync::OnceLock;
+
 use rayon::prelude::*;
 
 use cyclic_phase::{
@@ -220,13 +222,15 @@ impl AsRef<[Analysis]> for WithReference {
 /// of coordinate `r` in that demonstration: `r` itself in full (no cycles is
 /// an [`Error::Reference`]), the others as secondary coordinates (no cycles
 /// is not an error); and the phase of `r`, estimated in the same job as its
-/// analysis. The rough periods are one queue of jobs, the analyses a second
-/// ([`crate::schedule::queue`]; the references with their phases, the
-/// longest jobs, first): one fork each, and the workers end within about one
-/// analysis of each other, where a parallel loop over the demonstrations
-/// with each one's coordinates in parallel inside left a thread asleep
-/// waiting for another's part. The first error in demonstration and
-/// coordinate order is reported, whatever the schedule.
+/// analysis. One queue of jobs ([`crate::schedule::queue`]): first each
+/// reference's rough period, analysis and phase (the longest jobs), then
+/// the other coordinates, each of which waits for its demonstration's rough
+/// period only if that reference's job is still running on another worker.
+/// One fork, and the workers end within about one analysis of each other,
+/// where a parallel loop over the demonstrations with each one's
+/// coordinates in parallel inside left a thread asleep waiting for
+/// another's part. The first error in demonstration and coordinate order
+/// is reported, whatever the schedule.
 fn with_reference(
     demos: &[Trajectory],
     analyzer: &Analyzer,
@@ -244,40 +248,40 @@ fn with_reference(
         reference: names[r].clone(),
         message: e.to_string(),
     };
-    let roughs: Vec<Result<f64>> = crate::schedule::queue(n_demos, |m| {
-        let d = &demos[m];
-        analyzer
-            .rough_period(d.t(), column(d, r))
-            .map_err(|e| reference_error(m, e))
-    });
-    // Jobs `0..n_demos` are the references; then each demonstration's other
-    // coordinates in order.
+    // Each demonstration's rough period, set by its reference's job (`None`
+    // where it failed) and read by the other coordinates' jobs, which come
+    // after every reference's in the queue.
+    let periods: Vec<OnceLock<Option<f64>>> = (0..n_demos).map(|_| OnceLock::new()).collect();
+    // Jobs `0..n_demos` are the references (each with its rough period
+    // and phase); then each demonstration's other coordinates in order.
     let done = crate::schedule::queue(n_demos * (1 + others), |k| {
-        let (m, i) = if k < n_demos {
-            (k, r)
-        } else {
-            let (m, o) = ((k - n_demos) / others, (k - n_demos) % others);
-            (m, if o < r { o } else { o + 1 })
-        };
-        let (d, Ok(rough)) = (&demos[m], &roughs[m]) else {
-            return Analysed::NoPeriod;
-        };
         // Each analysis with its mean amplitude: the reference choice reads
         // them all at once.
         let with_mean = |a: Analysis| {
             let mean = a.mean_amplitude();
             (a, mean)
         };
-        if i != r {
+        if k >= n_demos {
+            let (m, o) = ((k - n_demos) / others, (k - n_demos) % others);
+            let (d, i) = (&demos[m], if o < r { o } else { o + 1 });
+            // Set by now but for a reference's job still running on another
+            // worker.
+            let Some(rough) = *periods[m].wait() else {
+                return Analysed::NoPeriod;
+            };
             return Analysed::Secondary(
                 analyzer
-                    .analyze_secondary(d.t(), column(d, i), *rough)
+                    .analyze_secondary(d.t(), column(d, i), rough)
                     .map(with_mean),
             );
         }
+        let (m, d) = (k, &demos[k]);
+        let unblock = Unblock(&periods[m]);
+        let rough = analyzer.rough_period(d.t(), column(d, r));
+        let _ = unblock.0.set(rough.as_ref().ok().copied());
         Analysed::Reference(
-            analyzer
-                .analyze_with_period(d.t(), column(d, r), *rough)
+            rough
+                .and_then(|rough| analyzer.analyze_with_period(d.t(), column(d, r), rough))
                 .map(|a| {
                     let phase = estimator.demo_phase(&phase_input(&a, &ExtremumTimes::of(&a)));
                     (with_mean(a), phase)
@@ -287,14 +291,14 @@ fn with_reference(
     });
     let mut done = done.into_iter();
     let references: Vec<Analysed> = done.by_ref().take(n_demos).collect();
-    roughs
+    references
         .into_iter()
-        .zip(references)
         .enumerate()
-        .map(|(m, (rough, reference))| {
+        .map(|(m, reference)| {
             let mut secondaries: Vec<Analysed> = done.by_ref().take(others).collect();
-            rough?;
-            // In coordinate order: those before `r`, `r`, those after.
+            // In coordinate order: those before `r`, `r`, those after (with
+            // no rough period there is no other analysis, and the
+            // reference's error is the demonstration's).
             let after = secondaries.split_off(r.min(secondaries.len()));
             let mut coordinates = Vec::with_capacity(n);
             let mut mean_amplitudes = Vec::with_capacity(n);
@@ -307,7 +311,8 @@ fn with_reference(
                         phase = Some(p);
                         a
                     }
-                    // Only where the rough period failed, reported above.
+                    // Only where the rough period failed: the reference's
+                    // error.
                     Analysed::NoPeriod => continue,
                 };
                 coordinates.push(a);
@@ -337,6 +342,17 @@ enum Analysed {
     Secondary(cyclic_signal::Result<(Analysis, f64)>),
     /// None: the demonstration's rough period failed.
     NoPeriod,
+}
+
+/// Sets a demonstration's rough period to `None` when its reference's job
+/// ends without having set it (a panic), so that no other job waits for it
+/// for ever and the panic reaches the caller.
+struct Unblock<'a>(&'a OnceLock<Option<f64>>);
+
+impl Drop for Unblock<'_> {
+    fn drop(&mut self) {
+        let _ = self.0.set(None);
+    }
 }
 
 /// The reference of `largest_amplitude` and every coordinate analysed with
@@ -514,6 +530,29 @@ pub(crate) fn upper_median(values: &[f64]) -> Option<f64> {
 pub(crate) mod tests {
     use super::*;
     use cyclic_signal::total_order_key;
+
+    /// A waiter on a rough period whose job panicked before setting it gets
+    /// `None` instead of waiting for ever; a period that was set keeps its
+    /// value.
+    #[test]
+    fn an_unset_rough_period_is_released_when_its_job_ends() {
+        let period = OnceLock::new();
+        std::thread::scope(|s| {
+            let waiter = s.spawn(|| *period.wait());
+            let job = s.spawn(|| {
+                let _unblock = Unblock(&period);
+                panic!("the reference's job fails");
+            });
+            assert!(job.join().is_err());
+            assert_eq!(waiter.join().expect("waiter"), None);
+        });
+        let set = OnceLock::new();
+        {
+            let unblock = Unblock(&set);
+            let _ = unblock.0.set(Some(1.5));
+        }
+        assert_eq!(set.get(), Some(&Some(1.5)));
+    }
 
     /// The demonstrations of fixture set `set` (`demo_01.csv`,
     /// `demo_02.csv`, ... while they exist).
