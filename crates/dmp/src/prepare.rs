@@ -224,8 +224,9 @@ impl AsRef<[Analysis]> for WithReference {
 /// is not an error); and the phase of `r`, estimated in the same job as its
 /// analysis. One queue of jobs ([`crate::schedule::queue`]): first each
 /// reference's rough period, analysis and phase (the longest jobs), then
-/// the other coordinates, each of which waits for its demonstration's rough
-/// period only if that reference's job is still running on another worker.
+/// the other coordinates, each reading its demonstration's rough period
+/// (or finding it again, with the same bits, if that reference's job still
+/// runs on another worker: no job waits for another).
 /// One fork, and the workers end within about one analysis of each other,
 /// where a parallel loop over the demonstrations with each one's
 /// coordinates in parallel inside left a thread asleep waiting for
@@ -264,9 +265,14 @@ fn with_reference(
         if k >= n_demos {
             let (m, o) = ((k - n_demos) / others, (k - n_demos) % others);
             let (d, i) = (&demos[m], if o < r { o } else { o + 1 });
-            // Set by now but for a reference's job still running on another
-            // worker.
-            let Some(rough) = *periods[m].wait() else {
+            // Set by now unless the reference's job still runs on another
+            // worker: then found here too, with the same bits (no job waits
+            // for another).
+            let rough = periods[m]
+                .get()
+                .copied()
+                .unwrap_or_else(|| analyzer.rough_period(d.t(), column(d, r)).ok());
+            let Some(rough) = rough else {
                 return Analysed::NoPeriod;
             };
             return Analysed::Secondary(
@@ -276,9 +282,9 @@ fn with_reference(
             );
         }
         let (m, d) = (k, &demos[k]);
-        let unblock = Unblock(&periods[m]);
         let rough = analyzer.rough_period(d.t(), column(d, r));
-        let _ = unblock.0.set(rough.as_ref().ok().copied());
+        // Only this job sets it.
+        let _ = periods[m].set(rough.as_ref().ok().copied());
         Analysed::Reference(
             rough
                 .and_then(|rough| analyzer.analyze_with_period(d.t(), column(d, r), rough))
@@ -342,17 +348,6 @@ enum Analysed {
     Secondary(cyclic_signal::Result<(Analysis, f64)>),
     /// None: the demonstration's rough period failed.
     NoPeriod,
-}
-
-/// Sets a demonstration's rough period to `None` when its reference's job
-/// ends without having set it (a panic), so that no other job waits for it
-/// for ever and the panic reaches the caller.
-struct Unblock<'a>(&'a OnceLock<Option<f64>>);
-
-impl Drop for Unblock<'_> {
-    fn drop(&mut self) {
-        let _ = self.0.set(None);
-    }
 }
 
 /// The reference of `largest_amplitude` and every coordinate analysed with
@@ -530,29 +525,6 @@ pub(crate) fn upper_median(values: &[f64]) -> Option<f64> {
 pub(crate) mod tests {
     use super::*;
     use cyclic_signal::total_order_key;
-
-    /// A waiter on a rough period whose job panicked before setting it gets
-    /// `None` instead of waiting for ever; a period that was set keeps its
-    /// value.
-    #[test]
-    fn an_unset_rough_period_is_released_when_its_job_ends() {
-        let period = OnceLock::new();
-        std::thread::scope(|s| {
-            let waiter = s.spawn(|| *period.wait());
-            let job = s.spawn(|| {
-                let _unblock = Unblock(&period);
-                panic!("the reference's job fails");
-            });
-            assert!(job.join().is_err());
-            assert_eq!(waiter.join().expect("waiter"), None);
-        });
-        let set = OnceLock::new();
-        {
-            let unblock = Unblock(&set);
-            let _ = unblock.0.set(Some(1.5));
-        }
-        assert_eq!(set.get(), Some(&Some(1.5)));
-    }
 
     /// The demonstrations of fixture set `set` (`demo_01.csv`,
     /// `demo_02.csv`, ... while they exist).
