@@ -174,8 +174,10 @@ impl Learner {
         // system, over nearly the same samples.
         let ranges: Vec<(usize, usize)> = windows.iter().map(|w| (w.start, w.end)).collect();
         let plain = crate::switching::DampedSamples {
-            ranges: &ranges,
-            phases: &phases,
+            samples: crate::switching::SampleSet {
+                ranges: &ranges,
+                phases: &phases,
+            },
             targets: &targets,
         };
         let (plan, fits) = crate::switching::learn_plan(

@@ -243,11 +243,11 @@ fn with_reference(
     // Every demonstration has the same coordinates (`check_same_coordinates`).
     let n = demos.first().map_or(0, Trajectory::n_coordinates);
     let others = n.saturating_sub(1);
-    let reference_error = |m: usize, e: cyclic_signal::Error| Error::Reference {
+    let reference_error = |m: usize, message: String| Error::Reference {
         demo: m,
         source_name: demos[m].source().to_owned(),
         reference: names[r].clone(),
-        message: e.to_string(),
+        message,
     };
     // Each demonstration's rough period, set by its reference's job (`None`
     // where it failed) and read by the other coordinates' jobs, which come
@@ -292,7 +292,7 @@ fn with_reference(
                     let phase = estimator.demo_phase(&phase_input(&a, &ExtremumTimes::of(&a)));
                     (with_mean(a), phase)
                 })
-                .map_err(|e| reference_error(m, e)),
+                .map_err(|e| reference_error(m, e.to_string())),
         )
     });
     let mut done = done.into_iter();
@@ -324,12 +324,7 @@ fn with_reference(
                 coordinates.push(a);
                 mean_amplitudes.push(mean);
             }
-            let phase = phase.ok_or_else(|| Error::Reference {
-                demo: m,
-                source_name: demos[m].source().to_owned(),
-                reference: names[r].clone(),
-                message: "no such coordinate".to_owned(),
-            })?;
+            let phase = phase.ok_or_else(|| reference_error(m, "no such coordinate".to_owned()))?;
             Ok(WithReference {
                 coordinates,
                 phase,

@@ -434,7 +434,7 @@ pub(crate) fn learn_plan(
             })
             .collect()
     };
-    let at_peaks = PeakSamples {
+    let at_peaks = SampleSet {
         ranges: &ranges,
         phases: &phases,
     };
@@ -520,13 +520,20 @@ pub(crate) fn learn_plan(
 
 /// The samples of one damped fit: per demonstration `m` the range
 /// `ranges[m]` of sample indices (the switching scheme's leaves out the
-/// transition half-cycles inside it), for the samples in stack order
-/// (demonstration by demonstration, index by index) per demonstration `m`
-/// their phases, `phases[m]`, and per DOF `d` their targets,
-/// `targets[d][m]` (the pieces of the stacks, not joined).
-pub(crate) struct DampedSamples<'a> {
+/// transition half-cycles inside it) and, for the samples in stack order
+/// (demonstration by demonstration, index by index), their phases,
+/// `phases[m]`.
+pub(crate) struct SampleSet<'a> {
     pub(crate) ranges: &'a [(usize, usize)],
     pub(crate) phases: &'a [&'a [f64]],
+}
+
+/// A [`SampleSet`] with, per DOF `d`, its targets of demonstration `m`,
+/// `targets[d][m]` (the pieces of the stacks, not joined). The switching
+/// scheme's set has none here: [`damped_fits`] forms each demonstration's
+/// targets in its own job.
+pub(crate) struct DampedSamples<'a> {
+    pub(crate) samples: SampleSet<'a>,
     pub(crate) targets: &'a [Vec<&'a [f64]>],
 }
 
@@ -536,15 +543,6 @@ impl DampedSamples<'_> {
     fn stacked(&self) -> Vec<Vec<f64>> {
         self.targets.iter().map(|pieces| pieces.concat()).collect()
     }
-}
-
-/// The switching scheme's damped samples before their targets: per
-/// demonstration `m` the range `ranges[m]` and the kept samples' phases
-/// `phases[m]`, as in [`DampedSamples`]; [`damped_fits`] forms each
-/// demonstration's targets in its own job.
-pub(crate) struct PeakSamples<'a> {
-    pub(crate) ranges: &'a [(usize, usize)],
-    pub(crate) phases: &'a [&'a [f64]],
 }
 
 /// Jobs run beside [`damped_fits`]' passes, on the same queue after them:
@@ -558,8 +556,8 @@ pub(crate) struct Beside<F> {
 /// order, with their windows.
 struct Pass<'s, 'b, K> {
     basis: &'b VonMisesBasis,
-    plain: &'s DampedSamples<'s>,
-    at_peaks: &'s PeakSamples<'s>,
+    plain: &'s SampleSet<'s>,
+    at_peaks: &'s SampleSet<'s>,
     kept: &'s K,
 }
 
@@ -627,13 +625,13 @@ fn damped_fits<'a, R: Send>(
     basis: &VonMisesBasis,
     regression: &RegressionConfig,
     plain: &DampedSamples<'a>,
-    at_peaks: &PeakSamples<'a>,
+    at_peaks: &SampleSet<'a>,
     peak_targets: impl Fn(usize) -> Vec<Vec<f64>> + Sync,
     kept: impl Fn(usize, usize) -> bool + Sync,
     beside: Beside<impl Fn(usize) -> R + Sync>,
 ) -> Result<(BothFits, Vec<R>)> {
     use cyclic_regression::{NormalEquations, Residuals};
-    let n_demos = plain.ranges.len();
+    let n_demos = plain.samples.ranges.len();
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |phases: &[&[f64]], stacked: Vec<Vec<f64>>| {
             let targets: Vec<&[f64]> = stacked.iter().map(Vec::as_slice).collect();
@@ -647,7 +645,7 @@ fn damped_fits<'a, R: Send>(
                 let peaks_stacked = (0..plain.targets.len())
                     .map(|d| per_demo.iter().flat_map(|t| t[d].iter().copied()).collect())
                     .collect();
-                let plain_fits = fit(plain.phases, plain.stacked())?;
+                let plain_fits = fit(plain.samples.phases, plain.stacked())?;
                 Ok((plain_fits, fit(at_peaks.phases, peaks_stacked)?))
             },
             || (0..beside.len).into_par_iter().map(&beside.job).collect(),
@@ -666,7 +664,7 @@ fn damped_fits<'a, R: Send>(
     };
     let pass = Pass {
         basis,
-        plain,
+        plain: &plain.samples,
         at_peaks,
         kept: &kept,
     };
