@@ -1,7 +1,11 @@
 //! Learning benchmarks: `Learner::fit` on the 7 painting demonstrations (3
 //! DOFs, 50 kernels, everything included: analysis, phase, targets, start-up
 //! and damped systems, regression), its scaling with the number of samples
-//! and DOFs, and learning several skills at once on 1 and 2 threads.
+//! and DOFs, and learning several skills at once on 1 and 2 threads; and
+//! `analyze_set/painting`, the set's analysis alone as `cyclic analyze` and
+//! `Learner::fit` make it (`Learner::analyze`: one rough period per
+//! demonstration, the 21 coordinate analyses, the phases and the phase
+//! map, on every core).
 
 mod common;
 
@@ -23,6 +27,18 @@ fn fit(c: &mut Criterion) {
     c.bench_with_input(BenchmarkId::new("fit", "painting"), &demos, |b, demos| {
         b.iter(|| learner.fit(black_box(demos)).expect("fit"));
     });
+}
+
+fn analyze_set(c: &mut Criterion) {
+    let demos = common::painting();
+    let learner = learner();
+    c.bench_with_input(
+        BenchmarkId::new("analyze_set", "painting"),
+        &demos,
+        |b, demos| {
+            b.iter(|| learner.analyze(black_box(demos)).expect("analysis"));
+        },
+    );
 }
 
 fn fit_scaling(c: &mut Criterion) {
@@ -88,7 +104,7 @@ fn count_fit(learner: &Learner, demos: &[Trajectory]) {
     black_box(learner.fit(black_box(demos)).expect("fit"));
 }
 
-criterion_group!(benches, fit, fit_scaling, fit_many);
+criterion_group!(benches, fit, analyze_set, fit_scaling, fit_many);
 
 /// `FIT_COUNT=N` runs `N` painting fits without criterion, for
 /// `valgrind --tool=callgrind` of the whole program (the fit runs on a pool
