@@ -590,12 +590,13 @@ impl GoalPath {
 }
 
 /// Runs `f` on a thread of the current rayon pool (on this thread if it is
-/// one). The learning passes fork a dozen times; from a thread outside the
-/// pool each fork would be handed to the pool and waited for (a wake-up and
-/// a sleep every time), from inside it is a local job the other threads
+/// one), with another pool thread kept awake ([`crate::schedule::on_pool`]).
+/// The learning passes fork a dozen times; from a thread outside the pool
+/// each fork would be handed to the pool and waited for (a wake-up and a
+/// sleep every time), from inside it is a local job the other threads
 /// steal. Same work, same bits.
 fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    rayon::scope(|_| f())
+    crate::schedule::on_pool(f)
 }
 
 /// The baseline of the segment sample `j` of demonstration `m` lies in.
