@@ -34,11 +34,12 @@ thread_local! {
 /// thread runs whatever the pool has ([`rayon::yield_now`]) and, between
 /// the pass's forks, waits for the next one by yielding to the operating
 /// system instead of sleeping, so the pass's forks are taken up at once
-/// rather than after a wake-up. It goes back to sleeping as usual when it
-/// has found nothing to run for [`AWAKE_IDLE`] (so it never waits long
-/// where the pass's thread is itself waiting for work elsewhere in the
-/// pool, or is descheduled). A pool of one thread keeps nobody awake. The
-/// schedule only: every result is the same.
+/// rather than after a wake-up. It goes back to sleeping as usual once it
+/// has found nothing to run for [`AWAKE_IDLE`], so it holds a core only
+/// briefly where the pass waits on work elsewhere in the pool or is
+/// descheduled; it borrows nothing from the pass, so the pass never waits
+/// for it to end. A pool of one thread keeps nobody awake. The schedule
+/// only: every result is the same.
 pub(crate) fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| {
         let _pass = Pass::start();
@@ -186,9 +187,9 @@ mod tests {
         within_a_minute(2, move || stay_awake(&done, Duration::from_secs(3600)));
     }
 
-    /// A pass marks its thread (a nested one keeps no second thread awake)
-    /// and unmarks it when it ends, also when it panics; the jobs inside
-    /// run as without it, on 1, 2 and 4 threads.
+    /// A pass marks its thread, so a nested pass finds it marked (and keeps
+    /// no second thread awake), and unmarks it when it ends, also when it
+    /// panics; the jobs inside run as without it, on 1, 2 and 4 threads.
     #[test]
     fn passes_nest_and_end_also_on_a_panic() {
         for threads in [1, 2, 4] {
