@@ -74,7 +74,7 @@ impl Learner {
 
     /// Analyses the demonstrations (smoothing, extrema, phase) without learning.
     pub fn analyze(&self, demos: &[Trajectory]) -> Result<SetAnalysis> {
-        on_pool(|| {
+        crate::schedule::on_pool(|| {
             analyze_set(
                 demos,
                 &self.cfg.analysis,
@@ -86,7 +86,7 @@ impl Learner {
 
     /// Learns a model from demonstrations of different lengths.
     pub fn fit(&self, demos: &[Trajectory]) -> Result<Model> {
-        on_pool(|| {
+        crate::schedule::on_pool(|| {
             let set = self.analyze(demos)?;
             self.fit_analyzed(&set)
         })
@@ -103,7 +103,7 @@ impl Learner {
 
     /// Learns a model from an analysis made by [`Learner::analyze`].
     pub fn fit_analyzed(&self, set: &SetAnalysis) -> Result<Model> {
-        on_pool(|| self.fit_analyzed_on_pool(set))
+        crate::schedule::on_pool(|| self.fit_analyzed_on_pool(set))
     }
 
     /// [`Learner::fit_analyzed`] on a thread of the rayon pool.
@@ -587,16 +587,6 @@ impl GoalPath {
     fn at(&self, phi: f64) -> f64 {
         self.intercept + self.per_cycle * phi / std::f64::consts::TAU
     }
-}
-
-/// Runs `f` on a thread of the current rayon pool (on this thread if it is
-/// one), with another pool thread kept awake ([`crate::schedule::on_pool`]).
-/// The learning passes fork a dozen times; from a thread outside the pool
-/// each fork would be handed to the pool and waited for (a wake-up and a
-/// sleep every time), from inside it is a local job the other threads
-/// steal. Same work, same bits.
-fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    crate::schedule::on_pool(f)
 }
 
 /// The baseline of the segment sample `j` of demonstration `m` lies in.

@@ -458,11 +458,12 @@ fn largest_amplitude<R: AsRef<[T]>, T>(
     let score = |i: usize| scores[i];
     let translates = |i: usize| -> bool {
         analyses.iter().zip(means).any(|(c, means)| {
-            analysis(&c.as_ref()[i]).is_some_and(|a| {
-                a.peak_line().is_ok_and(|l| {
-                    l.slope_per_cycle.abs() > 0.25 * means[i].unwrap_or_else(|| a.mean_amplitude())
+            analysis(&c.as_ref()[i])
+                .zip(means[i])
+                .is_some_and(|(a, mean)| {
+                    a.peak_line()
+                        .is_ok_and(|l| l.slope_per_cycle.abs() > 0.25 * mean)
                 })
-            })
         })
     };
     let candidates: Vec<usize> = (0..n).filter(|&i| !translates(i)).collect();

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 /// the serial steps between a pass's forks (up to about 100 us), short
 /// enough to bound the time it spends waiting when the pool has other work
 /// for it elsewhere.
-pub(crate) const AWAKE_IDLE: Duration = Duration::from_micros(200);
+const AWAKE_IDLE: Duration = Duration::from_micros(200);
 
 thread_local! {
     /// Whether this thread is running an [`on_pool`] pass (a nested one
@@ -30,7 +30,10 @@ thread_local! {
 }
 
 /// Runs `f` on a thread of the current rayon pool (on this thread if it is
-/// one), with one other pool thread kept awake until `f` returns: that
+/// one): a learning pass forks a dozen times, and from a thread outside the
+/// pool each fork would be handed to the pool and waited for (a wake-up and
+/// a sleep every time), from inside it is a local job the other threads
+/// steal. One other pool thread is kept awake until `f` returns: that
 /// thread runs whatever the pool has ([`rayon::yield_now`]) and, between
 /// the pass's forks, waits for the next one by yielding to the operating
 /// system instead of sleeping, so the pass's forks are taken up at once
