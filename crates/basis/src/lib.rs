@@ -47,6 +47,7 @@ mod config;
 mod error;
 mod exp;
 mod gaussian;
+mod quadrature;
 mod traits;
 mod von_mises;
 
@@ -55,6 +56,7 @@ pub use crate::{
     config::{BasisConfig, GaussianConfig},
     error::{Error, Result},
     gaussian::GaussianBasis,
+    quadrature::{COEFFICIENT_FLOOR, MAX_NODES, WindowQuadrature},
     traits::Basis,
     von_mises::{VonMisesBasis, WINDOW_EXPONENT},
 };

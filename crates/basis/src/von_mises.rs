@@ -306,6 +306,23 @@ impl VonMisesBasis {
         Ok((self.window_start(k), self.h * versine, self.h * sin))
     }
 
+    /// The window's first kernel and the scaled offset $x \in [-1, 1]$ of
+    /// `phi` from its nearest center, for sums over many phases by a
+    /// [`WindowQuadrature`](crate::WindowQuadrature): the same `first` as
+    /// [`VonMisesBasis::window_into`], and $x = (\phi - c_k) / (\Delta / 2)$
+    /// (within rounding of $[-1, 1]$; meaningful for uniform centers).
+    ///
+    /// # Errors
+    /// [`Error::NonFinitePhase`] if `phi` is not finite.
+    #[inline(always)]
+    pub fn window_offset(&self, phi: f64) -> Result<(usize, f64)> {
+        if !phi.is_finite() {
+            return Err(Error::NonFinitePhase { phase: phi });
+        }
+        let (k, theta) = self.nearest_center(phi);
+        Ok((self.window_start(k), 2.0 * self.per_radian * theta))
+    }
+
     /// Kernel centers $c_i$ in rad.
     #[must_use]
     pub fn centers(&self) -> &[f64] {

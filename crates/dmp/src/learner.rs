@@ -12,7 +12,6 @@
 //! demonstrations stacked (eq. 4-5):
 //! $\min_w \sum_j (f_j - \sum_i w_i \bar\psi_i(\varphi_j))^2$.
 
-use cyclic_basis::VonMisesBasis;
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
 use cyclic_phase::PhaseMethod;
 use cyclic_signal::{Analysis, Trajectory, line_fit};
@@ -44,6 +43,8 @@ pub const MIN_SAMPLES_PER_CYCLE: f64 = 4.0;
 pub struct Learner {
     cfg: LearnerConfig,
     system: DampedSystem,
+    /// The steady systems' basis and its window quadrature, built once.
+    steady: crate::switching::SteadyBasis,
 }
 
 /// The learning range and time constants of one demonstration.
@@ -58,13 +59,16 @@ impl Learner {
     pub fn new(cfg: LearnerConfig) -> Result<Self> {
         cfg.validate()?;
         cfg.regression.validate()?;
-        // The basis is built where it is used; here it is validated.
-        VonMisesBasis::new(cfg.basis.clone())?;
+        let steady = crate::switching::SteadyBasis::new(&cfg.basis)?;
         let system = DampedSystem::new(cfg.alpha, cfg.beta)?;
         // The other sub-configurations are validated by their constructors in `analyze`.
         cyclic_signal::Analyzer::new(cfg.analysis.clone())?;
         cyclic_phase::PhaseEstimator::new(cfg.phase.clone())?;
-        Ok(Self { cfg, system })
+        Ok(Self {
+            cfg,
+            system,
+            steady,
+        })
     }
 
     /// The configuration.
@@ -182,7 +186,7 @@ impl Learner {
         };
         let (plan, fits) = crate::switching::learn_plan(
             set,
-            &self.cfg,
+            (&self.cfg, &self.steady),
             &lines,
             &all_changes,
             &plain,

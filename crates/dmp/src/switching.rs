@@ -16,7 +16,7 @@
 
 use cyclic_basis::{GaussianBasis, GaussianConfig, VonMisesBasis};
 use cyclic_dynamics::{DampedSystem, TransformationSystem};
-use cyclic_regression::{Fit, RegressionConfig};
+use cyclic_regression::{Fit, PhaseMoments, RegressionConfig};
 use cyclic_signal::Analysis;
 use cyclic_supervisor::{DampedPlan, DofPlan, Plan, SwitchingConfig, TransitionPlan, UndampedPlan};
 use rayon::prelude::*;
@@ -268,7 +268,7 @@ fn startup_ends(per_demo: &[DofDemo<'_>], periods: &[f64]) -> Vec<usize> {
 /// ([`damped_fits`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
-    learner: &LearnerConfig,
+    (learner, steady): (&LearnerConfig, &SteadyBasis),
     lines: &[Vec<Option<(f64, f64)>>],
     changes: &[Vec<Vec<DemoChange>>],
     plain: &DampedSamples<'_>,
@@ -285,7 +285,6 @@ pub(crate) fn learn_plan(
     } = learner;
     let (alpha, beta) = (*alpha, *beta);
     let system = DampedSystem::new(alpha, beta)?;
-    let von_mises = VonMisesBasis::new(basis.clone())?;
     let phi0 = set.mean_initial_phase;
     let n_demos = set.demos.len();
     let n_dofs = set.names.len();
@@ -442,7 +441,7 @@ pub(crate) fn learn_plan(
     // damped fits' error first, then the first start-up error in DOF order,
     // whatever the schedule.
     let ((plain_fits, peak_fits), startups) = damped_fits(
-        &von_mises,
+        steady,
         regression,
         plain,
         &at_peaks,
@@ -528,6 +527,24 @@ pub(crate) struct SampleSet<'a> {
     pub(crate) phases: &'a [&'a [f64]],
 }
 
+/// The steady systems' basis of a learner and its window quadrature,
+/// built once with the learner (the quadrature takes about a hundred
+/// windows and small transforms; `None` where the basis has none, and the
+/// damped fits then sum windows).
+#[derive(Debug, Clone)]
+pub(crate) struct SteadyBasis {
+    pub(crate) basis: VonMisesBasis,
+    pub(crate) quadrature: Option<std::sync::Arc<cyclic_basis::WindowQuadrature>>,
+}
+
+impl SteadyBasis {
+    pub(crate) fn new(config: &cyclic_basis::BasisConfig) -> Result<Self> {
+        let basis = VonMisesBasis::new(config.clone())?;
+        let quadrature = basis.window_quadrature().map(std::sync::Arc::new);
+        Ok(Self { basis, quadrature })
+    }
+}
+
 /// A [`SampleSet`] with, per DOF `d`, its targets of demonstration `m`,
 /// `targets[d][m]` (the pieces of the stacks, not joined). The switching
 /// scheme's set has none here: [`damped_fits`] forms each demonstration's
@@ -562,21 +579,20 @@ struct Pass<'s, 'b, K> {
 }
 
 impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
-    /// Calls `visit(first, psi, row in plain, row in at_peaks)` for each
-    /// sample of demonstration `m` (the rows counted from the
-    /// demonstration's first, `None` where the sample is not the
-    /// problem's), in order; the first error.
+    /// Calls `visit(phase, row in plain, row in at_peaks)` for each sample
+    /// of demonstration `m` (the rows counted from the demonstration's
+    /// first, `None` where the sample is not the problem's; at least one is
+    /// a row), in order; the first error.
     #[inline(always)]
-    fn run(
+    fn samples(
         &self,
         m: usize,
-        mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
+        mut visit: impl FnMut(f64, Option<usize>, Option<usize>) -> Result<()>,
     ) -> Result<()> {
         let ((a0, a1), (b0, b1)) = (self.plain.ranges[m], self.at_peaks.ranges[m]);
         // The demonstration's phases looked up once, not per sample.
         let (plain_phases, peak_phases) = (self.plain.phases[m], self.at_peaks.phases[m]);
         let (mut ia, mut ib) = (0, 0);
-        let mut psi = vec![0.0; self.basis.window_len()];
         for j in a0.min(b0)..a1.max(b1) {
             let in_a = (a0..a1).contains(&j);
             let in_b = (b0..b1).contains(&j) && (self.kept)(m, j);
@@ -586,12 +602,26 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
                 (None, Some(i)) => peak_phases[i],
                 (None, None) => continue,
             };
-            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
-            visit(first, &psi, row_a, row_b)?;
+            visit(phi, row_a, row_b)?;
             ia += usize::from(in_a);
             ib += usize::from(in_b);
         }
         Ok(())
+    }
+
+    /// [`Pass::samples`] with each sample's normalised window:
+    /// `visit(first, psi, row in plain, row in at_peaks)`.
+    #[inline(always)]
+    fn run(
+        &self,
+        m: usize,
+        mut visit: impl FnMut(usize, &[f64], Option<usize>, Option<usize>) -> Result<()>,
+    ) -> Result<()> {
+        let mut psi = vec![0.0; self.basis.window_len()];
+        self.samples(m, |phi, row_a, row_b| {
+            let first = fast_normalized_window(self.basis, phi, &mut psi)?;
+            visit(first, &psi, row_a, row_b)
+        })
     }
 }
 
@@ -622,7 +652,7 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 /// ([`cyclic_regression::fit_multi_windowed`]), the `beside` jobs in
 /// parallel with them.
 fn damped_fits<'a, R: Send>(
-    basis: &VonMisesBasis,
+    steady: &SteadyBasis,
     regression: &RegressionConfig,
     plain: &DampedSamples<'a>,
     at_peaks: &SampleSet<'a>,
@@ -631,6 +661,7 @@ fn damped_fits<'a, R: Send>(
     beside: Beside<impl Fn(usize) -> R + Sync>,
 ) -> Result<(BothFits, Vec<R>)> {
     use cyclic_regression::{NormalEquations, Residuals};
+    let (basis, quadrature) = (&steady.basis, steady.quadrature.as_deref());
     let n_demos = plain.samples.ranges.len();
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |phases: &[&[f64]], stacked: Vec<Vec<f64>>| {
@@ -669,85 +700,98 @@ fn damped_fits<'a, R: Send>(
         kept: &kept,
     };
     // First pass: per demonstration, the common, plain-only and
-    // at-peaks-only normal equations.
-    let accumulate = |m: usize, peaks_m: &[&[f64]]| -> Result<[NormalEquations; 3]> {
-        let mut f = vec![0.0; ma + mb];
-        let plain_m = pieces(m);
-        let mut common = NormalEquations::new(n, ma + mb)?;
-        let mut plain_only = NormalEquations::new(n, ma)?;
-        let mut peaks_only = NormalEquations::new(n, mb)?;
-        // The pass compiled for the widest vectors (the window's division by
-        // its sum and the row copies are per-lane operations: the same bits).
-        cyclic_simd::vectorized(
-            #[inline(always)]
-            || {
-                pass.run(m, |first, psi, row_a, row_b| {
-                    match (row_a, row_b) {
-                        (Some(i), Some(k)) => {
-                            row(&plain_m, i, &mut f[..ma]);
-                            row(peaks_m, k, &mut f[ma..]);
-                            common.add_window(first, psi, &f)?;
-                        }
-                        (Some(i), None) => {
-                            row(&plain_m, i, &mut f[..ma]);
-                            plain_only.add_window(first, psi, &f[..ma])?;
-                        }
-                        (None, Some(k)) => {
-                            row(peaks_m, k, &mut f[ma..]);
-                            peaks_only.add_window(first, psi, &f[ma..])?;
-                        }
-                        (None, None) => {}
-                    }
-                    Ok(())
-                })
-            },
-        )?;
-        Ok([common, plain_only, peaks_only])
+    // at-peaks-only sums: the phases' moments where the basis has a window
+    // quadrature, else the windows' normal equations.
+    let (sums, peak_targets, others) = match quadrature {
+        Some(quadrature) => {
+            let new = || -> Result<[PhaseMoments; 3]> {
+                Ok([
+                    PhaseMoments::new(quadrature, ma + mb)?,
+                    PhaseMoments::new(quadrature, ma)?,
+                    PhaseMoments::new(quadrature, mb)?,
+                ])
+            };
+            let accumulate = |m: usize, peaks_m: &[&[f64]]| -> Result<[PhaseMoments; 3]> {
+                let (mut f, plain_m, mut sums) = (vec![0.0; ma + mb], pieces(m), new()?);
+                // The pass compiled for the widest vectors (the moments'
+                // sums are per-lane operations: the same bits).
+                cyclic_simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        pass.samples(
+                            m,
+                            #[inline(always)]
+                            |phi, row_a, row_b| {
+                                let (first, x) = basis
+                                    .window_offset(phi)
+                                    .map_err(cyclic_regression::Error::from)?;
+                                let rows = (row_a, row_b);
+                                add_to_kind(
+                                    &mut sums,
+                                    rows,
+                                    (&plain_m, peaks_m),
+                                    &mut f,
+                                    #[inline(always)]
+                                    |s, f| Ok(s.add(first, x, f)?),
+                                )
+                            },
+                        )
+                    },
+                )?;
+                Ok(sums)
+            };
+            let (moments, peak_targets, others) =
+                demonstrations_in_order(n_demos, &beside, &peak_targets, accumulate, new()?)?;
+            let [common, plain_only, peaks_only] = &moments;
+            let (common, (plain_only, peaks_only)) = rayon::join(
+                || common.equations(quadrature),
+                || {
+                    (
+                        plain_only.equations(quadrature),
+                        peaks_only.equations(quadrature),
+                    )
+                },
+            );
+            ([common?, plain_only?, peaks_only?], peak_targets, others)
+        }
+        None => {
+            let new = || -> Result<[NormalEquations; 3]> {
+                Ok([
+                    NormalEquations::new(n, ma + mb)?,
+                    NormalEquations::new(n, ma)?,
+                    NormalEquations::new(n, mb)?,
+                ])
+            };
+            let accumulate = |m: usize, peaks_m: &[&[f64]]| -> Result<[NormalEquations; 3]> {
+                let (mut f, plain_m, mut sums) = (vec![0.0; ma + mb], pieces(m), new()?);
+                // The pass compiled for the widest vectors (the window's
+                // division by its sum and the row copies are per-lane
+                // operations: the same bits).
+                cyclic_simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        pass.run(
+                            m,
+                            #[inline(always)]
+                            |first, psi, row_a, row_b| {
+                                add_to_kind(
+                                    &mut sums,
+                                    (row_a, row_b),
+                                    (&plain_m, peaks_m),
+                                    &mut f,
+                                    #[inline(always)]
+                                    |s, f| Ok(s.add_window(first, psi, f)?),
+                                )
+                            },
+                        )
+                    },
+                )?;
+                Ok(sums)
+            };
+            demonstrations_in_order(n_demos, &beside, &peak_targets, accumulate, new()?)?
+        }
     };
-    let totals = [
-        NormalEquations::new(n, ma + mb)?,
-        NormalEquations::new(n, ma)?,
-        NormalEquations::new(n, mb)?,
-    ];
-    // The three kinds' totals: each demonstration's sums merged in input
-    // order as soon as it and those before it are done, beside the later
-    // demonstrations' jobs (the same merges in the same order, whatever the
-    // schedule); the first error in input order.
-    let in_order = std::sync::Mutex::new(InOrder {
-        next: 0,
-        done: (0..n_demos).map(|_| None).collect(),
-        totals: Ok(totals),
-    });
-    // Jobs `0..n_demos` are the demonstrations, taken in input order (the
-    // merges follow as their prefix completes, instead of all waiting for a
-    // late first one), the rest the `beside` jobs.
-    let done = crate::schedule::queue(n_demos + beside.len, |k| {
-        if k >= n_demos {
-            return Done::Beside((beside.job)(k - n_demos));
-        }
-        let targets = peak_targets(k);
-        let peaks_k: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
-        let sums = accumulate(k, &peaks_k);
-        let mut state = in_order
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        state.done[k] = Some(sums);
-        state.merge_ready();
-        Done::Demo(targets)
-    });
-    // In job order: the demonstrations' targets, then the `beside` results.
-    let mut peak_targets = Vec::with_capacity(n_demos);
-    let mut others = Vec::with_capacity(beside.len);
-    for d in done {
-        match d {
-            Done::Demo(targets) => peak_targets.push(targets),
-            Done::Beside(r) => others.push(r),
-        }
-    }
-    let [common, plain_only, peaks_only] = in_order
-        .into_inner()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-        .totals?;
+    let [common, plain_only, peaks_only] = sums;
     let solve =
         |range: std::ops::Range<usize>, own: &NormalEquations| -> Result<(Vec<Fit>, bool)> {
             let mut ne = common.select_rhs(range)?;
@@ -799,6 +843,46 @@ fn damped_fits<'a, R: Send>(
     Ok(((plain_res.finish(), peaks_res.finish()), others))
 }
 
+/// Adds a sample of [`damped_fits`]' pass to the sums of its kind: with
+/// `rows` its row in the plain and the at-peaks problem (`None` where it
+/// is not that problem's), its targets copied from `targets` (each DOF's
+/// pieces of this demonstration, plain then at-peaks) into `f` (plain's
+/// first), then `add(sums[kind], its targets)`: the common sums with both
+/// problems' targets, or the plain-only or at-peaks-only ones.
+#[inline(always)]
+fn add_to_kind<T>(
+    sums: &mut [T; 3],
+    rows: (Option<usize>, Option<usize>),
+    (plain, peaks): (&[&[f64]], &[&[f64]]),
+    f: &mut [f64],
+    mut add: impl FnMut(&mut T, &[f64]) -> Result<()>,
+) -> Result<()> {
+    let ma = plain.len();
+    #[inline(always)]
+    fn copy(pieces: &[&[f64]], i: usize, out: &mut [f64]) {
+        for (o, t) in out.iter_mut().zip(pieces) {
+            *o = t[i];
+        }
+    }
+    let [common, plain_only, peaks_only] = sums;
+    match rows {
+        (Some(i), Some(k)) => {
+            copy(plain, i, &mut f[..ma]);
+            copy(peaks, k, &mut f[ma..]);
+            add(common, f)
+        }
+        (Some(i), None) => {
+            copy(plain, i, &mut f[..ma]);
+            add(plain_only, &f[..ma])
+        }
+        (None, Some(k)) => {
+            copy(peaks, k, &mut f[ma..]);
+            add(peaks_only, &f[ma..])
+        }
+        (None, None) => Ok(()),
+    }
+}
+
 /// The learner's damped fits and the switching scheme's, one per DOF each.
 type BothFits = (Vec<Fit>, Vec<Fit>);
 
@@ -810,18 +894,95 @@ enum Done<R> {
     Beside(R),
 }
 
+/// Sums that [`damped_fits`]' demonstrations are accumulated into and
+/// merged in input order.
+trait Merge: Sized {
+    fn merge_in(&mut self, other: Self) -> Result<()>;
+}
+
+impl Merge for cyclic_regression::NormalEquations {
+    fn merge_in(&mut self, other: Self) -> Result<()> {
+        Ok(self.merge(&other)?)
+    }
+}
+
+impl Merge for PhaseMoments {
+    fn merge_in(&mut self, other: Self) -> Result<()> {
+        Ok(self.merge(other)?)
+    }
+}
+
+/// What [`demonstrations_in_order`] gives back: the three kinds' totals,
+/// each demonstration's at-peak targets per DOF, the `beside` results.
+type Queued<T, R> = ([T; 3], Vec<Vec<Vec<f64>>>, Vec<R>);
+
+/// [`damped_fits`]' queue: each demonstration (its at-peak targets, then
+/// `accumulate`'s sums of its three kinds, merged into `totals` in input
+/// order) is one job, taken in input order, the `beside` jobs after them,
+/// one worker per pool thread taking the next. Returns the totals (or the
+/// first error in input order), the demonstrations' at-peak targets and the
+/// `beside` results, in index order.
+fn demonstrations_in_order<T: Merge + Send, R: Send>(
+    n_demos: usize,
+    beside: &Beside<impl Fn(usize) -> R + Sync>,
+    peak_targets: &(impl Fn(usize) -> Vec<Vec<f64>> + Sync),
+    accumulate: impl Fn(usize, &[&[f64]]) -> Result<[T; 3]> + Sync,
+    totals: [T; 3],
+) -> Result<Queued<T, R>> {
+    // The three kinds' totals: each demonstration's sums merged in input
+    // order as soon as it and those before it are done, beside the later
+    // demonstrations' jobs (the same merges in the same order, whatever the
+    // schedule).
+    let in_order = std::sync::Mutex::new(InOrder {
+        next: 0,
+        done: (0..n_demos).map(|_| None).collect(),
+        totals: Ok(totals),
+    });
+    // Jobs `0..n_demos` are the demonstrations, taken in input order (the
+    // merges follow as their prefix completes, instead of all waiting for a
+    // late first one), the rest the `beside` jobs.
+    let done = crate::schedule::queue(n_demos + beside.len, |k| {
+        if k >= n_demos {
+            return Done::Beside((beside.job)(k - n_demos));
+        }
+        let targets = peak_targets(k);
+        let peaks_k: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+        let sums = accumulate(k, &peaks_k);
+        let mut state = in_order
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        state.done[k] = Some(sums);
+        state.merge_ready();
+        Done::Demo(targets)
+    });
+    // In job order: the demonstrations' targets, then the `beside` results.
+    let mut targets = Vec::with_capacity(n_demos);
+    let mut others = Vec::with_capacity(beside.len);
+    for d in done {
+        match d {
+            Done::Demo(t) => targets.push(t),
+            Done::Beside(r) => others.push(r),
+        }
+    }
+    let totals = in_order
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .totals?;
+    Ok((totals, targets, others))
+}
+
 /// Per-demonstration sums of [`damped_fits`] merged into their totals in
 /// demonstration order as they are done.
-struct InOrder {
+struct InOrder<T> {
     /// The next demonstration to merge.
     next: usize,
     /// Done and not yet merged, per demonstration.
-    done: Vec<Option<Result<[cyclic_regression::NormalEquations; 3]>>>,
+    done: Vec<Option<Result<[T; 3]>>>,
     /// The totals so far, or the first error in demonstration order.
-    totals: Result<[cyclic_regression::NormalEquations; 3]>,
+    totals: Result<[T; 3]>,
 }
 
-impl InOrder {
+impl<T: Merge> InOrder<T> {
     /// Merges every done demonstration from `next` on, up to the first
     /// not done.
     fn merge_ready(&mut self) {
@@ -831,8 +992,8 @@ impl InOrder {
                 continue;
             };
             let merged = sums.and_then(|sums| {
-                for (total, s) in totals.iter_mut().zip(&sums) {
-                    total.merge(s)?;
+                for (total, s) in totals.iter_mut().zip(sums) {
+                    total.merge_in(s)?;
                 }
                 Ok(())
             });
@@ -915,6 +1076,103 @@ mod tests {
                     assert_eq!(w.to_bits(), (r / sum).to_bits(), "phi {phi}");
                 }
             }
+        }
+    }
+
+    /// The damped fits from the phases' moments agree with those from the
+    /// windows (the path of bases without a quadrature) to rounding, for
+    /// two demonstrations whose two problems share most samples.
+    #[test]
+    fn damped_fits_from_moments_match_the_windows() {
+        let config = cyclic_basis::BasisConfig::default();
+        let with = SteadyBasis::new(&config).unwrap();
+        assert!(with.quadrature.is_some());
+        let without = SteadyBasis {
+            quadrature: None,
+            ..with.clone()
+        };
+        let lengths = [2300_usize, 1900];
+        let phases: Vec<Vec<f64>> = lengths
+            .iter()
+            .map(|&n| (0..n).map(|j| 0.4 + 0.0163 * j as f64).collect())
+            .collect();
+        let target = |d: usize, phi: f64| (phi + d as f64).sin() + 0.3 * (3.0 * phi).cos();
+        let stacks: Vec<Vec<Vec<f64>>> = (0..2)
+            .map(|d| {
+                phases
+                    .iter()
+                    .map(|p| p.iter().map(|&phi| target(d, phi)).collect())
+                    .collect()
+            })
+            .collect();
+        let pieces: Vec<Vec<&[f64]>> = stacks
+            .iter()
+            .map(|demos| demos.iter().map(Vec::as_slice).collect())
+            .collect();
+        let phase_slices: Vec<&[f64]> = phases.iter().map(Vec::as_slice).collect();
+        let ranges: Vec<(usize, usize)> = lengths.iter().map(|&n| (0, n)).collect();
+        // The switching problem starts later and leaves out a stretch.
+        let peak_ranges: Vec<(usize, usize)> = lengths.iter().map(|&n| (150, n)).collect();
+        let kept = |_m: usize, j: usize| !(700..760).contains(&j);
+        let peak_phases: Vec<Vec<f64>> = phases
+            .iter()
+            .zip(&peak_ranges)
+            .map(|(p, &(a, b))| (a..b).filter(|&j| kept(0, j)).map(|j| p[j]).collect())
+            .collect();
+        let peak_slices: Vec<&[f64]> = peak_phases.iter().map(Vec::as_slice).collect();
+        let plain = DampedSamples {
+            samples: SampleSet {
+                ranges: &ranges,
+                phases: &phase_slices,
+            },
+            targets: &pieces,
+        };
+        let at_peaks = SampleSet {
+            ranges: &peak_ranges,
+            phases: &peak_slices,
+        };
+        let peak_targets = |m: usize| -> Vec<Vec<f64>> {
+            (0..2)
+                .map(|d| {
+                    peak_phases[m]
+                        .iter()
+                        .map(|&phi| 2.0 * target(d, phi) - 0.5)
+                        .collect()
+                })
+                .collect()
+        };
+        let fits = |steady: &SteadyBasis| {
+            damped_fits(
+                steady,
+                &RegressionConfig::default(),
+                &plain,
+                &at_peaks,
+                peak_targets,
+                kept,
+                Beside {
+                    len: 0,
+                    job: |_| (),
+                },
+            )
+            .unwrap()
+            .0
+        };
+        let ((plain_a, peaks_a), (plain_b, peaks_b)) = (fits(&with), fits(&without));
+        for (a, b) in plain_a
+            .iter()
+            .chain(&peaks_a)
+            .zip(plain_b.iter().chain(&peaks_b))
+        {
+            let scale = b.weights.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            for (wa, wb) in a.weights.iter().zip(&b.weights) {
+                assert!((wa - wb).abs() <= 1e-10 * scale, "{wa} vs {wb}");
+            }
+            let (da, db) = (&a.diagnostics, &b.diagnostics);
+            assert_eq!(da.samples, db.samples);
+            assert!(
+                (da.r_squared - db.r_squared).abs() < 1e-10,
+                "{da:?} vs {db:?}"
+            );
         }
     }
 

@@ -35,6 +35,7 @@ mod dense;
 mod error;
 mod fit;
 mod lwr;
+mod moments;
 mod normal;
 mod residuals;
 mod rls;
@@ -51,6 +52,7 @@ pub use crate::{
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},
     lwr::Lwr,
+    moments::PhaseMoments,
     normal::{GRAM_RESIDUAL_FLOOR, NormalEquations},
     residuals::Residuals,
     rls::Rls,

@@ -267,6 +267,23 @@ impl NormalEquations {
         })
     }
 
+    /// Equations holding the given totals: the upper triangle of `gram`
+    /// ($N \times N$), `rhs` ($N \times m$), the targets' statistics and
+    /// the sample count (from [`PhaseMoments`](crate::PhaseMoments)).
+    pub(crate) fn from_totals(
+        gram: Mat<f64>,
+        rhs: Mat<f64>,
+        stats: Vec<TargetStats>,
+        samples: usize,
+    ) -> Result<Self> {
+        let mut out = Self::new(gram.nrows(), rhs.ncols())?;
+        out.gram = gram;
+        out.rhs = rhs;
+        out.stats = stats;
+        out.samples = samples;
+        Ok(out)
+    }
+
     /// Number of kernels $N$.
     #[must_use]
     pub fn n_kernels(&self) -> usize {
@@ -619,7 +636,7 @@ impl NormalEquations {
 
     /// The full symmetric Gram matrix $G$ and the right-hand sides $r$, with
     /// the buffered samples folded in.
-    fn totals(&self) -> (Mat<f64>, Mat<f64>) {
+    pub(crate) fn totals(&self) -> (Mat<f64>, Mat<f64>) {
         let (upper, rhs) = self.upper_totals();
         let g = Mat::from_fn(self.n, self.n, |i, j| {
             if i <= j { upper[(i, j)] } else { upper[(j, i)] }

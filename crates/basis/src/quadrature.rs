@@ -1,0 +1,433 @@
+//! Sums over many phases of a von Mises window's features, from a few
+//! moments of the phases' offsets from their nearest centers.
+//!
+//! With uniform centers $c_i = i\Delta$, the window around the nearest
+//! center $c_k$ of a phase $\phi$ depends on $\phi$ only through the offset
+//! $\theta = \phi - c_k \in [-\Delta/2, \Delta/2]$: the normalised feature of
+//! the kernel $d$ places from $c_k$ ($|d| \le m$, window entry $a = d + m$) is
+//!
+//! $$f_a(x) = \frac{e^{h(\cos(\theta - d\Delta) - \cos\theta)}}
+//!   {\sum_{|e| \le m} e^{h(\cos(\theta - e\Delta) - \cos\theta)}}, \qquad
+//!   x = \frac{\theta}{\Delta / 2} \in [-1, 1],$$
+//!
+//! whatever $k$. Each $f_a$, and each product $f_a f_b$, is an entire
+//! function of $x$ that a polynomial of low degree (about 16 for the
+//! defaults) matches to rounding on $[-1, 1]$. So a sum over many phases
+//! with the same nearest center, $\sum_s g(x_s)$ for $g = f_a f_b$ (a Gram
+//! entry) or $g = y_s f_a$ (a right-hand side), is the sum of the
+//! polynomial that interpolates $g$ at $q$ Chebyshev nodes
+//! $\xi_j = \cos(\pi (j + \frac12) / q)$:
+//!
+//! $$\sum_s g(x_s) \approx \sum_{j < q} g(\xi_j)\, w_j, \qquad
+//!   w_j = \frac1q \Big(M_0 + 2 \sum_{p = 1}^{q - 1} T_p(\xi_j)\, M_p\Big), \qquad
+//!   M_p = \sum_s T_p(x_s),$$
+//!
+//! with $T_p$ the Chebyshev polynomials (for a right-hand side the moments
+//! are $\sum_s y_s T_p(x_s)$), or, the same sum with the transform folded
+//! into the node values, $\sum_p c_p M_p$ with $c_p$ the Chebyshev
+//! coefficients of the interpolant of $g$ ([`WindowQuadrature`] keeps these
+//! for every product and every feature). A sample then costs $q$ Chebyshev
+//! values and their sums instead of a window of $L$ kernels and its
+//! $L (L + 1) / 2$ products.
+//!
+//! Accuracy: the interpolation error of $g$ at $q$ nodes is at most twice
+//! the sum of its Chebyshev coefficients from degree $q$ on. The node counts
+//! are the smallest from which the coefficients of every $f_a$
+//! ([`WindowQuadrature::rhs_order`]), and a bound on those of every product
+//! ([`WindowQuadrature::gram_order`]), stay below [`COEFFICIENT_FLOOR`] (the
+//! features are at most 1): 15 and 17 for the defaults. The sums are then as
+//! close to exactly summed products of the exact window as the windowed sums
+//! are, and closer over many samples (the regression crate's tests measure
+//! both for several kernel counts and widths).
+
+use crate::VonMisesBasis;
+
+/// Chebyshev coefficients at most this count as decayed: `f64::EPSILON`
+/// (the features are at most 1, so the truncated tail is then of the size
+/// of a rounding of each feature).
+pub const COEFFICIENT_FLOOR: f64 = f64::EPSILON;
+
+/// Coefficients in a row at most [`COEFFICIENT_FLOOR`] that end the decay.
+const DECAYED_RUN: usize = 3;
+
+/// Most nodes a quadrature uses; wider kernels than this allows keep the
+/// windows ([`VonMisesBasis::window_quadrature`] gives `None`).
+pub const MAX_NODES: usize = 32;
+
+/// Nodes of the probe transform that measures the coefficients' decay.
+const PROBE_NODES: usize = 40;
+
+/// A node set: `count` Chebyshev nodes, the window's features at each, and
+/// the interpolant's coefficient transform.
+struct Nodes {
+    count: usize,
+    /// `count x L` row-major: $f_a(\xi_j)$.
+    features: Vec<f64>,
+    /// `count x count` row-major: entry $(j, p)$ is $\frac{2 - [p = 0]}{q} T_p(\xi_j)$,
+    /// so that the interpolant of values $g_j$ at the nodes has the Chebyshev
+    /// coefficients $c_p = \sum_j (\ldots)_{jp}\, g_j$.
+    transform: Vec<f64>,
+}
+
+impl Nodes {
+    fn new(count: usize, window: usize, half_spacing: f64, h: f64) -> Self {
+        let mut features = vec![0.0; count * window];
+        for (j, row) in features.chunks_exact_mut(window).enumerate() {
+            window_features(node(j, count) * half_spacing, 2.0 * half_spacing, h, row);
+        }
+        let scale = 1.0 / f64_from(count);
+        let mut transform = vec![0.0; count * count];
+        for (j, row) in transform.chunks_exact_mut(count).enumerate() {
+            for (p, d) in row.iter_mut().enumerate() {
+                let factor = if p == 0 { scale } else { 2.0 * scale };
+                *d = factor * chebyshev_at_node(p, j, count);
+            }
+        }
+        Self {
+            count,
+            features,
+            transform,
+        }
+    }
+
+    /// The Chebyshev coefficients of the interpolants of `columns` functions
+    /// whose node values are row $j$ of `values` (`count x columns`
+    /// row-major): `count x columns` row-major, row $p$ the coefficients of
+    /// $T_p$.
+    fn coefficients(&self, values: &[f64], columns: usize) -> Vec<f64> {
+        let q = self.count;
+        let mut out = vec![0.0; q * columns];
+        for (p, row) in out.chunks_exact_mut(columns).enumerate() {
+            for (j, node_values) in values.chunks_exact(columns).enumerate() {
+                let d = self.transform[j * q + p];
+                for (c, &v) in row.iter_mut().zip(node_values) {
+                    *c += d * v;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The quadrature of a von Mises basis' window (see the module docs), from
+/// [`VonMisesBasis::window_quadrature`]: the Chebyshev coefficients of each
+/// product of two window features (for the Gram entries) and of each
+/// feature (for the right-hand sides), interpolated at the nodes, so that a
+/// sum over samples is the coefficients times the samples' moments,
+///
+/// $$\sum_s f_a(x_s) f_b(x_s) \approx \sum_{p < q_G} C_{ab,p} M_p, \qquad
+///   \sum_s y_s f_a(x_s) \approx \sum_{p < q_R} A_{a,p} \sum_s y_s T_p(x_s)$$
+///
+/// (the node form of the module docs with the weights' transform folded into
+/// the tables).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowQuadrature {
+    n: usize,
+    window: usize,
+    gram_order: usize,
+    rhs_order: usize,
+    /// `gram_order x L (L + 1) / 2` row-major: row $p$ holds $C_{ab,p}$ for
+    /// the window's upper triangle row by row ($a \le b$).
+    gram: Vec<f64>,
+    /// `rhs_order x L` row-major: row $p$ holds $A_{a,p}$.
+    rhs: Vec<f64>,
+}
+
+impl WindowQuadrature {
+    /// Number of kernels $N$.
+    #[must_use]
+    pub fn n_kernels(&self) -> usize {
+        self.n
+    }
+
+    /// Window length $L$.
+    #[must_use]
+    pub fn window_len(&self) -> usize {
+        self.window
+    }
+
+    /// Moments $q_G$ of the Gram entries: $T_0, \dots, T_{q_G - 1}$.
+    #[must_use]
+    pub fn gram_order(&self) -> usize {
+        self.gram_order
+    }
+
+    /// Moments $q_R$ of the right-hand sides.
+    #[must_use]
+    pub fn rhs_order(&self) -> usize {
+        self.rhs_order
+    }
+
+    /// $C_{ab,p}$: row $p$ (of [`WindowQuadrature::gram_order`]) holds the
+    /// window's upper triangle row by row.
+    #[must_use]
+    pub fn gram_coefficients(&self) -> &[f64] {
+        &self.gram
+    }
+
+    /// $A_{a,p}$: row $p$ (of [`WindowQuadrature::rhs_order`]) holds one
+    /// coefficient per window entry.
+    #[must_use]
+    pub fn rhs_coefficients(&self) -> &[f64] {
+        &self.rhs
+    }
+}
+
+impl VonMisesBasis {
+    /// The quadrature of the window's features over the offset from the
+    /// nearest center (module docs of `quadrature`), or `None` where the
+    /// features are not functions of that offset alone or vary too fast
+    /// for [`MAX_NODES`] nodes: explicit centers, or a window of all $N$
+    /// kernels. Computed on each call (about 70 windows and small
+    /// transforms; a learner keeps its own).
+    #[must_use]
+    pub fn window_quadrature(&self) -> Option<WindowQuadrature> {
+        let (n, window) = (self.n_kernels(), self.window_len());
+        if self.config().centers.is_some() || window >= n {
+            return None;
+        }
+        let (spacing, h) = (std::f64::consts::TAU / f64_from(n), self.width());
+        let half_spacing = 0.5 * spacing;
+        let decay = Decay::probe(window, half_spacing, h);
+        let rhs_order = decay.single_nodes()?;
+        let gram_order = decay.product_nodes()?;
+        let rhs_nodes = Nodes::new(rhs_order, window, half_spacing, h);
+        let gram_nodes = Nodes::new(gram_order, window, half_spacing, h);
+        let pairs = window * (window + 1) / 2;
+        let mut products = Vec::with_capacity(gram_order * pairs);
+        for row in gram_nodes.features.chunks_exact(window) {
+            for a in 0..window {
+                for b in a..window {
+                    products.push(row[a] * row[b]);
+                }
+            }
+        }
+        Some(WindowQuadrature {
+            n,
+            window,
+            gram_order,
+            rhs_order,
+            gram: gram_nodes.coefficients(&products, pairs),
+            rhs: rhs_nodes.coefficients(&rhs_nodes.features, window),
+        })
+    }
+}
+
+/// The decay of the window's Chebyshev coefficients, from one transform of
+/// the features at [`PROBE_NODES`] nodes.
+struct Decay {
+    /// $A_p = \max_a |c_{a, p}|$.
+    largest: Vec<f64>,
+}
+
+impl Decay {
+    fn probe(window: usize, half_spacing: f64, h: f64) -> Self {
+        let probe = Nodes::new(PROBE_NODES, window, half_spacing, h);
+        let coefficients = probe.coefficients(&probe.features, window);
+        let largest = coefficients
+            .chunks_exact(window)
+            .map(|row| row.iter().fold(0.0_f64, |m, c| m.max(c.abs())))
+            .collect();
+        Self { largest }
+    }
+
+    /// The node count $q$: the first degree from which [`DECAYED_RUN`]
+    /// coefficients of `bound` in a row are at most [`COEFFICIENT_FLOOR`],
+    /// if at most [`MAX_NODES`]. (Beyond the decay the probe's coefficients
+    /// are its rounding, about $0.1$ to $0.5\,\varepsilon$, so a run of them
+    /// and not the last one above the floor marks the end.)
+    fn first_decayed(bound: &[f64]) -> Option<usize> {
+        (2..=MAX_NODES).find(|&q| {
+            bound
+                .get(q..q + DECAYED_RUN)
+                .is_some_and(|run| run.iter().all(|&c| c <= COEFFICIENT_FLOOR))
+        })
+    }
+
+    fn single_nodes(&self) -> Option<usize> {
+        Self::first_decayed(&self.largest)
+    }
+
+    /// From $T_i T_j = (T_{i+j} + T_{|i-j|}) / 2$: the coefficient $p$ of
+    /// a product is at most $\frac12 \sum_{i + j = p} A_i A_j +
+    /// \frac12 \sum_{|i - j| = p} A_i A_j$.
+    fn product_nodes(&self) -> Option<usize> {
+        let a = &self.largest;
+        let len = a.len();
+        let bound: Vec<f64> = (0..len)
+            .map(|p| {
+                let mut s = 0.0;
+                for i in 0..=p {
+                    s += 0.5 * a[i] * a[p - i];
+                }
+                for i in 0..len - p {
+                    let j = i + p;
+                    let pair = a[i] * a[j];
+                    s += if p == 0 { 0.5 * pair } else { pair };
+                }
+                s
+            })
+            .collect();
+        Self::first_decayed(&bound)
+    }
+}
+
+/// Chebyshev node $\xi_j = \cos(\pi (j + \frac12) / q)$.
+fn node(j: usize, q: usize) -> f64 {
+    (std::f64::consts::PI * (f64_from(j) + 0.5) / f64_from(q)).cos()
+}
+
+/// $T_p(\xi_j) = \cos(p \pi (j + \frac12) / q)$, the angle reduced exactly
+/// modulo $2 q$ half-turns first.
+fn chebyshev_at_node(p: usize, j: usize, q: usize) -> f64 {
+    // p (2j + 1) / (2q) half-turns; reduce the integer numerator mod 4q.
+    let numerator = (p * (2 * j + 1)) % (4 * q);
+    (std::f64::consts::PI * f64_from(numerator) / f64_from(2 * q)).cos()
+}
+
+/// The normalised window around a center at offset `theta`, spacing
+/// `spacing`, width `h`, into `out` (length $L = 2m + 1$), each exponent
+/// relative to the center's in the cancellation-free form
+/// $h(\cos(\theta - d\Delta) - \cos\theta) = 2h \sin(\theta - d\Delta/2)\sin(d\Delta/2)$.
+fn window_features(theta: f64, spacing: f64, h: f64, out: &mut [f64]) {
+    let m = out.len() / 2;
+    for (a, o) in out.iter_mut().enumerate() {
+        let d = f64_from(a) - f64_from(m);
+        let half = 0.5 * d * spacing;
+        *o = (2.0 * h * (theta - half).sin() * half.sin()).exp();
+    }
+    let sum: f64 = out.iter().sum();
+    for o in out.iter_mut() {
+        *o /= sum;
+    }
+}
+
+#[allow(clippy::cast_precision_loss)] // small counts, exact
+fn f64_from(v: usize) -> f64 {
+    v as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::BasisConfig;
+
+    fn basis(n: usize, width_factor: f64) -> VonMisesBasis {
+        VonMisesBasis::new(BasisConfig {
+            n_kernels: n,
+            width_factor,
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
+    /// $\sum_p c_p T_p(x)$ for row-major coefficients, column `column`.
+    fn series(coefficients: &[f64], columns: usize, column: usize, x: f64) -> f64 {
+        let (mut previous, mut current) = (1.0, x);
+        let mut sum = 0.0;
+        for (p, row) in coefficients.chunks_exact(columns).enumerate() {
+            let t = match p {
+                0 => 1.0,
+                1 => x,
+                _ => {
+                    let next = 2.0 * x * current - previous;
+                    (previous, current) = (current, next);
+                    next
+                }
+            };
+            sum += row[column] * t;
+        }
+        sum
+    }
+
+    #[test]
+    fn node_counts_follow_the_kernels_width() {
+        let orders = |n, wf| {
+            basis(n, wf)
+                .window_quadrature()
+                .map(|q| (q.rhs_order(), q.gram_order()))
+        };
+        assert_eq!(orders(50, 1.0), Some((15, 17)));
+        assert_eq!(orders(50, BasisConfig::WIDTH_FACTOR_GAMS), Some((20, 21)));
+        assert_eq!(orders(100, 1.0), Some((13, 15)));
+        // Too narrow for MAX_NODES nodes, a window of every kernel, explicit
+        // centers: no quadrature.
+        assert_eq!(orders(50, 8.0), None);
+        assert_eq!(orders(8, 1.0), None);
+        let explicit = VonMisesBasis::new(BasisConfig {
+            n_kernels: 50,
+            centers: Some((0..50).map(|i| 0.125 * f64::from(i)).collect()),
+            ..Default::default()
+        })
+        .unwrap();
+        assert!(explicit.window_quadrature().is_none());
+    }
+
+    /// The tables' series match the exact window's normalised features and
+    /// their products at offsets across the interval, for several kernel
+    /// counts and widths.
+    #[test]
+    fn the_series_match_the_window_to_rounding() {
+        for (n, wf) in [
+            (50, 1.0),
+            (50, 2.5),
+            (25, 1.0),
+            (100, 1.0),
+            (50, 0.5),
+            (30, 3.0),
+        ] {
+            let b = basis(n, wf);
+            let q = b.window_quadrature().unwrap();
+            let l = b.window_len();
+            let pairs = l * (l + 1) / 2;
+            let spacing = std::f64::consts::TAU / f64_from(n);
+            let mut psi = vec![0.0; l];
+            let (mut single, mut product) = (0.0_f64, 0.0_f64);
+            for step in 0..=200 {
+                // Inside the interval: at its ends the nearest center is either.
+                let x = 0.999 * (-1.0 + 0.01 * f64::from(step));
+                // Around center 3, away from the wrap at 0.
+                let phi = 3.0 * spacing + x * 0.5 * spacing;
+                let (first, offset) = b.window_offset(phi).unwrap();
+                assert_eq!(first, b.window_into(phi, &mut psi).unwrap());
+                assert!((offset - x).abs() < 1e-12, "{offset} vs {x}");
+                let sum: f64 = psi.iter().sum();
+                psi.iter_mut().for_each(|v| *v /= sum);
+                for (a, &f) in psi.iter().enumerate() {
+                    let s = series(q.rhs_coefficients(), l, a, offset);
+                    single = single.max((s - f).abs());
+                }
+                let mut pair = 0;
+                for a in 0..l {
+                    for c in a..l {
+                        let s = series(q.gram_coefficients(), pairs, pair, offset);
+                        product = product.max((s - psi[a] * psi[c]).abs());
+                        pair += 1;
+                    }
+                }
+            }
+            // The window itself is a few units of rounding from exact.
+            assert!(single < 8.0 * f64::EPSILON, "{n} {wf}: {single:e}");
+            assert!(product < 8.0 * f64::EPSILON, "{n} {wf}: {product:e}");
+        }
+    }
+
+    #[test]
+    fn offsets_are_within_half_a_spacing_and_refuse_non_finite_phases() {
+        let b = basis(50, 1.0);
+        let spacing = std::f64::consts::TAU / 50.0;
+        let mut psi = vec![0.0; b.window_len()];
+        for step in -500..500 {
+            let phi = f64::from(step) * 0.0371;
+            let (first, x) = b.window_offset(phi).unwrap();
+            assert_eq!(first, b.window_into(phi, &mut psi).unwrap());
+            assert!(x.abs() <= 1.0 + 1e-9, "{phi}: {x}");
+            let k = (first + b.window_len() / 2) % 50;
+            let back =
+                (f64_from(k) * spacing + 0.5 * x * spacing - phi).rem_euclid(std::f64::consts::TAU);
+            assert!(back.min(std::f64::consts::TAU - back) < 1e-12, "{phi}");
+        }
+        assert!(b.window_offset(f64::NAN).is_err());
+        assert!(b.window_offset(f64::INFINITY).is_err());
+    }
+}

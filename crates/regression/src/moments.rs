@@ -1,0 +1,736 @@
+//! Normal equations of a von Mises basis from the phases' Chebyshev
+//! moments, one set per window start.
+
+use cyclic_basis::{MAX_NODES, WindowQuadrature};
+use faer::Mat;
+
+use crate::error::{Error, Result};
+use crate::fit::{TargetStats, check_dims};
+use crate::normal::NormalEquations;
+
+/// Lanes the per-sample sums are padded to (one AVX2 vector).
+const LANES: usize = 4;
+
+/// The sums that [`NormalEquations`] would take from windowed samples of a
+/// von Mises basis with uniform centers, kept as moments of the phase
+/// offsets instead (the quadrature of [`WindowQuadrature`], whose docs have
+/// the equations and the accuracy):
+///
+/// for each window start $k$ (the window's first kernel), the Chebyshev
+/// moments $M_{k,p} = \sum_s T_p(x_s)$ of the samples whose window starts
+/// there, and for each right-hand side $t$ the moments
+/// $R_{k,t,p} = \sum_s f_{s,t} T_p(x_s)$, each summed in sample order.
+/// [`PhaseMoments::equations`] turns them into the Gram matrix and
+/// right-hand sides,
+///
+/// $$G_{k+a, k+b} \mathrel{+}= \sum_j w_{k,j} f_a(\xi_j) f_b(\xi_j), \qquad
+///   r_{k+a, t} \mathrel{+}= \sum_j v_{k,t,j} f_a(\xi_j),$$
+///
+/// with the node weights $w$, $v$ from the moments (indices mod $N$). A
+/// sample costs $q$ Chebyshev values (17 for the defaults) and their sums
+/// into $1 + m$ rows, instead of a window of $L = 21$ kernels and its
+/// $L (L + 1) / 2 + L m$ products. The targets' statistics (for
+/// [`NormalEquations::solve`]'s residual diagnostics) are kept as
+/// [`NormalEquations::add_window`] keeps them. Deterministic: the same
+/// samples in the same order and the same merges give the same bits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseMoments {
+    n: usize,
+    m: usize,
+    /// Moments per sample: $T_0, \dots, T_{q-1}$, the larger node count.
+    order: usize,
+    /// Gram moments per window start, padded to [`LANES`].
+    gram_width: usize,
+    /// Moments per right-hand side, padded to [`LANES`].
+    rhs_width: usize,
+    /// Per window start: `gram_width` Gram moments, then `m` rows of
+    /// `rhs_width` right-hand-side moments.
+    sums: Vec<f64>,
+    /// The current run's sums (consecutive samples with one window start,
+    /// about 8 at 100 Hz): summed apart and added to `sums` when the start
+    /// changes, so each total's rounding grows with the runs and their
+    /// lengths rather than with all of its samples.
+    run: Vec<f64>,
+    /// The current run's window start (`None` before the first sample).
+    run_first: Option<usize>,
+    /// The current run's target statistics, per right-hand side: the
+    /// shift (the run's first target), the sums of the shifted targets
+    /// $d = y - y_0$ and of $d^2$, and of $y^2$ (joined to `stats` by
+    /// Chan's update when the run ends: the shift keeps the centred sum
+    /// free of cancellation, and a sample costs no division).
+    run_shift: Vec<f64>,
+    run_shifted: Vec<f64>,
+    run_shifted_sq: Vec<f64>,
+    run_sq: Vec<f64>,
+    run_count: usize,
+    stats: Vec<TargetStats>,
+    samples: usize,
+}
+
+impl PhaseMoments {
+    /// Empty moments for the basis of `quadrature` and `n_rhs` right-hand
+    /// sides.
+    ///
+    /// # Errors
+    /// [`Error::EmptyDimension`] if `n_rhs` is zero.
+    pub fn new(quadrature: &WindowQuadrature, n_rhs: usize) -> Result<Self> {
+        let n = quadrature.n_kernels();
+        check_dims(n, n_rhs)?;
+        let gram_width = quadrature.gram_order().next_multiple_of(LANES);
+        let rhs_width = quadrature.rhs_order().next_multiple_of(LANES);
+        Ok(Self {
+            n,
+            m: n_rhs,
+            order: quadrature.gram_order().max(quadrature.rhs_order()),
+            gram_width,
+            rhs_width,
+            sums: vec![0.0; n * (gram_width + n_rhs * rhs_width)],
+            run: vec![0.0; gram_width + n_rhs * rhs_width],
+            run_first: None,
+            run_shift: vec![0.0; n_rhs],
+            run_shifted: vec![0.0; n_rhs],
+            run_shifted_sq: vec![0.0; n_rhs],
+            run_sq: vec![0.0; n_rhs],
+            run_count: 0,
+            stats: vec![TargetStats::default(); n_rhs],
+            samples: 0,
+        })
+    }
+
+    /// Number of right-hand sides.
+    #[must_use]
+    pub fn n_rhs(&self) -> usize {
+        self.m
+    }
+
+    /// Samples added so far.
+    #[must_use]
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Adds one sample: its window start `first` and offset `x` (from
+    /// [`cyclic_basis::VonMisesBasis::window_offset`]) and one target per
+    /// right-hand side. Allocation-free; on error nothing is added.
+    ///
+    /// Inlined, so that a caller's per-sample loop compiled for wider
+    /// vectors ([`cyclic_simd::vectorized`]) takes the sums with it.
+    ///
+    /// # Errors
+    /// [`Error::WindowStart`] if `first >= N`; [`Error::TargetLength`];
+    /// [`Error::NonFiniteFeature`] (index 0) for a non-finite or far
+    /// out-of-range offset ($|x| > 2$: not a nearest center's), and
+    /// [`Error::NonFiniteTarget`], naming the sample's index.
+    #[inline(always)]
+    pub fn add(&mut self, first: usize, x: f64, targets: &[f64]) -> Result<()> {
+        // 0 * y is 0 for a finite y and NaN otherwise: one branch-free scan.
+        let finite = targets.iter().fold(true, |ok, &y| ok & (y * 0.0 == 0.0));
+        if first >= self.n || targets.len() != self.m || !offset_in_range(x) || !finite {
+            return Err(self.rejection(first, x, targets));
+        }
+        let t = chebyshev(x, self.gram_width.max(self.rhs_width));
+        if self.run_first != Some(first) {
+            self.flush();
+            self.run_first = Some(first);
+            self.run_shift.copy_from_slice(targets);
+        }
+        let (gram, rhs) = self.run.split_at_mut(self.gram_width);
+        for (s, &v) in gram.iter_mut().zip(&t) {
+            *s += v;
+        }
+        for (row, &y) in rhs.chunks_exact_mut(self.rhs_width).zip(targets) {
+            for (s, &v) in row.iter_mut().zip(&t) {
+                *s += y * v;
+            }
+        }
+        for ((((&y, &shift), d_sum), d_sq), y_sq) in targets
+            .iter()
+            .zip(&self.run_shift)
+            .zip(&mut self.run_shifted)
+            .zip(&mut self.run_shifted_sq)
+            .zip(&mut self.run_sq)
+        {
+            let d = y - shift;
+            *d_sum += d;
+            *d_sq += d * d;
+            *y_sq += y * y;
+        }
+        self.run_count += 1;
+        self.samples += 1;
+        Ok(())
+    }
+
+    /// Adds the current run to its window start's sums (inlined into the
+    /// callers' vector-compiled loops).
+    #[inline(always)]
+    fn flush(&mut self) {
+        if self.run_count > 0 {
+            let count = self.run_count;
+            #[allow(clippy::cast_precision_loss)] // sample counts are far below 2^53
+            let n = count as f64;
+            for (t, stats) in self.stats.iter_mut().enumerate() {
+                let (d_sum, d_sq) = (self.run_shifted[t], self.run_shifted_sq[t]);
+                let run = TargetStats {
+                    count,
+                    sum_sq: self.run_sq[t],
+                    mean: self.run_shift[t] + d_sum / n,
+                    m2: (d_sq - d_sum * d_sum / n).max(0.0),
+                };
+                stats.merge(&run);
+            }
+            self.run_shifted.fill(0.0);
+            self.run_shifted_sq.fill(0.0);
+            self.run_sq.fill(0.0);
+            self.run_count = 0;
+        }
+        if let Some(first) = self.run_first.take() {
+            let stride = self.run.len();
+            for (s, r) in self.sums[first * stride..(first + 1) * stride]
+                .iter_mut()
+                .zip(self.run.iter_mut())
+            {
+                *s += *r;
+                *r = 0.0;
+            }
+        }
+    }
+
+    /// The error [`PhaseMoments::add`] reports for a sample it refuses.
+    #[cold]
+    fn rejection(&self, first: usize, x: f64, targets: &[f64]) -> Error {
+        if first >= self.n {
+            return Error::WindowStart {
+                first,
+                n_kernels: self.n,
+            };
+        }
+        if targets.len() != self.m {
+            return Error::TargetLength {
+                found: targets.len(),
+                expected: self.m,
+            };
+        }
+        if !offset_in_range(x) {
+            return Error::NonFiniteFeature {
+                sample: self.samples,
+                index: 0,
+                value: x,
+            };
+        }
+        let (rhs, &value) = targets
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+            .unwrap_or((0, &f64::NAN));
+        Error::NonFiniteTarget {
+            sample: self.samples,
+            rhs,
+            value,
+        }
+    }
+
+    /// Adds the samples of `other` (same basis and right-hand sides): its
+    /// moments entry by entry, its target statistics by Chan's update.
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] or [`Error::TargetLength`] if the
+    /// dimensions differ.
+    pub fn merge(&mut self, mut other: Self) -> Result<()> {
+        if (other.n, other.order, other.gram_width, other.rhs_width)
+            != (self.n, self.order, self.gram_width, self.rhs_width)
+        {
+            return Err(Error::FeatureLength {
+                found: other.n,
+                expected: self.n,
+            });
+        }
+        if other.m != self.m {
+            return Err(Error::TargetLength {
+                found: other.m,
+                expected: self.m,
+            });
+        }
+        self.flush();
+        other.flush();
+        for (a, &b) in self.sums.iter_mut().zip(&other.sums) {
+            *a += b;
+        }
+        for (s, o) in self.stats.iter_mut().zip(&other.stats) {
+            s.merge(o);
+        }
+        self.samples += other.samples;
+        Ok(())
+    }
+
+    /// The normal equations of the samples added (module docs), to be
+    /// merged with others and solved as any.
+    ///
+    /// # Errors
+    /// [`Error::FeatureLength`] if `quadrature` is not the one the moments
+    /// were made for (another kernel count or node counts).
+    pub fn equations(&self, quadrature: &WindowQuadrature) -> Result<NormalEquations> {
+        if self.run_first.is_some() {
+            let mut ended = self.clone();
+            ended.flush();
+            return ended.equations(quadrature);
+        }
+        let (qg, qr) = (quadrature.gram_order(), quadrature.rhs_order());
+        if quadrature.n_kernels() != self.n
+            || qg.max(qr) != self.order
+            || qg.next_multiple_of(LANES) != self.gram_width
+            || qr.next_multiple_of(LANES) != self.rhs_width
+        {
+            return Err(Error::FeatureLength {
+                found: quadrature.n_kernels(),
+                expected: self.n,
+            });
+        }
+        let (n, l) = (self.n, quadrature.window_len());
+        let pairs = l * (l + 1) / 2;
+        let (gram_coefficients, rhs_coefficients) = (
+            quadrature.gram_coefficients(),
+            quadrature.rhs_coefficients(),
+        );
+        // Column-major N x N (upper triangle) and N x m.
+        let mut upper = vec![0.0; n * n];
+        let mut rhs = vec![0.0; n * self.m];
+        let mut pair_sums = vec![0.0; pairs];
+        let mut sums = vec![0.0; l];
+        let stride = self.run.len();
+        // Compiled for the widest vectors (per-lane multiplies and adds,
+        // each entry's terms in moment order: the same bits).
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                for (first, block) in self.sums.chunks_exact(stride).enumerate() {
+                    let (moments, rhs_moments) = block.split_at(self.gram_width);
+                    // M_0 counts the samples: a start no sample had adds nothing.
+                    if moments[0] == 0.0 {
+                        continue;
+                    }
+                    combine(&moments[..qg], gram_coefficients, &mut pair_sums);
+                    // Entry (a, b) of the window is kernel pair (first + a,
+                    // first + b) mod N, added to the upper triangle.
+                    let mut pair = 0;
+                    for a in 0..l {
+                        let i = wrap(first + a, n);
+                        for b in a..l {
+                            let j = wrap(first + b, n);
+                            upper[i.min(j) + n * i.max(j)] += pair_sums[pair];
+                            pair += 1;
+                        }
+                    }
+                    for (t, row) in rhs_moments.chunks_exact(self.rhs_width).enumerate() {
+                        combine(&row[..qr], rhs_coefficients, &mut sums);
+                        for (a, &e) in sums.iter().enumerate() {
+                            rhs[wrap(first + a, n) + n * t] += e;
+                        }
+                    }
+                }
+            },
+        );
+        let gram = Mat::from_fn(n, n, |i, j| upper[i + n * j]);
+        let rhs = Mat::from_fn(n, self.m, |i, t| rhs[i + n * t]);
+        NormalEquations::from_totals(gram, rhs, self.stats.clone(), self.samples)
+    }
+}
+
+/// `out = sum_p moments[p] * coefficients[p]`, row $p$ of `coefficients`
+/// being `out.len()` long, the terms added in moment order.
+#[inline(always)]
+fn combine(moments: &[f64], coefficients: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (&m, row) in moments.iter().zip(coefficients.chunks_exact(out.len())) {
+        for (o, &c) in out.iter_mut().zip(row) {
+            *o += m * c;
+        }
+    }
+}
+
+/// $T_0(x), \dots, T_{w-1}(x)$ for `width` $w$ a multiple of [`LANES`] (up
+/// to [`MAX_NODES`] rounded up), zeros after: $T_0 \dots T_4$ from
+/// $T_2 = 2x^2 - 1$, $T_3 = 2x T_2 - x$, $T_4 = 2 T_2^2 - 1$, then four at a
+/// time by $T_{p+4} = 2 T_4 T_p - T_{|p-4|}$ (from $2 T_m T_n = T_{m+n} +
+/// T_{|m-n|}$), a recurrence along vectors instead of along one chain.
+#[inline(always)]
+fn chebyshev(x: f64, width: usize) -> [f64; MAX_NODES.next_multiple_of(LANES)] {
+    let mut t = [0.0; MAX_NODES.next_multiple_of(LANES)];
+    let t2 = 2.0 * x * x - 1.0;
+    let t3 = 2.0 * x * t2 - x;
+    let t4 = 2.0 * t2 * t2 - 1.0;
+    let two_t4 = t4 + t4;
+    t[..LANES].copy_from_slice(&[1.0, x, t2, t3]);
+    let first_back = [t4, t3, t2, x];
+    for i in 0..LANES {
+        t[LANES + i] = two_t4 * t[i] - first_back[i];
+    }
+    let mut p = 2 * LANES;
+    while p < width.min(t.len()) {
+        for i in p..p + LANES {
+            t[i] = two_t4 * t[i - LANES] - t[i - 2 * LANES];
+        }
+        p += LANES;
+    }
+    t
+}
+
+/// Whether `x` is an offset from a nearest center (within rounding of
+/// $[-1, 1]$; `false` for NaN), with a wide margin: $|x| \le 2$.
+#[inline(always)]
+fn offset_in_range(x: f64) -> bool {
+    x.abs() <= 2.0
+}
+
+/// `index mod n` for `index < 2 n` (a window index past the last kernel).
+#[inline(always)]
+fn wrap(index: usize, n: usize) -> usize {
+    if index >= n { index - n } else { index }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::WindowedBasis;
+    use cyclic_basis::{BasisConfig, VonMisesBasis};
+
+    /// A deterministic stream of uniform values in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            #[allow(clippy::cast_precision_loss)]
+            let v = (state >> 11) as f64 / (1u64 << 53) as f64;
+            v
+        }
+    }
+
+    /// The moments' and the windows' equations of the same samples (phases
+    /// on the circle, a few hundred samples per cycle), each against
+    /// compensated sums of the exact windows' products: the largest
+    /// difference of the Gram entries relative to the largest entry, and of
+    /// the right-hand sides relative to theirs.
+    fn agreement(n: usize, width_factor: f64, samples: usize) -> ((f64, f64), (f64, f64)) {
+        let basis = VonMisesBasis::new(BasisConfig {
+            n_kernels: n,
+            width_factor,
+            ..Default::default()
+        })
+        .unwrap();
+        let quadrature = basis.window_quadrature().unwrap();
+        let mut next = uniform(7 + n as u64);
+        let mut moments = PhaseMoments::new(&quadrature, 2).unwrap();
+        let mut windows = NormalEquations::new(n, 2).unwrap();
+        let mut psi = vec![0.0; basis.window_len()];
+        // Compensated (Neumaier) sums of the same products: the reference.
+        let mut reference = vec![(0.0_f64, 0.0_f64); n * n + 2 * n];
+        let add = |cell: &mut (f64, f64), v: f64| {
+            let (s, c) = *cell;
+            let t = s + v;
+            let c = if s.abs() >= v.abs() {
+                c + ((s - t) + v)
+            } else {
+                c + ((v - t) + s)
+            };
+            *cell = (t, c);
+        };
+        let mut phi = 0.0;
+        for _ in 0..samples {
+            // Steps of a few hundred samples per cycle, as in a recording.
+            phi = (phi + 0.03 * next()) % std::f64::consts::TAU;
+            let targets = [phi.sin() + 0.3 * next(), 2.0 * (3.0 * phi).cos()];
+            let (first, x) = basis.window_offset(phi).unwrap();
+            moments.add(first, x, &targets).unwrap();
+            let start = basis.normalized_window_into(phi, &mut psi).unwrap();
+            assert_eq!(start, first);
+            windows.add_window(first, &psi, &targets).unwrap();
+            let l = psi.len();
+            for a in 0..l {
+                let i = (first + a) % n;
+                for b in 0..l {
+                    let j = (first + b) % n;
+                    add(&mut reference[i * n + j], psi[a] * psi[b]);
+                }
+                for (t, &y) in targets.iter().enumerate() {
+                    add(&mut reference[n * n + t * n + i], psi[a] * y);
+                }
+            }
+        }
+        let g_ref = Mat::from_fn(n, n, |i, j| reference[i * n + j].0 + reference[i * n + j].1);
+        let r_ref = Mat::from_fn(n, 2, |i, t| {
+            let (s, c) = reference[n * n + t * n + i];
+            s + c
+        });
+        let (g_m, r_m) = moments.equations(&quadrature).unwrap().totals();
+        let (g_w, r_w) = windows.totals();
+        let largest = |m: &Mat<f64>| {
+            (0..m.nrows())
+                .flat_map(|i| (0..m.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| m[(i, j)].abs())
+                .fold(0.0, f64::max)
+        };
+        let difference = |a: &Mat<f64>, b: &Mat<f64>| {
+            (0..a.nrows())
+                .flat_map(|i| (0..a.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| (a[(i, j)] - b[(i, j)]).abs())
+                .fold(0.0, f64::max)
+        };
+        (
+            (
+                difference(&g_m, &g_ref) / largest(&g_ref),
+                difference(&r_m, &r_ref) / largest(&r_ref),
+            ),
+            (
+                difference(&g_w, &g_ref) / largest(&g_ref),
+                difference(&r_w, &r_ref) / largest(&r_ref),
+            ),
+        )
+    }
+
+    /// Over 50,000 samples the moments' Gram entries and right-hand sides
+    /// are within a few dozen units of rounding of exactly summed products
+    /// of the exact windows (relative to the largest entry), closer than
+    /// the windowed sums themselves (measured: Gram 8-18 against 33-81,
+    /// right-hand sides 3-7 against 43-147 units).
+    #[test]
+    fn moments_give_the_sums_of_the_windows_products() {
+        for (n, wf) in [
+            (50, 1.0),
+            (50, 2.5),
+            (25, 1.0),
+            (100, 1.0),
+            (50, 0.5),
+            (30, 3.0),
+        ] {
+            let ((gram, rhs), (gram_windows, rhs_windows)) = agreement(n, wf, 50_000);
+            let units = |v: f64| v / f64::EPSILON;
+            assert!(units(gram) < 40.0, "{n} {wf}: Gram {}", units(gram));
+            assert!(units(rhs) < 16.0, "{n} {wf}: rhs {}", units(rhs));
+            assert!(gram < gram_windows && rhs < rhs_windows, "{n} {wf}");
+        }
+    }
+
+    fn default_basis() -> (VonMisesBasis, WindowQuadrature) {
+        let basis = VonMisesBasis::new(BasisConfig::default()).unwrap();
+        let quadrature = basis.window_quadrature().unwrap();
+        (basis, quadrature)
+    }
+
+    /// Samples of two cycles' worth of phases with targets `f(phi)`.
+    fn fill(
+        basis: &VonMisesBasis,
+        moments: &mut PhaseMoments,
+        windows: &mut NormalEquations,
+        phases: impl Iterator<Item = f64>,
+        f: impl Fn(f64) -> [f64; 2],
+    ) {
+        let mut psi = vec![0.0; basis.window_len()];
+        for phi in phases {
+            let targets = f(phi);
+            let (first, x) = basis.window_offset(phi).unwrap();
+            moments.add(first, x, &targets).unwrap();
+            basis.normalized_window_into(phi, &mut psi).unwrap();
+            windows.add_window(first, &psi, &targets).unwrap();
+        }
+    }
+
+    /// The solved weights and diagnostics agree with the windowed
+    /// equations' (the diagnostics where the normal equations' residuals are
+    /// accurate; an exact fit's are recomputed by the exact pass either way).
+    #[test]
+    fn solves_like_the_windowed_equations() {
+        let (basis, quadrature) = default_basis();
+        let mut moments = PhaseMoments::new(&quadrature, 2).unwrap();
+        let mut windows = NormalEquations::new(50, 2).unwrap();
+        let phases = (0..4000).map(|j| 0.0031 * f64::from(j));
+        let wave = |phi: f64| 3.0 + phi.sin() + 0.2 * (5.0 * phi).cos() + 0.01 * (37.0 * phi).sin();
+        fill(&basis, &mut moments, &mut windows, phases, |phi| {
+            [wave(phi), basis_target(&basis, phi)]
+        });
+        let cfg = crate::RegressionConfig::default();
+        let equations = moments.equations(&quadrature).unwrap();
+        let from_moments = equations.solve(&cfg).unwrap();
+        let from_windows = windows.solve(&cfg).unwrap();
+        for (a, b) in from_moments.iter().zip(&from_windows) {
+            let scale = b.weights.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            for (wa, wb) in a.weights.iter().zip(&b.weights) {
+                assert!((wa - wb).abs() <= 1e-9 * scale, "{wa} vs {wb}");
+            }
+        }
+        let (da, db) = (&from_moments[0].diagnostics, &from_windows[0].diagnostics);
+        assert!(
+            (da.r_squared - db.r_squared).abs() < 1e-9,
+            "{da:?} vs {db:?}"
+        );
+        assert!(
+            (da.residual_rms - db.residual_rms).abs() <= 1e-6 * db.residual_rms,
+            "{da:?} vs {db:?}"
+        );
+        assert_eq!(da.samples, 4000);
+        assert_eq!(moments.samples(), 4000);
+    }
+
+    /// The targets' statistics from the runs' shifted sums: the mean and
+    /// centred sum of squares of a target far from zero, against two exact
+    /// passes.
+    #[test]
+    fn statistics_of_a_target_far_from_zero() {
+        let (basis, quadrature) = default_basis();
+        let mut moments = PhaseMoments::new(&quadrature, 1).unwrap();
+        let values: Vec<f64> = (0..5000)
+            .map(|j| 1e6 + (0.01 * f64::from(j)).sin())
+            .collect();
+        for (j, &y) in values.iter().enumerate() {
+            let (first, x) = basis
+                .window_offset(0.004 * f64::from(u16::try_from(j).unwrap()))
+                .unwrap();
+            moments.add(first, x, &[y]).unwrap();
+        }
+        moments.flush();
+        let n = 5000.0;
+        let mean = values.iter().map(|y| y - 1e6).sum::<f64>() / n + 1e6;
+        let m2: f64 = values.iter().map(|y| (y - mean) * (y - mean)).sum();
+        let s = moments.stats[0];
+        assert_eq!(s.count, 5000);
+        assert!((s.mean - mean).abs() < 1e-9, "{} vs {mean}", s.mean);
+        assert!((s.m2 - m2).abs() < 1e-9 * m2, "{} vs {m2}", s.m2);
+    }
+
+    /// A target the basis represents exactly: weights 0.1 i.
+    fn basis_target(basis: &VonMisesBasis, phi: f64) -> f64 {
+        let mut psi = vec![0.0; 50];
+        basis.normalized_into(phi, &mut psi).unwrap();
+        psi.iter()
+            .enumerate()
+            .map(|(i, p)| 0.1 * f64::from(u8::try_from(i).unwrap()) * p)
+            .sum()
+    }
+
+    /// Split and merged, or with the last run still open, the sums are
+    /// those of one pass to rounding, whatever the split.
+    #[test]
+    fn merged_parts_and_open_runs_give_the_whole() {
+        let (basis, quadrature) = default_basis();
+        let phases: Vec<f64> = (0..3000).map(|j| 0.0047 * f64::from(j)).collect();
+        let targets = |phi: f64| [phi.cos(), 0.5 * (2.0 * phi).sin() - 3.0];
+        let mut whole = PhaseMoments::new(&quadrature, 2).unwrap();
+        let mut unused = NormalEquations::new(50, 2).unwrap();
+        fill(
+            &basis,
+            &mut whole,
+            &mut unused,
+            phases.iter().copied(),
+            targets,
+        );
+        let mut merged = PhaseMoments::new(&quadrature, 2).unwrap();
+        for part in phases.chunks(777) {
+            let mut piece = PhaseMoments::new(&quadrature, 2).unwrap();
+            let mut unused = NormalEquations::new(50, 2).unwrap();
+            fill(
+                &basis,
+                &mut piece,
+                &mut unused,
+                part.iter().copied(),
+                targets,
+            );
+            merged.merge(piece).unwrap();
+        }
+        assert_eq!(merged.samples(), whole.samples());
+        // `whole` still has its last run open: `equations` closes a copy.
+        let (g_a, r_a) = whole.equations(&quadrature).unwrap().totals();
+        let (g_b, r_b) = merged.equations(&quadrature).unwrap().totals();
+        for i in 0..50 {
+            for j in i..50 {
+                assert!((g_a[(i, j)] - g_b[(i, j)]).abs() < 1e-12 * g_a[(i, i)].max(1.0));
+            }
+            for t in 0..2 {
+                assert!((r_a[(i, t)] - r_b[(i, t)]).abs() < 1e-11, "{i} {t}");
+            }
+        }
+        let cfg = crate::RegressionConfig::default();
+        let a = whole.equations(&quadrature).unwrap().solve(&cfg).unwrap();
+        let b = merged.equations(&quadrature).unwrap().solve(&cfg).unwrap();
+        for (fa, fb) in a.iter().zip(&b) {
+            assert!((fa.diagnostics.r_squared - fb.diagnostics.r_squared).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_samples_and_mismatched_tables_are_typed_errors() {
+        let (_, quadrature) = default_basis();
+        let mut moments = PhaseMoments::new(&quadrature, 2).unwrap();
+        moments.add(3, 0.25, &[1.0, 2.0]).unwrap();
+        assert!(matches!(
+            moments.add(50, 0.0, &[1.0, 2.0]),
+            Err(Error::WindowStart {
+                first: 50,
+                n_kernels: 50
+            })
+        ));
+        assert!(matches!(
+            moments.add(0, 0.0, &[1.0]),
+            Err(Error::TargetLength {
+                found: 1,
+                expected: 2
+            })
+        ));
+        assert!(matches!(
+            moments.add(0, f64::NAN, &[1.0, 2.0]),
+            Err(Error::NonFiniteFeature { sample: 1, .. })
+        ));
+        assert!(matches!(
+            moments.add(0, 3.0, &[1.0, 2.0]),
+            Err(Error::NonFiniteFeature { sample: 1, .. })
+        ));
+        assert!(matches!(
+            moments.add(0, 0.0, &[1.0, f64::INFINITY]),
+            Err(Error::NonFiniteTarget {
+                sample: 1,
+                rhs: 1,
+                ..
+            })
+        ));
+        // Nothing of a refused sample was added.
+        assert_eq!(moments.samples(), 1);
+        assert!(matches!(
+            PhaseMoments::new(&quadrature, 0),
+            Err(Error::EmptyDimension { .. })
+        ));
+        let other = PhaseMoments::new(&quadrature, 3).unwrap();
+        assert!(matches!(
+            moments.merge(other),
+            Err(Error::TargetLength { .. })
+        ));
+        let narrow = VonMisesBasis::new(BasisConfig {
+            width_factor: 2.5,
+            ..Default::default()
+        })
+        .unwrap()
+        .window_quadrature()
+        .unwrap();
+        assert!(matches!(
+            moments.equations(&narrow),
+            Err(Error::FeatureLength { .. })
+        ));
+        let elsewhere = PhaseMoments::new(&narrow, 2).unwrap();
+        assert!(matches!(
+            moments.merge(elsewhere),
+            Err(Error::FeatureLength { .. })
+        ));
+    }
+
+    /// The vector recurrence gives the Chebyshev values (against cos(p acos x)).
+    #[test]
+    fn chebyshev_values() {
+        for step in 0..=100 {
+            let x = -1.0 + 0.02 * f64::from(step);
+            let t = chebyshev(x, 20);
+            for (p, &v) in t.iter().enumerate().take(20) {
+                let exact = (f64::from(u8::try_from(p).unwrap()) * x.acos()).cos();
+                assert!((v - exact).abs() < 1e-13, "T{p}({x}) = {v} vs {exact}");
+            }
+            assert!(t[20..].iter().all(|&v| v == 0.0));
+        }
+    }
+}
