@@ -228,6 +228,24 @@ impl GaussianBasis {
         Ok(())
     }
 
+    /// The nearest center $k$ of `s` and the scaled offset from it,
+    /// $x = (s - c_k) / (\Delta c / 2)$, for sums over many samples by a
+    /// [`WindowQuadrature`](crate::WindowQuadrature) (whose
+    /// [`window_of`](crate::WindowQuadrature::window_of) gives the same first
+    /// kernel as [`GaussianBasis::window_into`]): within rounding of
+    /// $[-1, 1]$ inside the interval, beyond it outside.
+    ///
+    /// # Errors
+    /// [`Error::NonFinitePhase`] if `s` is not finite.
+    #[inline(always)]
+    pub fn window_offset(&self, s: f64) -> Result<(usize, f64)> {
+        if !s.is_finite() {
+            return Err(Error::NonFinitePhase { phase: s });
+        }
+        let k = self.nearest(s);
+        Ok((k, 2.0 * (s - self.centers[k]) / self.spacing))
+    }
+
     /// Number $L$ of kernels [`GaussianBasis::window_into`] evaluates.
     #[must_use]
     pub fn window_len(&self) -> usize {

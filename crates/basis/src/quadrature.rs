@@ -70,10 +70,12 @@ struct Nodes {
 }
 
 impl Nodes {
-    fn new(count: usize, window: usize, half_spacing: f64, h: f64) -> Self {
+    /// `count` nodes of the window whose normalised features at offset `x`
+    /// `features(x, out)` writes.
+    fn new(count: usize, window: usize, features_at: &impl Fn(f64, &mut [f64])) -> Self {
         let mut features = vec![0.0; count * window];
         for (j, row) in features.chunks_exact_mut(window).enumerate() {
-            window_features(node(j, count) * half_spacing, 2.0 * half_spacing, h, row);
+            features_at(node(j, count), row);
         }
         let scale = 1.0 / f64_from(count);
         let mut transform = vec![0.0; count * count];
@@ -109,11 +111,15 @@ impl Nodes {
     }
 }
 
-/// The quadrature of a von Mises basis' window (see the module docs), from
-/// [`VonMisesBasis::window_quadrature`]: the Chebyshev coefficients of each
-/// product of two window features (for the Gram entries) and of each
-/// feature (for the right-hand sides), interpolated at the nodes, so that a
-/// sum over samples is the coefficients times the samples' moments,
+/// The quadrature of a basis' window (see the module docs), from
+/// [`VonMisesBasis::window_quadrature`] or
+/// [`GaussianBasis::window_quadrature`](crate::GaussianBasis::window_quadrature):
+/// for each class of windows (one on the circle; on an interval, one per
+/// position of the nearest center in its window, as the windows at the
+/// ends are cut), the Chebyshev coefficients of each product of two window
+/// features (for the Gram entries) and of each feature (for the right-hand
+/// sides), interpolated at the nodes, so that a sum over samples is the
+/// coefficients times the samples' moments,
 ///
 /// $$\sum_s f_a(x_s) f_b(x_s) \approx \sum_{p < q_G} C_{ab,p} M_p, \qquad
 ///   \sum_s y_s f_a(x_s) \approx \sum_{p < q_R} A_{a,p} \sum_s y_s T_p(x_s)$$
@@ -126,6 +132,14 @@ pub struct WindowQuadrature {
     window: usize,
     gram_order: usize,
     rhs_order: usize,
+    /// Whether window indices wrap past the last kernel (the circle).
+    circle: bool,
+    classes: Vec<Tables>,
+}
+
+/// One class's tables.
+#[derive(Debug, Clone, PartialEq)]
+struct Tables {
     /// `gram_order x L (L + 1) / 2` row-major: row $p$ holds $C_{ab,p}$ for
     /// the window's upper triangle row by row ($a \le b$).
     gram: Vec<f64>,
@@ -134,6 +148,61 @@ pub struct WindowQuadrature {
 }
 
 impl WindowQuadrature {
+    /// The tables of `classes` window classes of `window` features on `n`
+    /// kernels, class `c`'s features at offset `x` written by
+    /// `features(c, x, out)`; `None` if they vary too fast for
+    /// [`MAX_NODES`] nodes.
+    fn build(
+        n: usize,
+        window: usize,
+        circle: bool,
+        classes: usize,
+        features: impl Fn(usize, f64, &mut [f64]),
+    ) -> Option<Self> {
+        // One node count for every class: the largest any needs.
+        let mut largest = vec![0.0_f64; PROBE_NODES];
+        for class in 0..classes {
+            let probe = Nodes::new(PROBE_NODES, window, &|x, out: &mut [f64]| {
+                features(class, x, out);
+            });
+            let coefficients = probe.coefficients(&probe.features, window);
+            for (big, row) in largest.iter_mut().zip(coefficients.chunks_exact(window)) {
+                *big = row.iter().fold(*big, |m, c| m.max(c.abs()));
+            }
+        }
+        let decay = Decay { largest };
+        let rhs_order = decay.single_nodes()?;
+        let gram_order = decay.product_nodes()?;
+        let pairs = window * (window + 1) / 2;
+        let classes = (0..classes)
+            .map(|class| {
+                let at = |x, out: &mut [f64]| features(class, x, out);
+                let rhs_nodes = Nodes::new(rhs_order, window, &at);
+                let gram_nodes = Nodes::new(gram_order, window, &at);
+                let mut products = Vec::with_capacity(gram_order * pairs);
+                for row in gram_nodes.features.chunks_exact(window) {
+                    for a in 0..window {
+                        for b in a..window {
+                            products.push(row[a] * row[b]);
+                        }
+                    }
+                }
+                Tables {
+                    gram: gram_nodes.coefficients(&products, pairs),
+                    rhs: rhs_nodes.coefficients(&rhs_nodes.features, window),
+                }
+            })
+            .collect();
+        Some(Self {
+            n,
+            window,
+            gram_order,
+            rhs_order,
+            circle,
+            classes,
+        })
+    }
+
     /// Number of kernels $N$.
     #[must_use]
     pub fn n_kernels(&self) -> usize {
@@ -158,18 +227,44 @@ impl WindowQuadrature {
         self.rhs_order
     }
 
-    /// $C_{ab,p}$: row $p$ (of [`WindowQuadrature::gram_order`]) holds the
-    /// window's upper triangle row by row.
+    /// The window of the samples whose nearest center is `k < N`: its first
+    /// kernel (window entry $a$ is kernel $(\text{first} + a) \bmod N$) and
+    /// the class of its tables. On the circle every window is centred on its
+    /// center (class 0); on an interval the windows at the ends are cut, and
+    /// the class is the nearest center's place in its window.
+    #[inline(always)]
     #[must_use]
-    pub fn gram_coefficients(&self) -> &[f64] {
-        &self.gram
+    pub fn window_of(&self, k: usize) -> (usize, usize) {
+        let half = self.window / 2;
+        if self.circle {
+            (
+                if k >= half {
+                    k - half
+                } else {
+                    k + self.n - half
+                },
+                0,
+            )
+        } else {
+            let first = k.saturating_sub(half).min(self.n - self.window);
+            (first, k - first)
+        }
     }
 
-    /// $A_{a,p}$: row $p$ (of [`WindowQuadrature::rhs_order`]) holds one
-    /// coefficient per window entry.
+    /// $C_{ab,p}$ of a class (see [`WindowQuadrature::window_of`]): row $p$
+    /// (of [`WindowQuadrature::gram_order`]) holds the window's upper
+    /// triangle row by row. Empty for a class that does not exist.
     #[must_use]
-    pub fn rhs_coefficients(&self) -> &[f64] {
-        &self.rhs
+    pub fn gram_coefficients(&self, class: usize) -> &[f64] {
+        self.classes.get(class).map_or(&[], |t| &t.gram)
+    }
+
+    /// $A_{a,p}$ of a class: row $p$ (of [`WindowQuadrature::rhs_order`])
+    /// holds one coefficient per window entry. Empty for a class that does
+    /// not exist.
+    #[must_use]
+    pub fn rhs_coefficients(&self, class: usize) -> &[f64] {
+        self.classes.get(class).map_or(&[], |t| &t.rhs)
     }
 }
 
@@ -188,32 +283,44 @@ impl VonMisesBasis {
         }
         let (spacing, h) = (std::f64::consts::TAU / f64_from(n), self.width());
         let half_spacing = 0.5 * spacing;
-        let decay = Decay::probe(window, half_spacing, h);
-        let rhs_order = decay.single_nodes()?;
-        let gram_order = decay.product_nodes()?;
-        let rhs_nodes = Nodes::new(rhs_order, window, half_spacing, h);
-        let gram_nodes = Nodes::new(gram_order, window, half_spacing, h);
-        let pairs = window * (window + 1) / 2;
-        let mut products = Vec::with_capacity(gram_order * pairs);
-        for row in gram_nodes.features.chunks_exact(window) {
-            for a in 0..window {
-                for b in a..window {
-                    products.push(row[a] * row[b]);
-                }
-            }
-        }
-        Some(WindowQuadrature {
-            n,
-            window,
-            gram_order,
-            rhs_order,
-            gram: gram_nodes.coefficients(&products, pairs),
-            rhs: rhs_nodes.coefficients(&rhs_nodes.features, window),
+        WindowQuadrature::build(n, window, true, 1, |_, x, out| {
+            window_features(x * half_spacing, spacing, h, out);
         })
     }
 }
 
-/// The decay of the window's Chebyshev coefficients, from one transform of
+impl crate::GaussianBasis {
+    /// The quadrature of the window's features over the offset from the
+    /// nearest center (module docs of `quadrature`; one class per place of
+    /// the nearest center in its window, as the windows at the interval's
+    /// ends are cut), or `None` for a window of all $N$ kernels or kernels
+    /// too narrow for [`MAX_NODES`] nodes. The features are those of
+    /// [`GaussianBasis::window_into`](crate::GaussianBasis::window_into)
+    /// normalised, $e^{-(k - i)(k - i + x) / (2 w^2)}$ over their sum for
+    /// kernel $i$ of a window whose nearest center is $k$ (width factor $w$,
+    /// offset $x = (s - c_k) / (\Delta c / 2)$): they do not depend on the
+    /// interval, so one quadrature serves every interval of a configuration.
+    #[must_use]
+    pub fn window_quadrature(&self) -> Option<WindowQuadrature> {
+        let (n, window) = (self.n_kernels(), self.window_len());
+        if window >= n {
+            return None;
+        }
+        let scale = 1.0 / (2.0 * self.config().width_factor * self.config().width_factor);
+        WindowQuadrature::build(n, window, false, window, |class, x, out| {
+            for (i, o) in out.iter_mut().enumerate() {
+                let d = f64_from(class) - f64_from(i);
+                *o = (-(d * (d + x)) * scale).exp();
+            }
+            let sum: f64 = out.iter().sum();
+            for o in out.iter_mut() {
+                *o /= sum;
+            }
+        })
+    }
+}
+
+/// The decay of the window's Chebyshev coefficients, from transforms of
 /// the features at [`PROBE_NODES`] nodes.
 struct Decay {
     /// $A_p = \max_a |c_{a, p}|$.
@@ -221,16 +328,6 @@ struct Decay {
 }
 
 impl Decay {
-    fn probe(window: usize, half_spacing: f64, h: f64) -> Self {
-        let probe = Nodes::new(PROBE_NODES, window, half_spacing, h);
-        let coefficients = probe.coefficients(&probe.features, window);
-        let largest = coefficients
-            .chunks_exact(window)
-            .map(|row| row.iter().fold(0.0_f64, |m, c| m.max(c.abs())))
-            .collect();
-        Self { largest }
-    }
-
     /// The node count $q$: the first degree from which [`DECAYED_RUN`]
     /// coefficients of `bound` in a row are at most [`COEFFICIENT_FLOOR`],
     /// if at most [`MAX_NODES`]. (Beyond the decay the probe's coefficients
@@ -388,19 +485,20 @@ mod tests {
                 let x = 0.999 * (-1.0 + 0.01 * f64::from(step));
                 // Around center 3, away from the wrap at 0.
                 let phi = 3.0 * spacing + x * 0.5 * spacing;
-                let (first, offset) = b.window_offset(phi).unwrap();
-                assert_eq!(first, b.window_into(phi, &mut psi).unwrap());
+                let (k, offset) = b.window_offset(phi).unwrap();
+                let (first, class) = q.window_of(k);
+                assert_eq!((first, class), (b.window_into(phi, &mut psi).unwrap(), 0));
                 assert!((offset - x).abs() < 1e-12, "{offset} vs {x}");
                 let sum: f64 = psi.iter().sum();
                 psi.iter_mut().for_each(|v| *v /= sum);
                 for (a, &f) in psi.iter().enumerate() {
-                    let s = series(q.rhs_coefficients(), l, a, offset);
+                    let s = series(q.rhs_coefficients(0), l, a, offset);
                     single = single.max((s - f).abs());
                 }
                 let mut pair = 0;
                 for a in 0..l {
                     for c in a..l {
-                        let s = series(q.gram_coefficients(), pairs, pair, offset);
+                        let s = series(q.gram_coefficients(0), pairs, pair, offset);
                         product = product.max((s - psi[a] * psi[c]).abs());
                         pair += 1;
                     }
@@ -412,17 +510,70 @@ mod tests {
         }
     }
 
+    /// On an interval every class (the cut windows at the ends too) matches
+    /// the exact Gaussian window's normalised features and their products,
+    /// for samples across the whole interval; the same tables serve every
+    /// interval of a configuration.
+    #[test]
+    fn gaussian_classes_match_the_window_to_rounding() {
+        use crate::{GaussianBasis, GaussianConfig};
+        for (n, wf) in [(50, 1.0), (30, 0.7), (64, 1.5)] {
+            let config = GaussianConfig {
+                n_kernels: n,
+                width_factor: wf,
+            };
+            let unit = GaussianBasis::new(config.clone(), 0.0, 1.0).unwrap();
+            let q = unit.window_quadrature().unwrap();
+            let b = GaussianBasis::new(config, 1.3, 7.9).unwrap();
+            assert_eq!(b.window_quadrature().as_ref(), Some(&q));
+            let l = b.window_len();
+            let pairs = l * (l + 1) / 2;
+            let mut psi = vec![0.0; l];
+            let (mut single, mut product) = (0.0_f64, 0.0_f64);
+            let mut classes = std::collections::BTreeSet::new();
+            for step in 0..=3000 {
+                let s_value = 1.3 + 6.6 * f64::from(step) / 3000.0;
+                let (k, x) = b.window_offset(s_value).unwrap();
+                assert!(x.abs() <= 1.0 + 1e-9, "{s_value}: {x}");
+                let (first, class) = q.window_of(k);
+                classes.insert(class);
+                assert_eq!(first, b.window_into(s_value, &mut psi).unwrap());
+                let sum: f64 = psi.iter().sum();
+                psi.iter_mut().for_each(|v| *v /= sum);
+                for (a, &f) in psi.iter().enumerate() {
+                    let s = series(q.rhs_coefficients(class), l, a, x);
+                    single = single.max((s - f).abs());
+                }
+                let mut pair = 0;
+                for a in 0..l {
+                    for c in a..l {
+                        let s = series(q.gram_coefficients(class), pairs, pair, x);
+                        product = product.max((s - psi[a] * psi[c]).abs());
+                        pair += 1;
+                    }
+                }
+            }
+            assert_eq!(classes.len(), l, "{n} {wf}: every class met");
+            assert!(single < 8.0 * f64::EPSILON, "{n} {wf}: {single:e}");
+            assert!(product < 8.0 * f64::EPSILON, "{n} {wf}: {product:e}");
+        }
+        // Past the interval the offset leaves [-1, 1]: no class describes it.
+        let b = GaussianBasis::new(GaussianConfig::default(), 0.0, 1.0).unwrap();
+        assert!(b.window_offset(1.5).unwrap().1 > 1.0);
+        assert!(b.window_offset(f64::NAN).is_err());
+    }
+
     #[test]
     fn offsets_are_within_half_a_spacing_and_refuse_non_finite_phases() {
         let b = basis(50, 1.0);
+        let q = b.window_quadrature().unwrap();
         let spacing = std::f64::consts::TAU / 50.0;
         let mut psi = vec![0.0; b.window_len()];
         for step in -500..500 {
             let phi = f64::from(step) * 0.0371;
-            let (first, x) = b.window_offset(phi).unwrap();
-            assert_eq!(first, b.window_into(phi, &mut psi).unwrap());
+            let (k, x) = b.window_offset(phi).unwrap();
+            assert_eq!(q.window_of(k).0, b.window_into(phi, &mut psi).unwrap());
             assert!(x.abs() <= 1.0 + 1e-9, "{phi}: {x}");
-            let k = (first + b.window_len() / 2) % 50;
             let back =
                 (f64_from(k) * spacing + 0.5 * x * spacing - phi).rem_euclid(std::f64::consts::TAU);
             assert!(back.min(std::f64::consts::TAU - back) < 1e-12, "{phi}");

@@ -306,11 +306,13 @@ impl VonMisesBasis {
         Ok((self.window_start(k), self.h * versine, self.h * sin))
     }
 
-    /// The window's first kernel and the scaled offset $x \in [-1, 1]$ of
-    /// `phi` from its nearest center, for sums over many phases by a
-    /// [`WindowQuadrature`](crate::WindowQuadrature): the same `first` as
-    /// [`VonMisesBasis::window_into`], and $x = (\phi - c_k) / (\Delta / 2)$
-    /// (within rounding of $[-1, 1]$; meaningful for uniform centers).
+    /// The nearest center $k$ of `phi` and the scaled offset from it,
+    /// $x = (\phi - c_k) / (\Delta / 2)$ (within rounding of $[-1, 1]$),
+    /// for sums over many phases by a
+    /// [`WindowQuadrature`](crate::WindowQuadrature), whose
+    /// [`window_of`](crate::WindowQuadrature::window_of) gives the same
+    /// first kernel as [`VonMisesBasis::window_into`] (meaningful for
+    /// uniform centers).
     ///
     /// # Errors
     /// [`Error::NonFinitePhase`] if `phi` is not finite.
@@ -320,7 +322,7 @@ impl VonMisesBasis {
             return Err(Error::NonFinitePhase { phase: phi });
         }
         let (k, theta) = self.nearest_center(phi);
-        Ok((self.window_start(k), 2.0 * self.per_radian * theta))
+        Ok((k, 2.0 * self.per_radian * theta))
     }
 
     /// Kernel centers $c_i$ in rad.

@@ -43,8 +43,8 @@ pub const MIN_SAMPLES_PER_CYCLE: f64 = 4.0;
 pub struct Learner {
     cfg: LearnerConfig,
     system: DampedSystem,
-    /// The steady systems' basis and its window quadrature, built once.
-    steady: crate::switching::SteadyBasis,
+    /// The bases' tables, built once.
+    bases: crate::switching::LearnerBases,
 }
 
 /// The learning range and time constants of one demonstration.
@@ -59,16 +59,12 @@ impl Learner {
     pub fn new(cfg: LearnerConfig) -> Result<Self> {
         cfg.validate()?;
         cfg.regression.validate()?;
-        let steady = crate::switching::SteadyBasis::new(&cfg.basis)?;
+        let bases = crate::switching::LearnerBases::new(&cfg)?;
         let system = DampedSystem::new(cfg.alpha, cfg.beta)?;
         // The other sub-configurations are validated by their constructors in `analyze`.
         cyclic_signal::Analyzer::new(cfg.analysis.clone())?;
         cyclic_phase::PhaseEstimator::new(cfg.phase.clone())?;
-        Ok(Self {
-            cfg,
-            system,
-            steady,
-        })
+        Ok(Self { cfg, system, bases })
     }
 
     /// The configuration.
@@ -186,7 +182,7 @@ impl Learner {
         };
         let (plan, fits) = crate::switching::learn_plan(
             set,
-            (&self.cfg, &self.steady),
+            (&self.cfg, &self.bases),
             &lines,
             &all_changes,
             &plain,

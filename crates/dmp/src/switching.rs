@@ -268,7 +268,7 @@ fn startup_ends(per_demo: &[DofDemo<'_>], periods: &[f64]) -> Vec<usize> {
 /// ([`damped_fits`]).
 pub(crate) fn learn_plan(
     set: &SetAnalysis,
-    (learner, steady): (&LearnerConfig, &SteadyBasis),
+    (learner, bases): (&LearnerConfig, &LearnerBases),
     lines: &[Vec<Option<(f64, f64)>>],
     changes: &[Vec<Vec<DemoChange>>],
     plain: &DampedSamples<'_>,
@@ -327,8 +327,21 @@ pub(crate) fn learn_plan(
         let s_end = s_all.iter().copied().fold(phi0, f64::max);
         let gaussian = GaussianBasis::new(cfg.startup_basis.clone(), phi0, s_end.max(phi0 + 1e-6))?;
         // Only the weights are kept: no exact residual pass.
-        let startup_weights =
-            cyclic_regression::fit_windowed_weights(&gaussian, &s_all, &f_all, &batch(regression))?;
+        let startup_weights = match bases.startup_quadrature.as_deref() {
+            Some(quadrature) => cyclic_regression::fit_moment_weights(
+                &gaussian,
+                quadrature,
+                &s_all,
+                &f_all,
+                &batch(regression),
+            )?,
+            None => cyclic_regression::fit_windowed_weights(
+                &gaussian,
+                &s_all,
+                &f_all,
+                &batch(regression),
+            )?,
+        };
         let startup = UndampedPlan {
             basis: cfg.startup_basis.clone(),
             s_start: phi0,
@@ -441,7 +454,7 @@ pub(crate) fn learn_plan(
     // damped fits' error first, then the first start-up error in DOF order,
     // whatever the schedule.
     let ((plain_fits, peak_fits), startups) = damped_fits(
-        steady,
+        bases,
         regression,
         plain,
         &at_peaks,
@@ -527,21 +540,32 @@ pub(crate) struct SampleSet<'a> {
     pub(crate) phases: &'a [&'a [f64]],
 }
 
-/// The steady systems' basis of a learner and its window quadrature,
-/// built once with the learner (the quadrature takes about a hundred
-/// windows and small transforms; `None` where the basis has none, and the
-/// damped fits then sum windows).
+/// A learner's bases' tables, built once with the learner: the steady
+/// systems' von Mises basis and its window quadrature, and the start-up
+/// systems' Gaussian window quadrature (which does not depend on the
+/// interval). A quadrature takes from about a hundred windows (von Mises)
+/// to about a thousand (the Gaussian's classes) and small transforms;
+/// `None` where a basis has none, and its fits then sum windows.
 #[derive(Debug, Clone)]
-pub(crate) struct SteadyBasis {
-    pub(crate) basis: VonMisesBasis,
-    pub(crate) quadrature: Option<std::sync::Arc<cyclic_basis::WindowQuadrature>>,
+pub(crate) struct LearnerBases {
+    pub(crate) steady: VonMisesBasis,
+    pub(crate) steady_quadrature: Option<std::sync::Arc<cyclic_basis::WindowQuadrature>>,
+    pub(crate) startup_quadrature: Option<std::sync::Arc<cyclic_basis::WindowQuadrature>>,
 }
 
-impl SteadyBasis {
-    pub(crate) fn new(config: &cyclic_basis::BasisConfig) -> Result<Self> {
-        let basis = VonMisesBasis::new(config.clone())?;
-        let quadrature = basis.window_quadrature().map(std::sync::Arc::new);
-        Ok(Self { basis, quadrature })
+impl LearnerBases {
+    pub(crate) fn new(config: &LearnerConfig) -> Result<Self> {
+        let steady = VonMisesBasis::new(config.basis.clone())?;
+        let steady_quadrature = steady.window_quadrature().map(std::sync::Arc::new);
+        let startup_quadrature =
+            GaussianBasis::new(config.switching.startup_basis.clone(), 0.0, 1.0)?
+                .window_quadrature()
+                .map(std::sync::Arc::new);
+        Ok(Self {
+            steady,
+            steady_quadrature,
+            startup_quadrature,
+        })
     }
 }
 
@@ -652,7 +676,7 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 /// ([`cyclic_regression::fit_multi_windowed`]), the `beside` jobs in
 /// parallel with them.
 fn damped_fits<'a, R: Send>(
-    steady: &SteadyBasis,
+    bases: &LearnerBases,
     regression: &RegressionConfig,
     plain: &DampedSamples<'a>,
     at_peaks: &SampleSet<'a>,
@@ -661,7 +685,7 @@ fn damped_fits<'a, R: Send>(
     beside: Beside<impl Fn(usize) -> R + Sync>,
 ) -> Result<(BothFits, Vec<R>)> {
     use cyclic_regression::{NormalEquations, Residuals};
-    let (basis, quadrature) = (&steady.basis, steady.quadrature.as_deref());
+    let (basis, quadrature) = (&bases.steady, bases.steady_quadrature.as_deref());
     let n_demos = plain.samples.ranges.len();
     if regression.mode != cyclic_regression::Mode::Batch {
         let fit = |phases: &[&[f64]], stacked: Vec<Vec<f64>>| {
@@ -722,7 +746,7 @@ fn damped_fits<'a, R: Send>(
                             m,
                             #[inline(always)]
                             |phi, row_a, row_b| {
-                                let (first, x) = basis
+                                let (center, x) = basis
                                     .window_offset(phi)
                                     .map_err(cyclic_regression::Error::from)?;
                                 let rows = (row_a, row_b);
@@ -732,7 +756,7 @@ fn damped_fits<'a, R: Send>(
                                     (&plain_m, peaks_m),
                                     &mut f,
                                     #[inline(always)]
-                                    |s, f| Ok(s.add(first, x, f)?),
+                                    |s, f| Ok(s.add(center, x, f)?),
                                 )
                             },
                         )
@@ -742,7 +766,7 @@ fn damped_fits<'a, R: Send>(
             };
             let (moments, peak_targets, others) =
                 demonstrations_in_order(n_demos, &beside, &peak_targets, accumulate, new()?)?;
-            let [common, plain_only, peaks_only] = &moments;
+            let [mut common, mut plain_only, mut peaks_only] = moments;
             let (common, (plain_only, peaks_only)) = rayon::join(
                 || common.equations(quadrature),
                 || {
@@ -1084,11 +1108,10 @@ mod tests {
     /// two demonstrations whose two problems share most samples.
     #[test]
     fn damped_fits_from_moments_match_the_windows() {
-        let config = cyclic_basis::BasisConfig::default();
-        let with = SteadyBasis::new(&config).unwrap();
-        assert!(with.quadrature.is_some());
-        let without = SteadyBasis {
-            quadrature: None,
+        let with = LearnerBases::new(&LearnerConfig::default()).unwrap();
+        assert!(with.steady_quadrature.is_some());
+        let without = LearnerBases {
+            steady_quadrature: None,
             ..with.clone()
         };
         let lengths = [2300_usize, 1900];
@@ -1141,9 +1164,9 @@ mod tests {
                 })
                 .collect()
         };
-        let fits = |steady: &SteadyBasis| {
+        let fits = |bases: &LearnerBases| {
             damped_fits(
-                steady,
+                bases,
                 &RegressionConfig::default(),
                 &plain,
                 &at_peaks,

@@ -1,10 +1,11 @@
 //! One-call fits from a basis, phases and targets.
 
-use cyclic_basis::Basis;
+use cyclic_basis::{Basis, WindowQuadrature};
 
 use crate::{
-    Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, RegressionConfig, Result, Rls,
-    WindowedBasis, normal::validate_demo, residuals::Residuals, window::normalized_window,
+    Error, Fit, FitDiagnostics, Lwr, Mode, NormalEquations, OffsetBasis, PhaseMoments,
+    RegressionConfig, Result, Rls, WindowedBasis, normal::validate_demo, residuals::Residuals,
+    window::normalized_window,
 };
 
 /// Fits the weights of one target sequence in the configured [`Mode`].
@@ -203,6 +204,60 @@ pub fn fit_windowed_weights<B: WindowedBasis + ?Sized>(
     // The residual pass adds no error of its own: the solve has checked
     // the weights it would check.
     let (ne, _) = windowed_equations(basis, phases, &[targets], cfg, false)?;
+    only(ne.solve_weights(cfg)?)
+}
+
+/// [`fit_windowed_weights`] through the basis' window quadrature: in
+/// [`Mode::Batch`] each sample within reach of it (offset $|x| \le 1$ from its
+/// nearest center: every sample on the circle, every one inside an
+/// interval) adds its Chebyshev moments ([`PhaseMoments`]) instead of its
+/// window, any other (beyond an interval's ends) its window; the Gram matrix
+/// and right-hand sides agree with the windowed ones to rounding (see
+/// [`PhaseMoments`]), not bit for bit. The other modes as
+/// [`fit_windowed_weights`].
+///
+/// # Errors
+/// As [`fit_windowed_weights`], and [`Error::FeatureLength`] if `quadrature`
+/// is not of a basis with `basis`'s kernel count and window.
+pub fn fit_moment_weights<B: OffsetBasis + ?Sized>(
+    basis: &B,
+    quadrature: &WindowQuadrature,
+    phases: &[f64],
+    targets: &[f64],
+    cfg: &RegressionConfig,
+) -> Result<Vec<f64>> {
+    if cfg.mode != Mode::Batch {
+        return fit_windowed(basis, phases, targets, cfg).map(|fit| fit.weights);
+    }
+    let (n, _) = check_inputs(basis, phases, &[targets], cfg)?;
+    let l = basis.window_len();
+    if quadrature.n_kernels() != n || quadrature.window_len() != l {
+        return Err(Error::FeatureLength {
+            found: quadrature.window_len(),
+            expected: l,
+        });
+    }
+    let mut moments = PhaseMoments::new(quadrature, 1)?;
+    let mut outside = NormalEquations::without_target_stats(n, 1)?;
+    let mut psi = vec![0.0; l];
+    // Compiled for the widest vectors (per-lane sums: the same bits).
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || -> Result<()> {
+            for (&s, &y) in phases.iter().zip(targets) {
+                let (center, x) = basis.window_offset(s)?;
+                if x.abs() <= 1.0 {
+                    moments.add(center, x, &[y])?;
+                } else {
+                    let first = normalized_window(basis, s, &mut psi)?;
+                    outside.add_window(first, &psi, &[y])?;
+                }
+            }
+            Ok(())
+        },
+    )?;
+    let mut ne = moments.equations(quadrature)?;
+    ne.merge(&outside)?;
     only(ne.solve_weights(cfg)?)
 }
 

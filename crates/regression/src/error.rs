@@ -100,6 +100,14 @@ pub enum Error {
         /// Number of kernels $N$.
         n_kernels: usize,
     },
+    /// A sample's nearest center is past the last kernel.
+    #[error("a sample's nearest center is kernel {center}, but there are {n_kernels} kernels")]
+    CenterIndex {
+        /// The center index given.
+        center: usize,
+        /// Number of kernels $N$.
+        n_kernels: usize,
+    },
     /// Two residual passes of different fits were merged.
     #[error("residual passes of different fits cannot be merged (right-hand side {rhs})")]
     DifferentFits {

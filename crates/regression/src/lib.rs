@@ -45,8 +45,8 @@ mod window;
 // The whole public surface, in one place.
 pub use crate::{
     api::{
-        FEATURE_CACHE_BYTES, fit, fit_multi, fit_multi_rows, fit_multi_windowed, fit_windowed,
-        fit_windowed_weights,
+        FEATURE_CACHE_BYTES, fit, fit_moment_weights, fit_multi, fit_multi_rows,
+        fit_multi_windowed, fit_windowed, fit_windowed_weights,
     },
     config::{Mode, RegressionConfig},
     error::{Error, Result},
@@ -56,5 +56,5 @@ pub use crate::{
     normal::{GRAM_RESIDUAL_FLOOR, NormalEquations},
     residuals::Residuals,
     rls::Rls,
-    window::WindowedBasis,
+    window::{OffsetBasis, WindowedBasis},
 };

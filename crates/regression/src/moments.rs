@@ -1,5 +1,5 @@
-//! Normal equations of a von Mises basis from the phases' Chebyshev
-//! moments, one set per window start.
+//! Normal equations of a windowed basis from the samples' Chebyshev
+//! moments, one set per nearest center.
 
 use cyclic_basis::{MAX_NODES, WindowQuadrature};
 use faer::Mat;
@@ -11,27 +11,31 @@ use crate::normal::NormalEquations;
 /// Lanes the per-sample sums are padded to (one AVX2 vector).
 const LANES: usize = 4;
 
-/// The sums that [`NormalEquations`] would take from windowed samples of a
-/// von Mises basis with uniform centers, kept as moments of the phase
-/// offsets instead (the quadrature of [`WindowQuadrature`], whose docs have
-/// the equations and the accuracy):
+/// The sums that [`NormalEquations::add_window`] would take from the
+/// normalised windows of a basis with uniform centers, kept as moments of
+/// the samples' offsets from their nearest centers instead (the quadrature
+/// of [`WindowQuadrature`], whose docs have the equations and the accuracy):
 ///
-/// for each window start $k$ (the window's first kernel), the Chebyshev
-/// moments $M_{k,p} = \sum_s T_p(x_s)$ of the samples whose window starts
-/// there, and for each right-hand side $t$ the moments
-/// $R_{k,t,p} = \sum_s f_{s,t} T_p(x_s)$, each summed in sample order.
+/// for each nearest center $k$, the Chebyshev moments
+/// $M_{k,p} = \sum_s T_p(x_s)$ of its samples' offsets $x_s$, and for each
+/// right-hand side $t$ the moments $R_{k,t,p} = \sum_s y_{s,t} T_p(x_s)$.
 /// [`PhaseMoments::equations`] turns them into the Gram matrix and
-/// right-hand sides,
+/// right-hand sides of the window of $k$ (first kernel $f$, table class $c$,
+/// [`WindowQuadrature::window_of`]),
 ///
-/// $$G_{k+a, k+b} \mathrel{+}= \sum_j w_{k,j} f_a(\xi_j) f_b(\xi_j), \qquad
-///   r_{k+a, t} \mathrel{+}= \sum_j v_{k,t,j} f_a(\xi_j),$$
+/// $$G_{f+a,\, f+b} \mathrel{+}= \sum_{p < q_G} C^{(c)}_{ab,p} M_{k,p}, \qquad
+///   r_{f+a,\, t} \mathrel{+}= \sum_{p < q_R} A^{(c)}_{a,p} R_{k,t,p}$$
 ///
-/// with the node weights $w$, $v$ from the moments (indices mod $N$). A
-/// sample costs $q$ Chebyshev values (17 for the defaults) and their sums
-/// into $1 + m$ rows, instead of a window of $L = 21$ kernels and its
-/// $L (L + 1) / 2 + L m$ products. The targets' statistics (for
-/// [`NormalEquations::solve`]'s residual diagnostics) are kept as
-/// [`NormalEquations::add_window`] keeps them. Deterministic: the same
+/// (indices mod $N$ on the circle). A sample costs $q_G$ Chebyshev values
+/// (17 for the default von Mises basis) and their sums into $1 + m$ rows,
+/// instead of a window of $L = 21$ kernels and its $L (L + 1) / 2 + L m$
+/// products. Consecutive samples with one nearest center (a run, about 8 at
+/// 100 Hz) are summed apart and added to the totals when the center
+/// changes, so each total's rounding grows with its runs rather than its
+/// samples. The targets' statistics (for [`NormalEquations::solve`]'s
+/// residual diagnostics) come from each run's sums shifted by its first
+/// target, joined by Chan's update: no division per sample, no
+/// cancellation for a target far from zero. Deterministic: the same
 /// samples in the same order and the same merges give the same bits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMoments {
@@ -39,20 +43,18 @@ pub struct PhaseMoments {
     m: usize,
     /// Moments per sample: $T_0, \dots, T_{q-1}$, the larger node count.
     order: usize,
-    /// Gram moments per window start, padded to [`LANES`].
+    /// Gram moments per center, padded to [`LANES`].
     gram_width: usize,
     /// Moments per right-hand side, padded to [`LANES`].
     rhs_width: usize,
-    /// Per window start: `gram_width` Gram moments, then `m` rows of
+    /// Per nearest center: `gram_width` Gram moments, then `m` rows of
     /// `rhs_width` right-hand-side moments.
     sums: Vec<f64>,
-    /// The current run's sums (consecutive samples with one window start,
-    /// about 8 at 100 Hz): summed apart and added to `sums` when the start
-    /// changes, so each total's rounding grows with the runs and their
-    /// lengths rather than with all of its samples.
+    /// The current run's sums (consecutive samples with one nearest
+    /// center), added to `sums` when the center changes.
     run: Vec<f64>,
-    /// The current run's window start (`None` before the first sample).
-    run_first: Option<usize>,
+    /// The current run's center (`None` before the first sample).
+    run_center: Option<usize>,
     /// The current run's target statistics, per right-hand side: the
     /// shift (the run's first target), the sums of the shifted targets
     /// $d = y - y_0$ and of $d^2$, and of $y^2$ (joined to `stats` by
@@ -86,7 +88,7 @@ impl PhaseMoments {
             rhs_width,
             sums: vec![0.0; n * (gram_width + n_rhs * rhs_width)],
             run: vec![0.0; gram_width + n_rhs * rhs_width],
-            run_first: None,
+            run_center: None,
             run_shift: vec![0.0; n_rhs],
             run_shifted: vec![0.0; n_rhs],
             run_shifted_sq: vec![0.0; n_rhs],
@@ -109,29 +111,29 @@ impl PhaseMoments {
         self.samples
     }
 
-    /// Adds one sample: its window start `first` and offset `x` (from
-    /// [`cyclic_basis::VonMisesBasis::window_offset`]) and one target per
+    /// Adds one sample: its nearest center `center` and offset `x` (from
+    /// `window_offset` of [`cyclic_basis::VonMisesBasis`] or [`cyclic_basis::GaussianBasis`]) and one target per
     /// right-hand side. Allocation-free; on error nothing is added.
     ///
     /// Inlined, so that a caller's per-sample loop compiled for wider
     /// vectors ([`cyclic_simd::vectorized`]) takes the sums with it.
     ///
     /// # Errors
-    /// [`Error::WindowStart`] if `first >= N`; [`Error::TargetLength`];
+    /// [`Error::CenterIndex`] if `center >= N`; [`Error::TargetLength`];
     /// [`Error::NonFiniteFeature`] (index 0) for a non-finite or far
     /// out-of-range offset ($|x| > 2$: not a nearest center's), and
     /// [`Error::NonFiniteTarget`], naming the sample's index.
     #[inline(always)]
-    pub fn add(&mut self, first: usize, x: f64, targets: &[f64]) -> Result<()> {
+    pub fn add(&mut self, center: usize, x: f64, targets: &[f64]) -> Result<()> {
         // 0 * y is 0 for a finite y and NaN otherwise: one branch-free scan.
         let finite = targets.iter().fold(true, |ok, &y| ok & (y * 0.0 == 0.0));
-        if first >= self.n || targets.len() != self.m || !offset_in_range(x) || !finite {
-            return Err(self.rejection(first, x, targets));
+        if center >= self.n || targets.len() != self.m || !offset_in_range(x) || !finite {
+            return Err(self.rejection(center, x, targets));
         }
         let t = chebyshev(x, self.gram_width.max(self.rhs_width));
-        if self.run_first != Some(first) {
+        if self.run_center != Some(center) {
             self.flush();
-            self.run_first = Some(first);
+            self.run_center = Some(center);
             self.run_shift.copy_from_slice(targets);
         }
         let (gram, rhs) = self.run.split_at_mut(self.gram_width);
@@ -160,7 +162,7 @@ impl PhaseMoments {
         Ok(())
     }
 
-    /// Adds the current run to its window start's sums (inlined into the
+    /// Adds the current run to its center's sums (inlined into the
     /// callers' vector-compiled loops).
     #[inline(always)]
     fn flush(&mut self) {
@@ -183,9 +185,9 @@ impl PhaseMoments {
             self.run_sq.fill(0.0);
             self.run_count = 0;
         }
-        if let Some(first) = self.run_first.take() {
+        if let Some(center) = self.run_center.take() {
             let stride = self.run.len();
-            for (s, r) in self.sums[first * stride..(first + 1) * stride]
+            for (s, r) in self.sums[center * stride..(center + 1) * stride]
                 .iter_mut()
                 .zip(self.run.iter_mut())
             {
@@ -197,10 +199,10 @@ impl PhaseMoments {
 
     /// The error [`PhaseMoments::add`] reports for a sample it refuses.
     #[cold]
-    fn rejection(&self, first: usize, x: f64, targets: &[f64]) -> Error {
-        if first >= self.n {
-            return Error::WindowStart {
-                first,
+    fn rejection(&self, center: usize, x: f64, targets: &[f64]) -> Error {
+        if center >= self.n {
+            return Error::CenterIndex {
+                center,
                 n_kernels: self.n,
             };
         }
@@ -268,12 +270,9 @@ impl PhaseMoments {
     /// # Errors
     /// [`Error::FeatureLength`] if `quadrature` is not the one the moments
     /// were made for (another kernel count or node counts).
-    pub fn equations(&self, quadrature: &WindowQuadrature) -> Result<NormalEquations> {
-        if self.run_first.is_some() {
-            let mut ended = self.clone();
-            ended.flush();
-            return ended.equations(quadrature);
-        }
+    pub fn equations(&mut self, quadrature: &WindowQuadrature) -> Result<NormalEquations> {
+        // The open run joins the totals (the same sums as merging it later).
+        self.flush();
         let (qg, qr) = (quadrature.gram_order(), quadrature.rhs_order());
         if quadrature.n_kernels() != self.n
             || qg.max(qr) != self.order
@@ -287,10 +286,6 @@ impl PhaseMoments {
         }
         let (n, l) = (self.n, quadrature.window_len());
         let pairs = l * (l + 1) / 2;
-        let (gram_coefficients, rhs_coefficients) = (
-            quadrature.gram_coefficients(),
-            quadrature.rhs_coefficients(),
-        );
         // Column-major N x N (upper triangle) and N x m.
         let mut upper = vec![0.0; n * n];
         let mut rhs = vec![0.0; n * self.m];
@@ -302,13 +297,18 @@ impl PhaseMoments {
         cyclic_simd::vectorized(
             #[inline(always)]
             || {
-                for (first, block) in self.sums.chunks_exact(stride).enumerate() {
+                for (center, block) in self.sums.chunks_exact(stride).enumerate() {
                     let (moments, rhs_moments) = block.split_at(self.gram_width);
-                    // M_0 counts the samples: a start no sample had adds nothing.
+                    // M_0 counts the samples: a center no sample had adds nothing.
                     if moments[0] == 0.0 {
                         continue;
                     }
-                    combine(&moments[..qg], gram_coefficients, &mut pair_sums);
+                    let (first, class) = quadrature.window_of(center);
+                    combine(
+                        &moments[..qg],
+                        quadrature.gram_coefficients(class),
+                        &mut pair_sums,
+                    );
                     // Entry (a, b) of the window is kernel pair (first + a,
                     // first + b) mod N, added to the upper triangle.
                     let mut pair = 0;
@@ -321,7 +321,7 @@ impl PhaseMoments {
                         }
                     }
                     for (t, row) in rhs_moments.chunks_exact(self.rhs_width).enumerate() {
-                        combine(&row[..qr], rhs_coefficients, &mut sums);
+                        combine(&row[..qr], quadrature.rhs_coefficients(class), &mut sums);
                         for (a, &e) in sums.iter().enumerate() {
                             rhs[wrap(first + a, n) + n * t] += e;
                         }
@@ -440,10 +440,10 @@ mod tests {
             // Steps of a few hundred samples per cycle, as in a recording.
             phi = (phi + 0.03 * next()) % std::f64::consts::TAU;
             let targets = [phi.sin() + 0.3 * next(), 2.0 * (3.0 * phi).cos()];
-            let (first, x) = basis.window_offset(phi).unwrap();
-            moments.add(first, x, &targets).unwrap();
-            let start = basis.normalized_window_into(phi, &mut psi).unwrap();
-            assert_eq!(start, first);
+            let (center, x) = basis.window_offset(phi).unwrap();
+            moments.add(center, x, &targets).unwrap();
+            let first = basis.normalized_window_into(phi, &mut psi).unwrap();
+            assert_eq!(quadrature.window_of(center).0, first);
             windows.add_window(first, &psi, &targets).unwrap();
             let l = psi.len();
             for a in 0..l {
@@ -528,9 +528,9 @@ mod tests {
         let mut psi = vec![0.0; basis.window_len()];
         for phi in phases {
             let targets = f(phi);
-            let (first, x) = basis.window_offset(phi).unwrap();
-            moments.add(first, x, &targets).unwrap();
-            basis.normalized_window_into(phi, &mut psi).unwrap();
+            let (center, x) = basis.window_offset(phi).unwrap();
+            moments.add(center, x, &targets).unwrap();
+            let first = basis.normalized_window_into(phi, &mut psi).unwrap();
             windows.add_window(first, &psi, &targets).unwrap();
         }
     }
@@ -582,10 +582,10 @@ mod tests {
             .map(|j| 1e6 + (0.01 * f64::from(j)).sin())
             .collect();
         for (j, &y) in values.iter().enumerate() {
-            let (first, x) = basis
+            let (center, x) = basis
                 .window_offset(0.004 * f64::from(u16::try_from(j).unwrap()))
                 .unwrap();
-            moments.add(first, x, &[y]).unwrap();
+            moments.add(center, x, &[y]).unwrap();
         }
         moments.flush();
         let n = 5000.0;
@@ -663,8 +663,8 @@ mod tests {
         moments.add(3, 0.25, &[1.0, 2.0]).unwrap();
         assert!(matches!(
             moments.add(50, 0.0, &[1.0, 2.0]),
-            Err(Error::WindowStart {
-                first: 50,
+            Err(Error::CenterIndex {
+                center: 50,
                 n_kernels: 50
             })
         ));
@@ -718,6 +718,64 @@ mod tests {
             moments.merge(elsewhere),
             Err(Error::FeatureLength { .. })
         ));
+    }
+
+    /// `fit_moment_weights` gives the windows' weights to rounding, on an
+    /// interval with samples past its ends (which take their windows) and
+    /// on the circle, and refuses another basis' quadrature.
+    #[test]
+    fn moment_weights_match_the_windowed_weights() {
+        use crate::{Mode, RegressionConfig, fit_moment_weights, fit_windowed_weights};
+        use cyclic_basis::{GaussianBasis, GaussianConfig};
+        let cfg = RegressionConfig::default();
+        let close = |a: &[f64], b: &[f64]| {
+            let scale = b.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * scale)
+        };
+        let gaussian = GaussianBasis::new(GaussianConfig::default(), 0.5, 6.5).unwrap();
+        let q = gaussian.window_quadrature().unwrap();
+        // Samples from before the interval to past its end.
+        let s: Vec<f64> = (0..2600).map(|j| 0.3 + 0.0025 * f64::from(j)).collect();
+        let f: Vec<f64> = s
+            .iter()
+            .map(|&v| (1.3 * v).sin() * v + 0.1 * v * v)
+            .collect();
+        let by_moments = fit_moment_weights(&gaussian, &q, &s, &f, &cfg).unwrap();
+        let by_windows = fit_windowed_weights(&gaussian, &s, &f, &cfg).unwrap();
+        assert!(
+            close(&by_moments, &by_windows),
+            "{by_moments:?}\n{by_windows:?}"
+        );
+        let (basis, circle) = default_basis();
+        let phases: Vec<f64> = (0..3000).map(|j| 0.0041 * f64::from(j)).collect();
+        let targets: Vec<f64> = phases.iter().map(|p| (2.0 * p).cos() + 0.3).collect();
+        let by_moments = fit_moment_weights(&basis, &circle, &phases, &targets, &cfg).unwrap();
+        let by_windows = fit_windowed_weights(&basis, &phases, &targets, &cfg).unwrap();
+        assert!(close(&by_moments, &by_windows));
+        // Another basis' tables; the other modes go through the windows.
+        assert!(matches!(
+            fit_moment_weights(&basis, &q, &phases, &targets, &cfg),
+            Err(Error::FeatureLength { .. })
+        ));
+        let lwr = RegressionConfig {
+            mode: Mode::Lwr,
+            ..cfg.clone()
+        };
+        assert_eq!(
+            fit_moment_weights(&basis, &circle, &phases, &targets, &lwr).unwrap(),
+            fit_windowed_weights(&basis, &phases, &targets, &lwr).unwrap()
+        );
+        // The inputs' checks are the windowed fit's.
+        let mut bad = targets.clone();
+        bad[7] = f64::NAN;
+        assert_eq!(
+            fit_moment_weights(&basis, &circle, &phases, &bad, &cfg)
+                .unwrap_err()
+                .to_string(),
+            fit_windowed_weights(&basis, &phases, &bad, &cfg)
+                .unwrap_err()
+                .to_string()
+        );
     }
 
     /// The vector recurrence gives the Chebyshev values (against cos(p acos x)).

@@ -53,6 +53,19 @@ pub trait WindowedBasis: Basis {
     }
 }
 
+/// A [`WindowedBasis`] whose window depends on its input only through the
+/// nearest center and the offset from it, so that sums over many inputs go
+/// through the basis' [`WindowQuadrature`](cyclic_basis::WindowQuadrature)
+/// ([`PhaseMoments`](crate::PhaseMoments), [`fit_moment_weights`](crate::fit_moment_weights)).
+pub trait OffsetBasis: WindowedBasis {
+    /// The nearest center of `x` and the scaled offset from it, as the
+    /// basis' quadrature takes them.
+    ///
+    /// # Errors
+    /// [`cyclic_basis::Error::NonFinitePhase`] for a non-finite `x`.
+    fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)>;
+}
+
 impl WindowedBasis for VonMisesBasis {
     fn window_len(&self) -> usize {
         VonMisesBasis::window_len(self)
@@ -60,6 +73,13 @@ impl WindowedBasis for VonMisesBasis {
 
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
         VonMisesBasis::window_into(self, x, out)
+    }
+}
+
+impl OffsetBasis for VonMisesBasis {
+    #[inline(always)]
+    fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)> {
+        VonMisesBasis::window_offset(self, x)
     }
 }
 
@@ -81,6 +101,13 @@ impl WindowedBasis for GaussianBasis {
     #[inline(always)]
     fn window_into(&self, x: f64, out: &mut [f64]) -> cyclic_basis::Result<usize> {
         GaussianBasis::fast_window_inline(self, x, out)
+    }
+}
+
+impl OffsetBasis for GaussianBasis {
+    #[inline(always)]
+    fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)> {
+        GaussianBasis::window_offset(self, x)
     }
 }
 
