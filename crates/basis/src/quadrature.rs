@@ -72,17 +72,22 @@ struct Nodes {
 impl Nodes {
     /// `count` nodes of the window whose normalised features at offset `x`
     /// `features(x, out)` writes.
-    fn new(count: usize, window: usize, features_at: &impl Fn(f64, &mut [f64])) -> Self {
+    fn new(count: usize, window: usize, features_at: &mut impl FnMut(f64, &mut [f64])) -> Self {
         let mut features = vec![0.0; count * window];
         for (j, row) in features.chunks_exact_mut(window).enumerate() {
             features_at(node(j, count), row);
         }
         let scale = 1.0 / f64_from(count);
+        // T_p(xi_j) = cos(pi p (2j + 1) / (2q)): the angle's numerator
+        // reduced exactly mod 4q picks one of 4q cosines.
+        let cosines: Vec<f64> = (0..4 * count)
+            .map(|k| (std::f64::consts::PI * f64_from(k) / f64_from(2 * count)).cos())
+            .collect();
         let mut transform = vec![0.0; count * count];
         for (j, row) in transform.chunks_exact_mut(count).enumerate() {
             for (p, d) in row.iter_mut().enumerate() {
                 let factor = if p == 0 { scale } else { 2.0 * scale };
-                *d = factor * chebyshev_at_node(p, j, count);
+                *d = factor * cosines[(p * (2 * j + 1)) % (4 * count)];
             }
         }
         Self {
@@ -99,14 +104,21 @@ impl Nodes {
     fn coefficients(&self, values: &[f64], columns: usize) -> Vec<f64> {
         let q = self.count;
         let mut out = vec![0.0; q * columns];
-        for (p, row) in out.chunks_exact_mut(columns).enumerate() {
-            for (j, node_values) in values.chunks_exact(columns).enumerate() {
-                let d = self.transform[j * q + p];
-                for (c, &v) in row.iter_mut().zip(node_values) {
-                    *c += d * v;
+        // Compiled for the widest vectors (per-lane sums in node order: the
+        // same bits).
+        cyclic_simd::vectorized(
+            #[inline(always)]
+            || {
+                for (p, row) in out.chunks_exact_mut(columns).enumerate() {
+                    for (j, node_values) in values.chunks_exact(columns).enumerate() {
+                        let d = self.transform[j * q + p];
+                        for (c, &v) in row.iter_mut().zip(node_values) {
+                            *c += d * v;
+                        }
+                    }
                 }
-            }
-        }
+            },
+        );
         out
     }
 }
@@ -147,40 +159,89 @@ struct Tables {
     rhs: Vec<f64>,
 }
 
+impl Tables {
+    /// The tables of the reflected window (see [`WindowQuadrature::build`]):
+    /// entry $a$ becomes $L - 1 - a$, pair $(a, b)$ becomes
+    /// $(L - 1 - b, L - 1 - a)$, and $T_p(-x) = (-1)^p T_p(x)$.
+    fn mirrored(&self, window: usize) -> Self {
+        // Where each pair goes: pair (a, b) of the upper triangle, row by
+        // row, to pair (L - 1 - b, L - 1 - a).
+        let pairs = window * (window + 1) / 2;
+        let start = |a: usize| a * window - a * (a + 1) / 2;
+        let mut to_pair = Vec::with_capacity(pairs);
+        for a in 0..window {
+            for b in a..window {
+                to_pair.push(start(window - 1 - b) + (window - 1 - a));
+            }
+        }
+        let sign = |p: usize| if p.is_multiple_of(2) { 1.0 } else { -1.0 };
+        let mut gram = vec![0.0; self.gram.len()];
+        for (p, (to, from)) in gram
+            .chunks_exact_mut(pairs)
+            .zip(self.gram.chunks_exact(pairs))
+            .enumerate()
+        {
+            for (&k, &c) in to_pair.iter().zip(from) {
+                to[k] = sign(p) * c;
+            }
+        }
+        let mut rhs = vec![0.0; self.rhs.len()];
+        for (p, (to, from)) in rhs
+            .chunks_exact_mut(window)
+            .zip(self.rhs.chunks_exact(window))
+            .enumerate()
+        {
+            for (t, &c) in to.iter_mut().rev().zip(from) {
+                *t = sign(p) * c;
+            }
+        }
+        Self { gram, rhs }
+    }
+}
+
 impl WindowQuadrature {
     /// The tables of `classes` window classes of `window` features on `n`
-    /// kernels, class `c`'s features at offset `x` written by
-    /// `features(c, x, out)`; `None` if they vary too fast for
-    /// [`MAX_NODES`] nodes.
+    /// kernels, `features(x, out)` writing the features at offset `x` of
+    /// every computed class side by side (class `c` at `c * window`; on the
+    /// circle the one class, on an interval the first half of the classes);
+    /// `None` if they vary too fast for [`MAX_NODES`] nodes.
+    ///
+    /// The classes of an interval mirror each other: the window whose
+    /// nearest center is at place $c$ is that of place $L - 1 - c$ reflected,
+    /// $f^{(c)}_a(x) = f^{(L-1-c)}_{L-1-a}(-x)$, so the second half's tables
+    /// are the first half's with the entries reversed and the odd
+    /// coefficients negated (exactly), and only the first half is computed.
     fn build(
         n: usize,
         window: usize,
         circle: bool,
         classes: usize,
-        features: impl Fn(usize, f64, &mut [f64]),
+        mut features: impl FnMut(f64, &mut [f64]),
     ) -> Option<Self> {
-        // One node count for every class: the largest any needs.
-        let mut largest = vec![0.0_f64; PROBE_NODES];
-        for class in 0..classes {
-            let probe = Nodes::new(PROBE_NODES, window, &|x, out: &mut [f64]| {
-                features(class, x, out);
-            });
-            let coefficients = probe.coefficients(&probe.features, window);
-            for (big, row) in largest.iter_mut().zip(coefficients.chunks_exact(window)) {
-                *big = row.iter().fold(*big, |m, c| m.max(c.abs()));
-            }
-        }
+        let computed = if circle { 1 } else { classes.div_ceil(2) };
+        // Every computed class side by side in one row per node.
+        let columns = computed * window;
+        // One node count for every class: the largest any needs (a mirrored
+        // class has the same coefficients' magnitudes).
+        let probe = Nodes::new(PROBE_NODES, columns, &mut features);
+        let coefficients = probe.coefficients(&probe.features, columns);
+        let largest = coefficients
+            .chunks_exact(columns)
+            .map(|row| row.iter().fold(0.0_f64, |m, c| m.max(c.abs())))
+            .collect();
         let decay = Decay { largest };
         let rhs_order = decay.single_nodes()?;
         let gram_order = decay.product_nodes()?;
         let pairs = window * (window + 1) / 2;
-        let classes = (0..classes)
+        let rhs_nodes = Nodes::new(rhs_order, columns, &mut features);
+        let gram_nodes = Nodes::new(gram_order, columns, &mut features);
+        let rhs_all = rhs_nodes.coefficients(&rhs_nodes.features, columns);
+        let mut tables: Vec<Tables> = (0..computed)
             .map(|class| {
-                let at = |x, out: &mut [f64]| features(class, x, out);
-                let rhs_nodes = Nodes::new(rhs_order, window, &at);
-                let gram_nodes = Nodes::new(gram_order, window, &at);
+                let own = class * window..(class + 1) * window;
                 let mut products = Vec::with_capacity(gram_order * pairs);
-                for row in gram_nodes.features.chunks_exact(window) {
+                for row in gram_nodes.features.chunks_exact(columns) {
+                    let row = &row[own.clone()];
                     for a in 0..window {
                         for b in a..window {
                             products.push(row[a] * row[b]);
@@ -189,17 +250,24 @@ impl WindowQuadrature {
                 }
                 Tables {
                     gram: gram_nodes.coefficients(&products, pairs),
-                    rhs: rhs_nodes.coefficients(&rhs_nodes.features, window),
+                    rhs: rhs_all
+                        .chunks_exact(columns)
+                        .flat_map(|row| row[own.clone()].iter().copied())
+                        .collect(),
                 }
             })
             .collect();
+        for class in computed..classes {
+            let mirrored = tables[classes - 1 - class].mirrored(window);
+            tables.push(mirrored);
+        }
         Some(Self {
             n,
             window,
             gram_order,
             rhs_order,
             circle,
-            classes,
+            classes: tables,
         })
     }
 
@@ -283,7 +351,7 @@ impl VonMisesBasis {
         }
         let (spacing, h) = (std::f64::consts::TAU / f64_from(n), self.width());
         let half_spacing = 0.5 * spacing;
-        WindowQuadrature::build(n, window, true, 1, |_, x, out| {
+        WindowQuadrature::build(n, window, true, 1, |x, out| {
             window_features(x * half_spacing, spacing, h, out);
         })
     }
@@ -307,14 +375,23 @@ impl crate::GaussianBasis {
             return None;
         }
         let scale = 1.0 / (2.0 * self.config().width_factor * self.config().width_factor);
-        WindowQuadrature::build(n, window, false, window, |class, x, out| {
-            for (i, o) in out.iter_mut().enumerate() {
-                let d = f64_from(class) - f64_from(i);
-                *o = (-(d * (d + x)) * scale).exp();
+        let reach = window - 1;
+        // The exponents depend on the distance d = c - i from the nearest
+        // center only: one exp per distance and node, shared by the classes.
+        let mut by_distance = vec![0.0; 2 * reach + 1];
+        WindowQuadrature::build(n, window, false, window, |x, out| {
+            for (e, value) in by_distance.iter_mut().enumerate() {
+                let d = f64_from(e) - f64_from(reach);
+                *value = (-(d * (d + x)) * scale).exp();
             }
-            let sum: f64 = out.iter().sum();
-            for o in out.iter_mut() {
-                *o /= sum;
+            for (class, row) in out.chunks_exact_mut(window).enumerate() {
+                for (i, o) in row.iter_mut().enumerate() {
+                    *o = by_distance[class + reach - i];
+                }
+                let sum: f64 = row.iter().sum();
+                for o in row.iter_mut() {
+                    *o /= sum;
+                }
             }
         })
     }
@@ -372,14 +449,6 @@ impl Decay {
 /// Chebyshev node $\xi_j = \cos(\pi (j + \frac12) / q)$.
 fn node(j: usize, q: usize) -> f64 {
     (std::f64::consts::PI * (f64_from(j) + 0.5) / f64_from(q)).cos()
-}
-
-/// $T_p(\xi_j) = \cos(p \pi (j + \frac12) / q)$, the angle reduced exactly
-/// modulo $2 q$ half-turns first.
-fn chebyshev_at_node(p: usize, j: usize, q: usize) -> f64 {
-    // p (2j + 1) / (2q) half-turns; reduce the integer numerator mod 4q.
-    let numerator = (p * (2 * j + 1)) % (4 * q);
-    (std::f64::consts::PI * f64_from(numerator) / f64_from(2 * q)).cos()
 }
 
 /// The normalised window around a center at offset `theta`, spacing
