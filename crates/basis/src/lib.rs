@@ -22,7 +22,11 @@
 //! [`VonMisesBasis::window_into`] (measured $9.3\,\varepsilon$), and a forcing
 //! term from it within $(2 (N - L) + 4\sqrt h + 16)\,\varepsilon\, A \max_i |w_i|$
 //! ($2.2 \cdot 10^{-14} A \max_i |w_i|$ for the defaults) of the full sum,
-//! both tested. Learning keeps [`VonMisesBasis::window_into`].
+//! both tested. Learning keeps [`VonMisesBasis::window_into`], or sums
+//! over many samples through a [`WindowQuadrature`] (the Chebyshev
+//! coefficients of the window's features and their products in the offset
+//! from the nearest center, [`VonMisesBasis::window_quadrature`],
+//! [`GaussianBasis::window_quadrature`]).
 //!
 //! ```
 //! use cyclic_basis::{BasisConfig, VonMisesBasis};

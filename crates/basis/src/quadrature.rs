@@ -1,5 +1,6 @@
-//! Sums over many phases of a von Mises window's features, from a few
-//! moments of the phases' offsets from their nearest centers.
+//! Sums over many inputs of a window's features, from a few moments of the
+//! inputs' offsets from their nearest centers (von Mises kernels on the
+//! circle, Gaussian kernels on an interval).
 //!
 //! With uniform centers $c_i = i\Delta$, the window around the nearest
 //! center $c_k$ of a phase $\phi$ depends on $\phi$ only through the offset
@@ -30,6 +31,14 @@
 //! values and their sums instead of a window of $L$ kernels and its
 //! $L (L + 1) / 2$ products.
 //!
+//! On an interval ([`GaussianBasis`](crate::GaussianBasis)) the windows at
+//! the ends are cut, so a window is a function of the offset and of the
+//! nearest center's place in it: one table per place (a class; the
+//! interior's is the middle one), the second half of them the first
+//! half's mirror images. The offset is $x = (s - c_k) / (\Delta c / 2)$
+//! and the features $e^{-(k - i)(k - i + x) / (2 w^2)}$ normalised over the
+//! window, independent of the interval.
+//!
 //! Accuracy: the interpolation error of $g$ at $q$ nodes is at most twice
 //! the sum of its Chebyshev coefficients from degree $q$ on. The node counts
 //! are the smallest from which the coefficients of every $f_a$
@@ -50,12 +59,15 @@ pub const COEFFICIENT_FLOOR: f64 = f64::EPSILON;
 /// Coefficients in a row at most [`COEFFICIENT_FLOOR`] that end the decay.
 const DECAYED_RUN: usize = 3;
 
-/// Most nodes a quadrature uses; wider kernels than this allows keep the
-/// windows ([`VonMisesBasis::window_quadrature`] gives `None`).
+/// Most nodes a quadrature uses; kernels narrow enough to need more keep
+/// their windows ([`VonMisesBasis::window_quadrature`] gives `None`).
 pub const MAX_NODES: usize = 32;
 
-/// Nodes of the probe transform that measures the coefficients' decay.
+/// Nodes of the probe transform that measures the coefficients' decay (at
+/// least [`MAX_NODES`] + [`DECAYED_RUN`], so that every count it may choose
+/// has its run of decayed coefficients).
 const PROBE_NODES: usize = 40;
+const _: () = assert!(PROBE_NODES >= MAX_NODES + DECAYED_RUN);
 
 /// A node set: `count` Chebyshev nodes, the window's features at each, and
 /// the interpolant's coefficient transform.

@@ -16,7 +16,11 @@
 //! (shared by several fits over overlapping samples); [`fit_windowed`] and
 //! [`fit_multi_windowed`] from only the kernels near each sample
 //! ([`WindowedBasis`]), without a design matrix or feature rows;
-//! [`fit_windowed_weights`] the weights alone, without the exact residual pass.
+//! [`fit_windowed_weights`] the weights alone, without the exact residual pass;
+//! [`fit_moment_weights`] the same weights to rounding from each sample's
+//! Chebyshev moments through the basis' window quadrature ([`PhaseMoments`],
+//! [`OffsetBasis`]), a few dozen vector operations per sample instead of a
+//! window and its products.
 //!
 //! ```
 //! use cyclic_basis::{Basis, BasisConfig, VonMisesBasis};

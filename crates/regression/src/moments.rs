@@ -264,8 +264,10 @@ impl PhaseMoments {
         Ok(())
     }
 
-    /// The normal equations of the samples added (module docs), to be
-    /// merged with others and solved as any.
+    /// The normal equations of the samples added (the type's docs), to be
+    /// merged with others and solved as any. The open run is added to the
+    /// totals first (as the next sample of another center would add it), so
+    /// more samples may follow.
     ///
     /// # Errors
     /// [`Error::FeatureLength`] if `quadrature` is not the one the moments
