@@ -60,7 +60,7 @@ pub use crate::{
     config::{BasisConfig, GaussianConfig},
     error::{Error, Result},
     gaussian::GaussianBasis,
-    quadrature::{COEFFICIENT_FLOOR, MAX_NODES, WindowQuadrature},
+    quadrature::{COEFFICIENT_FLOOR, MAX_NODES, QuadratureKey, WindowQuadrature},
     traits::Basis,
     von_mises::{VonMisesBasis, WINDOW_EXPONENT},
 };

@@ -11,9 +11,11 @@
 //!   {\sum_{|e| \le m} e^{h(\cos(\theta - e\Delta) - \cos\theta)}}, \qquad
 //!   x = \frac{\theta}{\Delta / 2} \in [-1, 1],$$
 //!
-//! whatever $k$. Each $f_a$, and each product $f_a f_b$, is an entire
-//! function of $x$ that a polynomial of low degree (about 16 for the
-//! defaults) matches to rounding on $[-1, 1]$. So a sum over many phases
+//! whatever $k$. Each $f_a$, and each product $f_a f_b$, is analytic in a
+//! neighbourhood of $[-1, 1]$ (a ratio of sums of exponentials whose
+//! denominator does not vanish near the interval), so its Chebyshev
+//! coefficients decay geometrically and a polynomial of low degree (about
+//! 16 for the defaults) matches it to rounding on $[-1, 1]$. So a sum over many phases
 //! with the same nearest center, $\sum_s g(x_s)$ for $g = f_a f_b$ (a Gram
 //! entry) or $g = y_s f_a$ (a right-hand side), is the sum of the
 //! polynomial that interpolates $g$ at $q$ Chebyshev nodes
@@ -43,11 +45,17 @@
 //! the sum of its Chebyshev coefficients from degree $q$ on. The node counts
 //! are the smallest from which the coefficients of every $f_a$
 //! ([`WindowQuadrature::rhs_order`]), and a bound on those of every product
-//! ([`WindowQuadrature::gram_order`]), stay below [`COEFFICIENT_FLOOR`] (the
-//! features are at most 1): 15 and 17 for the defaults. The sums are then as
-//! close to exactly summed products of the exact window as the windowed sums
-//! are, and closer over many samples (the regression crate's tests measure
-//! both for several kernel counts and widths).
+//! ([`WindowQuadrature::gram_order`]), are at most [`COEFFICIENT_FLOOR`]
+//! three degrees in a row (the features are at most 1; beyond the decay
+//! the probe's coefficients are its own rounding): 15 and 17 for the
+//! default von Mises basis, 16 and 18 for the default Gaussian one. The tables' series
+//! are then within a few units of rounding of the normalised windows and
+//! their products (tested for both kinds), and the sums over many samples
+//! as close to compensated sums of the windows' products as the windowed
+//! sums are, and closer (the regression crate's tests measure both for the
+//! von Mises basis at several kernel counts and widths; the Gaussian's
+//! through the fitted weights). The tables hold only on $[-1, 1]$: an input
+//! further than half a spacing beyond an interval's ends has no class.
 
 use crate::VonMisesBasis;
 
@@ -152,13 +160,27 @@ impl Nodes {
 /// the tables).
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindowQuadrature {
-    n: usize,
-    window: usize,
+    key: QuadratureKey,
     gram_order: usize,
     rhs_order: usize,
-    /// Whether window indices wrap past the last kernel (the circle).
-    circle: bool,
     classes: Vec<Tables>,
+}
+
+/// What a [`WindowQuadrature`]'s tables are of: the kind of basis, its
+/// kernel count, window length and width (the von Mises $h$, or the
+/// Gaussian's width factor, as bits). Two quadratures with equal keys have
+/// the same tables; sums made with one are only meaningful with it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct QuadratureKey {
+    /// Von Mises kernels on the circle (window indices wrap), else Gaussian
+    /// kernels on an interval.
+    pub circle: bool,
+    /// Number of kernels $N$.
+    pub n_kernels: usize,
+    /// Window length $L$.
+    pub window: usize,
+    /// The width's bits.
+    pub width_bits: u64,
 }
 
 /// One class's tables.
@@ -224,13 +246,12 @@ impl WindowQuadrature {
     /// are the first half's with the entries reversed and the odd
     /// coefficients negated (exactly), and only the first half is computed.
     fn build(
-        n: usize,
-        window: usize,
-        circle: bool,
+        key: QuadratureKey,
         classes: usize,
         mut features: impl FnMut(f64, &mut [f64]),
     ) -> Option<Self> {
-        let computed = if circle { 1 } else { classes.div_ceil(2) };
+        let window = key.window;
+        let computed = if key.circle { 1 } else { classes.div_ceil(2) };
         // Every computed class side by side in one row per node.
         let columns = computed * window;
         // One node count for every class: the largest any needs (a mirrored
@@ -274,25 +295,29 @@ impl WindowQuadrature {
             tables.push(mirrored);
         }
         Some(Self {
-            n,
-            window,
+            key,
             gram_order,
             rhs_order,
-            circle,
             classes: tables,
         })
+    }
+
+    /// What the tables are of (see [`QuadratureKey`]).
+    #[must_use]
+    pub fn key(&self) -> QuadratureKey {
+        self.key
     }
 
     /// Number of kernels $N$.
     #[must_use]
     pub fn n_kernels(&self) -> usize {
-        self.n
+        self.key.n_kernels
     }
 
     /// Window length $L$.
     #[must_use]
     pub fn window_len(&self) -> usize {
-        self.window
+        self.key.window
     }
 
     /// Moments $q_G$ of the Gram entries: $T_0, \dots, T_{q_G - 1}$.
@@ -312,21 +337,23 @@ impl WindowQuadrature {
     /// the class of its tables. On the circle every window is centred on its
     /// center (class 0); on an interval the windows at the ends are cut, and
     /// the class is the nearest center's place in its window.
+    /// For `k >= N` the window would reach past the kernels: callers pass
+    /// a nearest center.
     #[inline(always)]
     #[must_use]
     pub fn window_of(&self, k: usize) -> (usize, usize) {
-        let half = self.window / 2;
-        if self.circle {
-            (
-                if k >= half {
-                    k - half
-                } else {
-                    k + self.n - half
-                },
-                0,
-            )
+        let QuadratureKey {
+            circle,
+            n_kernels: n,
+            window,
+            ..
+        } = self.key;
+        debug_assert!(k < n, "center {k} of {n} kernels");
+        let half = window / 2;
+        if circle {
+            (if k >= half { k - half } else { k + n - half }, 0)
         } else {
-            let first = k.saturating_sub(half).min(self.n - self.window);
+            let first = k.saturating_sub(half).min(n - window);
             (first, k - first)
         }
     }
@@ -349,6 +376,20 @@ impl WindowQuadrature {
 }
 
 impl VonMisesBasis {
+    /// The key a quadrature of this basis has ([`QuadratureKey`]), or
+    /// `None` where it has none by construction (explicit centers, a window
+    /// of all $N$ kernels).
+    #[must_use]
+    pub fn quadrature_key(&self) -> Option<QuadratureKey> {
+        let (n, window) = (self.n_kernels(), self.window_len());
+        (self.config().centers.is_none() && window < n).then(|| QuadratureKey {
+            circle: true,
+            n_kernels: n,
+            window,
+            width_bits: self.width().to_bits(),
+        })
+    }
+
     /// The quadrature of the window's features over the offset from the
     /// nearest center (module docs of `quadrature`), or `None` where the
     /// features are not functions of that offset alone or vary too fast
@@ -357,19 +398,33 @@ impl VonMisesBasis {
     /// transforms; a learner keeps its own).
     #[must_use]
     pub fn window_quadrature(&self) -> Option<WindowQuadrature> {
-        let (n, window) = (self.n_kernels(), self.window_len());
-        if self.config().centers.is_some() || window >= n {
-            return None;
-        }
-        let (spacing, h) = (std::f64::consts::TAU / f64_from(n), self.width());
+        let key = self.quadrature_key()?;
+        let (spacing, h) = (
+            std::f64::consts::TAU / f64_from(key.n_kernels),
+            self.width(),
+        );
         let half_spacing = 0.5 * spacing;
-        WindowQuadrature::build(n, window, true, 1, |x, out| {
+        WindowQuadrature::build(key, 1, |x, out| {
             window_features(x * half_spacing, spacing, h, out);
         })
     }
 }
 
 impl crate::GaussianBasis {
+    /// The key a quadrature of this basis has ([`QuadratureKey`]; the
+    /// interval is not part of it), or `None` for a window of all $N$
+    /// kernels.
+    #[must_use]
+    pub fn quadrature_key(&self) -> Option<QuadratureKey> {
+        let (n, window) = (self.n_kernels(), self.window_len());
+        (window < n).then(|| QuadratureKey {
+            circle: false,
+            n_kernels: n,
+            window,
+            width_bits: self.config().width_factor.to_bits(),
+        })
+    }
+
     /// The quadrature of the window's features over the offset from the
     /// nearest center (module docs of `quadrature`; one class per place of
     /// the nearest center in its window, as the windows at the interval's
@@ -382,16 +437,14 @@ impl crate::GaussianBasis {
     /// interval, so one quadrature serves every interval of a configuration.
     #[must_use]
     pub fn window_quadrature(&self) -> Option<WindowQuadrature> {
-        let (n, window) = (self.n_kernels(), self.window_len());
-        if window >= n {
-            return None;
-        }
+        let key = self.quadrature_key()?;
+        let window = key.window;
         let scale = 1.0 / (2.0 * self.config().width_factor * self.config().width_factor);
         let reach = window - 1;
         // The exponents depend on the distance d = c - i from the nearest
         // center only: one exp per distance and node, shared by the classes.
         let mut by_distance = vec![0.0; 2 * reach + 1];
-        WindowQuadrature::build(n, window, false, window, |x, out| {
+        WindowQuadrature::build(key, window, |x, out| {
             for (e, value) in by_distance.iter_mut().enumerate() {
                 let d = f64_from(e) - f64_from(reach);
                 *value = (-(d * (d + x)) * scale).exp();
@@ -528,6 +581,11 @@ mod tests {
         assert_eq!(orders(50, 1.0), Some((15, 17)));
         assert_eq!(orders(50, BasisConfig::WIDTH_FACTOR_GAMS), Some((20, 21)));
         assert_eq!(orders(100, 1.0), Some((13, 15)));
+        let gaussian = crate::GaussianBasis::new(crate::GaussianConfig::default(), 0.0, 1.0)
+            .unwrap()
+            .window_quadrature()
+            .map(|q| (q.rhs_order(), q.gram_order(), q.window_len()));
+        assert_eq!(gaussian, Some((16, 18, 19)));
         // Too narrow for MAX_NODES nodes, a window of every kernel, explicit
         // centers: no quadrature.
         assert_eq!(orders(50, 8.0), None);
@@ -612,8 +670,11 @@ mod tests {
             let mut psi = vec![0.0; l];
             let (mut single, mut product) = (0.0_f64, 0.0_f64);
             let mut classes = std::collections::BTreeSet::new();
+            // Across the interval and up to half a spacing past each end
+            // (the end classes' other halves).
+            let reach = 0.499 * (7.9 - 1.3) / f64_from(n - 1);
             for step in 0..=3000 {
-                let s_value = 1.3 + 6.6 * f64::from(step) / 3000.0;
+                let s_value = 1.3 - reach + (6.6 + 2.0 * reach) * f64::from(step) / 3000.0;
                 let (k, x) = b.window_offset(s_value).unwrap();
                 assert!(x.abs() <= 1.0 + 1e-9, "{s_value}: {x}");
                 let (first, class) = q.window_of(k);
@@ -638,7 +699,8 @@ mod tests {
             assert!(single < 8.0 * f64::EPSILON, "{n} {wf}: {single:e}");
             assert!(product < 8.0 * f64::EPSILON, "{n} {wf}: {product:e}");
         }
-        // Past the interval the offset leaves [-1, 1]: no class describes it.
+        // Further than half a spacing past the interval the offset leaves
+        // [-1, 1]: no class describes it.
         let b = GaussianBasis::new(GaussianConfig::default(), 0.0, 1.0).unwrap();
         assert!(b.window_offset(1.5).unwrap().1 > 1.0);
         assert!(b.window_offset(f64::NAN).is_err());

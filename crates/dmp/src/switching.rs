@@ -543,8 +543,8 @@ pub(crate) struct SampleSet<'a> {
 /// A learner's bases' tables, built once with the learner: the steady
 /// systems' von Mises basis and its window quadrature, and the start-up
 /// systems' Gaussian window quadrature (which does not depend on the
-/// interval). A quadrature takes from about a hundred windows (von Mises)
-/// to about a thousand (the Gaussian's classes) and small transforms;
+/// interval). A quadrature takes about 70 windows and small transforms
+/// (the Gaussian's: per node one `exp` per distance, shared by its classes);
 /// `None` where a basis has none, and its fits then sum windows.
 #[derive(Debug, Clone)]
 pub(crate) struct LearnerBases {
@@ -656,7 +656,9 @@ impl<K: Fn(usize, usize) -> bool> Pass<'_, '_, K> {
 /// the two problems' fits and the `beside` results in index order.
 ///
 /// Their samples are nearly the same, so the normal equations are built
-/// once from the window of kernels around each phase
+/// once, from each phase's Chebyshev moments where the basis has a window
+/// quadrature ([`PhaseMoments`], turned into normal equations once all
+/// demonstrations are merged), else from the window of kernels around it
 /// ([`cyclic_regression::NormalEquations::add_window`]): one Gram matrix
 /// over the common samples (with both problems' right-hand sides), one over
 /// the samples of only one of them, merged into each problem's. Each
@@ -1119,12 +1121,21 @@ mod tests {
             .iter()
             .map(|&n| (0..n).map(|j| 0.4 + 0.0163 * j as f64).collect())
             .collect();
-        let target = |d: usize, phi: f64| (phi + d as f64).sin() + 0.3 * (3.0 * phi).cos();
+        // Low harmonics plus components 50 kernels cannot follow (so the
+        // normal equations' own residuals are used, with the moments'
+        // target statistics, not recomputed from windows).
+        let target = |d: usize, phi: f64| {
+            (phi + d as f64).sin()
+                + 0.3 * (3.0 * phi).cos()
+                + 0.05 * (61.0 * phi).sin()
+                + 0.02 * (173.0 * phi + d as f64).cos()
+        };
         let stacks: Vec<Vec<Vec<f64>>> = (0..2)
             .map(|d| {
                 phases
                     .iter()
-                    .map(|p| p.iter().map(|&phi| target(d, phi)).collect())
+                    .zip(&lengths)
+                    .map(|(p, &n)| p[..n - 200].iter().map(|&phi| target(d, phi)).collect())
                     .collect()
             })
             .collect();
@@ -1132,9 +1143,14 @@ mod tests {
             .iter()
             .map(|demos| demos.iter().map(Vec::as_slice).collect())
             .collect();
-        let phase_slices: Vec<&[f64]> = phases.iter().map(Vec::as_slice).collect();
-        let ranges: Vec<(usize, usize)> = lengths.iter().map(|&n| (0, n)).collect();
-        // The switching problem starts later and leaves out a stretch.
+        let phase_slices: Vec<&[f64]> = phases
+            .iter()
+            .zip(&lengths)
+            .map(|(p, &n)| &p[..n - 200])
+            .collect();
+        // The plain problem ends earlier, the switching one starts later and
+        // leaves out a stretch: all three kinds of sums have samples.
+        let ranges: Vec<(usize, usize)> = lengths.iter().map(|&n| (0, n - 200)).collect();
         let peak_ranges: Vec<(usize, usize)> = lengths.iter().map(|&n| (150, n)).collect();
         let kept = |_m: usize, j: usize| !(700..760).contains(&j);
         let peak_phases: Vec<Vec<f64>> = phases
@@ -1193,9 +1209,15 @@ mod tests {
             let (da, db) = (&a.diagnostics, &b.diagnostics);
             assert_eq!(da.samples, db.samples);
             assert!(
+                da.r_squared < 0.9999,
+                "a fit the basis cannot make exact: {da:?}"
+            );
+            assert!(
                 (da.r_squared - db.r_squared).abs() < 1e-10,
                 "{da:?} vs {db:?}"
             );
+            let rms = (da.residual_rms - db.residual_rms).abs();
+            assert!(rms < 1e-8 * db.residual_rms, "{da:?} vs {db:?}");
         }
     }
 

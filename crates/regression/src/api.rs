@@ -210,15 +210,15 @@ pub fn fit_windowed_weights<B: WindowedBasis + ?Sized>(
 /// [`fit_windowed_weights`] through the basis' window quadrature: in
 /// [`Mode::Batch`] each sample within reach of it (offset $|x| \le 1$ from its
 /// nearest center: every sample on the circle, every one inside an
-/// interval) adds its Chebyshev moments ([`PhaseMoments`]) instead of its
-/// window, any other (beyond an interval's ends) its window; the Gram matrix
-/// and right-hand sides agree with the windowed ones to rounding (see
-/// [`PhaseMoments`]), not bit for bit. The other modes as
-/// [`fit_windowed_weights`].
+/// interval or within half a spacing of it) adds its Chebyshev moments
+/// ([`PhaseMoments`]) instead of its window, any other (further beyond an
+/// interval's ends) its window; the Gram matrix and right-hand sides agree
+/// with the windowed ones to rounding (see [`PhaseMoments`]), not bit for
+/// bit. The other modes as [`fit_windowed_weights`].
 ///
 /// # Errors
-/// As [`fit_windowed_weights`], and [`Error::FeatureLength`] if `quadrature`
-/// is not of a basis with `basis`'s kernel count and window.
+/// As [`fit_windowed_weights`], and [`Error::QuadratureMismatch`] if
+/// `quadrature` is not `basis`'s ([`OffsetBasis::quadrature_key`]).
 pub fn fit_moment_weights<B: OffsetBasis + ?Sized>(
     basis: &B,
     quadrature: &WindowQuadrature,
@@ -231,10 +231,10 @@ pub fn fit_moment_weights<B: OffsetBasis + ?Sized>(
     }
     let (n, _) = check_inputs(basis, phases, &[targets], cfg)?;
     let l = basis.window_len();
-    if quadrature.n_kernels() != n || quadrature.window_len() != l {
-        return Err(Error::FeatureLength {
-            found: quadrature.window_len(),
-            expected: l,
+    if basis.quadrature_key() != Some(quadrature.key()) {
+        return Err(Error::QuadratureMismatch {
+            found: Some(quadrature.key()),
+            expected: basis.quadrature_key(),
         });
     }
     let mut moments = PhaseMoments::new(quadrature, 1)?;

@@ -108,6 +108,23 @@ pub enum Error {
         /// Number of kernels $N$.
         n_kernels: usize,
     },
+    /// Moments, or a basis, used with another basis' quadrature tables.
+    #[error("the quadrature tables are of another basis ({found:?}, expected {expected:?})")]
+    QuadratureMismatch {
+        /// The tables given.
+        found: Option<cyclic_basis::QuadratureKey>,
+        /// The tables the moments or the basis need.
+        expected: Option<cyclic_basis::QuadratureKey>,
+    },
+    /// A sample's offset from its nearest center is outside $[-1, 1]$, where
+    /// the quadrature tables hold.
+    #[error("sample {sample}: offset {offset} from the nearest center is outside [-1, 1]")]
+    OffsetRange {
+        /// The sample's index among those added.
+        sample: usize,
+        /// The offset given.
+        offset: f64,
+    },
     /// Two residual passes of different fits were merged.
     #[error("residual passes of different fits cannot be merged (right-hand side {rhs})")]
     DifferentFits {

@@ -56,7 +56,7 @@ pub use crate::{
     error::{Error, Result},
     fit::{Fit, FitDiagnostics},
     lwr::Lwr,
-    moments::PhaseMoments,
+    moments::{OFFSET_SLACK, PhaseMoments},
     normal::{GRAM_RESIDUAL_FLOOR, NormalEquations},
     residuals::Residuals,
     rls::Rls,

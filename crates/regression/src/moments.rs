@@ -1,7 +1,7 @@
 //! Normal equations of a windowed basis from the samples' Chebyshev
 //! moments, one set per nearest center.
 
-use cyclic_basis::{MAX_NODES, WindowQuadrature};
+use cyclic_basis::{MAX_NODES, QuadratureKey, WindowQuadrature};
 use faer::Mat;
 
 use crate::error::{Error, Result};
@@ -39,6 +39,8 @@ const LANES: usize = 4;
 /// samples in the same order and the same merges give the same bits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMoments {
+    /// The tables the moments are for.
+    key: QuadratureKey,
     n: usize,
     m: usize,
     /// Moments per sample: $T_0, \dots, T_{q-1}$, the larger node count.
@@ -81,6 +83,7 @@ impl PhaseMoments {
         let gram_width = quadrature.gram_order().next_multiple_of(LANES);
         let rhs_width = quadrature.rhs_order().next_multiple_of(LANES);
         Ok(Self {
+            key: quadrature.key(),
             n,
             m: n_rhs,
             order: quadrature.gram_order().max(quadrature.rhs_order()),
@@ -120,8 +123,10 @@ impl PhaseMoments {
     ///
     /// # Errors
     /// [`Error::CenterIndex`] if `center >= N`; [`Error::TargetLength`];
-    /// [`Error::NonFiniteFeature`] (index 0) for a non-finite or far
-    /// out-of-range offset ($|x| > 2$: not a nearest center's), and
+    /// [`Error::OffsetRange`] for an offset outside $[-1, 1]$ (beyond
+    /// [`OFFSET_SLACK`]; a non-finite one too), where the tables do not
+    /// hold (an input further than half a spacing beyond an interval's ends:
+    /// add its window to [`NormalEquations`] instead), and
     /// [`Error::NonFiniteTarget`], naming the sample's index.
     #[inline(always)]
     pub fn add(&mut self, center: usize, x: f64, targets: &[f64]) -> Result<()> {
@@ -213,10 +218,9 @@ impl PhaseMoments {
             };
         }
         if !offset_in_range(x) {
-            return Error::NonFiniteFeature {
+            return Error::OffsetRange {
                 sample: self.samples,
-                index: 0,
-                value: x,
+                offset: x,
             };
         }
         let (rhs, &value) = targets
@@ -235,15 +239,13 @@ impl PhaseMoments {
     /// moments entry by entry, its target statistics by Chan's update.
     ///
     /// # Errors
-    /// [`Error::FeatureLength`] or [`Error::TargetLength`] if the
-    /// dimensions differ.
+    /// [`Error::QuadratureMismatch`] if `other` is of another basis' tables,
+    /// [`Error::TargetLength`] if the right-hand sides differ.
     pub fn merge(&mut self, mut other: Self) -> Result<()> {
-        if (other.n, other.order, other.gram_width, other.rhs_width)
-            != (self.n, self.order, self.gram_width, self.rhs_width)
-        {
-            return Err(Error::FeatureLength {
-                found: other.n,
-                expected: self.n,
+        if other.key != self.key || other.order != self.order {
+            return Err(Error::QuadratureMismatch {
+                found: Some(other.key),
+                expected: Some(self.key),
             });
         }
         if other.m != self.m {
@@ -270,22 +272,22 @@ impl PhaseMoments {
     /// more samples may follow.
     ///
     /// # Errors
-    /// [`Error::FeatureLength`] if `quadrature` is not the one the moments
-    /// were made for (another kernel count or node counts).
+    /// [`Error::QuadratureMismatch`] if `quadrature` is not the one the
+    /// moments were made for; nothing changes then.
     pub fn equations(&mut self, quadrature: &WindowQuadrature) -> Result<NormalEquations> {
-        // The open run joins the totals (the same sums as merging it later).
-        self.flush();
         let (qg, qr) = (quadrature.gram_order(), quadrature.rhs_order());
-        if quadrature.n_kernels() != self.n
+        if quadrature.key() != self.key
             || qg.max(qr) != self.order
             || qg.next_multiple_of(LANES) != self.gram_width
             || qr.next_multiple_of(LANES) != self.rhs_width
         {
-            return Err(Error::FeatureLength {
-                found: quadrature.n_kernels(),
-                expected: self.n,
+            return Err(Error::QuadratureMismatch {
+                found: Some(quadrature.key()),
+                expected: Some(self.key),
             });
         }
+        // The open run joins the totals (the same sums as merging it later).
+        self.flush();
         let (n, l) = (self.n, quadrature.window_len());
         let pairs = l * (l + 1) / 2;
         // Column-major N x N (upper triangle) and N x m.
@@ -349,8 +351,8 @@ fn combine(moments: &[f64], coefficients: &[f64], out: &mut [f64]) {
     }
 }
 
-/// $T_0(x), \dots, T_{w-1}(x)$ for `width` $w$ a multiple of [`LANES`] (up
-/// to [`MAX_NODES`] rounded up), zeros after: $T_0 \dots T_4$ from
+/// $T_0(x), \dots, T_{w-1}(x)$ for `width` $w$ a multiple of [`LANES`] of at
+/// least 8 (up to [`MAX_NODES`] rounded up), zeros after: $T_0 \dots T_4$ from
 /// $T_2 = 2x^2 - 1$, $T_3 = 2x T_2 - x$, $T_4 = 2 T_2^2 - 1$, then four at a
 /// time by $T_{p+4} = 2 T_4 T_p - T_{|p-4|}$ (from $2 T_m T_n = T_{m+n} +
 /// T_{|m-n|}$), a recurrence along vectors instead of along one chain.
@@ -376,11 +378,15 @@ fn chebyshev(x: f64, width: usize) -> [f64; MAX_NODES.next_multiple_of(LANES)] {
     t
 }
 
-/// Whether `x` is an offset from a nearest center (within rounding of
-/// $[-1, 1]$; `false` for NaN), with a wide margin: $|x| \le 2$.
+/// How far past $\pm 1$ an offset may be (the rounding of a phase half a
+/// spacing from two centers): $10^{-9}$.
+pub const OFFSET_SLACK: f64 = 1e-9;
+
+/// Whether `x` is an offset from a nearest center, $|x| \le 1$ within
+/// [`OFFSET_SLACK`] (`false` for NaN).
 #[inline(always)]
 fn offset_in_range(x: f64) -> bool {
-    x.abs() <= 2.0
+    x.abs() <= 1.0 + OFFSET_SLACK
 }
 
 /// `index mod n` for `index < 2 n` (a window index past the last kernel).
@@ -639,7 +645,7 @@ mod tests {
             merged.merge(piece).unwrap();
         }
         assert_eq!(merged.samples(), whole.samples());
-        // `whole` still has its last run open: `equations` closes a copy.
+        // `whole` still has its last run open: `equations` adds it first.
         let (g_a, r_a) = whole.equations(&quadrature).unwrap().totals();
         let (g_b, r_b) = merged.equations(&quadrature).unwrap().totals();
         for i in 0..50 {
@@ -650,11 +656,15 @@ mod tests {
                 assert!((r_a[(i, t)] - r_b[(i, t)]).abs() < 1e-11, "{i} {t}");
             }
         }
-        let cfg = crate::RegressionConfig::default();
-        let a = whole.equations(&quadrature).unwrap().solve(&cfg).unwrap();
-        let b = merged.equations(&quadrature).unwrap().solve(&cfg).unwrap();
-        for (fa, fb) in a.iter().zip(&b) {
-            assert!((fa.diagnostics.r_squared - fb.diagnostics.r_squared).abs() < 1e-12);
+        // The targets' statistics: the same to rounding however grouped.
+        for (a, b) in whole.stats.iter().zip(&merged.stats) {
+            assert_eq!(a.count, b.count);
+            assert!((a.mean - b.mean).abs() < 1e-13, "{a:?} {b:?}");
+            assert!((a.m2 - b.m2).abs() < 1e-12 * a.m2, "{a:?} {b:?}");
+            assert!(
+                (a.sum_sq - b.sum_sq).abs() < 1e-12 * a.sum_sq,
+                "{a:?} {b:?}"
+            );
         }
     }
 
@@ -677,14 +687,16 @@ mod tests {
                 expected: 2
             })
         ));
-        assert!(matches!(
-            moments.add(0, f64::NAN, &[1.0, 2.0]),
-            Err(Error::NonFiniteFeature { sample: 1, .. })
-        ));
-        assert!(matches!(
-            moments.add(0, 3.0, &[1.0, 2.0]),
-            Err(Error::NonFiniteFeature { sample: 1, .. })
-        ));
+        // Offsets outside [-1, 1], where the tables do not hold.
+        for x in [f64::NAN, 1.5, -1.0 - 1e-6, 3.0] {
+            assert!(matches!(
+                moments.add(0, x, &[1.0, 2.0]),
+                Err(Error::OffsetRange { sample: 1, .. })
+            ));
+        }
+        // Within rounding of the ends is an offset.
+        let mut edge = moments.clone();
+        edge.add(0, 1.0 + 1e-12, &[1.0, 2.0]).unwrap();
         assert!(matches!(
             moments.add(0, 0.0, &[1.0, f64::INFINITY]),
             Err(Error::NonFiniteTarget {
@@ -713,17 +725,39 @@ mod tests {
         .unwrap();
         assert!(matches!(
             moments.equations(&narrow),
-            Err(Error::FeatureLength { .. })
+            Err(Error::QuadratureMismatch { .. })
         ));
         let elsewhere = PhaseMoments::new(&narrow, 2).unwrap();
         assert!(matches!(
             moments.merge(elsewhere),
-            Err(Error::FeatureLength { .. })
+            Err(Error::QuadratureMismatch { .. })
         ));
+        // A slightly other width with the same window length and node counts
+        // is another basis too.
+        let close = VonMisesBasis::new(BasisConfig {
+            width_factor: 1.01,
+            ..Default::default()
+        })
+        .unwrap();
+        let close_q = close.window_quadrature().unwrap();
+        assert_eq!(close.window_len(), quadrature.window_len());
+        assert_eq!(
+            (close_q.gram_order(), close_q.rhs_order()),
+            (quadrature.gram_order(), quadrature.rhs_order())
+        );
+        assert!(matches!(
+            moments.equations(&close_q),
+            Err(Error::QuadratureMismatch { .. })
+        ));
+        // The refused calls changed nothing.
+        assert_eq!(moments.samples(), 1);
+        assert!(moments.equations(&quadrature).is_ok());
     }
 
     /// `fit_moment_weights` gives the windows' weights to rounding, on an
-    /// interval with samples past its ends (which take their windows) and
+    /// interval with samples past its ends (those within half a spacing of
+    /// it through the end classes' tables, those further through their
+    /// windows) and
     /// on the circle, and refuses another basis' quadrature.
     #[test]
     fn moment_weights_match_the_windowed_weights() {
@@ -754,10 +788,26 @@ mod tests {
         let by_moments = fit_moment_weights(&basis, &circle, &phases, &targets, &cfg).unwrap();
         let by_windows = fit_windowed_weights(&basis, &phases, &targets, &cfg).unwrap();
         assert!(close(&by_moments, &by_windows));
-        // Another basis' tables; the other modes go through the windows.
+        // Another basis' tables (a Gaussian basis with the von Mises
+        // window length too); the other modes go through the windows.
         assert!(matches!(
             fit_moment_weights(&basis, &q, &phases, &targets, &cfg),
-            Err(Error::FeatureLength { .. })
+            Err(Error::QuadratureMismatch { .. })
+        ));
+        let same_length = GaussianBasis::new(
+            GaussianConfig {
+                n_kernels: 50,
+                width_factor: 1.15,
+            },
+            0.0,
+            7.0,
+        )
+        .unwrap();
+        assert_eq!(same_length.window_len(), basis.window_len());
+        let same_length_q = same_length.window_quadrature().unwrap();
+        assert!(matches!(
+            fit_moment_weights(&basis, &same_length_q, &phases, &targets, &cfg),
+            Err(Error::QuadratureMismatch { .. })
         ));
         let lwr = RegressionConfig {
             mode: Mode::Lwr,

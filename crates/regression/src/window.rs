@@ -64,6 +64,10 @@ pub trait OffsetBasis: WindowedBasis {
     /// # Errors
     /// [`cyclic_basis::Error::NonFinitePhase`] for a non-finite `x`.
     fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)>;
+
+    /// The key of this basis' quadrature, `None` if it has none: a
+    /// quadrature with another key is another basis' tables.
+    fn quadrature_key(&self) -> Option<cyclic_basis::QuadratureKey>;
 }
 
 impl WindowedBasis for VonMisesBasis {
@@ -80,6 +84,10 @@ impl OffsetBasis for VonMisesBasis {
     #[inline(always)]
     fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)> {
         VonMisesBasis::window_offset(self, x)
+    }
+
+    fn quadrature_key(&self) -> Option<cyclic_basis::QuadratureKey> {
+        VonMisesBasis::quadrature_key(self)
     }
 }
 
@@ -108,6 +116,10 @@ impl OffsetBasis for GaussianBasis {
     #[inline(always)]
     fn window_offset(&self, x: f64) -> cyclic_basis::Result<(usize, f64)> {
         GaussianBasis::window_offset(self, x)
+    }
+
+    fn quadrature_key(&self) -> Option<cyclic_basis::QuadratureKey> {
+        GaussianBasis::quadrature_key(self)
     }
 }
 
