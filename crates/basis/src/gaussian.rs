@@ -271,7 +271,7 @@ impl GaussianBasis {
         }
         let n = self.n_kernels();
         let k = self.nearest(s);
-        let first = k.saturating_sub(self.window / 2).min(n - self.window);
+        let first = crate::interval_window_start(k, n, self.window);
         let ck = self.centers[k];
         let centers = self.centers.get(first..first + self.window).unwrap_or(&[]);
         let scale = self.inv_two_sigma2;
@@ -327,7 +327,7 @@ impl GaussianBasis {
         check_len(out, self.window)?;
         let n = self.n_kernels();
         let k = self.nearest(s);
-        let first = k.saturating_sub(self.window / 2).min(n - self.window);
+        let first = crate::interval_window_start(k, n, self.window);
         let x = self.ratio_scale * (s - self.centers[k]);
         let up = exp_nonpositive(x);
         let down = exp_nonpositive(-x);

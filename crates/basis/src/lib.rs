@@ -93,6 +93,22 @@ macro_rules! impl_basis {
 pub(crate) use impl_basis;
 
 /// Err unless `out` has `expected` entries.
+/// First kernel of the window of `window` kernels around center `k` on the
+/// circle of `n` kernels: $(k - \lfloor L/2 \rfloor) \bmod N$, without a
+/// division (`k < n`).
+#[inline(always)]
+pub(crate) fn circle_window_start(k: usize, n: usize, window: usize) -> usize {
+    let first = k + n - window / 2;
+    if first >= n { first - n } else { first }
+}
+
+/// First kernel of the window of `window` kernels around center `k` on an
+/// interval of `n` kernels: centred, then cut at the ends.
+#[inline(always)]
+pub(crate) fn interval_window_start(k: usize, n: usize, window: usize) -> usize {
+    k.saturating_sub(window / 2).min(n - window)
+}
+
 fn check_len(out: &[f64], expected: usize) -> Result<()> {
     if out.len() == expected {
         Ok(())

@@ -196,18 +196,10 @@ struct Tables {
 impl Tables {
     /// The tables of the reflected window (see [`WindowQuadrature::build`]):
     /// entry $a$ becomes $L - 1 - a$, pair $(a, b)$ becomes
-    /// $(L - 1 - b, L - 1 - a)$, and $T_p(-x) = (-1)^p T_p(x)$.
-    fn mirrored(&self, window: usize) -> Self {
-        // Where each pair goes: pair (a, b) of the upper triangle, row by
-        // row, to pair (L - 1 - b, L - 1 - a).
-        let pairs = window * (window + 1) / 2;
-        let start = |a: usize| a * window - a * (a + 1) / 2;
-        let mut to_pair = Vec::with_capacity(pairs);
-        for a in 0..window {
-            for b in a..window {
-                to_pair.push(start(window - 1 - b) + (window - 1 - a));
-            }
-        }
+    /// $(L - 1 - b, L - 1 - a)$ (`to_pair`, [`mirrored_pairs`]), and
+    /// $T_p(-x) = (-1)^p T_p(x)$.
+    fn mirrored(&self, window: usize, to_pair: &[usize]) -> Self {
+        let pairs = to_pair.len();
         let sign = |p: usize| if p.is_multiple_of(2) { 1.0 } else { -1.0 };
         let mut gram = vec![0.0; self.gram.len()];
         for (p, (to, from)) in gram
@@ -290,8 +282,9 @@ impl WindowQuadrature {
                 }
             })
             .collect();
+        let to_pair = mirrored_pairs(window);
         for class in computed..classes {
-            let mirrored = tables[classes - 1 - class].mirrored(window);
+            let mirrored = tables[classes - 1 - class].mirrored(window, &to_pair);
             tables.push(mirrored);
         }
         Some(Self {
@@ -349,11 +342,10 @@ impl WindowQuadrature {
             ..
         } = self.key;
         debug_assert!(k < n, "center {k} of {n} kernels");
-        let half = window / 2;
         if circle {
-            (if k >= half { k - half } else { k + n - half }, 0)
+            (crate::circle_window_start(k, n, window), 0)
         } else {
-            let first = k.saturating_sub(half).min(n - window);
+            let first = crate::interval_window_start(k, n, window);
             (first, k - first)
         }
     }
@@ -509,6 +501,19 @@ impl Decay {
             .collect();
         Self::first_decayed(&bound)
     }
+}
+
+/// Where each pair $(a, b)$ of a window's upper triangle (row by row) goes
+/// in the reflected window: to pair $(L - 1 - b, L - 1 - a)$.
+fn mirrored_pairs(window: usize) -> Vec<usize> {
+    let start = |a: usize| a * window - a * (a + 1) / 2;
+    let mut to_pair = Vec::with_capacity(window * (window + 1) / 2);
+    for a in 0..window {
+        for b in a..window {
+            to_pair.push(start(window - 1 - b) + (window - 1 - a));
+        }
+    }
+    to_pair
 }
 
 /// Chebyshev node $\xi_j = \cos(\pi (j + \frac12) / q)$.

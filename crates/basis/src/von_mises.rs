@@ -388,9 +388,7 @@ impl VonMisesBasis {
     /// $(k - m) \bmod N$, without a division.
     #[inline]
     fn window_start(&self, k: usize) -> usize {
-        let (n, half) = (self.n_kernels(), self.window / 2);
-        let first = k + n - half;
-        if first >= n { first - n } else { first }
+        crate::circle_window_start(k, self.n_kernels(), self.window)
     }
 
     /// Writes $-t_i^2 = (\cos(\phi - c_i) - 1) / 2$ into `out`, after the argument checks.

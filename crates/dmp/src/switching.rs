@@ -714,11 +714,6 @@ fn damped_fits<'a, R: Send>(
     let (ma, mb) = (plain.targets.len(), plain.targets.len());
     // Each DOF's targets of demonstration `m`, and their row `i`.
     let pieces = |m: usize| -> Vec<&'a [f64]> { plain.targets.iter().map(|t| t[m]).collect() };
-    let row = |pieces: &[&[f64]], i: usize, out: &mut [f64]| {
-        for (o, t) in out.iter_mut().zip(pieces) {
-            *o = t[i];
-        }
-    };
     let pass = Pass {
         basis,
         plain: &plain.samples,
@@ -845,11 +840,11 @@ fn damped_fits<'a, R: Send>(
         let mut peaks_res = Residuals::new(peak_fits.clone())?;
         pass.run(m, |first, psi, row_a, row_b| {
             if let Some(i) = row_a {
-                row(&plain_m, i, &mut f[..ma]);
+                copy_row(&plain_m, i, &mut f[..ma]);
                 plain_res.add_window(first, psi, &f[..ma])?;
             }
             if let Some(k) = row_b {
-                row(&peaks_m, k, &mut f[ma..]);
+                copy_row(&peaks_m, k, &mut f[ma..]);
                 peaks_res.add_window(first, psi, &f[ma..])?;
             }
             Ok(())
@@ -884,28 +879,30 @@ fn add_to_kind<T>(
     mut add: impl FnMut(&mut T, &[f64]) -> Result<()>,
 ) -> Result<()> {
     let ma = plain.len();
-    #[inline(always)]
-    fn copy(pieces: &[&[f64]], i: usize, out: &mut [f64]) {
-        for (o, t) in out.iter_mut().zip(pieces) {
-            *o = t[i];
-        }
-    }
     let [common, plain_only, peaks_only] = sums;
     match rows {
         (Some(i), Some(k)) => {
-            copy(plain, i, &mut f[..ma]);
-            copy(peaks, k, &mut f[ma..]);
+            copy_row(plain, i, &mut f[..ma]);
+            copy_row(peaks, k, &mut f[ma..]);
             add(common, f)
         }
         (Some(i), None) => {
-            copy(plain, i, &mut f[..ma]);
+            copy_row(plain, i, &mut f[..ma]);
             add(plain_only, &f[..ma])
         }
         (None, Some(k)) => {
-            copy(peaks, k, &mut f[ma..]);
+            copy_row(peaks, k, &mut f[ma..]);
             add(peaks_only, &f[ma..])
         }
         (None, None) => Ok(()),
+    }
+}
+
+/// Row `i` of each DOF's `pieces` (a demonstration's targets) into `out`.
+#[inline(always)]
+fn copy_row(pieces: &[&[f64]], i: usize, out: &mut [f64]) {
+    for (o, t) in out.iter_mut().zip(pieces) {
+        *o = t[i];
     }
 }
 

@@ -211,6 +211,8 @@ pub(crate) fn check_weights<'a>(weights: impl IntoIterator<Item = &'a [f64]>) ->
 
 /// Whether every value is finite, without an early exit (so the scan
 /// vectorises): $0 \cdot v$ is 0 for a finite $v$ and NaN for an infinite or NaN one.
+/// Inlined, so a per-sample loop compiled for wider vectors takes it along.
+#[inline(always)]
 pub(crate) fn all_finite(x: &[f64]) -> bool {
     x.iter().fold(true, |ok, &v| ok & (v * 0.0 == 0.0))
 }

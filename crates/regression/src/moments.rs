@@ -5,7 +5,7 @@ use cyclic_basis::{MAX_NODES, QuadratureKey, WindowQuadrature};
 use faer::Mat;
 
 use crate::error::{Error, Result};
-use crate::fit::{TargetStats, check_dims};
+use crate::fit::{TargetStats, all_finite, check_dims};
 use crate::normal::NormalEquations;
 
 /// Lanes the per-sample sums are padded to (one AVX2 vector).
@@ -39,12 +39,10 @@ const LANES: usize = 4;
 /// samples in the same order and the same merges give the same bits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMoments {
-    /// The tables the moments are for.
+    /// The tables the moments are for (equal keys: equal tables, so equal
+    /// node counts and widths).
     key: QuadratureKey,
-    n: usize,
     m: usize,
-    /// Moments per sample: $T_0, \dots, T_{q-1}$, the larger node count.
-    order: usize,
     /// Gram moments per center, padded to [`LANES`].
     gram_width: usize,
     /// Moments per right-hand side, padded to [`LANES`].
@@ -84,9 +82,7 @@ impl PhaseMoments {
         let rhs_width = quadrature.rhs_order().next_multiple_of(LANES);
         Ok(Self {
             key: quadrature.key(),
-            n,
             m: n_rhs,
-            order: quadrature.gram_order().max(quadrature.rhs_order()),
             gram_width,
             rhs_width,
             sums: vec![0.0; n * (gram_width + n_rhs * rhs_width)],
@@ -130,9 +126,11 @@ impl PhaseMoments {
     /// [`Error::NonFiniteTarget`], naming the sample's index.
     #[inline(always)]
     pub fn add(&mut self, center: usize, x: f64, targets: &[f64]) -> Result<()> {
-        // 0 * y is 0 for a finite y and NaN otherwise: one branch-free scan.
-        let finite = targets.iter().fold(true, |ok, &y| ok & (y * 0.0 == 0.0));
-        if center >= self.n || targets.len() != self.m || !offset_in_range(x) || !finite {
+        if center >= self.key.n_kernels
+            || targets.len() != self.m
+            || !offset_in_range(x)
+            || !all_finite(targets)
+        {
             return Err(self.rejection(center, x, targets));
         }
         let t = chebyshev(x, self.gram_width.max(self.rhs_width));
@@ -205,10 +203,10 @@ impl PhaseMoments {
     /// The error [`PhaseMoments::add`] reports for a sample it refuses.
     #[cold]
     fn rejection(&self, center: usize, x: f64, targets: &[f64]) -> Error {
-        if center >= self.n {
+        if center >= self.key.n_kernels {
             return Error::CenterIndex {
                 center,
-                n_kernels: self.n,
+                n_kernels: self.key.n_kernels,
             };
         }
         if targets.len() != self.m {
@@ -242,7 +240,7 @@ impl PhaseMoments {
     /// [`Error::QuadratureMismatch`] if `other` is of another basis' tables,
     /// [`Error::TargetLength`] if the right-hand sides differ.
     pub fn merge(&mut self, mut other: Self) -> Result<()> {
-        if other.key != self.key || other.order != self.order {
+        if other.key != self.key {
             return Err(Error::QuadratureMismatch {
                 found: Some(other.key),
                 expected: Some(self.key),
@@ -275,12 +273,7 @@ impl PhaseMoments {
     /// [`Error::QuadratureMismatch`] if `quadrature` is not the one the
     /// moments were made for; nothing changes then.
     pub fn equations(&mut self, quadrature: &WindowQuadrature) -> Result<NormalEquations> {
-        let (qg, qr) = (quadrature.gram_order(), quadrature.rhs_order());
-        if quadrature.key() != self.key
-            || qg.max(qr) != self.order
-            || qg.next_multiple_of(LANES) != self.gram_width
-            || qr.next_multiple_of(LANES) != self.rhs_width
-        {
+        if quadrature.key() != self.key {
             return Err(Error::QuadratureMismatch {
                 found: Some(quadrature.key()),
                 expected: Some(self.key),
@@ -288,7 +281,8 @@ impl PhaseMoments {
         }
         // The open run joins the totals (the same sums as merging it later).
         self.flush();
-        let (n, l) = (self.n, quadrature.window_len());
+        let (qg, qr) = (quadrature.gram_order(), quadrature.rhs_order());
+        let (n, l) = (self.key.n_kernels, quadrature.window_len());
         let pairs = l * (l + 1) / 2;
         // Column-major N x N (upper triangle) and N x m.
         let mut upper = vec![0.0; n * n];
