@@ -99,6 +99,11 @@ fn fit_many(c: &mut Criterion) {
     group.finish();
 }
 
+/// One analysis of the painting set.
+fn count_analysis(learner: &Learner, demos: &[Trajectory]) {
+    black_box(learner.analyze(black_box(demos)).expect("analysis"));
+}
+
 /// One painting fit.
 fn count_fit(learner: &Learner, demos: &[Trajectory]) {
     black_box(learner.fit(black_box(demos)).expect("fit"));
@@ -111,8 +116,19 @@ criterion_group!(benches, fit, analyze_set, fit_scaling, fit_many);
 /// thread): the cost of one fit is the difference between `N = 3` and
 /// `N = 1`, halved (the first fit also builds the thread pool, FFT plans
 /// and per-thread buffers). Run with `RAYON_NUM_THREADS=1` for one thread's
-/// count.
+/// count. `ANALYZE_SET_COUNT=N` does the same for `Learner::analyze` alone.
 fn main() {
+    if let Ok(reps) = std::env::var("ANALYZE_SET_COUNT") {
+        let reps: usize = reps
+            .parse()
+            .expect("ANALYZE_SET_COUNT is a number of analyses");
+        let demos = common::painting();
+        let learner = learner();
+        for _ in 0..reps {
+            count_analysis(&learner, &demos);
+        }
+        return;
+    }
     if let Ok(reps) = std::env::var("FIT_COUNT") {
         let reps: usize = reps.parse().expect("FIT_COUNT is a number of fits");
         let demos = common::painting();
