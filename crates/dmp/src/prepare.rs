@@ -392,27 +392,92 @@ fn choose_reference(
 /// The coordinate whose positions vary most about their least-squares line
 /// against time, summed over the demonstrations (an RMS, in the
 /// coordinates' unit): a first guess at `largest_amplitude`'s choice
-/// that needs no analysis.
+/// that needs no analysis. Each RMS is a few vector passes over one
+/// coordinate ([`rms_about_line`]), all of them on this thread (about as
+/// long as forking them would take).
 fn provisional_reference(demos: &[Trajectory]) -> usize {
     let n = demos.first().map_or(0, Trajectory::n_coordinates);
-    let n_demos = demos.len();
-    // One task per coordinate and demonstration; each coordinate's RMS
-    // values summed in demonstration order, whatever the schedule.
-    let rms: Vec<f64> = (0..n * n_demos)
-        .into_par_iter()
-        .map(|k| {
-            let (i, d) = (k / n_demos, &demos[k % n_demos]);
-            let t = d.t();
-            let x = column(d, i);
-            let points = t.iter().copied().zip(x.iter().copied());
-            let (a, s) = cyclic_signal::line_fit(points);
-            let residual = t.iter().zip(x).map(|(&t, &x)| x - (a + s * t));
-            let (sum, count) = residual.fold((0.0, 0usize), |(q, c), r| (q + r * r, c + 1));
-            (sum / count.max(1) as f64).sqrt()
+    let spread: Vec<f64> = (0..n)
+        .map(|i| {
+            demos
+                .iter()
+                .map(|d| rms_about_line(d.t(), column(d, i)))
+                .sum()
         })
         .collect();
-    let spread: Vec<f64> = rms.chunks(n_demos.max(1)).map(|c| c.iter().sum()).collect();
     (0..n).fold(0, |best, i| if spread[i] > spread[best] { i } else { best })
+}
+
+/// Root mean square of `x` about its least-squares line against `t`
+/// (equally long): with the means $\bar t$, $\bar x$ and the centred sums
+/// $S_{tt} = \sum (t - \bar t)^2$, $S_{tx} = \sum (t - \bar t)(x - \bar x)$,
+/// $S_{xx} = \sum (x - \bar x)^2$, the residual sum of squares is
+/// $S_{xx} - S_{tx}^2 / S_{tt}$ ($S_{xx}$ when every `t` is equal). Two
+/// passes (means, centred sums), each sum in [`LANES`] independent lanes
+/// (lane `q` takes the samples `j = q mod LANES` in order; about a third of
+/// the time of the residuals summed one by one). The subtraction costs
+/// precision where the line explains nearly all of `x`: the RMS is then
+/// within about $\sqrt{\epsilon\, S_{xx} / n}$ of the residuals' (near
+/// zero, where a coordinate is not the largest anyway); and the guess only
+/// decides which reference is analysed first, never the one chosen.
+fn rms_about_line(t: &[f64], x: &[f64]) -> f64 {
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || {
+            let n = t.len().min(x.len());
+            let (t, x) = (&t[..n], &x[..n]);
+            let count = n.max(1) as f64;
+            let (tc, t_rest) = t.as_chunks::<LANES>();
+            let (xc, x_rest) = x.as_chunks::<LANES>();
+            let (mut lt, mut lx) = ([0.0; LANES], [0.0; LANES]);
+            for (tq, xq) in tc.iter().zip(xc) {
+                for q in 0..LANES {
+                    lt[q] += tq[q];
+                    lx[q] += xq[q];
+                }
+            }
+            let (mut st, mut sx) = (pairwise(lt), pairwise(lx));
+            for (&tj, &xj) in t_rest.iter().zip(x_rest) {
+                (st, sx) = (st + tj, sx + xj);
+            }
+            let (mt, mx) = (st / count, sx / count);
+            let (mut ltt, mut ltx, mut lxx) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+            for (tq, xq) in tc.iter().zip(xc) {
+                for q in 0..LANES {
+                    let (dt, dx) = (tq[q] - mt, xq[q] - mx);
+                    ltt[q] += dt * dt;
+                    ltx[q] += dt * dx;
+                    lxx[q] += dx * dx;
+                }
+            }
+            let (mut stt, mut stx, mut sxx) = (pairwise(ltt), pairwise(ltx), pairwise(lxx));
+            for (&tj, &xj) in t_rest.iter().zip(x_rest) {
+                let (dt, dx) = (tj - mt, xj - mx);
+                (stt, stx, sxx) = (stt + dt * dt, stx + dt * dx, sxx + dx * dx);
+            }
+            let explained = if stt > 0.0 { stx * stx / stt } else { 0.0 };
+            ((sxx - explained).max(0.0) / count).sqrt()
+        },
+    )
+}
+
+/// Independent lanes of each sum of [`rms_about_line`], so the additions
+/// of one sum do not wait for each other.
+const LANES: usize = 16;
+
+/// The total of `l` by neighbouring pairs, then pairs of those, and so on
+/// (`LANES` a power of two).
+#[inline(always)]
+fn pairwise(mut l: [f64; LANES]) -> f64 {
+    let mut len = LANES;
+    while len > 1 {
+        len /= 2;
+        // Entry `i` reads `2 i` and `2 i + 1`, not yet overwritten.
+        for i in 0..len {
+            l[i] = l[2 * i] + l[2 * i + 1];
+        }
+    }
+    l[0]
 }
 
 /// Samples more than half a smoothing window from either end of the
@@ -533,6 +598,83 @@ pub(crate) mod tests {
             .take_while(|p| p.exists())
             .map(|p| Trajectory::from_csv_path(p, &cyclic_signal::CsvOptions::default()).unwrap())
             .collect()
+    }
+
+    /// The RMS about the line of [`cyclic_signal::line_fit`], its residuals
+    /// summed one by one (as the provisional reference was first found).
+    fn rms_by_residuals(t: &[f64], x: &[f64]) -> f64 {
+        let (a, s) = cyclic_signal::line_fit(t.iter().copied().zip(x.iter().copied()));
+        let sum: f64 = t
+            .iter()
+            .zip(x)
+            .map(|(&t, &x)| (x - (a + s * t)).powi(2))
+            .sum();
+        (sum / t.len() as f64).sqrt()
+    }
+
+    /// The documented bound `sqrt(eps S_xx / n)` (times ten) of
+    /// [`rms_about_line`] for a nearly straight `x`.
+    fn near_zero(x: &[f64]) -> f64 {
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let sxx: f64 = x.iter().map(|v| (v - mean).powi(2)).sum();
+        10.0 * (f64::EPSILON * sxx / x.len() as f64).sqrt()
+    }
+
+    /// The lane sums' RMS is the residuals' to rounding, for every length
+    /// around the lanes' multiples, a line with a wave on it, a pure line
+    /// and a constant (both RMS zero), and offsets far from zero; on every
+    /// coordinate of the fixture sets; and it picks the same provisional
+    /// reference as the residuals on them.
+    #[test]
+    fn rms_about_line_is_the_residuals_rms() {
+        for n in (1..=40).chain([255, 256, 257, 1000]) {
+            let t: Vec<f64> = (0..n).map(|i| 12.5 + 0.01 * i as f64).collect();
+            let wave: Vec<f64> = t
+                .iter()
+                .map(|&s| 3e3 + 0.4 * s + 0.05 * (7.0 * s).sin() + 0.01 * (31.0 * s).cos())
+                .collect();
+            let (got, want) = (rms_about_line(&t, &wave), rms_by_residuals(&t, &wave));
+            assert!(
+                (got - want).abs() <= 1e-9 * want + near_zero(&wave),
+                "{n}: {got} vs {want}"
+            );
+            let line: Vec<f64> = t.iter().map(|&s| 2.0 - 0.5 * s).collect();
+            assert!(rms_about_line(&t, &line) <= near_zero(&line), "{n}");
+            assert!(rms_about_line(&t, &vec![4.0; n]).abs() <= 0.0, "{n}");
+        }
+        for set in [
+            "painting",
+            "synthetic/translation",
+            "synthetic/harmonics",
+            "synthetic/baseline_step",
+        ] {
+            let demos = fixture_demos(set);
+            assert!(!demos.is_empty(), "{set}");
+            let by_residuals = (0..demos[0].n_coordinates())
+                .map(|i| -> f64 {
+                    demos
+                        .iter()
+                        .map(|d| {
+                            let (t, x) = (d.t(), column(d, i));
+                            let (got, want) = (rms_about_line(t, x), rms_by_residuals(t, x));
+                            assert!(
+                                (got - want).abs() <= 1e-9 * want + near_zero(x),
+                                "{set} {i}: {got} vs {want}"
+                            );
+                            want
+                        })
+                        .sum()
+                })
+                .collect::<Vec<f64>>();
+            let chosen = (0..by_residuals.len()).fold(0, |best, i| {
+                if by_residuals[i] > by_residuals[best] {
+                    i
+                } else {
+                    best
+                }
+            });
+            assert_eq!(provisional_reference(&demos), chosen, "{set}");
+        }
     }
 
     /// [`largest_amplitude`] as first written: every mean amplitude formed
