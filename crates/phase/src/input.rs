@@ -104,11 +104,14 @@ pub(crate) fn check_finite(name: &'static str, s: &[f64]) -> Result<()> {
     }
 }
 
-/// `true` if `keep` holds for every value: one branch-free (vectorised)
-/// scan without an early exit.
+/// `true` if `keep` holds for every value: one branch-free scan without an
+/// early exit, in vectors of four where the processor has them.
 #[inline]
 fn all(s: &[f64], keep: impl Fn(f64) -> bool) -> bool {
-    s.iter().fold(true, |ok, &v| ok & keep(v))
+    cyclic_simd::vectorized(
+        #[inline(always)]
+        || s.iter().fold(true, |ok, &v| ok & keep(v)),
+    )
 }
 
 /// `Err` unless every value is finite and strictly greater than the one before.
@@ -117,7 +120,11 @@ pub(crate) fn check_times(name: &'static str, s: &[f64]) -> Result<()> {
     // The values are finite: `b > a` fails exactly where `b <= a`. One
     // branch-free scan on the common path.
     let next = s.get(1..).unwrap_or_default();
-    if s.iter().zip(next).fold(true, |ok, (a, b)| ok & (b > a)) {
+    let increasing = cyclic_simd::vectorized(
+        #[inline(always)]
+        || s.iter().zip(next).fold(true, |ok, (a, b)| ok & (b > a)),
+    );
+    if increasing {
         return Ok(());
     }
     match s.windows(2).position(|w| w[1] <= w[0]) {
