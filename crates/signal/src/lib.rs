@@ -38,7 +38,8 @@
 //!    $0.25 A$ between consecutive extrema of one kind).
 //!
 //! Deterministic: the same input gives the same bits. [`Analyzer::analyze_all`]
-//! analyses several recordings in parallel, each with the bits of its own analysis.
+//! analyses several recordings in parallel (longest first, on one queue),
+//! each with the bits of its own analysis.
 //! [`Analyzer::analyze_into`] and [`Analyzer::analyze_all_into`] refill
 //! analyses used before, with the same bits and without fresh memory for
 //! the per-sample signals (for a caller that analyses in a loop).
