@@ -11,6 +11,8 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
+use rayon::prelude::*;
+
 use crate::analysis::{Analysis, Analyzer};
 use crate::error::Result;
 
@@ -89,25 +91,17 @@ fn queue_order(series: &[Series<'_>]) -> Vec<usize> {
 fn longest_first<T: Send>(series: &[Series<'_>], job: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let order = queue_order(series);
     let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::with_capacity(series.len()));
+    // Each position of the queue is handed out exactly once.
     let worker = || {
-        let mut mine = Vec::new();
-        // Each position of the queue is handed out exactly once.
-        while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
-            mine.push((k, job(k)));
-        }
-        done.lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .append(&mut mine);
+        std::iter::from_fn(|| order.get(next.fetch_add(1, Ordering::Relaxed)))
+            .map(|&k| (k, job(k)))
+            .collect::<Vec<_>>()
     };
     let workers = rayon::current_num_threads().clamp(1, series.len().max(1));
-    rayon::scope(|scope| {
-        for _ in 1..workers {
-            scope.spawn(|_| worker());
-        }
-        worker();
-    });
-    let mut done = done.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let mut done: Vec<(usize, T)> = (0..workers)
+        .into_par_iter()
+        .flat_map_iter(|_| worker())
+        .collect();
     done.sort_unstable_by_key(|&(k, _)| k);
     done.into_iter().map(|(_, r)| r).collect()
 }
