@@ -29,7 +29,8 @@ pub struct Stretch {
 }
 
 /// Samples whose products are formed before they are summed (a multiple
-/// of the stride near this many; a few kB per lag, kept in the L1 cache).
+/// of the stride near this many; 8 kB per group of four lags, a pass's
+/// groups kept in the L1 cache).
 const PRODUCT_CHUNK: usize = 256;
 
 /// Per-sample local periodicity `rho` in `[-1, 1]`.
@@ -95,92 +96,28 @@ fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut
     let mut best = vec![f64::NEG_INFINITY; centred];
     // Window sums read the prefix sums up to index `n - k_top - 1` only.
     let len = n.saturating_sub(k_top);
-    // Four lags at a time: four independent running sums side by side
-    // (each in the same order as alone); a short last group repeats its
-    // last lag. The sum of `d_i d_{i + k_q}` for `i < m` is kept only where
-    // a window reads it: at the starts `m = j * stride` (`at_start[j]`) and
-    // the ends `m = j * stride + w` (`at_end[j - w / stride]`, the same
-    // residue `w % stride`).
-    let phase_end = w % stride;
-    let checkpoints = len / stride + 2;
-    let mut at_start: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
-    let mut at_end: Vec<[f64; 4]> = Vec::with_capacity(checkpoints);
+    // Lags four at a time, side by side in one vector (a short last group
+    // repeats its last lag), and up to `GROUPS_PER_PASS` groups per pass
+    // over the samples (see `LagPass`).
     let lags: Vec<usize> = (k_lo..=k_top).step_by(step).collect();
-    // The products `d_i d_{i + k_q}` of a chunk of whole blocks, the four
-    // lags side by side, then summed in order into the four sums.
-    let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
-    let need = chunk.min(len);
-    let prod = crate::util::stale_prefix(prod, need, [0.0; 4]);
-    for group in lags.chunks(4) {
-        let k: [usize; 4] = std::array::from_fn(|q| group[q.min(group.len() - 1)]);
-        at_start.clear();
-        at_end.clear();
-        let mut acc = [0.0; 4];
-        at_start.push(acc);
-        let mut pos = 0;
-        while pos < len {
-            let c_len = (len - pos).min(chunk);
-            let r = pos..pos + c_len;
-            let lanes = d[r.clone()]
-                .iter()
-                .zip(&d[k[0]..][r.clone()])
-                .zip(&d[k[1]..][r.clone()])
-                .zip(&d[k[2]..][r.clone()])
-                .zip(&d[k[3]..][r]);
-            for (p, ((((&a, b0), b1), b2), b3)) in prod.iter_mut().zip(lanes) {
-                *p = [a * b0, a * b1, a * b2, a * b3];
-            }
-            // The products of a block's samples added to the four sums, in
-            // order.
-            let add = |acc: &mut [f64; 4], block: &[[f64; 4]]| {
-                for p in block {
-                    acc[0] += p[0];
-                    acc[1] += p[1];
-                    acc[2] += p[2];
-                    acc[3] += p[3];
-                }
-            };
-            // Block by block of `stride` samples (a chunk starts a block),
-            // the sums kept after `phase_end` samples of a block (a
-            // window's end) and after the whole block (a window's start,
-            // and a window's end when `phase_end` is 0).
-            for block in prod[..c_len].chunks(stride) {
-                if phase_end > 0 && block.len() >= phase_end {
-                    let (head, tail) = block.split_at(phase_end);
-                    add(&mut acc, head);
-                    at_end.push(acc);
-                    add(&mut acc, tail);
-                } else {
-                    add(&mut acc, block);
-                }
-                if block.len() == stride {
-                    at_start.push(acc);
-                }
-            }
-            pos += c_len;
-        }
-        // Per start, the lags in order (as lag by lag: each centre sees
-        // the lags in the same order).
-        let ends = if phase_end == 0 { &at_start } else { &at_end };
-        let ends = ends.get(w / stride..).unwrap_or(&[]);
-        for (j, ((bj, p0), p1)) in best.iter_mut().zip(&at_start).zip(ends).enumerate() {
-            let st = j * stride;
-            let e1 = energy[st];
-            let e2: [f64; 4] = std::array::from_fn(|q| energy[st + k[q]]);
-            // Every lane divided, the zero energies' lanes then replaced
-            // (branch-free); a short group's repeated last lag compares
-            // as its first copy did, so all four lanes are taken.
-            let den: [f64; 4] = std::array::from_fn(|q| (e1 * e2[q]).sqrt());
-            let r: [f64; 4] = std::array::from_fn(|q| {
-                let ratio = (p1[q] - p0[q]) / den[q];
-                let keep = u64::from(den[q] > 0.0).wrapping_neg();
-                f64::from_bits(ratio.to_bits() & keep)
-            });
-            for rq in r {
-                if rq > *bj {
-                    *bj = rq;
-                }
-            }
+    let groups: Vec<[usize; 4]> = lags
+        .chunks(4)
+        .map(|g| std::array::from_fn(|q| g[q.min(g.len() - 1)]))
+        .collect();
+    let pass = LagPass {
+        d,
+        energy: &energy,
+        len,
+        w,
+        stride,
+    };
+    for set in groups.chunks(GROUPS_PER_PASS) {
+        match *set {
+            [a, b, c, d] => pass.run([a, b, c, d], prod, &mut best),
+            [a, b, c] => pass.run([a, b, c], prod, &mut best),
+            [a, b] => pass.run([a, b], prod, &mut best),
+            [a] => pass.run([a], prod, &mut best),
+            _ => {}
         }
     }
     // Linear between the evaluated centres, held towards the ends.
@@ -207,6 +144,171 @@ fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut
         (a, ba) = (b, bb);
     }
     out.extend(std::iter::repeat_n(ba, n - out.len()));
+}
+
+/// Lag groups summed in one pass over the samples: each group's running
+/// sums are chains of additions, each waiting on the latency of the
+/// previous one; the chains of several groups side by side overlap, so a
+/// pass costs about what one group alone would. The lags from 0.8 to 1.25
+/// periods, about one twentieth of a period apart, are 12 or 13 (three
+/// or four groups, one pass) unless the period is under 50 samples.
+const GROUPS_PER_PASS: usize = 4;
+
+/// One pass of the local periodicity's running sums over the detrended
+/// signal `d`, for groups of four lags.
+struct LagPass<'a> {
+    /// The detrended signal.
+    d: &'a [f64],
+    /// Window energies by start (`energy[s]`, the sum of `d_j^2` for
+    /// `s <= j < s + w`).
+    energy: &'a [f64],
+    /// Samples summed: window sums read the running sums up to here.
+    len: usize,
+    /// Window length.
+    w: usize,
+    /// Samples between evaluated starts.
+    stride: usize,
+}
+
+impl LagPass<'_> {
+    /// The best window correlation over the lags `k` (`G` groups of four)
+    /// written into `best` where it beats the value there, per start
+    /// `j * stride`, the lags in order (as lag by lag: each centre sees
+    /// the lags in the same order); `prod` the products' buffer.
+    ///
+    /// The sum of `d_i d_{i + k}` for `i < m` is kept only where a window
+    /// reads it: at the starts `m = j * stride` (`at_start[j]`) and the
+    /// ends `m = j * stride + w` (`at_end[j - w / stride]`, the same
+    /// residue `w % stride`). Each lag's sum runs in sample order, as it
+    /// would alone.
+    #[inline(always)]
+    fn run<const G: usize>(&self, k: [[usize; 4]; G], prod: &mut Vec<[f64; 4]>, best: &mut [f64]) {
+        let (d, len, w, stride) = (self.d, self.len, self.w, self.stride);
+        let phase_end = w % stride;
+        let checkpoints = len / stride + 2;
+        let mut at_start: Vec<[[f64; 4]; G]> = Vec::with_capacity(checkpoints);
+        let mut at_end: Vec<[[f64; 4]; G]> = Vec::with_capacity(checkpoints);
+        // The products `d_i d_{i + k}` of a chunk of whole blocks, each
+        // group's four lags side by side in its own part of `prod`, then
+        // summed in order into the sums.
+        let chunk = stride * (PRODUCT_CHUNK / stride).max(1);
+        let rows = chunk.min(len).max(1);
+        let prod = crate::util::stale_prefix(prod, G * rows, [0.0; 4]);
+        let mut parts = prod.chunks_exact_mut(rows);
+        let mut parts: [&mut [[f64; 4]]; G] =
+            std::array::from_fn(|_| parts.next().unwrap_or_default());
+        let mut acc = [[0.0; 4]; G];
+        at_start.push(acc);
+        let mut until = Countdown::new(stride, phase_end);
+        let mut pos = 0;
+        while pos < len {
+            let c_len = (len - pos).min(chunk);
+            for (part, k) in parts.iter_mut().zip(&k) {
+                let r = pos..pos + c_len;
+                let lanes = d[r.clone()]
+                    .iter()
+                    .zip(&d[k[0]..][r.clone()])
+                    .zip(&d[k[1]..][r.clone()])
+                    .zip(&d[k[2]..][r.clone()])
+                    .zip(&d[k[3]..][r]);
+                for (p, ((((&a, b0), b1), b2), b3)) in part.iter_mut().zip(lanes) {
+                    *p = [a * b0, a * b1, a * b2, a * b3];
+                }
+            }
+            let products = parts.each_ref().map(|part| &part[..c_len]);
+            sum_in_order(&mut acc, products, &mut until, &mut at_start, &mut at_end);
+            pos += c_len;
+        }
+        let ends = if phase_end == 0 { &at_start } else { &at_end };
+        let ends = ends.get(w / stride..).unwrap_or(&[]);
+        for (j, ((bj, p0), p1)) in best.iter_mut().zip(&at_start).zip(ends).enumerate() {
+            let st = j * stride;
+            let e1 = self.energy[st];
+            for ((k, p0), p1) in k.iter().zip(p0).zip(p1) {
+                let e2: [f64; 4] = std::array::from_fn(|q| self.energy[st + k[q]]);
+                // Every lane divided, the zero energies' lanes then
+                // replaced (branch-free); a short group's repeated last
+                // lag compares as its first copy did, so all four lanes
+                // are taken.
+                let den: [f64; 4] = std::array::from_fn(|q| (e1 * e2[q]).sqrt());
+                let r: [f64; 4] = std::array::from_fn(|q| {
+                    let ratio = (p1[q] - p0[q]) / den[q];
+                    let keep = u64::from(den[q] > 0.0).wrapping_neg();
+                    f64::from_bits(ratio.to_bits() & keep)
+                });
+                for rq in r {
+                    if rq > *bj {
+                        *bj = rq;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Samples left until the next window end and the next window start of a
+/// [`LagPass`]: blocks of `stride` samples from a chunk's start, ends
+/// `phase_end` samples into a block (none when `phase_end` is 0, where a
+/// start is also an end), starts at a block's end.
+struct Countdown {
+    stride: usize,
+    to_end: usize,
+    to_start: usize,
+}
+
+impl Countdown {
+    fn new(stride: usize, phase_end: usize) -> Self {
+        Self {
+            stride,
+            to_end: if phase_end > 0 { phase_end } else { usize::MAX },
+            to_start: stride,
+        }
+    }
+}
+
+/// Adds the products `prod` (a whole number of blocks, or the last ones'
+/// start; one part per group, all as long) to the running sums `acc`
+/// sample by sample, in order, keeping them at the window ends and starts
+/// `until` counts down to.
+///
+/// One loop over the samples with the sums held in registers from sample
+/// to sample, in a function of its own: inlined into the periodicity's
+/// large body (or as a loop per block), the compiler moved the sums
+/// through memory or in and out of vectors at every sample. As built for
+/// the baseline, three or four groups' sums are six or eight independent
+/// two-lane chains, which keep the adders busy (a wider vector would not
+/// add more) and fit in the vector registers.
+#[inline(never)]
+fn sum_in_order<const G: usize>(
+    acc: &mut [[f64; 4]; G],
+    prod: [&[[f64; 4]]; G],
+    until: &mut Countdown,
+    at_start: &mut Vec<[[f64; 4]; G]>,
+    at_end: &mut Vec<[[f64; 4]; G]>,
+) {
+    let n = prod.iter().map(|p| p.len()).min().unwrap_or(0);
+    let prod = prod.map(|p| &p[..n]);
+    let mut a = *acc;
+    for i in 0..n {
+        for (a, p) in a.iter_mut().zip(&prod) {
+            let p = &p[i];
+            a[0] += p[0];
+            a[1] += p[1];
+            a[2] += p[2];
+            a[3] += p[3];
+        }
+        until.to_end -= 1;
+        if until.to_end == 0 {
+            at_end.push(a);
+            until.to_end = until.stride;
+        }
+        until.to_start -= 1;
+        if until.to_start == 0 {
+            at_start.push(a);
+            until.to_start = until.stride;
+        }
+    }
+    *acc = a;
 }
 
 /// Number of leading values of `rho` above `stay`: whole chunks of eight
@@ -395,7 +497,9 @@ mod tests {
     /// sample by sample in order) over the root of the prefix-summed
     /// energies, as the end of the interpolation from the previous centre:
     /// the products formed chunk by chunk and summed block by block keep
-    /// that order, across chunk ends (strides 1, 7 and 8).
+    /// that order, across chunk ends (strides 1, 7 and 8), with one to four
+    /// groups of lags summed side by side and in two passes (4, 6, 12, 13
+    /// and 24 lags).
     #[test]
     fn centres_have_the_running_sums_bits() {
         let n = 1900;
@@ -404,7 +508,7 @@ mod tests {
         for v in &d {
             e.push(e[e.len() - 1] + v * v);
         }
-        for lag in [10.0, 290.0, 320.0] {
+        for lag in [3.3, 10.0, 49.0, 290.0, 320.0] {
             let mut rho = Vec::new();
             periodicity(&d, lag, &mut rho);
             let g = LagGrid::of(lag, n);
