@@ -115,8 +115,9 @@ fn fixed_reach(t: &[f64], half: f64) -> Option<(usize, usize)> {
 
 /// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
 pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
-    // The first pass and the prefix sums in this thread's buffers, kept
-    // from call to call (each cleared and filled before it is read).
+    // The first pass (or the second pass's prefix sums) and the prefix
+    // sums in this thread's buffers, kept from call to call (each cleared
+    // and filled before it is read).
     thread_local! {
         static ONCE: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
         static PREFIX: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
@@ -126,14 +127,84 @@ pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
             cyclic_simd::vectorized(
                 #[inline(always)]
                 || {
-                    once.reserve(x.len());
+                    once.reserve(x.len() + 1);
                     prefix.reserve(x.len() + 1);
-                    running_mean(w, x, prefix, once);
-                    running_mean(w, once, prefix, out);
+                    if let Some((a, b)) = w.fixed {
+                        twice_fixed(x, a, b, prefix, once, out);
+                    } else {
+                        running_mean(w, x, prefix, once);
+                        running_mean(w, once, prefix, out);
+                    }
                 },
             );
         });
     });
+}
+
+/// [`trend`] for the windows `max(i - a, 0) ..= min(i + b, n - 1)`
+/// (`n > a + b`), with the bits of [`running_mean`] twice: the first
+/// mean's value at `j` needs its prefix sums up to `j + b + 1` only, so
+/// both passes' prefix sums (`p1`, `p2`) advance in one loop, the second
+/// `b + 1` samples behind. Each prefix sum is a chain of additions that
+/// waits on the previous one; side by side the two chains overlap.
+#[inline(always)]
+fn twice_fixed(
+    x: &[f64],
+    a: usize,
+    b: usize,
+    p1: &mut Vec<f64>,
+    p2: &mut Vec<f64>,
+    out: &mut Vec<f64>,
+) {
+    let n = x.len();
+    let x0 = x[0];
+    let kf = (a + b + 1) as f64;
+    p1.clear();
+    p1.resize(n + 1, 0.0);
+    p2.clear();
+    p2.resize(n + 1, 0.0);
+    let (p1, p2) = (&mut p1[..], &mut p2[..]);
+    // The first pass's prefix sums up to the first window's end.
+    let mut s1 = 0.0;
+    for (p, &v) in p1[1..=b + 1].iter_mut().zip(&x[..=b]) {
+        s1 += v - x0;
+        *p = s1;
+    }
+    // The first mean at `j` (its window cut at the start for `j < a`),
+    // and the second pass's prefix sums over it, `y0` its first value.
+    let y0 = x0 + (p1[b + 1] - p1[0]) / (b + 1) as f64;
+    let mut s2 = 0.0;
+    // The second pass's first difference, as `running_mean` forms it (0,
+    // or NaN for a first mean that overflowed).
+    #[allow(clippy::eq_op)]
+    {
+        s2 += y0 - y0;
+    }
+    p2[1] = s2;
+    for j in 1..a.min(n - b) {
+        s1 += x[j + b] - x0;
+        p1[j + b + 1] = s1;
+        let y = x0 + (s1 - p1[0]) / (j + b + 1) as f64;
+        s2 += y - y0;
+        p2[j + 1] = s2;
+    }
+    for j in a.max(1)..n - b {
+        s1 += x[j + b] - x0;
+        p1[j + b + 1] = s1;
+        let y = x0 + (s1 - p1[j - a]) / kf;
+        s2 += y - y0;
+        p2[j + 1] = s2;
+    }
+    // Windows cut at the end.
+    let total = p1[n];
+    for j in n - b..n {
+        let lo = j - a;
+        let y = x0 + (total - p1[lo]) / (n - lo) as f64;
+        s2 += y - y0;
+        p2[j + 1] = s2;
+    }
+    out.clear();
+    fixed_means(a, b, y0, p2, out);
 }
 
 #[inline(always)]
@@ -157,9 +228,16 @@ fn running_mean(w: &Windows, x: &[f64], prefix: &mut Vec<f64>, out: &mut Vec<f64
         }));
         return;
     };
-    // The same sums and counts for the windows `max(i - a, 0) ..= min(i +
-    // b, n - 1)`: cut at the start, full (`k` samples), cut at the end.
-    let n = x.len();
+    fixed_means(a, b, x0, prefix, out);
+}
+
+/// The means `x0 + (prefix[hi + 1] - prefix[lo]) / (hi + 1 - lo)` of the
+/// windows `lo ..= hi`, `max(i - a, 0) ..= min(i + b, n - 1)`, appended to
+/// `out`, from the prefix sums of `x_j - x0` (`n + 1` of them, `n > a +
+/// b`): cut at the start, full (`k` samples), cut at the end.
+#[inline(always)]
+fn fixed_means(a: usize, b: usize, x0: f64, prefix: &[f64], out: &mut Vec<f64>) {
+    let n = prefix.len() - 1;
     let k = a + b + 1;
     out.reserve(n);
     out.extend(
@@ -564,15 +642,17 @@ mod tests {
     }
 
     /// The trend has the bits of the running means as first written, for
-    /// windows of one width and of any widths.
+    /// windows of one width (both passes in one loop) and of any widths:
+    /// windows cut at one end only or at neither, down to as many samples
+    /// as a full window.
     #[test]
     fn trend_is_the_running_means_as_first_written() {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        for n in [1, 2, 7, 31, 200] {
+        for n in [1, 2, 7, 8, 13, 31, 200] {
             let x: Vec<f64> = (0..n)
                 .map(|i| 1e3 + (i as f64 * 0.37).sin() * 10.0 + 1e-3 * i as f64)
                 .collect();
-            for (a, b) in [(0, 0), (1, 1), (2, 3), (4, 0), (6, 6)] {
+            for (a, b) in [(0, 0), (1, 1), (2, 3), (4, 0), (0, 5), (6, 6)] {
                 if n <= a + b {
                     continue;
                 }
