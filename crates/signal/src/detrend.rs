@@ -17,7 +17,7 @@
 
 use std::cell::Cell;
 
-use crate::util::with_buffer;
+use crate::util::with_stale_buffer;
 
 /// The centred windows of one period: sample `i` averages (or ranges over)
 /// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
@@ -116,14 +116,14 @@ fn fixed_reach(t: &[f64], half: f64) -> Option<(usize, usize)> {
 /// `out = M_T(M_T(x))`, the running mean over the windows `w` applied twice.
 pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
     // The first pass (or the second pass's prefix sums) and the prefix
-    // sums in this thread's buffers, kept from call to call (each cleared
-    // and filled before it is read).
+    // sums in this thread's buffers, kept from call to call (each entry
+    // written before it is read).
     thread_local! {
         static ONCE: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
         static PREFIX: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
     }
-    with_buffer(&ONCE, |once| {
-        with_buffer(&PREFIX, |prefix| {
+    with_stale_buffer(&ONCE, |once| {
+        with_stale_buffer(&PREFIX, |prefix| {
             cyclic_simd::vectorized(
                 #[inline(always)]
                 || {
@@ -159,11 +159,11 @@ fn twice_fixed(
     let n = x.len();
     let x0 = x[0];
     let kf = (a + b + 1) as f64;
-    p1.clear();
-    p1.resize(n + 1, 0.0);
-    p2.clear();
-    p2.resize(n + 1, 0.0);
-    let (p1, p2) = (&mut p1[..], &mut p2[..]);
+    // Every entry is written before it is read (kept from call to call,
+    // not zeroed).
+    let p1 = crate::util::stale_prefix(p1, n + 1, 0.0);
+    let p2 = crate::util::stale_prefix(p2, n + 1, 0.0);
+    (p1[0], p2[0]) = (0.0, 0.0);
     // The first pass's prefix sums up to the first window's end.
     let mut s1 = 0.0;
     for (p, &v) in p1[1..=b + 1].iter_mut().zip(&x[..=b]) {
@@ -204,7 +204,7 @@ fn twice_fixed(
         p2[j + 1] = s2;
     }
     out.clear();
-    fixed_means(a, b, y0, p2, out);
+    fixed_means(a, b, y0, &p2[..=n], out);
 }
 
 #[inline(always)]

@@ -160,7 +160,7 @@ pub(crate) fn stale_prefix<T: Clone>(buf: &mut Vec<T>, len: usize, fill: T) -> &
 /// This thread's buffer in `cell` as the last call left it (the caller
 /// writes every entry it reads), lent to `f` and put back.
 #[inline(always)]
-fn with_stale_buffer<T, R>(
+pub(crate) fn with_stale_buffer<T, R>(
     cell: &'static LocalKey<Cell<Vec<T>>>,
     f: impl FnOnce(&mut Vec<T>) -> R,
 ) -> R {
