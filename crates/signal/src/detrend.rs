@@ -668,6 +668,39 @@ mod tests {
         }
     }
 
+    /// The trend's buffers kept from call to call carry nothing over: a
+    /// signal's trend after longer and shorter ones on this thread (of
+    /// either kind of windows) has the bits it has on a fresh thread.
+    #[test]
+    fn reused_trend_buffers_give_a_fresh_threads_bits() {
+        let signal = |n: usize, scale: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| scale * (i as f64 * 0.29).cos() + 0.01 * i as f64)
+                .collect()
+        };
+        let x = signal(60, 1.0);
+        let (_, fixed) = fixed_windows(60, 4, 5);
+        let fresh = std::thread::scope(|sc| {
+            sc.spawn(|| {
+                let mut out = Vec::new();
+                trend(&fixed, &x, &mut out);
+                out
+            })
+            .join()
+            .unwrap()
+        });
+        for (n, a, b) in [(400, 9, 9), (20, 1, 2), (300, 30, 29)] {
+            let (general, other) = fixed_windows(n, a, b);
+            let mut scratch = Vec::new();
+            trend(&other, &signal(n, 1e6), &mut scratch);
+            trend(&general, &signal(n, -3.0), &mut scratch);
+            let mut again = Vec::new();
+            trend(&fixed, &x, &mut again);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&again), bits(&fresh), "after n {n}");
+        }
+    }
+
     #[test]
     fn one_width_is_found_exactly_where_the_bounds_have_it() {
         // A decimal grid (steps off by rounding), an exact one, a jittered
