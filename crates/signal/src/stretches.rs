@@ -247,7 +247,8 @@ impl LagPass<'_> {
 }
 
 /// Samples left until the next window end and the next window start of a
-/// [`LagPass`]: blocks of `stride` samples from a chunk's start, ends
+/// [`LagPass`]: blocks of `stride` samples from the first sample (each
+/// chunk of products starts a block), ends
 /// `phase_end` samples into a block (none when `phase_end` is 0, where a
 /// start is also an end), starts at a block's end.
 struct Countdown {
