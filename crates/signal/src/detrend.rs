@@ -17,7 +17,7 @@
 
 use std::cell::Cell;
 
-use crate::util::with_stale_buffer;
+use crate::util::{stale_prefix, with_stale_buffer};
 
 /// The centred windows of one period: sample `i` averages (or ranges over)
 /// the samples `lo[i] ..= hi[i]`, those with $|t_j - t_i| \le T/2$. Found once
@@ -127,11 +127,11 @@ pub(crate) fn trend(w: &Windows, x: &[f64], out: &mut Vec<f64>) {
             cyclic_simd::vectorized(
                 #[inline(always)]
                 || {
-                    once.reserve(x.len() + 1);
-                    prefix.reserve(x.len() + 1);
                     if let Some((a, b)) = w.fixed {
                         twice_fixed(x, a, b, prefix, once, out);
                     } else {
+                        once.reserve(x.len());
+                        prefix.reserve(x.len() + 1);
                         running_mean(w, x, prefix, once);
                         running_mean(w, once, prefix, out);
                     }
@@ -161,8 +161,8 @@ fn twice_fixed(
     let kf = (a + b + 1) as f64;
     // Every entry is written before it is read (kept from call to call,
     // not zeroed).
-    let p1 = crate::util::stale_prefix(p1, n + 1, 0.0);
-    let p2 = crate::util::stale_prefix(p2, n + 1, 0.0);
+    let p1 = stale_prefix(p1, n + 1, 0.0);
+    let p2 = stale_prefix(p2, n + 1, 0.0);
     (p1[0], p2[0]) = (0.0, 0.0);
     // The first pass's prefix sums up to the first window's end.
     let mut s1 = 0.0;

@@ -153,6 +153,8 @@ fn periodicity_baseline(d: &[f64], lag: f64, prod: &mut Vec<[f64; 4]>, out: &mut
 /// periods, about one twentieth of a period apart, are 12 or 13 (three
 /// or four groups, one pass) unless the period is under 50 samples.
 const GROUPS_PER_PASS: usize = 4;
+// Every chunk of groups has a `LagPass::run` arm in `periodicity_baseline`.
+const _: () = assert!(GROUPS_PER_PASS >= 1 && GROUPS_PER_PASS <= 4);
 
 /// One pass of the local periodicity's running sums over the detrended
 /// signal `d`, for groups of four lags.
